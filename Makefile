@@ -1,0 +1,36 @@
+# Two entry points for a fresh machine; each creates the virtual environment it needs.
+#   make demo   — set up .venv and run the main job
+#   make test   — set up .venv (with dev tools) and run lint, format check, type check, tests
+PYTHON ?= python3
+VENV   := .venv
+BIN    := $(VENV)/bin
+STAMP  := $(VENV)/.installed-$(shell cksum pyproject.toml | cut -d' ' -f1)
+
+.PHONY: demo test lint typecheck pytest urdf clean
+
+$(STAMP): pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip install --quiet -e '.[dev]'
+	rm -f $(VENV)/.installed-* && touch $@
+
+demo: $(STAMP)
+	$(BIN)/wristdyn demo
+
+test: $(STAMP) lint typecheck pytest
+
+lint: $(STAMP)
+	$(BIN)/ruff check wristdyn tests benchmarks
+	$(BIN)/ruff format --check wristdyn tests benchmarks
+
+typecheck: $(STAMP)
+	$(BIN)/mypy
+
+pytest: $(STAMP)
+	$(BIN)/python -m pytest -q
+
+urdf: $(STAMP)
+	$(BIN)/wristdyn urdf
+
+clean:
+	rm -rf $(VENV) .pytest_cache .mypy_cache .ruff_cache

@@ -1,0 +1,621 @@
+"""The default wrist's design parameters and the URDF generated from them.
+
+This module is the single source of truth for every number of the shipped wrist:
+the paper's linkage symbols (a1, b1, c1, e1, a2, b2, c2, e2, l0), the joint limits,
+the solids that make up each link (from which masses, centres of mass, inertia
+tensors *and* visuals are derived), the roll armature and the cylinders' own
+bodies. ``urdf/hydraulic_wrist.urdf`` is generated from :func:`default_design` by
+``wristdyn urdf`` and a test checks that the committed file is up
+to date. Everything downstream (:class:`wristdyn.WristGeometry`, linkages,
+visuals) is read back from the URDF, so a user's own URDF works the same way.
+
+Frames (all link frames coincide with Σ0 at q = 0, as every joint origin is the
+identity):
+
+* ``base`` = Σ0: origin where the pitch axis x0 and the swing axis meet; +z0 along
+  the tool axis at q = 0 (the wrist hangs down when gravity is along +z0).
+* ``pitch_link`` rotates about x0 by α, ``swing_link`` about the rotated y by β,
+  ``roll_link`` about the tool axis z by γ; ``tool`` = P at (0, 0, l0).
+* ``O1`` … ``O6``: cylinder pivots (Figs. 3 and 4), ``floor_plate``: the floor
+  plate's face, from which b1 and e1 are measured.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Literal
+
+import numpy as np
+
+from .errors import ParameterError
+
+STEEL_DENSITY = 7850.0
+"""Density of structural steel [kg/m^3] (EN 10025 S355: 7850 kg/m^3)."""
+
+DEFAULT_URDF_PATH = Path(__file__).resolve().parent.parent / "urdf" / "hydraulic_wrist.urdf"
+"""Where the generated URDF of the default wrist is committed."""
+
+URDF_README_PATH = DEFAULT_URDF_PATH.parent / "README.md"
+"""The URDF's provenance document, whose table at the end is generated too."""
+
+_BEGIN = "<!-- BEGIN GENERATED: wristdyn urdf -->"
+_END = "<!-- END GENERATED -->"
+
+Vector3 = tuple[float, float, float]
+
+
+@dataclass(frozen=True)
+class Solid:
+    """A homogeneous primitive solid, used both as inertia and as visual.
+
+    Attributes:
+        name: Name of the part (becomes the visual's name).
+        shape: ``"box"`` or ``"cylinder"``.
+        size: Box edge lengths (lx, ly, lz) [m], or cylinder (radius, length) [m].
+        xyz: Centre of the solid in the link frame [m].
+        rpy: Orientation of the solid in the link frame (roll, pitch, yaw) [rad];
+            a cylinder's axis is the solid's own z axis.
+        fill: Fraction of the envelope filled with steel (pockets, bores) [-].
+        material: Visual material name.
+    """
+
+    name: str
+    shape: Literal["box", "cylinder"]
+    size: tuple[float, ...]
+    xyz: Vector3
+    rpy: Vector3 = (0.0, 0.0, 0.0)
+    fill: float = 1.0
+    material: str = "steel"
+
+    @property
+    def volume(self) -> float:
+        """Envelope volume [m^3]."""
+        if self.shape == "box":
+            lx, ly, lz = self.size
+            return lx * ly * lz
+        radius, length = self.size
+        return math.pi * radius**2 * length
+
+    @property
+    def mass(self) -> float:
+        """Mass = steel density × envelope volume × fill [kg]."""
+        return STEEL_DENSITY * self.volume * self.fill
+
+    def inertia_about_centre(self) -> np.ndarray:
+        """Inertia tensor about the solid's centre, in link axes [kg.m^2]."""
+        m = self.mass
+        if self.shape == "box":
+            lx, ly, lz = self.size
+            local = np.diag([ly**2 + lz**2, lx**2 + lz**2, lx**2 + ly**2]) * m / 12.0
+        else:
+            r, h = self.size
+            side = m * (3.0 * r**2 + h**2) / 12.0
+            local = np.diag([side, side, 0.5 * m * r**2])
+        rot = rpy_to_matrix(self.rpy)
+        return rot @ local @ rot.T
+
+
+@dataclass(frozen=True)
+class Inertial:
+    """Rigid-body inertial parameters of one link.
+
+    Attributes:
+        mass: Mass [kg].
+        com: Centre of mass in the link frame [m].
+        inertia: Inertia tensor about the centre of mass, link axes [kg.m^2].
+    """
+
+    mass: float
+    com: np.ndarray
+    inertia: np.ndarray
+
+
+def composite_inertial(solids: tuple[Solid, ...]) -> Inertial:
+    """Combine solids into one rigid body (parallel-axis theorem).
+
+    Args:
+        solids: The link's solids.
+
+    Returns:
+        The link's mass [kg], centre of mass [m] and inertia about it [kg.m^2].
+    """
+    masses = np.array([s.mass for s in solids])
+    centres = np.array([s.xyz for s in solids], dtype=float)
+    mass = float(masses.sum())
+    com = (masses[:, None] * centres).sum(axis=0) / mass
+    inertia = np.zeros((3, 3))
+    for s, m_i, c_i in zip(solids, masses, centres, strict=True):
+        d = c_i - com
+        inertia += s.inertia_about_centre() + m_i * (d @ d * np.eye(3) - np.outer(d, d))
+    return Inertial(mass, com, 0.5 * (inertia + inertia.T))
+
+
+def rpy_to_matrix(rpy: Vector3) -> np.ndarray:
+    """Rotation matrix of URDF roll-pitch-yaw angles, R = Rz(y)·Ry(p)·Rx(r).
+
+    Args:
+        rpy: (roll, pitch, yaw) [rad].
+
+    Returns:
+        The (3, 3) rotation matrix.
+    """
+    r, p, y = rpy
+    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
+    return np.array(
+        [
+            [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+            [-sp, cp * sr, cp * cr],
+        ]
+    )
+
+
+def bar(name: str, start: Vector3, end: Vector3, width: float, height: float, fill: float = 1.0) -> Solid:
+    """A box-shaped bar from ``start`` to ``end`` (its long edge is its own x axis).
+
+    Args:
+        name: Part name.
+        start: One end of the bar's centre line [m].
+        end: Other end [m].
+        width: Edge along the solid's y axis [m].
+        height: Edge along the solid's z axis [m].
+        fill: Steel fraction [-].
+
+    Returns:
+        The solid.
+    """
+    a, b = np.asarray(start, float), np.asarray(end, float)
+    d = b - a
+    length = float(np.linalg.norm(d))
+    u = d / length
+    yaw = math.atan2(u[1], u[0])
+    pitch = -math.asin(max(-1.0, min(1.0, u[2])))
+    mid = 0.5 * (a + b)
+    return Solid(name, "box", (length, width, height), tuple(mid), (0.0, pitch, yaw), fill)  # type: ignore[arg-type]
+
+
+@dataclass(frozen=True)
+class CylinderBodies:
+    """The own bodies of one hydraulic cylinder (barrel and rod), for the linkage.
+
+    Attributes:
+        barrel_mass: Barrel mass incl. end cap, piston seals and oil [kg].
+        barrel_com: Barrel centre of mass from the base pivot along the axis [m].
+        barrel_inertia: Barrel moment of inertia about its centre of mass,
+            transverse to the axis [kg.m^2].
+        rod_mass: Rod and piston mass [kg].
+        rod_com: Rod centre of mass from the rod-end pivot along the axis, towards
+            the base pivot [m].
+        rod_inertia: Rod moment of inertia about its centre of mass, transverse to
+            the axis [kg.m^2].
+        barrel_radius: Outer barrel radius, for visuals [m].
+        rod_radius: Rod radius, for visuals [m].
+    """
+
+    barrel_mass: float
+    barrel_com: float
+    barrel_inertia: float
+    rod_mass: float
+    rod_com: float
+    rod_inertia: float
+    barrel_radius: float
+    rod_radius: float
+
+
+@dataclass(frozen=True)
+class WristDesign:
+    """Design parameters of a hydraulic wrist, with the paper's symbols.
+
+    Attributes:
+        l0: Distance from Σ0's origin to the tool point P [m].
+        a1: Horizontal (y0) distance between pivots O1 and O2 [m].
+        b1: Distance of O2 (on the pitch axis) from the floor plate [m].
+        e1: Distance of O1 from the floor plate [m].
+        c1: Crank length |O2O3| [m].
+        pitch_plane_x: x0 coordinate of the pitch linkage plane [m].
+        phi1_at_zero: Angle O1-O2-O3 at α = 0 [rad]; sets where O3 sits on the
+            pitch component (π/2 centres the transmission angle on the range).
+        a2: Distance of O5 from O4 along the pitch axis [m].
+        e2: Distance of O5 from the swing-axis plane (along the tool axis) [m].
+        b2: Distance of O6 from O4 along the tool axis [m].
+        c2: Distance of O6 from the tool (roll) axis [m].
+        swing_plane_y: y coordinate of the swing linkage plane in the pitch link [m].
+        alpha_min: Pitch lower limit [rad].
+        alpha_max: Pitch upper limit [rad].
+        beta_min: Side-swing lower limit [rad].
+        beta_max: Side-swing upper limit [rad].
+        roll_armature: Roll motor rotor + constant-velocity shaft inertia on γ [kg.m^2].
+        pitch_velocity_limit: [rad/s]. swing_velocity_limit: [rad/s].
+        roll_velocity_limit: [rad/s].
+        pitch_effort_limit: [N.m]. swing_effort_limit: [N.m]. roll_effort_limit: [N.m].
+        base_solids: Floor plate, supports, brackets, motor housing.
+        pitch_solids: Pitch component (yoke, crank, swing-cylinder bracket).
+        swing_solids: Side-swing end cover.
+        roll_solids: Roll output shaft and end flange.
+        pitch_cylinder: Own bodies of the pitch cylinder.
+        swing_cylinder: Own bodies of the side-swing cylinder.
+    """
+
+    l0: float
+    a1: float
+    b1: float
+    e1: float
+    c1: float
+    pitch_plane_x: float
+    phi1_at_zero: float
+    a2: float
+    e2: float
+    b2: float
+    c2: float
+    swing_plane_y: float
+    alpha_min: float
+    alpha_max: float
+    beta_min: float
+    beta_max: float
+    roll_armature: float
+    pitch_velocity_limit: float
+    swing_velocity_limit: float
+    roll_velocity_limit: float
+    pitch_effort_limit: float
+    swing_effort_limit: float
+    roll_effort_limit: float
+    base_solids: tuple[Solid, ...] = field(default_factory=tuple)
+    pitch_solids: tuple[Solid, ...] = field(default_factory=tuple)
+    swing_solids: tuple[Solid, ...] = field(default_factory=tuple)
+    roll_solids: tuple[Solid, ...] = field(default_factory=tuple)
+    pitch_cylinder: CylinderBodies | None = None
+    swing_cylinder: CylinderBodies | None = None
+
+    def __post_init__(self) -> None:
+        for name in ("l0", "a1", "b1", "e1", "c1", "a2", "e2", "b2", "c2"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0.0):
+                raise ParameterError(name, value, "finite and > 0 [m]")
+        if not self.b1 > self.e1:
+            raise ParameterError("e1", self.e1, f"< b1 = {self.b1} m (O1 lies between O2 and the floor plate)")
+        if not self.alpha_min < 0.0 < self.alpha_max:
+            raise ParameterError("alpha_min, alpha_max", (self.alpha_min, self.alpha_max), "alpha_min < 0 < alpha_max")
+        if not self.beta_min < 0.0 < self.beta_max:
+            raise ParameterError("beta_min, beta_max", (self.beta_min, self.beta_max), "beta_min < 0 < beta_max")
+        if not (math.isfinite(self.roll_armature) and self.roll_armature >= 0.0):
+            raise ParameterError("roll_armature", self.roll_armature, "finite and >= 0 [kg.m^2]")
+
+    # --- pivot positions, each in the frame of the link that carries it -----------
+    def pivots(self) -> dict[str, tuple[str, Vector3]]:
+        """Pivot positions: name → (carrying link, position in that link [m]).
+
+        O1 on the base, O2…O5 on the pitch link, O6 on the swing link; at q = 0 all
+        link frames coincide with Σ0.
+        """
+        xp, ys = self.pitch_plane_x, self.swing_plane_y
+        o1 = (xp, self.a1, -(self.b1 - self.e1))
+        theta1 = math.atan2(o1[2], o1[1])  # direction of O2→O1 about +x0, from +y0
+        theta3 = theta1 + self.phi1_at_zero
+        o3 = (xp, self.c1 * math.cos(theta3), self.c1 * math.sin(theta3))
+        return {
+            "O1": ("base", o1),
+            "O2": ("pitch_link", (xp, 0.0, 0.0)),
+            "O3": ("pitch_link", o3),
+            "O4": ("pitch_link", (0.0, ys, 0.0)),
+            "O5": ("pitch_link", (-self.a2, ys, self.e2)),
+            "O6": ("swing_link", (self.c2, ys, self.b2)),
+        }
+
+
+def default_design() -> WristDesign:
+    """The shipped wrist: a compact 3-DOF mining wrist of about 33 kg.
+
+    Sizes are those of a 100 mm-class hydraulic wrist for a coal-mine manipulator
+    (floor plate 0.26 m × 0.34 m, l0 = 0.30 m); masses follow from steel density and
+    a fill fraction per part. ``urdf/README.md`` documents each choice.
+    """
+    deg = math.pi / 180.0
+    xp, ys = 0.125, -0.10
+    a1, b1, e1, c1 = 0.16, 0.18, 0.06, 0.07
+    a2, e2, b2, c2 = 0.16, 0.12, 0.08, 0.06
+    design = WristDesign(
+        l0=0.30,
+        a1=a1,
+        b1=b1,
+        e1=e1,
+        c1=c1,
+        pitch_plane_x=xp,
+        phi1_at_zero=90.0 * deg,
+        a2=a2,
+        e2=e2,
+        b2=b2,
+        c2=c2,
+        swing_plane_y=ys,
+        alpha_min=-35.0 * deg,
+        alpha_max=35.0 * deg,
+        beta_min=-30.0 * deg,
+        beta_max=30.0 * deg,
+        roll_armature=2.5e-4,
+        pitch_velocity_limit=1.5,
+        swing_velocity_limit=1.5,
+        roll_velocity_limit=6.0,
+        pitch_effort_limit=1500.0,
+        swing_effort_limit=1500.0,
+        roll_effort_limit=60.0,
+    )
+    piv = design.pivots()
+    o3, o5, o6 = piv["O3"][1], piv["O5"][1], piv["O6"][1]
+    base = (
+        Solid("floor_plate", "box", (0.26, 0.34, 0.016), (0.0, 0.02, -b1 - 0.008), fill=0.75),
+        Solid("pitch_support_left", "box", (0.016, 0.07, b1), (0.096, 0.0, -b1 / 2)),
+        Solid("pitch_support_right", "box", (0.016, 0.07, b1), (-0.096, 0.0, -b1 / 2)),
+        Solid("pitch_cylinder_bracket", "box", (0.03, 0.04, e1), (xp, a1, -b1 + e1 / 2), fill=0.8),
+        Solid("roll_motor_housing", "cylinder", (0.045, 0.11), (0.0, 0.0, -b1 - 0.016 - 0.055), fill=0.55,
+              material="motor"),
+        Solid("auxiliary_rib", "box", (0.012, 0.10, 0.06), (0.0, 0.14, -b1 + 0.03)),
+    )
+    pitch = (
+        Solid("yoke_side_left", "box", (0.13, 0.014, 0.10), (0.0, 0.085, 0.02)),
+        Solid("yoke_side_right", "box", (0.13, 0.014, 0.10), (0.0, -0.085, 0.02)),
+        Solid("yoke_end_left", "box", (0.014, 0.156, 0.05), (0.072, 0.0, -0.01)),
+        Solid("yoke_end_right", "box", (0.014, 0.156, 0.05), (-0.072, 0.0, -0.01)),
+        Solid("pitch_hub_left", "cylinder", (0.025, 0.02), (0.086, 0.0, 0.0), (0.0, math.pi / 2, 0.0)),
+        Solid("pitch_hub_right", "cylinder", (0.025, 0.02), (-0.086, 0.0, 0.0), (0.0, math.pi / 2, 0.0)),
+        bar("pitch_crank", (xp, 0.0, 0.0), o3, 0.014, 0.03),
+        bar("swing_cylinder_bracket", (-0.065, ys, 0.03), o5, 0.014, 0.03),
+        Solid("pitch_angle_sensor", "cylinder", (0.02, 0.03), (-0.105, 0.0, 0.0), (0.0, math.pi / 2, 0.0),
+              fill=0.4, material="sensor"),
+    )
+    swing = (
+        Solid("end_cover_housing", "cylinder", (0.055, 0.12), (0.0, 0.0, 0.11), fill=0.35),
+        Solid("swing_lug_left", "box", (0.03, 0.014, 0.08), (0.0, 0.07, 0.03)),
+        Solid("swing_lug_right", "box", (0.03, 0.014, 0.08), (0.0, -0.07, 0.03)),
+        Solid("swing_hub_left", "cylinder", (0.02, 0.02), (0.0, 0.07, 0.0), (math.pi / 2, 0.0, 0.0)),
+        Solid("swing_hub_right", "cylinder", (0.02, 0.02), (0.0, -0.07, 0.0), (math.pi / 2, 0.0, 0.0)),
+        bar("swing_rod_lug", (0.04, -0.06, 0.09), o6, 0.03, 0.03),
+        Solid("limit_block", "box", (0.02, 0.03, 0.02), (-0.055, 0.03, 0.07)),
+        Solid("swing_angle_sensor", "cylinder", (0.018, 0.025), (0.0, 0.092, 0.0), (math.pi / 2, 0.0, 0.0),
+              fill=0.4, material="sensor"),
+    )
+    roll = (
+        Solid("output_shaft", "cylinder", (0.022, 0.165), (0.0, 0.0, 0.2025), fill=0.9),
+        Solid("encoder_ring", "cylinder", (0.04, 0.01), (0.0, 0.0, 0.18), fill=0.5, material="sensor"),
+        Solid("end_flange", "cylinder", (0.065, 0.015), (0.0, 0.0, 0.2925)),
+        Solid("locating_key", "box", (0.025, 0.015, 0.012), (0.045, 0.01, 0.279)),
+    )
+    pitch_cyl = CylinderBodies(
+        barrel_mass=2.2, barrel_com=0.07, barrel_inertia=4.5e-3, rod_mass=0.9, rod_com=0.06,
+        rod_inertia=1.4e-3, barrel_radius=0.03, rod_radius=0.011,
+    )
+    swing_cyl = CylinderBodies(
+        barrel_mass=2.2, barrel_com=0.07, barrel_inertia=4.5e-3, rod_mass=0.9, rod_com=0.06,
+        rod_inertia=1.4e-3, barrel_radius=0.03, rod_radius=0.011,
+    )
+    return replace(
+        design,
+        base_solids=base,
+        pitch_solids=pitch,
+        swing_solids=swing,
+        roll_solids=roll,
+        pitch_cylinder=pitch_cyl,
+        swing_cylinder=swing_cyl,
+    )
+
+
+# --- URDF text ---------------------------------------------------------------------
+_MATERIALS = {
+    "steel": (0.62, 0.64, 0.68, 1.0),
+    "motor": (0.85, 0.45, 0.10, 1.0),
+    "sensor": (0.15, 0.35, 0.75, 1.0),
+}
+
+
+def _f(x: float) -> str:
+    return f"{x:.12g}" if x != 0.0 else "0"
+
+
+def _v(xs: tuple[float, ...] | np.ndarray) -> str:
+    return " ".join(_f(float(x)) for x in xs)
+
+
+def _link_xml(name: str, solids: tuple[Solid, ...]) -> list[str]:
+    out = [f'  <link name="{name}">']
+    if solids:
+        inertial = composite_inertial(solids)
+        inn = inertial.inertia
+        out += [
+            "    <inertial>",
+            f'      <origin xyz="{_v(inertial.com)}" rpy="0 0 0"/>',
+            f'      <mass value="{_f(inertial.mass)}"/>',
+            f'      <inertia ixx="{_f(inn[0, 0])}" ixy="{_f(inn[0, 1])}" ixz="{_f(inn[0, 2])}" '
+            f'iyy="{_f(inn[1, 1])}" iyz="{_f(inn[1, 2])}" izz="{_f(inn[2, 2])}"/>',
+            "    </inertial>",
+        ]
+    for s in solids:
+        geom = (
+            f'<box size="{_v(s.size)}"/>'
+            if s.shape == "box"
+            else f'<cylinder radius="{_f(s.size[0])}" length="{_f(s.size[1])}"/>'
+        )
+        out += [
+            f'    <visual name="{s.name}">',
+            f'      <origin xyz="{_v(s.xyz)}" rpy="{_v(s.rpy)}"/>',
+            f"      <geometry>{geom}</geometry>",
+            f'      <material name="{s.material}"/>',
+            "    </visual>",
+        ]
+    out.append("  </link>")
+    return out
+
+
+def _frame_xml(name: str, parent: str, xyz: Vector3) -> list[str]:
+    return [
+        f'  <joint name="{name}_joint" type="fixed">',
+        f'    <parent link="{parent}"/>',
+        f'    <child link="{name}"/>',
+        f'    <origin xyz="{_v(xyz)}" rpy="0 0 0"/>',
+        "  </joint>",
+        f'  <link name="{name}"/>',
+    ]
+
+
+def _joint_xml(
+    name: str, kind: str, parent: str, child: str, axis: Vector3, limits: tuple[float, float] | None,
+    effort: float, velocity: float,
+) -> list[str]:
+    lim = (
+        f'    <limit lower="{_f(limits[0])}" upper="{_f(limits[1])}" effort="{_f(effort)}" velocity="{_f(velocity)}"/>'
+        if limits is not None
+        else f'    <limit effort="{_f(effort)}" velocity="{_f(velocity)}"/>'
+    )
+    return [
+        f'  <joint name="{name}" type="{kind}">',
+        f'    <parent link="{parent}"/>',
+        f'    <child link="{child}"/>',
+        '    <origin xyz="0 0 0" rpy="0 0 0"/>',
+        f'    <axis xyz="{_v(axis)}"/>',
+        lim,
+        '    <dynamics damping="0" friction="0"/>',
+        "  </joint>",
+    ]
+
+
+def _cylinder_xml(name: str, base_pivot: str, rod_pivot: str, c: CylinderBodies) -> list[str]:
+    return [
+        f'    <cylinder name="{name}" base_pivot="{base_pivot}" rod_pivot="{rod_pivot}"'
+        f' barrel_radius="{_f(c.barrel_radius)}" rod_radius="{_f(c.rod_radius)}">',
+        f'      <barrel mass="{_f(c.barrel_mass)}" com="{_f(c.barrel_com)}" inertia="{_f(c.barrel_inertia)}"/>',
+        f'      <rod mass="{_f(c.rod_mass)}" com="{_f(c.rod_com)}" inertia="{_f(c.rod_inertia)}"/>',
+        "    </cylinder>",
+    ]
+
+
+def urdf_text(design: WristDesign) -> str:
+    """Generate the URDF of a wrist design.
+
+    Args:
+        design: The design parameters.
+
+    Returns:
+        The URDF document as text (deterministic: same design, same bytes).
+    """
+    piv = design.pivots()
+    lines = [
+        '<?xml version="1.0"?>',
+        "<!-- Generated by `wristdyn urdf` from wristdyn/description.py."
+        " Do not edit: edit the design and regenerate. -->",
+        '<robot name="hydraulic_wrist">',
+    ]
+    for mat, rgba in _MATERIALS.items():
+        lines += [f'  <material name="{mat}">', f'    <color rgba="{_v(rgba)}"/>', "  </material>"]
+    lines += _link_xml("base", design.base_solids)
+    lines += _frame_xml("floor_plate", "base", (0.0, 0.0, -design.b1))
+    lines += _joint_xml("pitch", "revolute", "base", "pitch_link", (1.0, 0.0, 0.0),
+                        (design.alpha_min, design.alpha_max), design.pitch_effort_limit, design.pitch_velocity_limit)
+    lines += _link_xml("pitch_link", design.pitch_solids)
+    lines += _joint_xml("swing", "revolute", "pitch_link", "swing_link", (0.0, 1.0, 0.0),
+                        (design.beta_min, design.beta_max), design.swing_effort_limit, design.swing_velocity_limit)
+    lines += _link_xml("swing_link", design.swing_solids)
+    lines += _joint_xml("roll", "continuous", "swing_link", "roll_link", (0.0, 0.0, 1.0), None,
+                        design.roll_effort_limit, design.roll_velocity_limit)
+    lines += _link_xml("roll_link", design.roll_solids)
+    for name, (parent, xyz) in piv.items():
+        lines += _frame_xml(name, parent, xyz)
+    lines += _frame_xml("tool", "roll_link", (0.0, 0.0, design.l0))
+    lines += [
+        "  <!-- wristdyn extension: read by wristdyn.load(); other URDF parsers ignore it. -->",
+        "  <wristdyn>",
+        f'    <armature joint="roll" value="{_f(design.roll_armature)}"/>',
+    ]
+    if design.pitch_cylinder is not None:
+        lines += _cylinder_xml("pitch", "O1", "O3", design.pitch_cylinder)
+    if design.swing_cylinder is not None:
+        lines += _cylinder_xml("swing", "O5", "O6", design.swing_cylinder)
+    lines += ["  </wristdyn>", "</robot>", ""]
+    return "\n".join(lines)
+
+
+def inertial_table(design: WristDesign) -> str:
+    """Markdown table of each link's mass, centre of mass and inertia tensor.
+
+    Args:
+        design: The design parameters.
+
+    Returns:
+        The table, as written between the markers of ``urdf/README.md``.
+    """
+    rows = [
+        "| link | mass [kg] | centre of mass [m] | Ixx, Iyy, Izz [kg.m^2] | Ixy, Ixz, Iyz [kg.m^2] |",
+        "|---|---|---|---|---|",
+    ]
+    for name, solids in (
+        ("base", design.base_solids),
+        ("pitch_link", design.pitch_solids),
+        ("swing_link", design.swing_solids),
+        ("roll_link", design.roll_solids),
+    ):
+        inertial = composite_inertial(solids)
+        i = inertial.inertia
+        rows.append(
+            f"| {name} | {inertial.mass:.3f} | ({', '.join(f'{c:.4f}' for c in inertial.com)}) | "
+            f"{i[0, 0]:.4e}, {i[1, 1]:.4e}, {i[2, 2]:.4e} | {i[0, 1]:.3e}, {i[0, 2]:.3e}, {i[1, 2]:.3e} |"
+        )
+    rows.append("")
+    rows.append("| solid | link part of | mass [kg] |")
+    rows.append("|---|---|---|")
+    for name, solids in (
+        ("base", design.base_solids),
+        ("pitch_link", design.pitch_solids),
+        ("swing_link", design.swing_solids),
+        ("roll_link", design.roll_solids),
+    ):
+        for s in solids:
+            rows.append(f"| {s.name} | {name} | {s.mass:.3f} |")
+    return "\n".join(rows)
+
+
+def readme_text(current: str, design: WristDesign) -> str:
+    """``urdf/README.md`` with its generated table replaced by the design's.
+
+    Args:
+        current: The README as it is.
+        design: The design parameters.
+
+    Returns:
+        The README text with a fresh table between the markers.
+    """
+    head, _, rest = current.partition(_BEGIN)
+    _, _, tail = rest.partition(_END)
+    return f"{head}{_BEGIN}\n{inertial_table(design)}\n{_END}{tail}"
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Write (or check) the committed URDF of the default design.
+
+    Args:
+        argv: Command-line arguments; ``--check`` exits 1 if the file is stale.
+
+    Returns:
+        Process exit code.
+    """
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0] if __doc__ else None)
+    parser.add_argument("--check", action="store_true", help="exit 1 if the committed URDF is out of date")
+    parser.add_argument("--out", type=Path, default=DEFAULT_URDF_PATH, help="output path")
+    args = parser.parse_args(argv)
+    design = default_design()
+    outputs = {args.out: urdf_text(design)}
+    if URDF_README_PATH.exists():
+        outputs[URDF_README_PATH] = readme_text(URDF_README_PATH.read_text(), design)
+    if args.check:
+        stale = [p for p, text in outputs.items() if not p.exists() or p.read_text() != text]
+        for p in stale:
+            print(f"{p} is out of date: run `wristdyn urdf`", file=sys.stderr)
+        return 1 if stale else 0
+    for p, text in outputs.items():
+        p.parent.mkdir(parents=True, exist_ok=True)
+        p.write_text(text)
+        print(f"wrote {p}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

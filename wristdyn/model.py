@@ -1,0 +1,441 @@
+"""The wrist's rigid-body model in joint space, through Pinocchio.
+
+``q = (α, β, γ)`` are three angles [rad]: pitch about x0, side swing about the
+rotated y, roll about the tool axis. Pinocchio represents the continuous roll joint
+by (cos γ, sin γ); the conversion happens inside. Velocities and accelerations are
+the joint rates (α̇, β̇, γ̇) [rad/s] and (α̈, β̈, γ̈) [rad/s^2].
+
+The equation of motion is ERRATA E11's corrected eq. (19)::
+
+    M(q)·q̈ + C(q, q̇)·q̇ + G(q) + τ_c(q̇) = τ + Jᵀ(q)·F_tool
+
+with τ_c = joint_damping·q̇ and J the tool Jacobian at P.
+"""
+
+from __future__ import annotations
+
+import math
+import xml.etree.ElementTree as ET
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from .description import DEFAULT_URDF_PATH
+from .errors import InputShapeError, JointLimitError, NonFiniteError, ParameterError, URDFError
+from .geometry import JOINT_NAMES, WristGeometry, geometry_from_model
+from .urdf_check import Finding, validate_urdf_text
+
+STANDARD_GRAVITY = 9.80665
+"""Standard acceleration of gravity [m/s^2]."""
+
+ArrayLike = Sequence[float] | np.ndarray
+
+
+@dataclass(frozen=True)
+class CylinderInertia:
+    """Own bodies of a hydraulic cylinder, from the URDF's wristdyn extension.
+
+    Attributes:
+        name: ``"pitch"`` or ``"swing"``.
+        base_pivot: Frame of the barrel's pivot (``O1`` or ``O5``).
+        rod_pivot: Frame of the rod end's pivot (``O3`` or ``O6``).
+        barrel_mass: [kg]. barrel_com: distance from base pivot along the axis [m].
+        barrel_inertia: transverse, about its centre of mass [kg.m^2].
+        rod_mass: [kg]. rod_com: distance from the rod-end pivot along the axis [m].
+        rod_inertia: transverse, about its centre of mass [kg.m^2].
+        barrel_radius: Visual radius [m]. rod_radius: Visual radius [m].
+    """
+
+    name: str
+    base_pivot: str
+    rod_pivot: str
+    barrel_mass: float
+    barrel_com: float
+    barrel_inertia: float
+    rod_mass: float
+    rod_com: float
+    rod_inertia: float
+    barrel_radius: float
+    rod_radius: float
+
+
+def _vector(name: str, value: ArrayLike, size: int) -> np.ndarray:
+    """Validate a vector argument: shape (size,), finite."""
+    arr = np.asarray(value, dtype=float)
+    if arr.shape != (size,):
+        raise InputShapeError(name, arr.shape, f"({size},)")
+    if not np.all(np.isfinite(arr)):
+        raise NonFiniteError(name, arr)
+    return arr
+
+
+def _parse_extension(text: str) -> tuple[dict[str, float], dict[str, CylinderInertia]]:
+    """Read armatures and cylinder bodies from the URDF's <wristdyn> block."""
+    root = ET.fromstring(text)
+    armature: dict[str, float] = {}
+    cylinders: dict[str, CylinderInertia] = {}
+    ext = root.find("wristdyn")
+    if ext is None:
+        return armature, cylinders
+    for el in ext.findall("armature"):
+        armature[str(el.get("joint"))] = float(el.get("value", "0"))
+    for el in ext.findall("cylinder"):
+        barrel, rod = el.find("barrel"), el.find("rod")
+        assert barrel is not None and rod is not None  # guaranteed by the checker
+        name = str(el.get("name"))
+        cylinders[name] = CylinderInertia(
+            name=name,
+            base_pivot=str(el.get("base_pivot")),
+            rod_pivot=str(el.get("rod_pivot")),
+            barrel_mass=float(barrel.get("mass", "nan")),
+            barrel_com=float(barrel.get("com", "nan")),
+            barrel_inertia=float(barrel.get("inertia", "nan")),
+            rod_mass=float(rod.get("mass", "nan")),
+            rod_com=float(rod.get("com", "nan")),
+            rod_inertia=float(rod.get("inertia", "nan")),
+            barrel_radius=float(el.get("barrel_radius", "nan")),
+            rod_radius=float(el.get("rod_radius", "nan")),
+        )
+    return armature, cylinders
+
+
+class Wrist:
+    """A 3-DOF hydraulic wrist: Pinocchio model plus the paper's geometry.
+
+    Build one with :func:`load`. All positions are in Σ0 (the URDF root), all
+    angles in radians.
+
+    Attributes:
+        model: The Pinocchio model (nq = 4: α, β, cos γ, sin γ; nv = 3).
+        data: Pinocchio data used by every call (not thread-safe: one Wrist per thread).
+        urdf_path: The URDF the model came from (None if built in memory).
+        geometry: The paper's symbols, measured on the model's pivot frames.
+        cylinders: Own bodies of the pitch and swing cylinders, if the URDF gives them.
+        joint_damping: Viscous joint damping per joint [N.m.s/rad].
+        strict_limits: If True, every call refuses angles outside the joint limits.
+        warnings: Checker warnings for the URDF (suspicious but accepted values).
+    """
+
+    def __init__(
+        self,
+        model: pin.Model,
+        *,
+        urdf_path: Path | None = None,
+        cylinders: dict[str, CylinderInertia] | None = None,
+        joint_damping: float | ArrayLike = 0.0,
+        strict_limits: bool = False,
+        warnings: Sequence[Finding] = (),
+    ) -> None:
+        """Wrap a Pinocchio model of a wrist (no URDF check: see :func:`load`).
+
+        Args:
+            model: Pinocchio model with joints ``pitch``, ``swing``, ``roll`` and the
+                pivot and tool frames.
+            urdf_path: Where the model came from, for reference.
+            cylinders: Own bodies of the cylinders (for the linkage dynamics).
+            joint_damping: Viscous damping per joint [N.m.s/rad] (scalar or (3,)).
+            strict_limits: Refuse angles outside the joint limits in every call.
+            warnings: Checker warnings to keep with the wrist.
+        """
+        self.model = model
+        self.data = model.createData()
+        self.urdf_path = urdf_path
+        self.geometry: WristGeometry = geometry_from_model(model)
+        self.cylinders = dict(cylinders or {})
+        damping = np.broadcast_to(np.asarray(joint_damping, dtype=float), (3,)).copy()
+        if not np.all(np.isfinite(damping)) or np.any(damping < 0.0):
+            raise ParameterError("joint_damping", damping.tolist(), "finite and >= 0 [N.m.s/rad]")
+        self.joint_damping = damping
+        self.strict_limits = strict_limits
+        self.warnings = tuple(warnings)
+        self.tool_frame_id = model.getFrameId("tool")
+        self._frame_ids = {f.name: i for i, f in enumerate(model.frames)}
+        self.lower_limits = np.array([self.geometry.alpha_min, self.geometry.beta_min, -math.inf])
+        """Lower joint limits [rad] (roll is unbounded)."""
+        self.upper_limits = np.array([self.geometry.alpha_max, self.geometry.beta_max, math.inf])
+        """Upper joint limits [rad] (roll is unbounded)."""
+        self._q = pin.neutral(model)
+
+    # --- configuration ---------------------------------------------------------
+    @property
+    def joint_names(self) -> tuple[str, str, str]:
+        """Joint names, proximal to distal."""
+        return JOINT_NAMES
+
+    @property
+    def gravity_vector(self) -> np.ndarray:
+        """Gravity acceleration in Σ0 [m/s^2]."""
+        return np.array(self.model.gravity.linear)
+
+    def check_configuration(self, q: ArrayLike, *, strict: bool | None = None) -> np.ndarray:
+        """Validate joint angles.
+
+        Args:
+            q: Joint angles (α, β, γ) [rad].
+            strict: Refuse angles outside the joint limits (default: the wrist's
+                ``strict_limits``).
+
+        Returns:
+            q as a float array of shape (3,).
+
+        Raises:
+            InputShapeError: If q is not of shape (3,).
+            NonFiniteError: If q contains NaN or inf.
+            JointLimitError: If strict and α or β is outside its limits.
+        """
+        arr = _vector("q", q, 3)
+        if self.strict_limits if strict is None else strict:
+            for i, (name, unit) in enumerate((("alpha", "rad"), ("beta", "rad"))):
+                if not self.lower_limits[i] <= arr[i] <= self.upper_limits[i]:
+                    raise JointLimitError(name, float(arr[i]), float(self.lower_limits[i]),
+                                          float(self.upper_limits[i]), unit)
+        return arr
+
+    def pinocchio_configuration(self, q: ArrayLike) -> np.ndarray:
+        """Pinocchio configuration (α, β, cos γ, sin γ) of joint angles q [rad]."""
+        arr = self.check_configuration(q)
+        return np.array([arr[0], arr[1], math.cos(arr[2]), math.sin(arr[2])])
+
+    def joint_angles(self, q_pinocchio: ArrayLike) -> np.ndarray:
+        """Joint angles (α, β, γ) [rad] of a Pinocchio configuration (nq = 4)."""
+        arr = _vector("q_pinocchio", q_pinocchio, 4)
+        return np.array([arr[0], arr[1], math.atan2(arr[3], arr[2])])
+
+    def _config(self, q: ArrayLike) -> np.ndarray:
+        arr = self.check_configuration(q)
+        qp = self._q
+        qp[0] = arr[0]
+        qp[1] = arr[1]
+        qp[2] = math.cos(arr[2])
+        qp[3] = math.sin(arr[2])
+        return qp
+
+    # --- kinematics ------------------------------------------------------------
+    def frame_id(self, name: str) -> int:
+        """Index of a frame by name.
+
+        Raises:
+            KeyError: If the model has no such frame (the message lists them).
+        """
+        try:
+            return self._frame_ids[name]
+        except KeyError:
+            raise KeyError(f"no frame {name!r}; frames: {sorted(self._frame_ids)}") from None
+
+    def base_T_frame(self, name: str, q: ArrayLike) -> np.ndarray:
+        """Homogeneous transform of a frame in Σ0 (4, 4) [m]."""
+        fid = self.frame_id(name)
+        pin.forwardKinematics(self.model, self.data, self._config(q))
+        return pin.updateFramePlacement(self.model, self.data, fid).homogeneous.copy()
+
+    def frame_position(self, name: str, q: ArrayLike) -> np.ndarray:
+        """Position of a frame's origin in Σ0 (3,) [m].
+
+        Args:
+            name: Frame name, e.g. ``"O3"`` or ``"tool"``.
+            q: Joint angles (α, β, γ) [rad].
+        """
+        fid = self.frame_id(name)
+        pin.forwardKinematics(self.model, self.data, self._config(q))
+        return pin.updateFramePlacement(self.model, self.data, fid).translation.copy()
+
+    def tool_position(self, q: ArrayLike) -> np.ndarray:
+        """Tool point P in Σ0 (3,) [m] (eq. 2 for this model's l0).
+
+        Args:
+            q: Joint angles (α, β, γ) [rad].
+        """
+        pin.forwardKinematics(self.model, self.data, self._config(q))
+        return pin.updateFramePlacement(self.model, self.data, self.tool_frame_id).translation.copy()
+
+    def base_T_tool(self, q: ArrayLike) -> np.ndarray:
+        """Homogeneous transform of the tool frame in Σ0 (4, 4) [m]."""
+        return self.base_T_frame("tool", q)
+
+    def tool_jacobian(self, q: ArrayLike) -> np.ndarray:
+        """Jacobian of the tool frame at P, axes of Σ0 (6, 3).
+
+        Rows 0–2 map q̇ [rad/s] to P's linear velocity [m/s]; rows 3–5 to the tool's
+        angular velocity [rad/s].
+
+        Args:
+            q: Joint angles (α, β, γ) [rad].
+        """
+        return pin.computeFrameJacobian(
+            self.model, self.data, self._config(q), self.tool_frame_id, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+        ).copy()
+
+    # --- dynamics --------------------------------------------------------------
+    def mass_matrix(self, q: ArrayLike) -> np.ndarray:
+        """Joint-space inertia matrix M(q) (3, 3) [kg.m^2], armature included.
+
+        Args:
+            q: Joint angles (α, β, γ) [rad].
+        """
+        m = pin.crba(self.model, self.data, self._config(q))
+        return np.triu(m) + np.triu(m, 1).T
+
+    def coriolis_matrix(self, q: ArrayLike, qd: ArrayLike) -> np.ndarray:
+        """Coriolis/centrifugal matrix C(q, q̇) (3, 3) [N.m.s/rad], with Ṁ − 2C skew.
+
+        Args:
+            q: Joint angles [rad].
+            qd: Joint rates [rad/s].
+        """
+        v = _vector("qd", qd, 3)
+        return pin.computeCoriolisMatrix(self.model, self.data, self._config(q), v).copy()
+
+    def gravity(self, q: ArrayLike) -> np.ndarray:
+        """Generalized gravity G(q) (3,) [N.m]: the torque that holds the wrist still.
+
+        Args:
+            q: Joint angles [rad].
+        """
+        return pin.computeGeneralizedGravity(self.model, self.data, self._config(q)).copy()
+
+    def external_torque(self, q: ArrayLike, f_tool: ArrayLike | None) -> np.ndarray:
+        """Joint torques Jᵀ·F of a load at the tool point (3,) [N.m].
+
+        Args:
+            q: Joint angles [rad].
+            f_tool: Force (3,) [N] or wrench (6,) = [force [N], moment about P
+                [N.m]] in Σ0 axes, acting on the wrist; None for no load.
+        """
+        if f_tool is None:
+            return np.zeros(3)
+        f = np.asarray(f_tool, dtype=float)
+        if f.shape not in {(3,), (6,)}:
+            raise InputShapeError("f_tool", f.shape, "(3,) force or (6,) wrench")
+        if not np.all(np.isfinite(f)):
+            raise NonFiniteError("f_tool", f)
+        jac = self.tool_jacobian(q)
+        return jac[:3].T @ f if f.shape == (3,) else jac.T @ f
+
+    def inverse_dynamics(
+        self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, f_tool: ArrayLike | None = None
+    ) -> np.ndarray:
+        """Joint torques τ that produce q̈ (eq. 19 solved for τ) (3,) [N.m].
+
+        τ = M·q̈ + C·q̇ + G + τ_c − Jᵀ·F_tool.
+
+        Args:
+            q: Joint angles [rad].
+            qd: Joint rates [rad/s].
+            qdd: Joint accelerations [rad/s^2].
+            f_tool: Load at P acting on the wrist (see :meth:`external_torque`).
+        """
+        v = _vector("qd", qd, 3)
+        a = _vector("qdd", qdd, 3)
+        tau = pin.rnea(self.model, self.data, self._config(q), v, a).copy()
+        tau += self.joint_damping * v
+        if f_tool is not None:
+            tau -= self.external_torque(q, f_tool)
+        return tau
+
+    def forward_dynamics(
+        self, q: ArrayLike, qd: ArrayLike, tau: ArrayLike, f_tool: ArrayLike | None = None
+    ) -> np.ndarray:
+        """Joint accelerations q̈ under torques τ (eq. 19 solved for q̈) (3,) [rad/s^2].
+
+        Args:
+            q: Joint angles [rad].
+            qd: Joint rates [rad/s].
+            tau: Joint torques [N.m].
+            f_tool: Load at P acting on the wrist (see :meth:`external_torque`).
+        """
+        v = _vector("qd", qd, 3)
+        t = _vector("tau", tau, 3) - self.joint_damping * v
+        if f_tool is not None:
+            t = t + self.external_torque(q, f_tool)
+        return pin.aba(self.model, self.data, self._config(q), v, t).copy()
+
+    def kinetic_energy(self, q: ArrayLike, qd: ArrayLike) -> float:
+        """Kinetic energy ½·q̇ᵀ·M·q̇ [J], armature included."""
+        v = _vector("qd", qd, 3)
+        return 0.5 * float(v @ self.mass_matrix(q) @ v)
+
+    def potential_energy(self, q: ArrayLike) -> float:
+        """Gravitational potential energy [J] (zero at Σ0's origin)."""
+        return float(pin.computePotentialEnergy(self.model, self.data, self._config(q)))
+
+    @property
+    def total_mass(self) -> float:
+        """Mass of all moving links [kg] (the base is fixed and excluded)."""
+        return float(sum(self.model.inertias[i].mass for i in range(1, self.model.njoints)))
+
+    def __repr__(self) -> str:
+        g = self.geometry
+        return (
+            f"Wrist(urdf={self.urdf_path}, moving mass={self.total_mass:.3f} kg, l0={g.l0} m, "
+            f"alpha=[{math.degrees(g.alpha_min):.1f}, {math.degrees(g.alpha_max):.1f}] deg, "
+            f"beta=[{math.degrees(g.beta_min):.1f}, {math.degrees(g.beta_max):.1f}] deg)"
+        )
+
+
+def load(
+    urdf_path: str | Path | None = None,
+    *,
+    gravity: ArrayLike = (0.0, 0.0, STANDARD_GRAVITY),
+    joint_damping: float | ArrayLike = 0.0,
+    armature: ArrayLike | None = None,
+    strict_limits: bool = False,
+) -> Wrist:
+    """Load a wrist from its URDF (default: the shipped wrist).
+
+    The URDF is checked first (:func:`wristdyn.urdf_check.check_urdf`); any error
+    raises :class:`~wristdyn.errors.URDFError` naming the element and the value.
+
+    Args:
+        urdf_path: URDF file; None for ``urdf/hydraulic_wrist.urdf``.
+        gravity: Gravity acceleration in Σ0 [m/s^2]; the default follows the paper
+            (ERRATA E10: along +z0, the wrist hanging down). Rotate it to mount the
+            wrist differently.
+        joint_damping: Viscous joint damping [N.m.s/rad], scalar or per joint
+            (default 0: friction belongs to the actuators).
+        armature: Rotor inertia per joint (3,) [kg.m^2]; None takes the URDF's
+            ``<wristdyn><armature>`` entries (the roll motor rotor and CV shaft).
+        strict_limits: Refuse joint angles outside the limits in every call.
+
+    Returns:
+        The wrist.
+
+    Raises:
+        URDFError: If the URDF is malformed or non-physical.
+        GeometryError: If the kinematic structure is not the paper's.
+        ParameterError: If gravity, damping or armature are not physical.
+    """
+    path = Path(urdf_path) if urdf_path is not None else DEFAULT_URDF_PATH
+    try:
+        text = path.read_text()
+    except OSError as exc:
+        raise URDFError(str(path), [f"cannot read the file: {exc}"]) from exc
+    warnings = validate_urdf_text(text, wrist=True, source=str(path))
+    try:
+        model = pin.buildModelFromXML(text)
+    except (RuntimeError, ValueError) as exc:  # pragma: no cover - checker catches what we know
+        raise URDFError(str(path), [f"Pinocchio refused it: {exc}"]) from exc
+    arm_by_joint, cylinders = _parse_extension(text)
+    g = np.asarray(gravity, dtype=float)
+    if g.shape != (3,) or not np.all(np.isfinite(g)):
+        raise ParameterError("gravity", np.asarray(gravity).tolist(), "three finite numbers [m/s^2]")
+    model.gravity = pin.Motion(g, np.zeros(3))
+    if armature is None:
+        arm = np.array([arm_by_joint.get(n, 0.0) for n in JOINT_NAMES])
+    else:
+        arm = np.asarray(armature, dtype=float)
+        if arm.shape != (3,):
+            raise InputShapeError("armature", arm.shape, "(3,)")
+    if not np.all(np.isfinite(arm)) or np.any(arm < 0.0):
+        raise ParameterError("armature", arm.tolist(), "finite and >= 0 [kg.m^2]")
+    model.armature = arm
+    return Wrist(
+        model,
+        urdf_path=path,
+        cylinders=cylinders,
+        joint_damping=joint_damping,
+        strict_limits=strict_limits,
+        warnings=warnings,
+    )
