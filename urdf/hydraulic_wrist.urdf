@@ -249,12 +249,12 @@
   <wristdyn>
     <armature joint="roll" value="0.00025"/>
     <cylinder name="pitch" base_pivot="O1" rod_pivot="O3" barrel_radius="0.03" rod_radius="0.011">
-      <barrel mass="2.2" com="0.07" inertia="0.0045"/>
-      <rod mass="0.9" com="0.06" inertia="0.0014"/>
+      <barrel mass="2.2" com="0.07" inertia="0.0045" axial_inertia="0.00143"/>
+      <rod mass="0.9" com="0.06" inertia="0.0014" axial_inertia="5.4e-05"/>
     </cylinder>
     <cylinder name="swing" base_pivot="O5" rod_pivot="O6" barrel_radius="0.03" rod_radius="0.011">
-      <barrel mass="2.2" com="0.07" inertia="0.0045"/>
-      <rod mass="0.9" com="0.06" inertia="0.0014"/>
+      <barrel mass="2.2" com="0.07" inertia="0.0045" axial_inertia="0.00143"/>
+      <rod mass="0.9" com="0.06" inertia="0.0014" axial_inertia="5.4e-05"/>
     </cylinder>
   </wristdyn>
 </robot>

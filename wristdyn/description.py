@@ -187,11 +187,13 @@ class CylinderBodies:
         barrel_com: Barrel centre of mass from the base pivot along the axis [m].
         barrel_inertia: Barrel moment of inertia about its centre of mass,
             transverse to the axis [kg.m^2].
+        barrel_axial_inertia: Barrel moment of inertia about its own axis [kg.m^2].
         rod_mass: Rod and piston mass [kg].
         rod_com: Rod centre of mass from the rod-end pivot along the axis, towards
             the base pivot [m].
         rod_inertia: Rod moment of inertia about its centre of mass, transverse to
             the axis [kg.m^2].
+        rod_axial_inertia: Rod moment of inertia about its own axis [kg.m^2].
         barrel_radius: Outer barrel radius, for visuals [m].
         rod_radius: Rod radius, for visuals [m].
     """
@@ -199,9 +201,11 @@ class CylinderBodies:
     barrel_mass: float
     barrel_com: float
     barrel_inertia: float
+    barrel_axial_inertia: float
     rod_mass: float
     rod_com: float
     rod_inertia: float
+    rod_axial_inertia: float
     barrel_radius: float
     rod_radius: float
 
@@ -383,12 +387,14 @@ def default_design() -> WristDesign:
         Solid("locating_key", "box", (0.025, 0.015, 0.012), (0.045, 0.01, 0.279)),
     )
     pitch_cyl = CylinderBodies(
-        barrel_mass=2.2, barrel_com=0.07, barrel_inertia=4.5e-3, rod_mass=0.9, rod_com=0.06,
-        rod_inertia=1.4e-3, barrel_radius=0.03, rod_radius=0.011,
+        barrel_mass=2.2, barrel_com=0.07, barrel_inertia=4.5e-3, barrel_axial_inertia=1.43e-3,
+        rod_mass=0.9, rod_com=0.06, rod_inertia=1.4e-3, rod_axial_inertia=5.4e-5,
+        barrel_radius=0.03, rod_radius=0.011,
     )
     swing_cyl = CylinderBodies(
-        barrel_mass=2.2, barrel_com=0.07, barrel_inertia=4.5e-3, rod_mass=0.9, rod_com=0.06,
-        rod_inertia=1.4e-3, barrel_radius=0.03, rod_radius=0.011,
+        barrel_mass=2.2, barrel_com=0.07, barrel_inertia=4.5e-3, barrel_axial_inertia=1.43e-3,
+        rod_mass=0.9, rod_com=0.06, rod_inertia=1.4e-3, rod_axial_inertia=5.4e-5,
+        barrel_radius=0.03, rod_radius=0.011,
     )
     return replace(
         design,
@@ -483,8 +489,10 @@ def _cylinder_xml(name: str, base_pivot: str, rod_pivot: str, c: CylinderBodies)
     return [
         f'    <cylinder name="{name}" base_pivot="{base_pivot}" rod_pivot="{rod_pivot}"'
         f' barrel_radius="{_f(c.barrel_radius)}" rod_radius="{_f(c.rod_radius)}">',
-        f'      <barrel mass="{_f(c.barrel_mass)}" com="{_f(c.barrel_com)}" inertia="{_f(c.barrel_inertia)}"/>',
-        f'      <rod mass="{_f(c.rod_mass)}" com="{_f(c.rod_com)}" inertia="{_f(c.rod_inertia)}"/>',
+        f'      <barrel mass="{_f(c.barrel_mass)}" com="{_f(c.barrel_com)}" inertia="{_f(c.barrel_inertia)}"'
+        f' axial_inertia="{_f(c.barrel_axial_inertia)}"/>',
+        f'      <rod mass="{_f(c.rod_mass)}" com="{_f(c.rod_com)}" inertia="{_f(c.rod_inertia)}"'
+        f' axial_inertia="{_f(c.rod_axial_inertia)}"/>',
         "    </cylinder>",
     ]
 

@@ -17,7 +17,6 @@ from __future__ import annotations
 import math
 import xml.etree.ElementTree as ET
 from collections.abc import Sequence
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -25,41 +24,15 @@ import pinocchio as pin
 
 from .description import DEFAULT_URDF_PATH
 from .errors import InputShapeError, JointLimitError, NonFiniteError, ParameterError, URDFError
+from .cylinder_bodies import CylinderBodiesModel, CylinderInertia
 from .geometry import JOINT_NAMES, WristGeometry, geometry_from_model
+from .linkage import Linkages
 from .urdf_check import Finding, validate_urdf_text
 
 STANDARD_GRAVITY = 9.80665
 """Standard acceleration of gravity [m/s^2]."""
 
 ArrayLike = Sequence[float] | np.ndarray
-
-
-@dataclass(frozen=True)
-class CylinderInertia:
-    """Own bodies of a hydraulic cylinder, from the URDF's wristdyn extension.
-
-    Attributes:
-        name: ``"pitch"`` or ``"swing"``.
-        base_pivot: Frame of the barrel's pivot (``O1`` or ``O5``).
-        rod_pivot: Frame of the rod end's pivot (``O3`` or ``O6``).
-        barrel_mass: [kg]. barrel_com: distance from base pivot along the axis [m].
-        barrel_inertia: transverse, about its centre of mass [kg.m^2].
-        rod_mass: [kg]. rod_com: distance from the rod-end pivot along the axis [m].
-        rod_inertia: transverse, about its centre of mass [kg.m^2].
-        barrel_radius: Visual radius [m]. rod_radius: Visual radius [m].
-    """
-
-    name: str
-    base_pivot: str
-    rod_pivot: str
-    barrel_mass: float
-    barrel_com: float
-    barrel_inertia: float
-    rod_mass: float
-    rod_com: float
-    rod_inertia: float
-    barrel_radius: float
-    rod_radius: float
 
 
 def _vector(name: str, value: ArrayLike, size: int) -> np.ndarray:
@@ -93,9 +66,11 @@ def _parse_extension(text: str) -> tuple[dict[str, float], dict[str, CylinderIne
             barrel_mass=float(barrel.get("mass", "nan")),
             barrel_com=float(barrel.get("com", "nan")),
             barrel_inertia=float(barrel.get("inertia", "nan")),
+            barrel_axial_inertia=float(barrel.get("axial_inertia", "0")),
             rod_mass=float(rod.get("mass", "nan")),
             rod_com=float(rod.get("com", "nan")),
             rod_inertia=float(rod.get("inertia", "nan")),
+            rod_axial_inertia=float(rod.get("axial_inertia", "0")),
             barrel_radius=float(el.get("barrel_radius", "nan")),
             rod_radius=float(el.get("rod_radius", "nan")),
         )
@@ -113,6 +88,7 @@ class Wrist:
         data: Pinocchio data used by every call (not thread-safe: one Wrist per thread).
         urdf_path: The URDF the model came from (None if built in memory).
         geometry: The paper's symbols, measured on the model's pivot frames.
+        linkage: The pitch and swing cylinder linkages (``linkage.pitch``, ``linkage.swing``).
         cylinders: Own bodies of the pitch and swing cylinders, if the URDF gives them.
         joint_damping: Viscous joint damping per joint [N.m.s/rad].
         strict_limits: If True, every call refuses angles outside the joint limits.
@@ -144,7 +120,13 @@ class Wrist:
         self.data = model.createData()
         self.urdf_path = urdf_path
         self.geometry: WristGeometry = geometry_from_model(model)
+        self.linkage = Linkages.from_geometry(self.geometry)
         self.cylinders = dict(cylinders or {})
+        self._cylinder_bodies: CylinderBodiesModel | None = (
+            CylinderBodiesModel(model, self.linkage, self.cylinders)
+            if all(n in self.cylinders for n in ("pitch", "swing"))
+            else None
+        )
         damping = np.broadcast_to(np.asarray(joint_damping, dtype=float), (3,)).copy()
         if not np.all(np.isfinite(damping)) or np.any(damping < 0.0):
             raise ParameterError("joint_damping", damping.tolist(), "finite and >= 0 [N.m.s/rad]")
@@ -360,6 +342,207 @@ class Wrist:
     def potential_energy(self, q: ArrayLike) -> float:
         """Gravitational potential energy [J] (zero at Σ0's origin)."""
         return float(pin.computePotentialEnergy(self.model, self.data, self._config(q)))
+
+    # --- actuator space s = (x1, x2, θm) ----------------------------------------
+    def check_actuator(self, s: ArrayLike, *, clip: bool = False) -> np.ndarray:
+        """Validate actuator coordinates (x1 [m], x2 [m], θm [rad]).
+
+        Args:
+            s: Actuator coordinates.
+            clip: Clip the strokes into their ranges instead of raising.
+
+        Returns:
+            s as a float array (3,), strokes clipped if asked.
+
+        Raises:
+            InputShapeError, NonFiniteError: On a wrong shape or NaN/inf.
+            StrokeRangeError: If a stroke is outside [0, S] and clip is False.
+        """
+        arr = _vector("s", s, 3).copy()
+        arr[0] = self.linkage.pitch._strokes(arr[0], clip)
+        arr[1] = self.linkage.swing._strokes(arr[1], clip)
+        return arr
+
+    def actuator_from_joint(self, q: ArrayLike, *, clip: bool = False) -> np.ndarray:
+        """Actuator coordinates s = (x1, x2, θm) of joint angles q; θm = γ (CV joint).
+
+        Args:
+            q: Joint angles (α, β, γ) [rad], α and β within the joint limits.
+            clip: Clip α and β into their limits instead of raising.
+
+        Returns:
+            s: (x1 [m], x2 [m], θm [rad]).
+        """
+        arr = _vector("q", q, 3)
+        return np.array([self.linkage.pitch.stroke(float(arr[0]), clip=clip),
+                         self.linkage.swing.stroke(float(arr[1]), clip=clip), arr[2]])
+
+    def joint_from_actuator(self, s: ArrayLike, *, clip: bool = False) -> np.ndarray:
+        """Joint angles q = (α, β, γ) [rad] of actuator coordinates s (eqs. 3, 4 with E4).
+
+        Args:
+            s: (x1 [m], x2 [m], θm [rad]), strokes within [0, S].
+            clip: Clip the strokes instead of raising.
+        """
+        arr = self.check_actuator(s, clip=clip)
+        return np.array([self.linkage.pitch.angle(float(arr[0])), self.linkage.swing.angle(float(arr[1])), arr[2]])
+
+    def actuator_ratio(self, s: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+        """Diagonals of D = dq/ds and of dD/ds at s.
+
+        Args:
+            s: Actuator coordinates (x1 [m], x2 [m], θm [rad]).
+
+        Returns:
+            (D (3,) = (D1 [rad/m], D2 [rad/m], 1), dD/ds (3,) [rad/m^2]).
+        """
+        arr = self.check_actuator(s)
+        _, d1, dd1 = self.linkage.pitch.derivatives(float(arr[0]))
+        _, d2, dd2 = self.linkage.swing.derivatives(float(arr[1]))
+        return np.array([float(d1), float(d2), 1.0]), np.array([float(dd1), float(dd2), 0.0])
+
+    def joint_velocity_from_actuator(self, s: ArrayLike, sd: ArrayLike) -> np.ndarray:
+        """q̇ = D·ṡ [rad/s].
+
+        Args:
+            s: Actuator coordinates [m, m, rad].
+            sd: Actuator rates (ẋ1 [m/s], ẋ2 [m/s], θ̇m [rad/s]).
+        """
+        d, _ = self.actuator_ratio(s)
+        return d * _vector("sd", sd, 3)
+
+    def actuator_velocity_from_joint(self, q: ArrayLike, qd: ArrayLike) -> np.ndarray:
+        """ṡ = D⁻¹·q̇ [m/s, m/s, rad/s].
+
+        Args:
+            q: Joint angles [rad] within the limits.
+            qd: Joint rates [rad/s].
+        """
+        d, _ = self.actuator_ratio(self.actuator_from_joint(q))
+        return _vector("qd", qd, 3) / d
+
+    def joint_acceleration_from_actuator(self, s: ArrayLike, sd: ArrayLike, sdd: ArrayLike) -> np.ndarray:
+        """q̈ = D·s̈ + Ḋ·ṡ [rad/s^2], with Ḋ = dD/ds·ṡ.
+
+        Args:
+            s: Actuator coordinates [m, m, rad].
+            sd: Actuator rates [m/s, m/s, rad/s].
+            sdd: Actuator accelerations [m/s^2, m/s^2, rad/s^2].
+        """
+        d, dd = self.actuator_ratio(s)
+        v = _vector("sd", sd, 3)
+        return d * _vector("sdd", sdd, 3) + dd * v * v
+
+    def actuator_acceleration_from_joint(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> np.ndarray:
+        """s̈ = D⁻¹·(q̈ − Ḋ·ṡ) [m/s^2, m/s^2, rad/s^2].
+
+        Args:
+            q: Joint angles [rad] within the limits.
+            qd: Joint rates [rad/s].
+            qdd: Joint accelerations [rad/s^2].
+        """
+        s = self.actuator_from_joint(q)
+        d, dd = self.actuator_ratio(s)
+        sd = _vector("qd", qd, 3) / d
+        return (_vector("qdd", qdd, 3) - dd * sd * sd) / d
+
+    def stroke_jacobian(self, x: ArrayLike) -> np.ndarray:
+        """Eq. (8) with E7: P's linear velocity per unit rod speed (3, 2) [m/m].
+
+        Args:
+            x: Strokes (x1, x2) [m] within their ranges.
+        """
+        arr = _vector("x", x, 2)
+        return self.linkage.stroke_jacobian(arr, self.geometry.l0)
+
+    def actuator_dynamics(
+        self, s: ArrayLike, sd: ArrayLike, cylinder_inertia: bool = True
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Equations of motion in actuator space: M_s·s̈ + C_s·ṡ + G_s = F.
+
+        F = Dᵀ·τ are the rod forces [N] and the motor torque [N.m] (virtual work:
+        Fᵀ·ṡ = τᵀ·q̇). Joint damping, if any, adds Dᵀ·B·D·ṡ (see
+        :meth:`actuator_forces`).
+
+        Args:
+            s: Actuator coordinates (x1 [m], x2 [m], θm [rad]).
+            sd: Actuator rates (ẋ1 [m/s], ẋ2 [m/s], θ̇m [rad/s]).
+            cylinder_inertia: Include the barrels' and rods' own inertia and weight
+                (the closed chain, exactly); False gives exactly the URDF tree's
+                terms M_s = Dᵀ·M·D, C_s = Dᵀ·(M·Ḋ + C·D), G_s = Dᵀ·G.
+
+        Returns:
+            (M_s (3, 3), C_s (3, 3), G_s (3,)).
+
+        Raises:
+            WristdynError: If cylinder_inertia is asked for and the URDF has no
+                cylinder bodies.
+        """
+        arr = self.check_actuator(s)
+        v = _vector("sd", sd, 3)
+        if cylinder_inertia:
+            if self._cylinder_bodies is None:
+                raise ParameterError("cylinder_inertia", True, "False: this URDF has no <wristdyn><cylinder> data")
+            return self._cylinder_bodies.dynamics(arr, v)
+        d, dd = self.actuator_ratio(arr)
+        q = self.joint_from_actuator(arr)
+        qd = d * v
+        m = self.mass_matrix(q)
+        c = self.coriolis_matrix(q, qd)
+        g = self.gravity(q)
+        d_dot = dd * v
+        m_s = d[:, None] * m * d[None, :]
+        c_s = d[:, None] * (m * d_dot[None, :] + c * d[None, :])
+        return m_s, c_s, d * g
+
+    def actuator_forces(
+        self, s: ArrayLike, sd: ArrayLike, sdd: ArrayLike, f_tool: ArrayLike | None = None,
+        cylinder_inertia: bool = True,
+    ) -> np.ndarray:
+        """Rod forces [N] and motor torque [N.m] that produce s̈.
+
+        F = M_s·s̈ + C_s·ṡ + G_s + Dᵀ·B·D·ṡ − Dᵀ·Jᵀ·F_tool.
+
+        Args:
+            s: Actuator coordinates [m, m, rad].
+            sd: Actuator rates [m/s, m/s, rad/s].
+            sdd: Actuator accelerations [m/s^2, m/s^2, rad/s^2].
+            f_tool: Load at P acting on the wrist (see :meth:`external_torque`).
+            cylinder_inertia: Include the cylinders' own bodies.
+        """
+        m_s, c_s, g_s = self.actuator_dynamics(s, sd, cylinder_inertia)
+        v = _vector("sd", sd, 3)
+        d, _ = self.actuator_ratio(s)
+        f = m_s @ _vector("sdd", sdd, 3) + c_s @ v + g_s + d * self.joint_damping * d * v
+        if f_tool is not None:
+            f -= d * self.external_torque(self.joint_from_actuator(s), f_tool)
+        return f
+
+    def actuator_acceleration(
+        self, s: ArrayLike, sd: ArrayLike, forces: ArrayLike, f_tool: ArrayLike | None = None,
+        cylinder_inertia: bool = True,
+    ) -> np.ndarray:
+        """s̈ under rod forces [N] and motor torque [N.m] (inverse of :meth:`actuator_forces`).
+
+        Args:
+            s: Actuator coordinates [m, m, rad].
+            sd: Actuator rates [m/s, m/s, rad/s].
+            forces: (F1 [N], F2 [N], τm [N.m]).
+            f_tool: Load at P acting on the wrist.
+            cylinder_inertia: Include the cylinders' own bodies.
+        """
+        m_s, c_s, g_s = self.actuator_dynamics(s, sd, cylinder_inertia)
+        v = _vector("sd", sd, 3)
+        d, _ = self.actuator_ratio(s)
+        rhs = _vector("forces", forces, 3) - c_s @ v - g_s - d * self.joint_damping * d * v
+        if f_tool is not None:
+            rhs += d * self.external_torque(self.joint_from_actuator(s), f_tool)
+        return np.linalg.solve(m_s, rhs)
+
+    @property
+    def cylinder_bodies(self) -> CylinderBodiesModel | None:
+        """The augmented tree with the cylinders' own bodies (None if the URDF has none)."""
+        return self._cylinder_bodies
 
     @property
     def total_mass(self) -> float:

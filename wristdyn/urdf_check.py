@@ -308,10 +308,23 @@ def _check_wrist(chk: _Checker, root: ET.Element, links: dict[str, ET.Element], 
             if el is None:
                 chk.add("error", where, part, "missing", f"needs a <{part} mass com inertia/>")
                 continue
-            for attr, valid in (("mass", "> 0 [kg]"), ("com", ">= 0 [m]"), ("inertia", ">= 0 [kg.m^2]")):
+            for attr, valid in (("mass", "> 0 [kg]"), ("com", ">= 0 [m]"), ("inertia", "> 0 [kg.m^2]")):
                 value = chk.number(el, attr, where, f"{part}/{attr}")
-                if value is not None and (value < 0.0 or (attr == "mass" and value == 0.0)):
+                if value is not None and (value < 0.0 or (attr in {"mass", "inertia"} and value == 0.0)):
                     chk.add("error", where, f"{part}/{attr}", value, f"must be {valid}")
+            if el.get("axial_inertia") is not None:
+                axial = chk.number(el, "axial_inertia", where, f"{part}/axial_inertia")
+                transverse = _float_or_none(el.get("inertia"))
+                if axial is not None and (axial < 0.0 or (transverse is not None and axial > 2.0 * transverse)):
+                    chk.add("error", where, f"{part}/axial_inertia", axial,
+                            "must be in [0, 2 x transverse inertia] (triangle inequality) [kg.m^2]")
+
+
+def _float_or_none(text: str | None) -> float | None:
+    try:
+        return float(text) if text is not None else None
+    except ValueError:
+        return None
 
 
 def check_urdf(path: str | Path, *, wrist: bool = False) -> list[Finding]:

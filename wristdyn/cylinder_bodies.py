@@ -1,0 +1,269 @@
+"""The cylinders' own bodies: an augmented Pinocchio tree and its stroke-space projection.
+
+Each cylinder is two bodies: a barrel pinned at its base pivot (O1 on the base, O5
+on the pitch component), turning about the linkage plane's normal, and a rod
+sliding in it whose end is the rod pivot (O3, O6). Added to the wrist's tree they
+give a 7-DOF augmented model with coordinates::
+
+    y = (α, β, γ, ψ1, x1, ψ2, x2)     (Pinocchio: α, β, cos γ, sin γ, ψ1, x1, ψ2, x2)
+
+where ψi is the barrel's swing about its pivot and xi the rod's extension. The loop
+closes at the rod pivots; there, every coordinate is a closed-form function of one
+actuator coordinate of s = (x1, x2, θm): α(x1), ψ1(x1) = σ1·(χ1(x1) − χ1(0)), β(x2),
+ψ2(x2), γ = θm, with χ the triangle's angle at the barrel pivot. So ẏ = S(s)·ṡ and
+ÿ = S·s̈ + Ṡ·ṡ with a sparse S, and the reduced dynamics of the closed chain are
+Pinocchio's own terms projected::
+
+    M_s = Sᵀ·M_y·S,   C_s = Sᵀ·(M_y·Ṡ + C_y·S),   G_s = Sᵀ·G_y
+
+Since Ṁ_y − 2·C_y is skew-symmetric, so is Ṁ_s − 2·C_s. :mod:`wristdyn.closed_chain`
+closes the same tree with Pinocchio loop constraints to verify this map.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from .errors import GeometryError
+from .geometry import signed_angle
+from .linkage import Linkages, TriangleLinkage
+
+CYLINDER_NAMES = ("pitch", "swing")
+
+
+@dataclass(frozen=True)
+class CylinderInertia:
+    """Own bodies of a hydraulic cylinder, from the URDF's wristdyn extension.
+
+    Attributes:
+        name: ``"pitch"`` or ``"swing"``.
+        base_pivot: Frame of the barrel's pivot (``O1`` or ``O5``).
+        rod_pivot: Frame of the rod end's pivot (``O3`` or ``O6``).
+        barrel_mass: Barrel mass [kg].
+        barrel_com: Barrel centre of mass from the base pivot along the axis [m].
+        barrel_inertia: Transverse, about the barrel's centre of mass [kg.m^2].
+        barrel_axial_inertia: About the cylinder axis [kg.m^2].
+        rod_mass: Rod and piston mass [kg].
+        rod_com: Rod centre of mass from the rod-end pivot along the axis [m].
+        rod_inertia: Transverse, about the rod's centre of mass [kg.m^2].
+        rod_axial_inertia: About the cylinder axis [kg.m^2].
+        barrel_radius: Visual radius [m].
+        rod_radius: Visual radius [m].
+    """
+
+    name: str
+    base_pivot: str
+    rod_pivot: str
+    barrel_mass: float
+    barrel_com: float
+    barrel_inertia: float
+    barrel_axial_inertia: float
+    rod_mass: float
+    rod_com: float
+    rod_inertia: float
+    rod_axial_inertia: float
+    barrel_radius: float
+    rod_radius: float
+
+    def barrel_spatial_inertia(self) -> pin.Inertia:
+        """Barrel inertia in its joint frame (x along the cylinder axis, origin at the base pivot)."""
+        return pin.Inertia(
+            self.barrel_mass,
+            np.array([self.barrel_com, 0.0, 0.0]),
+            np.diag([self.barrel_axial_inertia, self.barrel_inertia, self.barrel_inertia]),
+        )
+
+    def rod_spatial_inertia(self) -> pin.Inertia:
+        """Rod inertia in its joint frame (origin at the rod-end pivot, x along the axis)."""
+        return pin.Inertia(
+            self.rod_mass,
+            np.array([-self.rod_com, 0.0, 0.0]),
+            np.diag([self.rod_axial_inertia, self.rod_inertia, self.rod_inertia]),
+        )
+
+
+@dataclass(frozen=True)
+class CylinderJoint:
+    """Where one cylinder sits in the augmented tree.
+
+    Attributes:
+        name: ``"pitch"`` or ``"swing"``.
+        linkage: Its triangle linkage.
+        barrel_joint: Pinocchio joint id of the barrel's revolute joint.
+        rod_joint: Pinocchio joint id of the rod's prismatic joint.
+        rod_end_frame: Frame id of the rod end (the rod pivot, on the rod).
+        pivot_frame: Frame id of the rod pivot on the wrist (O3 or O6).
+        sign: σ = ±1 with ψ = σ·(χ(x) − χ(0)).
+    """
+
+    name: str
+    linkage: TriangleLinkage
+    barrel_joint: int
+    rod_joint: int
+    rod_end_frame: int
+    pivot_frame: int
+    sign: float
+
+
+def _placement_at(model: pin.Model, q: np.ndarray, frame: str, joint: int) -> np.ndarray:
+    data = model.createData()
+    pin.framesForwardKinematics(model, data, q)
+    return np.asarray(data.oMi[joint].actInv(data.oMf[model.getFrameId(frame)]).translation)
+
+
+class CylinderBodiesModel:
+    """The wrist plus its cylinders' own bodies, projected onto actuator space.
+
+    Attributes:
+        model: The augmented Pinocchio model (nq = 8, nv = 7).
+        data: Its data.
+        joints: One :class:`CylinderJoint` per cylinder, pitch then swing.
+    """
+
+    def __init__(self, wrist_model: pin.Model, linkages: Linkages, cylinders: dict[str, CylinderInertia]) -> None:
+        """Add the barrels and rods to a copy of the wrist's tree.
+
+        Args:
+            wrist_model: The wrist's Pinocchio model (joints pitch, swing, roll).
+            linkages: The wrist's linkages.
+            cylinders: Own bodies of the ``"pitch"`` and ``"swing"`` cylinders.
+
+        Raises:
+            GeometryError: If a cylinder is missing or its pivots do not match the linkage.
+        """
+        missing = [n for n in CYLINDER_NAMES if n not in cylinders]
+        if missing:
+            raise GeometryError(f"no own-body data for cylinder(s) {missing} in the URDF's <wristdyn> block")
+        model = pin.Model(wrist_model)
+        q_wrist = pin.neutral(wrist_model)
+        joints = []
+        # Pinocchio needs every subtree's velocity indices contiguous: the swing
+        # cylinder (carried by the pitch link) goes right after the wrist's joints,
+        # before the pitch cylinder (carried by the base).
+        for name, parent_joint, driven_joint, linkage in (
+            ("swing", 1, 2, linkages.swing),
+            ("pitch", 0, 1, linkages.pitch),
+        ):
+            cyl = cylinders[name]
+            data = wrist_model.createData()
+            pin.forwardKinematics(wrist_model, data, q_wrist)
+            # Plane normal: the driven joint's axis, in the frame of the joint carrying the barrel.
+            jac = pin.computeJointJacobians(wrist_model, data, q_wrist)
+            axis_world = jac[3:, wrist_model.joints[driven_joint].idx_v]
+            normal = data.oMi[parent_joint].rotation.T @ (axis_world / np.linalg.norm(axis_world))
+            q_min = q_wrist.copy()
+            q_min[driven_joint - 1] = linkage.angle_min
+            q_max = q_wrist.copy()
+            q_max[driven_joint - 1] = linkage.angle_max
+            a = _placement_at(wrist_model, q_min, cyl.base_pivot, parent_joint)
+            b_min = _placement_at(wrist_model, q_min, cyl.rod_pivot, parent_joint)
+            b_max = _placement_at(wrist_model, q_max, cyl.rod_pivot, parent_joint)
+            u_min = b_min - a
+            if abs(np.linalg.norm(u_min) - linkage.l) > 1e-9:
+                raise GeometryError(f"{name} cylinder: pivots {cyl.base_pivot}-{cyl.rod_pivot} do not match the linkage")
+            u_min /= np.linalg.norm(u_min)
+            y_axis = np.cross(normal, u_min)
+            rotation = np.column_stack([u_min, y_axis, normal])
+            swing_actual = signed_angle(u_min, b_max - a, normal)
+            chi = linkage.base_angle_derivatives(np.array([0.0, linkage.stroke_max]))[0]
+            swing_chi = float(chi[1] - chi[0])
+            sign = math.copysign(1.0, swing_actual * swing_chi)
+            if abs(swing_actual - sign * swing_chi) > 1e-9:
+                raise GeometryError(f"{name} cylinder: barrel swing {swing_actual} rad does not match the triangle")
+            barrel = model.addJoint(
+                parent_joint, pin.JointModelRZ(), pin.SE3(rotation, a), f"{name}_barrel")
+            model.appendBodyToJoint(barrel, cyl.barrel_spatial_inertia(), pin.SE3.Identity())
+            model.addBodyFrame(f"{name}_barrel", barrel, pin.SE3.Identity(), model.addJointFrame(barrel))
+            rod = model.addJoint(
+                barrel, pin.JointModelPX(), pin.SE3(np.eye(3), np.array([linkage.l, 0.0, 0.0])), f"{name}_rod"
+            )
+            model.appendBodyToJoint(rod, cyl.rod_spatial_inertia(), pin.SE3.Identity())
+            rod_end = model.addBodyFrame(f"{name}_rod_end", rod, pin.SE3.Identity(), model.addJointFrame(rod))
+            model.lowerPositionLimit[model.joints[rod].idx_q] = 0.0
+            model.upperPositionLimit[model.joints[rod].idx_q] = linkage.stroke_max
+            joints.append(
+                CylinderJoint(name, linkage, barrel, rod, rod_end, model.getFrameId(cyl.rod_pivot), sign)
+            )
+        self.model = model
+        self.data = model.createData()
+        self.joints = (joints[1], joints[0])
+        self._chi0 = tuple(float(j.linkage.base_angle_derivatives(0.0)[0]) for j in self.joints)
+        self._y = pin.neutral(model)
+        self._S = np.zeros((model.nv, 3))
+        self._Sdot = np.zeros((model.nv, 3))
+        self._S[2, 2] = 1.0
+        for k, joint in enumerate(self.joints):
+            self._S[model.joints[joint.rod_joint].idx_v, k] = 1.0
+
+    def coordinates(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Augmented configuration and its velocity map at actuator coordinates s.
+
+        Args:
+            s: (x1 [m], x2 [m], θm [rad]), strokes within their ranges.
+
+        Returns:
+            (y (8,) Pinocchio configuration, S (7, 3), the per-coordinate second
+            derivatives (7,) d²y_i/ds_j² of the single s_j each y_i depends on).
+        """
+        pitch, swing = self.joints
+        y, big_s = self._y, self._S
+        second = np.zeros(self.model.nv)
+        for k, (joint, chi0) in enumerate(zip((pitch, swing), self._chi0, strict=True)):
+            x = s[k]
+            angle, ratio, ratio_d = joint.linkage.derivatives(x)
+            chi, dchi, ddchi = joint.linkage.base_angle_derivatives(x)
+            y[k] = float(angle)
+            big_s[k, k] = float(ratio)
+            second[k] = float(ratio_d)
+            iq = self.model.joints[joint.barrel_joint].idx_q
+            iv = self.model.joints[joint.barrel_joint].idx_v
+            y[iq] = joint.sign * (float(chi) - chi0)
+            y[iq + 1] = x
+            big_s[iv, k] = joint.sign * float(dchi)
+            second[iv] = joint.sign * float(ddchi)
+        y[2] = math.cos(s[2])
+        y[3] = math.sin(s[2])
+        return y, big_s, second
+
+    def velocity_map_derivative(self, s: np.ndarray, sd: np.ndarray) -> np.ndarray:
+        """Ṡ(s, ṡ) (7, 3), so that ÿ = S·s̈ + Ṡ·ṡ.
+
+        Args:
+            s: Actuator coordinates [m, m, rad].
+            sd: Actuator rates [m/s, m/s, rad/s].
+        """
+        _, big_s, second = self.coordinates(s)
+        sdot = self._Sdot
+        sdot[:] = 0.0
+        cols = np.argmax(np.abs(big_s) > 0.0, axis=1)
+        for i in range(self.model.nv):
+            sdot[i, cols[i]] = second[i] * sd[cols[i]]
+        return sdot.copy()
+
+    def dynamics(self, s: np.ndarray, sd: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Reduced closed-chain dynamics in actuator space.
+
+        Args:
+            s: Actuator coordinates (x1 [m], x2 [m], θm [rad]).
+            sd: Actuator rates [m/s, m/s, rad/s].
+
+        Returns:
+            (M_s (3, 3), C_s (3, 3), G_s (3,)) in [kg]/[kg.m^2], [N.s/m]/..., [N]/[N.m].
+        """
+        y, big_s, second = self.coordinates(s)
+        v = big_s @ sd
+        m_y = pin.crba(self.model, self.data, y)
+        m_y = np.triu(m_y) + np.triu(m_y, 1).T
+        c_y = pin.computeCoriolisMatrix(self.model, self.data, y, v)
+        g_y = pin.computeGeneralizedGravity(self.model, self.data, y)
+        sdot = np.zeros_like(big_s)
+        nz = np.nonzero(big_s)
+        sdot[nz] = second[nz[0]] * sd[nz[1]]
+        m_s = big_s.T @ m_y @ big_s
+        c_s = big_s.T @ (m_y @ sdot + c_y @ big_s)
+        g_s = big_s.T @ g_y
+        return 0.5 * (m_s + m_s.T), c_s, g_s
