@@ -12,9 +12,9 @@
   </material>
   <link name="base">
     <inertial>
-      <origin xyz="0.00363914929492 0.0204762800328 -0.177794872783" rpy="0 0 0"/>
-      <mass value="15.5311023043"/>
-      <inertia ixx="0.157361316298" ixy="-0.00788588065255" ixz="-0.00157096620972" iyy="0.138893484655" iyz="-0.00251057040667" izz="0.18762218505"/>
+      <origin xyz="0.003639149294921419 0.020476280032757855 -0.1777948727833607" rpy="0 0 0"/>
+      <mass value="15.531102304287423"/>
+      <inertia ixx="0.157361316298013" ixy="-0.007885880652548525" ixz="-0.001570966209715549" iyy="0.1388934846548577" iyz="-0.002510570406666149" izz="0.18762218504994846"/>
     </inertial>
     <visual name="floor_plate">
       <origin xyz="0 0.02 -0.188" rpy="0 0 0"/>
@@ -58,14 +58,14 @@
     <child link="pitch_link"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="1 0 0"/>
-    <limit lower="-0.610865238198" upper="0.610865238198" effort="1500" velocity="1.5"/>
+    <limit lower="-0.6108652381980153" upper="0.6108652381980153" effort="1500" velocity="1.5"/>
     <dynamics damping="0" friction="0"/>
   </joint>
   <link name="pitch_link">
     <inertial>
-      <origin xyz="-0.005381003791 -0.00641628519475 0.0132056955184" rpy="0 0 0"/>
-      <mass value="5.96899650872"/>
-      <inertia ixx="0.0346017500315" ixy="-0.00525359241522" ixz="0.00269972453781" iyy="0.0341743473246" iyz="0.00255751004522" izz="0.0565707426758"/>
+      <origin xyz="-0.005381003790999643 -0.006416285194751469 0.013205695518447254" rpy="0 0 0"/>
+      <mass value="5.968996508718391"/>
+      <inertia ixx="0.034601750031541804" ixy="-0.00525359241522276" ixz="0.0026997245378065147" iyy="0.03417434732463248" iyz="0.0025575100452219636" izz="0.05657074267581708"/>
     </inertial>
     <visual name="yoke_side_left">
       <origin xyz="0 0.085 0.02" rpy="0 0 0"/>
@@ -88,27 +88,27 @@
       <material name="steel"/>
     </visual>
     <visual name="pitch_hub_left">
-      <origin xyz="0.086 0 0" rpy="0 1.57079632679 0"/>
+      <origin xyz="0.086 0 0" rpy="0 1.5707963267948966 0"/>
       <geometry><cylinder radius="0.025" length="0.02"/></geometry>
       <material name="steel"/>
     </visual>
     <visual name="pitch_hub_right">
-      <origin xyz="-0.086 0 0" rpy="0 1.57079632679 0"/>
+      <origin xyz="-0.086 0 0" rpy="0 1.5707963267948966 0"/>
       <geometry><cylinder radius="0.025" length="0.02"/></geometry>
       <material name="steel"/>
     </visual>
     <visual name="pitch_crank">
-      <origin xyz="0.125 0.021 0.028" rpy="0 -0.927295218002 1.57079632679"/>
+      <origin xyz="0.125 0.021000000000000005 0.028" rpy="0 -0.9272952180016121 1.5707963267948966"/>
       <geometry><box size="0.07 0.014 0.03"/></geometry>
       <material name="steel"/>
     </visual>
     <visual name="swing_cylinder_bracket">
-      <origin xyz="-0.1125 -0.1 0.075" rpy="0 -0.75837771421 3.14159265359"/>
-      <geometry><box size="0.130862523283 0.014 0.03"/></geometry>
+      <origin xyz="-0.1125 -0.1 0.075" rpy="0 -0.7583777142101834 3.141592653589793"/>
+      <geometry><box size="0.130862523283024 0.014 0.03"/></geometry>
       <material name="steel"/>
     </visual>
     <visual name="pitch_angle_sensor">
-      <origin xyz="-0.105 0 0" rpy="0 1.57079632679 0"/>
+      <origin xyz="-0.105 0 0" rpy="0 1.5707963267948966 0"/>
       <geometry><cylinder radius="0.02" length="0.03"/></geometry>
       <material name="sensor"/>
     </visual>
@@ -118,14 +118,14 @@
     <child link="swing_link"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-0.523598775598" upper="0.523598775598" effort="1500" velocity="1.5"/>
+    <limit lower="-0.5235987755982988" upper="0.5235987755982988" effort="1500" velocity="1.5"/>
     <dynamics damping="0" friction="0"/>
   </joint>
   <link name="swing_link">
     <inertial>
-      <origin xyz="0.00241740404741 -0.00345330364716 0.086663238818" rpy="0 0 0"/>
-      <mass value="4.5532101488"/>
-      <inertia ixx="0.0208555367907" ixy="0.00142478923066" ixz="-5.63243969606e-05" iyy="0.0146632694057" iyz="0.000634914584165" izz="0.0133049537778"/>
+      <origin xyz="0.002417404047411085 -0.003453303647162483 0.08666323881804965" rpy="0 0 0"/>
+      <mass value="4.553210148803789"/>
+      <inertia ixx="0.020855536790681833" ixy="0.00142478923065962" ixz="-5.6324396960594324e-05" iyy="0.01466326940566795" iyz="0.0006349145841648168" izz="0.013304953777804478"/>
     </inertial>
     <visual name="end_cover_housing">
       <origin xyz="0 0 0.11" rpy="0 0 0"/>
@@ -143,18 +143,18 @@
       <material name="steel"/>
     </visual>
     <visual name="swing_hub_left">
-      <origin xyz="0 0.07 0" rpy="1.57079632679 0 0"/>
+      <origin xyz="0 0.07 0" rpy="1.5707963267948966 0 0"/>
       <geometry><cylinder radius="0.02" length="0.02"/></geometry>
       <material name="steel"/>
     </visual>
     <visual name="swing_hub_right">
-      <origin xyz="0 -0.07 0" rpy="1.57079632679 0 0"/>
+      <origin xyz="0 -0.07 0" rpy="1.5707963267948966 0 0"/>
       <geometry><cylinder radius="0.02" length="0.02"/></geometry>
       <material name="steel"/>
     </visual>
     <visual name="swing_rod_lug">
-      <origin xyz="0.05 -0.08 0.085" rpy="0 0.219987977395 -1.10714871779"/>
-      <geometry><box size="0.0458257569496 0.03 0.03"/></geometry>
+      <origin xyz="0.05 -0.08 0.08499999999999999" rpy="0 0.2199879773954593 -1.1071487177940906"/>
+      <geometry><box size="0.045825756949558406 0.03 0.03"/></geometry>
       <material name="steel"/>
     </visual>
     <visual name="limit_block">
@@ -163,7 +163,7 @@
       <material name="steel"/>
     </visual>
     <visual name="swing_angle_sensor">
-      <origin xyz="0 0.092 0" rpy="1.57079632679 0 0"/>
+      <origin xyz="0 0.092 0" rpy="1.5707963267948966 0 0"/>
       <geometry><cylinder radius="0.018" length="0.025"/></geometry>
       <material name="sensor"/>
     </visual>
@@ -178,9 +178,9 @@
   </joint>
   <link name="roll_link">
     <inertial>
-      <origin xyz="0.000445515141601 9.90033648001e-05 0.241436092635" rpy="0 0 0"/>
-      <mass value="3.56806054737"/>
-      <inertia ixx="0.0135582032984" ixy="-1.57388717762e-05" ixz="-5.97125262453e-05" iyy="0.0136267081944" iyz="-1.32694502767e-05" izz="0.00396528251586"/>
+      <origin xyz="0.00044551514160060744 9.900336480013499e-05 0.24143609263486007" rpy="0 0 0"/>
+      <mass value="3.5680605473675615"/>
+      <inertia ixx="0.013558203298426441" ixy="-1.5738871776229585e-05" ixz="-5.971252624531057e-05" iyy="0.01362670819435809" iyz="-1.3269450276735686e-05" izz="0.0039652825158634115"/>
     </inertial>
     <visual name="output_shaft">
       <origin xyz="0 0 0.2025" rpy="0 0 0"/>
@@ -218,7 +218,7 @@
   <joint name="O3_joint" type="fixed">
     <parent link="pitch_link"/>
     <child link="O3"/>
-    <origin xyz="0.125 0.042 0.056" rpy="0 0 0"/>
+    <origin xyz="0.125 0.04200000000000001 0.056" rpy="0 0 0"/>
   </joint>
   <link name="O3"/>
   <joint name="O4_joint" type="fixed">

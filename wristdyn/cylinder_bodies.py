@@ -164,7 +164,9 @@ class CylinderBodiesModel:
             b_max = _placement_at(wrist_model, q_max, cyl.rod_pivot, parent_joint)
             u_min = b_min - a
             if abs(np.linalg.norm(u_min) - linkage.l) > 1e-9:
-                raise GeometryError(f"{name} cylinder: pivots {cyl.base_pivot}-{cyl.rod_pivot} do not match the linkage")
+                raise GeometryError(
+                    f"{name} cylinder: pivots {cyl.base_pivot}-{cyl.rod_pivot} do not match the linkage"
+                )
             u_min /= np.linalg.norm(u_min)
             y_axis = np.cross(normal, u_min)
             rotation = np.column_stack([u_min, y_axis, normal])
@@ -174,8 +176,7 @@ class CylinderBodiesModel:
             sign = math.copysign(1.0, swing_actual * swing_chi)
             if abs(swing_actual - sign * swing_chi) > 1e-9:
                 raise GeometryError(f"{name} cylinder: barrel swing {swing_actual} rad does not match the triangle")
-            barrel = model.addJoint(
-                parent_joint, pin.JointModelRZ(), pin.SE3(rotation, a), f"{name}_barrel")
+            barrel = model.addJoint(parent_joint, pin.JointModelRZ(), pin.SE3(rotation, a), f"{name}_barrel")
             model.appendBodyToJoint(barrel, cyl.barrel_spatial_inertia(), pin.SE3.Identity())
             model.addBodyFrame(f"{name}_barrel", barrel, pin.SE3.Identity(), model.addJointFrame(barrel))
             rod = model.addJoint(
@@ -185,9 +186,7 @@ class CylinderBodiesModel:
             rod_end = model.addBodyFrame(f"{name}_rod_end", rod, pin.SE3.Identity(), model.addJointFrame(rod))
             model.lowerPositionLimit[model.joints[rod].idx_q] = 0.0
             model.upperPositionLimit[model.joints[rod].idx_q] = linkage.stroke_max
-            joints.append(
-                CylinderJoint(name, linkage, barrel, rod, rod_end, model.getFrameId(cyl.rod_pivot), sign)
-            )
+            joints.append(CylinderJoint(name, linkage, barrel, rod, rod_end, model.getFrameId(cyl.rod_pivot), sign))
         self.model = model
         self.data = model.createData()
         self.joints = (joints[1], joints[0])

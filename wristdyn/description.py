@@ -175,7 +175,9 @@ def bar(name: str, start: Vector3, end: Vector3, width: float, height: float, fi
     yaw = math.atan2(u[1], u[0])
     pitch = -math.asin(max(-1.0, min(1.0, u[2])))
     mid = 0.5 * (a + b)
-    return Solid(name, "box", (length, width, height), tuple(mid), (0.0, pitch, yaw), fill)  # type: ignore[arg-type]
+    return Solid(
+        name, "box", (length, width, height), (float(mid[0]), float(mid[1]), float(mid[2])), (0.0, pitch, yaw), fill
+    )
 
 
 @dataclass(frozen=True)
@@ -353,8 +355,14 @@ def default_design() -> WristDesign:
         Solid("pitch_support_left", "box", (0.016, 0.07, b1), (0.096, 0.0, -b1 / 2)),
         Solid("pitch_support_right", "box", (0.016, 0.07, b1), (-0.096, 0.0, -b1 / 2)),
         Solid("pitch_cylinder_bracket", "box", (0.03, 0.04, e1), (xp, a1, -b1 + e1 / 2), fill=0.8),
-        Solid("roll_motor_housing", "cylinder", (0.045, 0.11), (0.0, 0.0, -b1 - 0.016 - 0.055), fill=0.55,
-              material="motor"),
+        Solid(
+            "roll_motor_housing",
+            "cylinder",
+            (0.045, 0.11),
+            (0.0, 0.0, -b1 - 0.016 - 0.055),
+            fill=0.55,
+            material="motor",
+        ),
         Solid("auxiliary_rib", "box", (0.012, 0.10, 0.06), (0.0, 0.14, -b1 + 0.03)),
     )
     pitch = (
@@ -366,8 +374,15 @@ def default_design() -> WristDesign:
         Solid("pitch_hub_right", "cylinder", (0.025, 0.02), (-0.086, 0.0, 0.0), (0.0, math.pi / 2, 0.0)),
         bar("pitch_crank", (xp, 0.0, 0.0), o3, 0.014, 0.03),
         bar("swing_cylinder_bracket", (-0.065, ys, 0.03), o5, 0.014, 0.03),
-        Solid("pitch_angle_sensor", "cylinder", (0.02, 0.03), (-0.105, 0.0, 0.0), (0.0, math.pi / 2, 0.0),
-              fill=0.4, material="sensor"),
+        Solid(
+            "pitch_angle_sensor",
+            "cylinder",
+            (0.02, 0.03),
+            (-0.105, 0.0, 0.0),
+            (0.0, math.pi / 2, 0.0),
+            fill=0.4,
+            material="sensor",
+        ),
     )
     swing = (
         Solid("end_cover_housing", "cylinder", (0.055, 0.12), (0.0, 0.0, 0.11), fill=0.35),
@@ -377,8 +392,15 @@ def default_design() -> WristDesign:
         Solid("swing_hub_right", "cylinder", (0.02, 0.02), (0.0, -0.07, 0.0), (math.pi / 2, 0.0, 0.0)),
         bar("swing_rod_lug", (0.04, -0.06, 0.09), o6, 0.03, 0.03),
         Solid("limit_block", "box", (0.02, 0.03, 0.02), (-0.055, 0.03, 0.07)),
-        Solid("swing_angle_sensor", "cylinder", (0.018, 0.025), (0.0, 0.092, 0.0), (math.pi / 2, 0.0, 0.0),
-              fill=0.4, material="sensor"),
+        Solid(
+            "swing_angle_sensor",
+            "cylinder",
+            (0.018, 0.025),
+            (0.0, 0.092, 0.0),
+            (math.pi / 2, 0.0, 0.0),
+            fill=0.4,
+            material="sensor",
+        ),
     )
     roll = (
         Solid("output_shaft", "cylinder", (0.022, 0.165), (0.0, 0.0, 0.2025), fill=0.9),
@@ -387,14 +409,28 @@ def default_design() -> WristDesign:
         Solid("locating_key", "box", (0.025, 0.015, 0.012), (0.045, 0.01, 0.279)),
     )
     pitch_cyl = CylinderBodies(
-        barrel_mass=2.2, barrel_com=0.07, barrel_inertia=4.5e-3, barrel_axial_inertia=1.43e-3,
-        rod_mass=0.9, rod_com=0.06, rod_inertia=1.4e-3, rod_axial_inertia=5.4e-5,
-        barrel_radius=0.03, rod_radius=0.011,
+        barrel_mass=2.2,
+        barrel_com=0.07,
+        barrel_inertia=4.5e-3,
+        barrel_axial_inertia=1.43e-3,
+        rod_mass=0.9,
+        rod_com=0.06,
+        rod_inertia=1.4e-3,
+        rod_axial_inertia=5.4e-5,
+        barrel_radius=0.03,
+        rod_radius=0.011,
     )
     swing_cyl = CylinderBodies(
-        barrel_mass=2.2, barrel_com=0.07, barrel_inertia=4.5e-3, barrel_axial_inertia=1.43e-3,
-        rod_mass=0.9, rod_com=0.06, rod_inertia=1.4e-3, rod_axial_inertia=5.4e-5,
-        barrel_radius=0.03, rod_radius=0.011,
+        barrel_mass=2.2,
+        barrel_com=0.07,
+        barrel_inertia=4.5e-3,
+        barrel_axial_inertia=1.43e-3,
+        rod_mass=0.9,
+        rod_com=0.06,
+        rod_inertia=1.4e-3,
+        rod_axial_inertia=5.4e-5,
+        barrel_radius=0.03,
+        rod_radius=0.011,
     )
     return replace(
         design,
@@ -415,8 +451,22 @@ _MATERIALS = {
 }
 
 
-def _f(x: float) -> str:
-    return f"{x:.12g}" if x != 0.0 else "0"
+def format_number(x: float) -> str:
+    """A number as the URDF carries it: the shortest text that round-trips exactly.
+
+    Integers are written without a decimal point ("1", "0"), everything else with
+    ``repr`` so that the URDF holds the design's doubles bit for bit.
+
+    Args:
+        x: The number.
+    """
+    x = float(x)
+    if x.is_integer() and abs(x) < 1e15:
+        return str(int(x))
+    return repr(x)
+
+
+_f = format_number
 
 
 def _v(xs: tuple[float, ...] | np.ndarray) -> str:
@@ -465,8 +515,14 @@ def _frame_xml(name: str, parent: str, xyz: Vector3) -> list[str]:
 
 
 def _joint_xml(
-    name: str, kind: str, parent: str, child: str, axis: Vector3, limits: tuple[float, float] | None,
-    effort: float, velocity: float,
+    name: str,
+    kind: str,
+    parent: str,
+    child: str,
+    axis: Vector3,
+    limits: tuple[float, float] | None,
+    effort: float,
+    velocity: float,
 ) -> list[str]:
     lim = (
         f'    <limit lower="{_f(limits[0])}" upper="{_f(limits[1])}" effort="{_f(effort)}" velocity="{_f(velocity)}"/>'
@@ -517,14 +573,38 @@ def urdf_text(design: WristDesign) -> str:
         lines += [f'  <material name="{mat}">', f'    <color rgba="{_v(rgba)}"/>', "  </material>"]
     lines += _link_xml("base", design.base_solids)
     lines += _frame_xml("floor_plate", "base", (0.0, 0.0, -design.b1))
-    lines += _joint_xml("pitch", "revolute", "base", "pitch_link", (1.0, 0.0, 0.0),
-                        (design.alpha_min, design.alpha_max), design.pitch_effort_limit, design.pitch_velocity_limit)
+    lines += _joint_xml(
+        "pitch",
+        "revolute",
+        "base",
+        "pitch_link",
+        (1.0, 0.0, 0.0),
+        (design.alpha_min, design.alpha_max),
+        design.pitch_effort_limit,
+        design.pitch_velocity_limit,
+    )
     lines += _link_xml("pitch_link", design.pitch_solids)
-    lines += _joint_xml("swing", "revolute", "pitch_link", "swing_link", (0.0, 1.0, 0.0),
-                        (design.beta_min, design.beta_max), design.swing_effort_limit, design.swing_velocity_limit)
+    lines += _joint_xml(
+        "swing",
+        "revolute",
+        "pitch_link",
+        "swing_link",
+        (0.0, 1.0, 0.0),
+        (design.beta_min, design.beta_max),
+        design.swing_effort_limit,
+        design.swing_velocity_limit,
+    )
     lines += _link_xml("swing_link", design.swing_solids)
-    lines += _joint_xml("roll", "continuous", "swing_link", "roll_link", (0.0, 0.0, 1.0), None,
-                        design.roll_effort_limit, design.roll_velocity_limit)
+    lines += _joint_xml(
+        "roll",
+        "continuous",
+        "swing_link",
+        "roll_link",
+        (0.0, 0.0, 1.0),
+        None,
+        design.roll_effort_limit,
+        design.roll_velocity_limit,
+    )
     lines += _link_xml("roll_link", design.roll_solids)
     for name, (parent, xyz) in piv.items():
         lines += _frame_xml(name, parent, xyz)

@@ -62,7 +62,7 @@ class OutOfRangeError(WristdynError, ValueError):
         self.upper = upper
         self.unit = unit
         u = f" {unit}" if unit else ""
-        super().__init__(f"{name} = {value:.6g}{u} is outside [{lower:.6g}, {upper:.6g}]{u}")
+        super().__init__(f"{name} = {value:.10g}{u} is outside [{lower:.10g}, {upper:.10g}]{u}")
 
 
 class JointLimitError(OutOfRangeError):

@@ -157,11 +157,21 @@ def geometry_from_model(model: pin.Model) -> WristGeometry:
     if abs(tool[0]) > _TOL or abs(tool[1]) > _TOL or tool[2] <= 0.0:
         raise GeometryError(f"tool frame at q = 0 is {tool.tolist()}, expected (0, 0, l0) with l0 > 0")
     frame_joint = {n: model.frames[model.getFrameId(n)].parentJoint for n in REQUIRED_FRAMES}
-    expected_joint = {"floor_plate": 0, "O1": 0, "O2": ids[0], "O3": ids[0], "O4": ids[0], "O5": ids[0],
-                      "O6": ids[1], "tool": ids[2]}
+    expected_joint = {
+        "floor_plate": 0,
+        "O1": 0,
+        "O2": ids[0],
+        "O3": ids[0],
+        "O4": ids[0],
+        "O5": ids[0],
+        "O6": ids[1],
+        "tool": ids[2],
+    }
     for name, joint in expected_joint.items():
         if frame_joint[name] != joint:
-            raise GeometryError(f"frame '{name}' must be carried by {model.names[joint]!r}, not {model.names[frame_joint[name]]!r}")
+            raise GeometryError(
+                f"frame '{name}' must be carried by {model.names[joint]!r}, not {model.names[frame_joint[name]]!r}"
+            )
     o1, o2, o3, o4, o5, o6 = (p[f"O{i}"] for i in range(1, 7))
     # Pitch linkage: plane x = const, O2 on the pitch axis.
     if abs(o2[1]) > _TOL or abs(o2[2]) > _TOL:
@@ -186,7 +196,7 @@ def geometry_from_model(model: pin.Model) -> WristGeometry:
     phi1_0 = signed_angle(o1 - o2, o3 - o2, ex)
     phi2_0 = signed_angle(o5 - o4, o6 - o4, ey)
     for label, phi0, lo, hi in (("pitch", phi1_0, alpha_min, alpha_max), ("swing", phi2_0, beta_min, beta_max)):
-        if not (0.0 < phi0 + lo and phi0 + hi < math.pi):
+        if not (phi0 + lo > 0.0 and phi0 + hi < math.pi):
             raise GeometryError(
                 f"{label} linkage: the crank angle runs over [{math.degrees(phi0 + lo):.2f}, "
                 f"{math.degrees(phi0 + hi):.2f}] deg; it must stay inside (0, 180) deg and grow "

@@ -239,7 +239,7 @@ class TriangleLinkage:
         return float(out) if np.ndim(x) == 0 else out
 
     def moment_arm(self, x: np.ndarray | float, *, clip: bool = False) -> np.ndarray | float:
-        """dL / d angle = d·c·sin φ / L = c·sin θ [m] (eqs. 10/11 corrected per E6).
+        """DL / d angle = d·c·sin φ / L = c·sin θ [m] (eqs. 10/11 corrected per E6).
 
         The joint torque of a rod force F [N] is F·moment_arm [N.m].
 

@@ -22,9 +22,9 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
+from .cylinder_bodies import CylinderBodiesModel, CylinderInertia
 from .description import DEFAULT_URDF_PATH
 from .errors import InputShapeError, JointLimitError, NonFiniteError, ParameterError, URDFError
-from .cylinder_bodies import CylinderBodiesModel, CylinderInertia
 from .geometry import JOINT_NAMES, WristGeometry, geometry_from_model
 from .linkage import Linkages
 from .urdf_check import Finding, validate_urdf_text
@@ -33,6 +33,8 @@ STANDARD_GRAVITY = 9.80665
 """Standard acceleration of gravity [m/s^2]."""
 
 ArrayLike = Sequence[float] | np.ndarray
+
+_LIMIT_SLACK = 1e-12  # [rad]: round-off tolerated at a joint limit in strict mode
 
 
 def _vector(name: str, value: ArrayLike, size: int) -> np.ndarray:
@@ -127,7 +129,10 @@ class Wrist:
             if all(n in self.cylinders for n in ("pitch", "swing"))
             else None
         )
-        damping = np.broadcast_to(np.asarray(joint_damping, dtype=float), (3,)).copy()
+        damping = np.asarray(joint_damping, dtype=float)
+        if damping.shape not in {(), (3,)}:
+            raise InputShapeError("joint_damping", damping.shape, "() or (3,)")
+        damping = np.broadcast_to(damping, (3,)).copy()
         if not np.all(np.isfinite(damping)) or np.any(damping < 0.0):
             raise ParameterError("joint_damping", damping.tolist(), "finite and >= 0 [N.m.s/rad]")
         self.joint_damping = damping
@@ -171,9 +176,10 @@ class Wrist:
         arr = _vector("q", q, 3)
         if self.strict_limits if strict is None else strict:
             for i, (name, unit) in enumerate((("alpha", "rad"), ("beta", "rad"))):
-                if not self.lower_limits[i] <= arr[i] <= self.upper_limits[i]:
-                    raise JointLimitError(name, float(arr[i]), float(self.lower_limits[i]),
-                                          float(self.upper_limits[i]), unit)
+                if not self.lower_limits[i] - _LIMIT_SLACK <= arr[i] <= self.upper_limits[i] + _LIMIT_SLACK:
+                    raise JointLimitError(
+                        name, float(arr[i]), float(self.lower_limits[i]), float(self.upper_limits[i]), unit
+                    )
         return arr
 
     def pinocchio_configuration(self, q: ArrayLike) -> np.ndarray:
@@ -374,8 +380,13 @@ class Wrist:
             s: (x1 [m], x2 [m], θm [rad]).
         """
         arr = _vector("q", q, 3)
-        return np.array([self.linkage.pitch.stroke(float(arr[0]), clip=clip),
-                         self.linkage.swing.stroke(float(arr[1]), clip=clip), arr[2]])
+        return np.array(
+            [
+                self.linkage.pitch.stroke(float(arr[0]), clip=clip),
+                self.linkage.swing.stroke(float(arr[1]), clip=clip),
+                arr[2],
+            ]
+        )
 
     def joint_from_actuator(self, s: ArrayLike, *, clip: bool = False) -> np.ndarray:
         """Joint angles q = (α, β, γ) [rad] of actuator coordinates s (eqs. 3, 4 with E4).
@@ -496,7 +507,11 @@ class Wrist:
         return m_s, c_s, d * g
 
     def actuator_forces(
-        self, s: ArrayLike, sd: ArrayLike, sdd: ArrayLike, f_tool: ArrayLike | None = None,
+        self,
+        s: ArrayLike,
+        sd: ArrayLike,
+        sdd: ArrayLike,
+        f_tool: ArrayLike | None = None,
         cylinder_inertia: bool = True,
     ) -> np.ndarray:
         """Rod forces [N] and motor torque [N.m] that produce s̈.
@@ -519,7 +534,11 @@ class Wrist:
         return f
 
     def actuator_acceleration(
-        self, s: ArrayLike, sd: ArrayLike, forces: ArrayLike, f_tool: ArrayLike | None = None,
+        self,
+        s: ArrayLike,
+        sd: ArrayLike,
+        forces: ArrayLike,
+        f_tool: ArrayLike | None = None,
         cylinder_inertia: bool = True,
     ) -> np.ndarray:
         """s̈ under rod forces [N] and motor torque [N.m] (inverse of :meth:`actuator_forces`).
@@ -602,8 +621,10 @@ def load(
         raise URDFError(str(path), [f"Pinocchio refused it: {exc}"]) from exc
     arm_by_joint, cylinders = _parse_extension(text)
     g = np.asarray(gravity, dtype=float)
-    if g.shape != (3,) or not np.all(np.isfinite(g)):
-        raise ParameterError("gravity", np.asarray(gravity).tolist(), "three finite numbers [m/s^2]")
+    if g.shape != (3,):
+        raise InputShapeError("gravity", g.shape, "(3,)")
+    if not np.all(np.isfinite(g)):
+        raise ParameterError("gravity", g.tolist(), "three finite numbers [m/s^2]")
     model.gravity = pin.Motion(g, np.zeros(3))
     if armature is None:
         arm = np.array([arm_by_joint.get(n, 0.0) for n in JOINT_NAMES])

@@ -23,7 +23,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-import pinocchio as pin
 
 from .errors import ParameterError, WristdynError
 from .model import Wrist

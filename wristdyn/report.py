@@ -31,9 +31,7 @@ def model_report(wrist: Wrist) -> str:
     lines.append("links (moving):")
     for j in range(1, model.njoints):
         inertia = model.inertias[j]
-        lines.append(
-            f"  {model.names[j]:<6} mass {inertia.mass:7.3f} kg   com {np.round(inertia.lever, 4).tolist()} m"
-        )
+        lines.append(f"  {model.names[j]:<6} mass {inertia.mass:7.3f} kg   com {np.round(inertia.lever, 4).tolist()} m")
     lines.append(f"  total moving mass {wrist.total_mass:.3f} kg; roll armature {model.armature[2]:.3g} kg.m^2")
     g = wrist.gravity_vector
     lines.append(f"gravity in Σ0: {g.tolist()} m/s^2")
@@ -44,7 +42,9 @@ def model_report(wrist: Wrist) -> str:
     lines.append("paper symbols [m]:")
     lines.append(
         "  "
-        + ", ".join(f"{k} = {getattr(geo, k):.4f}" for k in ("l0", "a1", "b1", "c1", "e1", "l1", "a2", "b2", "c2", "e2", "l2"))
+        + ", ".join(
+            f"{k} = {getattr(geo, k):.4f}" for k in ("l0", "a1", "b1", "c1", "e1", "l1", "a2", "b2", "c2", "e2", "l2")
+        )
     )
     for pose in REPORT_POSES_DEG:
         q = np.radians(pose)

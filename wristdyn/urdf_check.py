@@ -127,15 +127,25 @@ class _Checker:
         principal = np.linalg.eigvalsh(tensor)
         shown = "(" + ", ".join(f"{v:.6g}" for v in (ixx, ixy, ixz, iyy, iyz, izz)) + ")"
         if principal[0] <= 0.0:
-            self.add("error", where, "inertial/inertia", shown,
-                     f"not positive definite (principal moments {np.round(principal, 12).tolist()} kg.m^2)")
+            self.add(
+                "error",
+                where,
+                "inertial/inertia",
+                shown,
+                f"not positive definite (principal moments {np.round(principal, 12).tolist()} kg.m^2)",
+            )
         else:
             a, b, c = principal
             scale = float(principal.sum())
             if a + b < c - _TRIANGLE_TOLERANCE * scale:
-                self.add("error", where, "inertial/inertia", shown,
-                         f"principal moments ({a:.6g}, {b:.6g}, {c:.6g}) violate the triangle inequality "
-                         "I1 + I2 >= I3: no rigid body has this inertia")
+                self.add(
+                    "error",
+                    where,
+                    "inertial/inertia",
+                    shown,
+                    f"principal moments ({a:.6g}, {b:.6g}, {c:.6g}) violate the triangle inequality "
+                    "I1 + I2 >= I3: no rigid body has this inertia",
+                )
         return mass is not None
 
     def joint(self, joint: ET.Element, where: str, kind: str) -> None:
@@ -254,9 +264,14 @@ def check_urdf_text(text: str, *, wrist: bool = False, source: str = "<string>")
             child_el = joint.find("child")
             child = child_el.get("link") if child_el is not None else None
             if child in links and not _subtree_has_mass(child, children, massive):
-                chk.add("error", f"link '{child}'", "inertial", "missing",
-                        f"moved by joint '{joint_name}' but neither it nor anything it carries has mass "
-                        "(the mass matrix would be singular; PyBullet would silently give it 1 kg)")
+                chk.add(
+                    "error",
+                    f"link '{child}'",
+                    "inertial",
+                    "missing",
+                    f"moved by joint '{joint_name}' but neither it nor anything it carries has mass "
+                    "(the mass matrix would be singular; PyBullet would silently give it 1 kg)",
+                )
     if wrist:
         _check_wrist(chk, root, links, joints)
     return chk.findings
@@ -283,7 +298,9 @@ def _check_wrist(chk: _Checker, root: ET.Element, links: dict[str, ET.Element], 
             chk.add("error", f"joint '{name}'", "type", joint.get("type"), f"must be {kind}")
     for frame in REQUIRED_FRAMES:
         if frame not in links:
-            chk.add("error", f"link '{frame}'", "presence", "missing", "a wrist needs this frame (a link on a fixed joint)")
+            chk.add(
+                "error", f"link '{frame}'", "presence", "missing", "a wrist needs this frame (a link on a fixed joint)"
+            )
     ext = root.find("wristdyn")
     if ext is None:
         return
@@ -316,8 +333,13 @@ def _check_wrist(chk: _Checker, root: ET.Element, links: dict[str, ET.Element], 
                 axial = chk.number(el, "axial_inertia", where, f"{part}/axial_inertia")
                 transverse = _float_or_none(el.get("inertia"))
                 if axial is not None and (axial < 0.0 or (transverse is not None and axial > 2.0 * transverse)):
-                    chk.add("error", where, f"{part}/axial_inertia", axial,
-                            "must be in [0, 2 x transverse inertia] (triangle inequality) [kg.m^2]")
+                    chk.add(
+                        "error",
+                        where,
+                        f"{part}/axial_inertia",
+                        axial,
+                        "must be in [0, 2 x transverse inertia] (triangle inequality) [kg.m^2]",
+                    )
 
 
 def _float_or_none(text: str | None) -> float | None:
