@@ -112,3 +112,52 @@ def _edit_once(text: str, old: str, new: str) -> str:
 def edit_once() -> Callable[[str, str, str], str]:
     """The one-edit helper: ``edit_once(text, old, new)`` (old must occur exactly once)."""
     return _edit_once
+
+
+ActuatorSample = tuple[np.ndarray, np.ndarray, np.ndarray]
+
+
+def draw_actuator_sample(
+    rng: np.random.Generator, wrist: wristdyn.model.Wrist, *, margin: float = 0.03
+) -> ActuatorSample:
+    """Draw (s, ṡ, s̈) in actuator space strictly inside the strokes, with no special-case zeros.
+
+    Strokes x1, x2 are uniform in [margin·S, (1 − margin)·S] and rejected if their
+    joint angle is within 0.02 rad of 0; θm is drawn like γ in :func:`draw_sample`.
+    Rod speeds have magnitudes in [0.01, 0.08] m/s, rod accelerations in
+    [0.05, 0.5] m/s^2, the roll rate and acceleration in [0.2, 1.5], all with random signs.
+
+    Args:
+        rng: Seeded generator.
+        wrist: The wrist whose stroke ranges are used.
+        margin: Fraction of each stroke kept from its ends.
+
+    Returns:
+        (s, sd, sdd), each of shape (3,).
+    """
+
+    def stroke(linkage) -> float:
+        s_max = linkage.stroke_max
+        while True:
+            x = float(rng.uniform(margin * s_max, (1.0 - margin) * s_max))
+            if abs(linkage.angle(x)) > 0.02:
+                return x
+
+    while True:
+        theta = float(rng.uniform(-math.pi + 0.02, math.pi - 0.02))
+        if all(abs(theta - v) > 0.02 for v in (0.0, math.pi / 2, -math.pi / 2)):
+            break
+    s = np.array([stroke(wrist.linkage.pitch), stroke(wrist.linkage.swing), theta])
+    sd = np.concatenate([_nonzero_uniform(rng, 0.01, 0.08, 2), _nonzero_uniform(rng, 0.2, 1.5, 1)])
+    sdd = np.concatenate([_nonzero_uniform(rng, 0.05, 0.5, 2), _nonzero_uniform(rng, 0.2, 1.5, 1)])
+    return s, sd, sdd
+
+
+@pytest.fixture
+def actuator_samples(rng: np.random.Generator, wrist: wristdyn.model.Wrist) -> Callable[..., list[ActuatorSample]]:
+    """Factory: ``actuator_samples(n=N_SAMPLES, w=wrist)`` gives n seeded (s, ṡ, s̈) draws."""
+
+    def make(n: int = N_SAMPLES, w: wristdyn.model.Wrist | None = None) -> list[ActuatorSample]:
+        return [draw_actuator_sample(rng, w if w is not None else wrist) for _ in range(n)]
+
+    return make

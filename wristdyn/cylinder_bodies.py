@@ -194,9 +194,14 @@ class CylinderBodiesModel:
         self._y = pin.neutral(model)
         self._S = np.zeros((model.nv, 3))
         self._Sdot = np.zeros((model.nv, 3))
+        self._second = np.zeros(model.nv)
         self._S[2, 2] = 1.0
+        # Which actuator coordinate each augmented velocity depends on (fixed by structure).
+        self.column_of_velocity = np.array([0, 1, 2] + [0] * (model.nv - 3))
         for k, joint in enumerate(self.joints):
             self._S[model.joints[joint.rod_joint].idx_v, k] = 1.0
+            for jid in (joint.barrel_joint, joint.rod_joint):
+                self.column_of_velocity[model.joints[jid].idx_v] = k
 
     def coordinates(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Augmented configuration and its velocity map at actuator coordinates s.
@@ -205,25 +210,41 @@ class CylinderBodiesModel:
             s: (x1 [m], x2 [m], θm [rad]), strokes within their ranges.
 
         Returns:
-            (y (8,) Pinocchio configuration, S (7, 3), the per-coordinate second
-            derivatives (7,) d²y_i/ds_j² of the single s_j each y_i depends on).
+            (y (8,) Pinocchio configuration, S (7, 3), second (7,)): ``second[i]`` is
+            d²y_i/ds_j² for the one actuator coordinate j = ``column_of_velocity[i]``
+            that y_i depends on. Fresh arrays, owned by the caller.
+
+        Raises:
+            StrokeRangeError: If a stroke is outside its range.
         """
-        pitch, swing = self.joints
-        y, big_s = self._y, self._S
-        second = np.zeros(self.model.nv)
-        for k, (joint, chi0) in enumerate(zip((pitch, swing), self._chi0, strict=True)):
-            x = s[k]
-            angle, ratio, ratio_d = joint.linkage.derivatives(x)
-            chi, dchi, ddchi = joint.linkage.base_angle_derivatives(x)
-            y[k] = float(angle)
-            big_s[k, k] = float(ratio)
-            second[k] = float(ratio_d)
-            iq = self.model.joints[joint.barrel_joint].idx_q
-            iv = self.model.joints[joint.barrel_joint].idx_v
-            y[iq] = joint.sign * (float(chi) - chi0)
-            y[iq + 1] = x
-            big_s[iv, k] = joint.sign * float(dchi)
-            second[iv] = joint.sign * float(ddchi)
+        for k in (0, 1):
+            self.joints[k].linkage.check_stroke(float(s[k]))
+        y, big_s, second = self.coordinates_unchecked(np.asarray(s, dtype=float))
+        return y.copy(), big_s.copy(), second.copy()
+
+    def coordinates_unchecked(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """:meth:`coordinates` without range checks, for integrator inner loops.
+
+        Args:
+            s: Actuator coordinates, strokes inside each linkage's closure range.
+
+        Returns:
+            (y, S, second) as :meth:`coordinates`; the arrays are reused between calls.
+        """
+        y, big_s, second = self._y, self._S, self._second
+        model_joints = self.model.joints
+        for k in (0, 1):
+            joint = self.joints[k]
+            x = float(s[k])
+            angle, ratio, ratio_d, chi, dchi, ddchi = joint.linkage.unchecked(x)
+            y[k] = angle
+            big_s[k, k] = ratio
+            second[k] = ratio_d
+            jm = model_joints[joint.barrel_joint]
+            y[jm.idx_q] = joint.sign * (chi - self._chi0[k])
+            y[jm.idx_q + 1] = x
+            big_s[jm.idx_v, k] = joint.sign * dchi
+            second[jm.idx_v] = joint.sign * ddchi
         y[2] = math.cos(s[2])
         y[3] = math.sin(s[2])
         return y, big_s, second
@@ -235,13 +256,12 @@ class CylinderBodiesModel:
             s: Actuator coordinates [m, m, rad].
             sd: Actuator rates [m/s, m/s, rad/s].
         """
-        _, big_s, second = self.coordinates(s)
-        sdot = self._Sdot
-        sdot[:] = 0.0
-        cols = np.argmax(np.abs(big_s) > 0.0, axis=1)
-        for i in range(self.model.nv):
-            sdot[i, cols[i]] = second[i] * sd[cols[i]]
-        return sdot.copy()
+        _, _, second = self.coordinates(s)
+        sdot = np.zeros((self.model.nv, 3))
+        rows = np.arange(self.model.nv)
+        cols = self.column_of_velocity
+        sdot[rows, cols] = second * np.asarray(sd, dtype=float)[cols]
+        return sdot
 
     def dynamics(self, s: np.ndarray, sd: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Reduced closed-chain dynamics in actuator space.
@@ -260,8 +280,8 @@ class CylinderBodiesModel:
         c_y = pin.computeCoriolisMatrix(self.model, self.data, y, v)
         g_y = pin.computeGeneralizedGravity(self.model, self.data, y)
         sdot = np.zeros_like(big_s)
-        nz = np.nonzero(big_s)
-        sdot[nz] = second[nz[0]] * sd[nz[1]]
+        rows = np.arange(self.model.nv)
+        sdot[rows, self.column_of_velocity] = second * sd[self.column_of_velocity]
         m_s = big_s.T @ m_y @ big_s
         c_s = big_s.T @ (m_y @ sdot + c_y @ big_s)
         g_s = big_s.T @ g_y

@@ -133,6 +133,22 @@ class TriangleLinkage:
             raise StrokeRangeError(f"{self.name} stroke", bad, 0.0, s_max, "m")
         return np.clip(arr, 0.0, s_max)
 
+    def check_stroke(self, x: np.ndarray | float, *, clip: bool = False) -> np.ndarray:
+        """Validate stroke(s) against [0, S] (round-off of 1e-12 m tolerated).
+
+        Args:
+            x: Rod extension(s) [m].
+            clip: Clip into [0, S] instead of raising.
+
+        Returns:
+            The strokes as an array, inside [0, S].
+
+        Raises:
+            StrokeRangeError: If outside [0, S] and clip is False.
+            NonFiniteError: If NaN or inf.
+        """
+        return self._strokes(x, clip)
+
     def _angles(self, angle: np.ndarray | float, clip: bool) -> np.ndarray:
         arr = np.asarray(angle, dtype=float)
         if not np.all(np.isfinite(arr)):
@@ -264,6 +280,46 @@ class TriangleLinkage:
         cos_theta = np.clip((self.c**2 + big_l**2 - self.d**2) / (2.0 * self.c * big_l), -1.0, 1.0)
         out = np.arccos(cos_theta)
         return float(out) if np.ndim(x) == 0 else out
+
+    @property
+    def closure_range(self) -> tuple[float, float]:
+        """Strokes (x_lo, x_hi) [m] between which the triangle still closes: |d − c| < l + x < d + c."""
+        return (abs(self.d - self.c) - self.l, self.d + self.c - self.l)
+
+    def unchecked(self, x: float) -> tuple[float, float, float, float, float, float]:
+        """Angle, D, dD/dx, χ, dχ/dx, d²χ/dx² at a scalar stroke, without range checks.
+
+        For integrator inner loops, where a stroke may briefly pass an end stop;
+        the caller keeps x inside :attr:`closure_range`.
+
+        Args:
+            x: Rod extension [m].
+
+        Returns:
+            (angle [rad], D [rad/m], dD/dx [rad/m^2], χ [rad], dχ/dx [rad/m], d²χ/dx² [rad/m^2]).
+        """
+        d, c = self.d, self.c
+        big_l = self.l + x
+        dc = d * c
+        f = (d * d + c * c - big_l * big_l) / (2.0 * dc)
+        s2 = 1.0 - f * f
+        sq = math.sqrt(s2)
+        df = -big_l / dc
+        ratio = -df / sq
+        ratio_d = (1.0 / dc) / sq - f * df * df / (s2 * sq)
+        g = (d * d + big_l * big_l - c * c) / (2.0 * d * big_l)
+        dg = (big_l * big_l - d * d + c * c) / (2.0 * d * big_l * big_l)
+        ddg = (d * d - c * c) / (d * big_l**3)
+        t2 = 1.0 - g * g
+        tq = math.sqrt(t2)
+        return (
+            self.angle_min + math.acos(f) - self.phi0,
+            ratio,
+            ratio_d,
+            math.acos(g),
+            -dg / tq,
+            -ddg / tq - g * dg * dg / (t2 * tq),
+        )
 
     def base_angle_derivatives(self, x: np.ndarray | float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Angle χ at the barrel pivot (between the fixed side and the cylinder) and its x-derivatives.

@@ -365,8 +365,8 @@ class Wrist:
             StrokeRangeError: If a stroke is outside [0, S] and clip is False.
         """
         arr = _vector("s", s, 3).copy()
-        arr[0] = self.linkage.pitch._strokes(arr[0], clip)
-        arr[1] = self.linkage.swing._strokes(arr[1], clip)
+        arr[0] = self.linkage.pitch.check_stroke(arr[0], clip=clip)
+        arr[1] = self.linkage.swing.check_stroke(arr[1], clip=clip)
         return arr
 
     def actuator_from_joint(self, q: ArrayLike, *, clip: bool = False) -> np.ndarray:
@@ -557,6 +557,36 @@ class Wrist:
         if f_tool is not None:
             rhs += d * self.external_torque(self.joint_from_actuator(s), f_tool)
         return np.linalg.solve(m_s, rhs)
+
+    def with_payload(self, mass: float, inertia: ArrayLike | None = None) -> Wrist:
+        """A copy of the wrist carrying a payload at the tool point P.
+
+        Args:
+            mass: Payload mass [kg], >= 0 (0 returns an unchanged copy).
+            inertia: Payload inertia about P, tool axes (3, 3) [kg.m^2]; default a
+                point mass.
+
+        Returns:
+            A new Wrist whose roll link carries the payload.
+        """
+        if not (math.isfinite(mass) and mass >= 0.0):
+            raise ParameterError("payload", mass, "finite and >= 0 [kg]")
+        model = pin.Model(self.model)
+        tool = model.frames[self.tool_frame_id]
+        rot = np.zeros((3, 3)) if inertia is None else np.asarray(inertia, dtype=float)
+        if rot.shape != (3, 3) or not np.all(np.isfinite(rot)):
+            raise ParameterError("payload inertia", np.asarray(inertia).tolist(), "a finite (3, 3) matrix [kg.m^2]")
+        if mass > 0.0:
+            body = pin.Inertia(mass, np.zeros(3), rot)
+            model.appendBodyToJoint(tool.parentJoint, body, tool.placement)
+        return Wrist(
+            model,
+            urdf_path=self.urdf_path,
+            cylinders=self.cylinders,
+            joint_damping=self.joint_damping,
+            strict_limits=self.strict_limits,
+            warnings=self.warnings,
+        )
 
     @property
     def cylinder_bodies(self) -> CylinderBodiesModel | None:

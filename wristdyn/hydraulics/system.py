@@ -1,0 +1,159 @@
+"""The wrist's hydraulic circuit: one supply, three valves, two cylinders, one motor."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+
+from ..errors import ParameterError
+from .cylinder import Cylinder
+from .fluid import Fluid
+from .motor import RotaryMotor
+from .supply import PumpSource
+from .valve import LITRE_PER_MINUTE, ServoValve, SolenoidValve, Valve
+
+AXES = ("pitch", "swing", "roll")
+"""Axis names in the order of the actuator coordinates s = (x1, x2, θm)."""
+
+
+@dataclass(frozen=True)
+class HydraulicParameters:
+    """Parameters of the whole circuit (absolute pressures, SI units).
+
+    Attributes:
+        fluid: The hydraulic fluid.
+        supply: Pump source unit (pump, relief, supply line, accumulator, tank).
+        pitch_valve: Valve of the pitch cylinder.
+        swing_valve: Valve of the side-swing cylinder.
+        roll_valve: Valve of the roll motor.
+        pitch_cylinder: Pitch cylinder.
+        swing_cylinder: Side-swing cylinder.
+        roll_motor: Roll motor.
+    """
+
+    fluid: Fluid = field(default_factory=Fluid)
+    supply: PumpSource = field(default_factory=PumpSource)
+    pitch_valve: Valve = field(default_factory=ServoValve)
+    swing_valve: Valve = field(default_factory=ServoValve)
+    roll_valve: Valve = field(
+        default_factory=lambda: ServoValve(rated_flow=10.0 * LITRE_PER_MINUTE, null_leakage=0.2 * LITRE_PER_MINUTE)
+    )
+    pitch_cylinder: Cylinder = field(default_factory=Cylinder)
+    swing_cylinder: Cylinder = field(default_factory=Cylinder)
+    roll_motor: RotaryMotor = field(default_factory=RotaryMotor)
+
+    def __post_init__(self) -> None:
+        for name, kind in (
+            ("fluid", Fluid),
+            ("supply", PumpSource),
+            ("pitch_cylinder", Cylinder),
+            ("swing_cylinder", Cylinder),
+            ("roll_motor", RotaryMotor),
+        ):
+            if not isinstance(getattr(self, name), kind):
+                raise ParameterError(f"HydraulicParameters.{name}", type(getattr(self, name)).__name__, kind.__name__)
+        for name in ("pitch_valve", "swing_valve", "roll_valve"):
+            if not isinstance(getattr(self, name), ServoValve | SolenoidValve):
+                raise ParameterError(
+                    f"HydraulicParameters.{name}", type(getattr(self, name)).__name__, "ServoValve or SolenoidValve"
+                )
+        if self.supply.tank_pressure <= self.fluid.vapour_pressure:
+            raise ParameterError(
+                "PumpSource.tank_pressure",
+                self.supply.tank_pressure,
+                f"> the fluid's vapour pressure {self.fluid.vapour_pressure} Pa",
+            )
+
+    @property
+    def valves(self) -> tuple[Valve, Valve, Valve]:
+        """(pitch, swing, roll) valves."""
+        return (self.pitch_valve, self.swing_valve, self.roll_valve)
+
+    @property
+    def cylinders(self) -> tuple[Cylinder, Cylinder]:
+        """(pitch, swing) cylinders."""
+        return (self.pitch_cylinder, self.swing_cylinder)
+
+    def lossless(self) -> HydraulicParameters:
+        """A copy without friction, leakage or valve null flow (for tests and linear analysis).
+
+        The pump, relief valve and orifice throttling stay: they are the circuit,
+        not parasitic losses.
+        """
+        no_friction = {
+            "coulomb_friction": 0.0,
+            "static_friction": 0.0,
+            "viscous_friction": 0.0,
+            "pressure_friction": 0.0,
+            "internal_leakage": 0.0,
+            "external_leakage": 0.0,
+        }
+        motor = replace(
+            self.roll_motor, coulomb_friction=0.0, viscous_friction=0.0, internal_leakage=0.0, external_leakage=0.0
+        )
+        return replace(
+            self,
+            pitch_valve=replace(self.pitch_valve, null_leakage=0.0),
+            swing_valve=replace(self.swing_valve, null_leakage=0.0),
+            roll_valve=replace(self.roll_valve, null_leakage=0.0),
+            pitch_cylinder=replace(self.pitch_cylinder, **no_friction),
+            swing_cylinder=replace(self.swing_cylinder, **no_friction),
+            roll_motor=motor,
+        )
+
+    def feedforward_command(
+        self, axis: int, force: float, velocity: float, supply_pressure: float | None = None
+    ) -> float:
+        """Steady-state valve command that gives an actuator force at a speed.
+
+        Inverts the valve's orifice law with the actuator's flows: for a cylinder
+        extending at ẋ > 0, Q_A = A_A·ẋ enters through P→A and Q_B = A_B·ẋ leaves
+        through B→T, so p_A = p_S − (Q_A/(K·u))², p_B = p_T + (Q_B/(K·u))², and
+        F = p_A·A_A − p_B·A_B − p_atm·A_rod gives u. Likewise retracting and for
+        the motor (Q = D_m·ω, τ = D_m·(p_A − p_B)). The valve's lap is added.
+
+        Args:
+            axis: 0 pitch, 1 swing (cylinders: force [N], velocity [m/s]), 2 roll
+                (motor: torque [N.m], speed [rad/s]).
+            force: Required actuator force [N] or torque [N.m].
+            velocity: Actuator speed [m/s] or [rad/s].
+            supply_pressure: Supply pressure [Pa]; default the compensator setting.
+
+        Returns:
+            Spool command in [−1, 1] (saturated where the force is unreachable).
+        """
+        if axis not in (0, 1, 2):
+            raise ParameterError("axis", axis, "0 (pitch), 1 (swing) or 2 (roll)")
+        valve = self.valves[axis]
+        p_s = self.supply.compensator_pressure if supply_pressure is None else supply_pressure
+        p_t = self.supply.tank_pressure
+        p_atm = self.fluid.atmospheric_pressure
+        k = valve.conductance
+        if axis < 2:
+            cyl = self.cylinders[axis]
+            a_a, a_b, a_r = cyl.area_a, cyl.area_b, cyl.rod_area
+        else:
+            d_m = self.roll_motor.displacement
+            a_a, a_b, a_r = d_m, d_m, 0.0
+        q_a, q_b = a_a * velocity, a_b * velocity
+        flow_term = (q_a * q_a * a_a + q_b * q_b * a_b) / (k * k)
+        if velocity > 0.0:
+            margin = p_s * a_a - p_t * a_b - p_atm * a_r - force
+            sign = 1.0
+        elif velocity < 0.0:
+            margin = force - p_t * a_a + p_s * a_b + p_atm * a_r
+            sign = -1.0
+        else:
+            return 0.0
+        if margin <= 0.0:
+            return sign
+        u = math.sqrt(flow_term / margin) + max(valve.lap, 0.0)
+        return sign * min(u, 1.0)
+
+
+def default_hydraulics() -> HydraulicParameters:
+    """The default circuit: 16 MPa pressure-compensated supply, servo valves, 40/22 mm cylinders.
+
+    See each element's docstring for its defaults and their sources.
+    """
+    return HydraulicParameters()
