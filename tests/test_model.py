@@ -525,7 +525,9 @@ def test_all_errors_derive_from_wristdyn_error():
     for name in wristdyn.errors.__all__:
         cls = getattr(wristdyn.errors, name)
         assert issubclass(cls, WristdynError), name
-        if name != "WristdynError":
+        if name == "SimulationError":
+            assert issubclass(cls, RuntimeError), name
+        elif name != "WristdynError":
             assert issubclass(cls, ValueError), name
     assert issubclass(JointLimitError, OutOfRangeError)
 

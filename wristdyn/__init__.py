@@ -1,7 +1,7 @@
 """wristdyn: dynamics of a three-degree-of-freedom hydraulic robot wrist.
 
 Data flow: design parameters → URDF → Pinocchio model (joint space q = (α, β, γ))
-→ paper's closed-form check.
+→ linkages (actuator space s = (x1, x2, θm)) → hydraulics → closed-loop simulation.
 
 Example:
     >>> import numpy as np, wristdyn
@@ -12,6 +12,9 @@ Example:
 
 from __future__ import annotations
 
+from . import hydraulics, trajectory
+from .analysis import modal_analysis, natural_frequencies
+from .control import AngleSensors, Controller, PIDController
 from .errors import (
     GeometryError,
     InputShapeError,
@@ -19,25 +22,34 @@ from .errors import (
     NonFiniteError,
     OutOfRangeError,
     ParameterError,
+    SimulationError,
     StrokeRangeError,
     URDFError,
     WristdynError,
 )
 from .geometry import WristGeometry
+from .hydraulics import HydraulicParameters, default_hydraulics
 from .model import Wrist, load
 from .paper import compare_with_paper
+from .simulation import SimResult, simulate
 from .urdf_check import Finding, check_urdf
 
 __version__ = "0.1.0"
 
 __all__ = [
+    "AngleSensors",
+    "Controller",
     "Finding",
     "GeometryError",
+    "HydraulicParameters",
     "InputShapeError",
     "JointLimitError",
     "NonFiniteError",
     "OutOfRangeError",
+    "PIDController",
     "ParameterError",
+    "SimResult",
+    "SimulationError",
     "StrokeRangeError",
     "URDFError",
     "Wrist",
@@ -46,5 +58,11 @@ __all__ = [
     "__version__",
     "check_urdf",
     "compare_with_paper",
+    "default_hydraulics",
+    "hydraulics",
     "load",
+    "modal_analysis",
+    "natural_frequencies",
+    "simulate",
+    "trajectory",
 ]

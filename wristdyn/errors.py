@@ -118,7 +118,23 @@ __all__ = [
     "NonFiniteError",
     "OutOfRangeError",
     "ParameterError",
+    "SimulationError",
     "StrokeRangeError",
     "URDFError",
     "WristdynError",
 ]
+
+
+class SimulationError(WristdynError, RuntimeError):
+    """A simulation diverged or left the model's validity range.
+
+    Attributes:
+        time: Simulation time at which it happened [s].
+        state: Named state values at that time (SI units).
+    """
+
+    def __init__(self, message: str, time: float, state: dict[str, float]) -> None:
+        self.time = time
+        self.state = dict(state)
+        shown = ", ".join(f"{k}={v:.6g}" for k, v in self.state.items())
+        super().__init__(f"t = {time:.6f} s: {message}\n  state: {shown}")

@@ -106,11 +106,16 @@ class HydraulicParameters:
     ) -> float:
         """Steady-state valve command that gives an actuator force at a speed.
 
-        Inverts the valve's orifice law with the actuator's flows: for a cylinder
-        extending at ẋ > 0, Q_A = A_A·ẋ enters through P→A and Q_B = A_B·ẋ leaves
-        through B→T, so p_A = p_S − (Q_A/(K·u))², p_B = p_T + (Q_B/(K·u))², and
-        F = p_A·A_A − p_B·A_B − p_atm·A_rod gives u. Likewise retracting and for
-        the motor (Q = D_m·ω, τ = D_m·(p_A − p_B)). The valve's lap is added.
+        Inverts the valve's orifice law with the actuator's flows (critical-centre
+        meter-in/meter-out). Extending at ẋ > 0, Q_A = A_A·ẋ enters through P→A and
+        Q_B = A_B·ẋ leaves through B→T at the same opening o, so
+        p_A = p_S − (Q_A/(K·o))², p_B = p_T + (Q_B/(K·o))², and
+        F = p_A·A_A − p_B·A_B − p_atm·A_rod gives o. If that would pull p_A below the
+        vapour pressure (an overrunning load), chamber A cavitates and the meter-out
+        land alone sets the speed: p_A = p_v and o follows from B→T. Retracting and
+        the motor (Q = D_m·ω, τ = D_m·(p_A − p_B)) likewise. The opening is then
+        mapped back through the spool's lap and edge rounding
+        (:meth:`~.valve.ServoValve.command_for_opening`).
 
         Args:
             axis: 0 pitch, 1 swing (cylinders: force [N], velocity [m/s]), 2 roll
@@ -124,10 +129,13 @@ class HydraulicParameters:
         """
         if axis not in (0, 1, 2):
             raise ParameterError("axis", axis, "0 (pitch), 1 (swing) or 2 (roll)")
+        if velocity == 0.0:
+            return 0.0
         valve = self.valves[axis]
         p_s = self.supply.compensator_pressure if supply_pressure is None else supply_pressure
         p_t = self.supply.tank_pressure
         p_atm = self.fluid.atmospheric_pressure
+        p_v = self.fluid.vapour_pressure
         k = valve.conductance
         if axis < 2:
             cyl = self.cylinders[axis]
@@ -135,20 +143,25 @@ class HydraulicParameters:
         else:
             d_m = self.roll_motor.displacement
             a_a, a_b, a_r = d_m, d_m, 0.0
-        q_a, q_b = a_a * velocity, a_b * velocity
-        flow_term = (q_a * q_a * a_a + q_b * q_b * a_b) / (k * k)
-        if velocity > 0.0:
-            margin = p_s * a_a - p_t * a_b - p_atm * a_r - force
-            sign = 1.0
-        elif velocity < 0.0:
-            margin = force - p_t * a_a + p_s * a_b + p_atm * a_r
-            sign = -1.0
-        else:
-            return 0.0
+        # Work in the "extending" frame: meter-in chamber (area a_in), meter-out chamber (a_out).
+        sign = 1.0 if velocity > 0.0 else -1.0
+        a_in, a_out = (a_a, a_b) if sign > 0 else (a_b, a_a)
+        f_in = sign * (force + p_atm * a_r)  # force the pressures must make: p_in·a_in − p_out·a_out
+        speed = abs(velocity)
+        q_in, q_out = a_in * speed, a_out * speed
+        margin = p_s * a_in - p_t * a_out - f_in
         if margin <= 0.0:
             return sign
-        u = math.sqrt(flow_term / margin) + max(valve.lap, 0.0)
-        return sign * min(u, 1.0)
+        opening = math.sqrt((q_in * q_in * a_in + q_out * q_out * a_out) / (k * k * margin))
+        p_in = p_s - (q_in / (k * opening)) ** 2
+        if p_in < p_v:  # overrunning: the meter-in side cavitates, the meter-out land controls
+            p_out = (p_v * a_in - f_in) / a_out
+            if p_out <= p_t:
+                return sign
+            opening = q_out / (k * math.sqrt(p_out - p_t))
+        if opening >= 1.0:
+            return sign
+        return sign * valve.command_for_opening(opening)
 
 
 def default_hydraulics() -> HydraulicParameters:

@@ -109,6 +109,21 @@ class _FourWayValve:
             smooth_ramp(-u - self.lap, self.opening_rounding) / full,
         )
 
+    def command_for_opening(self, opening: float) -> float:
+        """The spool position u >= 0 whose P→A land opening is ``opening`` (inverse of :meth:`land_openings`).
+
+        Args:
+            opening: Normalised land opening in [0, 1].
+
+        Returns:
+            u in [lap, 1] (0 for no opening with an underlapped spool clipped at 0).
+        """
+        o = min(1.0, max(0.0, opening))
+        r = o * smooth_ramp(1.0 - self.lap, self.opening_rounding)
+        w = self.opening_rounding
+        excess = r + 0.5 * w if r >= 0.5 * w else math.sqrt(2.0 * w * r)
+        return min(1.0, max(0.0, self.lap + excess)) if o > 0.0 else max(0.0, self.lap)
+
     def flows(self, u: float, p_supply: float, p_tank: float, p_a: float, p_b: float) -> ValveFlows:
         """Flows through the four lands [m^3/s].
 

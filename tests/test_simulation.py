@@ -1,0 +1,329 @@
+"""Closed-loop simulation of the hydraulic wrist (wristdyn.simulation, wristdyn.analysis)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import wristdyn
+from wristdyn.analysis import modal_analysis, natural_frequencies
+from wristdyn.control import AngleSensors
+from wristdyn.errors import JointLimitError, ParameterError, SimulationError
+from wristdyn.hydraulics import default_hydraulics
+from wristdyn.simulation import SimResult, simulate
+from wristdyn.trajectory import Hold, MinimumJerk
+
+Q_HOLD = np.radians([14.0, -9.0, 20.0])
+STANDARD_G = 9.80665
+
+
+def _balances_close(result: SimResult, tolerance: float = 1e-3) -> None:
+    energy = result.energy_balance()
+    volume = result.volume_balance()
+    assert abs(energy["relative_residual"]) < tolerance, energy
+    assert abs(volume["relative_residual"]) < tolerance, volume
+
+
+def _ring_frequency(t: np.ndarray, x: np.ndarray, guess: float) -> float:
+    """Ring frequency [Hz]: least-squares fit of cubic drift + a decaying sinusoid, started from an FFT peak.
+
+    The FFT peak is searched within a factor 2 of ``guess`` only to start the fit; the fit itself is free.
+    """
+    from scipy.optimize import curve_fit
+
+    t = t - t[0]
+    y = x - np.polyval(np.polyfit(t, x, 3), t)
+    n = 64 * len(y)
+    spectrum = np.abs(np.fft.rfft(y * np.hanning(len(y)), n))
+    freqs = np.fft.rfftfreq(n, t[1] - t[0])
+    band = np.nonzero((freqs > 0.5 * guess) & (freqs < 2.0 * guess))[0]
+    f0 = float(freqs[band[np.argmax(spectrum[band])]])
+
+    def model(tt, c0, c1, c2, c3, amp, decay, freq, phase):
+        return (
+            c0 + c1 * tt + c2 * tt**2 + c3 * tt**3 + amp * np.exp(-decay * tt) * np.sin(2 * np.pi * freq * tt + phase)
+        )
+
+    p0 = [float(np.mean(x)), 0, 0, 0, np.ptp(y) / 2, 10.0, f0, 0.0]
+    lower = [-np.inf] * 4 + [0.0, -50.0, 0.5 * guess, -np.inf]
+    upper = [np.inf] * 4 + [np.inf, 1e4, 2.0 * guess, np.inf]
+    best = None
+    for phase in np.linspace(0, 2 * np.pi, 8, endpoint=False):
+        p0[-1] = phase
+        try:
+            popt, _ = curve_fit(model, t, x, p0=p0, bounds=(lower, upper), maxfev=20000)
+        except RuntimeError:
+            continue
+        res = float(np.sum((model(t, *popt) - x) ** 2))
+        if best is None or res < best[0]:
+            best = (res, popt)
+    assert best is not None, "no fit converged"
+    return abs(float(best[1][6]))
+
+
+@pytest.fixture(scope="module")
+def held(wrist):
+    """A held pose with a 10 kg payload, default hydraulics, PID + feedforward and ideal sensors."""
+    return simulate(wrist, Hold(Q_HOLD), 0.8, payload=10.0, sensors=AngleSensors.ideal())
+
+
+def test_hold_with_payload_balances_static_load(wrist, held):
+    """After settling, the actuator force equals G_s plus the payload's weight mapped by Dᵀ·Jᵀ, within 0.5 %."""
+    last = held.t > 0.6
+    s = held.s[last].mean(axis=0)
+    force = held.actuator_force[last].mean(axis=0)
+    _, _, g_s = wrist.actuator_dynamics(s, np.zeros(3))
+    q = wrist.joint_from_actuator(s)
+    d, _ = wrist.actuator_ratio(s)
+    weight = np.array([0.0, 0.0, 10.0 * STANDARD_G])
+    static = g_s - d * (wrist.tool_jacobian(q)[:3].T @ weight)
+    np.testing.assert_allclose(force[:2], static[:2], rtol=5e-3)
+    # Same load from the payload-carrying model.
+    _, _, g_payload = wrist.with_payload(10.0).actuator_dynamics(s, np.zeros(3))
+    np.testing.assert_allclose(static, g_payload, rtol=1e-9, atol=1e-9)
+    assert abs(force[2] - static[2]) < 5e-3 * abs(static[:2]).max()
+    np.testing.assert_allclose(held.q[-1], Q_HOLD, atol=2e-4)
+    _balances_close(held)
+
+
+def test_hold_starts_in_equilibrium(held):
+    """The run starts from consistent equilibrium pressures: no start-up transient."""
+    early = held.t < 0.05
+    assert np.abs(held.q[early] - Q_HOLD).max() < 2e-5
+    for name in ("pitch_a", "pitch_b", "swing_a", "swing_b"):
+        p = held.pressures[name][early]
+        assert np.ptp(p) < 1e-3 * p.mean(), name
+
+
+@pytest.mark.parametrize("axis", [0, 1, 2])
+def test_sealed_axis_rings_at_predicted_frequency_lossless(wrist, axis):
+    """Valves closed, lossless circuit, one axis kicked: it rings at natural_frequencies within 2 %."""
+    hyd = default_hydraulics().lossless()
+    kick = np.zeros(3)
+    kick[axis] = (30.0, 30.0, 0.5)[axis]
+    result = simulate(
+        wrist,
+        Hold(Q_HOLD),
+        0.25,
+        hydraulics=hyd,
+        payload=5.0,
+        valve_commands=lambda t: np.zeros(3),
+        disturbance=lambda t: kick if t < 0.004 else np.zeros(3),
+    )
+    predicted = natural_frequencies(wrist, Q_HOLD, hyd, payload=5.0)[axis]
+    window = (result.t > 0.006) & (result.t < 0.006 + 8.0 / predicted)
+    measured = _ring_frequency(result.t[window], result.s[window, axis], predicted)
+    assert measured == pytest.approx(predicted, rel=0.02)
+    _balances_close(result, 1e-3) if result.energy_balance()["pump"] > 1e-6 else None
+
+
+@pytest.mark.parametrize("axis", [0, 1])
+def test_sealed_axis_rings_at_predicted_frequency_default(wrist, axis):
+    """Valves closed with the default, lossy circuit: the ring is within 5 % of the lossless prediction.
+
+    The kick is large enough that the rod speed (≈ 20 mm/s) is far above the friction law's 1 mm/s smoothing,
+    where seal friction acts as Coulomb friction (amplitude decay) rather than as a pre-sliding damper.
+    """
+    kick = np.zeros(3)
+    kick[axis] = 250.0
+    result = simulate(
+        wrist,
+        Hold(Q_HOLD),
+        0.25,
+        payload=5.0,
+        valve_commands=lambda t: np.zeros(3),
+        disturbance=lambda t: kick if t < 0.003 else np.zeros(3),
+    )
+    predicted = natural_frequencies(wrist, Q_HOLD, default_hydraulics(), payload=5.0)[axis]
+    window = (result.t > 0.005) & (result.t < 0.005 + 5.0 / predicted)  # friction stops the ring within ~5 cycles
+    measured = _ring_frequency(result.t[window], result.s[window, axis], predicted)
+    assert measured == pytest.approx(predicted, rel=0.05)
+    _balances_close(result)
+
+
+@pytest.fixture(scope="module")
+def move(wrist):
+    """A minimum-jerk move on all three axes at once with a 10 kg payload (default sensors, seed 0)."""
+    q0 = np.radians([-10.0, 8.0, 0.0])
+    q1 = np.radians([20.0, -15.0, 60.0])
+    return simulate(wrist, MinimumJerk(q0, q1, 0.1, 0.6), 1.0, payload=10.0)
+
+
+def test_minimum_jerk_move_tracks(move):
+    """A three-axis minimum-jerk move with payload tracks its reference and settles."""
+    err = np.abs(move.tracking_error)
+    assert err.max() < math.radians(3.0)
+    assert np.all(err[-1] < math.radians(0.1))
+    assert move.cavitation_events == dict.fromkeys(move.cavitation_events, 0)
+    _balances_close(move)
+
+
+def test_pressures_stay_physical(move):
+    """Every pressure stays above vapour pressure and below the relief's full-flow range, never NaN."""
+    hyd = default_hydraulics()
+    for name, p in move.pressures.items():
+        assert np.all(np.isfinite(p)), name
+        assert p.min() > hyd.fluid.vapour_pressure, name
+        assert p.max() < hyd.supply.relief_pressure + 2e6, name
+
+
+def test_halving_the_tolerance_changes_q_by_less_than_1e5(wrist):
+    """Halving the adaptive integrator's tolerance changes the joint angles by less than 1e-5 rad over a move."""
+    ref = MinimumJerk(np.radians([0.0, 0.0, 0.0]), np.radians([12.0, -8.0, 30.0]), 0.02, 0.25)
+    coarse = simulate(wrist, ref, 0.3, payload=5.0)
+    fine = simulate(wrist, ref, 0.3, payload=5.0, tolerance=coarse.info["tolerance"] / 2)
+    assert fine.info["steps"] > coarse.info["steps"]
+    assert np.abs(fine.q - coarse.q).max() < 1e-5
+    _balances_close(coarse)
+
+
+def test_halving_the_rk4_step_changes_q_by_less_than_1e5(wrist):
+    """With the fixed-step RK4 integrator, halving the step changes q by less than 1e-5 rad; it agrees with DOPRI5."""
+    ref = MinimumJerk(np.radians([0.0, 0.0, 0.0]), np.radians([6.0, -4.0, 15.0]), 0.01, 0.1)
+    coarse = simulate(wrist, ref, 0.12, integrator="rk4")
+    fine = simulate(wrist, ref, 0.12, integrator="rk4", step=coarse.step / 2)
+    assert fine.step == pytest.approx(coarse.step / 2)
+    assert np.abs(fine.q - coarse.q).max() < 1e-5
+    adaptive = simulate(wrist, ref, 0.12)
+    assert np.abs(adaptive.q - fine.q).max() < 1e-5
+
+
+def test_simulation_is_deterministic(wrist):
+    """Two identical runs (same sensor seed) give bit-identical records."""
+    ref = MinimumJerk(np.zeros(3), np.radians([5.0, 5.0, 5.0]), 0.0, 0.05)
+    a = simulate(wrist, ref, 0.06)
+    b = simulate(wrist, ref, 0.06)
+    np.testing.assert_array_equal(a.q, b.q)
+    np.testing.assert_array_equal(a.pressures["supply"], b.pressures["supply"])
+
+
+def test_result_is_sampled_uniformly(wrist):
+    """The record is uniform at sample_rate, includes both ends, and has consistent shapes."""
+    r = simulate(wrist, Hold(np.zeros(3)), 0.05, sample_rate=500.0)
+    assert len(r.t) == 26
+    np.testing.assert_allclose(np.diff(r.t), 1 / 500.0, rtol=1e-9)
+    assert r.q.shape == r.qd.shape == r.q_ref.shape == r.s.shape == r.actuator_force.shape == (26, 3)
+    assert set(r.pressures) == {"supply", "pitch_a", "pitch_b", "swing_a", "swing_b", "motor_a", "motor_b"}
+
+
+def test_open_loop_valve_command_extends_cylinder(wrist):
+    """Opening the pitch valve positively extends the pitch rod and increases α (open loop)."""
+    r = simulate(wrist, Hold(np.zeros(3)), 0.1, valve_commands=lambda t: np.array([0.3, 0.0, 0.0]))
+    assert r.s[-1, 0] > r.s[0, 0] + 1e-3
+    assert r.q[-1, 0] > r.q[0, 0]
+    assert r.info["open_loop"]
+    np.testing.assert_allclose(r.command[5:, 0], 0.3)
+    _balances_close(r)
+
+
+def test_cavitation_floor_keeps_pressure_positive(wrist):
+    """A fast open-loop move stopped by slamming the valve shut hits the vapour floor, which is counted."""
+    hyd = default_hydraulics()
+
+    def commands(t: float) -> np.ndarray:
+        return np.array([-1.0 if t < 0.06 else 0.0, 0.0, 0.0])
+
+    r = simulate(wrist, Hold(np.radians([20.0, 0.0, 0.0])), 0.12, payload=20.0, valve_commands=commands)
+    floor = hyd.fluid.vapour_pressure
+    assert min(p.min() for p in r.pressures.values()) >= floor
+    assert sum(r.cavitation_events.values()) >= 1
+    assert min(r.min_pressure.values()) < floor + 10 * hyd.fluid.cavitation_width
+    _balances_close(r)
+
+
+def test_diverging_run_raises_simulation_error(wrist):
+    """A fixed RK4 step far beyond stability makes the run diverge: SimulationError with time and state, never NaN."""
+    import dataclasses
+
+    hyd = default_hydraulics()
+    stiff = dataclasses.replace(hyd, fluid=dataclasses.replace(hyd.fluid, bulk_modulus=1e13))
+    stiff = dataclasses.replace(
+        stiff,
+        pitch_cylinder=dataclasses.replace(stiff.pitch_cylinder, wall_bulk_modulus=1e13),
+        swing_cylinder=dataclasses.replace(stiff.swing_cylinder, wall_bulk_modulus=1e13),
+        roll_motor=dataclasses.replace(stiff.roll_motor, wall_bulk_modulus=1e13),
+    )
+    ref = MinimumJerk(np.zeros(3), np.radians([10.0, 0, 0]), 0.0, 0.1)
+    with pytest.raises(SimulationError) as exc:
+        simulate(wrist, ref, 0.2, hydraulics=stiff, integrator="rk4", step=1e-3)
+    assert 0.0 < exc.value.time <= 0.2
+    assert "x1" in exc.value.state
+
+
+def test_bad_references_and_arguments_are_refused(wrist):
+    """References beyond the joint limits, NaN, bad durations and rates raise errors naming the field."""
+    with pytest.raises(JointLimitError) as exc:
+        simulate(wrist, Hold(np.radians([40.0, 0.0, 0.0])), 0.01)
+    assert exc.value.name == "alpha"
+    with pytest.raises(ParameterError):
+        simulate(wrist, lambda t: np.array([math.nan, 0.0, 0.0]), 0.01)
+    with pytest.raises(ParameterError) as exc2:
+        simulate(wrist, Hold(np.zeros(3)), -1.0)
+    assert exc2.value.field == "duration"
+    with pytest.raises(ParameterError) as exc3:
+        simulate(wrist, Hold(np.zeros(3)), 0.01, sample_rate=300.0)
+    assert exc3.value.field == "sample_rate"
+    with pytest.raises(ParameterError):
+        simulate(wrist, Hold(np.zeros(3)), 0.01, payload=-1.0)
+    with pytest.raises(ParameterError):
+        simulate(wrist, Hold(np.zeros(3)), 0.01, f_tool=[1.0, 2.0])
+
+
+def test_unreachable_static_load_is_refused(wrist):
+    """A tool force the supply cannot hold is refused before the run with a SimulationError."""
+    with pytest.raises(SimulationError, match="cannot hold"):
+        simulate(wrist, Hold(np.radians([20.0, 0.0, 0.0])), 0.01, f_tool=[0.0, 2e5, 0.0])
+
+
+def test_summary_and_csv(tmp_path, move):
+    """summary() reports the run in a table; to_csv writes one row per sample with named SI columns."""
+    text = move.summary()
+    for word in ("pitch", "swing", "roll", "energy", "residual", "cavitation"):
+        assert word in text
+    path = move.to_csv(tmp_path / "run.csv")
+    lines = path.read_text().splitlines()
+    assert len(lines) == len(move.t) + 1
+    header = lines[0].split(",")
+    assert header[0] == "t_s" and "p_supply_Pa" in header and "force_pitch_N" in header
+
+
+def test_modal_analysis_properties(wrist):
+    """Frequencies are plausible, close to the uncoupled √(k/m) per axis, drop with payload; bandwidth ratio."""
+    hyd = default_hydraulics().lossless()
+    m = modal_analysis(wrist, Q_HOLD, hyd, gravity_stiffness=False)
+    assert np.all(m.frequencies > 5.0) and np.all(m.frequencies < 500.0)
+    uncoupled = np.sqrt(np.diag(m.stiffness) / np.diag(m.mass_matrix)) / (2 * math.pi)
+    np.testing.assert_allclose(m.frequencies, uncoupled, rtol=0.05)
+    assert not np.allclose(m.frequencies, uncoupled, rtol=1e-6)  # the coupling is real
+    np.testing.assert_allclose(m.valve_bandwidth_ratio, 60.0 / m.frequencies, rtol=1e-12)
+    assert m.meets_bandwidth_rule.dtype == bool
+    assert np.all(natural_frequencies(wrist, Q_HOLD, hyd, payload=20.0) < natural_frequencies(wrist, Q_HOLD, hyd))
+
+
+def test_natural_frequency_scales_with_sqrt_of_stiffness(wrist):
+    """Doubling every bulk modulus raises each hydraulic natural frequency by √2 (no gravity stiffness)."""
+    import dataclasses
+
+    hyd = default_hydraulics().lossless()
+    double = dataclasses.replace(
+        hyd,
+        fluid=dataclasses.replace(hyd.fluid, bulk_modulus=2 * hyd.fluid.bulk_modulus),
+        pitch_cylinder=dataclasses.replace(
+            hyd.pitch_cylinder, wall_bulk_modulus=2 * hyd.pitch_cylinder.wall_bulk_modulus
+        ),
+        swing_cylinder=dataclasses.replace(
+            hyd.swing_cylinder, wall_bulk_modulus=2 * hyd.swing_cylinder.wall_bulk_modulus
+        ),
+        roll_motor=dataclasses.replace(hyd.roll_motor, wall_bulk_modulus=2 * hyd.roll_motor.wall_bulk_modulus),
+    )
+    f1 = modal_analysis(wrist, Q_HOLD, hyd, gravity_stiffness=False).frequencies
+    f2 = modal_analysis(wrist, Q_HOLD, double, gravity_stiffness=False).frequencies
+    np.testing.assert_allclose(f2 / f1, math.sqrt(2.0), rtol=1e-9)
+
+
+def test_public_api_exports_simulation():
+    """The package root exports simulate, SimResult, natural_frequencies and default_hydraulics."""
+    for name in ("simulate", "SimResult", "natural_frequencies", "default_hydraulics", "SimulationError"):
+        assert hasattr(wristdyn, name), name

@@ -1,0 +1,121 @@
+"""The main job: the default wrist on the default maneuver, with every output a user looks at."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .analysis import modal_analysis
+from .hydraulics.system import HydraulicParameters, default_hydraulics
+from .model import Wrist, load
+from .simulation import SimResult, simulate
+from .trajectory import Waypoints
+
+DEMO_PAYLOAD = 10.0
+"""Payload of the demo [kg]: a small gripper with a held part."""
+
+
+def default_maneuver() -> Waypoints:
+    """The demo's three-axis maneuver: hold, move out, move across, return (minimum-jerk segments).
+
+    Returns:
+        Joint-space waypoints over 2.4 s [rad].
+    """
+    deg = math.pi / 180.0
+    times = np.array([0.0, 0.15, 0.85, 1.0, 1.7, 1.85, 2.4])
+    points = (
+        np.array(
+            [
+                [0.0, 0.0, 0.0],
+                [0.0, 0.0, 0.0],
+                [25.0, -18.0, 90.0],
+                [25.0, -18.0, 90.0],
+                [-20.0, 15.0, -45.0],
+                [-20.0, 15.0, -45.0],
+                [-20.0, 15.0, -45.0],
+            ]
+        )
+        * deg
+    )
+    return Waypoints(times, points)
+
+
+@dataclass(frozen=True)
+class DemoOutputs:
+    """What the demo wrote.
+
+    Attributes:
+        out_dir: The output folder.
+        result: The simulation result.
+        summary: The printed summary text.
+        files: Every file written.
+    """
+
+    out_dir: Path
+    result: SimResult
+    summary: str
+    files: tuple[Path, ...]
+
+
+def run_demo(
+    out_dir: str | Path = "wristdyn-out",
+    *,
+    wrist: Wrist | None = None,
+    hydraulics: HydraulicParameters | None = None,
+    duration: float | None = None,
+    payload: float = DEMO_PAYLOAD,
+    html: bool = True,
+    plots: bool = True,
+    progress: bool | None = None,
+) -> DemoOutputs:
+    """Simulate the default wrist on the default maneuver and write the outputs.
+
+    Writes ``summary.txt``, ``simulation.csv``, the PNG plots and ``animation.html``
+    (self-contained, opens offline) into ``out_dir``.
+
+    Args:
+        out_dir: Output folder (created).
+        wrist: The wrist (default: the shipped one).
+        hydraulics: Circuit (default: :func:`default_hydraulics`).
+        duration: Simulated time [s] (default: the maneuver's 2.4 s).
+        payload: Mass at the tool point [kg].
+        html: Write the HTML animation.
+        plots: Write the PNG plots.
+        progress: Progress bar on stderr.
+
+    Returns:
+        The outputs.
+    """
+    wrist = wrist if wrist is not None else load()
+    hyd = hydraulics if hydraulics is not None else default_hydraulics()
+    maneuver = default_maneuver()
+    t_end = float(maneuver.times[-1]) if duration is None else duration
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    result = simulate(wrist, maneuver, t_end, hydraulics=hyd, payload=payload, progress=progress)
+    modes = modal_analysis(wrist, np.zeros(3), hyd, payload=payload)
+    lines = [
+        "wristdyn demo: default wrist, default maneuver (3 axes, minimum-jerk waypoints), "
+        f"payload {payload:g} kg at the tool point",
+        result.summary(),
+        "hydraulic natural frequencies at q = 0 [Hz]: "
+        + ", ".join(f"{n} {f:.1f}" for n, f in zip(("pitch", "swing", "roll"), modes.frequencies, strict=True))
+        + "; valve bandwidth / natural frequency: "
+        + ", ".join(f"{r:.2f}" for r in modes.valve_bandwidth_ratio)
+        + " (design rule >= 3)",
+    ]
+    summary = "\n".join(lines)
+    files = [out / "summary.txt", result.to_csv(out / "simulation.csv")]
+    (out / "summary.txt").write_text(summary + "\n")
+    if plots:
+        from .plotting import save_report_plots
+
+        files += save_report_plots(result, wrist, out, hydraulics=hyd)
+    if html:
+        from .visualization import export_html
+
+        files.append(export_html(result, out / "animation.html", wrist=wrist.with_payload(payload)))
+    return DemoOutputs(out, result, summary, tuple(files))

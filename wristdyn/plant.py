@@ -1,0 +1,522 @@
+"""The coupled hydraulic-mechanical plant: state layout and right-hand side.
+
+State x (all SI, absolute pressures):
+
+====== ==========================================================
+index  meaning
+====== ==========================================================
+0–2    s = (x1 [m], x2 [m], θm [rad])
+3–5    ṡ
+6      z_S = ln(p_S − p_v): supply pressure
+7–12   z = ln(p − p_v) of p_A, p_B of the pitch cylinder, swing cylinder, roll motor
+13–15  spool positions u (normalised)
+16–18  spool velocities u̇ [1/s] (zero for solenoid valves)
+19–    quadratures: energies [J] and volumes [m^3], see QUADRATURES
+====== ==========================================================
+
+Pressures are integrated as z = ln(p − p_v), p_v the fluid's vapour pressure: a
+pressure can then never cross the vapour floor, and the floor — where the effective
+bulk modulus vanishes as p → p_v — is not stiff in z (dz/dt = β(p)/(p − p_v)·Q/V
+stays finite). While a chamber cavitates, z falls in proportion to the net outflow,
+so the vapour volume must be refilled before the pressure recovers, as it should.
+:meth:`Plant.pressures` and :meth:`Plant.pressure_state` convert.
+
+Energy is booked against ambient pressure p_atm (p̂ = p − p_atm): with the node
+equations (continuity in every chamber and the supply line) each flow's power
+telescopes, so that exactly::
+
+    E_pump = Δ(T + V) + ΔE_stops + ΔE_accumulator + E_compression
+             + E_throttling + E_return_line + E_relief + E_leakage
+             + E_friction + E_end_stops − W_external
+
+where T + V are the mechanical kinetic and potential energy (state functions,
+from Pinocchio), E_stops the end stops' spring energy, E_accumulator the gas's
+stored energy, E_compression = ∫ Σ p̂·V·ṗ/β dt the oil's compression energy and the
+rest are loss integrals. The identity holds for the continuous equations; how
+closely a run satisfies it measures the integrator's accuracy.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from .hydraulics.orifice import smooth_ramp, smooth_unit_saturation
+from .hydraulics.system import HydraulicParameters
+from .hydraulics.valve import ServoValve, SolenoidValve
+from .model import Wrist
+
+N_MECH = 6
+IX_PS = 6
+IX_P = 7  # six chamber pressures from here
+IX_U = 13
+IX_UD = 16
+N_CORE = 19
+QUADRATURES = (
+    "pump_energy",
+    "relief_loss",
+    "throttling_loss",
+    "return_line_loss",
+    "leakage_loss",
+    "friction_loss",
+    "end_stop_loss",
+    "compression_energy",
+    "external_work",
+    "pumped_volume",
+    "relief_volume",
+    "tank_volume",
+    "external_leak_volume",
+    "compression_volume",
+)
+"""Names of the integrated quantities after the core state, in order."""
+N_STATE = N_CORE + len(QUADRATURES)
+PRESSURE_NAMES = ("supply", "pitch_a", "pitch_b", "swing_a", "swing_b", "motor_a", "motor_b")
+"""Pressure node names, in state order from index 6."""
+MAX_LOG_PRESSURE = math.log(1e9)
+"""A pressure state above ln(1 GPa) means the run diverged."""
+PENETRATION_MARGIN = 5e-3
+"""How far [m] past an end stop a stroke may go before the run is declared diverged."""
+
+LoadFunction = Callable[[float], np.ndarray]
+
+
+@dataclass(frozen=True)
+class _ValveConstants:
+    kind: int  # 0 servo, 1 solenoid
+    k: float
+    g: float
+    dp_t2: float
+    lap: float
+    rounding: float
+    full: float
+    omega: float
+    zeta: float
+    limit: float
+    switching_rate: float
+    follow: float
+    threshold: float
+
+
+def _valve_constants(valve: ServoValve | SolenoidValve) -> _ValveConstants:
+    full = smooth_ramp(1.0 - valve.lap, valve.opening_rounding)
+    if isinstance(valve, ServoValve):
+        return _ValveConstants(
+            0,
+            valve.conductance,
+            valve.leakage_conductance,
+            valve.transition_pressure**2,
+            valve.lap,
+            valve.opening_rounding,
+            full,
+            valve.omega,
+            valve.damping,
+            valve.command_limit,
+            0.0,
+            0.0,
+            0.0,
+        )
+    return _ValveConstants(
+        1,
+        valve.conductance,
+        valve.leakage_conductance,
+        valve.transition_pressure**2,
+        valve.lap,
+        valve.opening_rounding,
+        full,
+        0.0,
+        0.0,
+        1.0,
+        1.0 / valve.switching_time,
+        20.0 / valve.switching_time,
+        valve.threshold,
+    )
+
+
+def _land_flows(vc: _ValveConstants, u: float, ps: float, pt: float, pa: float, pb: float) -> tuple[float, ...]:
+    """(P→A, A→T, P→B, B→T) flows [m^3/s] of a 4/3 valve at spool u."""
+    u = 1.0 if u > 1.0 else (-1.0 if u < -1.0 else u)
+    pos = smooth_ramp(u - vc.lap, vc.rounding) / vc.full
+    neg = smooth_ramp(-u - vc.lap, vc.rounding) / vc.full
+    k, g, t2 = vc.k, vc.g, vc.dp_t2
+    d_pa, d_at, d_pb, d_bt = ps - pa, pa - pt, ps - pb, pb - pt
+    return (
+        k * pos * d_pa / (d_pa * d_pa + t2) ** 0.25 + g * d_pa,
+        k * neg * d_at / (d_at * d_at + t2) ** 0.25 + g * d_at,
+        k * neg * d_pb / (d_pb * d_pb + t2) ** 0.25 + g * d_pb,
+        k * pos * d_bt / (d_bt * d_bt + t2) ** 0.25 + g * d_bt,
+    )
+
+
+def _solve3(m: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Solve a symmetric positive-definite 3×3 system by Cholesky, in scalars (faster than LAPACK here)."""
+    (a00, a01, a02), (_, a11, a12), (_, _, a22) = m.tolist()
+    b0, b1, b2 = b.tolist()
+    l00 = math.sqrt(a00)
+    l10 = a01 / l00
+    l20 = a02 / l00
+    l11 = math.sqrt(a11 - l10 * l10)
+    l21 = (a12 - l20 * l10) / l11
+    l22 = math.sqrt(a22 - l20 * l20 - l21 * l21)
+    y0 = b0 / l00
+    y1 = (b1 - l10 * y0) / l11
+    y2 = (b2 - l20 * y0 - l21 * y1) / l22
+    x2 = y2 / l22
+    x1 = (y1 - l21 * x2) / l11
+    x0 = (y0 - l10 * x1 - l20 * x2) / l00
+    return np.array([x0, x1, x2])
+
+
+class Plant:
+    """The wrist (with payload) coupled to its hydraulic circuit.
+
+    Attributes:
+        wrist: The mechanical model (payload included).
+        hydraulics: The circuit's parameters.
+        strokes: Full stroke S of the pitch and swing cylinders [m].
+    """
+
+    def __init__(
+        self,
+        wrist: Wrist,
+        hydraulics: HydraulicParameters,
+        f_tool: LoadFunction | None = None,
+        disturbance: LoadFunction | None = None,
+    ) -> None:
+        """Precompute constants.
+
+        Args:
+            wrist: The wrist, with its payload already attached.
+            hydraulics: Circuit parameters.
+            f_tool: t ↦ force (3,) [N] or wrench (6,) at P in Σ0 axes, acting on the wrist.
+            disturbance: t ↦ joint torques d(t) (3,) [N.m] (eq. 19).
+        """
+        self.wrist = wrist
+        self.hydraulics = hydraulics
+        self.f_tool = f_tool
+        self.disturbance = disturbance
+        cb = wrist.cylinder_bodies
+        if cb is not None:
+            self.model = cb.model
+            self._coords = cb.coordinates_unchecked
+            self._col = cb.column_of_velocity
+        else:
+            self.model = wrist.model
+            self._coords = self._wrist_coordinates
+            self._col = np.array([0, 1, 2])
+            self._y = np.zeros(4)
+            self._S = np.zeros((3, 3))
+            self._S[2, 2] = 1.0
+            self._second = np.zeros(3)
+        self.data = self.model.createData()
+        self.tool_frame = self.model.getFrameId("tool")
+        self.damping = wrist.joint_damping.copy()
+        self.linkages = (wrist.linkage.pitch, wrist.linkage.swing)
+        self.strokes = (self.linkages[0].stroke_max, self.linkages[1].stroke_max)
+        h = hydraulics
+        self.fluid = h.fluid
+        self.p_atm = h.fluid.atmospheric_pressure
+        self.p_tank = h.supply.tank_pressure
+        self.valves = tuple(_valve_constants(v) for v in h.valves)
+        self.cylinders = h.cylinders
+        self.motor = h.roll_motor
+        self.supply = h.supply
+        self._cyl = tuple(
+            (
+                c.area_a,
+                c.area_b,
+                c.rod_area,
+                c.dead_volume_a + c.hose_volume_a,
+                c.dead_volume_b + c.hose_volume_b,
+                c.internal_leakage,
+                c.external_leakage,
+                self._series_modulus(c.wall_bulk_modulus),
+            )
+            for c in h.cylinders
+        )
+        self._motor_beta = self._series_modulus(h.roll_motor.wall_bulk_modulus)
+        self._line_beta = self._series_modulus(h.supply.line_wall_bulk_modulus)
+        self._floor = (h.fluid.vapour_pressure, h.fluid.cavitation_width)
+        self._simple_fluid = h.fluid.air_fraction == 0.0
+        n = self.model.nv
+        self._lower = np.tril_indices(n, -1)
+        self.stroke_limits = []
+        for lk, stroke, cyl in zip(self.linkages, self.strokes, self.cylinders, strict=True):
+            lo, hi = lk.closure_range
+            margin = min(
+                PENETRATION_MARGIN,
+                0.5 * (0.0 - lo),
+                0.5 * (hi - stroke),
+                0.5 * (cyl.dead_volume_a + cyl.hose_volume_a) / cyl.area_a,
+                0.5 * (cyl.dead_volume_b + cyl.hose_volume_b) / cyl.area_b,
+            )
+            self.stroke_limits.append((-margin, stroke + margin))
+
+    def pressures(self, x: np.ndarray) -> np.ndarray:
+        """Absolute pressures (7,) [Pa] of a state: supply, pitch A/B, swing A/B, motor A/B."""
+        return self._floor[0] + np.exp(np.minimum(np.asarray(x[IX_PS : IX_PS + 7], dtype=float), MAX_LOG_PRESSURE))
+
+    def pressure_state(self, p: np.ndarray | float) -> np.ndarray:
+        """State values z = ln(p − p_v) of absolute pressures p [Pa] (p > p_v)."""
+        return np.log(np.asarray(p, dtype=float) - self._floor[0])
+
+    def _rate_factor(self, p: float, wall_series: float, wall: float) -> float:
+        """β_eff(p) / (p − p_v) [1], so that dz/dt = factor·Q/V; finite down to p = p_v."""
+        p_v, width = self._floor
+        u = (p - p_v) / width
+        floor_over = (-math.expm1(-u) / u if u > 1e-9 else 1.0 - 0.5 * u) / width
+        if self._simple_fluid:
+            return wall_series * floor_over
+        beta = 1.0 / (1.0 / self.fluid.fluid_bulk_modulus(max(p, 1.0)) + 1.0 / wall)
+        return beta * floor_over
+
+    def _series_modulus(self, wall: float) -> float:
+        return 1.0 / (1.0 / self.fluid.bulk_modulus + 1.0 / wall)
+
+    # --- mechanics -----------------------------------------------------------------
+    def _wrist_coordinates(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        y, big_s, second = self._y, self._S, self._second
+        for k in (0, 1):
+            angle, ratio, ratio_d, *_ = self.linkages[k].unchecked(float(s[k]))
+            y[k] = angle
+            big_s[k, k] = ratio
+            second[k] = ratio_d
+        y[2] = math.cos(s[2])
+        y[3] = math.sin(s[2])
+        return y, big_s, second
+
+    def mechanics(
+        self, t: float, s: np.ndarray, sd: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Actuator-space mass matrix, bias, external and damping forces.
+
+        Args:
+            t: Time [s].
+            s: Actuator coordinates [m, m, rad].
+            sd: Actuator rates [m/s, m/s, rad/s].
+
+        Returns:
+            (M_s (3, 3), b_s = C_s·ṡ + G_s (3,), F_ext (3,) from f_tool and d(t),
+            joint velocities q̇ (3,) [rad/s]).
+        """
+        y, big_s, second = self._coords(s)
+        col = self._col
+        v = big_s @ sd
+        a_bias = second * sd[col] * sd[col]
+        m_y = pin.crba(self.model, self.data, y)
+        m_y[self._lower] = m_y.T[self._lower]
+        b_y = pin.rnea(self.model, self.data, y, v, a_bias)
+        m_s = big_s.T @ m_y @ big_s
+        b_s = big_s.T @ b_y
+        qd = v[:3]
+        tau = -self.damping * qd
+        if self.disturbance is not None:
+            tau = tau + np.asarray(self.disturbance(t), dtype=float)
+        f_ext = big_s[:3].T @ tau
+        if self.f_tool is not None:
+            w = np.asarray(self.f_tool(t), dtype=float)
+            jac = pin.computeFrameJacobian(
+                self.model, self.data, y, self.tool_frame, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+            )
+            tau_y = jac[:3].T @ w if w.shape == (3,) else jac.T @ w
+            f_ext = f_ext + big_s.T @ tau_y
+        return m_s, b_s, f_ext, qd
+
+    def mechanical_energy(self, s: np.ndarray, sd: np.ndarray) -> tuple[float, float]:
+        """Kinetic ½·ṡᵀ·M_s·ṡ and potential energy [J] (cylinders' bodies and payload included)."""
+        y, big_s, _ = self._coords(s)
+        m_y = pin.crba(self.model, self.data, y)
+        m_y[self._lower] = m_y.T[self._lower]
+        m_s = big_s.T @ m_y @ big_s
+        return 0.5 * float(sd @ m_s @ sd), float(pin.computePotentialEnergy(self.model, self.data, y))
+
+    # --- the right-hand side ---------------------------------------------------------
+    def rhs(self, t: float, x: np.ndarray, command: np.ndarray, record: dict[str, float] | None = None) -> np.ndarray:
+        """dx/dt under valve commands held over the step.
+
+        Args:
+            t: Time [s].
+            x: State (N_STATE,).
+            command: Spool commands (3,) [-].
+            record: If given, filled with the algebraic outputs (forces, flows, powers).
+
+        Returns:
+            dx/dt (N_STATE,).
+        """
+        xs = x.tolist()
+        p_v = self._floor[0]
+        for n in range(IX_PS, IX_PS + 7):
+            xs[n] = p_v + math.exp(min(xs[n], MAX_LOG_PRESSURE))
+        ps = xs[IX_PS]
+        p_atm, p_t = self.p_atm, self.p_tank
+        dx = np.zeros(N_STATE)
+        forces = [0.0, 0.0, 0.0]
+        q_supply = 0.0
+        to_tank = 0.0
+        throttle = leak = friction_loss = stop_loss = compression = 0.0
+        ext_leak_vol = compression_vol = 0.0
+        stop_energy = 0.0
+        cmd = command.tolist()
+        for i in range(3):
+            vc = self.valves[i]
+            u, ud = xs[IX_U + i], xs[IX_UD + i]
+            if vc.kind == 0:
+                uc = max(-vc.limit, min(vc.limit, cmd[i]))
+                dx[IX_U + i] = ud
+                dx[IX_UD + i] = vc.omega * vc.omega * (uc - u) - 2.0 * vc.zeta * vc.omega * ud
+            else:
+                c = cmd[i]
+                target = 1.0 if c > vc.threshold else (-1.0 if c < -vc.threshold else 0.0)
+                rate = vc.follow * (target - u)
+                dx[IX_U + i] = max(-vc.switching_rate, min(vc.switching_rate, rate))
+            pa, pb = xs[IX_P + 2 * i], xs[IX_P + 2 * i + 1]
+            f_pa, f_at, f_pb, f_bt = _land_flows(vc, u, ps, p_t, pa, pb)
+            q_supply += f_pa + f_pb
+            to_tank += f_at + f_bt
+            throttle += (ps - pa) * f_pa + (pa - p_t) * f_at + (ps - pb) * f_pb + (pb - p_t) * f_bt
+            if i < 2:
+                cyl = self.cylinders[i]
+                area_a, area_b, rod_area, v0a, v0b, k_int, k_ext, beta_w = self._cyl[i]
+                xi, vi = xs[i], xs[3 + i]
+                va = v0a + area_a * xi
+                vb = v0b + area_b * (self.strokes[i] - xi)
+                q_int = k_int * (pa - pb)
+                q_ext = k_ext * (pb - p_atm)
+                net_a = f_pa - f_at - q_int - area_a * vi
+                net_b = f_pb - f_bt + q_int - q_ext + area_b * vi
+                dx[IX_P + 2 * i] = self._rate_factor(pa, beta_w, cyl.wall_bulk_modulus) / va * net_a
+                dx[IX_P + 2 * i + 1] = self._rate_factor(pb, beta_w, cyl.wall_bulk_modulus) / vb * net_b
+                f_hyd = pa * area_a - pb * area_b - p_atm * rod_area
+                f_fric = cyl.friction(vi, pa, pb)
+                f_stop, e_stop, p_stop = cyl.stop_force(xi, vi, self.strokes[i])
+                forces[i] = f_hyd - f_fric + f_stop
+                leak += (pa - pb) * q_int + (pb - p_atm) * q_ext
+                friction_loss += f_fric * vi
+                stop_loss += p_stop
+                stop_energy += e_stop
+                ext_leak_vol += q_ext
+                compression += (pa - p_atm) * net_a + (pb - p_atm) * net_b
+                compression_vol += net_a + net_b
+                if record is not None:
+                    name = ("pitch", "swing")[i]
+                    record[f"net_flow_{name}_a"] = net_a
+                    record[f"net_flow_{name}_b"] = net_b
+                    record[f"{name}_hydraulic_force"] = f_hyd
+                    record[f"{name}_friction"] = f_fric
+                    record[f"{name}_stop_force"] = f_stop
+                    record[f"{name}_flow_a"] = f_pa - f_at
+                    record[f"{name}_flow_b"] = f_pb - f_bt
+            else:
+                mot = self.motor
+                omega = xs[5]
+                q_disp = mot.displacement * omega
+                q_int = mot.internal_leakage * (pa - pb)
+                q_ea = mot.external_leakage * (pa - p_atm)
+                q_eb = mot.external_leakage * (pb - p_atm)
+                net_a = f_pa - f_at - q_int - q_ea - q_disp
+                net_b = f_pb - f_bt + q_int - q_eb + q_disp
+                wall = mot.wall_bulk_modulus
+                dx[IX_P + 4] = self._rate_factor(pa, self._motor_beta, wall) / mot.chamber_volume_a * net_a
+                dx[IX_P + 5] = self._rate_factor(pb, self._motor_beta, wall) / mot.chamber_volume_b * net_b
+                t_hyd = mot.displacement * (pa - pb)
+                t_fric = mot.friction(omega)
+                forces[2] = t_hyd - t_fric
+                leak += (pa - pb) * q_int + (pa - p_atm) * q_ea + (pb - p_atm) * q_eb
+                friction_loss += t_fric * omega
+                ext_leak_vol += q_ea + q_eb
+                compression += (pa - p_atm) * net_a + (pb - p_atm) * net_b
+                compression_vol += net_a + net_b
+                if record is not None:
+                    record["net_flow_motor_a"] = net_a
+                    record["net_flow_motor_b"] = net_b
+                    record["roll_hydraulic_torque"] = t_hyd
+                    record["roll_friction"] = t_fric
+                    record["roll_flow_a"] = f_pa - f_at
+                    record["roll_flow_b"] = f_pb - f_bt
+        sup = self.supply
+        q_pump = sup.max_flow * smooth_unit_saturation(
+            (sup.compensator_pressure - ps) / sup.compensator_band, sup.pressure_rounding / sup.compensator_band
+        )
+        q_relief = sup.relief_conductance * smooth_ramp(ps - sup.relief_pressure, sup.pressure_rounding)
+        factor = self._rate_factor(ps, self._line_beta, sup.line_wall_bulk_modulus)
+        acc = sup.accumulator.compliance(ps) if sup.accumulator is not None else 0.0
+        net_s = q_pump - q_relief - q_supply
+        dzs = net_s / (sup.line_volume / factor + (ps - p_v) * acc)
+        dx[IX_PS] = dzs
+        line_flow = sup.line_volume * dzs / factor  # V·ṗ/β of the line
+        compression += (ps - p_atm) * line_flow
+        compression_vol += line_flow
+        # Mechanics.
+        s, sd = x[0:3], x[3:6]
+        m_s, b_s, f_ext, qd = self.mechanics(t, s, sd)
+        sdd = _solve3(m_s, np.asarray(forces) + f_ext - b_s)
+        dx[0:3] = sd
+        dx[3:6] = sdd
+        damping_power = float(self.damping @ (qd * qd))
+        ext_power = float(sd @ f_ext) + damping_power  # work of the loads and d(t); f_ext holds −B·q̇ too
+        q0 = N_CORE
+        dx[q0 + 0] = (ps - p_atm) * q_pump
+        dx[q0 + 1] = (ps - p_t) * q_relief
+        dx[q0 + 2] = throttle
+        dx[q0 + 3] = (p_t - p_atm) * (to_tank + q_relief)
+        dx[q0 + 4] = leak
+        dx[q0 + 5] = friction_loss + damping_power
+        dx[q0 + 6] = stop_loss
+        dx[q0 + 7] = compression
+        dx[q0 + 8] = ext_power
+        dx[q0 + 9] = q_pump
+        dx[q0 + 10] = q_relief
+        dx[q0 + 11] = to_tank
+        dx[q0 + 12] = ext_leak_vol
+        dx[q0 + 13] = compression_vol
+        if record is not None:
+            record.update(
+                net_flow_supply=net_s,
+                supply_flow=q_pump,
+                relief_flow=q_relief,
+                valve_supply_flow=q_supply,
+                tank_flow=to_tank,
+                stop_spring_energy=stop_energy,
+                pitch_force=forces[0],
+                swing_force=forces[1],
+                roll_torque=forces[2],
+            )
+            for j in range(3):
+                record[f"acceleration_{j}"] = float(sdd[j])
+        return dx
+
+    # --- state functions for the balances -------------------------------------------
+    def stored_energies(self, x: np.ndarray) -> dict[str, float]:
+        """State-function energies [J]: kinetic, potential, end-stop springs, accumulator gas."""
+        kinetic, potential = self.mechanical_energy(x[0:3], x[3:6])
+        springs = sum(
+            cyl.stop_force(float(x[i]), float(x[3 + i]), self.strokes[i])[1] for i, cyl in enumerate(self.cylinders)
+        )
+        acc = self.supply.accumulator
+        gas = acc.stored_energy(float(self.pressures(x)[0]), self.p_atm) if acc is not None else 0.0
+        return {"kinetic": kinetic, "potential": potential, "end_stop_springs": springs, "accumulator": gas}
+
+    def geometric_volume(self, x: np.ndarray) -> float:
+        """Σ chamber volumes at the current strokes, plus accumulator oil [m^3] (for the volume balance)."""
+        total = 0.0
+        for i, cyl in enumerate(self.cylinders):
+            va, vb = cyl.chamber_volumes(float(x[i]), self.strokes[i])
+            total += va + vb
+        acc = self.supply.accumulator
+        if acc is not None:
+            total += acc.oil_volume(float(self.pressures(x)[0]))
+        return total
+
+    def check_stroke_state(self, x: np.ndarray) -> str | None:
+        """A message if a stroke left its extended range or a value is not finite, else None."""
+        if not np.all(np.isfinite(x)):
+            return "the state became non-finite"
+        if np.max(x[IX_PS : IX_PS + 7]) > MAX_LOG_PRESSURE:
+            return "a pressure exceeded 1 GPa"
+        for i, (lo, hi) in enumerate(self.stroke_limits):
+            if not lo <= x[i] <= hi:
+                return f"{('pitch', 'swing')[i]} stroke {x[i]:.6g} m left [{lo:.6g}, {hi:.6g}] m past its end stop"
+        return None
