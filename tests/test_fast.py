@@ -426,6 +426,7 @@ def test_compiled_loop_allocates_nothing(
     cm, data = fd.compiled, fd.data
     y, _, a_bias = states["payload"][0]
     args = (y.copy(), np.full((fd.nv, 3), 0.5), a_bias, np.array([0.03, -0.05, 0.8]), np.zeros((3, 3)), np.zeros(3))
+    fast._actuator_dynamics_loop(cm, data, *args, 1)  # compile or load before counting
     nrt.memsys_enable_stats()
     try:
         counts = []

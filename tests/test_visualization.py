@@ -93,10 +93,12 @@ def _commands(html: str) -> list[dict]:
 # --- fixtures --------------------------------------------------------------------
 @pytest.fixture(scope="module")
 def chromium() -> str:
-    """The Chromium executable (skip with the install command if there is none)."""
+    """The Chromium executable (skip with the install command if there is none; fail in CI, where it must run)."""
     try:
         return find_chromium()
     except BrowserNotFoundError as exc:
+        if os.environ.get("WRISTDYN_REQUIRE_BROWSER"):
+            pytest.fail(f"WRISTDYN_REQUIRE_BROWSER is set but Chromium is missing: {exc}")
         pytest.skip(f"headless Chromium is not installed (apt-get install chromium): {exc}")
 
 

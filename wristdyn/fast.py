@@ -297,20 +297,23 @@ def create_data(cm: CompiledModel) -> CompiledData:
 
 # --- kernels -----------------------------------------------------------------------
 _kernel = njit(cache=True, inline="always")
-"""Every kernel is inlined into its compiled caller: passing the model and data tuples
-through a call costs more than the smaller kernels themselves."""
+"""Kernels are inlined into their compiled callers by numba: passing the model and data
+tuples through a call costs more than the smaller kernels themselves, and LLVM does not
+inline functions that large."""
+_helper = njit(cache=True)
+"""Small helpers: LLVM inlines them (numba-level inlining of these only slows compilation)."""
 
 # Scalar code: each row is loaded once into locals and stored once, and nothing is
 # allocated. Spatial vectors are (linear, angular); a symmetric 3×3 is
 # (xx, xy, yy, xz, yz, zz).
 
 
-@_kernel
+@_helper
 def _cross(a0: float, a1: float, a2: float, b0: float, b1: float, b2: float) -> tuple[float, float, float]:
     return a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
 
 
-@_kernel
+@_helper
 def _sym_apply(s: np.ndarray, row: int, col: int, x0: float, x1: float, x2: float) -> tuple[float, float, float]:
     """Symmetric 3×3 stored at s[row, col:col + 6] times x."""
     xx, xy, yy, xz, yz, zz = (
@@ -324,7 +327,7 @@ def _sym_apply(s: np.ndarray, row: int, col: int, x0: float, x1: float, x2: floa
     return xx * x0 + xy * x1 + xz * x2, xy * x0 + yy * x1 + yz * x2, xz * x0 + yz * x1 + zz * x2
 
 
-@_kernel
+@_helper
 def _rotate(pl: np.ndarray, row: int, x0: float, x1: float, x2: float) -> tuple[float, float, float]:
     """R·x for the placement pl[row]."""
     return (
@@ -334,7 +337,7 @@ def _rotate(pl: np.ndarray, row: int, x0: float, x1: float, x2: float) -> tuple[
     )
 
 
-@_kernel
+@_helper
 def _rotate_back(pl: np.ndarray, row: int, x0: float, x1: float, x2: float) -> tuple[float, float, float]:
     """Rᵀ·x for the placement pl[row]."""
     return (
@@ -344,7 +347,7 @@ def _rotate_back(pl: np.ndarray, row: int, x0: float, x1: float, x2: float) -> t
     )
 
 
-@_kernel
+@_helper
 def _transform_point(pl: np.ndarray, row: int, x0: float, x1: float, x2: float) -> tuple[float, float, float]:
     """R·x + t for the placement pl[row]."""
     r0, r1, r2 = _rotate(pl, row, x0, x1, x2)
@@ -1047,7 +1050,7 @@ class FastDynamics:
             Wall time [s] of the calls.
         """
         start = time.perf_counter()
-        cm, data = self.compiled, self.data
+        cm = self.compiled
         q = np.zeros(self.nq)
         for i in range(1, cm.njoints):
             if cm.kind[i] == JOINT_REVOLUTE_UNBOUNDED:
@@ -1060,7 +1063,6 @@ class FastDynamics:
         self.frame_placement(q, 0)
         self.potential_energy(q)
         self.actuator_space_dynamics(q, s_map, self._zero, np.zeros(nu))
-        _actuator_dynamics_loop(cm, data, q, s_map, self._zero, np.zeros(nu), np.zeros((nu, nu)), np.zeros(nu), 1)
         return time.perf_counter() - start
 
 
@@ -1133,6 +1135,7 @@ def benchmark(
             best = min(best, (time.perf_counter() - start) / max(1, repeat // rounds))
         times[name] = best
     y_loop = y.copy()
+    _actuator_dynamics_loop(cm, data, y_loop, big_s, a_bias, sd, m_s, b_s, 1)  # compile or load
     best = math.inf
     for _ in range(rounds):
         start = time.perf_counter()
