@@ -116,7 +116,8 @@ def test_sealed_axis_rings_at_predicted_frequency_lossless(wrist, axis):
     window = (result.t > 0.006) & (result.t < 0.006 + 8.0 / predicted)
     measured = _ring_frequency(result.t[window], result.s[window, axis], predicted)
     assert measured == pytest.approx(predicted, rel=0.02)
-    _balances_close(result, 1e-3) if result.energy_balance()["pump"] > 1e-6 else None
+    _balances_close(result)
+    assert result.energy_balance()["pump"] == pytest.approx(0.0, abs=1e-9)  # a closed lossless valve draws nothing
 
 
 @pytest.mark.parametrize("axis", [0, 1])

@@ -138,7 +138,9 @@ class SimResult:
         Returns:
             Each term's total over the run, ``pump`` on one side and the sum of the
             others in ``accounted``; ``residual`` = pump − accounted and
-            ``relative_residual`` = residual / pump.
+            ``relative_residual`` = residual / turnover, where the turnover is the
+            larger of |pump| and the sum of every term's magnitude (so a run in which
+            the pump does no work, valves closed, still has a meaningful figure).
         """
         e = self.energy
         delta = {k: float(e[k][-1] - e[k][0]) for k in ("kinetic", "potential", "end_stop_springs", "accumulator")}
@@ -165,7 +167,11 @@ class SimResult:
             "accounted": accounted,
             "residual": pump - accounted,
         }
-        out["relative_residual"] = out["residual"] / pump if pump != 0.0 else math.nan
+        turnover = max(
+            abs(pump), sum(abs(v) for v in delta.values()) + sum(abs(v) for v in losses.values()) + abs(external)
+        )
+        out["turnover"] = turnover
+        out["relative_residual"] = out["residual"] / turnover if turnover > 0.0 else 0.0
         return out
 
     def volume_balance(self) -> dict[str, float]:
@@ -180,12 +186,14 @@ class SimResult:
             "delta_geometric": float(v["geometric"][-1] - v["geometric"][0]),
         }
         accounted = sum(parts.values())
+        turnover = max(abs(pumped), sum(abs(v) for v in parts.values()))
         return {
             "pumped": pumped,
             **parts,
             "accounted": accounted,
             "residual": pumped - accounted,
-            "relative_residual": (pumped - accounted) / pumped if pumped != 0.0 else math.nan,
+            "turnover": turnover,
+            "relative_residual": (pumped - accounted) / turnover if turnover > 0.0 else 0.0,
         }
 
     def summary(self) -> str:
