@@ -37,13 +37,25 @@ ArrayLike = Sequence[float] | np.ndarray
 _LIMIT_SLACK = 1e-12  # [rad]: round-off tolerated at a joint limit in strict mode
 
 
+_FLOAT64 = np.dtype(np.float64)
+_isfinite = math.isfinite
+
+
 def _vector(name: str, value: ArrayLike, size: int) -> np.ndarray:
-    """Validate a vector argument: shape (size,), finite."""
-    arr = np.asarray(value, dtype=float)
-    if arr.shape != (size,):
-        raise InputShapeError(name, arr.shape, f"({size},)")
-    if not np.all(np.isfinite(arr)):
-        raise NonFiniteError(name, arr)
+    """Validate a vector argument: shape (size,), finite.
+
+    A float64 array of the right shape is returned as it is (no copy): this is the
+    hot path of every dynamics call, kept to a few hundred nanoseconds.
+    """
+    if value.__class__ is np.ndarray and value.shape == (size,) and value.dtype == _FLOAT64:  # type: ignore[union-attr]
+        arr: np.ndarray = value  # type: ignore[assignment]
+    else:
+        arr = np.asarray(value, dtype=float)
+        if arr.shape != (size,):
+            raise InputShapeError(name, arr.shape, f"({size},)")
+    for x in arr.tolist():
+        if not _isfinite(x):
+            raise NonFiniteError(name, arr)
     return arr
 
 
@@ -136,6 +148,7 @@ class Wrist:
         if not np.all(np.isfinite(damping)) or np.any(damping < 0.0):
             raise ParameterError("joint_damping", damping.tolist(), "finite and >= 0 [N.m.s/rad]")
         self.joint_damping = damping
+        self._damped = bool(np.any(damping > 0.0))
         self.strict_limits = strict_limits
         self.warnings = tuple(warnings)
         self.tool_frame_id = model.getFrameId("tool")
@@ -193,12 +206,16 @@ class Wrist:
         return np.array([arr[0], arr[1], math.atan2(arr[3], arr[2])])
 
     def _config(self, q: ArrayLike) -> np.ndarray:
-        arr = self.check_configuration(q)
+        """Validated Pinocchio configuration of q, in a buffer reused between calls."""
+        arr = _vector("q", q, 3)
+        alpha, beta, gamma = arr.tolist()
+        if self.strict_limits:
+            self.check_configuration(arr, strict=True)
         qp = self._q
-        qp[0] = arr[0]
-        qp[1] = arr[1]
-        qp[2] = math.cos(arr[2])
-        qp[3] = math.sin(arr[2])
+        qp[0] = alpha
+        qp[1] = beta
+        qp[2] = math.cos(gamma)
+        qp[3] = math.sin(gamma)
         return qp
 
     # --- kinematics ------------------------------------------------------------
@@ -263,8 +280,11 @@ class Wrist:
         Args:
             q: Joint angles (α, β, γ) [rad].
         """
-        m = pin.crba(self.model, self.data, self._config(q))
-        return np.triu(m) + np.triu(m, 1).T
+        m = pin.crba(self.model, self.data, self._config(q)).copy()
+        m[1, 0] = m[0, 1]
+        m[2, 0] = m[0, 2]
+        m[2, 1] = m[1, 2]
+        return m
 
     def coriolis_matrix(self, q: ArrayLike, qd: ArrayLike) -> np.ndarray:
         """Coriolis/centrifugal matrix C(q, q̇) (3, 3) [N.m.s/rad], with Ṁ − 2C skew.
@@ -318,7 +338,8 @@ class Wrist:
         v = _vector("qd", qd, 3)
         a = _vector("qdd", qdd, 3)
         tau = pin.rnea(self.model, self.data, self._config(q), v, a).copy()
-        tau += self.joint_damping * v
+        if self._damped:
+            tau += self.joint_damping * v
         if f_tool is not None:
             tau -= self.external_torque(q, f_tool)
         return tau
@@ -335,7 +356,9 @@ class Wrist:
             f_tool: Load at P acting on the wrist (see :meth:`external_torque`).
         """
         v = _vector("qd", qd, 3)
-        t = _vector("tau", tau, 3) - self.joint_damping * v
+        t = _vector("tau", tau, 3)
+        if self._damped:
+            t = t - self.joint_damping * v
         if f_tool is not None:
             t = t + self.external_torque(q, f_tool)
         return pin.aba(self.model, self.data, self._config(q), v, t).copy()
