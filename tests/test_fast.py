@@ -19,6 +19,7 @@ pytest.importorskip("numba")
 
 import wristdyn
 from wristdyn import fast
+from wristdyn.cylinder_bodies import CylinderBodiesModel
 from wristdyn.errors import InputShapeError, WristdynError
 
 N_STATES = 20
@@ -215,12 +216,14 @@ def test_sample_model_covers_every_supported_joint_type(models: dict[str, pin.Mo
     ids=lambda j: j.shortname(),
 )
 def test_unsupported_joint_type_is_refused(joint: pin.JointModel) -> None:
-    """compile_model refuses a joint type it does not know, naming the joint and its type."""
+    """compile_model and the generator refuse a joint type they do not know, naming the joint and its type."""
     model = pin.Model()
     first = model.addJoint(0, pin.JointModelRX(), pin.SE3.Identity(), "fine")
     model.addJoint(first, joint, pin.SE3.Identity(), "odd_joint")
     with pytest.raises(WristdynError, match=rf"joint 2 'odd_joint' has type {joint.shortname()}"):
         fast.compile_model(model)
+    with pytest.raises(WristdynError, match=rf"joint 2 'odd_joint' has type {joint.shortname()}"):
+        fast.generate_actuator_dynamics(model)
 
 
 def test_wrapper_rejects_bad_shapes_and_unknown_frames(compiled: dict[str, fast.FastDynamics]) -> None:
@@ -393,6 +396,118 @@ def test_actuator_space_dynamics_on_closed_chain_states(
         m_dyn, c_dyn, g_dyn = cb.dynamics(s, sd)
         assert _rel(m_s - m_dyn, m_dyn) <= RNEA_RTOL
         assert _rel(b_s - (c_dyn @ sd + g_dyn), b_ref) <= RNEA_RTOL
+
+
+# --- generated specialisation --------------------------------------------------------------
+
+
+def _structural_pattern(cb: CylinderBodiesModel) -> np.ndarray:
+    """S's structure: each augmented velocity depends on one actuator coordinate."""
+    pattern = np.zeros((cb.model.nv, 3), dtype=bool)
+    pattern[np.arange(cb.model.nv), cb.column_of_velocity] = True
+    return pattern
+
+
+@pytest.fixture(scope="module")
+def generated(models: dict[str, pin.Model]) -> dict[str, fast.GeneratedDynamics]:
+    """Generated kernels (dense S, tool frame) per model; written to the user cache, compiled on first use."""
+    return {name: fast.generate_actuator_dynamics(m, frame="tool") for name, m in models.items()}
+
+
+@pytest.mark.parametrize("name", MODEL_NAMES)
+def test_generated_dynamics_matches_pinocchio_projection(
+    states: dict[str, list[State]],
+    models: dict[str, pin.Model],
+    generated: dict[str, fast.GeneratedDynamics],
+    name: str,
+) -> None:
+    """The generated kernel gives Sᵀ·M_pin·S (1e-12) and Sᵀ·pin.rnea(y, S·ṡ, Ṡ·ṡ) (1e-10) for dense random S."""
+    model, gen = models[name], generated[name]
+    rng = np.random.default_rng(SEED + 4)
+    for y, _, a_bias in states[name]:
+        big_s = rng.uniform(0.1, 2.0, (model.nv, 3)) * rng.choice((-1.0, 1.0), (model.nv, 3))
+        sd = _signed(rng, 0.2, 1.5, 3)
+        m_ref, b_ref = _pin_projection(model, y, big_s, a_bias, sd)
+        m_s, b_s = gen.actuator_space_dynamics(y, big_s, a_bias, sd)
+        assert _rel(m_s - m_ref, m_ref) <= CRBA_RTOL
+        assert _rel(b_s - b_ref, b_ref) <= RNEA_RTOL
+        np.testing.assert_array_equal(m_s, m_s.T)
+
+
+@pytest.mark.parametrize("name", MODEL_NAMES)
+def test_generated_frame_jacobian_matches_pinocchio(
+    states: dict[str, list[State]],
+    models: dict[str, pin.Model],
+    generated: dict[str, fast.GeneratedDynamics],
+    name: str,
+) -> None:
+    """The generated J·S equals pin.computeFrameJacobian(tool, LOCAL_WORLD_ALIGNED)·S to 1e-12."""
+    model, gen = models[name], generated[name]
+    data = model.createData()
+    tool = model.getFrameId("tool")
+    assert gen.frame == tool
+    rng = np.random.default_rng(SEED + 5)
+    for y, _, _ in states[name]:
+        big_s = rng.uniform(0.1, 2.0, (model.nv, 3)) * rng.choice((-1.0, 1.0), (model.nv, 3))
+        ref = pin.computeFrameJacobian(model, data, y, tool, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED) @ big_s
+        assert _rel(gen.actuator_frame_jacobian(y, big_s) - ref, ref, floor=1.0) <= JACOBIAN_RTOL
+
+
+@pytest.mark.parametrize("payload", [0.0, 7.0])
+def test_generated_dynamics_on_closed_chain_states(
+    actuator_samples: Callable[..., list[State]], payload: float
+) -> None:
+    """With S's structural pattern, the generated kernels match Pinocchio on closed-chain states (1e-12 / 1e-10)."""
+    wrist = wristdyn.load().with_payload(payload) if payload else wristdyn.load()
+    cb = wrist.cylinder_bodies
+    assert cb is not None
+    pattern = _structural_pattern(cb)
+    gen = fast.generate_actuator_dynamics(cb.model, pattern, frame="tool")
+    data = cb.model.createData()
+    tool = cb.model.getFrameId("tool")
+    col = cb.column_of_velocity
+    for s, sd, _ in actuator_samples(w=wrist):
+        y, big_s, second = cb.coordinates(s)
+        a_bias = second * sd[col] * sd[col]
+        m_ref, b_ref = _pin_projection(cb.model, y, big_s, a_bias, sd)
+        m_s, b_s = gen.actuator_space_dynamics(y, big_s, a_bias, sd)
+        assert _rel(m_s - m_ref, m_ref) <= CRBA_RTOL
+        assert _rel(b_s - b_ref, b_ref) <= RNEA_RTOL
+        j_ref = pin.computeFrameJacobian(cb.model, data, y, tool, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED) @ big_s
+        assert _rel(gen.actuator_frame_jacobian(y, big_s) - j_ref, j_ref, floor=1.0) <= JACOBIAN_RTOL
+
+
+def test_generated_kernels_are_reused_and_specific(models: dict[str, pin.Model]) -> None:
+    """Generating twice reuses the same module file (unchanged, so numba's cache holds); another model gets another."""
+    first = fast.generate_actuator_dynamics(models["augmented"], frame="tool")
+    stamp = first.source_path.stat().st_mtime_ns
+    again = fast.generate_actuator_dynamics(models["augmented"], frame="tool")
+    assert again.source_path == first.source_path and again.dynamics is first.dynamics
+    assert first.source_path.stat().st_mtime_ns == stamp
+    other = fast.generate_actuator_dynamics(models["payload"], frame="tool")
+    assert other.source_path != first.source_path
+    sparse = fast.generate_actuator_dynamics(models["augmented"], np.eye(models["augmented"].nv, 3, dtype=bool))
+    assert sparse.operations < first.operations and sparse.frame_jacobian is None
+
+
+def test_generated_kernels_refuse_inputs_outside_their_patterns(models: dict[str, pin.Model]) -> None:
+    """The Python entry points refuse S or Ṡ·ṡ with non-zeros the kernel would silently ignore, and a missing frame."""
+    model = models["wrist"]
+    pattern = np.eye(model.nv, 3, dtype=bool)
+    gen = fast.generate_actuator_dynamics(model, pattern, np.array([True, True, False]))
+    y = np.array([0.3, -0.2, math.cos(0.7), math.sin(0.7)])
+    big_s = np.diag([1.2, 0.8, 1.0])
+    gen.actuator_space_dynamics(y, big_s, np.array([0.1, 0.2, 0.0]), np.ones(3))
+    with pytest.raises(WristdynError, match="velocity pattern"):
+        gen.actuator_space_dynamics(y, big_s + 0.1, np.zeros(3), np.ones(3))
+    with pytest.raises(WristdynError, match="bias pattern"):
+        gen.actuator_space_dynamics(y, big_s, np.array([0.1, 0.2, 0.3]), np.ones(3))
+    with pytest.raises(WristdynError, match="without a frame"):
+        gen.actuator_frame_jacobian(y, big_s)
+    with pytest.raises(WristdynError, match="no frame named"):
+        fast.generate_actuator_dynamics(model, frame="nowhere")
+    with pytest.raises(WristdynError, match="velocity_pattern has shape"):
+        fast.generate_actuator_dynamics(model, np.ones((2, 3), dtype=bool))
 
 
 def test_kernels_leave_data_for_follow_up_calls(states: dict[str, list[State]], models: dict[str, pin.Model]) -> None:

@@ -47,8 +47,8 @@ def _vector(name: str, value: ArrayLike, size: int) -> np.ndarray:
     A float64 array of the right shape is returned as it is (no copy): this is the
     hot path of every dynamics call, kept to a few hundred nanoseconds.
     """
-    if value.__class__ is np.ndarray and value.shape == (size,) and value.dtype == _FLOAT64:  # type: ignore[union-attr]
-        arr: np.ndarray = value  # type: ignore[assignment]
+    if value.__class__ is np.ndarray and value.shape == (size,) and value.dtype == _FLOAT64:
+        arr: np.ndarray = value
     else:
         arr = np.asarray(value, dtype=float)
         if arr.shape != (size,):
