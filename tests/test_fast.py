@@ -17,6 +17,8 @@ import pytest
 
 pytest.importorskip("numba")
 
+from numba import njit, types
+
 import wristdyn
 from wristdyn import fast
 from wristdyn.cylinder_bodies import CylinderBodiesModel
@@ -38,6 +40,30 @@ PLACEMENT_ATOL = 1e-12
 """Placement entries [-] and [m]."""
 
 MODEL_NAMES = ("wrist", "augmented", "payload", "sample")
+
+_A1, _A2 = types.Array(types.float64, 1, "C"), types.Array(types.float64, 2, "C")
+
+
+@njit(
+    types.float64(fast.GENERATED_DYNAMICS_TYPE, fast.GENERATED_FRAME_JACOBIAN_TYPE, _A1, _A2, _A1, _A1, _A2, _A1, _A2),
+    cache=True,
+)
+def _compiled_caller(
+    dynamics: Callable[..., None],
+    frame_jacobian: Callable[..., None],
+    y: np.ndarray,
+    big_s: np.ndarray,
+    a_bias: np.ndarray,
+    sd: np.ndarray,
+    m_s: np.ndarray,
+    b_s: np.ndarray,
+    j_s: np.ndarray,
+) -> float:
+    """How the simulator calls generated kernels: as typed function arguments of a cached @njit function."""
+    dynamics(y, big_s, a_bias, sd, m_s, b_s)
+    frame_jacobian(y, big_s, j_s)
+    return m_s[0, 0]
+
 
 State = tuple[np.ndarray, np.ndarray, np.ndarray]
 
@@ -475,6 +501,25 @@ def test_generated_dynamics_on_closed_chain_states(
         assert _rel(b_s - b_ref, b_ref) <= RNEA_RTOL
         j_ref = pin.computeFrameJacobian(cb.model, data, y, tool, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED) @ big_s
         assert _rel(gen.actuator_frame_jacobian(y, big_s) - j_ref, j_ref, floor=1.0) <= JACOBIAN_RTOL
+
+
+def test_generated_kernels_are_callable_from_one_cached_compiled_caller(
+    states: dict[str, list[State]], models: dict[str, pin.Model], generated: dict[str, fast.GeneratedDynamics]
+) -> None:
+    """One @njit caller with an explicit signature runs every model's generated kernels, with the same results."""
+    for name in MODEL_NAMES:
+        model, gen = models[name], generated[name]
+        y, _, a_bias = states[name][0]
+        big_s = np.random.default_rng(SEED + 6).uniform(0.1, 1.0, (model.nv, 3))
+        sd = np.array([0.4, -0.7, 1.1])
+        m_s, b_s, j_s = np.zeros((3, 3)), np.zeros(3), np.zeros((6, 3))
+        assert gen.frame_jacobian is not None
+        _compiled_caller(gen.dynamics, gen.frame_jacobian, y, big_s, a_bias, sd, m_s, b_s, j_s)
+        m_ref, b_ref = gen.actuator_space_dynamics(y, big_s, a_bias, sd)
+        np.testing.assert_array_equal(m_s, m_ref)
+        np.testing.assert_array_equal(b_s, b_ref)
+        np.testing.assert_array_equal(j_s, gen.actuator_frame_jacobian(y, big_s))
+    assert len(_compiled_caller.signatures) == 1
 
 
 def test_generated_kernels_are_reused_and_specific(models: dict[str, pin.Model]) -> None:

@@ -1076,3 +1076,40 @@ def test_velocity_map_derivative_layout_is_structural(wrist, monkeypatch):
     swing_barrel_v = cb.model.joints[cb.joints[1].barrel_joint].idx_v
     assert sdot[swing_barrel_v, 0] == 0.0
     assert sdot[swing_barrel_v, 1] != 0.0
+
+
+def test_compiled_actuator_dynamics_equals_reference(wrist, rng):
+    """The generated-kernel actuator_dynamics equals the Pinocchio projection: M_s, G_s, C_s·ṡ to 1e-10, and C_s."""
+    cb = wrist.cylinder_bodies
+    for _ in range(10):
+        s = np.array(
+            [
+                rng.uniform(0.05, 0.95) * cb.joints[0].linkage.stroke_max,
+                rng.uniform(0.05, 0.95) * cb.joints[1].linkage.stroke_max,
+                rng.uniform(-3.0, 3.0),
+            ]
+        )
+        sd = rng.uniform(-0.1, 0.1, 3) + np.array([0.02, -0.03, 0.5])
+        m_ref, c_ref, g_ref = cb.dynamics(s, sd)
+        m_s, c_s, g_s = cb.fast_dynamics(s, sd)
+        np.testing.assert_allclose(m_s, m_ref, rtol=1e-10, atol=1e-12)
+        np.testing.assert_allclose(g_s, g_ref, rtol=1e-10, atol=1e-10)
+        np.testing.assert_allclose(c_s @ sd, c_ref @ sd, rtol=1e-9, atol=1e-10)
+        np.testing.assert_allclose(c_s, c_ref, rtol=1e-8, atol=1e-9)
+
+
+def test_compiled_coordinates_equal_python_reference(wrist, rng):
+    """The compiled augmented_coordinates equals coordinates_unchecked (y, S, second) and fills v = S·ṡ."""
+    from wristdyn._kernels import augmented_coordinates
+
+    cb = wrist.cylinder_bodies
+    for _ in range(10):
+        s = np.array([rng.uniform(0.0, 0.077), rng.uniform(0.0, 0.091), rng.uniform(-3.0, 3.0)])
+        sd = rng.uniform(-0.1, 0.1, 3)
+        y_ref, s_ref, second_ref = (a.copy() for a in cb.coordinates_unchecked(s))
+        y, big_s, second, v = (np.zeros_like(a) for a in (y_ref, s_ref, second_ref, second_ref))
+        augmented_coordinates(s, sd, cb._lp, y, big_s, second, v)
+        np.testing.assert_allclose(y, y_ref, atol=1e-15)
+        np.testing.assert_allclose(big_s, s_ref, atol=1e-13)
+        np.testing.assert_allclose(second, second_ref, rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(v, s_ref @ sd, atol=1e-15)

@@ -404,3 +404,29 @@ def test_trajectories_are_frozen():
     held = Hold(source)
     source[0] = 9.0
     assert held.q[0] == Q0[0]
+
+
+def test_sample_many_equals_sample_for_every_trajectory():
+    """sample_many(times) equals sample(t) row by row for every trajectory type (vectorised or looped)."""
+    from wristdyn import trajectory as tr
+
+    q0, q1 = np.radians([-5.0, 3.0, 10.0]), np.radians([12.0, -8.0, 40.0])
+    cases = [
+        tr.Hold(q0),
+        tr.Step(q0, q1, 0.2),
+        tr.MinimumJerk(q0, q1, 0.1, 0.5),
+        tr.Sine(q0, np.radians([4.0, 3.0, 20.0]), np.array([1.0, 2.0, 0.5]), np.array([0.1, 0.2, 0.3])),
+        tr.Waypoints(np.array([0.0, 0.3, 0.7]), np.vstack([q0, q1, q0])),
+        tr.ToolDirections(np.array([0.0, 0.5]), np.array([[0.0, 0.0, 1.0], [0.2, -0.1, 1.0]])),
+        tr.Table(np.array([0.0, 0.2, 0.5, 0.9]), np.vstack([q0, q1, q0, q1])),
+        tr.as_trajectory(lambda t: q0 + np.sin(t) * (q1 - q0)),
+    ]
+    times = np.linspace(-0.1, 1.1, 37)
+    for traj in cases:
+        q, qd, qdd = traj.sample_many(times)
+        assert q.shape == qd.shape == qdd.shape == (37, 3), type(traj).__name__
+        for k, t in enumerate(times):
+            r = traj.sample(float(t))
+            np.testing.assert_allclose(q[k], r.q, atol=1e-12, err_msg=type(traj).__name__)
+            np.testing.assert_allclose(qd[k], r.qd, atol=1e-9, err_msg=type(traj).__name__)
+            np.testing.assert_allclose(qdd[k], r.qdd, atol=1e-6, err_msg=type(traj).__name__)

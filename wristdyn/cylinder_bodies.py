@@ -24,10 +24,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
 
+from ._kernels import LINKAGE_FIELDS, actuator_terms_source
 from .errors import GeometryError
 from .geometry import signed_angle
 from .linkage import Linkages, TriangleLinkage
@@ -195,9 +197,34 @@ class CylinderBodiesModel:
         self._S = np.zeros((model.nv, 3))
         self._Sdot = np.zeros((model.nv, 3))
         self._second = np.zeros(model.nv)
+        self._lp = np.zeros((2, LINKAGE_FIELDS))
+        for k, joint in enumerate(self.joints):
+            lk = joint.linkage
+            self._lp[k] = (
+                lk.d,
+                lk.c,
+                lk.l,
+                lk.angle_min,
+                lk.phi0,
+                joint.sign,
+                self._chi0[k],
+                model.joints[joint.barrel_joint].idx_q,
+                model.joints[joint.barrel_joint].idx_v,
+                model.joints[joint.rod_joint].idx_v,
+            )
+        self._fy = pin.neutral(model)
+        self._fS = np.zeros((model.nv, 3))
+        self._fsecond = np.zeros(model.nv)
+        self._fv = np.zeros(model.nv)
+        self._fbias = np.zeros(model.nv)
+        self._fzero = np.zeros(model.nv)
+        self._fwork = np.zeros((7, 3))
+        self._generated: Any = None
+        self._terms: Any = None
+        self._out = (np.zeros((3, 3)), np.zeros((3, 3)), np.zeros(3))
         self._S[2, 2] = 1.0
         # Which actuator coordinate each augmented velocity depends on (fixed by structure).
-        self.column_of_velocity = np.array([0, 1, 2] + [0] * (model.nv - 3))
+        self.column_of_velocity = np.array([0, 1, 2] + [0] * (model.nv - 3), dtype=np.int64)
         for k, joint in enumerate(self.joints):
             self._S[model.joints[joint.rod_joint].idx_v, k] = 1.0
             for jid in (joint.barrel_joint, joint.rod_joint):
@@ -262,6 +289,58 @@ class CylinderBodiesModel:
         cols = self.column_of_velocity
         sdot[rows, cols] = second * np.asarray(sd, dtype=float)[cols]
         return sdot
+
+    def fast_dynamics(self, s: np.ndarray, sd: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """:meth:`dynamics` through the kernel generated from this Pinocchio model (≈ 20× faster).
+
+        M_s and G_s equal :meth:`dynamics`'s; C_s is the Christoffel factorisation of
+        the same equations (C_s·ṡ equal, Ṁ_s − 2·C_s skew), see
+        :func:`wristdyn._kernels.actuator_terms`. Inputs are trusted (validate first).
+
+        Args:
+            s: Actuator coordinates (3,) float64, strokes in range [m, m, rad].
+            sd: Actuator rates (3,) float64 [m/s, m/s, rad/s].
+        """
+        terms = self._terms if self._terms is not None else self._load_terms()
+        m_s, c_s, g_s = self._out
+        terms(
+            s,
+            sd,
+            self._lp,
+            self.column_of_velocity,
+            self._fy,
+            self._fS,
+            self._fsecond,
+            self._fv,
+            self._fbias,
+            self._fzero,
+            m_s,
+            c_s,
+            g_s,
+            self._fwork,
+        )
+        return m_s.copy(), c_s.copy(), g_s.copy()
+
+    def _load_terms(self) -> Any:
+        from .fast import _load_generated
+
+        gen = self.generated_kernel()
+        module, _ = _load_generated(actuator_terms_source(gen.dynamics.py_func.__module__), None)
+        self._terms = module.actuator_terms
+        return self._terms
+
+    def generated_kernel(self) -> Any:
+        """The M_s, b_s kernel generated from this model (:func:`wristdyn.fast.generate_actuator_dynamics`).
+
+        Generated and compiled on first use (a few seconds), then loaded from the disk cache.
+        """
+        if self._generated is None:
+            from .fast import generate_actuator_dynamics
+
+            pattern = np.zeros((self.model.nv, 3), dtype=bool)
+            pattern[np.arange(self.model.nv), self.column_of_velocity] = True
+            self._generated = generate_actuator_dynamics(self.model, pattern, frame="tool")
+        return self._generated
 
     def dynamics(self, s: np.ndarray, sd: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Reduced closed-chain dynamics in actuator space.

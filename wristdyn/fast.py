@@ -21,9 +21,17 @@ Featherstone's algorithms on them with Pinocchio's conventions:
 The kernels take the model and a :class:`CompiledData` of preallocated work
 buffers (Pinocchio's Model/Data split), write into those buffers, and allocate
 nothing: they are meant to be called from other ``@njit`` code (the simulator's
-compiled integrator). :class:`FastDynamics` wraps them for Python callers. The
-test suite (``tests/test_fast.py``) checks every kernel against Pinocchio on
-random states of the wrist, its augmented model and a generic sample model.
+compiled integrator). :class:`FastDynamics` wraps them for Python callers.
+
+:func:`generate_actuator_dynamics` goes one step further for the simulator's inner
+loop: it traces the same algorithms once on one model, folds the model's constants
+in, and writes straight-line ``@njit`` kernels for M_s, b_s and the tool Jacobian
+times S (about 6× faster than the generic kernels, see :func:`benchmark`).
+
+The test suite (``tests/test_fast.py``) checks every kernel, generic and
+generated, against Pinocchio on seeded random states of the wrist, its augmented
+model (with and without payload) and a branching sample model with every
+supported joint type.
 
 Example:
     >>> import numpy as np, wristdyn
@@ -1392,6 +1400,23 @@ def generate_actuator_dynamics(
     )
 
 
+_ARRAY_1D = numba.types.Array(numba.types.float64, 1, "C")
+_ARRAY_2D = numba.types.Array(numba.types.float64, 2, "C")
+GENERATED_DYNAMICS_TYPE = numba.types.FunctionType(
+    numba.types.void(_ARRAY_1D, _ARRAY_2D, _ARRAY_1D, _ARRAY_1D, _ARRAY_2D, _ARRAY_1D)
+)
+"""numba type of :attr:`GeneratedDynamics.dynamics` ``(y, big_s, a_bias, sd, m_s, b_s)``.
+
+Declare it in the explicit signature of an ``@njit(sig, cache=True)`` caller and pass
+the kernel as an argument: the caller then compiles once for every model, stays in
+numba's on-disk cache, and calls the kernel through a pointer (no measurable cost).
+Without an explicit signature numba specialises the caller on the kernel object
+itself, which is not cacheable across processes. All arrays C-contiguous float64.
+"""
+GENERATED_FRAME_JACOBIAN_TYPE = numba.types.FunctionType(numba.types.void(_ARRAY_1D, _ARRAY_2D, _ARRAY_2D))
+"""numba type of :attr:`GeneratedDynamics.frame_jacobian` ``(y, big_s, j_s)``, see :data:`GENERATED_DYNAMICS_TYPE`."""
+
+
 @njit
 def _generated_loop(
     kernel: Callable[..., None],
@@ -1403,7 +1428,7 @@ def _generated_loop(
     b_s: np.ndarray,
     n: int,
 ) -> float:
-    """Benchmark: n calls of a generated kernel from compiled code (not cached: its type names the kernel)."""
+    """Benchmark: n calls of a generated kernel from compiled code (specialised on the kernel, so not cached)."""
     total = 0.0
     for k in range(n):
         y[0] += 1e-9 if k % 2 == 0 else -1e-9
@@ -1779,6 +1804,8 @@ if __name__ == "__main__":  # pragma: no cover
 
 
 __all__ = [
+    "GENERATED_DYNAMICS_TYPE",
+    "GENERATED_FRAME_JACOBIAN_TYPE",
     "INERTIA_COLUMNS",
     "JOINT_PRISMATIC",
     "JOINT_REVOLUTE",

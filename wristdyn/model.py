@@ -135,6 +135,7 @@ class Wrist:
         self.urdf_path = urdf_path
         self.geometry: WristGeometry = geometry_from_model(model)
         self.linkage = Linkages.from_geometry(self.geometry)
+        self._stroke_max = (self.linkage.pitch.stroke_max, self.linkage.swing.stroke_max)
         self.cylinders = dict(cylinders or {})
         self._cylinder_bodies: CylinderBodiesModel | None = (
             CylinderBodiesModel(model, self.linkage, self.cylinders)
@@ -392,6 +393,15 @@ class Wrist:
         arr[1] = self.linkage.swing.check_stroke(arr[1], clip=clip)
         return arr
 
+    def _checked_strokes(self, s: ArrayLike) -> np.ndarray:
+        """Fast validation of actuator coordinates (shape, finite, strokes in range) for the hot paths."""
+        arr = _vector("s", s, 3)
+        x1, x2, _ = arr.tolist()
+        s1, s2 = self._stroke_max
+        if not (-1e-12 <= x1 <= s1 + 1e-12 and -1e-12 <= x2 <= s2 + 1e-12):
+            return self.check_actuator(arr)  # raises with the full message (or clips round-off)
+        return arr
+
     def actuator_from_joint(self, q: ArrayLike, *, clip: bool = False) -> np.ndarray:
         """Actuator coordinates s = (x1, x2, θm) of joint angles q; θm = γ (CV joint).
 
@@ -512,12 +522,12 @@ class Wrist:
             WristdynError: If cylinder_inertia is asked for and the URDF has no
                 cylinder bodies.
         """
-        arr = self.check_actuator(s)
+        arr = self._checked_strokes(s)
         v = _vector("sd", sd, 3)
         if cylinder_inertia:
             if self._cylinder_bodies is None:
                 raise ParameterError("cylinder_inertia", True, "False: this URDF has no <wristdyn><cylinder> data")
-            return self._cylinder_bodies.dynamics(arr, v)
+            return self._cylinder_bodies.fast_dynamics(arr, v)
         d, dd = self.actuator_ratio(arr)
         q = self.joint_from_actuator(arr)
         qd = d * v

@@ -248,6 +248,27 @@ class Trajectory(ABC):
         ts = _sample_times(times)
         return np.array([self.sample(float(t)).q for t in ts]).reshape(len(ts), 3)
 
+    def sample_many(self, times: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """q, q̇, q̈ at many times, each (n, 3) [rad, rad/s, rad/s^2] (vectorised where possible).
+
+        Args:
+            times: Sample times (n,) [s].
+
+        Returns:
+            (q, qd, qdd); row i equals :meth:`sample` at times[i].
+        """
+        ts = _sample_times(times)
+        evaluate = getattr(self, "_eval", None)
+        if evaluate is not None:
+            q, qd, qdd = evaluate(ts)
+            return np.asarray(q, dtype=float), np.asarray(qd, dtype=float), np.asarray(qdd, dtype=float)
+        samples = [self.sample(float(t)) for t in ts]
+        return (
+            np.array([r.q for r in samples]).reshape(len(ts), 3),
+            np.array([r.qd for r in samples]).reshape(len(ts), 3),
+            np.array([r.qdd for r in samples]).reshape(len(ts), 3),
+        )
+
     def _checked_times(self) -> np.ndarray:
         """Extra times [s] that :meth:`validate` checks besides its dense grid."""
         return np.zeros(0)
@@ -313,6 +334,10 @@ class Hold(Trajectory):
         """Joint angles at many times (n, 3) [rad]."""
         return np.tile(self.q, (len(_sample_times(times)), 1))
 
+    def _eval(self, ts: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        zeros = np.zeros((len(ts), 3))
+        return np.tile(self.q, (len(ts), 1)), zeros, zeros.copy()
+
 
 @dataclass(frozen=True, eq=False)
 class Step(Trajectory):
@@ -347,6 +372,10 @@ class Step(Trajectory):
         """Joint angles at many times (n, 3) [rad]."""
         ts = _sample_times(times)
         return np.where((ts >= self.t_step)[:, None], self.q1[None, :], self.q0[None, :])
+
+    def _eval(self, ts: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        zeros = np.zeros((len(ts), 3))
+        return self.positions(ts), zeros, zeros.copy()
 
     def _checked_times(self) -> np.ndarray:
         return np.array([self.t_step])
@@ -619,6 +648,9 @@ class ToolDirections(Trajectory):
     def positions(self, times: ArrayLike) -> np.ndarray:
         """Joint angles at many times (n, 3) [rad]."""
         return self._waypoints.positions(times)
+
+    def _eval(self, ts: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        return self._waypoints.sample_many(ts)
 
     def _checked_times(self) -> np.ndarray:
         return np.asarray(self.times)
