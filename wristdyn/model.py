@@ -37,8 +37,8 @@ ArrayLike = Sequence[float] | np.ndarray
 _LIMIT_SLACK = 1e-12  # [rad]: round-off tolerated at a joint limit in strict mode
 
 
-_FLOAT64 = np.dtype(np.float64)
-_isfinite = math.isfinite
+_NDARRAY = np.ndarray
+_F64 = np.dtype(np.float64)
 
 
 def _vector(name: str, value: ArrayLike, size: int) -> np.ndarray:
@@ -47,15 +47,21 @@ def _vector(name: str, value: ArrayLike, size: int) -> np.ndarray:
     A float64 array of the right shape is returned as it is (no copy): this is the
     hot path of every dynamics call, kept to a few hundred nanoseconds.
     """
-    if value.__class__ is np.ndarray and value.shape == (size,) and value.dtype == _FLOAT64:
+    if value.__class__ is _NDARRAY and value.dtype is _F64 and value.ndim == 1:
         arr: np.ndarray = value
+        values = arr.tolist()
+        if len(values) != size:
+            raise InputShapeError(name, arr.shape, f"({size},)")
     else:
         arr = np.asarray(value, dtype=float)
         if arr.shape != (size,):
             raise InputShapeError(name, arr.shape, f"({size},)")
-    for x in arr.tolist():
-        if not _isfinite(x):
-            raise NonFiniteError(name, arr)
+        values = arr.tolist()
+    total = 0.0
+    for x in values:
+        total += x
+    if total - total != 0.0:  # NaN or ±inf anywhere makes the sum non-finite
+        raise NonFiniteError(name, arr)
     return arr
 
 
@@ -207,11 +213,10 @@ class Wrist:
         return np.array([arr[0], arr[1], math.atan2(arr[3], arr[2])])
 
     def _config(self, q: ArrayLike) -> np.ndarray:
-        """Validated Pinocchio configuration of q, in a buffer reused between calls."""
-        arr = _vector("q", q, 3)
-        alpha, beta, gamma = arr.tolist()
+        """Validated Pinocchio configuration of q, in a buffer reused between calls (the hot path)."""
+        alpha, beta, gamma = _vector("q", q, 3).tolist()
         if self.strict_limits:
-            self.check_configuration(arr, strict=True)
+            self.check_configuration(np.array([alpha, beta, gamma]), strict=True)
         qp = self._q
         qp[0] = alpha
         qp[1] = beta
