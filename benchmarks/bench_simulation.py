@@ -1,0 +1,169 @@
+"""Closed-loop simulation: real-time factor and accuracy, against scipy LSODA restarted each control period.
+
+For the demo maneuver and a three-axis tracking maneuver (10 s, or 1 s with --quick)
+at 1 kHz control, times ``wristdyn.simulate`` (each available engine) and the same
+plant integrated by ``scipy.integrate.solve_ivp(method="LSODA")`` restarted every
+control period — the naive approach — in the same run, and measures each one's largest
+joint-angle error against a tight-tolerance reference. Also reports the peak resident
+memory and how the result grows with duration.
+
+Usage: python benchmarks/bench_simulation.py [--quick]
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import math
+import resource
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _timing import Row, write_results
+
+import wristdyn
+from wristdyn.control import AngleSensors, PIDController
+from wristdyn.demo import DEMO_PAYLOAD, default_maneuver
+from wristdyn.hydraulics import default_hydraulics
+from wristdyn.plant import Plant
+from wristdyn.simulation import equilibrium_state
+from wristdyn.trajectory import Sine
+
+
+def tracking_maneuver(duration: float) -> Sine:
+    """Three axes at once: sines of 0.5, 0.7 and 0.3 Hz around a tilted pose."""
+    del duration
+    return Sine(
+        np.radians([5.0, -4.0, 0.0]),
+        np.radians([20.0, 15.0, 90.0]),
+        np.array([0.5, 0.7, 0.3]),
+        np.array([0.0, 0.5, 1.0]),
+    )
+
+
+def simulate_lsoda(
+    wrist: wristdyn.Wrist, reference: object, duration: float, payload: float
+) -> tuple[np.ndarray, float]:
+    """The naive baseline: solve_ivp(LSODA) on the same plant, restarted at every control period.
+
+    Returns:
+        (q at each control instant (n, 3) [rad], wall time [s]).
+    """
+    from wristdyn.trajectory import as_trajectory
+
+    traj = as_trajectory(reference)
+    plant_wrist = wrist.with_payload(payload)
+    hyd = default_hydraulics()
+    plant = Plant(plant_wrist, hyd)
+    ctrl = PIDController(plant_wrist, hyd, feedforward=True)
+    sensors = AngleSensors()
+    q0 = traj.sample(0.0).q
+    x, u_eq = equilibrium_state(plant, wrist.actuator_from_joint(q0))
+    sensors.reset()
+    ctrl.reset(0.0, sensors.measure(0.0, q0), initial_command=u_eq)
+    period = 1.0 / ctrl.sample_rate
+    n = round(duration / period)
+    qs = np.zeros((n + 1, 3))
+    t0 = time.perf_counter()
+    for k in range(n + 1):
+        tk = k * period
+        q = np.array([plant.linkages[0].unchecked(float(x[0]))[0], plant.linkages[1].unchecked(float(x[1]))[0], x[2]])
+        qs[k] = q
+        if k == n:
+            break
+        command = np.asarray(ctrl.update(tk, sensors.measure(tk, q), traj.sample(tk)), dtype=float)
+        sol = solve_ivp(
+            lambda t, xx, c=command: plant.rhs(t, xx, c), (tk, tk + period), x, method="LSODA", rtol=1e-6, atol=1e-9
+        )
+        x = sol.y[:, -1]
+    return qs, time.perf_counter() - t0
+
+
+def main(argv: list[str] | None = None) -> list[Row]:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="short maneuvers (CI)")
+    args = parser.parse_args(argv)
+    wrist = wristdyn.load()
+    long_duration = 0.4 if args.quick else 10.0
+    cases = [
+        ("demo maneuver", default_maneuver(), 0.3 if args.quick else float(default_maneuver().times[-1])),
+        (f"3-axis tracking, {long_duration:g} s", tracking_maneuver(long_duration), long_duration),
+    ]
+    engines = ["python"]
+    if importlib.util.find_spec("wristdyn.compiled") is not None:
+        engines.append("compiled")
+    rows: list[Row] = []
+    memory: dict[str, float] = {}
+    for label, reference, duration in cases:
+        ref = wristdyn.simulate(
+            wrist,
+            reference,
+            duration,
+            payload=DEMO_PAYLOAD,
+            tolerance=1e-9,
+            **({"engine": engines[-1]} if len(engines) > 1 else {}),
+        )
+        q_ref = ref.q[::1]
+        timings: dict[str, float] = {}
+        for engine in engines:
+            kwargs = {"engine": engine} if len(engines) > 1 else {}
+            t0 = time.perf_counter()
+            result = wristdyn.simulate(wrist, reference, duration, payload=DEMO_PAYLOAD, **kwargs)
+            wall = time.perf_counter() - t0
+            timings[engine] = wall
+            err = float(np.abs(result.q - q_ref).max())
+            rows.append(
+                Row(
+                    f"{label}: simulate ({engine}, tol 1e-6)",
+                    wall,
+                    "real time",
+                    duration,
+                    f"{duration / wall:.2f}x real time; max |q - q_tight| {err:.1e} rad",
+                )
+            )
+            arrays = [
+                result.t,
+                result.q,
+                result.qd,
+                result.q_ref,
+                result.s,
+                result.sd,
+                result.spool,
+                result.command,
+                result.actuator_force,
+            ]
+            for group in (result.pressures, result.flows, result.energy, result.volume):
+                arrays.extend(group.values())
+            memory[f"{label} {engine}: result arrays [MB]"] = sum(a.nbytes for a in arrays) / 1e6
+        lsoda_duration = min(duration, 0.1 if args.quick else 2.0)
+        q_lsoda, wall = simulate_lsoda(wrist, reference, lsoda_duration, DEMO_PAYLOAD)
+        err = float(np.abs(q_lsoda - q_ref[: len(q_lsoda)]).max())
+        base = timings[engines[0]] * lsoda_duration / duration
+        rows.append(
+            Row(
+                f"{label}: scipy LSODA restarted each 1 ms ({lsoda_duration:g} s)",
+                wall,
+                f"simulate ({engines[0]}) scaled to {lsoda_duration:g} s",
+                base,
+                f"{lsoda_duration / wall:.2f}x real time; max |q - q_tight| {err:.1e} rad",
+            )
+        )
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+    memory["peak resident memory of this process [MB]"] = peak
+    per_second = memory.get(f"3-axis tracking, {long_duration:g} s {engines[-1]}: result arrays [MB]", math.nan)
+    memory["result growth [MB per simulated second at 1 kHz]"] = per_second / long_duration
+    write_results(
+        "simulation", "Closed-loop simulation at 1 kHz control: real-time factor and accuracy", rows, {"memory": memory}
+    )
+    for k, v in memory.items():
+        print(f"{k}: {v:.2f}")
+    return rows
+
+
+if __name__ == "__main__":
+    main()
