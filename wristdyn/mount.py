@@ -1,0 +1,1130 @@
+"""The wrist on a carrier arm: one Pinocchio tree, the wrist's dynamics under the arm's motion, the flange wrench.
+
+:func:`mount` appends the wrist's model (and its visual geometry) to a carrier arm's
+model at one of the arm's frames with :func:`pinocchio.appendModel`, giving a
+:class:`MountedWrist`: the combined tree's M, C, G, Jacobians for all joints, the
+wrist's joint-space dynamics with the arm's motion as an input
+(:meth:`MountedWrist.wrist_dynamics`) and the wrench the wrist and the arm exchange at
+the flange (:meth:`MountedWrist.flange_wrench`).
+
+Carrier arms come from example-robot-data, by name (:data:`ARMS`, e.g. ``"ur5"``,
+``"panda"``, ``"kinova"``, ``"so100"``), or from any URDF file or Pinocchio model.
+example-robot-data 6.0.0 on PyPI ships only the data (URDFs, meshes, SRDFs) under
+the cmeel prefix, ``<site-packages>/cmeel.prefix/share/example-robot-data/robots``;
+its Python loaders are a separate distribution (``example-robot-data-loaders``
+5.0.0) that pins ``example-robot-data==5.0.0``. wristdyn uses the data only: it
+locates the ``robots`` folder itself (:func:`example_robot_data_dir`) and keeps its
+own name → URDF table for the arms it supports, so any data release whose files
+keep these names works, without the loaders.
+
+Conventions:
+
+* Σ0 is the wrist's URDF root (the base frame of :func:`wristdyn.load`). The
+  placement of the wrist is the pose of Σ0 in the mount frame. The default puts the
+  wrist's axis (z0) on the flange's outward axis with the rearmost point of the
+  wrist's base (the roll-motor housing) on the flange face.
+* The world is the arm's root frame; gravity is (0, 0, −9.80665) m/s² there unless
+  given. The standalone wrist's default gravity (+z0, hanging) is not used: in the
+  mounted model gravity on the wrist follows the arm's pose.
+* The wrist's joint names, frame names and geometry names get a prefix (default
+  ``"wristdyn_"``) so that they cannot collide with the arm's (the UR arms have a
+  ``base`` link, as the wrist has; the SO-100 a ``wrist_roll`` joint): the tool
+  frame is ``wristdyn_tool``, the pitch joint ``wristdyn_pitch``.
+* The wrist's configuration is three angles (α, β, γ) [rad] as for
+  :class:`~wristdyn.model.Wrist`. The arm's is either its joint angles (one value
+  per degree of freedom, nv_arm, when every arm joint has one degree of freedom;
+  continuous joints are converted to (cos, sin) inside) or its Pinocchio
+  configuration vector (nq_arm).
+* Spatial vectors are Pinocchio's: [linear, angular]; wrenches are
+  [force [N], moment [N.m]].
+
+Regenerate the example-robot-data checker verdicts (tests/data/erd_checker_verdicts.json)
+with ``python -m wristdyn.mount --verdicts > tests/data/erd_checker_verdicts.json``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import functools
+import importlib.metadata
+import json
+import math
+import os
+import sys
+import xml.etree.ElementTree as ET
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Literal
+
+import numpy as np
+import pinocchio as pin
+
+from .errors import InputShapeError, ParameterError, URDFError, WristdynError
+from .geometry import JOINT_NAMES
+from .model import STANDARD_GRAVITY, Wrist, _vector
+from .urdf_check import Finding, check_urdf, check_urdf_text
+
+__all__ = [
+    "ARMS",
+    "ArmSpec",
+    "LoadedArm",
+    "MountedWrist",
+    "available_arms",
+    "checker_verdicts",
+    "default_placement",
+    "example_robot_data_dir",
+    "example_robot_data_urdfs",
+    "example_robot_data_version",
+    "load_arm",
+    "mount",
+]
+
+ArrayLike = Sequence[float] | np.ndarray
+
+ERD_DISTRIBUTION = "example-robot-data"
+"""The PyPI distribution that ships the example-robot-data files."""
+
+ERD_INSTALL_HINT = (
+    "install the data with `pip install example-robot-data` (6.0.0 ships them under "
+    "<site-packages>/cmeel.prefix/share/example-robot-data), or point the "
+    "WRISTDYN_EXAMPLE_ROBOT_DATA environment variable at a share/example-robot-data folder"
+)
+
+ERD_ENV = "WRISTDYN_EXAMPLE_ROBOT_DATA"
+"""Environment variable that overrides where example-robot-data is looked for (its share/example-robot-data folder)."""
+
+
+def _rx(angle: float) -> np.ndarray:
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+
+
+def _ry(angle: float) -> np.ndarray:
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+
+
+@dataclass(frozen=True)
+class ArmSpec:
+    """How one example-robot-data arm carries the wrist.
+
+    Attributes:
+        name: Short name (the key of :data:`ARMS`).
+        urdf: URDF path relative to example-robot-data's ``robots`` folder.
+        flange: The arm's frame the wrist is mounted on by default.
+        flange_rotation: Rotation of the mount face in the flange frame (3, 3): its z
+            axis points out of the arm.
+        flange_offset: Origin of the mount face in the flange frame (3,) [m].
+        strip_links: Links removed with everything they carry (the arm's own
+            gripper, replaced by the wrist).
+        strip_meshes: Visual/collision meshes removed from the links that stay
+            (file-name substrings: a gripper that is part of the last link's mesh).
+        home: Arm joint angles (nv_arm,) [rad] of a pose with the flange pointing
+            down, so that the wrist hangs as it is designed to.
+        note: What was changed and why.
+    """
+
+    name: str
+    urdf: str
+    flange: str
+    flange_rotation: tuple[tuple[float, float, float], ...] = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
+    flange_offset: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    strip_links: tuple[str, ...] = ()
+    strip_meshes: tuple[str, ...] = ()
+    home: tuple[float, ...] = ()
+    note: str = ""
+
+    @property
+    def flange_pose(self) -> pin.SE3:
+        """Pose of the mount face in the flange frame."""
+        return pin.SE3(np.array(self.flange_rotation, dtype=float), np.array(self.flange_offset, dtype=float))
+
+
+def _rows(r: np.ndarray) -> tuple[tuple[float, float, float], ...]:
+    return tuple((float(a), float(b), float(c)) for a, b, c in np.round(r, 15))
+
+
+_UR_HOME = (0.0, -math.pi / 2, math.pi / 2, -math.pi / 2, -math.pi / 2, 0.0)
+
+ARMS: dict[str, ArmSpec] = {
+    spec.name: spec
+    for spec in (
+        ArmSpec("ur3", "ur_description/urdf/ur3_robot.urdf", "tool0", home=_UR_HOME, note="UR3 (3 kg payload)"),
+        ArmSpec("ur5", "ur_description/urdf/ur5_robot.urdf", "tool0", home=_UR_HOME, note="UR5 (5 kg payload)"),
+        ArmSpec("ur10", "ur_description/urdf/ur10_robot.urdf", "tool0", home=_UR_HOME, note="UR10 (10 kg payload)"),
+        ArmSpec(
+            "panda",
+            "panda_description/urdf/panda.urdf",
+            "panda_link8",
+            strip_links=("panda_hand",),
+            home=(0.0, -0.785398, 0.0, -2.35619, 0.0, 1.5707, 0.785398),
+            note="Franka Panda; the hand and its two finger joints removed (the wrist replaces them)",
+        ),
+        ArmSpec(
+            "kinova",
+            "kinova_description/robots/kinova.urdf",
+            "j2s6s200_link_6",
+            flange_rotation=_rows(_rx(math.pi)),
+            flange_offset=(0.0, 0.0, -0.01),
+            strip_links=("j2s6s200_link_finger_1", "j2s6s200_link_finger_2"),
+            strip_meshes=("hand_2finger",),
+            home=(0.0, 3.1271, 2.5809, -3.1416, 0.5461, 0.0),
+            note="Kinova Jaco2 j2s6s200; the fingers and the hand's mesh removed (its mass stays in link 6); "
+            "the mount face is the last actuator ring, outwards along -z6",
+        ),
+        ArmSpec(
+            "so100",
+            "so_arm_description/urdf/so100.urdf",
+            "gripper",
+            flange_rotation=_rows(_rx(math.pi / 2)),
+            flange_offset=(0.0, -0.037, 0.0),
+            strip_links=("jaw",),
+            strip_meshes=("Fixed_Jaw.stl",),
+            home=(0.0, 1.2851, -1.1199, 1.0641, 0.0),
+            note="SO-ARM100; the moving jaw and the fixed jaw's mesh removed; mount face at the roll servo, "
+            "outwards along -y (a 0.6 kg hobby arm: the mounted wrist is far beyond its payload)",
+        ),
+        ArmSpec(
+            "so101",
+            "so_arm_description/urdf/so101.urdf",
+            "gripper_link",
+            flange_rotation=_rows(_rx(math.pi)),
+            flange_offset=(0.0, 0.0, -0.036),
+            strip_links=("moving_jaw_so101_v1_link",),
+            strip_meshes=("wrist_roll_follower",),
+            home=(0.0, -0.3211, 0.3669, 1.5249, 0.0),
+            note="SO-ARM101; the moving jaw and the fixed jaw's mesh removed; mount face at the roll servo, "
+            "outwards along -z",
+        ),
+        ArmSpec(
+            "xarm7",
+            "xarm_description/urdf/xarm7.urdf",
+            "link_eef",
+            home=(0.0, 0.0, 0.0, math.pi / 2, 0.0, math.pi / 2, 0.0),
+            note="UFactory xArm7",
+        ),
+        ArmSpec(
+            "z1",
+            "z1_description/urdf/z1.urdf",
+            "link06",
+            flange_rotation=_rows(_ry(math.pi / 2)),
+            flange_offset=(0.051, 0.0, 0.0),
+            strip_links=("gripperStator",),
+            home=(0.0, 1.5659, -1.4651, 1.4699, 0.0, 0.0),
+            note="Unitree Z1; the gripper removed; mount face at the end of link 6, outwards along +x6",
+        ),
+    )
+}
+"""The example-robot-data arms :func:`mount` knows by name."""
+
+
+# --- example-robot-data -----------------------------------------------------------------
+def _robots_in(share_erd: Path) -> Path | None:
+    robots = share_erd / "robots"
+    return robots if robots.is_dir() else None
+
+
+@functools.lru_cache(maxsize=1)
+def example_robot_data_dir() -> Path:
+    """The ``robots`` folder of the installed example-robot-data.
+
+    Looked for, in order: ``$WRISTDYN_EXAMPLE_ROBOT_DATA`` (a ``share/example-robot-data``
+    folder); the files of the ``example-robot-data`` distribution
+    (:mod:`importlib.metadata`); ``cmeel.prefix/share/example-robot-data`` under every
+    :data:`sys.path` entry.
+
+    Returns:
+        ``.../share/example-robot-data/robots``.
+
+    Raises:
+        WristdynError: If none is found (the message says how to install it).
+    """
+    configured = os.environ.get(ERD_ENV)
+    if configured:
+        found = _robots_in(Path(configured))
+        if found is None:
+            raise WristdynError(f"{ERD_ENV}={configured!r} has no robots/ folder; {ERD_INSTALL_HINT}")
+        return found
+    try:
+        dist = importlib.metadata.distribution(ERD_DISTRIBUTION)
+        files = dist.files or []
+    except importlib.metadata.PackageNotFoundError:
+        files = []
+    for entry in files:
+        parts = entry.parts
+        for i in range(len(parts) - 2):
+            if parts[i] == "share" and parts[i + 1] == "example-robot-data" and parts[i + 2] == "robots":
+                root = Path(str(dist.locate_file(Path(*parts[: i + 2]))))
+                found = _robots_in(root)
+                if found is not None:
+                    return found
+    for entry_path in sys.path:
+        found = _robots_in(Path(entry_path or ".") / "cmeel.prefix" / "share" / "example-robot-data")
+        if found is not None:
+            return found
+    raise WristdynError(f"example-robot-data is not installed; {ERD_INSTALL_HINT}")
+
+
+def example_robot_data_version() -> str:
+    """Version of the installed example-robot-data distribution ("unknown" if it has no metadata)."""
+    try:
+        return importlib.metadata.version(ERD_DISTRIBUTION)
+    except importlib.metadata.PackageNotFoundError:
+        return "unknown"
+
+
+def _package_dir() -> Path:
+    """The folder ``package://example-robot-data/...`` URIs resolve against (``.../share``)."""
+    return example_robot_data_dir().parent.parent
+
+
+def example_robot_data_urdfs() -> list[Path]:
+    """Every URDF example-robot-data ships, sorted by path."""
+    return sorted(example_robot_data_dir().rglob("*.urdf"))
+
+
+def available_arms() -> list[str]:
+    """Names :func:`mount` accepts for an arm whose URDF is installed."""
+    try:
+        robots = example_robot_data_dir()
+    except WristdynError:
+        return []
+    return sorted(name for name, spec in ARMS.items() if (robots / spec.urdf).is_file())
+
+
+# --- loading an arm ----------------------------------------------------------------------
+@dataclass
+class LoadedArm:
+    """A carrier arm's models.
+
+    Attributes:
+        model: Kinematic tree and inertias.
+        visual_model: Visual geometry (None if there is none).
+        collision_model: Collision geometry (None if there is none).
+        name: Short name (the :data:`ARMS` key, the URDF's file stem, or the model's name).
+        flange: Default mount frame.
+        flange_pose: Pose of the mount face in the flange frame.
+        home: Joint angles (nv,) [rad] of a viewing pose (zeros if unknown).
+        source: The URDF file, if any.
+        findings: :func:`~wristdyn.urdf_check.check_urdf` findings of the URDF as loaded
+            (after stripping); kept for information, never refused (Pinocchio accepts them).
+    """
+
+    model: pin.Model
+    visual_model: pin.GeometryModel | None
+    collision_model: pin.GeometryModel | None
+    name: str
+    flange: str
+    flange_pose: pin.SE3
+    home: np.ndarray
+    source: Path | None = None
+    findings: list[Finding] = field(default_factory=list)
+
+
+def _strip_urdf(text: str, links: Sequence[str], meshes: Sequence[str], source: str) -> str:
+    """Remove links (with their subtrees and joints) and meshes from a URDF document."""
+    if not links and not meshes:
+        return text
+    root = ET.fromstring(text)
+    children: dict[str, list[str]] = {}
+    for joint in root.findall("joint"):
+        parent, child = joint.find("parent"), joint.find("child")
+        if parent is not None and child is not None:
+            children.setdefault(str(parent.get("link")), []).append(str(child.get("link")))
+    known = {link.get("name") for link in root.findall("link")}
+    removed: set[str] = set()
+    stack = []
+    for name in links:
+        if name not in known:
+            raise URDFError(source, [f"no link {name!r} to strip"])
+        stack.append(name)
+    while stack:
+        node = stack.pop()
+        if node not in removed:
+            removed.add(node)
+            stack.extend(children.get(node, []))
+    for link in list(root.findall("link")):
+        if link.get("name") in removed:
+            root.remove(link)
+        else:
+            for tag in ("visual", "collision"):
+                for el in list(link.findall(tag)):
+                    mesh = el.find("geometry/mesh")
+                    filename = mesh.get("filename", "") if mesh is not None else ""
+                    if any(m in filename for m in meshes):
+                        link.remove(el)
+    for joint in list(root.findall("joint")):
+        child = joint.find("child")
+        if child is not None and child.get("link") in removed:
+            root.remove(joint)
+    for transmission in list(root.findall("transmission")):
+        names = {j.get("name") for j in transmission.findall("joint")}
+        if names and not names & {j.get("name") for j in root.findall("joint")}:
+            root.remove(transmission)
+    return ET.tostring(root, encoding="unicode")
+
+
+def _models_from_urdf_text(
+    text: str, package_dirs: Sequence[str], source: str, geometry: bool
+) -> tuple[pin.Model, pin.GeometryModel | None, pin.GeometryModel | None]:
+    try:
+        model = pin.buildModelFromXML(text)
+        if not geometry:
+            return model, None, None
+        visual = pin.buildGeomFromUrdfString(model, text, pin.GeometryType.VISUAL, package_dirs=list(package_dirs))
+        collision = pin.buildGeomFromUrdfString(
+            model, text, pin.GeometryType.COLLISION, package_dirs=list(package_dirs)
+        )
+    except (RuntimeError, ValueError) as exc:
+        raise URDFError(source, [f"Pinocchio refused it: {exc}"]) from exc
+    return model, visual, collision
+
+
+def load_arm(
+    arm: str | os.PathLike[str],
+    *,
+    package_dirs: Sequence[str | os.PathLike[str]] | None = None,
+    geometry: bool = True,
+) -> LoadedArm:
+    """Load a carrier arm by example-robot-data name (:data:`ARMS`) or from a URDF file.
+
+    Args:
+        arm: A name such as ``"ur5"``, or a URDF path.
+        package_dirs: Folders ``package://`` mesh URIs resolve against; default: the
+            example-robot-data share folder (if installed), the URDF's folder and its
+            parent.
+        geometry: Load the visual and collision meshes (False: the kinematic tree
+            only, several times faster; enough for the dynamics).
+
+    Returns:
+        The arm's models, default flange and viewing pose.
+
+    Raises:
+        WristdynError: If the name is unknown (the message lists the available names)
+            or example-robot-data is missing.
+        URDFError: If the file cannot be read or Pinocchio refuses it.
+    """
+    text_arg = os.fspath(arm)
+    spec = ARMS.get(text_arg)
+    path = Path(text_arg)
+    if spec is None and not (path.suffix.lower() == ".urdf" or path.is_file()):
+        names = available_arms()
+        shown = ", ".join(names) if names else f"none (example-robot-data not found: {ERD_INSTALL_HINT})"
+        raise WristdynError(f"unknown arm {text_arg!r}: give a URDF path or one of: {shown}")
+    dirs: list[str] = []
+    if spec is not None:
+        robots = example_robot_data_dir()
+        path = robots / spec.urdf
+        if not path.is_file():
+            raise WristdynError(
+                f"arm {spec.name!r}: {path} is missing from example-robot-data {example_robot_data_version()}; "
+                f"available: {', '.join(available_arms())}"
+            )
+    if package_dirs is not None:
+        dirs = [os.fspath(d) for d in package_dirs]
+    else:
+        with contextlib.suppress(WristdynError):
+            dirs.append(str(_package_dir()))
+        dirs += [str(path.resolve().parent), str(path.resolve().parent.parent)]
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise URDFError(str(path), [f"cannot read the file: {exc}"]) from exc
+    if spec is not None:
+        text = _strip_urdf(text, spec.strip_links, spec.strip_meshes, str(path))
+    model, visual, collision = _models_from_urdf_text(text, dirs, str(path), geometry)
+    findings = check_urdf_text(text, source=str(path))
+    if spec is not None:
+        home = np.array(spec.home, dtype=float)
+        if home.shape != (model.nv,):
+            raise WristdynError(f"arm {spec.name!r}: home pose has {home.size} values, the model nv = {model.nv}")
+        return LoadedArm(model, visual, collision, spec.name, spec.flange, spec.flange_pose, home, path, findings)
+    return LoadedArm(
+        model,
+        visual,
+        collision,
+        path.stem,
+        _default_flange(model),
+        pin.SE3.Identity(),
+        np.zeros(model.nv),
+        path,
+        findings,
+    )
+
+
+def _default_flange(model: pin.Model) -> str:
+    """A model's tool flange: ``tool0`` or ``flange`` if it has one, else the last body frame on its last joint."""
+    names = [f.name for f in model.frames]
+    for candidate in ("tool0", "flange"):
+        if candidate in names:
+            return candidate
+    last = model.njoints - 1
+    bodies = [f.name for f in model.frames if f.parentJoint == last and f.type == pin.FrameType.BODY]
+    if bodies:
+        return bodies[-1]
+    return str(model.frames[len(model.frames) - 1].name)
+
+
+def _frame_index(model: pin.Model, name: str, what: str) -> int:
+    """Index of a frame by name, preferring the body frame when a joint and a link share the name."""
+    matches = [i for i, f in enumerate(model.frames) if f.name == name]
+    if not matches:
+        bodies = sorted({f.name for f in model.frames if f.type == pin.FrameType.BODY})
+        raise WristdynError(f"{what} has no frame {name!r}; its body frames: {', '.join(bodies)}")
+    for kind in (pin.FrameType.BODY, pin.FrameType.FIXED_JOINT, pin.FrameType.OP_FRAME):
+        for i in matches:
+            if model.frames[i].type == kind:
+                return i
+    return matches[0]
+
+
+def default_placement(wrist: Wrist) -> pin.SE3:
+    """Pose of Σ0 on a mount face whose z axis points out of the arm.
+
+    z0 along the face's z; Σ0 pushed out along it by the depth of the wrist's base
+    behind Σ0 (the largest −z0 extent of the base's visual geometry, i.e. the back of
+    the roll-motor housing: 0.306 m for the shipped wrist), so the wrist stands on
+    the face.
+
+    Args:
+        wrist: The wrist (its URDF gives the base's visuals).
+
+    Returns:
+        The placement (rotation identity).
+    """
+    depth = 0.0
+    if wrist.urdf_path is not None:
+        visual = pin.buildGeomFromUrdf(wrist.model, str(wrist.urdf_path), pin.GeometryType.VISUAL)
+        for g in visual.geometryObjects:
+            if g.parentJoint != 0:
+                continue
+            geom = g.geometry
+            geom.computeLocalAABB()
+            lo, hi = np.array(geom.aabb_local.min_), np.array(geom.aabb_local.max_)
+            corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+            corners = corners * np.asarray(g.meshScale)
+            z = (g.placement.rotation @ corners.T)[2] + g.placement.translation[2]
+            depth = max(depth, -float(z.min()))
+    return pin.SE3(np.eye(3), np.array([0.0, 0.0, depth]))
+
+
+# --- the mounted wrist -------------------------------------------------------------------
+def _prefixed_wrist(wrist: Wrist, prefix: str) -> tuple[pin.Model, pin.GeometryModel | None]:
+    """A copy of the wrist's model (and visuals) with every joint, frame and geometry name prefixed."""
+    model = pin.Model(wrist.model)
+    for i in range(1, model.njoints):
+        model.names[i] = prefix + model.names[i]
+    for i in range(len(model.frames)):
+        frame = model.frames[i]
+        frame.name = prefix + frame.name
+        model.frames[i] = frame
+    visual = None
+    if wrist.urdf_path is not None:
+        visual = pin.buildGeomFromUrdf(wrist.model, str(wrist.urdf_path), pin.GeometryType.VISUAL)
+        for g in visual.geometryObjects:
+            g.name = prefix + g.name
+    return model, visual
+
+
+def _se3(placement: pin.SE3 | np.ndarray | None, name: str) -> pin.SE3 | None:
+    if placement is None or isinstance(placement, pin.SE3):
+        return placement
+    m = np.asarray(placement, dtype=float)
+    if m.shape != (4, 4):
+        raise InputShapeError(name, m.shape, "(4, 4) homogeneous transform (or a pinocchio.SE3)")
+    r = m[:3, :3]
+    if not (np.all(np.isfinite(m)) and np.allclose(r.T @ r, np.eye(3), atol=1e-9) and np.linalg.det(r) > 0.0):
+        raise ParameterError(name, m.tolist(), "a finite rigid transform (orthonormal rotation, det +1)")
+    return pin.SE3(r.copy(), m[:3, 3].copy())
+
+
+_QD = ("qd_arm", "qd_wrist")
+_QDD = ("qdd_arm", "qdd_wrist")
+
+
+def _selector(indices: np.ndarray) -> slice | np.ndarray:
+    """A slice for a contiguous increasing run of indices (fast assignment), else the index array."""
+    if indices.size and np.all(np.diff(indices) == 1):
+        return slice(int(indices[0]), int(indices[0]) + int(indices.size))
+    return indices
+
+
+class MountedWrist:
+    """The wrist on a carrier arm: one Pinocchio tree (arm joints first, then α, β, γ).
+
+    Build one with :func:`mount`. Every method takes the arm's configuration (joint
+    angles (nv_arm,) [rad] or Pinocchio's (nq_arm,)) and the wrist's angles (α, β, γ)
+    [rad]; positions are in the world (the arm's root frame) unless said otherwise.
+
+    Attributes:
+        model: The combined Pinocchio model (armatures of arm and wrist carried over).
+        data: Data used by every call (not thread-safe: one MountedWrist per thread).
+        visual_model: Combined visual geometry (arm meshes, wrist primitives), or None.
+        collision_model: Combined collision geometry (the wrist's URDF has none), or None.
+        wrist: The standalone wrist that was mounted.
+        arm: The carrier arm's models as loaded (name, flange, viewing pose).
+        mount_frame: Name of the arm's frame the wrist is mounted on.
+        placement: Pose of Σ0 in the mount frame.
+        prefix: Prefix of the wrist's joint, frame and geometry names.
+        gravity_vector: Gravity in the world (3,) [m/s^2].
+    """
+
+    def __init__(
+        self,
+        arm: LoadedArm,
+        wrist: Wrist,
+        *,
+        frame: str,
+        placement: pin.SE3,
+        gravity: np.ndarray,
+        prefix: str,
+    ) -> None:
+        """Append the wrist to the arm (use :func:`mount`)."""
+        self.wrist = wrist
+        self.arm = arm
+        self.prefix = prefix
+        self.mount_frame = frame
+        self.placement = placement
+        arm_model = arm.model
+        fid = _frame_index(arm_model, frame, f"arm {arm.name!r}")
+        wrist_model, wrist_visual = _prefixed_wrist(wrist, prefix)
+        arm_visual = arm.visual_model if arm.visual_model is not None else pin.GeometryModel()
+        try:
+            model, visual = pin.appendModel(
+                arm_model, wrist_model, arm_visual, wrist_visual or pin.GeometryModel(), fid, placement
+            )
+            collision = None
+            if arm.collision_model is not None:  # the wrist's URDF has no collision geometry
+                _, collision = pin.appendModel(
+                    arm_model, wrist_model, arm.collision_model, pin.GeometryModel(), fid, placement
+                )
+        except (RuntimeError, ValueError) as exc:
+            raise WristdynError(
+                f"cannot append the wrist to arm {arm.name!r} at {frame!r}: {exc} (try another prefix than {prefix!r})"
+            ) from exc
+        model.gravity = pin.Motion(np.asarray(gravity, dtype=float), np.zeros(3))
+        self.model = model
+        self.data = model.createData()
+        self.visual_model = visual
+        self.collision_model = collision
+        self.gravity_vector = np.asarray(gravity, dtype=float).copy()
+
+        # Index maps, arm joints in the arm model's order, wrist joints α, β, γ.
+        self.arm_joint_names: tuple[str, ...] = tuple(arm_model.names[i] for i in range(1, arm_model.njoints))
+        self.wrist_joint_names: tuple[str, ...] = tuple(prefix + n for n in JOINT_NAMES)
+        arm_ids = [model.getJointId(n) for n in self.arm_joint_names]
+        wrist_ids = [model.getJointId(n) for n in self.wrist_joint_names]
+        self._wrist_joint_ids = wrist_ids
+        self.nq_arm = int(arm_model.nq)
+        self.nv_arm = int(arm_model.nv)
+        q_map: list[int] = []
+        v_map: list[int] = []
+        plain_q, plain_in, circle_cos, circle_sin, circle_in = [], [], [], [], []
+        self._arm_angles_ok = True
+        for jid, arm_jid in zip(arm_ids, range(1, arm_model.njoints), strict=True):
+            joint = model.joints[jid]
+            arm_joint = arm_model.joints[arm_jid]
+            q_map += list(range(joint.idx_q, joint.idx_q + joint.nq))
+            v_map += list(range(joint.idx_v, joint.idx_v + joint.nv))
+            if joint.nv == 1 and joint.nq == 1:
+                plain_q.append(joint.idx_q)
+                plain_in.append(arm_joint.idx_v)
+            elif joint.nv == 1 and joint.nq == 2:
+                circle_cos.append(joint.idx_q)
+                circle_sin.append(joint.idx_q + 1)
+                circle_in.append(arm_joint.idx_v)
+            else:
+                self._arm_angles_ok = False
+        # q_map lists combined-model indices in the arm model's joint order; the arm's
+        # own idx_q order may differ from its joint order only for exotic trees.
+        arm_q_order = [
+            arm_model.joints[j].idx_q + k for j in range(1, arm_model.njoints) for k in range(arm_model.joints[j].nq)
+        ]
+        arm_v_order = [
+            arm_model.joints[j].idx_v + k for j in range(1, arm_model.njoints) for k in range(arm_model.joints[j].nv)
+        ]
+        self._q_arm_idx = np.empty(self.nq_arm, dtype=int)
+        self._q_arm_idx[arm_q_order] = q_map
+        self._v_arm_idx = np.empty(self.nv_arm, dtype=int)
+        self._v_arm_idx[arm_v_order] = v_map
+        self._plain_q = np.array(plain_q, dtype=int)
+        self._plain_in = np.array(plain_in, dtype=int)
+        self._circle_cos = np.array(circle_cos, dtype=int)
+        self._circle_sin = np.array(circle_sin, dtype=int)
+        self._circle_in = np.array(circle_in, dtype=int)
+        w = [model.joints[j] for j in wrist_ids]
+        self._q_wrist_idx = (w[0].idx_q, w[1].idx_q, w[2].idx_q, w[2].idx_q + 1)
+        self._v_wrist_idx = np.array([w[0].idx_v, w[1].idx_v, w[2].idx_v], dtype=int)
+        self._v_arm_sel = _selector(self._v_arm_idx)
+        self._v_wrist_sel = _selector(self._v_wrist_idx)
+        self._q_arm_sel = _selector(self._q_arm_idx)
+        self._arm_direct = self.nq_arm == self.nv_arm and self._arm_angles_ok
+        self._strict = bool(wrist.strict_limits)
+
+        # Armature: Pinocchio's appendModel does not copy it.
+        armature = np.zeros(model.nv)
+        armature[self._v_arm_idx] = np.asarray(arm_model.armature, dtype=float)
+        armature[self._v_wrist_idx] = np.asarray(wrist.model.armature, dtype=float)
+        model.armature = armature
+        self.data = model.createData()
+
+        # Frames and placements used on the hot paths.
+        root_link = next(
+            f.name for f in wrist.model.frames if f.type == pin.FrameType.BODY and f.parentJoint == 0
+        )  # the wrist URDF's root link, Σ0 ("base")
+        self.base_frame_id = model.getFrameId(prefix + root_link, pin.FrameType.BODY)
+        self.tool_frame_id = model.getFrameId(prefix + "tool", pin.FrameType.BODY)
+        self.mount_frame_id = _frame_index(model, frame, "the mounted model")
+        base_frame = model.frames[self.base_frame_id]
+        self._parent_joint = int(base_frame.parentJoint)
+        self._parent_M_base: pin.SE3 = pin.SE3(base_frame.placement)
+        pitch = wrist_ids[0]
+        self._pitch_joint = pitch
+        self._base_inertia: pin.Inertia = pin.Inertia(wrist.model.inertias[0])
+        self._mount_M_base: pin.SE3 = pin.SE3(placement)
+        self._damping = np.asarray(wrist.joint_damping, dtype=float).copy()
+        self._damped = bool(np.any(self._damping > 0.0))
+
+        self._q = pin.neutral(model)
+        self._v = np.zeros(model.nv)
+        self._a = np.zeros(model.nv)
+        self._frame_ids = {f.name: i for i, f in enumerate(model.frames)}
+
+    # --- configuration ---------------------------------------------------------------
+    @property
+    def nv(self) -> int:
+        """Degrees of freedom of the combined tree (nv_arm + 3)."""
+        return int(self.model.nv)
+
+    @property
+    def arm_velocity_indices(self) -> np.ndarray:
+        """Indices of the arm's velocities in the combined velocity vector (nv_arm,)."""
+        return self._v_arm_idx.copy()
+
+    @property
+    def wrist_velocity_indices(self) -> np.ndarray:
+        """Indices of (α̇, β̇, γ̇) in the combined velocity vector (3,)."""
+        return self._v_wrist_idx.copy()
+
+    def _fill_q(self, q_arm: ArrayLike, q_wrist: ArrayLike) -> np.ndarray:
+        """The combined Pinocchio configuration, in the reused buffer."""
+        qp = self._q
+        if self._arm_direct:  # every arm joint has nq = nv = 1: angles are the configuration
+            qp[self._q_arm_sel] = _vector("q_arm", q_arm, self.nq_arm)
+        else:
+            arr = np.asarray(q_arm, dtype=float)
+            if arr.shape == (self.nv_arm,) and self._arm_angles_ok:
+                qa = _vector("q_arm", arr, self.nv_arm)
+                if self._plain_q.size:
+                    qp[self._plain_q] = qa[self._plain_in]
+                angles = qa[self._circle_in]
+                qp[self._circle_cos] = np.cos(angles)
+                qp[self._circle_sin] = np.sin(angles)
+            elif arr.shape == (self.nq_arm,):
+                qp[self._q_arm_sel] = _vector("q_arm", arr, self.nq_arm)
+            else:
+                expected = f"({self.nv_arm},) joint angles or ({self.nq_arm},) Pinocchio configuration"
+                if not self._arm_angles_ok:
+                    expected = f"({self.nq_arm},) Pinocchio configuration"
+                raise InputShapeError("q_arm", arr.shape, expected)
+        if self._strict:
+            self.wrist.check_configuration(q_wrist, strict=True)
+        alpha, beta, gamma = _vector("q_wrist", q_wrist, 3).tolist()
+        i0, i1, i2, i3 = self._q_wrist_idx
+        qp[i0] = alpha
+        qp[i1] = beta
+        qp[i2] = math.cos(gamma)
+        qp[i3] = math.sin(gamma)
+        return qp
+
+    def _fill(self, buf: np.ndarray, arm: ArrayLike, wrist: ArrayLike | None, names: tuple[str, str]) -> np.ndarray:
+        """A combined velocity-sized vector from its arm and wrist parts (wrist None: zeros), in buf."""
+        buf[self._v_arm_sel] = _vector(names[0], arm, self.nv_arm)
+        if wrist is None:
+            buf[self._v_wrist_sel] = 0.0
+        else:
+            buf[self._v_wrist_sel] = _vector(names[1], wrist, 3)
+        return buf
+
+    def configuration(self, q_arm: ArrayLike, q_wrist: ArrayLike) -> np.ndarray:
+        """The combined Pinocchio configuration (nq,) of arm and wrist coordinates.
+
+        Args:
+            q_arm: Arm joint angles (nv_arm,) [rad] or Pinocchio configuration (nq_arm,).
+            q_wrist: Wrist angles (α, β, γ) [rad].
+        """
+        return self._fill_q(q_arm, q_wrist).copy()
+
+    def velocity(self, qd_arm: ArrayLike, qd_wrist: ArrayLike) -> np.ndarray:
+        """The combined velocity (nv,) of arm rates (nv_arm,) and wrist rates (3,) [rad/s]."""
+        return self._fill(np.zeros(self.nv), qd_arm, qd_wrist, _QD).copy()
+
+    def split(self, vector: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+        """(arm part (nv_arm,), wrist part (3,)) of a combined velocity-sized vector (nv,)."""
+        arr = _vector("vector", vector, self.nv)
+        return arr[self._v_arm_idx].copy(), arr[self._v_wrist_idx].copy()
+
+    # --- kinematics --------------------------------------------------------------------
+    def frame_id(self, name: str) -> int:
+        """Index of a frame of the combined model (wrist frames carry the prefix, e.g. ``wristdyn_tool``).
+
+        Raises:
+            WristdynError: If there is no such frame (the message lists the body frames).
+        """
+        fid = self._frame_ids.get(name)
+        if fid is None or self.model.frames[fid].type != pin.FrameType.BODY:
+            return _frame_index(self.model, name, "the mounted model")
+        return fid
+
+    def world_T_frame(self, name: str, q_arm: ArrayLike, q_wrist: ArrayLike) -> np.ndarray:
+        """Homogeneous transform of a frame in the world (4, 4) [m]."""
+        fid = self.frame_id(name)
+        pin.forwardKinematics(self.model, self.data, self._fill_q(q_arm, q_wrist))
+        return pin.updateFramePlacement(self.model, self.data, fid).homogeneous.copy()
+
+    def world_T_base(self, q_arm: ArrayLike) -> np.ndarray:
+        """Pose of the wrist's base frame Σ0 in the world (4, 4) [m]; R_mount is its rotation block."""
+        pin.forwardKinematics(self.model, self.data, self._fill_q(q_arm, np.zeros(3)))
+        return pin.updateFramePlacement(self.model, self.data, self.base_frame_id).homogeneous.copy()
+
+    def base_gravity(self, q_arm: ArrayLike) -> np.ndarray:
+        """Gravity in Σ0 (3,) [m/s^2] at an arm pose: R_mountᵀ·g (the ``gravity`` of :func:`wristdyn.load`)."""
+        rot = self.world_T_base(q_arm)[:3, :3]
+        return rot.T @ self.gravity_vector
+
+    def base_motion(
+        self, q_arm: ArrayLike, qd_arm: ArrayLike, qdd_arm: ArrayLike
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Motion of Σ0 under the arm's motion (the wrist's base as a moving platform).
+
+        Args:
+            q_arm: Arm configuration.
+            qd_arm: Arm rates (nv_arm,) [rad/s].
+            qdd_arm: Arm accelerations (nv_arm,) [rad/s^2].
+
+        Returns:
+            (world_T_base (4, 4) [m], spatial velocity (6,) [m/s, rad/s], spatial
+            acceleration (6,) [m/s^2, rad/s^2]), both in Σ0's axes about Σ0's origin
+            (Pinocchio's LOCAL; the spatial acceleration, not the classical one:
+            the origin's classical acceleration is a_lin + ω × v_lin).
+        """
+        q = self._fill_q(q_arm, np.zeros(3))
+        v = self._fill(self._v, qd_arm, None, _QD)
+        a = self._fill(self._a, qdd_arm, None, _QDD)
+        pin.forwardKinematics(self.model, self.data, q, v, a)
+        placement = pin.updateFramePlacement(self.model, self.data, self.base_frame_id).homogeneous.copy()
+        vel = pin.getFrameVelocity(self.model, self.data, self.base_frame_id, pin.ReferenceFrame.LOCAL).vector.copy()
+        acc = pin.getFrameAcceleration(
+            self.model, self.data, self.base_frame_id, pin.ReferenceFrame.LOCAL
+        ).vector.copy()
+        return placement, vel, acc
+
+    def frame_jacobian(
+        self,
+        name: str,
+        q_arm: ArrayLike,
+        q_wrist: ArrayLike,
+        reference: pin.ReferenceFrame = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED,
+    ) -> np.ndarray:
+        """Jacobian of a frame over all joints (6, nv): rows [linear [m/s], angular [rad/s]] per unit rate.
+
+        Args:
+            name: Frame of the combined model.
+            q_arm: Arm configuration.
+            q_wrist: Wrist angles [rad].
+            reference: Pinocchio reference frame (default: at the frame's origin, world axes).
+        """
+        fid = self.frame_id(name)
+        return pin.computeFrameJacobian(self.model, self.data, self._fill_q(q_arm, q_wrist), fid, reference).copy()
+
+    def joint_jacobian(
+        self,
+        joint: str,
+        q_arm: ArrayLike,
+        q_wrist: ArrayLike,
+        reference: pin.ReferenceFrame = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED,
+    ) -> np.ndarray:
+        """Jacobian of a joint's frame over all joints (6, nv) (arm joint names, or the wrist's with the prefix)."""
+        if not self.model.existJointName(joint):
+            raise WristdynError(
+                f"no joint {joint!r}; joints: {', '.join(self.arm_joint_names + self.wrist_joint_names)}"
+            )
+        jid = self.model.getJointId(joint)
+        pin.computeJointJacobians(self.model, self.data, self._fill_q(q_arm, q_wrist))
+        return pin.getJointJacobian(self.model, self.data, jid, reference).copy()
+
+    def tool_jacobian(self, q_arm: ArrayLike, q_wrist: ArrayLike) -> np.ndarray:
+        """Jacobian of the wrist's tool frame at P over all joints, world axes (6, nv)."""
+        return pin.computeFrameJacobian(
+            self.model,
+            self.data,
+            self._fill_q(q_arm, q_wrist),
+            self.tool_frame_id,
+            pin.ReferenceFrame.LOCAL_WORLD_ALIGNED,
+        ).copy()
+
+    def tool_position(self, q_arm: ArrayLike, q_wrist: ArrayLike) -> np.ndarray:
+        """The tool point P in the world (3,) [m]."""
+        pin.forwardKinematics(self.model, self.data, self._fill_q(q_arm, q_wrist))
+        return pin.updateFramePlacement(self.model, self.data, self.tool_frame_id).translation.copy()
+
+    # --- dynamics of the whole tree ------------------------------------------------------
+    def mass_matrix(self, q_arm: ArrayLike, q_wrist: ArrayLike) -> np.ndarray:
+        """Joint-space inertia of the combined tree (nv, nv) [kg.m^2 / kg.m / kg], armatures included."""
+        m = pin.crba(self.model, self.data, self._fill_q(q_arm, q_wrist)).copy()
+        return np.triu(m) + np.triu(m, 1).T
+
+    def coriolis_matrix(
+        self, q_arm: ArrayLike, qd_arm: ArrayLike, q_wrist: ArrayLike, qd_wrist: ArrayLike
+    ) -> np.ndarray:
+        """Coriolis/centrifugal matrix C(q, q̇) of the combined tree (nv, nv), Ṁ − 2C skew."""
+        q = self._fill_q(q_arm, q_wrist)
+        v = self._fill(self._v, qd_arm, qd_wrist, _QD)
+        return pin.computeCoriolisMatrix(self.model, self.data, q, v).copy()
+
+    def gravity(self, q_arm: ArrayLike, q_wrist: ArrayLike) -> np.ndarray:
+        """Generalized gravity G(q) of the combined tree (nv,) [N.m or N]."""
+        return pin.computeGeneralizedGravity(self.model, self.data, self._fill_q(q_arm, q_wrist)).copy()
+
+    def inverse_dynamics(
+        self,
+        q_arm: ArrayLike,
+        qd_arm: ArrayLike,
+        qdd_arm: ArrayLike,
+        q_wrist: ArrayLike,
+        qd_wrist: ArrayLike,
+        qdd_wrist: ArrayLike,
+    ) -> np.ndarray:
+        """Joint torques of the whole tree (nv,): M·q̈ + C·q̇ + G, plus the wrist's joint damping on its rows."""
+        q = self._fill_q(q_arm, q_wrist)
+        v = self._fill(self._v, qd_arm, qd_wrist, _QD)
+        a = self._fill(self._a, qdd_arm, qdd_wrist, _QDD)
+        tau = pin.rnea(self.model, self.data, q, v, a).copy()
+        if self._damped:
+            tau[self._v_wrist_idx] += self._damping * v[self._v_wrist_idx]
+        return tau
+
+    # --- the wrist under the arm's motion ------------------------------------------------
+    def wrist_dynamics(
+        self, q_arm: ArrayLike, qd_arm: ArrayLike, qdd_arm: ArrayLike, q_wrist: ArrayLike, qd_wrist: ArrayLike
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """The wrist's joint-space dynamics with the arm's motion prescribed: M_ww·q̈_w + bias_w = τ_w.
+
+        bias_w = M_wa·q̈_a + h_w(q, q̇) + B·q̇_w: the arm's acceleration, the Coriolis
+        and centrifugal terms of the whole tree's motion, gravity at the current arm
+        pose, and the wrist's viscous joint damping B (``Wrist.joint_damping``).
+        M_ww is the wrist block of the combined inertia (equal to the standalone
+        wrist's M, armature included). Buffers are reused and nothing is looked up:
+        call it in a simulation loop.
+
+        Args:
+            q_arm: Arm configuration (nv_arm,) angles or (nq_arm,) [rad].
+            qd_arm: Arm rates (nv_arm,) [rad/s].
+            qdd_arm: Arm accelerations (nv_arm,) [rad/s^2].
+            q_wrist: Wrist angles (α, β, γ) [rad].
+            qd_wrist: Wrist rates (3,) [rad/s].
+
+        Returns:
+            (M_ww (3, 3) [kg.m^2], bias_w (3,) [N.m]).
+        """
+        q = self._fill_q(q_arm, q_wrist)
+        v = self._fill(self._v, qd_arm, qd_wrist, _QD)
+        a = self._fill(self._a, qdd_arm, None, _QDD)
+        tau = pin.rnea(self.model, self.data, q, v, a)
+        m = pin.crba(self.model, self.data, q)
+        sl = self._v_wrist_sel
+        bias = tau[sl].copy()
+        mww = m[sl, sl].copy() if isinstance(sl, slice) else m[np.ix_(sl, sl)]
+        mww[1, 0] = mww[0, 1]
+        mww[2, 0] = mww[0, 2]
+        mww[2, 1] = mww[1, 2]
+        if self._damped:
+            bias += self._damping * v[sl]
+        return mww, bias
+
+    def flange_wrench(
+        self,
+        q_arm: ArrayLike,
+        qd_arm: ArrayLike,
+        qdd_arm: ArrayLike,
+        q_wrist: ArrayLike,
+        qd_wrist: ArrayLike,
+        qdd_wrist: ArrayLike,
+        *,
+        acting_on: Literal["arm", "wrist"] = "arm",
+    ) -> np.ndarray:
+        """The wrench the wrist and the arm exchange at the mount frame (6,) [N, N.m].
+
+        The wrist as a whole (base and moving links) obeys Newton–Euler: the wrench
+        the flange applies on it is the rate of change of its momentum minus its
+        weight, Σ_i (I_i·a_i + v_i ×* I_i·v_i − m_i·g). With ``acting_on="arm"``
+        (default) the result is the reaction, the load the wrist puts on the arm's
+        flange (its negative). It comes from Pinocchio's RNEA: ``data.f`` of the
+        pitch joint (what the base transmits to the moving links) plus the base's own
+        inertial and gravity wrench, moved to the mount frame. Rotor (armature)
+        reaction torques are not included: Pinocchio models armature as a joint-space
+        inertia only.
+
+        Args:
+            q_arm: Arm configuration.
+            qd_arm: Arm rates (nv_arm,) [rad/s].
+            qdd_arm: Arm accelerations (nv_arm,) [rad/s^2].
+            q_wrist: Wrist angles [rad].
+            qd_wrist: Wrist rates [rad/s].
+            qdd_wrist: Wrist accelerations [rad/s^2].
+            acting_on: ``"arm"``: the wrench on the arm (the wrist's load);
+                ``"wrist"``: the wrench the arm applies on the wrist.
+
+        Returns:
+            [force (3,) [N], moment about the mount frame's origin (3,) [N.m]], in the
+            mount frame's axes.
+        """
+        if acting_on not in ("arm", "wrist"):
+            raise ParameterError("acting_on", acting_on, '"arm" or "wrist"')
+        q = self._fill_q(q_arm, q_wrist)
+        v = self._fill(self._v, qd_arm, qd_wrist, _QD)
+        a = self._fill(self._a, qdd_arm, qdd_wrist, _QDD)
+        data = self.data
+        pin.rnea(self.model, data, q, v, a)
+        p = self._parent_joint
+        v_base = self._parent_M_base.actInv(data.v[p])
+        a_base = self._parent_M_base.actInv(data.a_gf[p])  # includes −g
+        inertia = self._base_inertia
+        f_base = inertia * a_base + v_base.cross(inertia * v_base)
+        # data.f[pitch] is in the pitch joint's (moving) frame: liMi[pitch] is its placement on the arm's joint.
+        total = f_base + self._parent_M_base.actInv(data.liMi[self._pitch_joint].act(data.f[self._pitch_joint]))
+        wrench = self._mount_M_base.act(total).vector.copy()
+        return wrench if acting_on == "wrist" else -wrench
+
+    @property
+    def total_mass(self) -> float:
+        """Mass of the arm's moving links and the whole wrist [kg] (bodies on the arm's fixed root excluded)."""
+        return float(sum(self.model.inertias[i].mass for i in range(1, self.model.njoints)))
+
+    def __repr__(self) -> str:
+        return (
+            f"MountedWrist(arm={self.arm.name!r}, frame={self.mount_frame!r}, nq={self.model.nq}, nv={self.model.nv}, "
+            f"wrist mass={self.wrist.total_mass + self._base_inertia.mass:.3f} kg)"
+        )
+
+
+def mount(
+    wrist: Wrist,
+    arm: str | os.PathLike[str] | pin.Model | LoadedArm,
+    frame: str | None = None,
+    placement: pin.SE3 | np.ndarray | None = None,
+    *,
+    gravity: ArrayLike = (0.0, 0.0, -STANDARD_GRAVITY),
+    prefix: str = "wristdyn_",
+    visual_model: pin.GeometryModel | None = None,
+    collision_model: pin.GeometryModel | None = None,
+    package_dirs: Sequence[str | os.PathLike[str]] | None = None,
+    geometry: bool = True,
+) -> MountedWrist:
+    """Mount the wrist on a carrier arm.
+
+    Args:
+        wrist: The wrist (e.g. :func:`wristdyn.load`; its armature, damping and any
+            payload come along; its gravity does not).
+        arm: An example-robot-data name from :data:`ARMS` (``"ur5"``, ``"panda"``,
+            ``"kinova"``, ``"so100"``, …), a URDF path, a Pinocchio model, or a
+            :class:`LoadedArm`.
+        frame: The arm's frame to mount on; default its tool flange (the
+            :data:`ARMS` entry's, else ``tool0``/``flange``, else the last body frame
+            of its last joint).
+        placement: Pose of Σ0 in that frame (pinocchio.SE3 or (4, 4)); default: the
+            mount face of :data:`ARMS` (when ``frame`` is not given) composed with
+            :func:`default_placement`.
+        gravity: Gravity in the world (the arm's root frame) [m/s^2].
+        prefix: Prefix of the wrist's joint, frame and geometry names in the combined model.
+        visual_model: The arm's visual geometry, when ``arm`` is a Pinocchio model.
+        collision_model: The arm's collision geometry, when ``arm`` is a Pinocchio model.
+        package_dirs: Where ``package://`` meshes are found (URDF arms; see :func:`load_arm`).
+        geometry: Load the arm's meshes (False: dynamics only, faster; the combined
+            visual model then holds the wrist's primitives alone).
+
+    Returns:
+        The mounted wrist.
+
+    Raises:
+        WristdynError: On an unknown arm name (listing the available ones), a missing
+            frame (listing the frames) or a name clash.
+        ParameterError, InputShapeError: On a bad placement or gravity.
+    """
+    if isinstance(arm, LoadedArm):
+        loaded = arm
+    elif isinstance(arm, pin.Model):
+        loaded = LoadedArm(
+            arm,
+            visual_model,
+            collision_model,
+            str(arm.name) or "arm",
+            _default_flange(arm),
+            pin.SE3.Identity(),
+            np.zeros(arm.nv),
+        )
+    elif isinstance(arm, (str, os.PathLike)):
+        loaded = load_arm(arm, package_dirs=package_dirs, geometry=geometry)
+    else:
+        raise ParameterError("arm", type(arm).__name__, "an arm name, a URDF path or a pinocchio.Model")
+    g = np.asarray(gravity, dtype=float)
+    if g.shape != (3,):
+        raise InputShapeError("gravity", g.shape, "(3,)")
+    if not np.all(np.isfinite(g)):
+        raise ParameterError("gravity", g.tolist(), "three finite numbers [m/s^2]")
+    if not prefix:
+        raise ParameterError("prefix", prefix, "a non-empty string")
+    given = _se3(placement, "placement")
+    if frame is None:
+        frame = loaded.flange
+        pose = given if given is not None else loaded.flange_pose * default_placement(wrist)
+    else:
+        pose = given if given is not None else default_placement(wrist)
+    return MountedWrist(loaded, wrist, frame=frame, placement=pose, gravity=g, prefix=prefix)
+
+
+# --- the URDF checker over example-robot-data ------------------------------------------------
+def checker_verdicts() -> dict[str, Any]:
+    """The URDF checker's verdict on every URDF example-robot-data ships.
+
+    Returns:
+        ``{"example_robot_data_version": ..., "regenerate": <command>, "files":
+        {relative path: {"errors": n, "warnings": n, "fields": [sorted flagged fields]}}}``.
+    """
+    robots = example_robot_data_dir()
+    files: dict[str, dict[str, Any]] = {}
+    for path in example_robot_data_urdfs():
+        findings = check_urdf(path)
+        files[path.relative_to(robots).as_posix()] = {
+            "errors": sum(f.severity == "error" for f in findings),
+            "warnings": sum(f.severity == "warning" for f in findings),
+            "fields": sorted({f.field for f in findings}),
+        }
+    return {
+        "example_robot_data_version": example_robot_data_version(),
+        "regenerate": "python -m wristdyn.mount --verdicts > tests/data/erd_checker_verdicts.json",
+        "files": files,
+    }
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Command line: ``python -m wristdyn.mount --verdicts`` prints the checker verdicts as JSON."""
+    parser = argparse.ArgumentParser(prog="python -m wristdyn.mount", description=__doc__.splitlines()[0])
+    parser.add_argument("--verdicts", action="store_true", help="print the checker's verdicts on example-robot-data")
+    parser.add_argument("--arms", action="store_true", help="list the arms mount() knows by name")
+    args = parser.parse_args(argv)
+    if args.verdicts:
+        sys.stdout.write(json.dumps(checker_verdicts(), indent=1, sort_keys=True) + "\n")
+        return 0
+    if args.arms:
+        for name in available_arms():
+            sys.stdout.write(f"{name}: {ARMS[name].urdf} at {ARMS[name].flange} ({ARMS[name].note})\n")
+        return 0
+    parser.print_help()
+    return 2
+
+
+if __name__ == "__main__":  # pragma: no cover
+    raise SystemExit(main())

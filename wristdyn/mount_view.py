@@ -1,0 +1,573 @@
+"""Pictures of the wrist on its carrier arm: a live meshcat viewer and an offline HTML replay.
+
+The scene is the combined visual model of a :class:`~wristdyn.mount.MountedWrist`
+(the arm's meshes and the wrist's primitive link visuals, from
+:func:`pinocchio.appendModel`), plus what :mod:`wristdyn.visualization` draws for the
+standalone wrist, reused unchanged: the pitch and swing cylinders between their
+pivots (:func:`~wristdyn.visualization.cylinder_drawings`, chambers coloured by
+pressure with :func:`~wristdyn.visualization.pressure_color`), the tool triad and the
+tool-point path. The cylinders are placed in Σ0 by the standalone wrist's kinematics
+and carried to the world by the pose of Σ0 at the arm's configuration.
+
+Scene axes are the world's (the arm's root frame, z up, as meshcat's), shifted so
+that the motion's bounding box is centred at the origin, where meshcat's camera
+looks. The offline page is written exactly as :func:`wristdyn.visualization.export_html`
+writes its own (objects first, animation last, no URL, no network); render it with
+:func:`wristdyn.visualization.render_png`.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import os
+import subprocess
+import time as _time
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from types import TracebackType
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+from .errors import InputShapeError, NonFiniteError, ParameterError
+from .mount import MountedWrist
+from .visualization import (
+    _CAMERA_DIRECTION,
+    _CAMERA_FOV,
+    _CAMERA_NODE,
+    _CSP,
+    _PAGE,
+    BACKGROUND,
+    CHAMBER_KEYS,
+    CYLINDER_PARTS,
+    NEUTRAL_CHAMBER,
+    TOOL_PATH_COLOR,
+    ViewerError,
+    _check_range,
+    _color_int,
+    _Frame,
+    _html_escape,
+    _Kinematics,
+    _legend_html,
+    _pack,
+    _Pose,
+    _probe_zmq,
+    _RecordingWindow,
+    _require_meshcat,
+    _require_pinocchio_meshcat,
+    _rigid_and_scale,
+    _same_pose,
+    _viewer_javascript,
+    pressure_color,
+)
+
+__all__ = ["MountedViewer", "export_mounted_html"]
+
+ArrayLike = Sequence[float] | np.ndarray
+
+_ROOT = "wristdyn_mounted"
+_ROBOT = f"{_ROOT}/robot"
+_TRIAD_AXES = (
+    ("x", (0.9, 0.1, 0.1), np.array([[0.0, 1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])),
+    ("y", (0.1, 0.75, 0.1), np.eye(3)),
+    ("z", (0.1, 0.2, 0.95), np.array([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]])),
+)
+
+
+class _MountedScene:
+    """Objects, layout and per-instant poses and colours of a mounted wrist."""
+
+    def __init__(
+        self,
+        mounted: MountedWrist,
+        *,
+        pressure_range: tuple[float, float] | None = None,
+        show_grid: bool = False,
+        tool_triad: float = 0.1,
+    ) -> None:
+        if mounted.visual_model is None or len(mounted.visual_model.geometryObjects) == 0:
+            raise ParameterError("mounted.visual_model", None, "visual geometry (mount with geometry=True)")
+        if not (math.isfinite(tool_triad) and tool_triad >= 0.0):
+            raise ParameterError("tool_triad", tool_triad, "finite and >= 0 [m]")
+        self.mounted = mounted
+        self.model = mounted.model
+        self.data = mounted.model.createData()
+        self.visual_model = mounted.visual_model
+        self.visual_data = mounted.visual_model.createData()
+        self.wrist_kin = _Kinematics(mounted.wrist)
+        self.pressure_range = _check_range(pressure_range)
+        self.show_grid = show_grid
+        self.tool_triad = float(tool_triad)
+        self.pinocchio: Any = None
+        self._visual_paths = [f"{_ROBOT}/visuals/{g.name}" for g in self.visual_model.geometryObjects]
+        self.root_transform = np.eye(4)
+        self.radius = 1.0
+        self._reach = np.zeros(3)  # world position of Σ0 (where the camera looks across)
+
+    # --- state -------------------------------------------------------------------------
+    def _update(self, q_arm: ArrayLike, q_wrist: ArrayLike) -> np.ndarray:
+        """Kinematics at a configuration; returns the pose of Σ0 in the world (4, 4)."""
+        q = self.mounted.configuration(q_arm, q_wrist)
+        pin.forwardKinematics(self.model, self.data, q)
+        pin.updateFramePlacements(self.model, self.data)
+        pin.updateGeometryPlacements(self.model, self.data, self.visual_model, self.visual_data)
+        self.wrist_kin.update(q_wrist)
+        return np.asarray(self.data.oMf[self.mounted.base_frame_id].homogeneous).copy()
+
+    def frame(self, q_arm: ArrayLike, q_wrist: ArrayLike, pressures: Mapping[str, float] | None = None) -> _Frame:
+        """Poses (world) and chamber colours at a configuration and chamber pressures [Pa]."""
+        world_T_base = self._update(q_arm, q_wrist)
+        poses: dict[str, _Pose] = {}
+        for i, g in enumerate(self.visual_model.geometryObjects):
+            poses[self._visual_paths[i]] = _rigid_and_scale(
+                np.asarray(self.visual_data.oMg[i].homogeneous), np.asarray(g.meshScale)
+            )
+        colors: dict[str, tuple[float, float, float]] = {}
+        low, high = self.pressure_range
+        for name, placement in self.wrist_kin.cylinders().items():
+            base = f"{_ROOT}/cylinders/{name}"
+            poses[base] = _Pose(world_T_base @ placement.barrel)
+            for part, (_, unit) in CYLINDER_PARTS.items():
+                scale = np.array([1.0, placement.lengths[part], 1.0]) if unit else None
+                poses[f"{base}/{part}"] = _Pose(placement.parts[part], scale)
+            for part, key in zip(("chamber_a", "chamber_b"), CHAMBER_KEYS[name], strict=True):
+                value = None if pressures is None else pressures.get(key)
+                if value is None:
+                    colors[f"{base}/{part}"] = NEUTRAL_CHAMBER
+                else:
+                    p = float(value)
+                    if not math.isfinite(p):
+                        raise NonFiniteError(f"pressures[{key!r}]", p)
+                    colors[f"{base}/{part}"] = pressure_color(p, low, high)
+        poses[f"{_ROOT}/tool"] = _Pose(np.asarray(self.data.oMf[self.mounted.tool_frame_id].homogeneous).copy())
+        return _Frame(poses, colors)
+
+    def tool_position(self) -> np.ndarray:
+        """The tool point P in the world at the last update (3,) [m]."""
+        return np.asarray(self.data.oMf[self.mounted.tool_frame_id].translation).copy()
+
+    def points(self) -> list[np.ndarray]:
+        """Points that bound the scene at the last update: geometry origins, cylinder ends, P [m]."""
+        pts = [np.asarray(self.visual_data.oMg[i].translation).copy() for i in range(len(self._visual_paths))]
+        world_T_base = np.asarray(self.data.oMf[self.mounted.base_frame_id].homogeneous)
+        for placement in self.wrist_kin.cylinders().values():
+            pts.append(world_T_base[:3, :3] @ placement.barrel[:3, 3] + world_T_base[:3, 3])
+            pts.append(world_T_base[:3, :3] @ placement.rod_end + world_T_base[:3, 3])
+        pts.append(self.tool_position())
+        return pts
+
+    def set_layout(self, q_arm: np.ndarray, q_wrist: np.ndarray) -> None:
+        """Centre the scene on the bounding box of the configurations given (rows) and size the camera."""
+        pts: list[np.ndarray] = []
+        for qa, qw in zip(q_arm, q_wrist, strict=True):
+            self._update(qa, qw)
+            pts += self.points()
+        arr = np.array(pts)
+        lo, hi = arr.min(axis=0), arr.max(axis=0)
+        self.root_transform = np.eye(4)
+        self.root_transform[:3, 3] = -0.5 * (lo + hi)
+        self.radius = 0.5 * float(np.linalg.norm(hi - lo)) + 0.08
+        self._reach = np.asarray(self.data.oMf[self.mounted.base_frame_id].translation).copy()
+
+    def camera_position(self) -> list[float]:
+        """Eye position for meshcat's camera node, in three.js axes (x, z, −y of the scene) [m].
+
+        The eye looks at the arm from its side (across the horizontal line from the
+        arm's root to the wrist), a little from the front and from above, so that
+        neither hides the other.
+        """
+        reach = self._reach[:2]
+        if np.linalg.norm(reach) < 1e-6:
+            d = _CAMERA_DIRECTION / np.linalg.norm(_CAMERA_DIRECTION)
+        else:
+            out = np.array([reach[0], reach[1], 0.0]) / np.linalg.norm(reach)
+            side = np.cross(np.array([0.0, 0.0, 1.0]), out)
+            d = 0.9 * side + 0.35 * out + np.array([0.0, 0.0, 0.3])
+            d /= np.linalg.norm(d)
+        eye = self.radius / math.tan(math.radians(0.5 * _CAMERA_FOV)) * 1.15 * d
+        return [float(eye[0]), float(eye[2]), float(-eye[1])]
+
+    # --- objects -----------------------------------------------------------------------
+    def load(self, vis: Any) -> None:
+        """Send every object, the root, the camera and the background to a meshcat visualizer."""
+        mg = _require_meshcat().geometry
+        visualizer = _require_pinocchio_meshcat()
+        viz = visualizer(self.model, None, self.visual_model)
+        viz.initViewer(viewer=vis)
+        viz.loadViewerModel(rootNodeName=_ROBOT)
+        self.pinocchio = viz
+        names = [viz.getViewerNodeName(g, pin.GeometryType.VISUAL) for g in self.visual_model.geometryObjects]
+        if names != self._visual_paths:
+            raise ViewerError(f"unexpected pinocchio node names: {names[:3]} ...")
+        vis[_ROOT].set_transform(self.root_transform)
+        for name, drawing in self.wrist_kin.drawings.items():
+            for part, (color, unit) in CYLINDER_PARTS.items():
+                start, end, radius = drawing.parts(0.0, drawing.closed_length)[part]
+                height = 1.0 if unit else end - start
+                material = mg.MeshPhongMaterial(color=_color_int(color), shininess=60.0)
+                vis[f"{_ROOT}/cylinders/{name}/{part}"].set_object(mg.Cylinder(height, radius), material)
+        if self.tool_triad > 0.0:
+            length, radius = self.tool_triad, 0.05 * self.tool_triad
+            for axis, color, rot in _TRIAD_AXES:
+                node = vis[f"{_ROOT}/tool/{axis}"]
+                node.set_object(mg.Cylinder(length, radius), mg.MeshLambertMaterial(color=_color_int(color)))
+                t = np.eye(4)
+                t[:3, :3] = rot
+                t[:3, 3] = 0.5 * length * rot[:, 1]
+                node.set_transform(t)
+        vis["/Background"].set_property("top_color", list(BACKGROUND[0]))
+        vis["/Background"].set_property("bottom_color", list(BACKGROUND[1]))
+        vis["/Grid"].set_property("visible", bool(self.show_grid))
+        vis["/Axes"].set_property("visible", False)
+        vis[_CAMERA_NODE].set_property("position", self.camera_position())
+
+    def set_tool_path(self, vis: Any, points: np.ndarray | None) -> None:
+        """Draw the tool-point path (world points (N, 3) [m]) as a line, or remove it (None)."""
+        if points is None or len(points) < 2:
+            vis[f"{_ROOT}/tool_path"].delete()
+            return
+        mg = _require_meshcat().geometry
+        pts = np.asarray(points, dtype=np.float32)
+        if len(pts) > 4000:
+            pts = pts[np.linspace(0, len(pts) - 1, 4000).round().astype(int)]
+        vis[f"{_ROOT}/tool_path"].set_object(
+            mg.Line(mg.PointsGeometry(pts.T.copy()), mg.LineBasicMaterial(color=_color_int(TOOL_PATH_COLOR)))
+        )
+
+    def tool_positions(self, q_arm: np.ndarray, q_wrist: np.ndarray) -> np.ndarray:
+        """The tool point in the world (N, 3) [m] along configurations (rows)."""
+        out = np.empty((len(q_arm), 3))
+        for k, (qa, qw) in enumerate(zip(q_arm, q_wrist, strict=True)):
+            self._update(qa, qw)
+            out[k] = self.tool_position()
+        return out
+
+
+# --- inputs ---------------------------------------------------------------------------------
+def _trajectory(
+    mounted: MountedWrist,
+    times: ArrayLike,
+    q_arm_traj: ArrayLike,
+    q_wrist_traj: ArrayLike,
+    pressures: Mapping[str, ArrayLike] | None,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, dict[str, np.ndarray]]:
+    """Validated (t (N,), q_arm (N, n), q_wrist (N, 3), chamber pressures (N,) by key)."""
+    t = np.asarray(times, dtype=float)
+    if t.ndim != 1 or len(t) < 1:
+        raise InputShapeError("times", t.shape, "(N,) with N >= 1")
+    qa = np.asarray(q_arm_traj, dtype=float)
+    widths = {mounted.nv_arm, mounted.nq_arm}
+    if qa.ndim != 2 or qa.shape[0] != len(t) or qa.shape[1] not in widths:
+        shown = " or ".join(f"({len(t)}, {n})" for n in sorted(widths))
+        raise InputShapeError("q_arm_traj", qa.shape, shown)
+    qw = np.asarray(q_wrist_traj, dtype=float)
+    if qw.shape != (len(t), 3):
+        raise InputShapeError("q_wrist_traj", qw.shape, f"({len(t)}, 3)")
+    if not (np.all(np.isfinite(t)) and np.all(np.isfinite(qa)) and np.all(np.isfinite(qw))):
+        raise NonFiniteError("times/q_arm_traj/q_wrist_traj", "NaN or inf")
+    if len(t) > 1 and not np.all(np.diff(t) > 0.0):
+        raise ParameterError("times", "not increasing", "strictly increasing sample times [s]")
+    out: dict[str, np.ndarray] = {}
+    for keys in CHAMBER_KEYS.values():
+        for key in keys:
+            if pressures is not None and key in pressures:
+                p = np.asarray(pressures[key], dtype=float)
+                if p.shape != t.shape:
+                    raise InputShapeError(f"pressures[{key!r}]", p.shape, f"({len(t)},)")
+                if not np.all(np.isfinite(p)):
+                    raise NonFiniteError(f"pressures[{key!r}]", "NaN or inf")
+                out[key] = p
+    return t, qa, qw, out
+
+
+def _interp(t: np.ndarray, rows: np.ndarray, tk: float) -> np.ndarray:
+    return np.array([np.interp(tk, t, rows[:, j]) for j in range(rows.shape[1])])
+
+
+# --- offline HTML -----------------------------------------------------------------------------
+def export_mounted_html(
+    mounted: MountedWrist,
+    q_arm_traj: ArrayLike,
+    q_wrist_traj: ArrayLike,
+    times: ArrayLike,
+    path: str | os.PathLike[str],
+    *,
+    pressures: Mapping[str, ArrayLike] | None = None,
+    fps: float = 30.0,
+    speed: float = 1.0,
+    loop: bool = True,
+    pressure_range: tuple[float, float] | None = None,
+    show_tool_path: bool = True,
+    legend: bool = True,
+    title: str = "wristdyn: wrist on a carrier arm",
+) -> Path:
+    """Write one self-contained HTML file replaying the mounted wrist (no server, no network).
+
+    The page animates the arm's meshes, the wrist's links, its cylinders (extending,
+    chambers coloured by pressure if given) and the tool frame, sampled at ``fps``
+    frames per second of animation (animation time = (t − t[0]) / speed).
+
+    Args:
+        mounted: The mounted wrist (built with its arm's geometry).
+        q_arm_traj: Arm configurations (N, nv_arm) angles or (N, nq_arm) [rad].
+        q_wrist_traj: Wrist angles (N, 3) [rad].
+        times: Sample times (N,) [s], increasing.
+        path: Output ``.html`` file; its folder must exist.
+        pressures: Optional absolute chamber pressures (N,) [Pa] by key
+            (``pitch_a``, ``pitch_b``, ``swing_a``, ``swing_b``); missing: neutral grey.
+        fps: Animation frames per second [Hz], > 0.
+        speed: Playback rate [-]: 1 real time.
+        loop: Repeat forever (False: play once).
+        pressure_range: Colour-map range [Pa] (default: tank → pump compensator).
+        show_tool_path: Draw the tool point's path.
+        legend: Show the pressure legend and the time.
+        title: The page's title.
+
+    Returns:
+        The path written.
+
+    Raises:
+        InputShapeError, NonFiniteError, ParameterError: On bad trajectories or rates.
+        ImportError: If meshcat or pinocchio.visualize is missing.
+    """
+    meshcat = _require_meshcat()
+    from meshcat.animation import Animation
+
+    if not (math.isfinite(fps) and fps > 0.0):
+        raise ParameterError("fps", fps, "finite and > 0 [Hz]")
+    if not (math.isfinite(speed) and speed > 0.0):
+        raise ParameterError("speed", speed, "finite and > 0")
+    t, qa, qw, chamber = _trajectory(mounted, times, q_arm_traj, q_wrist_traj, pressures)
+    scene = _MountedScene(mounted, pressure_range=pressure_range)
+    span = float(t[-1] - t[0]) / speed
+    frames = list(np.arange(0.0, span * fps + 1e-9, 1.0))
+    if span * fps - frames[-1] > 1e-6:
+        frames.append(span * fps)
+    samples = []
+    for frame_number in frames:
+        tk = float(t[0]) + frame_number / fps * speed
+        samples.append(
+            (_interp(t, qa, tk), _interp(t, qw, tk), {k: float(np.interp(tk, t, v)) for k, v in chamber.items()})
+        )
+    scene.set_layout(np.array([s[0] for s in samples]), np.array([s[1] for s in samples]))
+    window = _RecordingWindow()
+    vis = meshcat.Visualizer(window=window)
+    scene.load(vis)
+    if show_tool_path:
+        stride = max(1, len(t) // 2000)
+        scene.set_tool_path(vis, scene.tool_positions(qa[::stride], qw[::stride]))
+    states = [scene.frame(a, w, p) for a, w, p in samples]
+    for node, pose in states[0].poses.items():
+        vis[node].set_transform(pose.matrix())
+    for node, rgb in states[0].colors.items():
+        vis[node].set_property("color", [*rgb, 1.0])
+    moving = [n for n in states[0].poses if any(not _same_pose(st.poses[n], states[0].poses[n]) for st in states)]
+    recoloured = [n for n in states[0].colors if any(st.colors[n] != states[0].colors[n] for st in states)]
+    animation = Animation(default_framerate=fps)
+    for frame_number, state in zip(frames, states, strict=True):
+        with animation.at_frame(vis, float(frame_number)) as af:
+            for node in moving:
+                pose = state.poses[node]
+                af[node].set_transform(pose.transform)
+                if pose.scale is not None:
+                    af[node].set_property("scale", "vector3", [float(v) for v in pose.scale])
+            for node in recoloured:
+                color = [float(c) for c in state.colors[node]]
+                af[f"{node}/<object>"].set_property("material.color", "color", color)
+    vis.set_animation(animation, play=True, repetitions=math.inf if loop else 1)
+    commands = [c for c in window.commands if c["type"] != "set_animation"]
+    commands += [c for c in window.commands if c["type"] == "set_animation"]
+    low, high = scene.pressure_range
+    page = _PAGE.format(
+        csp=_CSP,
+        title=_html_escape(title),
+        legend=_legend_html(low, high) if legend else "",
+        viewer_js=_viewer_javascript(),
+        commands=",\n".join(f'    "{_pack(c)}"' for c in commands),
+        t0=float(t[0]),
+        speed=float(speed),
+    )
+    out = Path(path)
+    out.write_text(page, encoding="utf-8")
+    return out
+
+
+# --- the live viewer ----------------------------------------------------------------------------
+class MountedViewer:
+    """A live meshcat viewer of the wrist on its carrier arm.
+
+    Example:
+        >>> from wristdyn.mount import mount
+        >>> mounted = mount(wristdyn.load(), "ur5")  # doctest: +SKIP
+        >>> with MountedViewer(mounted, open_browser=True) as viewer:  # doctest: +SKIP
+        ...     viewer.display(mounted.arm.home, [0.2, -0.1, 0.5])
+
+    Attributes:
+        mounted: The mounted wrist shown.
+        pressure_range: Colour-map range [Pa].
+    """
+
+    def __init__(
+        self,
+        mounted: MountedWrist,
+        *,
+        zmq_url: str | None = None,
+        open_browser: bool = False,
+        pressure_range: tuple[float, float] | None = None,
+        show_grid: bool = False,
+        tool_triad: float = 0.1,
+    ) -> None:
+        """Start (or connect to) a meshcat server and draw the mounted wrist at the arm's home pose.
+
+        Args:
+            mounted: The mounted wrist (built with its arm's geometry).
+            zmq_url: ZMQ address of a running ``meshcat-server``; None starts a new
+                server process, which :meth:`close` stops.
+            open_browser: Open the page in the system's web browser.
+            pressure_range: Colour-map range [Pa].
+            show_grid: Show meshcat's ground grid.
+            tool_triad: Length of the tool frame's axes [m] (0: none).
+
+        Raises:
+            ImportError: If meshcat or pinocchio.visualize is missing.
+            ViewerError: If the server cannot be started or reached.
+        """
+        meshcat = _require_meshcat()
+        _require_pinocchio_meshcat()
+        self.mounted = mounted
+        self._scene = _MountedScene(mounted, pressure_range=pressure_range, show_grid=show_grid, tool_triad=tool_triad)
+        self.pressure_range = self._scene.pressure_range
+        self._scene.set_layout(mounted.arm.home[None, :], np.zeros((1, 3)))
+        if zmq_url is not None:
+            _probe_zmq(zmq_url)
+        try:
+            self._vis = meshcat.Visualizer(zmq_url=zmq_url)
+        except Exception as exc:
+            raise ViewerError(f"could not start the meshcat viewer: {exc}") from exc
+        self._server: subprocess.Popen[bytes] | None = self._vis.window.server_proc if zmq_url is None else None
+        self._closed = False
+        try:
+            self._scene.load(self._vis)
+            self.display(mounted.arm.home, np.zeros(3))
+            if open_browser:
+                self._vis.open()
+        except BaseException:
+            self.close()
+            raise
+
+    @property
+    def url(self) -> str:
+        """Address of the viewer's page, as reported by the meshcat server."""
+        return str(self._vis.url())
+
+    @property
+    def server_process(self) -> subprocess.Popen[bytes] | None:
+        """The meshcat server process this viewer started (None if it connected to one)."""
+        return self._server
+
+    @property
+    def meshcat(self) -> Any:
+        """The underlying ``meshcat.Visualizer``."""
+        return self._vis
+
+    @property
+    def closed(self) -> bool:
+        """Whether :meth:`close` was called."""
+        return self._closed
+
+    def display(self, q_arm: ArrayLike, q_wrist: ArrayLike, pressures: Mapping[str, float] | None = None) -> None:
+        """Show the arm and wrist at a configuration, chambers coloured by pressure.
+
+        Args:
+            q_arm: Arm configuration (nv_arm,) angles or (nq_arm,) [rad].
+            q_wrist: Wrist angles (α, β, γ) [rad].
+            pressures: Absolute chamber pressures [Pa] by key (``pitch_a`` …).
+        """
+        if self._closed:
+            raise ViewerError("the viewer is closed")
+        frame = self._scene.frame(q_arm, q_wrist, pressures)
+        for node, pose in frame.poses.items():
+            self._vis[node].set_transform(pose.matrix())
+        for node, rgb in frame.colors.items():
+            self._vis[node].set_property("color", [*rgb, 1.0])
+
+    def play(
+        self,
+        times: ArrayLike,
+        q_arm_traj: ArrayLike,
+        q_wrist_traj: ArrayLike,
+        *,
+        pressures: Mapping[str, ArrayLike] | None = None,
+        speed: float = 1.0,
+        fps: float = 30.0,
+        show_tool_path: bool = True,
+    ) -> None:
+        """Replay a motion in real time scaled by speed.
+
+        Args:
+            times: Sample times (N,) [s].
+            q_arm_traj: Arm configurations (N, nv_arm) or (N, nq_arm) [rad].
+            q_wrist_traj: Wrist angles (N, 3) [rad].
+            pressures: Optional chamber pressures (N,) [Pa] by key.
+            speed: Playback rate [-].
+            fps: Frames sent per second of wall time [Hz].
+            show_tool_path: Draw the tool point's path first.
+        """
+        if not (math.isfinite(speed) and speed > 0.0):
+            raise ParameterError("speed", speed, "finite and > 0")
+        if not (math.isfinite(fps) and fps > 0.0):
+            raise ParameterError("fps", fps, "finite and > 0 [Hz]")
+        t, qa, qw, chamber = _trajectory(self.mounted, times, q_arm_traj, q_wrist_traj, pressures)
+        if show_tool_path:
+            stride = max(1, len(t) // 2000)
+            self._scene.set_tool_path(self._vis, self._scene.tool_positions(qa[::stride], qw[::stride]))
+        duration = float(t[-1] - t[0])
+        start = _time.perf_counter()
+        while True:
+            elapsed = (_time.perf_counter() - start) * speed
+            tk = min(float(t[0]) + elapsed, float(t[-1]))
+            self.display(
+                _interp(t, qa, tk), _interp(t, qw, tk), {k: float(np.interp(tk, t, v)) for k, v in chamber.items()}
+            )
+            if elapsed >= duration:
+                break
+            next_wall = start + (math.floor(elapsed / speed * fps) + 1) / fps
+            _time.sleep(max(0.0, next_wall - _time.perf_counter()))
+
+    def close(self) -> None:
+        """Stop the meshcat server this viewer started and release its socket (idempotent)."""
+        if self._closed:
+            return
+        self._closed = True
+        window = getattr(getattr(self, "_vis", None), "window", None)
+        sock = getattr(window, "zmq_socket", None)
+        if sock is not None:
+            with contextlib.suppress(Exception):
+                sock.close(linger=0)
+        proc = getattr(self, "_server", None)
+        if proc is not None:
+            if proc.poll() is None:
+                proc.terminate()
+                try:
+                    proc.wait(timeout=5.0)
+                except subprocess.TimeoutExpired:
+                    proc.kill()
+                    proc.wait(timeout=5.0)
+            for stream in (proc.stdout, proc.stderr):
+                if stream is not None:
+                    with contextlib.suppress(Exception):
+                        stream.close()
+
+    def __enter__(self) -> MountedViewer:
+        return self
+
+    def __exit__(
+        self, exc_type: type[BaseException] | None, exc: BaseException | None, tb: TracebackType | None
+    ) -> None:
+        self.close()
+
+    def __del__(self) -> None:
+        with contextlib.suppress(Exception):
+            self.close()
