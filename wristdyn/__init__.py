@@ -14,6 +14,8 @@ from __future__ import annotations
 
 from . import hydraulics, trajectory
 from .analysis import modal_analysis, natural_frequencies
+from .carrier import MountedWrist, mount
+from .carrier_view import MountedViewer, export_mounted_html
 from .control import AngleSensors, Controller, PIDController
 from .errors import (
     GeometryError,
@@ -43,6 +45,8 @@ __all__ = [
     "GeometryError",
     "HydraulicParameters",
     "InputShapeError",
+    "MountedViewer",
+    "MountedWrist",
     "JointLimitError",
     "NonFiniteError",
     "OutOfRangeError",
@@ -59,9 +63,11 @@ __all__ = [
     "check_urdf",
     "compare_with_paper",
     "default_hydraulics",
+    "export_mounted_html",
     "hydraulics",
     "load",
     "modal_analysis",
+    "mount",
     "natural_frequencies",
     "simulate",
     "trajectory",

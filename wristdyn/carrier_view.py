@@ -1,6 +1,6 @@
 """Pictures of the wrist on its carrier arm: a live meshcat viewer and an offline HTML replay.
 
-The scene is the combined visual model of a :class:`~wristdyn.mount.MountedWrist`
+The scene is the combined visual model of a :class:`~wristdyn.carrier.MountedWrist`
 (the arm's meshes and the wrist's primitive link visuals, from
 :func:`pinocchio.appendModel`), plus what :mod:`wristdyn.visualization` draws for the
 standalone wrist, reused unchanged: the pitch and swing cylinders between their
@@ -32,7 +32,7 @@ import numpy as np
 import pinocchio as pin
 
 from .errors import InputShapeError, NonFiniteError, ParameterError
-from .mount import MountedWrist
+from .carrier import MountedWrist
 from .visualization import (
     _CAMERA_DIRECTION,
     _CAMERA_FOV,
@@ -399,7 +399,7 @@ class MountedViewer:
     """A live meshcat viewer of the wrist on its carrier arm.
 
     Example:
-        >>> from wristdyn.mount import mount
+        >>> from wristdyn.carrier import mount
         >>> mounted = mount(wristdyn.load(), "ur5")  # doctest: +SKIP
         >>> with MountedViewer(mounted, open_browser=True) as viewer:  # doctest: +SKIP
         ...     viewer.display(mounted.arm.home, [0.2, -0.1, 0.5])

@@ -1,7 +1,7 @@
-"""The wrist on a carrier arm (wristdyn.mount, wristdyn.mount_view) and the URDF checker over example-robot-data.
+"""The wrist on a carrier arm (wristdyn.carrier, wristdyn.carrier_view) and the URDF checker over example-robot-data.
 
 Regenerate the pinned checker verdicts with
-``python -m wristdyn.mount --verdicts > tests/data/erd_checker_verdicts.json``.
+``python -m wristdyn.carrier --verdicts > tests/data/erd_checker_verdicts.json``.
 """
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ import pytest
 
 import wristdyn
 from wristdyn.errors import InputShapeError, WristdynError
-from wristdyn.mount import (
+from wristdyn.carrier import (
     ARMS,
     MountedWrist,
     available_arms,
@@ -428,7 +428,7 @@ def _colour_counts(png: Path) -> dict[str, int]:
 def ur5_html(wrist: wristdyn.Wrist, tmp_path_factory: pytest.TempPathFactory) -> Path:
     """An offline replay of the wrist on a UR5 (meshes); chambers A at supply, B at tank pressure."""
     pytest.importorskip("meshcat")
-    from wristdyn.mount_view import export_mounted_html
+    from wristdyn.carrier_view import export_mounted_html
     from wristdyn.visualization import default_pressure_range
 
     mw = mount(wrist, "ur5")
@@ -476,7 +476,7 @@ def test_mounted_screenshot_shows_arm_wrist_and_pressure(ur5_html: Path, tmp_pat
 def test_live_mounted_viewer_draws_and_close_stops_its_server(wrist: wristdyn.Wrist) -> None:
     """A live MountedViewer serves the scene, displays and replays, and close() ends the meshcat server it started."""
     pytest.importorskip("meshcat")
-    from wristdyn.mount_view import MountedViewer
+    from wristdyn.carrier_view import MountedViewer
 
     mw = mount(wrist, "panda")
     with MountedViewer(mw) as viewer:

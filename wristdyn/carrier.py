@@ -39,7 +39,7 @@ Conventions:
   [force [N], moment [N.m]].
 
 Regenerate the example-robot-data checker verdicts (tests/data/erd_checker_verdicts.json)
-with ``python -m wristdyn.mount --verdicts > tests/data/erd_checker_verdicts.json``.
+with ``python -m wristdyn.carrier --verdicts > tests/data/erd_checker_verdicts.json``.
 """
 
 from __future__ import annotations
@@ -1104,14 +1104,14 @@ def checker_verdicts() -> dict[str, Any]:
         }
     return {
         "example_robot_data_version": example_robot_data_version(),
-        "regenerate": "python -m wristdyn.mount --verdicts > tests/data/erd_checker_verdicts.json",
+        "regenerate": "python -m wristdyn.carrier --verdicts > tests/data/erd_checker_verdicts.json",
         "files": files,
     }
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Command line: ``python -m wristdyn.mount --verdicts`` prints the checker verdicts as JSON."""
-    parser = argparse.ArgumentParser(prog="python -m wristdyn.mount", description=__doc__.splitlines()[0])
+    """Command line: ``python -m wristdyn.carrier --verdicts`` prints the checker verdicts as JSON."""
+    parser = argparse.ArgumentParser(prog="python -m wristdyn.carrier", description=__doc__.splitlines()[0])
     parser.add_argument("--verdicts", action="store_true", help="print the checker's verdicts on example-robot-data")
     parser.add_argument("--arms", action="store_true", help="list the arms mount() knows by name")
     args = parser.parse_args(argv)
