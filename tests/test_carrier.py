@@ -17,7 +17,6 @@ import pinocchio as pin
 import pytest
 
 import wristdyn
-from wristdyn.errors import InputShapeError, WristdynError
 from wristdyn.carrier import (
     ARMS,
     MountedWrist,
@@ -29,6 +28,7 @@ from wristdyn.carrier import (
     load_arm,
     mount,
 )
+from wristdyn.errors import InputShapeError, WristdynError
 from wristdyn.urdf_check import check_urdf
 
 VERDICTS = Path(__file__).parent / "data" / "erd_checker_verdicts.json"

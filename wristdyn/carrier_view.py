@@ -31,8 +31,8 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from .errors import InputShapeError, NonFiniteError, ParameterError
 from .carrier import MountedWrist
+from .errors import InputShapeError, NonFiniteError, ParameterError
 from .visualization import (
     _CAMERA_DIRECTION,
     _CAMERA_FOV,
