@@ -491,3 +491,71 @@ def test_live_mounted_viewer_draws_and_close_stops_its_server(wrist: wristdyn.Wr
     assert viewer.closed and proc.poll() is not None
     with pytest.raises(WristdynError, match="closed"):
         viewer.display(mw.arm.home, np.zeros(3))
+
+
+def _arm_sine(mounted_arm: str, amplitude: np.ndarray, frequency: float):
+    from wristdyn.carrier import ARMS
+
+    home = np.asarray(ARMS[mounted_arm].home, dtype=float)
+    omega = 2 * math.pi * frequency
+
+    def arm(t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        return (
+            home + amplitude * np.sin(omega * t),
+            amplitude * omega * np.cos(omega * t),
+            -amplitude * omega**2 * np.sin(omega * t),
+        )
+
+    return home, arm
+
+
+def test_simulation_on_a_moving_arm_closes_its_power_balance():
+    """The hydraulic wrist on a moving UR5 (1 Hz, all six joints) holds its pose; pump + carrier work balance."""
+    wrist = wristdyn.load()
+    mounted = mount(wrist, "ur5", geometry=False)
+    _, arm = _arm_sine("ur5", np.array([0.3, 0.2, -0.25, 0.2, 0.3, 0.4]), 1.0)
+    q0 = np.radians([10.0, -5.0, 20.0])
+    result = wristdyn.simulate(
+        wrist, wristdyn.trajectory.Hold(q0), 0.15, payload=5.0, base_motion=lambda t: mounted.base_motion(*arm(t))
+    )
+    balance = result.energy_balance()
+    assert abs(balance["relative_residual"]) < 1e-3, balance
+    assert abs(balance["external_work"]) > 1e-4  # the carrier does work on the wrist
+    assert abs(result.volume_balance()["relative_residual"]) < 1e-3
+    assert np.abs(result.tracking_error).max() < math.radians(0.5)
+
+
+def test_static_carrier_equals_rotated_gravity():
+    """A carrier at rest is the fixed wrist with gravity rotated into Σ0: identical runs to 1e-12 rad."""
+    wrist = wristdyn.load()
+    mounted = mount(wrist, "ur5", geometry=False)
+    home, _ = _arm_sine("ur5", np.zeros(6), 1.0)
+    world_t_base = mounted.world_T_base(home)
+    q0 = np.radians([10.0, -5.0, 20.0])
+    moving = wristdyn.simulate(
+        wrist,
+        wristdyn.trajectory.Hold(q0),
+        0.05,
+        payload=5.0,
+        base_motion=lambda t: (world_t_base, np.zeros(6), np.zeros(6)),
+    )
+    rotated = wristdyn.load(gravity=world_t_base[:3, :3].T @ np.array([0.0, 0.0, -9.80665]))
+    fixed = wristdyn.simulate(rotated, wristdyn.trajectory.Hold(q0), 0.05, payload=5.0)
+    np.testing.assert_allclose(moving.q, fixed.q, atol=1e-12)
+    np.testing.assert_allclose(moving.pressures["pitch_a"], fixed.pressures["pitch_a"], rtol=1e-12)
+
+
+def test_base_motion_with_tool_force_is_refused():
+    """A tool force together with a moving base is refused with a ParameterError (not supported yet)."""
+    from wristdyn.errors import ParameterError
+
+    wrist = wristdyn.load()
+    eye = np.eye(4)
+    with pytest.raises(ParameterError):
+        wristdyn.simulate(
+            wrist,
+            wristdyn.trajectory.Hold(np.zeros(3)),
+            0.01,
+            f_tool=[0.0, 0.0, 1.0],
+            base_motion=lambda t: (eye, np.zeros(6), np.zeros(6)),
+        )

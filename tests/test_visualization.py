@@ -279,7 +279,7 @@ def test_rod_end_at_rod_pivot(wrist: wristdyn.Wrist, actuator_samples) -> None:
             for part in ("chamber_a", "chamber_b"):  # unit-height geometry scaled to the chamber
                 ends = p.part_in_base(part) @ np.array([[0.0, -0.5, 0.0, 1.0], [0.0, 0.5, 0.0, 1.0]]).T
                 assert np.linalg.norm(ends[:3, 1] - ends[:3, 0]) == pytest.approx(p.lengths[part], rel=1e-12)
-            barrel = data.oMf[bodies.model.getFrameId(f"{name}_barrel", pin.FrameType.BODY)]
+            barrel = data.oMf[bodies.model.getFrameId(f"{name}_barrel_body", pin.FrameType.BODY)]
             np.testing.assert_allclose(p.barrel[:3, 0], barrel.rotation[:, 0], atol=1e-9)
             np.testing.assert_allclose(p.barrel[:3, :3].T @ p.barrel[:3, :3], np.eye(3), atol=1e-12)
             rod_end = data.oMf[bodies.model.getFrameId(f"{name}_rod_end", pin.FrameType.BODY)].translation

@@ -180,7 +180,7 @@ class CylinderBodiesModel:
                 raise GeometryError(f"{name} cylinder: barrel swing {swing_actual} rad does not match the triangle")
             barrel = model.addJoint(parent_joint, pin.JointModelRZ(), pin.SE3(rotation, a), f"{name}_barrel")
             model.appendBodyToJoint(barrel, cyl.barrel_spatial_inertia(), pin.SE3.Identity())
-            model.addBodyFrame(f"{name}_barrel", barrel, pin.SE3.Identity(), model.addJointFrame(barrel))
+            model.addBodyFrame(f"{name}_barrel_body", barrel, pin.SE3.Identity(), model.addJointFrame(barrel))
             rod = model.addJoint(
                 barrel, pin.JointModelPX(), pin.SE3(np.eye(3), np.array([linkage.l, 0.0, 0.0])), f"{name}_rod"
             )

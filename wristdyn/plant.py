@@ -45,6 +45,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
+from .errors import ParameterError
 from .hydraulics.orifice import smooth_ramp, smooth_unit_saturation
 from .hydraulics.system import HydraulicParameters
 from .hydraulics.valve import ServoValve, SolenoidValve
@@ -82,6 +83,19 @@ PENETRATION_MARGIN = 5e-3
 """How far [m] past an end stop a stroke may go before the run is declared diverged."""
 
 LoadFunction = Callable[[float], np.ndarray]
+BaseMotionFunction = Callable[[float], tuple[np.ndarray, np.ndarray, np.ndarray]]
+
+
+def _on_free_flyer(model: pin.Model, world_gravity: np.ndarray | None) -> pin.Model:
+    """The tree on a free-flyer root (the carrier's flange), whose motion is then prescribed."""
+    ff = pin.Model()
+    joint = ff.addJoint(0, pin.JointModelFreeFlyer(), pin.SE3.Identity(), "carrier_flange")
+    frame = ff.addJointFrame(joint)
+    full = pin.appendModel(ff, model, frame, pin.SE3.Identity())
+    full.armature[6:] = model.armature
+    g = np.array([0.0, 0.0, -9.80665]) if world_gravity is None else np.asarray(world_gravity, dtype=float)
+    full.gravity = pin.Motion(g, np.zeros(3))
+    return full
 
 
 @dataclass(frozen=True)
@@ -185,6 +199,8 @@ class Plant:
         hydraulics: HydraulicParameters,
         f_tool: LoadFunction | None = None,
         disturbance: LoadFunction | None = None,
+        base_motion: BaseMotionFunction | None = None,
+        world_gravity: np.ndarray | None = None,
     ) -> None:
         """Precompute constants.
 
@@ -193,11 +209,18 @@ class Plant:
             hydraulics: Circuit parameters.
             f_tool: t ↦ force (3,) [N] or wrench (6,) at P in Σ0 axes, acting on the wrist.
             disturbance: t ↦ joint torques d(t) (3,) [N.m] (eq. 19).
+            base_motion: t ↦ (world_T_base (4, 4) [m], spatial velocity (6,) [m/s, rad/s],
+                spatial acceleration (6,) [m/s^2, rad/s^2]) of Σ0, both in Σ0's axes about
+                its origin (Pinocchio's LOCAL, as :meth:`wristdyn.MountedWrist.base_motion`
+                gives): the wrist rides on a moving carrier.
+            world_gravity: Gravity in the world frame [m/s^2] when ``base_motion`` is given.
         """
         self.wrist = wrist
         self.hydraulics = hydraulics
         self.f_tool = f_tool
         self.disturbance = disturbance
+        self.base_motion = base_motion
+        self._base_terms: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
         cb = wrist.cylinder_bodies
         if cb is not None:
             self.model = cb.model
@@ -211,6 +234,11 @@ class Plant:
             self._S = np.zeros((3, 3))
             self._S[2, 2] = 1.0
             self._second = np.zeros(3)
+        if base_motion is not None:
+            if f_tool is not None:
+                raise ParameterError("f_tool", "given with base_motion", "None (not supported on a moving base yet)")
+            self.model = _on_free_flyer(self.model, world_gravity)
+        self._nb = 6 if base_motion is not None else 0
         self.data = self.model.createData()
         self.tool_frame = self.model.getFrameId("tool")
         self.damping = wrist.joint_damping.copy()
@@ -306,9 +334,15 @@ class Plant:
         col = self._col
         v = big_s @ sd
         a_bias = second * sd[col] * sd[col]
+        if self.base_motion is not None:
+            y, v, a_bias = self._with_base(t, y, v, a_bias)
         m_y = pin.crba(self.model, self.data, y)
         m_y[self._lower] = m_y.T[self._lower]
         b_y = pin.rnea(self.model, self.data, y, v, a_bias)
+        nb = self._nb
+        if nb:
+            self._base_terms = (v[:nb].copy(), b_y[:nb].copy(), m_y[:nb, nb:] @ big_s)
+            m_y, b_y, v = m_y[nb:, nb:], b_y[nb:], v[nb:]
         m_s = big_s.T @ m_y @ big_s
         b_s = big_s.T @ b_y
         qd = v[:3]
@@ -325,13 +359,35 @@ class Plant:
             f_ext = f_ext + big_s.T @ tau_y
         return m_s, b_s, f_ext, qd
 
-    def mechanical_energy(self, s: np.ndarray, sd: np.ndarray) -> tuple[float, float]:
-        """Kinetic ½·ṡᵀ·M_s·ṡ and potential energy [J] (cylinders' bodies and payload included)."""
-        y, big_s, _ = self._coords(s)
+    def _with_base(
+        self, t: float, y: np.ndarray, v: np.ndarray, a: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Prepend the prescribed free-flyer motion of Σ0 to the tree's configuration, velocity, acceleration."""
+        assert self.base_motion is not None
+        world_T_base, twist, accel = self.base_motion(t)
+        placement = pin.SE3(np.asarray(world_T_base, dtype=float))
+        q_base = pin.SE3ToXYZQUAT(placement)
+        return (
+            np.concatenate([q_base, y]),
+            np.concatenate([np.asarray(twist, float), v]),
+            np.concatenate([np.asarray(accel, float), a]),
+        )
+
+    def mechanical_energy(self, s: np.ndarray, sd: np.ndarray, t: float = 0.0) -> tuple[float, float]:
+        """Kinetic and potential energy [J] (cylinders' bodies and payload included; on a moving base, in the world).
+
+        Args:
+            s: Actuator coordinates [m, m, rad].
+            sd: Actuator rates [m/s, m/s, rad/s].
+            t: Time [s] (only with a base motion).
+        """
+        y, big_s, second = self._coords(s)
+        v = big_s @ sd
+        if self.base_motion is not None:
+            y, v, _ = self._with_base(t, y, v, second)
         m_y = pin.crba(self.model, self.data, y)
         m_y[self._lower] = m_y.T[self._lower]
-        m_s = big_s.T @ m_y @ big_s
-        return 0.5 * float(sd @ m_s @ sd), float(pin.computePotentialEnergy(self.model, self.data, y))
+        return 0.5 * float(v @ m_y @ v), float(pin.computePotentialEnergy(self.model, self.data, y))
 
     # --- the right-hand side ---------------------------------------------------------
     def rhs(self, t: float, x: np.ndarray, command: np.ndarray, record: dict[str, float] | None = None) -> np.ndarray:
@@ -457,6 +513,9 @@ class Plant:
         dx[3:6] = sdd
         damping_power = float(self.damping @ (qd * qd))
         ext_power = float(sd @ f_ext) + damping_power  # work of the loads and d(t); f_ext holds −B·q̇ too
+        if self._base_terms is not None:  # the carrier's work on the wrist: v_b · (b_b + M_bw·S·s̈)
+            v_b, b_b, m_bw_s = self._base_terms
+            ext_power += float(v_b @ (b_b + m_bw_s @ sdd))
         q0 = N_CORE
         dx[q0 + 0] = (ps - p_atm) * q_pump
         dx[q0 + 1] = (ps - p_t) * q_relief
@@ -489,9 +548,9 @@ class Plant:
         return dx
 
     # --- state functions for the balances -------------------------------------------
-    def stored_energies(self, x: np.ndarray) -> dict[str, float]:
-        """State-function energies [J]: kinetic, potential, end-stop springs, accumulator gas."""
-        kinetic, potential = self.mechanical_energy(x[0:3], x[3:6])
+    def stored_energies(self, x: np.ndarray, t: float = 0.0) -> dict[str, float]:
+        """State-function energies [J]: kinetic, potential, end-stop springs, accumulator gas (t for a moving base)."""
+        kinetic, potential = self.mechanical_energy(x[0:3], x[3:6], t)
         springs = sum(
             cyl.stop_force(float(x[i]), float(x[3 + i]), self.strokes[i])[1] for i, cyl in enumerate(self.cylinders)
         )

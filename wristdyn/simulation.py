@@ -590,6 +590,8 @@ def simulate(
     disturbance: Callable[[float], Any] | None = None,
     q0: ArrayLike | None = None,
     valve_commands: Callable[[float], Any] | None = None,
+    base_motion: Callable[[float], Any] | None = None,
+    world_gravity: ArrayLike = (0.0, 0.0, -9.80665),
     sample_rate: float = 1000.0,
     integrator: str = "dopri5",
     tolerance: float = 1e-6,
@@ -612,6 +614,13 @@ def simulate(
         q0: Initial joint angles [rad] (default: the reference at t = 0).
         valve_commands: t ↦ spool commands (3,) in [−1, 1], sampled at the controller
             rate; replaces the controller (the reference is then only recorded).
+        base_motion: t ↦ (world_T_base (4, 4), spatial velocity (6,), spatial
+            acceleration (6,)) of Σ0 in Σ0's axes (Pinocchio LOCAL): the wrist on a moving
+            carrier, e.g. ``lambda t: mounted.base_motion(q_a(t), qd_a(t), qdd_a(t))``
+            with a :class:`~wristdyn.MountedWrist`. Gravity is then ``world_gravity``, the
+            carrier's work on the wrist is booked as external work, and energies are in
+            the world frame.
+        world_gravity: Gravity in the world frame with ``base_motion`` [m/s^2].
         sample_rate: Rate of the returned record [Hz]; an integer multiple or divisor
             of the controller's rate.
         integrator: ``"dopri5"`` (adaptive, default) or ``"rk4"`` (fixed step).
@@ -642,7 +651,16 @@ def simulate(
     if payload < 0.0 or not math.isfinite(payload):
         raise ParameterError("payload", payload, "finite and >= 0 [kg]")
     trajectory.validate(wrist)
-    plant = Plant(plant_wrist, hyd, _as_load(f_tool, "f_tool", (3, 6)), _as_load(disturbance, "disturbance", (3,)))
+    if base_motion is not None and not callable(base_motion):
+        raise ParameterError("base_motion", type(base_motion).__name__, "a callable t -> (world_T_base, v, a)")
+    plant = Plant(
+        plant_wrist,
+        hyd,
+        _as_load(f_tool, "f_tool", (3, 6)),
+        _as_load(disturbance, "disturbance", (3,)),
+        base_motion=base_motion,
+        world_gravity=np.asarray(world_gravity, dtype=float),
+    )
     if valve_commands is not None and not callable(valve_commands):
         raise ParameterError("valve_commands", type(valve_commands).__name__, "a callable t -> (3,) commands")
     ctrl = controller if controller is not None else PIDController(plant_wrist, hyd, feedforward=True)
@@ -730,7 +748,7 @@ def simulate(
         for name, key in (("pitch", "pitch"), ("swing", "swing"), ("roll", "motor")):
             rec_flow[f"{key}_a"][j] = out[f"{name}_flow_a"]
             rec_flow[f"{key}_b"][j] = out[f"{name}_flow_b"]
-        for k, v in plant.stored_energies(xx).items():
+        for k, v in plant.stored_energies(xx, tk).items():
             rec_energy[k][j] = v
         rec_geom[j] = plant.geometric_volume(xx)
 
