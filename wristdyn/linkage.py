@@ -17,6 +17,7 @@ stroke range is validated when the linkage is built and inputs are range-checked
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import overload
@@ -108,7 +109,7 @@ class TriangleLinkage:
         """Crank angle φ at full retraction [rad]."""
         return math.acos((self.d**2 + self.c**2 - self.l**2) / (2.0 * self.d * self.c))
 
-    @property
+    @functools.cached_property
     def stroke_max(self) -> float:
         """Usable stroke S: the extension at the upper joint limit [m]."""
         phi = self.phi0 + self.angle_max - self.angle_min
@@ -120,6 +121,17 @@ class TriangleLinkage:
         return (0.0, self.stroke_max)
 
     # --- validation ---------------------------------------------------------------
+    def _scalar_stroke(self, x: float, clip: bool) -> float:
+        """Validate one stroke (the fast path of every scalar call)."""
+        if x - x != 0.0:
+            raise NonFiniteError(f"{self.name} stroke", x)
+        s_max = self.stroke_max
+        if x < 0.0 or x > s_max:
+            if not clip and (x < -_RANGE_SLACK or x > s_max + _RANGE_SLACK):
+                raise StrokeRangeError(f"{self.name} stroke", x, 0.0, s_max, "m")
+            x = min(max(x, 0.0), s_max)
+        return x
+
     def _strokes(self, x: np.ndarray | float, clip: bool) -> np.ndarray:
         arr = np.asarray(x, dtype=float)
         if not np.all(np.isfinite(arr)):
@@ -147,6 +159,8 @@ class TriangleLinkage:
             StrokeRangeError: If outside [0, S] and clip is False.
             NonFiniteError: If NaN or inf.
         """
+        if isinstance(x, float | int):
+            return np.asarray(self._scalar_stroke(float(x), clip))
         return self._strokes(x, clip)
 
     def _angles(self, angle: np.ndarray | float, clip: bool) -> np.ndarray:
@@ -181,6 +195,8 @@ class TriangleLinkage:
             StrokeRangeError: If x is outside [0, S] and clip is False.
             NonFiniteError: If x contains NaN or inf.
         """
+        if isinstance(x, float | int):
+            return self.unchecked(self._scalar_stroke(float(x), clip))[0]
         xs = self._strokes(x, clip)
         out = self.angle_min + self._phi(xs) - self.phi0
         return float(out) if np.ndim(x) == 0 else out
@@ -200,6 +216,17 @@ class TriangleLinkage:
             JointLimitError: If the angle is outside the limits and clip is False.
             NonFiniteError: If the angle contains NaN or inf.
         """
+        if isinstance(angle, float | int):
+            a_f = float(angle)
+            if a_f - a_f != 0.0:
+                raise NonFiniteError(f"{self.name} angle", a_f)
+            if a_f < self.angle_min or a_f > self.angle_max:
+                if not clip and (a_f < self.angle_min - _RANGE_SLACK or a_f > self.angle_max + _RANGE_SLACK):
+                    raise JointLimitError(f"{self.name} angle", a_f, self.angle_min, self.angle_max, "rad")
+                a_f = min(max(a_f, self.angle_min), self.angle_max)
+            phi_f = self.phi0 + a_f - self.angle_min
+            x_f = math.sqrt(self.d**2 + self.c**2 - 2.0 * self.d * self.c * math.cos(phi_f)) - self.l
+            return min(max(x_f, 0.0), self.stroke_max)
         a = self._angles(angle, clip)
         phi = self.phi0 + a - self.angle_min
         out = np.sqrt(self.d**2 + self.c**2 - 2.0 * self.d * self.c * np.cos(phi)) - self.l
@@ -241,6 +268,8 @@ class TriangleLinkage:
             x: Rod extension(s) [m], in [0, S].
             clip: Clip to [0, S] instead of raising.
         """
+        if isinstance(x, float | int):
+            return self.unchecked(self._scalar_stroke(float(x), clip))[1]
         out = self.derivatives(x, clip=clip)[1]
         return float(out) if np.ndim(x) == 0 else out
 
@@ -251,6 +280,8 @@ class TriangleLinkage:
             x: Rod extension(s) [m], in [0, S].
             clip: Clip to [0, S] instead of raising.
         """
+        if isinstance(x, float | int):
+            return self.unchecked(self._scalar_stroke(float(x), clip))[2]
         out = self.derivatives(x, clip=clip)[2]
         return float(out) if np.ndim(x) == 0 else out
 
@@ -263,6 +294,8 @@ class TriangleLinkage:
             x: Rod extension(s) [m], in [0, S].
             clip: Clip to [0, S] instead of raising.
         """
+        if isinstance(x, float | int):
+            return 1.0 / self.unchecked(self._scalar_stroke(float(x), clip))[1]
         xs = self._strokes(x, clip)
         big_l = self.l + xs
         out = self.d * self.c * np.sin(self._phi(xs)) / big_l

@@ -393,10 +393,10 @@ class Wrist:
             InputShapeError, NonFiniteError: On a wrong shape or NaN/inf.
             StrokeRangeError: If a stroke is outside [0, S] and clip is False.
         """
-        arr = _vector("s", s, 3).copy()
-        arr[0] = self.linkage.pitch.check_stroke(arr[0], clip=clip)
-        arr[1] = self.linkage.swing.check_stroke(arr[1], clip=clip)
-        return arr
+        x1, x2, theta = _vector("s", s, 3).tolist()
+        return np.array(
+            [self.linkage.pitch._scalar_stroke(x1, clip), self.linkage.swing._scalar_stroke(x2, clip), theta]
+        )
 
     def _checked_strokes(self, s: ArrayLike) -> np.ndarray:
         """Fast validation of actuator coordinates (shape, finite, strokes in range) for the hot paths."""
@@ -433,8 +433,8 @@ class Wrist:
             s: (x1 [m], x2 [m], θm [rad]), strokes within [0, S].
             clip: Clip the strokes instead of raising.
         """
-        arr = self.check_actuator(s, clip=clip)
-        return np.array([self.linkage.pitch.angle(float(arr[0])), self.linkage.swing.angle(float(arr[1])), arr[2]])
+        x1, x2, theta = self.check_actuator(s, clip=clip).tolist()
+        return np.array([self.linkage.pitch.unchecked(x1)[0], self.linkage.swing.unchecked(x2)[0], theta])
 
     def actuator_ratio(self, s: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         """Diagonals of D = dq/ds and of dD/ds at s.
@@ -445,10 +445,10 @@ class Wrist:
         Returns:
             (D (3,) = (D1 [rad/m], D2 [rad/m], 1), dD/ds (3,) [rad/m^2]).
         """
-        arr = self.check_actuator(s)
-        _, d1, dd1 = self.linkage.pitch.derivatives(float(arr[0]))
-        _, d2, dd2 = self.linkage.swing.derivatives(float(arr[1]))
-        return np.array([float(d1), float(d2), 1.0]), np.array([float(dd1), float(dd2), 0.0])
+        x1, x2, _ = self._checked_strokes(s).tolist()
+        _, d1, dd1, *_ = self.linkage.pitch.unchecked(x1)
+        _, d2, dd2, *_ = self.linkage.swing.unchecked(x2)
+        return np.array([d1, d2, 1.0]), np.array([dd1, dd2, 0.0])
 
     def joint_velocity_from_actuator(self, s: ArrayLike, sd: ArrayLike) -> np.ndarray:
         """q̇ = D·ṡ [rad/s].
