@@ -290,6 +290,15 @@ class WristDesign:
         if not (math.isfinite(self.roll_armature) and self.roll_armature >= 0.0):
             raise ParameterError("roll_armature", self.roll_armature, "finite and >= 0 [kg.m^2]")
 
+    def links(self) -> tuple[tuple[str, tuple[Solid, ...]], ...]:
+        """(link name, solids) of the four links, base to roll."""
+        return (
+            ("base", self.base_solids),
+            ("pitch_link", self.pitch_solids),
+            ("swing_link", self.swing_solids),
+            ("roll_link", self.roll_solids),
+        )
+
     # --- pivot positions, each in the frame of the link that carries it -----------
     def pivots(self) -> dict[str, tuple[str, Vector3]]:
         """Pivot positions: name → (carrying link, position in that link [m]).
@@ -408,19 +417,8 @@ def default_design() -> WristDesign:
         Solid("end_flange", "cylinder", (0.065, 0.015), (0.0, 0.0, 0.2925)),
         Solid("locating_key", "box", (0.025, 0.015, 0.012), (0.045, 0.01, 0.279)),
     )
-    pitch_cyl = CylinderBodies(
-        barrel_mass=2.2,
-        barrel_com=0.07,
-        barrel_inertia=4.5e-3,
-        barrel_axial_inertia=1.43e-3,
-        rod_mass=0.9,
-        rod_com=0.06,
-        rod_inertia=1.4e-3,
-        rod_axial_inertia=5.4e-5,
-        barrel_radius=0.03,
-        rod_radius=0.011,
-    )
-    swing_cyl = CylinderBodies(
+    # Pitch and swing use the same 40/22 mm cylinder (urdf/README.md).
+    cylinder = CylinderBodies(
         barrel_mass=2.2,
         barrel_com=0.07,
         barrel_inertia=4.5e-3,
@@ -438,8 +436,8 @@ def default_design() -> WristDesign:
         pitch_solids=pitch,
         swing_solids=swing,
         roll_solids=roll,
-        pitch_cylinder=pitch_cyl,
-        swing_cylinder=swing_cyl,
+        pitch_cylinder=cylinder,
+        swing_cylinder=cylinder,
     )
 
 
@@ -635,12 +633,7 @@ def inertial_table(design: WristDesign) -> str:
         "| link | mass [kg] | centre of mass [m] | Ixx, Iyy, Izz [kg.m^2] | Ixy, Ixz, Iyz [kg.m^2] |",
         "|---|---|---|---|---|",
     ]
-    for name, solids in (
-        ("base", design.base_solids),
-        ("pitch_link", design.pitch_solids),
-        ("swing_link", design.swing_solids),
-        ("roll_link", design.roll_solids),
-    ):
+    for name, solids in design.links():
         inertial = composite_inertial(solids)
         i = inertial.inertia
         rows.append(
@@ -650,12 +643,7 @@ def inertial_table(design: WristDesign) -> str:
     rows.append("")
     rows.append("| solid | link part of | mass [kg] |")
     rows.append("|---|---|---|")
-    for name, solids in (
-        ("base", design.base_solids),
-        ("pitch_link", design.pitch_solids),
-        ("swing_link", design.swing_solids),
-        ("roll_link", design.roll_solids),
-    ):
+    for name, solids in design.links():
         for s in solids:
             rows.append(f"| {s.name} | {name} | {s.mass:.3f} |")
     return "\n".join(rows)
