@@ -597,6 +597,7 @@ def simulate(
     tolerance: float = 1e-6,
     step: float | None = None,
     progress: bool | None = None,
+    engine: str = "auto",
 ) -> SimResult:
     """Simulate the hydraulic wrist in closed loop (or open loop with valve_commands).
 
@@ -628,6 +629,11 @@ def simulate(
         step: Fixed step of ``"rk4"`` [s] (default from :func:`stability_step`, rounded
             to divide the control and sample periods); for ``"dopri5"`` the largest step.
         progress: Show a progress bar on stderr (default: for runs over 2 s on a TTY).
+        engine: ``"python"`` (the reference, any configuration), ``"compiled"``
+            (:mod:`wristdyn.compiled`: the same model and loop in numba, 100× faster; for
+            the built-in PID controller and sensors, constant or no tool force, no
+            disturbance or base motion, a wrist with cylinder bodies) or ``"auto"``
+            (compiled where supported, else python).
 
     Returns:
         The sampled result.
@@ -699,6 +705,59 @@ def simulate(
             ctrl.reset(0.0, q_meas0, initial_command=u_eq)  # type: ignore[call-arg]
         else:
             ctrl.reset(0.0, q_meas0)
+    info = {
+        "payload": payload,
+        "integrator": integrator,
+        "tolerance": tolerance,
+        "substeps": n_sub,
+        "tank_pressure": hyd.supply.tank_pressure,
+        "compensator_pressure": hyd.supply.compensator_pressure,
+        "relief_pressure": hyd.supply.relief_pressure,
+        "valves": [type(v).__name__ for v in hyd.valves],
+        "open_loop": valve_commands is not None,
+        "servo_valves": all(isinstance(v, ServoValve) for v in hyd.valves),
+    }
+    if engine not in ("auto", "python", "compiled"):
+        raise ParameterError("engine", engine, '"auto", "python" or "compiled"')
+    if engine != "python":
+        from . import compiled as _compiled
+
+        ctl = None if valve_commands is not None else ctrl
+        reason = _compiled.unsupported_reason(
+            wrist,
+            f_tool=f_tool,
+            disturbance=disturbance,
+            base_motion=base_motion,
+            controller=ctl,
+            sensors=sensor_set,
+            valve_commands=valve_commands,
+            integrator=integrator,
+            payload=payload,
+        )
+        if engine == "compiled" and reason:
+            raise ParameterError("engine", "compiled", f"a supported configuration ({reason})")
+        if reason is None:
+            assert ctl is None or isinstance(ctl, PIDController)  # unsupported_reason refuses any other
+            wall0 = _time.perf_counter()
+            cplant = _compiled.CompiledPlant(plant, f_tool=f_tool, unloaded=wrist, payload=payload)
+            out = _compiled.run_compiled(
+                cplant,
+                x,
+                u_eq,
+                q_start,
+                trajectory,
+                duration,
+                controller=ctl,
+                sensors=sensor_set,
+                valve_commands=valve_commands,
+                sample_rate=sample_rate,
+                integrator=integrator,
+                tolerance=tolerance,
+                step=step,
+            )
+            run_stats = out.pop("stats")
+            out["wall_time"] = _time.perf_counter() - wall0
+            return SimResult(**out, info={**info, **run_stats, "engine": "compiled"})
     # Record buffers.
     n_base = round(duration / base)
     per_sample = max(1, round(t_sample / base))
@@ -826,17 +885,5 @@ def simulate(
         step=h,
         control_period=t_control,
         wall_time=wall,
-        info={
-            "payload": payload,
-            "integrator": integrator,
-            "tolerance": tolerance,
-            "substeps": n_sub,
-            **stats,
-            "tank_pressure": hyd.supply.tank_pressure,
-            "compensator_pressure": hyd.supply.compensator_pressure,
-            "relief_pressure": hyd.supply.relief_pressure,
-            "valves": [type(v).__name__ for v in hyd.valves],
-            "open_loop": valve_commands is not None,
-            "servo_valves": all(isinstance(v, ServoValve) for v in hyd.valves),
-        },
+        info={**info, **stats, "engine": "python"},
     )

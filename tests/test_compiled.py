@@ -1,0 +1,428 @@
+"""The compiled simulation engine (wristdyn.compiled) against the Python reference engine."""
+
+from __future__ import annotations
+
+import dataclasses
+import inspect
+import math
+import time
+from typing import Any
+
+import numpy as np
+import pytest
+
+pytest.importorskip("numba")
+
+import wristdyn
+from wristdyn import compiled
+from wristdyn.control import DEFAULT_GAINS, AngleSensors, PIDController, PIDGains, SensorParameters
+from wristdyn.errors import ParameterError, SimulationError
+from wristdyn.hydraulics import default_hydraulics
+from wristdyn.hydraulics.fluid import Fluid
+from wristdyn.hydraulics.supply import Accumulator
+from wristdyn.hydraulics.system import HydraulicParameters
+from wristdyn.hydraulics.valve import SolenoidValve
+from wristdyn.plant import IX_PS, IX_U, IX_UD, N_CORE, N_STATE, Plant
+from wristdyn.simulation import SimResult, equilibrium_state, simulate
+from wristdyn.trajectory import Hold, ReferenceSample, Sine
+
+SEED = 20240611
+RHS_RTOL = 1e-10
+"""Per-component relative tolerance of the compiled rhs against Plant.rhs."""
+RUN_Q_ATOL = 1e-7
+"""Joint-angle agreement [rad] of a compiled run with the Python engine's."""
+EXACT = 1e-12
+"""Agreement of the ported sensors and PID (the same operations in the same order)."""
+FEEDFORWARD_ATOL = 1e-12
+"""Feedforward openings [-]: M_s and b_s come from the generated kernels, not Pinocchio's calls (≈1e-14 apart)."""
+EQUILIBRIUM_ATOL = 1e-9
+"""Equilibrium states (ln-pressures, spool positions): scipy's root vs the compiled Newton solve."""
+BALANCE_TOLERANCE = 1e-3
+"""Relative residual of the energy and oil-volume balances of a 0.3 s run."""
+Q_MANEUVER = np.radians([10.0, -5.0, 0.0])
+MANEUVER = Sine(center=Q_MANEUVER, amplitude=np.radians([15.0, 10.0, 60.0]), frequency=[0.5, 0.7, 0.4])
+"""A three-axis tracking maneuver inside the joint limits."""
+
+
+def _python_engine(**kwargs: Any) -> SimResult:
+    """simulate() on the Python engine (whatever its default engine is)."""
+    if "engine" in inspect.signature(simulate).parameters:
+        kwargs["engine"] = "python"
+    return simulate(**kwargs)
+
+
+def _hydraulics(name: str) -> HydraulicParameters:
+    h = default_hydraulics()
+    if name == "solenoid":
+        return dataclasses.replace(h, pitch_valve=SolenoidValve(), roll_valve=SolenoidValve())
+    if name == "accumulator":
+        return dataclasses.replace(h, supply=dataclasses.replace(h.supply, accumulator=Accumulator()))
+    if name == "lossless":
+        return h.lossless()
+    if name == "air":
+        return dataclasses.replace(h, fluid=Fluid(air_fraction=0.01))
+    return h
+
+
+CONFIGS: dict[str, tuple[float, str, Any]] = {
+    "default": (0.0, "default", None),
+    "payload": (10.0, "default", None),
+    "force": (5.0, "default", np.array([40.0, -30.0, 60.0])),
+    "wrench": (0.0, "default", np.array([40.0, -30.0, 60.0, 2.0, -1.5, 3.0])),
+    "solenoid": (3.0, "solenoid", None),
+    "accumulator": (0.0, "accumulator", None),
+    "lossless": (7.0, "lossless", None),
+    "air": (0.0, "air", None),
+}
+"""name → (payload [kg], circuit, constant f_tool)."""
+
+
+@pytest.fixture(scope="module")
+def wrist() -> wristdyn.Wrist:
+    """The shipped wrist with a little joint damping (so the damping terms are exercised)."""
+    return wristdyn.load(joint_damping=[0.5, 0.3, 0.05])
+
+
+def _plants(wrist: wristdyn.Wrist, name: str) -> tuple[Plant, compiled.CompiledPlant]:
+    payload, circuit, f_tool = CONFIGS[name]
+    loaded = wrist.with_payload(payload) if payload > 0.0 else wrist
+    plant = Plant(loaded, _hydraulics(circuit), None if f_tool is None else (lambda t, f=f_tool: f))
+    return plant, compiled.CompiledPlant(plant, f_tool=f_tool, unloaded=wrist, payload=payload)
+
+
+def _random_state(rng: np.random.Generator, plant: Plant) -> tuple[np.ndarray, np.ndarray]:
+    """A state anywhere in the model's range (strokes past the stops, near-vapour pressures) and a command."""
+    x = np.zeros(N_STATE)
+    for i, (lo, hi) in enumerate(plant.stroke_limits):
+        x[i] = rng.uniform(lo, hi)
+    x[2] = rng.uniform(-math.pi, math.pi)
+    x[3:5] = rng.uniform(-0.1, 0.1, 2)
+    x[5] = rng.uniform(-5.0, 5.0)
+    x[IX_PS : IX_PS + 7] = plant.pressure_state(10.0 ** rng.uniform(3.0, 7.4, 7) + plant.fluid.vapour_pressure)
+    x[IX_U : IX_U + 3] = rng.uniform(-1.2, 1.2, 3)
+    x[IX_UD : IX_UD + 3] = rng.uniform(-50.0, 50.0, 3)
+    x[N_CORE:] = rng.normal(0.0, 1.0, N_STATE - N_CORE)
+    return x, rng.uniform(-1.2, 1.2, 3)
+
+
+@pytest.mark.parametrize("name", list(CONFIGS))
+def test_rhs_matches_plant_at_random_states(wrist: wristdyn.Wrist, name: str) -> None:
+    """The compiled rhs and its algebraic outputs equal Plant.rhs component by component at random states."""
+    plant, cplant = _plants(wrist, name)
+    rng = np.random.default_rng(SEED)
+    for _ in range(25):
+        x, command = _random_state(rng, plant)
+        ref_record: dict[str, float] = {}
+        out_record: dict[str, float] = {}
+        expected = plant.rhs(0.0, x, command, ref_record)
+        np.testing.assert_allclose(cplant.rhs(0.0, x, command, out_record), expected, rtol=RHS_RTOL, atol=0.0)
+        assert set(ref_record) == set(compiled.OUTPUT_NAMES)
+        for key, value in ref_record.items():
+            np.testing.assert_allclose(out_record[key], value, rtol=RHS_RTOL, atol=0.0, err_msg=key)
+
+
+def test_packing_follows_the_plant(wrist: wristdyn.Wrist) -> None:
+    """Stroke limits, strokes and payload in the packed row are the Plant's own numbers."""
+    plant, cplant = _plants(wrist, "payload")
+    for i, (lo, hi) in enumerate(plant.stroke_limits):
+        o = compiled.G_CYLINDER + i * compiled.N_CYLINDER_FIELDS
+        assert (cplant.params[o + compiled.C_LOW], cplant.params[o + compiled.C_HIGH]) == (lo, hi)
+        assert cplant.params[o + compiled.C_STROKE] == plant.strokes[i]
+    assert cplant.payload == 10.0
+    assert cplant.params.shape == (compiled.N_PLANT_PARAMETERS,)
+
+
+@pytest.mark.parametrize("name", ["default", "payload", "force", "solenoid", "accumulator", "lossless"])
+def test_compiled_equilibrium_matches_equilibrium_state(wrist: wristdyn.Wrist, name: str) -> None:
+    """The compiled Newton solve finds equilibrium_state's equilibrium."""
+    plant, cplant = _plants(wrist, name)
+    s0 = wrist.actuator_from_joint(np.radians([14.0, -9.0, 20.0]))
+    x_ref, u_ref = equilibrium_state(plant, s0)
+    x, u = compiled.compiled_equilibrium(cplant, s0)
+    if name == "lossless":
+        # No leakage path: the pump delivers nothing for any p_S above its compensator
+        # setting, so the equilibria form a continuum; check that x is one (at rest).
+        rates = plant.rhs(0.0, x, u)
+        assert np.max(np.abs(rates[IX_PS : IX_PS + 7])) < 1e-9 and np.max(np.abs(rates[3:6])) < 1e-9
+        x, x_ref = np.delete(x, range(IX_PS, IX_PS + 7)), np.delete(x_ref, range(IX_PS, IX_PS + 7))
+    np.testing.assert_allclose(x, x_ref, rtol=0.0, atol=EQUILIBRIUM_ATOL)
+    np.testing.assert_allclose(u, u_ref, rtol=0.0, atol=EQUILIBRIUM_ATOL)
+
+
+def _compiled_result(out: dict[str, Any]) -> SimResult:
+    fields = {k: v for k, v in out.items() if k != "stats"}
+    return SimResult(**fields, info={"integrator": "dopri5", **out["stats"]})
+
+
+def _assert_same_run(result: SimResult, out: dict[str, Any], *, same_steps: bool = True) -> None:
+    assert np.array_equal(out["t"], result.t)
+    np.testing.assert_allclose(out["q"], result.q, rtol=0.0, atol=RUN_Q_ATOL)
+    np.testing.assert_allclose(out["q_ref"], result.q_ref, rtol=0.0, atol=0.0)
+    assert out["cavitation_events"] == result.cavitation_events
+    if same_steps:
+        assert out["stats"]["steps"] == result.info["steps"]
+        assert out["stats"]["rejected"] == result.info["rejected"]
+    else:
+        assert out["stats"]["steps"] == pytest.approx(result.info["steps"], rel=0.01)
+    for name, p_min in result.min_pressure.items():
+        assert out["min_pressure"][name] == pytest.approx(p_min, rel=1e-6)
+    mine = _compiled_result(out)
+    for balance in ("energy_balance", "volume_balance"):
+        ours, theirs = getattr(mine, balance)(), getattr(result, balance)()
+        assert abs(ours["relative_residual"]) < BALANCE_TOLERANCE, ours
+        assert ours["turnover"] == pytest.approx(theirs["turnover"], rel=1e-6)
+
+
+def test_closed_loop_run_matches_python_engine(wrist: wristdyn.Wrist) -> None:
+    """PID + feedforward, quantised noisy sensors, 10 kg payload: the same run as the Python engine for 0.3 s."""
+    payload, duration = 10.0, 0.3
+    result = _python_engine(wrist=wrist, reference=MANEUVER, duration=duration, payload=payload)
+    loaded = wrist.with_payload(payload)
+    plant = Plant(loaded, default_hydraulics())
+    cplant = compiled.CompiledPlant(plant, unloaded=wrist, payload=payload)
+    q_start = MANEUVER.sample(0.0).q
+    x0, u_eq = equilibrium_state(plant, wrist.actuator_from_joint(q_start))
+    controller = PIDController(loaded, plant.hydraulics, feedforward=True)
+    out = compiled.run_compiled(
+        cplant, x0, u_eq, q_start, MANEUVER, duration, controller=controller, sensors=AngleSensors()
+    )
+    _assert_same_run(result, out)
+    np.testing.assert_allclose(out["command"], result.command, rtol=0.0, atol=1e-6)
+
+
+@pytest.mark.parametrize(
+    ("integrator", "sample_rate", "step"), [("dopri5", 2000.0, None), ("dopri5", 250.0, None), ("rk4", 1000.0, 1e-4)]
+)
+def test_record_rates_and_rk4_match_python_engine(
+    wrist: wristdyn.Wrist, integrator: str, sample_rate: float, step: float | None
+) -> None:
+    """Records faster and slower than the controller, and the fixed-step RK4, as the Python engine."""
+    duration = 0.1
+    result = _python_engine(
+        wrist=wrist, reference=MANEUVER, duration=duration, sample_rate=sample_rate, integrator=integrator, step=step
+    )
+    plant = Plant(wrist, default_hydraulics())
+    q_start = MANEUVER.sample(0.0).q
+    x0, u_eq = equilibrium_state(plant, wrist.actuator_from_joint(q_start))
+    out = compiled.run_compiled(
+        compiled.CompiledPlant(plant),
+        x0,
+        u_eq,
+        q_start,
+        MANEUVER,
+        duration,
+        controller=PIDController(wrist, plant.hydraulics, feedforward=True),
+        sample_rate=sample_rate,
+        integrator=integrator,
+        step=step,
+    )
+    _assert_same_run(result, out)
+    np.testing.assert_allclose(out["energy"]["potential"], result.energy["potential"], rtol=1e-12)
+    np.testing.assert_allclose(out["volume"]["geometric"], result.volume["geometric"], rtol=1e-12)
+
+
+def test_open_loop_run_with_cavitation_matches_python_engine(wrist: wristdyn.Wrist) -> None:
+    """Full-opening command reversals at 10 Hz cavitate several chambers: same events as the Python engine.
+
+    In the cavitating transients a step's accept/reject decision can flip on round-off
+    (the two engines' M_s differ in the last bits); at tolerance 1e-8 that moves q by
+    less than RUN_Q_ATOL (at 1e-6 by up to 6e-5 rad, the integration error there).
+    """
+    payload, duration, tolerance = 10.0, 0.3, 1e-8
+
+    def commands(t: float) -> np.ndarray:
+        return np.array([1.0, -1.0, 1.0]) * (1.0 if (10.0 * t) % 1.0 < 0.5 else -1.0)
+
+    result = _python_engine(
+        wrist=wrist,
+        reference=Hold(Q_MANEUVER),
+        duration=duration,
+        payload=payload,
+        valve_commands=commands,
+        tolerance=tolerance,
+    )
+    assert sum(result.cavitation_events.values()) >= 5
+    loaded = wrist.with_payload(payload)
+    plant = Plant(loaded, default_hydraulics())
+    cplant = compiled.CompiledPlant(plant, unloaded=wrist, payload=payload)
+    x0, u_eq = equilibrium_state(plant, wrist.actuator_from_joint(Q_MANEUVER))
+    out = compiled.run_compiled(
+        cplant, x0, u_eq, Q_MANEUVER, Hold(Q_MANEUVER), duration, valve_commands=commands, tolerance=tolerance
+    )
+    _assert_same_run(result, out, same_steps=False)
+
+
+def test_sensors_match_angle_sensors_exactly() -> None:
+    """Quantisation, hold at each channel's rate (incl. no hold) and the seeded noise sequence are AngleSensors'."""
+    params = (
+        SensorParameters.encoder(14, noise_std=5e-5, sample_rate=1000.0),
+        SensorParameters.encoder(12, noise_std=2e-4, sample_rate=250.0),
+        SensorParameters(resolution=1e-4, noise_std=1e-5, sample_rate=math.inf),
+    )
+    sensors = AngleSensors(params, seed=7)
+    rng = np.random.default_rng(SEED)
+    times = np.concatenate([[0.0, 0.0], np.arange(1, 400) * 1e-3, 0.4 + np.cumsum(rng.uniform(0.0, 3e-3, 100))])
+    angles = rng.uniform(-0.6, 0.6, (len(times), 3))
+    sensors.reset()
+    expected = np.array([sensors.measure(float(t), q) for t, q in zip(times, angles, strict=True)])
+    np.testing.assert_allclose(compiled.measure_sequence(sensors, times, angles), expected, rtol=0.0, atol=EXACT)
+
+
+@pytest.mark.parametrize("feedforward", [False, True])
+def test_pid_matches_pid_controller_exactly(wrist: wristdyn.Wrist, feedforward: bool) -> None:
+    """Gains, rate filter, conditional integration, saturation, bumpless start and feedforward as PIDController."""
+    loaded = wrist.with_payload(4.0)
+    plant = Plant(loaded, default_hydraulics())
+    cplant = compiled.CompiledPlant(plant, unloaded=wrist, payload=4.0)
+    gains = (DEFAULT_GAINS[0], PIDGains(kp=10.0, ki=0.0, kd=0.02, output_limit=0.6), DEFAULT_GAINS[2])
+    controller = PIDController(loaded, plant.hydraulics, gains, feedforward=feedforward)
+    rng = np.random.default_rng(SEED)
+    n = 600
+    times = np.arange(n) * 1e-3
+    references = np.hstack([np.vstack([s.q, s.qd, s.qdd]).T.reshape(1, 9) for s in map(MANEUVER.sample, times)])
+    references = references.reshape(n, 9)
+    measured = references[:, 0:3] + np.cumsum(rng.normal(0.0, 1e-2, (n, 3)), axis=0)  # drifts into saturation
+    u0 = np.array([0.02, -0.03, 0.4])
+    controller.reset(0.0, measured[0], initial_command=u0)
+    expected = np.array(
+        [
+            controller.update(float(t), q, ReferenceSample(r[0:3], r[3:6], r[6:9]))
+            for t, q, r in zip(times, measured, references, strict=True)
+        ]
+    )
+    commands, _ = compiled.controller_sequence(cplant, controller, (0.0, measured[0], u0), times, measured, references)
+    assert np.any(np.abs(expected) == 1.0) and np.any(np.abs(expected[:, 1]) == 0.6)  # saturation was exercised
+    np.testing.assert_allclose(commands, expected, rtol=0.0, atol=EXACT if not feedforward else FEEDFORWARD_ATOL)
+
+
+def test_feedforward_matches_pid_controller(wrist: wristdyn.Wrist) -> None:
+    """The feedforward openings, incl. references beyond the limits, overrunning loads and saturation."""
+    loaded = wrist.with_payload(12.0)
+    plant = Plant(loaded, default_hydraulics())
+    cplant = compiled.CompiledPlant(plant, unloaded=wrist, payload=12.0)
+    controller = PIDController(loaded, plant.hydraulics, feedforward=True)
+    rng = np.random.default_rng(SEED)
+    lo, hi = wrist.lower_limits[:2], wrist.upper_limits[:2]
+    rows = []
+    for k in range(300):
+        q = np.concatenate([rng.uniform(lo - 0.05, hi + 0.05), rng.uniform(-3.0, 3.0, 1)])
+        qd = rng.normal(0.0, [0.5, 0.5, 8.0]) * (0.0 if k % 10 == 0 else 10.0 ** rng.uniform(-2.0, 1.0))
+        qdd = rng.normal(0.0, [5.0, 5.0, 50.0]) * 10.0 ** rng.uniform(-1.0, 1.5)
+        rows.append(np.concatenate([q, qd, qdd]))
+    refs = np.array(rows)
+    expected = np.array([controller.feedforward_command(ReferenceSample(r[0:3], r[3:6], r[6:9])) for r in refs])
+    assert np.any(np.abs(expected) == 1.0) and np.any(expected == 0.0)
+    np.testing.assert_allclose(cplant.feedforward(controller, refs), expected, rtol=0.0, atol=FEEDFORWARD_ATOL)
+
+
+def test_run_failures_raise_the_python_engines_errors(wrist: wristdyn.Wrist) -> None:
+    """A stroke driven past its (weakened) stop, a pressure blow-up and a non-finite state raise SimulationErrors."""
+    hyd = default_hydraulics()
+    weak = dataclasses.replace(hyd, pitch_cylinder=dataclasses.replace(hyd.pitch_cylinder, stop_stiffness=1e3))
+    plant = Plant(wrist, weak)
+    cplant = compiled.CompiledPlant(plant)
+    with pytest.raises(SimulationError) as python_error:
+        _python_engine(
+            wrist=wrist, reference=Hold(Q_MANEUVER), duration=0.5, hydraulics=weak, valve_commands=lambda t: [1, 0, 0]
+        )
+    x0, u_eq = equilibrium_state(plant, wrist.actuator_from_joint(Q_MANEUVER))
+    with pytest.raises(SimulationError) as compiled_error:
+        compiled.run_compiled(cplant, x0, u_eq, Q_MANEUVER, Hold(Q_MANEUVER), 0.5, valve_commands=lambda t: [1, 0, 0])
+    assert "pitch stroke" in str(compiled_error.value)
+    assert compiled_error.value.time == pytest.approx(python_error.value.time, abs=1e-9)
+    assert compiled_error.value.state.keys() == python_error.value.state.keys()
+    # A state beyond the model's range: the error codes come back as the Python engine's messages.
+    plant = Plant(wrist, hyd)
+    cplant = compiled.CompiledPlant(plant)
+    x0, u_eq = equilibrium_state(plant, wrist.actuator_from_joint(Q_MANEUVER))
+    for index, value, message in ((IX_PS, math.log(1e13), "exceeded 1 GPa"), (N_CORE + 3, math.nan, "non-finite")):
+        bad = x0.copy()
+        bad[index] = value
+        with pytest.raises(SimulationError, match=message) as error:
+            compiled.run_compiled(cplant, bad, u_eq, Q_MANEUVER, MANEUVER, 0.01)
+        assert plant.check_stroke_state(bad) is not None and list(error.value.state) == list(compiled.STATE_NAMES)
+
+
+def test_infeasible_equilibrium_and_unsupported_configurations(wrist: wristdyn.Wrist) -> None:
+    """A load the supply cannot hold fails as in Python; callables and custom controllers are not compiled."""
+    heavy = wrist.with_payload(5000.0)
+    plant = Plant(heavy, default_hydraulics())
+    s0 = wrist.actuator_from_joint(Q_MANEUVER)
+    with pytest.raises(SimulationError, match="cannot hold the static load"):
+        equilibrium_state(plant, s0)
+    with pytest.raises(SimulationError, match="cannot hold the static load"):
+        compiled.compiled_equilibrium(compiled.CompiledPlant(plant, unloaded=wrist, payload=5000.0), s0)
+    assert compiled.unsupported_reason(wrist, payload=10.0) is None
+    assert compiled.unsupported_reason(wrist, f_tool=np.ones(3)) is None
+    assert "callable" in str(compiled.unsupported_reason(wrist, f_tool=lambda t: np.ones(3)))
+    assert "disturbance" in str(compiled.unsupported_reason(wrist, disturbance=lambda t: np.zeros(3)))
+    assert "moving base" in str(compiled.unsupported_reason(wrist, base_motion=lambda t: None))
+
+    class Custom(PIDController):
+        pass
+
+    assert "custom controller" in str(compiled.unsupported_reason(wrist, controller=Custom(None)))
+    with pytest.raises(ParameterError):
+        compiled.CompiledPlant(Plant(wrist, default_hydraulics(), lambda t: np.ones(3)))  # no constant value given
+    with pytest.raises(ParameterError):
+        compiled.CompiledPlant(Plant(wrist.with_payload(2.0), default_hydraulics()), unloaded=wrist, payload=3.0)
+
+
+def test_batch_rows_equal_single_runs(wrist: wristdyn.Wrist) -> None:
+    """Each batch row (payload, supply pressure, gains) is the single compiled run; threads change nothing."""
+    hyd = default_hydraulics()
+    payloads = [0.0, 3.0, 10.0, 6.5]
+    circuits = [
+        dataclasses.replace(hyd, supply=dataclasses.replace(hyd.supply, compensator_pressure=p * 1e6))
+        for p in (16.1, 14.0, 17.5, 12.0)
+    ]
+    stiffer = tuple(dataclasses.replace(g, kp=1.5 * g.kp) for g in DEFAULT_GAINS)
+    gains = [DEFAULT_GAINS, DEFAULT_GAINS, stiffer, DEFAULT_GAINS]
+    duration = 0.2
+    batch = compiled.run_batch(
+        wrist, MANEUVER, duration, hydraulics=circuits, payload=payloads, gains=gains, keep_records=True
+    )
+    serial = compiled.run_batch(
+        wrist, MANEUVER, duration, hydraulics=circuits, payload=payloads, gains=gains, parallel=False
+    )
+    assert np.all(batch.ok) and np.array_equal(batch.final_q, serial.final_q)
+    assert batch.q is not None
+    for r, (m, h, g) in enumerate(zip(payloads, circuits, gains, strict=True)):
+        loaded = wrist.with_payload(m) if m > 0.0 else wrist
+        cplant = compiled.CompiledPlant(Plant(loaded, h), unloaded=wrist, payload=m)
+        out = compiled.run_compiled(
+            cplant,
+            None,
+            None,
+            MANEUVER.sample(0.0).q,
+            MANEUVER,
+            duration,
+            controller=PIDController(loaded, h, g, feedforward=True),
+        )
+        np.testing.assert_array_equal(batch.q[r], out["q"])
+        assert batch.steps[r] == out["stats"]["steps"]
+        np.testing.assert_allclose(batch.max_error[r], np.max(np.abs(out["q_ref"] - out["q"]), axis=0), rtol=0.0)
+
+
+def test_report_real_time_factor_and_batch_throughput(wrist: wristdyn.Wrist) -> None:
+    """Report (not assert): real-time factor of a 10 s three-axis maneuver and a small batch's throughput."""
+    payload, duration = 10.0, 10.0
+    loaded = wrist.with_payload(payload)
+    plant = Plant(loaded, default_hydraulics())
+    cplant = compiled.CompiledPlant(plant, unloaded=wrist, payload=payload)
+    q_start = MANEUVER.sample(0.0).q
+    x0, u_eq = compiled.compiled_equilibrium(cplant, wrist.actuator_from_joint(q_start))
+    controller = PIDController(loaded, plant.hydraulics, feedforward=True)
+    reference = compiled.sample_reference(MANEUVER, compiled.timing(duration).times)
+    for tolerance in (1e-5,):
+        out = compiled.run_compiled(
+            cplant, x0, u_eq, q_start, reference, duration, controller=controller, tolerance=tolerance
+        )
+        print(
+            f"\n10 s maneuver, tolerance {tolerance:.0e}: {duration / out['wall_time']:.0f}x real time, {out['stats']}"
+        )
+    start = time.perf_counter()
+    batch = compiled.run_batch(wrist, MANEUVER, 0.1, payload=np.linspace(0.0, 12.0, 64))
+    wall = time.perf_counter() - start
+    print(f"batch of 64 x 0.1 s: {wall:.3f} s ({batch.wall_time / 64 * 1e3:.2f} ms per run in the kernel)")
+    assert np.all(batch.ok)

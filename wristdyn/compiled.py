@@ -1,0 +1,3363 @@
+"""Compiled closed-loop simulation engine (numba, nopython): the same model as the Python one, fast.
+
+:class:`wristdyn.plant.Plant` and :func:`wristdyn.simulation.simulate` stay the
+reference. This module packs every constant of a Plant into flat float64/int64
+arrays (:class:`CompiledPlant`, :func:`pack_plant`, :func:`pack_controller`) and
+runs the whole loop — sensors, PID with feedforward, Dormand–Prince 5(4) (or RK4)
+per control period, records — in one ``@njit`` call, with the same formulas in the
+same order:
+
+* :func:`_rhs` is ``Plant.rhs`` line by line (the 14 quadratures included); only
+  ``x**0.25`` is computed as ``sqrt(sqrt(x))`` (≤ 1 ulp apart, four times faster)
+  and ``expm1(-u)`` is skipped where it is exactly −1.
+* The rigid-body terms come from :func:`wristdyn.fast.generate_actuator_dynamics`:
+  kernels generated from the wrist's augmented Pinocchio model (cylinder bodies
+  included) and checked against Pinocchio in ``tests/test_fast.py``. A payload is
+  a point mass at the tool point P, and M_s, b_s and the potential energy are
+  linear in its mass, so the payload is *data*, not code: one kernel for the
+  unloaded wrist plus one for a 1 kg point mass at P give ``M_s = M_s0 + m·M_s1``
+  and ``b_s = b_s0 + m·b_s1`` for every payload. Generating a kernel per payload
+  would compile for seconds each time; this way a payload sweep, or simulate() with
+  a new payload, compiles nothing.
+* The integrator is ``simulation._dopri_interval`` (same tableau, error norm, step
+  control, restart each control period, FSAL within it), with two exact savings:
+  the rhs depends on the command only through the spool equations
+  (:func:`_spool_rates`), so the restart stage is the previous interval's last stage
+  with those entries recomputed, and the outputs a record needs (forces, flows, M_s
+  for the kinetic energy) are those of that stage: the same numbers as fresh
+  evaluations, seven rhs calls per control period become six, records cost none.
+* Sensors and PID reproduce :class:`~wristdyn.control.AngleSensors` and
+  :class:`~wristdyn.control.PIDController` exactly; the sensors' Gaussian draws are
+  made beforehand by the same ``numpy.random.default_rng(seed)`` in the same order
+  (:func:`sensor_noise`), so the noise sequence is bit-identical.
+* Failures come back as an error code and the state; Python raises the same
+  :class:`~wristdyn.errors.SimulationError` as the Python engine.
+
+Performance notes: inner functions that allocate nothing are compiled without
+numba's reference counting (``_flat``): otherwise every call increfs and decrefs
+each array it touches, which cost more than the arithmetic of the small functions
+here. The ``run`` entry point is ``_run_core`` itself, and the batch calls ``run``
+and ``equilibrium`` through typed function pointers: numba re-optimises linked
+callee code in every caller, so each layer would add compile time.
+
+Entry points: :class:`CompiledPlant`, :func:`unsupported_reason` (None if the
+compiled engine can run a configuration), :func:`compiled_equilibrium`,
+:func:`run_compiled` (one run, a dict of the :class:`~wristdyn.simulation.SimResult`
+fields), :func:`run_batch` (N wrists of different parameters: rows shared among
+threads, one compiled kernel), :func:`measure_sequence` and
+:func:`controller_sequence` (the ported sensors and controller, for tests) and
+:func:`benchmark`. Every ``@njit`` function is cached on disk (``cache=True``); the
+entry points (:func:`entry`, :func:`warmup`) are compiled on first use, with explicit
+signatures that take the generated kernels as typed function arguments, so they
+compile once for every model.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import itertools
+import math
+import os
+import time
+from collections.abc import Callable, Sequence
+from concurrent.futures import ThreadPoolExecutor
+from typing import TYPE_CHECKING, Any, NamedTuple
+
+import numba
+import numpy as np
+import pinocchio as pin
+from numba import njit, types
+
+from . import fast
+from .control import DEFAULT_GAINS, AngleSensors, PIDController, PIDGains
+from .errors import ParameterError, SimulationError, WristdynError
+from .hydraulics.orifice import smooth_ramp
+from .hydraulics.system import HydraulicParameters
+from .linkage import TriangleLinkage
+from .plant import IX_P, IX_PS, IX_U, IX_UD, MAX_LOG_PRESSURE, N_CORE, N_STATE, PENETRATION_MARGIN, PRESSURE_NAMES
+from .plant import QUADRATURES as _QUADRATURES
+
+if TYPE_CHECKING:
+    from .model import Wrist
+    from .plant import Plant
+
+# --- layouts of the packed arrays ---------------------------------------------------------
+# Plant parameters (float64), global block.
+G_P_V = 0  # vapour pressure [Pa]
+G_CAV_WIDTH = 1  # cavitation width [Pa]
+G_P_ATM = 2  # ambient pressure [Pa]
+G_SIMPLE_FLUID = 3  # 1 if the fluid has no free air
+G_AIR = 4  # air fraction [-]
+G_BULK = 5  # oil bulk modulus [Pa]
+G_AIR_N = 6  # polytropic index of the air [-]
+G_P_TANK = 7  # tank pressure [Pa]
+G_MAX_FLOW = 8  # pump flow [m^3/s]
+G_COMP_P = 9  # compensator pressure [Pa]
+G_COMP_BAND = 10  # compensator band [Pa]
+G_COMP_ROUND = 11  # pressure_rounding / compensator_band [-]
+G_P_ROUND = 12  # pressure rounding [Pa]
+G_RELIEF_P = 13  # relief cracking pressure [Pa]
+G_RELIEF_K = 14  # relief conductance [m^3/(s.Pa)]
+G_LINE_V = 15  # supply line volume [m^3]
+G_LINE_WALL = 16  # line wall modulus [Pa]
+G_LINE_BETA = 17  # series modulus of oil and line wall [Pa]
+G_HAS_ACC = 18  # 1 with an accumulator
+G_ACC_V0 = 19  # accumulator gas volume [m^3]
+G_ACC_P0 = 20  # precharge pressure [Pa]
+G_ACC_N = 21  # gas polytropic index [-]
+G_M_DISP = 22  # motor displacement [m^3/rad]
+G_M_KINT = 23  # motor internal leakage [m^3/(s.Pa)]
+G_M_KEXT = 24  # motor external leakage [m^3/(s.Pa)]
+G_M_VA = 25  # motor chamber A volume [m^3]
+G_M_VB = 26  # motor chamber B volume [m^3]
+G_M_WALL = 27  # motor wall modulus [Pa]
+G_M_BETA = 28  # series modulus of oil and motor wall [Pa]
+G_M_COULOMB = 29  # motor Coulomb friction [N.m]
+G_M_VISC = 30  # motor viscous friction [N.m.s/rad]
+G_M_SMOOTH = 31  # motor friction smoothing [rad/s]
+G_DAMPING = 32  # joint damping (3) [N.m.s/rad]
+G_F_TOOL_SIZE = 35  # 0 (none), 3 (force) or 6 (wrench)
+G_F_TOOL = 36  # the load at P (6) [N], [N.m]
+G_PAYLOAD = 42  # point mass at P [kg] (added through the unit-payload kernel)
+G_CAV_THRESHOLD = 43  # p_v + CAVITATION_BAND·width [Pa]
+G_VALVE = 44  # three valve blocks of N_VALVE_FIELDS
+V_KIND, V_K, V_G, V_T2, V_LAP, V_ROUND, V_FULL, V_OMEGA, V_ZETA, V_LIMIT, V_SWRATE, V_FOLLOW, V_THRESHOLD = range(13)
+N_VALVE_FIELDS = 13
+G_CYLINDER = G_VALVE + 3 * N_VALVE_FIELDS  # two cylinder (and linkage) blocks of N_CYLINDER_FIELDS
+(
+    C_AREA_A,
+    C_AREA_B,
+    C_ROD_AREA,
+    C_V0A,
+    C_V0B,
+    C_K_INT,
+    C_K_EXT,
+    C_BETA,
+    C_WALL,
+    C_COULOMB,
+    C_STATIC,
+    C_P_FRICTION,
+    C_STRIBECK,
+    C_SMOOTHING,
+    C_VISCOUS,
+    C_STOP_K,
+    C_STOP_LAMBDA,
+    C_STROKE,
+    C_LOW,
+    C_HIGH,
+    C_D,
+    C_C,
+    C_L,
+    C_ANGLE_MIN,
+    C_ANGLE_MAX,
+    C_PHI0,
+    C_SIGN,
+    C_CHI0,
+    C_DDCC,
+    C_TWO_DC,
+) = range(30)
+N_CYLINDER_FIELDS = 30
+N_PLANT_PARAMETERS = G_CYLINDER + 2 * N_CYLINDER_FIELDS
+"""Length of a packed plant parameter row."""
+
+# Plant integers (int64): augmented-model indices.
+I_NQ, I_NV, I_TOOL_FRAME, I_BARREL_Q, I_BARREL_V, I_ROD_V, I_COLUMN = 0, 1, 2, 3, 5, 7, 9
+
+# Controller and sensor parameters (float64).
+K_KP, K_KI, K_KD, K_OMEGA_D, K_LIMIT = 0, 3, 6, 9, 12
+K_FEEDFORWARD = 15  # 1 with the model feedforward
+K_FF_PAYLOAD = 16  # payload of the controller's model [kg]
+K_FF_DAMPING = 17  # its joint damping (3)
+K_LOWER, K_UPPER = 20, 23  # joint limits (3 each) [rad]
+K_FF_PS, K_FF_PT, K_FF_PATM, K_FF_PV = 26, 27, 28, 29  # the controller's circuit pressures [Pa]
+K_FF_AXIS = 30  # three blocks of N_FF_FIELDS
+F_K, F_LAP, F_ROUND, F_FULL, F_AA, F_AB, F_AR = range(7)
+N_FF_FIELDS = 7
+K_RESOLUTION = K_FF_AXIS + 3 * N_FF_FIELDS  # sensor resolution (3) [rad]
+K_NOISE = K_RESOLUTION + 3  # sensor noise std (3) [rad]
+K_RATE = K_NOISE + 3  # sensor rate (3) [Hz], inf: no hold
+N_CONTROL_PARAMETERS = K_RATE + 3
+"""Length of a packed controller/sensor parameter row."""
+
+OUTPUT_NAMES = (
+    "net_flow_pitch_a",
+    "net_flow_pitch_b",
+    "pitch_hydraulic_force",
+    "pitch_friction",
+    "pitch_stop_force",
+    "pitch_flow_a",
+    "pitch_flow_b",
+    "net_flow_swing_a",
+    "net_flow_swing_b",
+    "swing_hydraulic_force",
+    "swing_friction",
+    "swing_stop_force",
+    "swing_flow_a",
+    "swing_flow_b",
+    "net_flow_motor_a",
+    "net_flow_motor_b",
+    "roll_hydraulic_torque",
+    "roll_friction",
+    "roll_flow_a",
+    "roll_flow_b",
+    "net_flow_supply",
+    "supply_flow",
+    "relief_flow",
+    "valve_supply_flow",
+    "tank_flow",
+    "stop_spring_energy",
+    "pitch_force",
+    "swing_force",
+    "roll_torque",
+    "acceleration_0",
+    "acceleration_1",
+    "acceleration_2",
+)
+"""The algebraic outputs of the compiled rhs, in order: the keys of ``Plant.rhs``'s record."""
+O_MOTOR = 14
+O_NET_SUPPLY, O_SUPPLY_FLOW, O_RELIEF_FLOW, O_VALVE_SUPPLY, O_TANK, O_STOP_ENERGY, O_FORCE, O_ACCEL = (
+    20,
+    21,
+    22,
+    23,
+    24,
+    25,
+    26,
+    29,
+)
+N_OUTPUTS = len(OUTPUT_NAMES)
+
+# Recorded algebraic channels per sample.
+A_Q, A_QD, A_FORCE, A_FLOW, A_ENERGY, A_GEOMETRIC = 0, 3, 6, 9, 17, 21
+N_AUX = 22
+FLOW_NAMES = ("pump", "relief", "pitch_a", "pitch_b", "swing_a", "swing_b", "motor_a", "motor_b")
+ENERGY_NAMES = ("kinetic", "potential", "end_stop_springs", "accumulator")
+
+# Run settings (int64 and float64) and status.
+R_N_BASE, R_PER_CONTROL, R_PER_SAMPLE, R_INTEGRATOR, R_N_SUB, R_OPEN_LOOP = range(6)
+N_RUN_INTS = 6
+RF_BASE, RF_TOLERANCE, RF_H0, RF_H_MAX = range(4)
+N_RUN_FLOATS = 4
+ST_CODE, ST_STEPS, ST_REJECTED, ST_RHS, ST_RECORDS, ST_NOISE, ST_CAVITATION = 0, 1, 2, 3, 4, 5, 6
+N_STATUS = ST_CAVITATION + 7
+FS_TIME, FS_STEP, FS_P_MIN, FS_INFO = 0, 1, 2, 9
+N_FSTATUS = FS_INFO + 3
+
+OK = 0
+ERR_NON_FINITE = 1
+ERR_PRESSURE = 2
+ERR_STROKE_PITCH = 3
+ERR_STROKE_SWING = 4
+ERR_STEP_UNDERFLOW = 5
+ERR_COMMAND = 6
+ERR_NOISE_EXHAUSTED = 7
+ERR_EQ_INFEASIBLE = 10  # + axis
+ERR_EQ_FAILED = 13
+ERROR_MESSAGES = {
+    ERR_NON_FINITE: "the state became non-finite",
+    ERR_PRESSURE: "a pressure exceeded 1 GPa",
+    ERR_STROKE_PITCH: "pitch stroke left its range past its end stop",
+    ERR_STROKE_SWING: "swing stroke left its range past its end stop",
+    ERR_STEP_UNDERFLOW: "the adaptive step fell below 1e-12 s (the model is too stiff here)",
+    ERR_COMMAND: "the controller returned an invalid command",
+    ERR_NOISE_EXHAUSTED: "the pre-drawn sensor noise ran out",
+    ERR_EQ_INFEASIBLE + 0: "the supply cannot hold the static load on pitch",
+    ERR_EQ_INFEASIBLE + 1: "the supply cannot hold the static load on swing",
+    ERR_EQ_INFEASIBLE + 2: "the supply cannot hold the static load on roll",
+    ERR_EQ_FAILED: "no static equilibrium found at s0",
+}
+"""Error code → message (the Python engine's wording; :func:`run_compiled` adds the numbers)."""
+
+STATE_NAMES = (
+    "x1",
+    "x2",
+    "theta_m",
+    "x1_dot",
+    "x2_dot",
+    "theta_m_dot",
+    *PRESSURE_NAMES,
+    "u_pitch",
+    "u_swing",
+    "u_roll",
+)
+"""Names of the first 16 state entries, as in the Python engine's errors."""
+CAVITATION_BAND = 3.0
+"""As :data:`wristdyn.simulation.CAVITATION_BAND`: cavitating while p < p_v + this × cavitation_width."""
+
+DOPRI_C = np.array([0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0, 1.0])
+DOPRI_A = np.array(
+    [
+        [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        [1 / 5, 0.0, 0.0, 0.0, 0.0, 0.0],
+        [3 / 40, 9 / 40, 0.0, 0.0, 0.0, 0.0],
+        [44 / 45, -56 / 15, 32 / 9, 0.0, 0.0, 0.0],
+        [19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729, 0.0, 0.0],
+        [9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656, 0.0],
+        [35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84],
+    ]
+)
+DOPRI_E = np.array([71 / 57600, 0.0, -71 / 16695, 71 / 1920, -17253 / 339200, 22 / 525, -1 / 40])
+"""Dormand–Prince 5(4) tableau, the same numbers as :mod:`wristdyn.simulation`'s."""
+
+_jit = njit(cache=True)
+"""Inner functions that allocate: compiled for the types of their first (compiled) caller, cached on disk."""
+_NO_RUNTIME: dict[str, Any] = {"_nrt": False}
+_flat = njit(cache=True, **_NO_RUNTIME)
+"""Inner functions that allocate nothing: without numba's reference counting. A call that passes
+arrays otherwise increfs and decrefs every array it uses, at both ends (tens of arrays here,
+more than the arithmetic of a small function); the caller keeps them alive."""
+
+
+# --- scalar models (Plant.rhs's helpers) ------------------------------------------------------
+@_flat
+def _copy(dst: np.ndarray, src: np.ndarray) -> None:
+    """dst[:] = src without numba's runtime (a slice assignment may allocate)."""
+    for m in range(src.shape[0]):
+        dst[m] = src[m]
+
+
+@_flat
+def _smooth_ramp(z: float, width: float) -> float:
+    if z <= 0.0:
+        return 0.0
+    if z < width:
+        return 0.5 * z * z / width
+    return z - 0.5 * width
+
+
+@_flat
+def _linkage(p: np.ndarray, o: int, x: float) -> tuple[float, float, float, float, float, float]:
+    """TriangleLinkage.unchecked of the linkage block at offset o."""
+    d, c = p[o + C_D], p[o + C_C]
+    big_l = p[o + C_L] + x
+    dc = d * c
+    f = (d * d + c * c - big_l * big_l) / (2.0 * dc)
+    s2 = 1.0 - f * f
+    sq = math.sqrt(s2)
+    df = -big_l / dc
+    ratio = -df / sq
+    ratio_d = (1.0 / dc) / sq - f * df * df / (s2 * sq)
+    g = (d * d + big_l * big_l - c * c) / (2.0 * d * big_l)
+    dg = (big_l * big_l - d * d + c * c) / (2.0 * d * big_l * big_l)
+    ddg = (d * d - c * c) / (d * big_l**3)
+    t2 = 1.0 - g * g
+    tq = math.sqrt(t2)
+    return (
+        p[o + C_ANGLE_MIN] + math.acos(f) - p[o + C_PHI0],
+        ratio,
+        ratio_d,
+        math.acos(g),
+        -dg / tq,
+        -ddg / tq - g * dg * dg / (t2 * tq),
+    )
+
+
+@_flat
+def _stroke_of_angle(p: np.ndarray, o: int, angle: float) -> float:
+    """TriangleLinkage.stroke(angle, clip=True)."""
+    a = min(max(angle, p[o + C_ANGLE_MIN]), p[o + C_ANGLE_MAX])
+    phi = p[o + C_PHI0] + a - p[o + C_ANGLE_MIN]
+    out = math.sqrt(p[o + C_DDCC] - p[o + C_TWO_DC] * math.cos(phi)) - p[o + C_L]
+    return min(max(out, 0.0), p[o + C_STROKE])
+
+
+@_flat
+def _rate_factor(p: np.ndarray, pressure: float, wall_series: float, wall: float) -> float:
+    """Plant._rate_factor: β_eff(p) / (p − p_v)."""
+    width = p[G_CAV_WIDTH]
+    u = (pressure - p[G_P_V]) / width
+    # Beyond u = 40, expm1(-u) is exactly -1.0 in double precision: skip the call.
+    floor_over = (1.0 / u) / width if u > 40.0 else (-math.expm1(-u) / u if u > 1e-9 else 1.0 - 0.5 * u) / width
+    if p[G_SIMPLE_FLUID] != 0.0:
+        return wall_series * floor_over
+    pp = max(pressure, 1.0)
+    r = p[G_AIR] * (p[G_P_ATM] / pp) ** (1.0 / p[G_AIR_N])
+    bulk = p[G_BULK] * (1.0 + r) / (1.0 + r * p[G_BULK] / (p[G_AIR_N] * pp))
+    beta = 1.0 / (1.0 / bulk + 1.0 / wall)
+    return beta * floor_over
+
+
+@_flat
+def _land_flows(
+    p: np.ndarray, vo: int, u: float, ps: float, pt: float, pa: float, pb: float
+) -> tuple[float, float, float, float]:
+    """(P→A, A→T, P→B, B→T) of the valve block at vo (plant._land_flows)."""
+    u = 1.0 if u > 1.0 else (-1.0 if u < -1.0 else u)
+    lap, rounding, full = p[vo + V_LAP], p[vo + V_ROUND], p[vo + V_FULL]
+    pos = _smooth_ramp(u - lap, rounding) / full
+    neg = _smooth_ramp(-u - lap, rounding) / full
+    k, g, t2 = p[vo + V_K], p[vo + V_G], p[vo + V_T2]
+    d_pa, d_at, d_pb, d_bt = ps - pa, pa - pt, ps - pb, pb - pt
+    return (
+        k * pos * d_pa / math.sqrt(math.sqrt(d_pa * d_pa + t2)) + g * d_pa,
+        k * neg * d_at / math.sqrt(math.sqrt(d_at * d_at + t2)) + g * d_at,
+        k * neg * d_pb / math.sqrt(math.sqrt(d_pb * d_pb + t2)) + g * d_pb,
+        k * pos * d_bt / math.sqrt(math.sqrt(d_bt * d_bt + t2)) + g * d_bt,
+    )
+
+
+@_flat
+def _friction(p: np.ndarray, co: int, v: float, pa: float, pb: float) -> float:
+    """Cylinder.friction."""
+    loading = p[co + C_P_FRICTION] * (pa * p[co + C_AREA_A] + pb * p[co + C_AREA_B])
+    fc = p[co + C_COULOMB] + loading
+    fs = p[co + C_STATIC] + loading
+    stribeck = fc + (fs - fc) * math.exp(-((v / p[co + C_STRIBECK]) ** 2))
+    return stribeck * math.tanh(v / p[co + C_SMOOTHING]) + p[co + C_VISCOUS] * v
+
+
+@_flat
+def _stop_force(p: np.ndarray, co: int, x: float, v: float) -> tuple[float, float, float]:
+    """Cylinder.stop_force: (force, spring energy, dissipated power)."""
+    k, lam, stroke = p[co + C_STOP_K], p[co + C_STOP_LAMBDA], p[co + C_STROKE]
+    if x < 0.0:
+        delta, delta_dot, sign = -x, -v, 1.0
+    elif x > stroke:
+        delta, delta_dot, sign = x - stroke, v, -1.0
+    else:
+        return 0.0, 0.0, 0.0
+    spring = k * delta
+    total = max(spring * (1.0 + lam * delta_dot), 0.0)
+    return sign * total, 0.5 * k * delta * delta, (total - spring) * delta_dot
+
+
+@_flat
+def _compliance(p: np.ndarray, pressure: float) -> float:
+    """Accumulator.compliance (0 without an accumulator)."""
+    if p[G_HAS_ACC] == 0.0 or pressure <= p[G_ACC_P0]:
+        return 0.0
+    n = p[G_ACC_N]
+    return p[G_ACC_V0] * (p[G_ACC_P0] / pressure) ** (1.0 / n) / (n * pressure)
+
+
+@_flat
+def _oil_volume(p: np.ndarray, pressure: float) -> float:
+    """Accumulator.oil_volume."""
+    if pressure <= p[G_ACC_P0]:
+        return 0.0
+    return p[G_ACC_V0] * (1.0 - (p[G_ACC_P0] / pressure) ** (1.0 / p[G_ACC_N]))
+
+
+@_flat
+def _gas_energy(p: np.ndarray, pressure: float) -> float:
+    """Accumulator.stored_energy(p, p_atm) (0 without an accumulator)."""
+    if p[G_HAS_ACC] == 0.0 or pressure <= p[G_ACC_P0]:
+        return 0.0
+    n, v0, p0 = p[G_ACC_N], p[G_ACC_V0], p[G_ACC_P0]
+    v = _oil_volume(p, pressure)
+    isothermal = abs(n - 1.0) < 1e-12
+    work = p0 * v0 * math.log(v0 / (v0 - v)) if isothermal else (pressure * (v0 - v) - p0 * v0) / (n - 1.0)
+    return work - p[G_P_ATM] * v
+
+
+# --- mechanics ------------------------------------------------------------------------------
+class _Work(NamedTuple):
+    """Per-run work buffers of the rigid-body terms (allocated once per run inside the compiled code)."""
+
+    y: np.ndarray
+    big_s: np.ndarray
+    second: np.ndarray
+    a_bias: np.ndarray
+    sd: np.ndarray
+    m_s: np.ndarray
+    b_s: np.ndarray
+    j_s: np.ndarray
+    m_p: np.ndarray
+    b_p: np.ndarray
+
+
+@_jit
+def _make_work(ip: np.ndarray) -> _Work:
+    nq, nv = ip[I_NQ], ip[I_NV]
+    big_s = np.zeros((nv, 3))
+    big_s[2, 2] = 1.0
+    for k in range(2):
+        big_s[ip[I_ROD_V + k], k] = 1.0
+    return _Work(
+        np.zeros(nq),
+        big_s,
+        np.zeros(nv),
+        np.zeros(nv),
+        np.zeros(3),
+        np.zeros((3, 3)),
+        np.zeros(3),
+        np.zeros((6, 3)),
+        np.zeros((3, 3)),
+        np.zeros(3),
+    )
+
+
+@_jit
+def _make_data(cm: fast.CompiledModel) -> fast.CompiledData:
+    """fast.create_data, in compiled code (one set per run: the kernels write into it)."""
+    nj = cm.njoints
+    joint_placement = np.zeros((nj, fast.PLACEMENT_COLUMNS))
+    world_placement = np.zeros((nj, fast.PLACEMENT_COLUMNS))
+    for r in range(nj):
+        for e in (0, 4, 8):
+            joint_placement[r, e] = 1.0
+            world_placement[r, e] = 1.0
+    return fast.CompiledData(
+        joint_placement,
+        world_placement,
+        np.zeros((nj, 6)),
+        np.zeros((nj, 6)),
+        np.zeros((nj, 6)),
+        np.zeros((nj, 6)),
+        np.zeros((nj, fast.INERTIA_COLUMNS)),
+        np.zeros((cm.nv, cm.nv)),
+        np.zeros(cm.nv),
+        np.zeros((6, cm.nv)),
+        np.eye(4),
+        np.zeros(cm.nv),
+        np.zeros(cm.nv),
+    )
+
+
+@_flat
+def _coordinates(
+    p: np.ndarray, ip: np.ndarray, s0: float, s1: float, s2: float, y: np.ndarray, big_s: np.ndarray, second: np.ndarray
+) -> None:
+    """CylinderBodiesModel.coordinates_unchecked at s = (s0, s1, s2) into y, big_s, second."""
+    for k in range(2):
+        co = G_CYLINDER + k * N_CYLINDER_FIELDS
+        x = s0 if k == 0 else s1
+        angle, ratio, ratio_d, chi, dchi, ddchi = _linkage(p, co, x)
+        y[k] = angle
+        big_s[k, k] = ratio
+        second[k] = ratio_d
+        sign = p[co + C_SIGN]
+        iq, iv = ip[I_BARREL_Q + k], ip[I_BARREL_V + k]
+        y[iq] = sign * (chi - p[co + C_CHI0])
+        y[iq + 1] = x
+        big_s[iv, k] = sign * dchi
+        second[iv] = sign * ddchi
+    y[2] = math.cos(s2)
+    y[3] = math.sin(s2)
+
+
+@_flat
+def _actuator_terms(
+    dyn: Callable[..., None],
+    dynp: Callable[..., None],
+    p: np.ndarray,
+    ip: np.ndarray,
+    s0: float,
+    s1: float,
+    s2: float,
+    payload: float,
+    wk: _Work,
+) -> None:
+    """M_s and b_s (payload included) at (s, wk.sd) into wk.m_s, wk.b_s; wk.y, wk.big_s at s (not the hot path)."""
+    y, big_s, second, a_bias, sd, m_s, b_s = wk.y, wk.big_s, wk.second, wk.a_bias, wk.sd, wk.m_s, wk.b_s
+    _coordinates(p, ip, s0, s1, s2, y, big_s, second)
+    for i in range(ip[I_NV]):
+        c = sd[ip[I_COLUMN + i]]
+        a_bias[i] = second[i] * c * c
+    dyn(y, big_s, a_bias, sd, m_s, b_s)
+    if payload != 0.0:
+        m_p, b_p = wk.m_p, wk.b_p
+        dynp(y, big_s, a_bias, sd, m_p, b_p)
+        for r in range(3):
+            b_s[r] += payload * b_p[r]
+            for c2 in range(3):
+                m_s[r, c2] += payload * m_p[r, c2]
+
+
+@_flat
+def _external(
+    jac: Callable[..., None], p: np.ndarray, wk: _Work, qd0: float, qd1: float, qd2: float
+) -> tuple[float, float, float]:
+    """Plant.mechanics's F_ext: −Dᵀ·B·q̇ plus (J·S)ᵀ·f_tool, at the configuration in wk."""
+    big_s = wk.big_s
+    f0 = big_s[0, 0] * (-p[G_DAMPING] * qd0)
+    f1 = big_s[1, 1] * (-p[G_DAMPING + 1] * qd1)
+    f2 = big_s[2, 2] * (-p[G_DAMPING + 2] * qd2)
+    size = int(p[G_F_TOOL_SIZE])
+    if size > 0:
+        j_s = wk.j_s
+        jac(wk.y, big_s, j_s)
+        t0 = t1 = t2 = 0.0
+        for r in range(size):
+            w = p[G_F_TOOL + r]
+            t0 += j_s[r, 0] * w
+            t1 += j_s[r, 1] * w
+            t2 += j_s[r, 2] * w
+        f0 += t0
+        f1 += t1
+        f2 += t2
+    return f0, f1, f2
+
+
+@_flat
+def _required_forces(
+    dyn: Callable[..., None],
+    dynp: Callable[..., None],
+    jac: Callable[..., None],
+    p: np.ndarray,
+    ip: np.ndarray,
+    s: np.ndarray,
+    wk: _Work,
+    out: np.ndarray,
+) -> None:
+    """simulation._required_forces: b_s − F_ext at rest at s, into out (3,)."""
+    for r in range(3):
+        wk.sd[r] = 0.0
+    _actuator_terms(dyn, dynp, p, ip, s[0], s[1], s[2], p[G_PAYLOAD], wk)
+    f0, f1, f2 = _external(jac, p, wk, 0.0, 0.0, 0.0)
+    out[0] = wk.b_s[0] - f0
+    out[1] = wk.b_s[1] - f1
+    out[2] = wk.b_s[2] - f2
+
+
+@_flat
+def _solve3(m: np.ndarray, b0: float, b1: float, b2: float) -> tuple[float, float, float]:
+    """plant._solve3: Cholesky of a symmetric positive-definite 3×3."""
+    a00, a01, a02, a11, a12, a22 = m[0, 0], m[0, 1], m[0, 2], m[1, 1], m[1, 2], m[2, 2]
+    l00 = math.sqrt(a00)
+    l10 = a01 / l00
+    l20 = a02 / l00
+    l11 = math.sqrt(a11 - l10 * l10)
+    l21 = (a12 - l20 * l10) / l11
+    l22 = math.sqrt(a22 - l20 * l20 - l21 * l21)
+    y0 = b0 / l00
+    y1 = (b1 - l10 * y0) / l11
+    y2 = (b2 - l20 * y0 - l21 * y1) / l22
+    x2 = y2 / l22
+    x1 = (y1 - l21 * x2) / l11
+    x0 = (y0 - l10 * x1 - l20 * x2) / l00
+    return x0, x1, x2
+
+
+# --- the right-hand side ----------------------------------------------------------------------
+@_flat
+def _spool_rates(p: np.ndarray, x: np.ndarray, cmd: np.ndarray, dx: np.ndarray) -> None:
+    """The spool entries of Plant.rhs: the only entries of dx/dt that depend on the command."""
+    for i in range(3):
+        vo = G_VALVE + i * N_VALVE_FIELDS
+        u, ud = x[IX_U + i], x[IX_UD + i]
+        if p[vo + V_KIND] == 0.0:
+            limit = p[vo + V_LIMIT]
+            uc = max(-limit, min(limit, cmd[i]))
+            omega = p[vo + V_OMEGA]
+            dx[IX_U + i] = ud
+            dx[IX_UD + i] = omega * omega * (uc - u) - 2.0 * p[vo + V_ZETA] * omega * ud
+        else:
+            c = cmd[i]
+            threshold = p[vo + V_THRESHOLD]
+            target = 1.0 if c > threshold else (-1.0 if c < -threshold else 0.0)
+            rate = p[vo + V_FOLLOW] * (target - u)
+            switching = p[vo + V_SWRATE]
+            dx[IX_U + i] = max(-switching, min(switching, rate))
+            dx[IX_UD + i] = 0.0
+
+
+@_flat
+def _rhs(
+    dyn: Callable[..., None],
+    dynp: Callable[..., None],
+    jac: Callable[..., None],
+    p: np.ndarray,
+    ip: np.ndarray,
+    t: float,
+    x: np.ndarray,
+    cmd: np.ndarray,
+    dx: np.ndarray,
+    out: np.ndarray,
+    record: bool,
+    wk: _Work,
+) -> None:
+    """Plant.rhs into dx (N_STATE,); with record, the algebraic outputs into out (OUTPUT_NAMES).
+
+    One flat function (scalar locals, only small scalar helpers): nested calls that
+    pass arrays cost more than the arithmetic here. The command enters only through
+    :func:`_spool_rates`, so the integrator may refresh just those entries when only
+    the command changed.
+    """
+    p_v = p[G_P_V]
+    ps = p_v + math.exp(min(x[IX_PS], MAX_LOG_PRESSURE))
+    p_atm, p_t = p[G_P_ATM], p[G_P_TANK]
+    _spool_rates(p, x, cmd, dx)
+    f_0 = f_1 = f_2 = 0.0
+    q_supply = 0.0
+    to_tank = 0.0
+    throttle = leak = friction_loss = stop_loss = compression = 0.0
+    ext_leak_vol = compression_vol = 0.0
+    stop_energy = 0.0
+    for i in range(3):
+        vo = G_VALVE + i * N_VALVE_FIELDS
+        u = x[IX_U + i]
+        pa = p_v + math.exp(min(x[IX_P + 2 * i], MAX_LOG_PRESSURE))
+        pb = p_v + math.exp(min(x[IX_P + 2 * i + 1], MAX_LOG_PRESSURE))
+        f_pa, f_at, f_pb, f_bt = _land_flows(p, vo, u, ps, p_t, pa, pb)
+        q_supply += f_pa + f_pb
+        to_tank += f_at + f_bt
+        throttle += (ps - pa) * f_pa + (pa - p_t) * f_at + (ps - pb) * f_pb + (pb - p_t) * f_bt
+        if i < 2:
+            co = G_CYLINDER + i * N_CYLINDER_FIELDS
+            area_a, area_b = p[co + C_AREA_A], p[co + C_AREA_B]
+            xi, vi = x[i], x[3 + i]
+            va = p[co + C_V0A] + area_a * xi
+            vb = p[co + C_V0B] + area_b * (p[co + C_STROKE] - xi)
+            q_int = p[co + C_K_INT] * (pa - pb)
+            q_ext = p[co + C_K_EXT] * (pb - p_atm)
+            net_a = f_pa - f_at - q_int - area_a * vi
+            net_b = f_pb - f_bt + q_int - q_ext + area_b * vi
+            beta_w, wall = p[co + C_BETA], p[co + C_WALL]
+            dx[IX_P + 2 * i] = _rate_factor(p, pa, beta_w, wall) / va * net_a
+            dx[IX_P + 2 * i + 1] = _rate_factor(p, pb, beta_w, wall) / vb * net_b
+            f_hyd = pa * area_a - pb * area_b - p_atm * p[co + C_ROD_AREA]
+            f_fric = _friction(p, co, vi, pa, pb)
+            f_stop, e_stop, p_stop = _stop_force(p, co, xi, vi)
+            force = f_hyd - f_fric + f_stop
+            if i == 0:
+                f_0 = force
+            else:
+                f_1 = force
+            leak += (pa - pb) * q_int + (pb - p_atm) * q_ext
+            friction_loss += f_fric * vi
+            stop_loss += p_stop
+            stop_energy += e_stop
+            ext_leak_vol += q_ext
+            compression += (pa - p_atm) * net_a + (pb - p_atm) * net_b
+            compression_vol += net_a + net_b
+            if record:
+                o = 7 * i
+                out[o] = net_a
+                out[o + 1] = net_b
+                out[o + 2] = f_hyd
+                out[o + 3] = f_fric
+                out[o + 4] = f_stop
+                out[o + 5] = f_pa - f_at
+                out[o + 6] = f_pb - f_bt
+        else:
+            omega = x[5]
+            disp = p[G_M_DISP]
+            q_disp = disp * omega
+            q_int = p[G_M_KINT] * (pa - pb)
+            q_ea = p[G_M_KEXT] * (pa - p_atm)
+            q_eb = p[G_M_KEXT] * (pb - p_atm)
+            net_a = f_pa - f_at - q_int - q_ea - q_disp
+            net_b = f_pb - f_bt + q_int - q_eb + q_disp
+            beta_m, wall = p[G_M_BETA], p[G_M_WALL]
+            dx[IX_P + 4] = _rate_factor(p, pa, beta_m, wall) / p[G_M_VA] * net_a
+            dx[IX_P + 5] = _rate_factor(p, pb, beta_m, wall) / p[G_M_VB] * net_b
+            t_hyd = disp * (pa - pb)
+            t_fric = p[G_M_COULOMB] * math.tanh(omega / p[G_M_SMOOTH]) + p[G_M_VISC] * omega
+            f_2 = t_hyd - t_fric
+            leak += (pa - pb) * q_int + (pa - p_atm) * q_ea + (pb - p_atm) * q_eb
+            friction_loss += t_fric * omega
+            ext_leak_vol += q_ea + q_eb
+            compression += (pa - p_atm) * net_a + (pb - p_atm) * net_b
+            compression_vol += net_a + net_b
+            if record:
+                out[O_MOTOR] = net_a
+                out[O_MOTOR + 1] = net_b
+                out[O_MOTOR + 2] = t_hyd
+                out[O_MOTOR + 3] = t_fric
+                out[O_MOTOR + 4] = f_pa - f_at
+                out[O_MOTOR + 5] = f_pb - f_bt
+    band = p[G_COMP_BAND]
+    z = (p[G_COMP_P] - ps) / band
+    w = p[G_COMP_ROUND]
+    q_pump = p[G_MAX_FLOW] * (_smooth_ramp(z, w) - _smooth_ramp(z - 1.0, w))
+    q_relief = p[G_RELIEF_K] * _smooth_ramp(ps - p[G_RELIEF_P], p[G_P_ROUND])
+    factor = _rate_factor(p, ps, p[G_LINE_BETA], p[G_LINE_WALL])
+    acc = _compliance(p, ps)
+    net_s = q_pump - q_relief - q_supply
+    dzs = net_s / (p[G_LINE_V] / factor + (ps - p_v) * acc)
+    dx[IX_PS] = dzs
+    line_flow = p[G_LINE_V] * dzs / factor
+    compression += (ps - p_atm) * line_flow
+    compression_vol += line_flow
+    # Mechanics (Plant.mechanics), in place.
+    y, big_s, second, a_bias, sd, m_s, b_s = wk.y, wk.big_s, wk.second, wk.a_bias, wk.sd, wk.m_s, wk.b_s
+    sd0, sd1, sd2 = x[3], x[4], x[5]
+    _coordinates(p, ip, x[0], x[1], x[2], y, big_s, second)
+    sd[0], sd[1], sd[2] = sd0, sd1, sd2
+    for i in range(ip[I_NV]):
+        c = sd[ip[I_COLUMN + i]]
+        a_bias[i] = second[i] * c * c
+    dyn(y, big_s, a_bias, sd, m_s, b_s)
+    payload = p[G_PAYLOAD]
+    if payload != 0.0:
+        m_p, b_p = wk.m_p, wk.b_p
+        dynp(y, big_s, a_bias, sd, m_p, b_p)
+        for r in range(3):
+            b_s[r] += payload * b_p[r]
+            for c2 in range(3):
+                m_s[r, c2] += payload * m_p[r, c2]
+    qd0, qd1, qd2 = big_s[0, 0] * sd0, big_s[1, 1] * sd1, sd2
+    e0, e1, e2 = _external(jac, p, wk, qd0, qd1, qd2)
+    sdd0, sdd1, sdd2 = _solve3(m_s, f_0 + e0 - b_s[0], f_1 + e1 - b_s[1], f_2 + e2 - b_s[2])
+    dx[0], dx[1], dx[2] = sd0, sd1, sd2
+    dx[3], dx[4], dx[5] = sdd0, sdd1, sdd2
+    damping_power = p[G_DAMPING] * (qd0 * qd0) + p[G_DAMPING + 1] * (qd1 * qd1) + p[G_DAMPING + 2] * (qd2 * qd2)
+    ext_power = sd0 * e0 + sd1 * e1 + sd2 * e2 + damping_power
+    q0 = N_CORE
+    dx[q0 + 0] = (ps - p_atm) * q_pump
+    dx[q0 + 1] = (ps - p_t) * q_relief
+    dx[q0 + 2] = throttle
+    dx[q0 + 3] = (p_t - p_atm) * (to_tank + q_relief)
+    dx[q0 + 4] = leak
+    dx[q0 + 5] = friction_loss + damping_power
+    dx[q0 + 6] = stop_loss
+    dx[q0 + 7] = compression
+    dx[q0 + 8] = ext_power
+    dx[q0 + 9] = q_pump
+    dx[q0 + 10] = q_relief
+    dx[q0 + 11] = to_tank
+    dx[q0 + 12] = ext_leak_vol
+    dx[q0 + 13] = compression_vol
+    if record:
+        out[O_NET_SUPPLY] = net_s
+        out[O_SUPPLY_FLOW] = q_pump
+        out[O_RELIEF_FLOW] = q_relief
+        out[O_VALVE_SUPPLY] = q_supply
+        out[O_TANK] = to_tank
+        out[O_STOP_ENERGY] = stop_energy
+        out[O_FORCE] = f_0
+        out[O_FORCE + 1] = f_1
+        out[O_FORCE + 2] = f_2
+        out[O_ACCEL] = sdd0
+        out[O_ACCEL + 1] = sdd1
+        out[O_ACCEL + 2] = sdd2
+
+
+@_flat
+def _check_state(p: np.ndarray, x: np.ndarray) -> int:
+    """Plant.check_stroke_state as an error code (OK if fine)."""
+    for n in range(x.shape[0]):
+        if not math.isfinite(x[n]):
+            return ERR_NON_FINITE
+    for n in range(IX_PS, IX_PS + 7):
+        if x[n] > MAX_LOG_PRESSURE:
+            return ERR_PRESSURE
+    for i in range(2):
+        co = G_CYLINDER + i * N_CYLINDER_FIELDS
+        if not p[co + C_LOW] <= x[i] <= p[co + C_HIGH]:
+            return ERR_STROKE_PITCH + i
+    return OK
+
+
+@_flat
+def _joint_state(p: np.ndarray, x: np.ndarray, q: np.ndarray, qd: np.ndarray) -> None:
+    """simulate()'s joint_state: joint angles and rates of a state."""
+    for i in range(2):
+        angle, ratio, _, _, _, _ = _linkage(p, G_CYLINDER + i * N_CYLINDER_FIELDS, x[i])
+        q[i] = angle
+        qd[i] = ratio * x[3 + i]
+    q[2] = x[2]
+    qd[2] = x[5]
+
+
+# --- integrators --------------------------------------------------------------------------------
+@_flat
+def _dopri_interval(
+    dyn: Callable[..., None],
+    dynp: Callable[..., None],
+    jac: Callable[..., None],
+    p: np.ndarray,
+    ip: np.ndarray,
+    x: np.ndarray,
+    t0: float,
+    t1: float,
+    h: float,
+    cmd: np.ndarray,
+    rtol: float,
+    atol: np.ndarray,
+    h_max: float,
+    kbuf: np.ndarray,
+    xi: np.ndarray,
+    x_new: np.ndarray,
+    out: np.ndarray,
+    stats: np.ndarray,
+    err_state: np.ndarray,
+    wk: _Work,
+    fresh: bool,
+) -> tuple[int, float, float]:
+    """simulation._dopri_interval: x advanced in place; (code, time, next step).
+
+    With ``fresh``, k0 = f(x, cmd) is evaluated as in Python. Without, kbuf[0] must
+    hold f(x, previous command) (the FSAL stage of the previous interval, or a record's
+    evaluation) and only its command-dependent spool entries are recomputed: the same
+    numbers as a full evaluation, one rhs call fewer. Stage 6 writes the algebraic
+    outputs, so after a finished interval ``out`` and ``wk`` describe the final x.
+    """
+    n = x.shape[0]
+    t = t0
+    if fresh:
+        _rhs(dyn, dynp, jac, p, ip, t, x, cmd, kbuf[0], out, True, wk)
+        stats[ST_RHS] += 1
+    else:
+        _spool_rates(p, x, cmd, kbuf[0])
+    end = t1 - 1e-15 * max(1.0, abs(t1))
+    while t < end:
+        h = min(h, h_max, t1 - t)
+        last = t + h >= end
+        for i in range(1, 7):
+            for m in range(n):
+                xi[m] = x[m]
+            for j in range(i):
+                a = DOPRI_A[i, j]
+                if a != 0.0:
+                    ha = h * a
+                    kj = kbuf[j]
+                    for m in range(n):
+                        xi[m] += ha * kj[m]
+            if i == 6:
+                for m in range(n):
+                    x_new[m] = xi[m]
+            _rhs(dyn, dynp, jac, p, ip, t + DOPRI_C[i] * h, xi, cmd, kbuf[i], out, i == 6, wk)
+        stats[ST_RHS] += 6
+        total = 0.0
+        finite = True
+        for m in range(n):
+            e = h * (
+                DOPRI_E[0] * kbuf[0, m]
+                + DOPRI_E[2] * kbuf[2, m]
+                + DOPRI_E[3] * kbuf[3, m]
+                + DOPRI_E[4] * kbuf[4, m]
+                + DOPRI_E[5] * kbuf[5, m]
+                + DOPRI_E[6] * kbuf[6, m]
+            )
+            ratio = e / (atol[m] + rtol * max(abs(x[m]), abs(x_new[m])))
+            if not math.isfinite(ratio):
+                finite = False
+            total += ratio * ratio
+        err = math.sqrt(total / n) if finite else math.inf
+        if err <= 1.0:
+            t = t1 if last else t + h
+            for m in range(n):
+                x[m] = x_new[m]
+                kbuf[0, m] = kbuf[6, m]
+            stats[ST_STEPS] += 1
+            code = _check_state(p, x)
+            if code != OK:
+                _copy(err_state, x)
+                return code, t, h
+            factor = 5.0 if err == 0.0 else min(5.0, max(0.2, 0.9 * err**-0.2))
+        else:
+            stats[ST_REJECTED] += 1
+            factor = max(0.1, 0.9 * err**-0.2) if math.isfinite(err) else 0.1
+        h *= factor
+        if h < 1e-12:
+            code = _check_state(p, x_new)
+            if code != OK:
+                _copy(err_state, x_new)
+                return code, t + h, h
+            _copy(err_state, x)
+            return ERR_STEP_UNDERFLOW, t, h
+    return OK, t, h
+
+
+@_flat
+def _rk4_interval(
+    dyn: Callable[..., None],
+    dynp: Callable[..., None],
+    jac: Callable[..., None],
+    p: np.ndarray,
+    ip: np.ndarray,
+    x: np.ndarray,
+    tk: float,
+    h: float,
+    n_sub: int,
+    cmd: np.ndarray,
+    kbuf: np.ndarray,
+    xi: np.ndarray,
+    out: np.ndarray,
+    stats: np.ndarray,
+    err_state: np.ndarray,
+    wk: _Work,
+) -> tuple[int, float]:
+    """simulate()'s fixed-step RK4 over one base interval: x advanced in place; (code, time)."""
+    n = x.shape[0]
+    for sub in range(n_sub):
+        t0 = tk + sub * h
+        _rhs(dyn, dynp, jac, p, ip, t0, x, cmd, kbuf[0], out, False, wk)
+        for m in range(n):
+            xi[m] = x[m] + 0.5 * h * kbuf[0, m]
+        _rhs(dyn, dynp, jac, p, ip, t0 + 0.5 * h, xi, cmd, kbuf[1], out, False, wk)
+        for m in range(n):
+            xi[m] = x[m] + 0.5 * h * kbuf[1, m]
+        _rhs(dyn, dynp, jac, p, ip, t0 + 0.5 * h, xi, cmd, kbuf[2], out, False, wk)
+        for m in range(n):
+            xi[m] = x[m] + h * kbuf[2, m]
+        _rhs(dyn, dynp, jac, p, ip, t0 + h, xi, cmd, kbuf[3], out, False, wk)
+        sixth = h / 6.0
+        for m in range(n):
+            x[m] = x[m] + sixth * (kbuf[0, m] + 2.0 * kbuf[1, m] + 2.0 * kbuf[2, m] + kbuf[3, m])
+        stats[ST_STEPS] += 1
+        stats[ST_RHS] += 4
+        code = _check_state(p, x)
+        if code != OK:
+            _copy(err_state, x)
+            return code, t0 + h
+    return OK, tk + n_sub * h
+
+
+# --- sensors and controller ------------------------------------------------------------------------
+@_flat
+def _measure(
+    kp: np.ndarray, ss: np.ndarray, t: float, q: np.ndarray, noise: np.ndarray, stats: np.ndarray, out: np.ndarray
+) -> int:
+    """AngleSensors.measure; ss = (held (3), next sample index (3), t_last); noise consumed from stats[ST_NOISE]."""
+    ss[6] = t
+    for i in range(3):
+        rate = kp[K_RATE + i]
+        take = False
+        if math.isinf(rate):
+            take = True
+        else:
+            position = t * rate
+            if position >= ss[3 + i] - 1e-6:
+                take = True
+                ss[3 + i] = math.floor(position + 1e-6) + 1.0
+        if take:
+            resolution = kp[K_RESOLUTION + i]
+            value = q[i]
+            y = value if resolution == 0.0 else np.rint(value / resolution) * resolution
+            std = kp[K_NOISE + i]
+            if std > 0.0:
+                cursor = stats[ST_NOISE]
+                if cursor >= noise.shape[0]:
+                    return ERR_NOISE_EXHAUSTED
+                y += std * noise[cursor]
+                stats[ST_NOISE] = cursor + 1
+            ss[i] = y
+    for i in range(3):
+        out[i] = ss[i]
+    return OK
+
+
+@_flat
+def _sensor_reset(ss: np.ndarray) -> None:
+    """AngleSensors.reset (the noise stream restarts with the pre-drawn array)."""
+    for i in range(3):
+        ss[i] = 0.0
+        ss[3 + i] = -math.inf
+    ss[6] = -math.inf
+
+
+@_flat
+def _pid_reset(kp: np.ndarray, cs: np.ndarray, t: float, q: np.ndarray, u0: np.ndarray) -> None:
+    """PIDController.reset(t, q, initial_command=u0); cs = (t_last, q_prev (3), rate (3), integral (3), bias (3))."""
+    cs[0] = t
+    for i in range(3):
+        cs[1 + i] = q[i]
+        cs[4 + i] = 0.0
+        limit = kp[K_LIMIT + i]
+        u = min(max(u0[i], -limit), limit)
+        ki = kp[K_KI + i]
+        cs[7 + i] = u / ki if ki > 0.0 else 0.0
+        cs[10 + i] = 0.0 if ki > 0.0 else u
+
+
+@_flat
+def _command_for_opening(kp: np.ndarray, fo: int, opening: float) -> float:
+    """ServoValve.command_for_opening of the feedforward block at fo."""
+    lap, w = kp[fo + F_LAP], kp[fo + F_ROUND]
+    o = min(1.0, max(0.0, opening))
+    r = o * kp[fo + F_FULL]
+    excess = r + 0.5 * w if r >= 0.5 * w else math.sqrt(2.0 * w * r)
+    return min(1.0, max(0.0, lap + excess)) if o > 0.0 else max(0.0, lap)
+
+
+@_flat
+def _feedforward_command(kp: np.ndarray, axis: int, force: float, velocity: float) -> float:
+    """HydraulicParameters.feedforward_command(axis, force, velocity) with the controller's circuit."""
+    if velocity == 0.0:
+        return 0.0
+    fo = K_FF_AXIS + axis * N_FF_FIELDS
+    p_s, p_t, p_atm, p_v = kp[K_FF_PS], kp[K_FF_PT], kp[K_FF_PATM], kp[K_FF_PV]
+    k = kp[fo + F_K]
+    a_a, a_b, a_r = kp[fo + F_AA], kp[fo + F_AB], kp[fo + F_AR]
+    sign = 1.0 if velocity > 0.0 else -1.0
+    if sign > 0:
+        a_in, a_out = a_a, a_b
+    else:
+        a_in, a_out = a_b, a_a
+    f_in = sign * (force + p_atm * a_r)
+    speed = abs(velocity)
+    q_in, q_out = a_in * speed, a_out * speed
+    margin = p_s * a_in - p_t * a_out - f_in
+    if margin <= 0.0:
+        return sign
+    opening = math.sqrt((q_in * q_in * a_in + q_out * q_out * a_out) / (k * k * margin))
+    p_in = p_s - (q_in / (k * opening)) ** 2
+    if p_in < p_v:
+        p_out = (p_v * a_in - f_in) / a_out
+        if p_out <= p_t:
+            return sign
+        opening = q_out / (k * math.sqrt(p_out - p_t))
+    if opening >= 1.0:
+        return sign
+    return sign * _command_for_opening(kp, fo, opening)
+
+
+@_flat
+def _feedforward(
+    dyn: Callable[..., None],
+    dynp: Callable[..., None],
+    p: np.ndarray,
+    ip: np.ndarray,
+    kp: np.ndarray,
+    ref: np.ndarray,
+    wk: _Work,
+    u_ff: np.ndarray,
+) -> None:
+    """PIDController.feedforward_command of a reference row (q, q̇, q̈) into u_ff."""
+    sd = wk.sd
+    s0 = s1 = s2 = 0.0
+    d0 = d1 = 0.0
+    sdd0 = sdd1 = sdd2 = 0.0
+    for i in range(3):
+        q_ref = ref[i]
+        q = min(max(q_ref, kp[K_LOWER + i]), kp[K_UPPER + i])
+        moving = q == q_ref
+        qd = ref[3 + i] if moving else 0.0
+        qdd = ref[6 + i] if moving else 0.0
+        if i < 2:
+            co = G_CYLINDER + i * N_CYLINDER_FIELDS
+            s = _stroke_of_angle(p, co, q)
+            _, d, dd, _, _, _ = _linkage(p, co, s)
+        else:
+            s, d, dd = q, 1.0, 0.0
+        v = qd / d
+        sd[i] = v
+        a = (qdd - dd * v * v) / d
+        if i == 0:
+            s0, d0, sdd0 = s, d, a
+        elif i == 1:
+            s1, d1, sdd1 = s, d, a
+        else:
+            s2, sdd2 = s, a
+    _actuator_terms(dyn, dynp, p, ip, s0, s1, s2, kp[K_FF_PAYLOAD], wk)
+    m_s, b_s = wk.m_s, wk.b_s
+    for i in range(3):
+        v = sd[i]
+        d = d0 if i == 0 else (d1 if i == 1 else 1.0)
+        force = m_s[i, 0] * sdd0 + m_s[i, 1] * sdd1 + m_s[i, 2] * sdd2 + b_s[i] + d * kp[K_FF_DAMPING + i] * d * v
+        u_ff[i] = _feedforward_command(kp, i, force, v)
+
+
+@_flat
+def _pid_update(
+    dyn: Callable[..., None],
+    dynp: Callable[..., None],
+    p: np.ndarray,
+    ip: np.ndarray,
+    kp: np.ndarray,
+    cs: np.ndarray,
+    t: float,
+    q: np.ndarray,
+    ref: np.ndarray,
+    wk: _Work,
+    u_ff: np.ndarray,
+    out: np.ndarray,
+) -> None:
+    """PIDController.update(t, q, reference row) into out; u_ff receives the feedforward part."""
+    dt = t - cs[0]
+    if kp[K_FEEDFORWARD] != 0.0:
+        _feedforward(dyn, dynp, p, ip, kp, ref, wk, u_ff)
+    else:
+        for i in range(3):
+            u_ff[i] = 0.0
+    for i in range(3):
+        if dt > 0.0:
+            a = math.exp(-kp[K_OMEGA_D + i] * dt)
+            cs[4 + i] = a * cs[4 + i] + (1.0 - a) * (q[i] - cs[1 + i]) / dt
+        error = ref[i] - q[i]
+        u_pd = kp[K_KP + i] * error - kp[K_KD + i] * cs[4 + i] + u_ff[i] + cs[10 + i]
+        candidate = cs[7 + i] + error * dt
+        ki = kp[K_KI + i]
+        limit = kp[K_LIMIT + i]
+        u_candidate = u_pd + ki * candidate
+        winding = abs(u_candidate) > limit and error * u_candidate > 0.0
+        if not winding:
+            cs[7 + i] = candidate
+        out[i] = min(max(u_pd + ki * cs[7 + i], -limit), limit)
+        cs[1 + i] = q[i]
+    cs[0] = t
+
+
+# --- records, equilibrium, the run ---------------------------------------------------------------------
+@_flat
+def _record(
+    dyn: Callable[..., None],
+    dynp: Callable[..., None],
+    jac: Callable[..., None],
+    cm: fast.CompiledModel,
+    p: np.ndarray,
+    ip: np.ndarray,
+    j: int,
+    k: int,
+    tk: float,
+    x: np.ndarray,
+    cmd: np.ndarray,
+    dx: np.ndarray,
+    out: np.ndarray,
+    rec_k: np.ndarray,
+    rec_x: np.ndarray,
+    rec_cmd: np.ndarray,
+    rec_aux: np.ndarray,
+    wk: _Work,
+    data: fast.CompiledData,
+    evaluate: bool,
+) -> None:
+    """simulate()'s record(): the state, the command and the algebraic channels at sample j.
+
+    With ``evaluate``, rhs(x, cmd) is evaluated into dx (outputs into out, M_s and y into
+    wk); without, out and wk must already describe x (the last stage of the interval
+    that ended at x): the outputs do not depend on the command.
+    """
+    if evaluate:
+        _rhs(dyn, dynp, jac, p, ip, tk, x, cmd, dx, out, True, wk)
+    rec_k[j] = k
+    for m in range(x.shape[0]):
+        rec_x[j, m] = x[m]
+    for i in range(3):
+        rec_cmd[j, i] = cmd[i]
+    aux = rec_aux[j]
+    for i in range(2):
+        angle, ratio, _, _, _, _ = _linkage(p, G_CYLINDER + i * N_CYLINDER_FIELDS, x[i])
+        aux[A_Q + i] = angle
+        aux[A_QD + i] = ratio * x[3 + i]
+    aux[A_Q + 2] = x[2]
+    aux[A_QD + 2] = x[5]
+    for i in range(3):
+        aux[A_FORCE + i] = out[O_FORCE + i]
+    aux[A_FLOW] = out[O_SUPPLY_FLOW]
+    aux[A_FLOW + 1] = out[O_RELIEF_FLOW]
+    for i in range(2):
+        aux[A_FLOW + 2 + 2 * i] = out[7 * i + 5]
+        aux[A_FLOW + 3 + 2 * i] = out[7 * i + 6]
+    aux[A_FLOW + 6] = out[O_MOTOR + 4]
+    aux[A_FLOW + 7] = out[O_MOTOR + 5]
+    # Stored energies: ½·ṡᵀ·M_s·ṡ (M_s of this rhs call), V from the model's kinematics.
+    m_s = wk.m_s
+    kinetic = 0.0
+    for c in range(3):
+        row = x[3] * m_s[0, c] + x[4] * m_s[1, c] + x[5] * m_s[2, c]
+        kinetic += row * x[3 + c]
+    aux[A_ENERGY] = 0.5 * kinetic
+    fast.forward_kinematics(cm, data, wk.y)
+    potential = fast.potential_energy_from_kinematics(cm, data)
+    payload = p[G_PAYLOAD]
+    if payload != 0.0:
+        tool = fast.frame_placement_from_kinematics(cm, data, ip[I_TOOL_FRAME])
+        g = cm.gravity
+        potential -= payload * (g[0] * tool[0, 3] + g[1] * tool[1, 3] + g[2] * tool[2, 3])
+    aux[A_ENERGY + 1] = potential
+    aux[A_ENERGY + 2] = out[O_STOP_ENERGY]
+    ps = p[G_P_V] + math.exp(min(x[IX_PS], MAX_LOG_PRESSURE))
+    aux[A_ENERGY + 3] = _gas_energy(p, ps)
+    total = 0.0
+    for i in range(2):
+        co = G_CYLINDER + i * N_CYLINDER_FIELDS
+        va = p[co + C_V0A] + p[co + C_AREA_A] * x[i]
+        vb = p[co + C_V0B] + p[co + C_AREA_B] * (p[co + C_STROKE] - x[i])
+        total += va + vb
+    if p[G_HAS_ACC] != 0.0:
+        total += _oil_volume(p, ps)
+    aux[A_GEOMETRIC] = total
+
+
+@_flat
+def _solve_linear(a: np.ndarray, b: np.ndarray, n: int) -> bool:
+    """Solve a[:n, :n]·x = b[:n] in place (Gaussian elimination, partial pivoting); False if singular."""
+    for c in range(n):
+        best = c
+        for r in range(c + 1, n):
+            if abs(a[r, c]) > abs(a[best, c]):
+                best = r
+        if a[best, c] == 0.0 or not math.isfinite(a[best, c]):
+            return False
+        if best != c:
+            for k in range(n):
+                a[c, k], a[best, k] = a[best, k], a[c, k]
+            b[c], b[best] = b[best], b[c]
+        for r in range(c + 1, n):
+            f = a[r, c] / a[c, c]
+            for k in range(c, n):
+                a[r, k] -= f * a[c, k]
+            b[r] -= f * b[c]
+    for c in range(n - 1, -1, -1):
+        total = b[c]
+        for k in range(c + 1, n):
+            total -= a[c, k] * b[k]
+        b[c] = total / a[c, c]
+    return True
+
+
+_SCALE_P = 1e7
+_SCALE_Q = 1e-6
+
+
+@_flat
+def _equilibrium_fill(
+    p: np.ndarray,
+    s0: np.ndarray,
+    z: np.ndarray,
+    active: np.ndarray,
+    required: np.ndarray,
+    areas: np.ndarray,
+    x: np.ndarray,
+) -> None:
+    """equilibrium_state's fill(unpack(z)) into x."""
+    p_t, p_atm, p_v = p[G_P_TANK], p[G_P_ATM], p[G_P_V]
+    for n in range(x.shape[0]):
+        x[n] = 0.0
+    x[0], x[1], x[2] = s0[0], s0[1], s0[2]
+    p_s = z[0] * _SCALE_P
+    floor = p_v + 1.0
+    x[IX_PS] = math.log(max(p_s, floor) - p_v)
+    j = 0
+    for i in range(3):
+        if active[i]:
+            p_a, p_b, u = z[1 + 3 * j] * _SCALE_P, z[2 + 3 * j] * _SCALE_P, z[3 + 3 * j]
+            j += 1
+        else:
+            a_a, a_b, a_r = areas[i, 0], areas[i, 1], areas[i, 2]
+            p_mid = 0.5 * (p_s + p_t)
+            p_a = (required[i] + p_atm * a_r + 2.0 * p_mid * a_b) / (a_a + a_b)
+            p_b = 2.0 * p_mid - p_a
+            u = 0.0
+        x[IX_P + 2 * i] = math.log(max(p_a, floor) - p_v)
+        x[IX_P + 2 * i + 1] = math.log(max(p_b, floor) - p_v)
+        x[IX_U + i] = u
+
+
+@_flat
+def _equilibrium_residual(
+    dyn: Callable[..., None],
+    dynp: Callable[..., None],
+    jac: Callable[..., None],
+    p: np.ndarray,
+    ip: np.ndarray,
+    s0: np.ndarray,
+    z: np.ndarray,
+    active: np.ndarray,
+    required: np.ndarray,
+    areas: np.ndarray,
+    x: np.ndarray,
+    dx: np.ndarray,
+    out: np.ndarray,
+    res: np.ndarray,
+    wk: _Work,
+) -> None:
+    """equilibrium_state's residual(z) into res."""
+    _equilibrium_fill(p, s0, z, active, required, areas, x)
+    _rhs(dyn, dynp, jac, p, ip, 0.0, x, x[IX_U : IX_U + 3], dx, out, True, wk)
+    res[0] = out[O_NET_SUPPLY] / _SCALE_Q
+    j = 0
+    for i in range(3):
+        if active[i]:
+            o = O_MOTOR if i == 2 else 7 * i
+            res[1 + 3 * j] = out[o] / _SCALE_Q
+            res[2 + 3 * j] = out[o + 1] / _SCALE_Q
+            p_a, p_b = z[1 + 3 * j] * _SCALE_P, z[2 + 3 * j] * _SCALE_P
+            force = p_a * areas[i, 0] - p_b * areas[i, 1] - p[G_P_ATM] * areas[i, 2]
+            res[3 + 3 * j] = (force - required[i]) / (_SCALE_P * areas[i, 0])
+            j += 1
+
+
+@_jit
+def _equilibrium(
+    dyn: Callable[..., None],
+    dynp: Callable[..., None],
+    jac: Callable[..., None],
+    p: np.ndarray,
+    ip: np.ndarray,
+    s0: np.ndarray,
+    x_out: np.ndarray,
+    u_out: np.ndarray,
+    info: np.ndarray,
+    wk: _Work,
+) -> int:
+    """equilibrium_state(plant, s0) with a damped Newton solve; info = (value, lowest, highest) on failure."""
+    n_state = x_out.shape[0]
+    dx = np.zeros(n_state)
+    out = np.zeros(N_OUTPUTS)
+    required = np.empty(3)
+    _required_forces(dyn, dynp, jac, p, ip, s0, wk, required)
+    p_t, p_atm, p_comp = p[G_P_TANK], p[G_P_ATM], p[G_COMP_P]
+    areas = np.empty((3, 3))
+    active = np.zeros(3, dtype=np.bool_)
+    for i in range(3):
+        vo = G_VALVE + i * N_VALVE_FIELDS
+        if i < 2:
+            co = G_CYLINDER + i * N_CYLINDER_FIELDS
+            areas[i, 0], areas[i, 1], areas[i, 2] = p[co + C_AREA_A], p[co + C_AREA_B], p[co + C_ROD_AREA]
+            paths = p[vo + V_G] + p[co + C_K_INT] + p[co + C_K_EXT]
+        else:
+            areas[i, 0], areas[i, 1], areas[i, 2] = p[G_M_DISP], p[G_M_DISP], 0.0
+            paths = p[vo + V_G] + p[G_M_KINT] + p[G_M_KEXT]
+        active[i] = p[vo + V_KIND] == 0.0 and paths > 0.0
+    for i in range(3):
+        a_a, a_b, a_r = areas[i, 0], areas[i, 1], areas[i, 2]
+        most = p_comp * a_a - p_t * a_b - p_atm * a_r
+        least = p_t * a_a - p_comp * a_b - p_atm * a_r
+        if not least < required[i] < most:
+            info[0], info[1], info[2] = required[i], least, most
+            return ERR_EQ_INFEASIBLE + i
+    p_s_guess = p_comp - 0.5 * p[G_COMP_BAND]
+    n = 1
+    for i in range(3):
+        if active[i]:
+            n += 3
+    z = np.zeros(n)
+    z[0] = p_s_guess / _SCALE_P
+    j = 0
+    for i in range(3):
+        if active[i]:
+            a_a, a_b, a_r = areas[i, 0], areas[i, 1], areas[i, 2]
+            p_mid = 0.5 * (p_s_guess + p_t)
+            p_a = (required[i] + p_atm * a_r + 2.0 * p_mid * a_b) / (a_a + a_b)
+            z[1 + 3 * j] = p_a / _SCALE_P
+            z[2 + 3 * j] = (2.0 * p_mid - p_a) / _SCALE_P
+            z[3 + 3 * j] = math.copysign(3e-3, required[i] - (p_mid * (a_a - a_b) - p_atm * a_r))
+            j += 1
+    res = np.zeros(n)
+    trial = np.zeros(n)
+    res_trial = np.zeros(n)
+    res_plus = np.zeros(n)
+    res_minus = np.zeros(n)
+    jmat = np.zeros((n, n))
+    jsave = np.zeros((n, n))
+    step = np.zeros(n)
+    _equilibrium_residual(dyn, dynp, jac, p, ip, s0, z, active, required, areas, x_out, dx, out, res, wk)
+    norm = np.max(np.abs(res))
+    stalled = 0
+    fresh = False  # jsave is a finite-difference Jacobian at the current z (not a Broyden update)
+    have_jacobian = False
+    for _ in range(200):
+        if norm < 1e-14 or stalled >= 3:
+            break
+        if not have_jacobian:
+            # Central differences once; then Broyden's rank-one updates, one residual per iteration.
+            for c in range(n):
+                hc = 1e-7 * max(abs(z[c]), 1e-3)
+                for m in range(n):
+                    trial[m] = z[m]
+                trial[c] = z[c] + hc
+                _equilibrium_residual(
+                    dyn, dynp, jac, p, ip, s0, trial, active, required, areas, x_out, dx, out, res_plus, wk
+                )
+                trial[c] = z[c] - hc
+                _equilibrium_residual(
+                    dyn, dynp, jac, p, ip, s0, trial, active, required, areas, x_out, dx, out, res_minus, wk
+                )
+                for m in range(n):
+                    jsave[m, c] = (res_plus[m] - res_minus[m]) / (2.0 * hc)
+            have_jacobian = True
+            fresh = True
+        for m in range(n):
+            step[m] = -res[m]
+            for c in range(n):
+                jmat[m, c] = jsave[m, c]
+        if not _solve_linear(jmat, step, n):
+            if fresh:
+                break
+            have_jacobian = False
+            continue
+        lam = 1.0
+        improved = False
+        for _ in range(30):
+            for m in range(n):
+                trial[m] = z[m] + lam * step[m]
+            _equilibrium_residual(
+                dyn, dynp, jac, p, ip, s0, trial, active, required, areas, x_out, dx, out, res_trial, wk
+            )
+            norm_trial = np.max(np.abs(res_trial))
+            if norm_trial < norm:
+                improved = True
+                break
+            lam *= 0.5
+        if not improved:
+            if fresh:
+                stalled += 1
+            have_jacobian = False  # the updated Jacobian may be to blame: recompute it
+            continue
+        stalled = 0 if norm_trial < 0.5 * norm else stalled + 1
+        # Broyden: J += (Δres − J·Δz)·Δzᵀ / (Δzᵀ·Δz), with Δz = lam·step.
+        dz2 = 0.0
+        for m in range(n):
+            dz2 += (lam * step[m]) ** 2
+        largest = 0.0
+        if dz2 > 0.0:
+            for m in range(n):
+                predicted = 0.0
+                for c in range(n):
+                    predicted += jsave[m, c] * lam * step[c]
+                miss = (res_trial[m] - res[m] - predicted) / dz2
+                for c in range(n):
+                    jsave[m, c] += miss * lam * step[c]
+        for m in range(n):
+            largest = max(largest, abs(trial[m] - z[m]) / max(1.0, abs(z[m])))
+            z[m] = trial[m]
+            res[m] = res_trial[m]
+        norm = norm_trial
+        fresh = False
+        if largest < 1e-15:
+            break  # the step no longer changes z: converged to round-off
+    _equilibrium_residual(dyn, dynp, jac, p, ip, s0, z, active, required, areas, x_out, dx, out, res, wk)
+    for i in range(3):
+        u_out[i] = x_out[IX_U + i]
+    norm = np.max(np.abs(res))
+    info[0] = norm
+    if not norm <= 1e-6:
+        return ERR_EQ_FAILED
+    return OK
+
+
+@_jit
+def _run_core(
+    dyn: Callable[..., None],
+    dynp: Callable[..., None],
+    jac: Callable[..., None],
+    cm: fast.CompiledModel,
+    p: np.ndarray,
+    ip: np.ndarray,
+    kp: np.ndarray,
+    x0: np.ndarray,
+    u0: np.ndarray,
+    q_start: np.ndarray,
+    ref: np.ndarray,
+    cmds: np.ndarray,
+    noise: np.ndarray,
+    irun: np.ndarray,
+    frun: np.ndarray,
+    atol: np.ndarray,
+    rec_k: np.ndarray,
+    rec_x: np.ndarray,
+    rec_cmd: np.ndarray,
+    rec_aux: np.ndarray,
+    stats: np.ndarray,
+    fstats: np.ndarray,
+    err_state: np.ndarray,
+) -> None:
+    """The loop of simulate(): control updates, records, integration, cavitation bookkeeping.
+
+    Also the ``run`` entry point itself (compiled with its explicit signature): an
+    entry that only called it would re-optimise all of its code once more.
+    """
+    n_state = x0.shape[0]
+    x = x0.copy()
+    wk = _make_work(ip)
+    data = _make_data(cm)
+    kbuf = np.zeros((7, n_state))
+    xi = np.zeros(n_state)
+    x_new = np.zeros(n_state)
+    dx = np.zeros(n_state)
+    out = np.zeros(N_OUTPUTS)
+    ss = np.zeros(7)
+    cs = np.zeros(13)
+    q_meas = np.zeros(3)
+    q_now = np.zeros(3)
+    qd_now = np.zeros(3)
+    u_ff = np.zeros(3)
+    cmd = np.zeros(3)
+    n_base, per_control, per_sample = irun[R_N_BASE], irun[R_PER_CONTROL], irun[R_PER_SAMPLE]
+    dopri = irun[R_INTEGRATOR] == 0
+    n_sub = irun[R_N_SUB]
+    open_loop = irun[R_OPEN_LOOP] != 0
+    base, rtol, h, h_max = frun[RF_BASE], frun[RF_TOLERANCE], frun[RF_H0], frun[RF_H_MAX]
+    for n in range(N_STATUS):
+        stats[n] = 0
+    for n in range(7):
+        fstats[FS_P_MIN + n] = math.inf
+    cavitating = np.zeros(7, dtype=np.bool_)
+    threshold = p[G_CAV_THRESHOLD]
+    n_rec = rec_k.shape[0]
+    wk_ff = _make_work(ip)  # the feedforward's own buffers: wk keeps describing x between intervals
+    valid = False  # kbuf[0], out and wk hold f(x), the outputs and M_s at the current x
+    if not open_loop:
+        _sensor_reset(ss)
+        code = _measure(kp, ss, 0.0, q_start, noise, stats, q_meas)
+        if code != OK:
+            stats[ST_CODE] = code
+            return
+        _pid_reset(kp, cs, 0.0, q_meas, u0)
+        for i in range(3):
+            cmd[i] = u0[i]
+    j = 0
+    for k in range(n_base):
+        tk = k * base
+        if k % per_control == 0:
+            if open_loop:
+                row = k // per_control
+                for i in range(3):
+                    cmd[i] = cmds[row, i]
+            else:
+                _joint_state(p, x, q_now, qd_now)
+                code = _measure(kp, ss, tk, q_now, noise, stats, q_meas)
+                if code != OK:
+                    stats[ST_CODE] = code
+                    fstats[FS_TIME] = tk
+                    stats[ST_RECORDS] = j
+                    return
+                _pid_update(dyn, dynp, p, ip, kp, cs, tk, q_meas, ref[k], wk_ff, u_ff, cmd)
+                if not (math.isfinite(cmd[0]) and math.isfinite(cmd[1]) and math.isfinite(cmd[2])):
+                    stats[ST_CODE] = ERR_COMMAND
+                    fstats[FS_TIME] = tk
+                    fstats[FS_INFO] = cmd[0]
+                    _copy(err_state, x)
+                    stats[ST_RECORDS] = j
+                    return
+        if k % per_sample == 0 and j < n_rec:
+            target = kbuf[0] if dopri else dx
+            _record(
+                dyn, dynp, jac, cm, p, ip, j, k, tk, x, cmd, target, out, rec_k, rec_x, rec_cmd, rec_aux, wk, data,
+                not valid,
+            )  # fmt: skip
+            valid = dopri
+            j += 1
+        if dopri:
+            code, t_end, h = _dopri_interval(
+                dyn,
+                dynp,
+                jac,
+                p,
+                ip,
+                x,
+                tk,
+                tk + base,
+                h,
+                cmd,
+                rtol,
+                atol,
+                h_max,
+                kbuf,
+                xi,
+                x_new,
+                out,
+                stats,
+                err_state,
+                wk,
+                not valid,
+            )
+            valid = code == OK
+        else:
+            code, t_end = _rk4_interval(
+                dyn, dynp, jac, p, ip, x, tk, h, n_sub, cmd, kbuf, xi, out, stats, err_state, wk
+            )
+        if code != OK:
+            stats[ST_CODE] = code
+            fstats[FS_TIME] = t_end
+            fstats[FS_STEP] = h
+            stats[ST_RECORDS] = j
+            return
+        for m in range(7):
+            pressure = p[G_P_V] + math.exp(min(x[IX_PS + m], MAX_LOG_PRESSURE))
+            fstats[FS_P_MIN + m] = min(fstats[FS_P_MIN + m], pressure)
+            below = pressure < threshold
+            if below and not cavitating[m]:
+                stats[ST_CAVITATION + m] += 1
+            cavitating[m] = below
+    if j < n_rec:
+        _record(
+            dyn,
+            dynp,
+            jac,
+            cm,
+            p,
+            ip,
+            j,
+            n_base,
+            n_base * base,
+            x,
+            cmd,
+            dx,
+            out,
+            rec_k,
+            rec_x,
+            rec_cmd,
+            rec_aux,
+            wk,
+            data,
+            not valid,
+        )
+        j += 1
+    stats[ST_RECORDS] = j
+    fstats[FS_STEP] = h
+    fstats[FS_TIME] = n_base * base
+
+
+# --- compiled entry points (explicit signatures: compiled once, cached) --------------------------------
+_F1 = types.Array(types.float64, 1, "C")
+_F2 = types.Array(types.float64, 2, "C")
+_F3 = types.Array(types.float64, 3, "C")
+_I1 = types.Array(types.int64, 1, "C")
+_I2 = types.Array(types.int64, 2, "C")
+_DYN = fast.GENERATED_DYNAMICS_TYPE
+_JAC = fast.GENERATED_FRAME_JACOBIAN_TYPE
+
+
+def _model_type() -> Any:
+    """Numba type of a :class:`wristdyn.fast.CompiledModel` (the same for every model)."""
+    i1, f1, f2 = np.zeros(0, np.int64), np.zeros(0), np.zeros((0, 0))
+    dummy = fast.CompiledModel(0, 0, 0, 0, i1, i1, i1, i1, i1, i1, f2, f2, f2, f1, f1, i1, f2)
+    return numba.typeof(dummy)
+
+
+_MODEL = _model_type()
+
+
+def _rhs_entry(
+    dyn: Callable[..., None],
+    dynp: Callable[..., None],
+    jac: Callable[..., None],
+    cm: fast.CompiledModel,
+    p: np.ndarray,
+    ip: np.ndarray,
+    t: float,
+    x: np.ndarray,
+    cmd: np.ndarray,
+    dx: np.ndarray,
+    out: np.ndarray,
+) -> None:
+    """One rhs evaluation from Python (tests, diagnostics): dx and the outputs."""
+    wk = _make_work(ip)
+    _rhs(dyn, dynp, jac, p, ip, t, x, cmd, dx, out, True, wk)
+
+
+def _feedforward_entry(
+    dyn: Callable[..., None],
+    dynp: Callable[..., None],
+    cm: fast.CompiledModel,
+    p: np.ndarray,
+    ip: np.ndarray,
+    kp: np.ndarray,
+    refs: np.ndarray,
+    u_ff: np.ndarray,
+) -> None:
+    """Feedforward commands of reference rows (n, 9) into u_ff (3·n,) (tests)."""
+    wk = _make_work(ip)
+    out = np.zeros(3)
+    for r in range(refs.shape[0]):
+        _feedforward(dyn, dynp, p, ip, kp, refs[r], wk, out)
+        for i in range(3):
+            u_ff[3 * r + i] = out[i]
+
+
+def _controller_entry(
+    dyn: Callable[..., None],
+    dynp: Callable[..., None],
+    cm: fast.CompiledModel,
+    p: np.ndarray,
+    ip: np.ndarray,
+    kp: np.ndarray,
+    t_reset: float,
+    q_reset: np.ndarray,
+    u0: np.ndarray,
+    times: np.ndarray,
+    q_meas: np.ndarray,
+    refs: np.ndarray,
+    out: np.ndarray,
+    u_ff: np.ndarray,
+) -> None:
+    """PIDController: reset(t_reset, q_reset, u0), then update(times[r], q_meas[r], refs[r]) into out[r] (tests)."""
+    wk = _make_work(ip)
+    cs = np.zeros(13)
+    _pid_reset(kp, cs, t_reset, q_reset, u0)
+    for r in range(times.shape[0]):
+        _pid_update(dyn, dynp, p, ip, kp, cs, times[r], q_meas[r], refs[r], wk, u_ff[r], out[r])
+
+
+def _sensor_entry(
+    kp: np.ndarray, times: np.ndarray, q: np.ndarray, noise: np.ndarray, out: np.ndarray, stats: np.ndarray
+) -> None:
+    """AngleSensors after reset(): measure(times[r], q[r]) into out[r] (tests)."""
+    ss = np.zeros(7)
+    _sensor_reset(ss)
+    for r in range(times.shape[0]):
+        code = _measure(kp, ss, times[r], q[r], noise, stats, out[r])
+        if code != OK:
+            stats[ST_CODE] = code
+            return
+
+
+def _equilibrium_entry(
+    dyn: Callable[..., None],
+    dynp: Callable[..., None],
+    jac: Callable[..., None],
+    cm: fast.CompiledModel,
+    p: np.ndarray,
+    ip: np.ndarray,
+    s0: np.ndarray,
+    x_out: np.ndarray,
+    u_out: np.ndarray,
+    info: np.ndarray,
+) -> int:
+    """Compiled equilibrium_state (see :func:`compiled_equilibrium`)."""
+    wk = _make_work(ip)
+    return _equilibrium(dyn, dynp, jac, p, ip, s0, x_out, u_out, info, wk)
+
+
+_RUN_SIGNATURE = types.void(
+    _DYN,
+    _DYN,
+    _JAC,
+    _MODEL,
+    _F1,
+    _I1,
+    _F1,
+    _F1,
+    _F1,
+    _F1,
+    _F2,
+    _F2,
+    _F1,
+    _I1,
+    _F1,
+    _F1,
+    _I1,
+    _F2,
+    _F2,
+    _F2,
+    _I1,
+    _F1,
+    _F1,
+)
+
+
+N_SUMMARY = 15
+"""Per-run summary columns of :func:`run_batch`: final q (3), max |e| (3), RMS e (3), final q̇ (3), peak |F| (3)."""
+
+_EQUILIBRIUM_SIGNATURE = types.int64(_DYN, _DYN, _JAC, _MODEL, _F1, _I1, _F1, _F1, _F1, _F1)
+_BATCH_SIGNATURE = types.void(
+    types.FunctionType(_RUN_SIGNATURE),
+    types.FunctionType(_EQUILIBRIUM_SIGNATURE),
+    types.int64, types.int64, _DYN, _DYN, _JAC, _MODEL, _F2, _I1, _F2, _F2, _F2, _F2, _F2, _F2, _I1, _F1, _F1,
+    types.boolean, _I2, _F3, _F3, _F3, _I2, _F2, _F2, _F2, _F2,
+)  # fmt: skip
+
+
+def _batch_rows(
+    run: Callable[..., None],
+    equilibrium: Callable[..., int],
+    start: int,
+    stop: int,
+    dyn: Callable[..., None],
+    dynp: Callable[..., None],
+    jac: Callable[..., None],
+    cm: fast.CompiledModel,
+    prows: np.ndarray,
+    ip: np.ndarray,
+    krows: np.ndarray,
+    s0: np.ndarray,
+    q_start: np.ndarray,
+    ref: np.ndarray,
+    cmds: np.ndarray,
+    noise: np.ndarray,
+    irun: np.ndarray,
+    frun: np.ndarray,
+    atol: np.ndarray,
+    keep: bool,
+    rec_k: np.ndarray,
+    rec_x: np.ndarray,
+    rec_cmd: np.ndarray,
+    rec_aux: np.ndarray,
+    stats: np.ndarray,
+    fstats: np.ndarray,
+    x0s: np.ndarray,
+    errs: np.ndarray,
+    summary: np.ndarray,
+) -> None:
+    """Rows start..stop-1 of a batch: equilibrium, run and summary per row (compiled ``nogil``: threads share rows).
+
+    ``run`` and ``equilibrium`` are the compiled entry points, passed as typed function
+    pointers: called, not linked in, so their code is not optimised once more here.
+    """
+    n_state = x0s.shape[1]
+    n_rec = rec_k.shape[1]
+    info = np.zeros(3)
+    u0 = np.zeros(3)
+    if not keep:
+        rx = np.zeros((n_rec, n_state))
+        rc = np.zeros((n_rec, 3))
+        ra = np.zeros((n_rec, N_AUX))
+    for r in range(start, stop):
+        p = prows[r]
+        x0 = x0s[r]
+        code = equilibrium(dyn, dynp, jac, cm, p, ip, s0[r], x0, u0, info)
+        if code != OK:
+            stats[r, ST_CODE] = code
+            fstats[r, FS_INFO] = info[0]
+            fstats[r, FS_INFO + 1] = info[1]
+            fstats[r, FS_INFO + 2] = info[2]
+            continue
+        rk = rec_k[r]
+        if keep:
+            rx, rc, ra = rec_x[r], rec_cmd[r], rec_aux[r]
+        row_noise = noise[r] if noise.shape[0] > 1 else noise[0]
+        run(
+            dyn, dynp, jac, cm, p, ip, krows[r], x0, u0, q_start[r], ref, cmds, row_noise, irun, frun, atol,
+            rk, rx, rc, ra, stats[r], fstats[r], errs[r],
+        )  # fmt: skip
+        m = stats[r, ST_RECORDS]
+        for i in range(3):
+            peak = 0.0
+            total = 0.0
+            force = 0.0
+            for jj in range(m):
+                e = ref[rk[jj], i] - ra[jj, A_Q + i]
+                peak = max(peak, abs(e))
+                total += e * e
+                force = max(force, abs(ra[jj, A_FORCE + i]))
+            if m > 0:
+                summary[r, i] = ra[m - 1, A_Q + i]
+                summary[r, 3 + i] = peak
+                summary[r, 6 + i] = math.sqrt(total / m)
+                summary[r, 9 + i] = ra[m - 1, A_QD + i]
+                summary[r, 12 + i] = force
+
+
+_ENTRY_SPECS: dict[str, tuple[Callable[..., Any], Any, bool]] = {
+    "rhs": (_rhs_entry, types.void(_DYN, _DYN, _JAC, _MODEL, _F1, _I1, types.float64, _F1, _F1, _F1, _F1), False),
+    "feedforward": (_feedforward_entry, types.void(_DYN, _DYN, _MODEL, _F1, _I1, _F1, _F2, _F1), False),
+    "controller": (
+        _controller_entry,
+        types.void(_DYN, _DYN, _MODEL, _F1, _I1, _F1, types.float64, _F1, _F1, _F1, _F2, _F2, _F2, _F2),
+        False,
+    ),
+    "sensors": (_sensor_entry, types.void(_F1, _F1, _F2, _F1, _F2, _I1), False),
+    "equilibrium": (_equilibrium_entry, _EQUILIBRIUM_SIGNATURE, False),
+    "run": (_run_core.py_func, _RUN_SIGNATURE, False),
+    "batch": (_batch_rows, _BATCH_SIGNATURE, True),
+}
+"""Compiled entry points: Python function, explicit signature, nogil (callable from threads)."""
+_ENTRIES: dict[str, Any] = {}
+
+
+def entry(name: str) -> Any:
+    """A compiled entry point, compiled (or loaded from numba's cache) on first use.
+
+    Compiling lazily keeps ``import wristdyn.compiled`` cheap; the explicit signatures
+    (generated kernels as typed function arguments) make one compilation serve every
+    model, and ``cache=True`` keeps it on disk.
+
+    Args:
+        name: One of ``rhs``, ``feedforward``, ``controller``, ``sensors``,
+            ``equilibrium``, ``run``, ``batch``.
+    """
+    found = _ENTRIES.get(name)
+    if found is None:
+        function, signature, nogil = _ENTRY_SPECS[name]
+        found = njit(signature, cache=True, nogil=nogil)(function)
+        _ENTRIES[name] = found
+    return found
+
+
+def warmup(names: Sequence[str] = tuple(_ENTRY_SPECS)) -> dict[str, float]:
+    """Compile (cold cache) or load (warm cache) entry points, and time each [s].
+
+    Args:
+        names: Entry points (default: all).
+    """
+    times = {}
+    for name in names:
+        start = time.perf_counter()
+        entry(name)
+        times[name] = time.perf_counter() - start
+    return times
+
+
+# --- Python side: kernels, packing ------------------------------------------------------------
+@dataclasses.dataclass(frozen=True)
+class _Kernels:
+    """Generated kernels of one unloaded wrist (shared by every CompiledPlant of that wrist)."""
+
+    dynamics: Callable[..., None]
+    payload_dynamics: Callable[..., None]
+    frame_jacobian: Callable[..., None]
+    model: fast.CompiledModel
+    ints: np.ndarray
+    tool_joint: int
+
+
+_KERNELS: dict[bytes, _Kernels] = {}
+_BY_WRIST: dict[int, tuple[Wrist, _Kernels]] = {}
+"""id(wrist) → (wrist, its kernels): a wrist seen before costs no compile_model (the entry keeps it alive)."""
+
+
+def _model_key(cm: fast.CompiledModel) -> bytes:
+    """A byte string identifying a compiled model (every array and size)."""
+    parts = []
+    for value in cm:
+        parts.append(np.asarray(value).tobytes() + str(np.asarray(value).shape).encode())
+    return b"|".join(parts)
+
+
+def _unit_payload_model(model: pin.Model, tool_frame: int) -> pin.Model:
+    """The same tree with every body, armature included, massless except a 1 kg point mass at the tool point."""
+    unit = pin.Model(model)
+    for i in range(1, unit.njoints):
+        unit.inertias[i] = pin.Inertia.Zero()
+    unit.armature = np.zeros(unit.nv)
+    tool = unit.frames[tool_frame]
+    unit.appendBodyToJoint(tool.parentJoint, pin.Inertia(1.0, np.zeros(3), np.zeros((3, 3))), tool.placement)
+    return unit
+
+
+def _kernels(wrist: Wrist) -> _Kernels:
+    """Generate (or reuse) the kernels of a wrist's augmented model, treated as the unloaded wrist."""
+    seen = _BY_WRIST.get(id(wrist))
+    if seen is not None and seen[0] is wrist:
+        return seen[1]
+    cb = wrist.cylinder_bodies
+    if cb is None:
+        raise ParameterError("wrist", "no cylinder bodies", "a wrist whose URDF gives the cylinders' own bodies")
+    model = cb.model
+    cm = fast.compile_model(model)
+    key = _model_key(cm)
+    found = _KERNELS.get(key)
+    if found is not None:
+        _remember(wrist, found)
+        return found
+    nv = model.nv
+    col = np.asarray(cb.column_of_velocity, dtype=np.int64)
+    pattern = np.zeros((nv, 3), dtype=bool)
+    pattern[np.arange(nv), col] = True
+    barrel_q, barrel_v, rod_v = [], [], []
+    for joint in cb.joints:
+        barrel_q.append(int(model.joints[joint.barrel_joint].idx_q))
+        barrel_v.append(int(model.joints[joint.barrel_joint].idx_v))
+        rod_v.append(int(model.joints[joint.rod_joint].idx_v))
+        if int(model.joints[joint.rod_joint].idx_q) != barrel_q[-1] + 1:
+            raise WristdynError(f"{joint.name} cylinder: the rod's configuration does not follow the barrel's")
+    bias = np.zeros(nv, dtype=bool)
+    bias[[0, 1, *barrel_v]] = True
+    tool_frame = int(model.getFrameId("tool"))
+    gen = fast.generate_actuator_dynamics(model, pattern, bias, frame=tool_frame)
+    unit = fast.generate_actuator_dynamics(_unit_payload_model(model, tool_frame), pattern, bias)
+    if gen.frame_jacobian is None:  # pragma: no cover - asked for above
+        raise WristdynError("no frame Jacobian kernel was generated")
+    ints = np.array([model.nq, nv, tool_frame, *barrel_q, *barrel_v, *rod_v, *col.tolist()], dtype=np.int64)
+    kernels = _Kernels(
+        gen.dynamics, unit.dynamics, gen.frame_jacobian, cm, ints, int(model.frames[tool_frame].parentJoint)
+    )
+    _KERNELS[key] = kernels
+    _remember(wrist, kernels)
+    return kernels
+
+
+def _remember(wrist: Wrist, kernels: _Kernels) -> None:
+    if len(_BY_WRIST) >= 64:
+        _BY_WRIST.pop(next(iter(_BY_WRIST)))
+    _BY_WRIST[id(wrist)] = (wrist, kernels)
+
+
+def _payload_between(loaded: Wrist, unloaded: Wrist) -> float | None:
+    """The point mass at the tool point that turns ``unloaded`` into ``loaded`` (None if that is not what differs)."""
+    if loaded is unloaded:
+        return 0.0
+    lcb, ucb = loaded.cylinder_bodies, unloaded.cylinder_bodies
+    if lcb is None or ucb is None or loaded.linkage != unloaded.linkage:
+        return None
+    lm, um = lcb.model, ucb.model
+    if lm.njoints != um.njoints or lm.nframes != um.nframes:
+        return None
+    a, b = fast.compile_model(lm), _kernels(unloaded).model
+    tool = int(um.frames[um.getFrameId("tool")].parentJoint)
+    for name, la, ua in zip(a._fields, a, b, strict=True):
+        la, ua = np.asarray(la), np.asarray(ua)
+        if name == "inertia":
+            la, ua = np.delete(la, tool, axis=0), np.delete(ua, tool, axis=0)
+        if la.shape != ua.shape or not np.array_equal(la, ua):
+            return None
+    mass = float(lm.inertias[tool].mass - um.inertias[tool].mass)
+    if not (math.isfinite(mass) and mass >= 0.0):
+        return None
+    placement = um.frames[um.getFrameId("tool")].placement
+    expected = (
+        um.inertias[tool] + placement.act(pin.Inertia(mass, np.zeros(3), np.zeros((3, 3))))
+    ).toDynamicParameters()
+    actual = lm.inertias[tool].toDynamicParameters()
+    scale = max(1.0, float(np.max(np.abs(actual))))
+    return mass if np.allclose(actual, expected, rtol=1e-12, atol=1e-13 * scale) else None
+
+
+def _series_modulus(fluid_bulk: float, wall: float) -> float:
+    return 1.0 / (1.0 / fluid_bulk + 1.0 / wall)
+
+
+def _stroke_limits(linkage: TriangleLinkage, cylinder: Any) -> tuple[float, float]:
+    """Plant.stroke_limits of one cylinder."""
+    stroke = linkage.stroke_max
+    lo, hi = linkage.closure_range
+    margin = min(
+        PENETRATION_MARGIN,
+        0.5 * (0.0 - lo),
+        0.5 * (hi - stroke),
+        0.5 * (cylinder.dead_volume_a + cylinder.hose_volume_a) / cylinder.area_a,
+        0.5 * (cylinder.dead_volume_b + cylinder.hose_volume_b) / cylinder.area_b,
+    )
+    return -margin, stroke + margin
+
+
+def _load_vector(f_tool: Any) -> np.ndarray | None:
+    if f_tool is None:
+        return None
+    if callable(f_tool):
+        raise ParameterError("f_tool", "a callable", "a constant (3,) force or (6,) wrench for the compiled engine")
+    arr = np.asarray(f_tool, dtype=float)
+    if arr.shape not in {(3,), (6,)} or not np.all(np.isfinite(arr)):
+        raise ParameterError("f_tool", arr.tolist(), "finite, shape (3,) or (6,)")
+    return arr
+
+
+def pack_plant(wrist: Wrist, hydraulics: HydraulicParameters, f_tool: Any = None, payload: float = 0.0) -> np.ndarray:
+    """Every constant of ``Plant(wrist.with_payload(payload), hydraulics, f_tool)`` as one float64 row.
+
+    The layout is given by the ``G_*``, ``V_*`` and ``C_*`` offsets of this module
+    (:data:`N_PLANT_PARAMETERS` values); the formulas are Plant.__init__'s.
+
+    Args:
+        wrist: The wrist without payload (its linkages, cylinder bodies and joint damping).
+        hydraulics: The circuit.
+        f_tool: Constant force (3,) [N] or wrench (6,) [N, N.m] at P in Σ0 axes, or None.
+        payload: Point mass at the tool point P [kg], >= 0.
+
+    Returns:
+        The packed row (N_PLANT_PARAMETERS,).
+
+    Raises:
+        ParameterError: If the wrist has no cylinder bodies, f_tool is not a constant
+            (3,) or (6,) vector, or the payload is negative.
+    """
+    from .plant import _valve_constants
+
+    cb = wrist.cylinder_bodies
+    if cb is None:
+        raise ParameterError("wrist", "no cylinder bodies", "a wrist whose URDF gives the cylinders' own bodies")
+    if not (math.isfinite(payload) and payload >= 0.0):
+        raise ParameterError("payload", payload, "finite and >= 0 [kg]")
+    load = _load_vector(f_tool)
+    h = hydraulics
+    fl, sup, mot = h.fluid, h.supply, h.roll_motor
+    p = np.zeros(N_PLANT_PARAMETERS)
+    p[G_P_V] = fl.vapour_pressure
+    p[G_CAV_WIDTH] = fl.cavitation_width
+    p[G_P_ATM] = fl.atmospheric_pressure
+    p[G_SIMPLE_FLUID] = 1.0 if fl.air_fraction == 0.0 else 0.0
+    p[G_AIR] = fl.air_fraction
+    p[G_BULK] = fl.bulk_modulus
+    p[G_AIR_N] = fl.polytropic_index
+    p[G_P_TANK] = sup.tank_pressure
+    p[G_MAX_FLOW] = sup.max_flow
+    p[G_COMP_P] = sup.compensator_pressure
+    p[G_COMP_BAND] = sup.compensator_band
+    p[G_COMP_ROUND] = sup.pressure_rounding / sup.compensator_band
+    p[G_P_ROUND] = sup.pressure_rounding
+    p[G_RELIEF_P] = sup.relief_pressure
+    p[G_RELIEF_K] = sup.relief_conductance
+    p[G_LINE_V] = sup.line_volume
+    p[G_LINE_WALL] = sup.line_wall_bulk_modulus
+    p[G_LINE_BETA] = _series_modulus(fl.bulk_modulus, sup.line_wall_bulk_modulus)
+    if sup.accumulator is not None:
+        p[G_HAS_ACC] = 1.0
+        p[G_ACC_V0] = sup.accumulator.gas_volume
+        p[G_ACC_P0] = sup.accumulator.precharge_pressure
+        p[G_ACC_N] = sup.accumulator.polytropic_index
+    p[G_M_DISP] = mot.displacement
+    p[G_M_KINT] = mot.internal_leakage
+    p[G_M_KEXT] = mot.external_leakage
+    p[G_M_VA] = mot.chamber_volume_a
+    p[G_M_VB] = mot.chamber_volume_b
+    p[G_M_WALL] = mot.wall_bulk_modulus
+    p[G_M_BETA] = _series_modulus(fl.bulk_modulus, mot.wall_bulk_modulus)
+    p[G_M_COULOMB] = mot.coulomb_friction
+    p[G_M_VISC] = mot.viscous_friction
+    p[G_M_SMOOTH] = mot.friction_smoothing
+    p[G_DAMPING : G_DAMPING + 3] = wrist.joint_damping
+    if load is not None:
+        p[G_F_TOOL_SIZE] = float(load.size)
+        p[G_F_TOOL : G_F_TOOL + load.size] = load
+    p[G_PAYLOAD] = payload
+    p[G_CAV_THRESHOLD] = fl.vapour_pressure + CAVITATION_BAND * fl.cavitation_width
+    for i, valve in enumerate(h.valves):
+        vc = _valve_constants(valve)
+        o = G_VALVE + i * N_VALVE_FIELDS
+        valve_row = (
+            vc.kind, vc.k, vc.g, vc.dp_t2, vc.lap, vc.rounding, vc.full, vc.omega, vc.zeta, vc.limit,
+            vc.switching_rate, vc.follow, vc.threshold,
+        )  # fmt: skip
+        p[o : o + N_VALVE_FIELDS] = valve_row
+    for i, (lk, cyl, joint) in enumerate(
+        zip((wrist.linkage.pitch, wrist.linkage.swing), h.cylinders, cb.joints, strict=True)
+    ):
+        o = G_CYLINDER + i * N_CYLINDER_FIELDS
+        stroke = lk.stroke_max
+        lo, hi = _stroke_limits(lk, cyl)
+        values = (
+            cyl.area_a,
+            cyl.area_b,
+            cyl.rod_area,
+            cyl.dead_volume_a + cyl.hose_volume_a,
+            cyl.dead_volume_b + cyl.hose_volume_b,
+            cyl.internal_leakage,
+            cyl.external_leakage,
+            _series_modulus(fl.bulk_modulus, cyl.wall_bulk_modulus),
+            cyl.wall_bulk_modulus,
+            cyl.coulomb_friction,
+            cyl.static_friction,
+            cyl.pressure_friction,
+            cyl.stribeck_velocity,
+            cyl.friction_smoothing,
+            cyl.viscous_friction,
+            cyl.stop_stiffness,
+            cyl.stop_damping,
+            stroke,
+            lo,
+            hi,
+            lk.d,
+            lk.c,
+            lk.l,
+            lk.angle_min,
+            lk.angle_max,
+            lk.phi0,
+            joint.sign,
+            float(joint.linkage.base_angle_derivatives(0.0)[0]),
+            lk.d**2 + lk.c**2,
+            2.0 * lk.d * lk.c,
+        )
+        p[o : o + N_CYLINDER_FIELDS] = values
+    return p
+
+
+def pack_controller(
+    gains: Sequence[PIDGains],
+    *,
+    feedforward: bool = False,
+    hydraulics: HydraulicParameters | None = None,
+    wrist: Wrist | None = None,
+    payload: float = 0.0,
+    sensors: AngleSensors | None = None,
+) -> np.ndarray:
+    """PID gains, feedforward model and sensor channels as one float64 row (``K_*`` offsets).
+
+    Args:
+        gains: (pitch, swing, roll) gains.
+        feedforward: Add the model feedforward.
+        hydraulics: The circuit the feedforward inverts (required with feedforward).
+        wrist: The controller's wrist without payload (limits, damping; required with feedforward).
+        payload: Payload of the controller's model [kg].
+        sensors: The sensors (None: ideal, no noise, no hold).
+
+    Returns:
+        The packed row (N_CONTROL_PARAMETERS,).
+    """
+    k = np.zeros(N_CONTROL_PARAMETERS)
+    for i, g in enumerate(gains):
+        k[K_KP + i] = g.kp
+        k[K_KI + i] = g.ki
+        k[K_KD + i] = g.kd
+        k[K_OMEGA_D + i] = 2.0 * math.pi * g.derivative_filter
+        k[K_LIMIT + i] = g.output_limit
+    if feedforward:
+        if hydraulics is None or wrist is None:
+            raise ParameterError("feedforward", "wrist or hydraulics missing", "a Wrist and HydraulicParameters")
+        k[K_FEEDFORWARD] = 1.0
+        k[K_FF_PAYLOAD] = payload
+        k[K_FF_DAMPING : K_FF_DAMPING + 3] = wrist.joint_damping
+        k[K_LOWER : K_LOWER + 3] = wrist.lower_limits
+        k[K_UPPER : K_UPPER + 3] = wrist.upper_limits
+        k[K_FF_PS] = hydraulics.supply.compensator_pressure
+        k[K_FF_PT] = hydraulics.supply.tank_pressure
+        k[K_FF_PATM] = hydraulics.fluid.atmospheric_pressure
+        k[K_FF_PV] = hydraulics.fluid.vapour_pressure
+        for i, valve in enumerate(hydraulics.valves):
+            o = K_FF_AXIS + i * N_FF_FIELDS
+            if i < 2:
+                cyl = hydraulics.cylinders[i]
+                a_a, a_b, a_r = cyl.area_a, cyl.area_b, cyl.rod_area
+            else:
+                d_m = hydraulics.roll_motor.displacement
+                a_a, a_b, a_r = d_m, d_m, 0.0
+            full = smooth_ramp(1.0 - valve.lap, valve.opening_rounding)
+            k[o : o + N_FF_FIELDS] = (valve.conductance, valve.lap, valve.opening_rounding, full, a_a, a_b, a_r)
+    channels = sensors.params if sensors is not None else None
+    for i in range(3):
+        if channels is None:
+            k[K_RESOLUTION + i], k[K_NOISE + i], k[K_RATE + i] = 0.0, 0.0, math.inf
+        else:
+            c = channels[i]
+            k[K_RESOLUTION + i], k[K_NOISE + i], k[K_RATE + i] = c.resolution, c.noise_std, c.sample_rate
+    return k
+
+
+def sensor_noise(sensors: AngleSensors | None, n_measurements: int) -> np.ndarray:
+    """The standard normal draws an AngleSensors (after reset) can use in n measurements, in its order.
+
+    AngleSensors draws one ``standard_normal()`` per noisy channel per sample from
+    ``numpy.random.default_rng(seed)``; ``standard_normal(n)`` from the same seed is
+    the same sequence, so the compiled sensors consume this array in order.
+
+    Args:
+        sensors: The sensors (None: no noise).
+        n_measurements: Number of measure() calls.
+
+    Returns:
+        (n,) draws, n = n_measurements × the number of channels with noise.
+    """
+    if sensors is None:
+        return np.zeros(0)
+    noisy = sum(1 for c in sensors.params if c.noise_std > 0.0)
+    return np.random.default_rng(sensors.seed).standard_normal(n_measurements * noisy)
+
+
+class CompiledPlant:
+    """A :class:`~wristdyn.plant.Plant` packed for the compiled engine.
+
+    Attributes:
+        plant: The Python plant it was packed from (the reference).
+        unloaded: The wrist whose generated kernels are used (without payload).
+        payload: The point mass at P that the plant carries beyond ``unloaded`` [kg].
+        f_tool: The constant load at P (3,) or (6,), or None.
+        params: The packed plant row (:func:`pack_plant`).
+        ints: The augmented model's indices (``I_*`` offsets).
+    """
+
+    def __init__(
+        self, plant: Plant, *, f_tool: Any = None, unloaded: Wrist | None = None, payload: float | None = None
+    ) -> None:
+        """Pack a plant.
+
+        Args:
+            plant: The plant (its wrist must have cylinder bodies; no disturbance).
+            f_tool: The constant value of ``plant.f_tool``: force (3,) [N] or wrench
+                (6,) at P, Σ0 axes. Required when the plant has an f_tool.
+            unloaded: The wrist without payload, if ``plant.wrist`` is
+                ``unloaded.with_payload(m)``: the payload m is then found and added as data
+                through a unit-payload kernel, so every payload shares the kernels of
+                ``unloaded`` (compiled once). None: kernels of ``plant.wrist`` itself (a
+                payload already in it is compiled in: a new payload compiles new kernels).
+            payload: The payload [kg] that ``plant.wrist`` carries beyond ``unloaded``
+                (simulate()'s ``payload``). It is checked against the models and used as
+                given (the models' mass difference carries round-off); None: inferred.
+
+        Raises:
+            ParameterError: If the configuration cannot be compiled (see
+                :func:`unsupported_reason`), ``f_tool`` does not match ``plant.f_tool`` or
+                ``plant.wrist`` is not ``unloaded`` plus a point mass at P.
+        """
+        if plant.disturbance is not None:
+            raise ParameterError("disturbance", "a callable", "None for the compiled engine")
+        if getattr(plant, "base_motion", None) is not None:
+            raise ParameterError("base_motion", "a callable", "None for the compiled engine (a fixed base)")
+        load = _load_vector(f_tool)
+        if (plant.f_tool is None) != (load is None):
+            raise ParameterError(
+                "f_tool", None if load is None else load.tolist(), "the constant value of plant.f_tool"
+            )
+        if load is not None and plant.f_tool is not None:
+            probe = np.asarray(plant.f_tool(0.0), dtype=float)
+            if probe.shape != load.shape or not np.array_equal(probe, load):
+                raise ParameterError("f_tool", load.tolist(), f"plant.f_tool's value {probe.tolist()}")
+        base = unloaded if unloaded is not None else plant.wrist
+        found = _payload_between(plant.wrist, base)
+        if found is None:
+            raise ParameterError("unloaded", "another wrist", "the plant's wrist without its tool-point payload")
+        if payload is not None:
+            if not (math.isfinite(payload) and abs(payload - found) <= 1e-12 * max(1.0, abs(payload))):
+                raise ParameterError("payload", payload, f"the payload the models differ by ({found} kg)")
+            found = float(payload)
+        self.plant = plant
+        self.unloaded = base
+        self.payload: float = found
+        self.f_tool = load
+        self.kernels = _kernels(base)
+        self.params = pack_plant(base, plant.hydraulics, load, found)
+        self.ints = self.kernels.ints
+
+    def _args(self) -> tuple[Any, ...]:
+        k = self.kernels
+        return k.dynamics, k.payload_dynamics, k.frame_jacobian, k.model
+
+    def rhs(self, t: float, x: np.ndarray, command: np.ndarray, record: dict[str, float] | None = None) -> np.ndarray:
+        """dx/dt, as :meth:`Plant.rhs <wristdyn.plant.Plant.rhs>` (for tests and diagnostics: slow per call).
+
+        Args:
+            t: Time [s].
+            x: State (N_STATE,).
+            command: Spool commands (3,) [-].
+            record: If given, filled with the algebraic outputs (:data:`OUTPUT_NAMES`).
+
+        Returns:
+            dx/dt (N_STATE,).
+        """
+        dx = np.zeros(N_STATE)
+        out = np.zeros(N_OUTPUTS)
+        state = np.ascontiguousarray(x, dtype=float)
+        cmd = np.ascontiguousarray(command, dtype=float)
+        entry("rhs")(*self._args(), self.params, self.ints, float(t), state, cmd, dx, out)
+        if record is not None:
+            record.update(zip(OUTPUT_NAMES, out.tolist(), strict=True))
+        return dx
+
+    def controller_parameters(self, controller: PIDController | None, sensors: AngleSensors | None) -> np.ndarray:
+        """Pack a PIDController (and sensors) for this plant (:func:`pack_controller`).
+
+        Args:
+            controller: The controller, or None (open loop).
+            sensors: The sensors, or None.
+
+        Raises:
+            ParameterError: If the controller's feedforward model is not this plant's
+                wrist with some payload at P.
+        """
+        if controller is None:
+            return pack_controller((PIDGains(kp=0.0),) * 3, sensors=sensors)
+        ff_payload = 0.0
+        if controller.feedforward:
+            assert controller.wrist is not None
+            if controller.wrist is self.plant.wrist:
+                ff_payload = self.payload
+            else:
+                found = _payload_between(controller.wrist, self.unloaded)
+                if found is None:
+                    raise ParameterError(
+                        "controller.wrist", "another model", "the plant's wrist, with or without a payload at P"
+                    )
+                ff_payload = found
+        return pack_controller(
+            controller.gains,
+            feedforward=controller.feedforward,
+            hydraulics=controller.hydraulics,
+            wrist=controller.wrist if controller.feedforward else None,
+            payload=ff_payload,
+            sensors=sensors,
+        )
+
+    def feedforward(self, controller: PIDController, references: np.ndarray) -> np.ndarray:
+        """The compiled PIDController.feedforward_command of reference rows (tests).
+
+        Args:
+            controller: A PIDController with feedforward.
+            references: (n, 9) rows (q, q̇, q̈) [rad, rad/s, rad/s^2].
+
+        Returns:
+            (n, 3) feedforward openings [-].
+        """
+        refs = np.ascontiguousarray(references, dtype=float).reshape(-1, 9)
+        out = np.zeros(3 * len(refs))
+        k = self.kernels
+        kp = self.controller_parameters(controller, None)
+        entry("feedforward")(k.dynamics, k.payload_dynamics, k.model, self.params, self.ints, kp, refs, out)
+        return out.reshape(-1, 3)
+
+
+def measure_sequence(sensors: AngleSensors, times: Any, angles: Any) -> np.ndarray:
+    """The compiled AngleSensors: ``reset()``, then ``measure(times[r], angles[r])`` for every r.
+
+    Args:
+        sensors: The sensors (channel parameters and seed).
+        times: Non-decreasing measurement times (n,) [s].
+        angles: True joint angles (n, 3) [rad].
+
+    Returns:
+        Measured angles (n, 3) [rad], the same numbers as the Python sensors.
+    """
+    ts = np.array(times, dtype=float).reshape(-1)
+    qs = np.array(angles, dtype=float).reshape(len(ts), 3)
+    kp = pack_controller(DEFAULT_GAINS, sensors=sensors)
+    out = np.zeros((len(ts), 3))
+    stats = np.zeros(N_STATUS, dtype=np.int64)
+    entry("sensors")(kp, ts, qs, sensor_noise(sensors, len(ts)), out, stats)
+    return out
+
+
+def controller_sequence(
+    cplant: CompiledPlant,
+    controller: PIDController,
+    reset: tuple[float, Any, Any],
+    times: Any,
+    measured: Any,
+    references: Any,
+) -> tuple[np.ndarray, np.ndarray]:
+    """The compiled PIDController: ``reset(*reset)``, then ``update(times[r], measured[r], references[r])``.
+
+    Args:
+        cplant: The plant (its model serves the feedforward).
+        controller: The controller (gains, feedforward model and circuit).
+        reset: (t [s], q_measured (3,) [rad], initial_command (3,) [-]).
+        times: Update times (n,) [s].
+        measured: Measured angles (n, 3) [rad].
+        references: Reference rows (n, 9): q [rad], q̇ [rad/s], q̈ [rad/s^2].
+
+    Returns:
+        (commands (n, 3), feedforward parts (n, 3)) [-].
+    """
+    ts = np.array(times, dtype=float).reshape(-1)
+    qs = np.array(measured, dtype=float).reshape(len(ts), 3)
+    refs = np.array(references, dtype=float).reshape(len(ts), 9)
+    t_reset, q_reset, u0 = reset
+    out, u_ff = np.zeros((len(ts), 3)), np.zeros((len(ts), 3))
+    k = cplant.kernels
+    entry("controller")(
+        k.dynamics, k.payload_dynamics, k.model, cplant.params, cplant.ints,
+        cplant.controller_parameters(controller, None), float(t_reset), np.array(q_reset, dtype=float),
+        np.array(u0, dtype=float), ts, qs, refs, out, u_ff,
+    )  # fmt: skip
+    return out, u_ff
+
+
+# --- Python side: what the engine supports, equilibrium, one run ----------------------------------------
+def unsupported_reason(
+    wrist: Wrist,
+    *,
+    f_tool: Any = None,
+    disturbance: Any = None,
+    controller: Any = None,
+    sensors: Any = None,
+    valve_commands: Any = None,
+    integrator: str = "dopri5",
+    payload: float = 0.0,
+    base_motion: Any = None,
+) -> str | None:
+    """Why the compiled engine cannot run a simulate() configuration, or None if it can.
+
+    Args:
+        wrist: The wrist passed to simulate() (without payload).
+        f_tool: simulate()'s f_tool: None or a constant (3,)/(6,) is supported, a callable is not.
+        disturbance: simulate()'s disturbance: only None is supported.
+        controller: The controller (None: the default PIDController); only
+            :class:`~wristdyn.control.PIDController` itself is compiled, and its
+            feedforward model must be the wrist, with or without a payload at P.
+        sensors: None or :class:`~wristdyn.control.AngleSensors` itself.
+        valve_commands: Open-loop commands: None, a callable or an (n, 3) array.
+        integrator: ``"dopri5"`` or ``"rk4"``.
+        payload: The payload at P [kg].
+        base_motion: simulate()'s base_motion: only None (a fixed base) is compiled.
+
+    Returns:
+        A one-line reason, or None.
+    """
+    cb = wrist.cylinder_bodies
+    if cb is None:
+        return "the wrist has no cylinder bodies (the compiled engine needs the augmented model)"
+    try:
+        fast.compile_model(cb.model)
+    except WristdynError as exc:
+        return f"the augmented model cannot be compiled: {exc}"
+    if callable(f_tool):
+        return "f_tool is a callable (only a constant force or wrench is compiled)"
+    if disturbance is not None:
+        return "a disturbance callable is not compiled"
+    if base_motion is not None:
+        return "a moving base (base_motion) is not compiled"
+    if integrator not in ("dopri5", "rk4"):
+        return f"unknown integrator {integrator!r}"
+    if sensors is not None and type(sensors) is not AngleSensors:
+        return f"custom sensors ({type(sensors).__name__}) are not compiled"
+    if valve_commands is None and controller is not None:
+        if type(controller) is not PIDController:
+            return f"a custom controller ({type(controller).__name__}) is not compiled"
+        if controller.feedforward:
+            if controller.wrist is None or controller.wrist.cylinder_bodies is None:
+                return "the controller's feedforward model has no cylinder bodies"
+            if controller.wrist is not wrist and _payload_between(controller.wrist, wrist) is None:
+                return "the controller's feedforward model is not the simulated wrist (with or without payload)"
+    if not (math.isfinite(payload) and payload >= 0.0):
+        return "invalid payload"
+    return None
+
+
+def compiled_equilibrium(cplant: CompiledPlant, s0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`wristdyn.simulation.equilibrium_state`, compiled (a damped Newton solve of the same equations).
+
+    Args:
+        cplant: The compiled plant.
+        s0: Actuator coordinates at rest [m, m, rad].
+
+    Returns:
+        (x0 (N_STATE,), equilibrium spool commands (3,)), equal to equilibrium_state's
+        to the solvers' tolerance.
+
+    Raises:
+        SimulationError: If the supply cannot hold the static load or no equilibrium is found.
+    """
+    x0, u0, info = np.zeros(N_STATE), np.zeros(3), np.zeros(3)
+    code = entry("equilibrium")(
+        *cplant._args(), cplant.params, cplant.ints, np.ascontiguousarray(s0, dtype=float), x0, u0, info
+    )
+    if code != OK:
+        raise _equilibrium_error(code, info)
+    return x0, u0
+
+
+def _equilibrium_error(code: int, info: np.ndarray) -> SimulationError:
+    if ERR_EQ_INFEASIBLE <= code < ERR_EQ_INFEASIBLE + 3:
+        i = code - ERR_EQ_INFEASIBLE
+        unit = "N" if i < 2 else "N.m"
+        return SimulationError(
+            f"the supply cannot hold the static load on {('pitch', 'swing', 'roll')[i]}: it needs "
+            f"{info[0]:.1f} {unit}, the circuit can give [{info[1]:.1f}, {info[2]:.1f}]",
+            0.0,
+            {"required": float(info[0]), "lowest": float(info[1]), "highest": float(info[2])},
+        )
+    return SimulationError(
+        f"no static equilibrium found at s0 (residual {info[0]:.3g})", 0.0, {"residual": float(info[0])}
+    )
+
+
+def _run_error(cplant: CompiledPlant, code: int, t: float, state: np.ndarray, info: float) -> SimulationError:
+    """The SimulationError the Python engine raises for an error code of the compiled one."""
+    plant = cplant.plant
+    if code == ERR_STEP_UNDERFLOW:
+        return SimulationError(ERROR_MESSAGES[code], t, dict(zip(STATE_NAMES, state[:16].tolist(), strict=True)))
+    if code == ERR_COMMAND:
+        return SimulationError(ERROR_MESSAGES[code], t, {"command": float(np.nan_to_num(info))})
+    if code in (ERR_NON_FINITE, ERR_PRESSURE, ERR_STROKE_PITCH, ERR_STROKE_SWING):
+        problem = plant.check_stroke_state(state) or ERROR_MESSAGES[code]
+        shown = np.nan_to_num(state[:16], nan=math.nan).copy()
+        with np.errstate(over="ignore", invalid="ignore"):
+            shown[IX_PS : IX_PS + 7] = plant.pressures(np.clip(np.nan_to_num(state, nan=0.0), -700.0, 700.0))
+        return SimulationError(problem, t, dict(zip(STATE_NAMES, shown.tolist(), strict=True)))
+    return SimulationError(ERROR_MESSAGES.get(code, f"compiled engine error {code}"), t, {"code": float(code)})
+
+
+@dataclasses.dataclass(frozen=True)
+class Timing:
+    """The time grid of a run, as simulate() builds it.
+
+    Attributes:
+        base: The base interval min(control period, sample period) [s].
+        n_base: Number of base intervals.
+        per_control: Base intervals per control period.
+        per_sample: Base intervals per record sample.
+        n_records: Number of records.
+        control_period: [s].
+        h0: First step [s] (RK4: the fixed step).
+        h_max: Largest step [s].
+        n_sub: RK4 steps per base interval (0 for dopri5).
+    """
+
+    base: float
+    n_base: int
+    per_control: int
+    per_sample: int
+    n_records: int
+    control_period: float
+    h0: float
+    h_max: float
+    n_sub: int
+
+    @property
+    def times(self) -> np.ndarray:
+        """The base instants k·base, k = 0..n_base, where the reference arrays are sampled [s]."""
+        return np.arange(self.n_base + 1) * self.base
+
+    @property
+    def control_times(self) -> np.ndarray:
+        """The control instants [s] (where open-loop commands are sampled)."""
+        return np.arange(0, self.n_base, self.per_control) * self.base
+
+
+def timing(
+    duration: float,
+    *,
+    sample_rate: float = 1000.0,
+    control_rate: float = 1000.0,
+    integrator: str = "dopri5",
+    step: float | None = None,
+    plant: Plant | None = None,
+) -> Timing:
+    """simulate()'s time grid (same formulas and checks).
+
+    Args:
+        duration: Simulated time [s], > 0.
+        sample_rate: Record rate [Hz]: an integer multiple or divisor of control_rate.
+        control_rate: Controller rate [Hz].
+        integrator: ``"dopri5"`` or ``"rk4"``.
+        step: RK4 step or dopri5 largest step [s] (RK4 default: stability_step(plant)).
+        plant: The plant (for the RK4 default step).
+
+    Raises:
+        ParameterError: On invalid values.
+    """
+    if not (math.isfinite(duration) and duration > 0.0):
+        raise ParameterError("duration", duration, "finite and > 0 [s]")
+    if not (math.isfinite(sample_rate) and sample_rate > 0.0):
+        raise ParameterError("sample_rate", sample_rate, "finite and > 0 [Hz]")
+    if not (math.isfinite(control_rate) and control_rate > 0.0):
+        raise ParameterError("controller.sample_rate", control_rate, "finite and > 0 [Hz]")
+    if integrator not in ("dopri5", "rk4"):
+        raise ParameterError("integrator", integrator, '"dopri5" or "rk4"')
+    if step is not None and not (math.isfinite(step) and step > 0.0):
+        raise ParameterError("step", step, "finite and > 0 [s]")
+    t_control, t_sample = 1.0 / control_rate, 1.0 / sample_rate
+    ratio = t_sample / t_control
+    if abs(ratio - round(ratio)) > 1e-9 and abs(1.0 / ratio - round(1.0 / ratio)) > 1e-9:
+        raise ParameterError("sample_rate", sample_rate, f"an integer multiple or divisor of {control_rate} Hz")
+    base = min(t_control, t_sample)
+    if integrator == "rk4":
+        if step is None:
+            if plant is None:
+                raise ParameterError("step", None, "a step [s] or the plant (RK4's default step)")
+            from .simulation import stability_step
+
+            step = stability_step(plant)
+        n_sub = max(1, math.ceil(base / step - 1e-9))
+        h0 = base / n_sub
+        h_max = h0
+    else:
+        n_sub = 0
+        h0 = min(base, step) if step is not None else base
+        h_max = step or base
+    n_base = round(duration / base)
+    per_sample = max(1, round(t_sample / base))
+    per_control = max(1, round(t_control / base))
+    return Timing(base, n_base, per_control, per_sample, n_base // per_sample + 1, t_control, h0, h_max, n_sub)
+
+
+def sample_reference(reference: Any, times: np.ndarray) -> np.ndarray:
+    """A reference at many times as (n, 9) rows (q, q̇, q̈).
+
+    Args:
+        reference: A :mod:`wristdyn.trajectory` object (or anything ``as_trajectory``
+            accepts); ``sample_many(times) -> (q, qd, qdd)`` is used when it has one.
+        times: Sample times (n,) [s].
+    """
+    from .trajectory import as_trajectory
+
+    trajectory = as_trajectory(reference)
+    many = getattr(trajectory, "sample_many", None)
+    if many is not None:
+        q, qd, qdd = many(times)
+        return np.array(np.hstack([np.asarray(q), np.asarray(qd), np.asarray(qdd)]), dtype=float)
+    out = np.empty((len(times), 9))
+    for r, t in enumerate(times.tolist()):
+        sample = trajectory.sample(t)
+        out[r, 0:3], out[r, 3:6], out[r, 6:9] = sample.q, sample.qd, sample.qdd
+    return out
+
+
+def _reference_rows(reference: Any, grid: Timing) -> np.ndarray:
+    if isinstance(reference, tuple) and len(reference) == 3:
+        arrays = [np.asarray(a, dtype=float) for a in reference]
+        ref = np.array(np.hstack(arrays), dtype=float)
+    elif isinstance(reference, np.ndarray) and reference.ndim == 2 and reference.shape[1] == 9:
+        ref = np.array(reference, dtype=float)
+    else:
+        return sample_reference(reference, grid.times)
+    if ref.shape != (grid.n_base + 1, 9) or not np.all(np.isfinite(ref)):
+        raise ParameterError("reference", ref.shape, f"finite (q, qd, qdd) arrays of {grid.n_base + 1} rows each")
+    return ref
+
+
+def _command_rows(valve_commands: Any, grid: Timing) -> np.ndarray:
+    times = grid.control_times
+    if callable(valve_commands):
+        rows = np.zeros((len(times), 3))
+        for r, tk in enumerate(times.tolist()):
+            command = np.clip(np.asarray(valve_commands(tk), dtype=float), -1.0, 1.0)
+            if command.shape != (3,) or not np.all(np.isfinite(command)):
+                raise ParameterError("valve_commands", command.tolist(), "(3,) finite commands")
+            rows[r] = command
+        return rows
+    rows = np.clip(np.asarray(valve_commands, dtype=float), -1.0, 1.0)
+    if rows.shape != (len(times), 3) or not np.all(np.isfinite(rows)):
+        raise ParameterError("valve_commands", rows.shape, f"finite commands of shape ({len(times)}, 3)")
+    return np.ascontiguousarray(rows)
+
+
+def _results(
+    cplant: CompiledPlant,
+    grid: Timing,
+    ref: np.ndarray,
+    rec_k: np.ndarray,
+    rec_x: np.ndarray,
+    rec_cmd: np.ndarray,
+    rec_aux: np.ndarray,
+    stats: np.ndarray,
+    fstats: np.ndarray,
+) -> dict[str, Any]:
+    """The SimResult fields of a finished run's records."""
+    j = int(stats[ST_RECORDS])
+    x = rec_x[:j]
+    aux = rec_aux[:j]
+    q_index = {name: N_CORE + i for i, name in enumerate(_QUADRATURES)}
+    energy = {k: x[:, q_index[k]].copy() for k in _QUADRATURES if not k.endswith("volume")}
+    energy.update({name: aux[:, A_ENERGY + i].copy() for i, name in enumerate(ENERGY_NAMES)})
+    volume = {k: x[:, q_index[k]].copy() for k in _QUADRATURES if k.endswith("volume")}
+    volume["geometric"] = aux[:, A_GEOMETRIC].copy()
+    p_v = cplant.plant.fluid.vapour_pressure
+    return {
+        "t": rec_k[:j] * grid.base,
+        "q": aux[:, A_Q : A_Q + 3].copy(),
+        "qd": aux[:, A_QD : A_QD + 3].copy(),
+        "q_ref": ref[rec_k[:j], 0:3].copy(),
+        "s": x[:, 0:3].copy(),
+        "sd": x[:, 3:6].copy(),
+        "pressures": {name: p_v + np.exp(x[:, IX_PS + n]) for n, name in enumerate(PRESSURE_NAMES)},
+        "spool": x[:, IX_U : IX_U + 3].copy(),
+        "command": rec_cmd[:j].copy(),
+        "actuator_force": aux[:, A_FORCE : A_FORCE + 3].copy(),
+        "flows": {name: aux[:, A_FLOW + i].copy() for i, name in enumerate(FLOW_NAMES)},
+        "energy": energy,
+        "volume": volume,
+        "cavitation_events": {name: int(stats[ST_CAVITATION + n]) for n, name in enumerate(PRESSURE_NAMES)},
+        "min_pressure": {name: float(fstats[FS_P_MIN + n]) for n, name in enumerate(PRESSURE_NAMES)},
+        "step": float(fstats[FS_STEP]),
+        "control_period": grid.control_period,
+    }
+
+
+def run_compiled(
+    cplant: CompiledPlant,
+    x0: np.ndarray | None,
+    u_eq: np.ndarray | None,
+    q_start: Any,
+    reference: Any,
+    duration: float,
+    *,
+    controller: PIDController | None = None,
+    sensors: AngleSensors | None = None,
+    valve_commands: Any = None,
+    sample_rate: float = 1000.0,
+    integrator: str = "dopri5",
+    tolerance: float = 1e-6,
+    step: float | None = None,
+) -> dict[str, Any]:
+    """One run of simulate()'s loop, compiled.
+
+    Args:
+        cplant: The compiled plant.
+        x0: Initial state (N_STATE,), e.g. from equilibrium_state; None: :func:`compiled_equilibrium`
+            at the actuator coordinates of q_start.
+        u_eq: Equilibrium spool commands (3,) (the controller's bumpless start); None with x0 None.
+        q_start: Initial joint angles (3,) [rad], as passed to the first sensors.measure.
+        reference: A trajectory (sampled at :attr:`Timing.times`), or its samples there:
+            a tuple (q, qd, qdd) of (n_base + 1, 3) arrays or an (n_base + 1, 9) array.
+        duration: Simulated time [s].
+        controller: A PIDController (None with valve_commands: open loop; None without:
+            the default ``PIDController(cplant.plant.wrist, hydraulics, feedforward=True)``).
+        sensors: Angle sensors (None: the default AngleSensors()); their seed is used from reset.
+        valve_commands: Open loop: a callable t ↦ (3,) commands sampled at the control
+            instants, or their (n_control, 3) array; the control rate is then 1 kHz.
+        sample_rate: Record rate [Hz].
+        integrator: ``"dopri5"`` or ``"rk4"``.
+        tolerance: dopri5 relative tolerance (absolute: × simulation.STATE_SCALES).
+        step: dopri5 largest step or RK4 step [s].
+
+    Returns:
+        The :class:`~wristdyn.simulation.SimResult` fields ``t, q, qd, q_ref, s, sd,
+        pressures, spool, command, actuator_force, flows, energy, volume,
+        cavitation_events, min_pressure, step, control_period, wall_time`` plus
+        ``stats`` = {steps, rejected, rhs}: ``SimResult(**fields, info=...)``.
+
+    Raises:
+        ParameterError: On invalid arguments.
+        SimulationError: As the Python engine, if the run diverges.
+    """
+    from .simulation import STATE_SCALES
+
+    wall0 = time.perf_counter()
+    plant = cplant.plant
+    open_loop = valve_commands is not None
+    if not open_loop and controller is None:
+        controller = PIDController(plant.wrist, plant.hydraulics, feedforward=True)
+    control_rate = 1000.0 if open_loop or controller is None else float(controller.sample_rate)
+    grid = timing(
+        duration, sample_rate=sample_rate, control_rate=control_rate, integrator=integrator, step=step, plant=plant
+    )
+    if not (math.isfinite(tolerance) and 0.0 < tolerance < 1e-1):
+        raise ParameterError("tolerance", tolerance, "in (0, 0.1)")
+    q_begin = np.array(q_start, dtype=float)
+    if q_begin.shape != (3,) or not np.all(np.isfinite(q_begin)):
+        raise ParameterError("q_start", q_begin.tolist(), "three finite angles [rad]")
+    if x0 is None:
+        s0 = cplant.unloaded.actuator_from_joint(q_begin)
+        x0, u_eq = compiled_equilibrium(cplant, s0)
+    if u_eq is None:
+        raise ParameterError("u_eq", None, "the equilibrium commands (3,) with x0")
+    x_start = np.array(x0, dtype=float)
+    u0 = np.array(u_eq, dtype=float)
+    if x_start.shape != (N_STATE,) or u0.shape != (3,):
+        raise ParameterError("x0", x_start.shape, f"({N_STATE},) with u_eq (3,)")
+    sensor_set = sensors if sensors is not None else AngleSensors()
+    kp = cplant.controller_parameters(None if open_loop else controller, sensor_set)
+    if open_loop:
+        cmds = _command_rows(valve_commands, grid)
+        noise = np.zeros(0)
+    else:
+        cmds = np.zeros((0, 3))
+        noise = sensor_noise(sensor_set, 1 + len(grid.control_times))
+    ref = _reference_rows(reference, grid)
+    irun = np.zeros(N_RUN_INTS, dtype=np.int64)
+    irun[R_N_BASE], irun[R_PER_CONTROL], irun[R_PER_SAMPLE] = grid.n_base, grid.per_control, grid.per_sample
+    irun[R_INTEGRATOR] = 0 if integrator == "dopri5" else 1
+    irun[R_N_SUB] = grid.n_sub
+    irun[R_OPEN_LOOP] = 1 if open_loop else 0
+    frun = np.array([grid.base, tolerance, grid.h0, grid.h_max])
+    atol = np.ascontiguousarray(tolerance * STATE_SCALES, dtype=float)
+    n_rec = grid.n_records
+    rec_k = np.zeros(n_rec, dtype=np.int64)
+    rec_x = np.zeros((n_rec, N_STATE))
+    rec_cmd = np.zeros((n_rec, 3))
+    rec_aux = np.zeros((n_rec, N_AUX))
+    stats = np.zeros(N_STATUS, dtype=np.int64)
+    fstats = np.zeros(N_FSTATUS)
+    err_state = np.zeros(N_STATE)
+    entry("run")(
+        *cplant._args(), cplant.params, cplant.ints, kp, x_start, u0, q_begin, ref, cmds, noise, irun, frun, atol,
+        rec_k, rec_x, rec_cmd, rec_aux, stats, fstats, err_state,
+    )  # fmt: skip
+    wall = time.perf_counter() - wall0
+    code = int(stats[ST_CODE])
+    if code != OK:
+        raise _run_error(cplant, code, float(fstats[FS_TIME]), err_state, float(fstats[FS_INFO]))
+    out = _results(cplant, grid, ref, rec_k, rec_x, rec_cmd, rec_aux, stats, fstats)
+    out["wall_time"] = wall
+    out["stats"] = {"steps": int(stats[ST_STEPS]), "rejected": int(stats[ST_REJECTED]), "rhs": int(stats[ST_RHS])}
+    return out
+
+
+# --- batches ------------------------------------------------------------------------------------------------
+@dataclasses.dataclass
+class BatchResult:
+    """Per-run results of :func:`run_batch` (row r is run r).
+
+    Attributes:
+        status: (N,) error code per run (0: finished; see :data:`ERROR_MESSAGES`).
+        error_time: (N,) time of a failure [s] (the end time for finished runs).
+        final_q: (N, 3) joint angles at the end [rad].
+        final_qd: (N, 3) joint rates at the end [rad/s].
+        max_error: (N, 3) peak |q_ref − q| over the records [rad].
+        rms_error: (N, 3) RMS of q_ref − q over the records [rad].
+        peak_force: (N, 3) peak |actuator force| [N, N, N.m].
+        x0: (N, N_STATE) the initial (equilibrium) states.
+        steps: (N,) accepted steps. rejected: (N,) rejected steps. rhs: (N,) rhs calls.
+        cavitation_events: (N, 7) entries into the vapour floor per node (PRESSURE_NAMES).
+        min_pressure: (N, 7) lowest pressure per node [Pa].
+        t: (n_records,) record times [s].
+        q: (N, n_records, 3) joint angles [rad], if records were kept (else None).
+        states: (N, n_records, N_STATE) states, if kept.
+        commands: (N, n_records, 3) valve commands, if kept.
+        channels: (N, n_records, N_AUX) algebraic channels (``A_*`` offsets), if kept.
+        wall_time: Wall time of the compiled batch [s] (setup excluded: see setup_time).
+        setup_time: Wall time of the Python packing and reference sampling [s].
+    """
+
+    status: np.ndarray
+    error_time: np.ndarray
+    final_q: np.ndarray
+    final_qd: np.ndarray
+    max_error: np.ndarray
+    rms_error: np.ndarray
+    peak_force: np.ndarray
+    x0: np.ndarray
+    steps: np.ndarray
+    rejected: np.ndarray
+    rhs: np.ndarray
+    cavitation_events: np.ndarray
+    min_pressure: np.ndarray
+    t: np.ndarray
+    q: np.ndarray | None
+    states: np.ndarray | None
+    commands: np.ndarray | None
+    channels: np.ndarray | None
+    wall_time: float
+    setup_time: float
+
+    @property
+    def ok(self) -> np.ndarray:
+        """(N,) True where the run finished."""
+        return self.status == OK
+
+    def messages(self) -> list[str | None]:
+        """One message per run: None if it finished, else what went wrong and when."""
+        out: list[str | None] = []
+        for code, t in zip(self.status.tolist(), self.error_time.tolist(), strict=True):
+            out.append(None if code == OK else f"t = {t:.6f} s: {ERROR_MESSAGES.get(code, f'error {code}')}")
+        return out
+
+
+def _copy_model(cm: fast.CompiledModel) -> fast.CompiledModel:
+    """A CompiledModel with its own copies of the arrays."""
+    fields: dict[str, Any] = {f: np.copy(v) if isinstance(v, np.ndarray) else v for f, v in cm._asdict().items()}
+    return fast.CompiledModel(**fields)
+
+
+def _three_gains(value: Any, name: str) -> tuple[PIDGains, PIDGains, PIDGains]:
+    if isinstance(value, PIDGains):
+        return (value, value, value)
+    items = tuple(value)
+    if len(items) != 3 or not all(isinstance(g, PIDGains) for g in items):
+        raise ParameterError(name, value, "a PIDGains or three (pitch, swing, roll)")
+    return (items[0], items[1], items[2])
+
+
+def _batch_count(n: int | None, **per_row: int | None) -> int:
+    lengths = {k: v for k, v in per_row.items() if v is not None}
+    if n is not None:
+        lengths["n"] = n
+    if len(set(lengths.values())) > 1:
+        raise ParameterError("run_batch", lengths, "per-row arguments of one common length")
+    return next(iter(lengths.values())) if lengths else 1
+
+
+def run_batch(
+    wrist: Wrist,
+    reference: Any,
+    duration: float,
+    *,
+    n: int | None = None,
+    hydraulics: HydraulicParameters | Sequence[HydraulicParameters] | None = None,
+    payload: float | Sequence[float] | np.ndarray = 0.0,
+    gains: Any = None,
+    feedforward: bool = True,
+    control_rate: float = 1000.0,
+    sensors: AngleSensors | None = None,
+    seeds: Sequence[int] | np.ndarray | None = None,
+    f_tool: Any = None,
+    q0: Any = None,
+    sample_rate: float = 1000.0,
+    integrator: str = "dopri5",
+    tolerance: float = 1e-6,
+    step: float | None = None,
+    keep_records: bool = False,
+    parallel: bool = True,
+    threads: int | None = None,
+) -> BatchResult:
+    """N closed-loop runs of one wrist with different parameters, in one compiled kernel (rows over threads).
+
+    Row r is what ``simulate(wrist, reference, duration, hydraulics=h[r],
+    payload=m[r], controller=PIDController(wrist.with_payload(m[r]), h[r], g[r],
+    control_rate, feedforward), sensors=AngleSensors(params, seed[r]), f_tool=f_tool,
+    q0=q0[r])`` runs (its equilibrium start is solved in the kernel too, see
+    :func:`compiled_equilibrium`). One compiled kernel serves every row: hydraulic
+    constants, gains, payloads and sensors are data rows. The payload is a point mass
+    at P added through the unit-payload kernel (see the module notes), so a payload
+    sweep compiles nothing new. Rows are independent: with ``parallel`` they are shared
+    among threads (the kernel releases the GIL).
+
+    Args:
+        wrist: The wrist without payload (cylinder bodies required).
+        reference: A trajectory shared by all rows (or its samples, see :func:`run_compiled`).
+        duration: Simulated time [s].
+        n: Number of runs (default: the length of the per-row arguments, else 1).
+        hydraulics: One circuit for all rows or one per row (default :func:`default_hydraulics`).
+        payload: Payload at P [kg], one value or one per row.
+        gains: (pitch, swing, roll) gains (or one PIDGains) for all rows, or a list of
+            those, one per row (default: DEFAULT_GAINS).
+        feedforward: Add the model feedforward (each row's uses its own payload and circuit).
+        control_rate: Controller rate [Hz].
+        sensors: Sensor channels (default: AngleSensors()) and, unless ``seeds``, their seed.
+        seeds: Per-row sensor seeds (default: every row draws the same noise sequence).
+        f_tool: Constant force (3,) [N] or wrench (6,) at P for every row, or None.
+        q0: Initial joint angles (3,) or (N, 3) [rad] (default: the reference at t = 0).
+        sample_rate: Record rate [Hz] (also the rate of the error statistics).
+        integrator: ``"dopri5"`` or ``"rk4"``.
+        tolerance: dopri5 relative tolerance.
+        step: dopri5 largest step or RK4 step [s] (RK4 default: the first row's stability step).
+        keep_records: Keep every row's records (N × n_records × N_STATE floats).
+        parallel: Share the rows among threads (False: one after the other in this thread).
+        threads: Number of threads (default: the machine's CPU count).
+
+    Returns:
+        The per-run arrays. A failed row has a non-zero status (no exception is raised).
+
+    Raises:
+        ParameterError: On inconsistent arguments or a wrist the engine does not support.
+    """
+    from .hydraulics.system import default_hydraulics
+    from .plant import Plant
+    from .simulation import STATE_SCALES
+
+    setup0 = time.perf_counter()
+    hyd_rows = list(hydraulics) if hydraulics is not None and not isinstance(hydraulics, HydraulicParameters) else None
+    base_hyd = hydraulics if isinstance(hydraulics, HydraulicParameters) else default_hydraulics()
+    pay = np.atleast_1d(np.asarray(payload, dtype=float))
+    per_row_gains = isinstance(gains, list) and len(gains) > 0 and not isinstance(gains[0], PIDGains)
+    gain_rows = [_three_gains(g, "gains") for g in gains] if per_row_gains else None
+    shared_gains = _three_gains(gains, "gains") if gains is not None and not per_row_gains else DEFAULT_GAINS
+    seed_rows = None if seeds is None else [int(s) for s in np.asarray(seeds).ravel()]
+    q0_arr = None if q0 is None else np.asarray(q0, dtype=float)
+    count = _batch_count(
+        n,
+        hydraulics=None if hyd_rows is None else len(hyd_rows),
+        payload=pay.size if pay.size > 1 else None,
+        gains=None if gain_rows is None else len(gain_rows),
+        seeds=None if seed_rows is None else len(seed_rows),
+        q0=q0_arr.shape[0] if q0_arr is not None and q0_arr.ndim == 2 else None,
+    )
+    if not (math.isfinite(tolerance) and 0.0 < tolerance < 1e-1):
+        raise ParameterError("tolerance", tolerance, "in (0, 0.1)")
+    if np.any(pay < 0.0) or not np.all(np.isfinite(pay)):
+        raise ParameterError("payload", pay.tolist(), "finite and >= 0 [kg]")
+    kernels = _kernels(wrist)
+    first_plant = None
+    if integrator == "rk4" and step is None:
+        first = hyd_rows[0] if hyd_rows is not None else base_hyd
+        first_plant = Plant(wrist.with_payload(float(pay[0])) if pay[0] > 0.0 else wrist, first)
+    grid = timing(
+        duration,
+        sample_rate=sample_rate,
+        control_rate=control_rate,
+        integrator=integrator,
+        step=step,
+        plant=first_plant,
+    )
+    ref = _reference_rows(reference, grid)
+    if q0_arr is None:
+        q_start = np.tile(ref[0, 0:3], (count, 1))
+    else:
+        q_start = np.array(np.broadcast_to(q0_arr, (count, 3)), dtype=float)
+    s0_rows = np.empty((count, 3))
+    starts: dict[bytes, np.ndarray] = {}
+    for r in range(count):
+        key = q_start[r].tobytes()
+        if key not in starts:
+            starts[key] = wrist.actuator_from_joint(wrist.check_configuration(q_start[r], strict=True))
+        s0_rows[r] = starts[key]
+    base_sensors = sensors if sensors is not None else AngleSensors()
+    prows = np.empty((count, N_PLANT_PARAMETERS))
+    krows = np.empty((count, N_CONTROL_PARAMETERS))
+    plant_rows: dict[tuple[int, float], np.ndarray] = {}
+    for r in range(count):
+        h = hyd_rows[r] if hyd_rows is not None else base_hyd
+        m = float(pay[r] if pay.size > 1 else pay[0])
+        if (id(h), m) not in plant_rows:
+            plant_rows[(id(h), m)] = pack_plant(wrist, h, f_tool, m)
+        prows[r] = plant_rows[(id(h), m)]
+        krows[r] = pack_controller(
+            gain_rows[r] if gain_rows is not None else shared_gains,
+            feedforward=feedforward,
+            hydraulics=h,
+            wrist=wrist,
+            payload=m,
+            sensors=base_sensors,
+        )
+    n_measure = 1 + len(grid.control_times)
+    if seed_rows is not None:
+        noise = np.array([sensor_noise(AngleSensors(base_sensors.params, s), n_measure) for s in seed_rows])
+        noise = noise.reshape(count, -1)
+    else:
+        noise = sensor_noise(base_sensors, n_measure).reshape(1, -1)
+    irun = np.zeros(N_RUN_INTS, dtype=np.int64)
+    irun[R_N_BASE], irun[R_PER_CONTROL], irun[R_PER_SAMPLE] = grid.n_base, grid.per_control, grid.per_sample
+    irun[R_INTEGRATOR] = 0 if integrator == "dopri5" else 1
+    irun[R_N_SUB] = grid.n_sub
+    frun = np.array([grid.base, tolerance, grid.h0, grid.h_max])
+    atol = np.array(tolerance * STATE_SCALES, dtype=float)
+    n_rec = grid.n_records
+    kept = count if keep_records else 0
+    rec_k = np.zeros((count, n_rec), dtype=np.int64)
+    rec_x = np.zeros((kept, n_rec, N_STATE))
+    rec_cmd = np.zeros((kept, n_rec, 3))
+    rec_aux = np.zeros((kept, n_rec, N_AUX))
+    stats = np.zeros((count, N_STATUS), dtype=np.int64)
+    fstats = np.zeros((count, N_FSTATUS))
+    x0s = np.zeros((count, N_STATE))
+    errs = np.zeros((count, N_STATE))
+    summary = np.zeros((count, N_SUMMARY))
+    cmds = np.zeros((0, 3))
+    kernel, run, equilibrium = entry("batch"), entry("run"), entry("equilibrium")
+    n_threads = max(1, min(count, threads if threads is not None else (os.cpu_count() or 1))) if parallel else 1
+    per_row_in = (prows, krows, s0_rows, q_start)
+    per_row_out = (rec_k, rec_x, rec_cmd, rec_aux, stats, fstats, x0s, errs, summary)
+    shared = (ref, cmds, noise, irun, frun, atol)
+    # Threads must not share arrays: every array a compiled call touches has its reference
+    # count updated (atomically) on entry and exit, and two cores updating the same counter
+    # serialise. So each thread gets its own copies of everything, results are copied back.
+    bounds = np.linspace(0, count, n_threads + 1).astype(int).tolist()
+    chunks = []
+    for a, b in itertools.pairwise(bounds):
+        model = _copy_model(kernels.model)
+        rows_in = [np.array(v[a:b]) for v in per_row_in]
+        rows_out = [np.array(v[a:b]) if len(v) else np.array(v) for v in per_row_out]
+        common = [np.array(v) for v in shared]
+        if noise.shape[0] > 1:
+            common[2] = np.array(noise[a:b])
+        chunk_args = (
+            run, equilibrium, 0, b - a, kernels.dynamics, kernels.payload_dynamics, kernels.frame_jacobian, model,
+            rows_in[0], np.array(kernels.ints), rows_in[1], rows_in[2], rows_in[3], *common, keep_records, *rows_out,
+        )  # fmt: skip
+        chunks.append((a, b, chunk_args, rows_out))
+    setup = time.perf_counter() - setup0
+    wall0 = time.perf_counter()
+    if n_threads == 1:
+        kernel(*chunks[0][2])
+    else:
+        with ThreadPoolExecutor(n_threads) as pool:
+            list(pool.map(lambda chunk: kernel(*chunk[2]), chunks))
+    for a, b, _, rows_out in chunks:
+        for full, part in zip(per_row_out, rows_out, strict=True):
+            if len(full):
+                full[a:b] = part
+    wall = time.perf_counter() - wall0
+    return BatchResult(
+        status=stats[:, ST_CODE].copy(),
+        error_time=fstats[:, FS_TIME].copy(),
+        final_q=summary[:, 0:3].copy(),
+        final_qd=summary[:, 9:12].copy(),
+        max_error=summary[:, 3:6].copy(),
+        rms_error=summary[:, 6:9].copy(),
+        peak_force=summary[:, 12:15].copy(),
+        x0=x0s,
+        steps=stats[:, ST_STEPS].copy(),
+        rejected=stats[:, ST_REJECTED].copy(),
+        rhs=stats[:, ST_RHS].copy(),
+        cavitation_events=stats[:, ST_CAVITATION : ST_CAVITATION + 7].copy(),
+        min_pressure=fstats[:, FS_P_MIN : FS_P_MIN + 7].copy(),
+        t=np.arange(n_rec) * grid.per_sample * grid.base,
+        q=rec_aux[:, :, A_Q : A_Q + 3].copy() if keep_records else None,
+        states=rec_x if keep_records else None,
+        commands=rec_cmd if keep_records else None,
+        channels=rec_aux if keep_records else None,
+        wall_time=wall,
+        setup_time=setup,
+    )
+
+
+def benchmark(
+    *,
+    duration: float = 10.0,
+    payload: float = 10.0,
+    tolerances: Sequence[float] = (1e-6, 1e-5, 1e-4),
+    reference_tolerance: float = 1e-9,
+    batch_size: int = 1000,
+    batch_duration: float = 0.2,
+    sequential_sample: int = 50,
+    python_duration: float = 0.2,
+    repeat: int = 3,
+) -> dict[str, Any]:
+    """Measure the engine (for reports, not asserts): real-time factors, accuracy, batch throughput.
+
+    The maneuver is a three-axis sine (α 10 ± 15°, β −5 ± 10°, γ ± 60° at 0.5, 0.7 and
+    0.4 Hz) with a payload at P, the default circuit, PIDController with feedforward at
+    1 kHz and the default (quantised, noisy) sensors; the accuracy is also measured
+    with ideal sensors, where quantisation cannot flip a measurement.
+
+    Args:
+        duration: Length of the maneuver [s].
+        payload: Payload [kg].
+        tolerances: dopri5 tolerances to time.
+        reference_tolerance: Tolerance of the accuracy reference.
+        batch_size: N of the batch.
+        batch_duration: Length of each batch run [s].
+        sequential_sample: Sequential runs actually timed (the rest extrapolated).
+        python_duration: Length of the Python-engine run that is timed and scaled [s].
+        repeat: Best of this many timings.
+
+    Returns:
+        Name → number (seconds, factors, radians) or nested dicts.
+    """
+    import wristdyn
+
+    from .hydraulics.system import default_hydraulics
+    from .plant import Plant
+    from .simulation import equilibrium_state, simulate
+    from .trajectory import Sine
+
+    out: dict[str, Any] = {"load_or_compile": warmup()}
+    wrist = wristdyn.load()
+    hyd = default_hydraulics()
+    loaded = wrist.with_payload(payload)
+    maneuver = Sine(
+        center=np.radians([10.0, -5.0, 0.0]),
+        amplitude=np.radians([15.0, 10.0, 60.0]),
+        frequency=np.array([0.5, 0.7, 0.4]),
+    )
+    plant = Plant(loaded, hyd)
+    cplant = CompiledPlant(plant, unloaded=wrist, payload=payload)
+    q_start = maneuver.sample(0.0).q
+    x0, u_eq = equilibrium_state(plant, wrist.actuator_from_joint(q_start))
+    controller = PIDController(loaded, hyd, feedforward=True)
+    start = time.perf_counter()
+    ref = sample_reference(maneuver, timing(duration).times)
+    out["reference_sampling"] = time.perf_counter() - start
+    for label, sensors in (("sensors", AngleSensors()), ("ideal_sensors", AngleSensors.ideal())):
+        exact = run_compiled(
+            cplant, x0, u_eq, q_start, ref, duration, controller=controller, sensors=sensors,
+            tolerance=reference_tolerance,
+        )  # fmt: skip
+        rows = {}
+        for tol in tolerances:
+            best = math.inf
+            for _ in range(repeat):
+                run = run_compiled(
+                    cplant, x0, u_eq, q_start, ref, duration, controller=controller, sensors=sensors, tolerance=tol
+                )
+                best = min(best, run["wall_time"])
+            rows[tol] = {
+                "real_time_factor": duration / best,
+                "wall_time": best,
+                "max_dq_vs_reference": float(np.max(np.abs(run["q"] - exact["q"]))),
+                **run["stats"],
+            }
+        out[label] = rows
+    # Batch of payloads vs the same runs one by one.
+    payloads = np.linspace(0.0, 12.0, batch_size)
+    timings = {}
+    for parallel in (True, False):
+        best = math.inf
+        for _ in range(repeat):
+            batch = run_batch(wrist, maneuver, batch_duration, payload=payloads, parallel=parallel)
+            best = min(best, batch.wall_time + batch.setup_time)
+        timings["batch_threads" if parallel else "batch_one_thread"] = best
+    picks = np.linspace(0, batch_size - 1, sequential_sample).astype(int)
+    start = time.perf_counter()
+    for m in payloads[picks]:
+        w_m = wrist.with_payload(float(m)) if m > 0.0 else wrist
+        p_m = Plant(w_m, hyd)
+        c_m = CompiledPlant(p_m, unloaded=wrist, payload=float(m))
+        x_m, u_m = equilibrium_state(p_m, wrist.actuator_from_joint(q_start))
+        run_compiled(
+            c_m, x_m, u_m, q_start, maneuver, batch_duration, controller=PIDController(w_m, hyd, feedforward=True)
+        )
+    timings["sequential_compiled"] = (time.perf_counter() - start) / sequential_sample * batch_size
+    start = time.perf_counter()
+    simulate(wrist, maneuver, python_duration, payload=payload)
+    timings["sequential_python_engine"] = (time.perf_counter() - start) * batch_duration / python_duration * batch_size
+    out["batch"] = {
+        "n": batch_size,
+        "duration": batch_duration,
+        **timings,
+        "speedup_vs_sequential_compiled": timings["sequential_compiled"] / timings["batch_threads"],
+        "speedup_vs_sequential_python": timings["sequential_python_engine"] / timings["batch_threads"],
+    }
+    return out
+
+
+def _main() -> None:  # pragma: no cover - manual benchmark
+    import json
+
+    from wristdyn import compiled  # not this __main__ module: its kernels would be a second, uncached copy
+
+    print(json.dumps(compiled.benchmark(), indent=1, default=str))
+
+
+if __name__ == "__main__":  # pragma: no cover
+    _main()
+
+
+__all__ = [
+    "ERROR_MESSAGES",
+    "N_AUX",
+    "N_CONTROL_PARAMETERS",
+    "N_PLANT_PARAMETERS",
+    "OUTPUT_NAMES",
+    "STATE_NAMES",
+    "BatchResult",
+    "CompiledPlant",
+    "Timing",
+    "benchmark",
+    "compiled_equilibrium",
+    "controller_sequence",
+    "entry",
+    "measure_sequence",
+    "pack_controller",
+    "pack_plant",
+    "run_batch",
+    "run_compiled",
+    "sample_reference",
+    "sensor_noise",
+    "timing",
+    "unsupported_reason",
+    "warmup",
+]
