@@ -37,8 +37,6 @@ from .visualization import (
     _CAMERA_DIRECTION,
     _CAMERA_FOV,
     _CAMERA_NODE,
-    _CSP,
-    _PAGE,
     BACKGROUND,
     CHAMBER_KEYS,
     CYLINDER_PARTS,
@@ -48,18 +46,14 @@ from .visualization import (
     _check_range,
     _color_int,
     _Frame,
-    _html_escape,
     _Kinematics,
-    _legend_html,
-    _pack,
     _Pose,
     _probe_zmq,
     _RecordingWindow,
     _require_meshcat,
     _require_pinocchio_meshcat,
     _rigid_and_scale,
-    _same_pose,
-    _viewer_javascript,
+    _write_animation_page,
     pressure_color,
 )
 
@@ -333,7 +327,6 @@ def export_mounted_html(
         ImportError: If meshcat or pinocchio.visualize is missing.
     """
     meshcat = _require_meshcat()
-    from meshcat.animation import Animation
 
     if not (math.isfinite(fps) and fps > 0.0):
         raise ParameterError("fps", fps, "finite and > 0 [Hz]")
@@ -359,39 +352,20 @@ def export_mounted_html(
         stride = max(1, len(t) // 2000)
         scene.set_tool_path(vis, scene.tool_positions(qa[::stride], qw[::stride]))
     states = [scene.frame(a, w, p) for a, w, p in samples]
-    for node, pose in states[0].poses.items():
-        vis[node].set_transform(pose.matrix())
-    for node, rgb in states[0].colors.items():
-        vis[node].set_property("color", [*rgb, 1.0])
-    moving = [n for n in states[0].poses if any(not _same_pose(st.poses[n], states[0].poses[n]) for st in states)]
-    recoloured = [n for n in states[0].colors if any(st.colors[n] != states[0].colors[n] for st in states)]
-    animation = Animation(default_framerate=fps)
-    for frame_number, state in zip(frames, states, strict=True):
-        with animation.at_frame(vis, float(frame_number)) as af:
-            for node in moving:
-                pose = state.poses[node]
-                af[node].set_transform(pose.transform)
-                if pose.scale is not None:
-                    af[node].set_property("scale", "vector3", [float(v) for v in pose.scale])
-            for node in recoloured:
-                color = [float(c) for c in state.colors[node]]
-                af[f"{node}/<object>"].set_property("material.color", "color", color)
-    vis.set_animation(animation, play=True, repetitions=math.inf if loop else 1)
-    commands = [c for c in window.commands if c["type"] != "set_animation"]
-    commands += [c for c in window.commands if c["type"] == "set_animation"]
-    low, high = scene.pressure_range
-    page = _PAGE.format(
-        csp=_CSP,
-        title=_html_escape(title),
-        legend=_legend_html(low, high) if legend else "",
-        viewer_js=_viewer_javascript(),
-        commands=",\n".join(f'    "{_pack(c)}"' for c in commands),
+    return _write_animation_page(
+        vis,
+        window,
+        states,
+        frames,
+        fps=fps,
+        loop=loop,
+        pressure_range=scene.pressure_range,
+        title=title,
+        legend=legend,
         t0=float(t[0]),
-        speed=float(speed),
+        speed=speed,
+        path=path,
     )
-    out = Path(path)
-    out.write_text(page, encoding="utf-8")
-    return out
 
 
 # --- the live viewer ----------------------------------------------------------------------------

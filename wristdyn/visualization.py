@@ -1159,7 +1159,6 @@ def export_html(
         ImportError: If meshcat or pinocchio.visualize is missing.
     """
     meshcat = _require_meshcat()
-    from meshcat.animation import Animation
 
     if not (math.isfinite(fps) and fps > 0.0):
         raise ParameterError("fps", fps, "finite and > 0 [Hz]")
@@ -1186,6 +1185,44 @@ def export_html(
     for frame_number in frames:
         qk, pk = _sample(t, q, pressures, float(t[0]) + frame_number / fps * speed)
         states.append(scene.frame(qk, pk))
+    return _write_animation_page(
+        vis,
+        window,
+        states,
+        frames,
+        fps=fps,
+        loop=loop,
+        pressure_range=scene.pressure_range,
+        title=title,
+        legend=legend,
+        t0=float(t[0]),
+        speed=speed,
+        path=path,
+    )
+
+
+def _write_animation_page(
+    vis: Any,
+    window: Any,
+    states: Sequence[Any],
+    frames: Sequence[float],
+    *,
+    fps: float,
+    loop: bool,
+    pressure_range: tuple[float, float],
+    title: str,
+    legend: bool,
+    t0: float,
+    speed: float,
+    path: str | os.PathLike[str],
+) -> Path:
+    """Record the initial scene and one animation track per moving or recoloured node; write the page.
+
+    The commands are written objects first and the animation last (meshcat 0.3.2's
+    ``static_html`` does the opposite, so its colour tracks bind to nothing).
+    """
+    import meshcat.animation
+
     for node, pose in states[0].poses.items():  # the scene as it is before the animation starts
         vis[node].set_transform(pose.matrix())
     for node, rgb in states[0].colors.items():
@@ -1193,7 +1230,7 @@ def export_html(
     # Tracks only for what moves (the base's visuals, for one, never do).
     moving = [n for n in states[0].poses if any(not _same_pose(st.poses[n], states[0].poses[n]) for st in states)]
     recoloured = [n for n in states[0].colors if any(st.colors[n] != states[0].colors[n] for st in states)]
-    animation = Animation(default_framerate=fps)
+    animation = meshcat.animation.Animation(default_framerate=fps)
     for frame_number, state in zip(frames, states, strict=True):
         with animation.at_frame(vis, float(frame_number)) as af:
             for node in moving:
@@ -1208,14 +1245,14 @@ def export_html(
 
     commands = [c for c in window.commands if c["type"] != "set_animation"]
     commands += [c for c in window.commands if c["type"] == "set_animation"]
-    low, high = scene.pressure_range
+    low, high = pressure_range
     page = _PAGE.format(
         csp=_CSP,
         title=_html_escape(title),
         legend=_legend_html(low, high) if legend else "",
         viewer_js=_viewer_javascript(),
         commands=",\n".join(f'    "{_pack(c)}"' for c in commands),
-        t0=float(t[0]),
+        t0=t0,
         speed=float(speed),
     )
     out = Path(path)
