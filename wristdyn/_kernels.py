@@ -20,7 +20,9 @@ LINKAGE_FIELDS = 10
 
 
 @njit(cache=True)
-def linkage_unchecked(d: float, c: float, l: float, angle_min: float, phi0: float, x: float) -> tuple[float, ...]:
+def linkage_unchecked(
+    d: float, c: float, l: float, angle_min: float, phi0: float, x: float
+) -> tuple[float, float, float, float, float, float]:
     """Angle, D, dD/dx, χ, dχ/dx, d²χ/dx² of a triangle linkage at stroke x (no range checks)."""
     big_l = l + x
     dc = d * c

@@ -69,6 +69,7 @@ import pinocchio as pin
 from numba import njit, types
 
 from . import fast
+from ._kernels import linkage_unchecked
 from .control import DEFAULT_GAINS, AngleSensors, PIDController, PIDGains
 from .errors import ParameterError, SimulationError, WristdynError
 from .hydraulics.orifice import smooth_ramp
@@ -328,28 +329,7 @@ def _smooth_ramp(z: float, width: float) -> float:
 @_flat
 def _linkage(p: np.ndarray, o: int, x: float) -> tuple[float, float, float, float, float, float]:
     """TriangleLinkage.unchecked of the linkage block at offset o."""
-    d, c = p[o + C_D], p[o + C_C]
-    big_l = p[o + C_L] + x
-    dc = d * c
-    f = (d * d + c * c - big_l * big_l) / (2.0 * dc)
-    s2 = 1.0 - f * f
-    sq = math.sqrt(s2)
-    df = -big_l / dc
-    ratio = -df / sq
-    ratio_d = (1.0 / dc) / sq - f * df * df / (s2 * sq)
-    g = (d * d + big_l * big_l - c * c) / (2.0 * d * big_l)
-    dg = (big_l * big_l - d * d + c * c) / (2.0 * d * big_l * big_l)
-    ddg = (d * d - c * c) / (d * big_l**3)
-    t2 = 1.0 - g * g
-    tq = math.sqrt(t2)
-    return (
-        p[o + C_ANGLE_MIN] + math.acos(f) - p[o + C_PHI0],
-        ratio,
-        ratio_d,
-        math.acos(g),
-        -dg / tq,
-        -ddg / tq - g * dg * dg / (t2 * tq),
-    )
+    return linkage_unchecked(p[o + C_D], p[o + C_C], p[o + C_L], p[o + C_ANGLE_MIN], p[o + C_PHI0], x)
 
 
 @_flat
