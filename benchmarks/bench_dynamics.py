@@ -45,8 +45,9 @@ def main(argv: list[str] | None = None) -> list[Row]:
         return pin.computeFrameJacobian(model, data, qp, tool, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
 
     def raw_fk_tool() -> object:
+        # The position itself, as a user of raw Pinocchio reads it: the SE3's translation.
         pin.forwardKinematics(model, data, qp)
-        return pin.updateFramePlacement(model, data, tool)
+        return pin.updateFramePlacement(model, data, tool).translation
 
     def raw_actuator() -> object:
         pin.crba(cb.model, aug_data, y)
@@ -80,7 +81,7 @@ def main(argv: list[str] | None = None) -> list[Row]:
             lambda: pin.aba(model, data, qp, qd, tau),
         ),
         ("tool_jacobian", lambda: wrist.tool_jacobian(q), "pin.computeFrameJacobian", raw_jac),
-        ("tool_position", lambda: wrist.tool_position(q), "pin.forwardKinematics+updateFramePlacement", raw_fk_tool),
+        ("tool_position", lambda: wrist.tool_position(q), "pin FK+updateFramePlacement+.translation", raw_fk_tool),
         (
             "actuator_dynamics (cylinder bodies)",
             lambda: wrist.actuator_dynamics(s, sd),

@@ -644,6 +644,18 @@ def test_actuator_mass_and_gravity_are_d_m_d_and_d_g(wrist, actuator_samples):
         np.testing.assert_allclose(g_s, d * wrist.gravity(q), rtol=1e-12, atol=1e-12)
 
 
+def test_actuator_coriolis_is_projected_pinocchio_coriolis(wrist, actuator_samples):
+    """Without cylinder bodies C_s == D·(M·Ḋ + C·D) with Pinocchio's C (the generated kernel's massless path), 1e-12."""
+    for s, sd, _ in actuator_samples():
+        q = wrist.joint_from_actuator(s)
+        d, dd = wrist.actuator_ratio(s)
+        qd = d * sd
+        m, c = wrist.mass_matrix(q), wrist.coriolis_matrix(q, qd)
+        expected = np.diag(d) @ (m @ np.diag(dd * sd) + c @ np.diag(d))
+        _, c_s, _ = wrist.actuator_dynamics(s, sd, cylinder_inertia=False)
+        np.testing.assert_allclose(c_s, expected, rtol=1e-12, atol=1e-12 * np.abs(expected).max())
+
+
 @pytest.mark.parametrize("which", ["plain", "damped"])
 def test_actuator_power_balance(wrist, damped, actuator_samples, which):
     """Virtual work: ṡᵀF == q̇ᵀτ, F = actuator_forces (no cylinder bodies), τ = inverse_dynamics, damping included."""

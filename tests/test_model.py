@@ -387,9 +387,21 @@ def test_q_zero_is_near_the_stable_equilibrium(wrist, samples):
 
 
 # --- 11. input validation ---------------------------------------------------------------
-@pytest.mark.parametrize("bad", [[0.1, 0.2], [0.1, 0.2, 0.3, 0.4], [[0.1, 0.2, 0.3]], 0.1])
+@pytest.mark.parametrize(
+    "bad",
+    [
+        [0.1, 0.2],
+        [0.1, 0.2, 0.3, 0.4],
+        [[0.1, 0.2, 0.3]],
+        0.1,
+        np.array([0.1, 0.2]),
+        np.array([[0.1], [0.2], [0.3]]),
+        np.array([[0.1, 0.2, 0.3]]),
+        np.array(0.1),
+    ],
+)
 def test_wrong_q_shape_raises_input_shape_error(wrist, bad):
-    """Joint angles of the wrong shape raise InputShapeError with the given shape."""
+    """Joint angles of the wrong shape, lists or float64 arrays (the fast path), raise InputShapeError."""
     for call in (
         wrist.tool_position,
         wrist.mass_matrix,
@@ -439,10 +451,37 @@ def test_non_finite_inputs_raise(wrist, bad):
         lambda: wrist.inverse_dynamics(q, v, v, spoiled),
         lambda: wrist.forward_dynamics(q, v, v, np.r_[spoiled, 0.0, 0.0, 0.0]),
         lambda: wrist.joint_angles(np.r_[spoiled, 1.0]),
+        lambda: wrist.gravity(np.array([0.1, 0.2, bad])),
+        lambda: wrist.tool_jacobian(np.array([bad, 0.2, 0.3])),
+        lambda: wrist.forward_dynamics(q, np.array([0.1, 0.2, bad]), v),
     ]
     for case in cases:
         with pytest.raises(NonFiniteError):
             case()
+
+
+def test_dynamics_results_are_fresh_arrays(wrist):
+    """Every joint-space call returns an array the caller owns: writing into it changes no later result."""
+    q, v = np.array([0.21, -0.13, 0.4]), np.array([0.4, -0.5, 0.6])
+    calls = [
+        lambda: wrist.mass_matrix(q),
+        lambda: wrist.coriolis_matrix(q, v),
+        lambda: wrist.gravity(q),
+        lambda: wrist.inverse_dynamics(q, v, v),
+        lambda: wrist.forward_dynamics(q, v, v),
+        lambda: wrist.tool_jacobian(q),
+        lambda: wrist.tool_position(q),
+        lambda: wrist.base_T_tool(q),
+        lambda: wrist.actuator_dynamics(wrist.actuator_from_joint(q), v * 0.01)[0],
+        lambda: wrist.actuator_dynamics(wrist.actuator_from_joint(q), v * 0.01, cylinder_inertia=False)[1],
+    ]
+    for call in calls:
+        first = call()
+        expected = first.copy()
+        first[...] = 7.0
+        np.testing.assert_array_equal(call(), expected)
+    m = wrist.mass_matrix(q)
+    np.testing.assert_array_equal(m, m.T)
 
 
 def test_strict_limits_refuse_out_of_range_angles():
@@ -460,6 +499,9 @@ def test_strict_limits_refuse_out_of_range_angles():
         assert isinstance(err, OutOfRangeError)
     with pytest.raises(JointLimitError) as exc:
         strict.inverse_dynamics([0.1, math.radians(-31.0), 0.0], np.ones(3), np.ones(3))
+    assert exc.value.name == "beta"
+    with pytest.raises(JointLimitError) as exc:  # the float64-array fast path checks the limits too
+        strict.mass_matrix(np.array([0.1, math.radians(30.5), 0.0]))
     assert exc.value.name == "beta"
     assert exc.value.lower == pytest.approx(math.radians(-30.0), abs=1e-11)
     # The limits are closed (at the URDF's values), and roll is unbounded.

@@ -38,6 +38,7 @@ _LIMIT_SLACK = 1e-12  # [rad]: round-off tolerated at a joint limit in strict mo
 
 
 _NDARRAY = np.ndarray
+_LOCAL_WORLD_ALIGNED = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 _F64 = np.dtype(np.float64)
 
 
@@ -63,6 +64,18 @@ def _vector(name: str, value: ArrayLike, size: int) -> np.ndarray:
     if total - total != 0.0:  # NaN or ±inf anywhere makes the sum non-finite
         raise NonFiniteError(name, arr)
     return arr
+
+
+def _vector3(name: str, value: ArrayLike) -> np.ndarray:
+    """:func:`_vector` for size 3, with a fast path for a finite float64 (3,) array (returned as is)."""
+    if value.__class__ is _NDARRAY and value.dtype is _F64:
+        try:
+            a, b, c = value.tolist()  # type: ignore[union-attr]
+            if a - a + b - b + c - c == 0.0:  # NaN/inf give NaN; a (3, k) array raises TypeError
+                return value  # type: ignore[return-value]
+        except (TypeError, ValueError):
+            pass
+    return _vector(name, value, 3)
 
 
 def _parse_extension(text: str) -> tuple[dict[str, float], dict[str, CylinderInertia]]:
@@ -164,7 +177,15 @@ class Wrist:
         """Lower joint limits [rad] (roll is unbounded)."""
         self.upper_limits = np.array([self.geometry.alpha_max, self.geometry.beta_max, math.inf])
         """Upper joint limits [rad] (roll is unbounded)."""
+        self._massless: CylinderBodiesModel | None = None
         self._q = pin.neutral(model)
+        self._q_view = memoryview(self._q)  # element writes through a memoryview cost ~40 ns, numpy's ~80 ns
+        self._limit_box = (
+            self.geometry.alpha_min - _LIMIT_SLACK,
+            self.geometry.alpha_max + _LIMIT_SLACK,
+            self.geometry.beta_min - _LIMIT_SLACK,
+            self.geometry.beta_max + _LIMIT_SLACK,
+        )
 
     # --- configuration ---------------------------------------------------------
     @property
@@ -213,10 +234,27 @@ class Wrist:
         return np.array([arr[0], arr[1], math.atan2(arr[3], arr[2])])
 
     def _config(self, q: ArrayLike) -> np.ndarray:
-        """Validated Pinocchio configuration of q, in a buffer reused between calls (the hot path)."""
-        alpha, beta, gamma = _vector("q", q, 3).tolist()
-        if self.strict_limits:
-            self.check_configuration(np.array([alpha, beta, gamma]), strict=True)
+        """Validated Pinocchio configuration of q, in a buffer reused between calls (the hot path).
+
+        A finite float64 (3,) array within the limits takes ~0.5 us; anything else goes
+        through :meth:`check_configuration`, which raises the precise error.
+        """
+        if q.__class__ is _NDARRAY and q.dtype is _F64:
+            try:
+                alpha, beta, gamma = q.tolist()  # type: ignore[union-attr]
+                finite = alpha - alpha + beta - beta + gamma - gamma == 0.0
+            except (TypeError, ValueError):
+                finite = False
+            if finite:
+                lo_a, hi_a, lo_b, hi_b = self._limit_box
+                if not self.strict_limits or (lo_a <= alpha <= hi_a and lo_b <= beta <= hi_b):
+                    view = self._q_view
+                    view[0] = alpha
+                    view[1] = beta
+                    view[2] = math.cos(gamma)
+                    view[3] = math.sin(gamma)
+                    return self._q
+        alpha, beta, gamma = self.check_configuration(q).tolist()
         qp = self._q
         qp[0] = alpha
         qp[1] = beta
@@ -240,7 +278,7 @@ class Wrist:
         """Homogeneous transform of a frame in Σ0 (4, 4) [m]."""
         fid = self.frame_id(name)
         pin.forwardKinematics(self.model, self.data, self._config(q))
-        return pin.updateFramePlacement(self.model, self.data, fid).homogeneous.copy()
+        return pin.updateFramePlacement(self.model, self.data, fid).homogeneous
 
     def frame_position(self, name: str, q: ArrayLike) -> np.ndarray:
         """Position of a frame's origin in Σ0 (3,) [m].
@@ -276,8 +314,8 @@ class Wrist:
             q: Joint angles (α, β, γ) [rad].
         """
         return pin.computeFrameJacobian(
-            self.model, self.data, self._config(q), self.tool_frame_id, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
-        ).copy()
+            self.model, self.data, self._config(q), self.tool_frame_id, _LOCAL_WORLD_ALIGNED
+        )
 
     # --- dynamics --------------------------------------------------------------
     def mass_matrix(self, q: ArrayLike) -> np.ndarray:
@@ -286,11 +324,8 @@ class Wrist:
         Args:
             q: Joint angles (α, β, γ) [rad].
         """
-        m = pin.crba(self.model, self.data, self._config(q)).copy()
-        m[1, 0] = m[0, 1]
-        m[2, 0] = m[0, 2]
-        m[2, 1] = m[1, 2]
-        return m
+        # The binding fills the lower triangle and returns a fresh array (tested).
+        return pin.crba(self.model, self.data, self._config(q))
 
     def coriolis_matrix(self, q: ArrayLike, qd: ArrayLike) -> np.ndarray:
         """Coriolis/centrifugal matrix C(q, q̇) (3, 3) [N.m.s/rad], with Ṁ − 2C skew.
@@ -299,8 +334,8 @@ class Wrist:
             q: Joint angles [rad].
             qd: Joint rates [rad/s].
         """
-        v = _vector("qd", qd, 3)
-        return pin.computeCoriolisMatrix(self.model, self.data, self._config(q), v).copy()
+        v = _vector3("qd", qd)
+        return pin.computeCoriolisMatrix(self.model, self.data, self._config(q), v)
 
     def gravity(self, q: ArrayLike) -> np.ndarray:
         """Generalized gravity G(q) (3,) [N.m]: the torque that holds the wrist still.
@@ -308,7 +343,7 @@ class Wrist:
         Args:
             q: Joint angles [rad].
         """
-        return pin.computeGeneralizedGravity(self.model, self.data, self._config(q)).copy()
+        return pin.computeGeneralizedGravity(self.model, self.data, self._config(q))
 
     def external_torque(self, q: ArrayLike, f_tool: ArrayLike | None) -> np.ndarray:
         """Joint torques Jᵀ·F of a load at the tool point (3,) [N.m].
@@ -341,9 +376,9 @@ class Wrist:
             qdd: Joint accelerations [rad/s^2].
             f_tool: Load at P acting on the wrist (see :meth:`external_torque`).
         """
-        v = _vector("qd", qd, 3)
-        a = _vector("qdd", qdd, 3)
-        tau = pin.rnea(self.model, self.data, self._config(q), v, a).copy()
+        v = _vector3("qd", qd)
+        a = _vector3("qdd", qdd)
+        tau = pin.rnea(self.model, self.data, self._config(q), v, a)
         if self._damped:
             tau += self.joint_damping * v
         if f_tool is not None:
@@ -361,13 +396,13 @@ class Wrist:
             tau: Joint torques [N.m].
             f_tool: Load at P acting on the wrist (see :meth:`external_torque`).
         """
-        v = _vector("qd", qd, 3)
-        t = _vector("tau", tau, 3)
+        v = _vector3("qd", qd)
+        t = _vector3("tau", tau)
         if self._damped:
             t = t - self.joint_damping * v
         if f_tool is not None:
             t = t + self.external_torque(q, f_tool)
-        return pin.aba(self.model, self.data, self._config(q), v, t).copy()
+        return pin.aba(self.model, self.data, self._config(q), v, t)
 
     def kinetic_energy(self, q: ArrayLike, qd: ArrayLike) -> float:
         """Kinetic energy ½·q̇ᵀ·M·q̇ [J], armature included."""
@@ -533,16 +568,23 @@ class Wrist:
             if self._cylinder_bodies is None:
                 raise ParameterError("cylinder_inertia", True, "False: this URDF has no <wristdyn><cylinder> data")
             return self._cylinder_bodies.fast_dynamics(arr, v)
-        d, dd = self.actuator_ratio(arr)
-        q = self.joint_from_actuator(arr)
-        qd = d * v
-        m = self.mass_matrix(q)
-        c = self.coriolis_matrix(q, qd)
-        g = self.gravity(q)
-        d_dot = dd * v
-        m_s = d[:, None] * m * d[None, :]
-        c_s = d[:, None] * (m * d_dot[None, :] + c * d[None, :])
-        return m_s, c_s, d * g
+        return self._tree_projection().fast_dynamics(arr, v)
+
+    def _tree_projection(self) -> CylinderBodiesModel:
+        """The URDF tree in actuator space: the augmented tree with massless cylinder bodies.
+
+        With zero-inertia barrels and rods, Sᵀ·M_y·S = Dᵀ·M·D, Sᵀ·(M_y·Ṡ + C_y·S) =
+        Dᵀ·(M·Ḋ + C·D) and Sᵀ·G_y = Dᵀ·G, so the generated kernel serves both paths
+        (``test_model`` checks it against the direct projection).
+        """
+        if self._massless is None:
+            pivots = {"pitch": ("O1", "O3"), "swing": ("O5", "O6")}
+            bodies = {
+                name: CylinderInertia(name, base, rod, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+                for name, (base, rod) in pivots.items()
+            }
+            self._massless = CylinderBodiesModel(self.model, self.linkage, bodies)
+        return self._massless
 
     def actuator_forces(
         self,
