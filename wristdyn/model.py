@@ -18,6 +18,7 @@ import math
 import xml.etree.ElementTree as ET
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
@@ -70,9 +71,9 @@ def _vector3(name: str, value: ArrayLike) -> np.ndarray:
     """:func:`_vector` for size 3, with a fast path for a finite float64 (3,) array (returned as is)."""
     if value.__class__ is _NDARRAY and value.dtype is _F64:
         try:
-            a, b, c = value.tolist()  # type: ignore[union-attr]
+            a, b, c = value.tolist()
             if a - a + b - b + c - c == 0.0:  # NaN/inf give NaN; a (3, k) array raises TypeError
-                return value  # type: ignore[return-value]
+                return value
         except (TypeError, ValueError):
             pass
     return _vector(name, value, 3)
@@ -179,7 +180,7 @@ class Wrist:
         """Upper joint limits [rad] (roll is unbounded)."""
         self._massless: CylinderBodiesModel | None = None
         self._q = pin.neutral(model)
-        self._q_view = memoryview(self._q)  # element writes through a memoryview cost ~40 ns, numpy's ~80 ns
+        self._q_view: Any = memoryview(self._q)  # element writes through a memoryview cost ~40 ns, numpy's ~80 ns
         self._limit_box = (
             self.geometry.alpha_min - _LIMIT_SLACK,
             self.geometry.alpha_max + _LIMIT_SLACK,
@@ -241,7 +242,7 @@ class Wrist:
         """
         if q.__class__ is _NDARRAY and q.dtype is _F64:
             try:
-                alpha, beta, gamma = q.tolist()  # type: ignore[union-attr]
+                alpha, beta, gamma = q.tolist()
                 finite = alpha - alpha + beta - beta + gamma - gamma == 0.0
             except (TypeError, ValueError):
                 finite = False
