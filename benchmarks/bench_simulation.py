@@ -84,6 +84,46 @@ def simulate_lsoda(
     return qs, time.perf_counter() - t0
 
 
+def _tolerance_rows(
+    wrist: wristdyn.Wrist, reference: object, duration: float, label: str, q_tight: np.ndarray
+) -> list[Row]:
+    """The compiled engine at two tolerances, with the default encoders and with ideal sensors.
+
+    With quantised encoders a perturbation of 1e-12 can flip one measurement by a count
+    (3.8e-4 rad at 14 bits) and the closed loop then follows a different, equally valid
+    path, so the integration error is measured with ideal sensors against an ideal-sensor
+    reference at tolerance 1e-9; the encoder rows give the speed and the size of that spread.
+    """
+    out = []
+    ideal_ref = wristdyn.simulate(
+        wrist, reference, duration, payload=DEMO_PAYLOAD, tolerance=1e-9, sensors=AngleSensors.ideal()
+    ).q
+    for sensor_label, sensors, q_ref in (
+        ("encoders", None, q_tight),
+        ("ideal sensors", AngleSensors.ideal(), ideal_ref),
+    ):
+        for tol in (1e-6, 1e-5):
+            best, result = math.inf, None
+            for _ in range(3):
+                t0 = time.perf_counter()
+                result = wristdyn.simulate(
+                    wrist, reference, duration, payload=DEMO_PAYLOAD, tolerance=tol, sensors=sensors, engine="compiled"
+                )
+                best = min(best, time.perf_counter() - t0)
+            assert result is not None
+            err = float(np.abs(result.q - q_ref).max())
+            out.append(
+                Row(
+                    f"{label}: simulate (compiled, {sensor_label}, tol {tol:g}), best of 3",
+                    best,
+                    "real time",
+                    duration,
+                    f"{duration / best:.1f}x real time; max |q - q_tight({sensor_label})| {err:.1e} rad",
+                )
+            )
+    return out
+
+
 def main(argv: list[str] | None = None) -> list[Row]:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="short maneuvers (CI)")
@@ -140,6 +180,8 @@ def main(argv: list[str] | None = None) -> list[Row]:
             for group in (result.pressures, result.flows, result.energy, result.volume):
                 arrays.extend(group.values())
             memory[f"{label} {engine}: result arrays [MB]"] = sum(a.nbytes for a in arrays) / 1e6
+        if engines[-1] == "compiled" and label.startswith("3-axis"):
+            rows.extend(_tolerance_rows(wrist, reference, duration, label, q_ref))
         lsoda_duration = min(duration, 0.1 if args.quick else 2.0)
         q_lsoda, wall = simulate_lsoda(wrist, reference, lsoda_duration, DEMO_PAYLOAD)
         err = float(np.abs(q_lsoda - q_ref[: len(q_lsoda)]).max())

@@ -10,7 +10,7 @@ import sys
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
-SCRIPTS = ("bench_dynamics", "bench_peers", "bench_batch", "bench_simulation")
+SCRIPTS = ("bench_dynamics", "bench_peers", "bench_batch", "bench_simulation", "bench_sweep")
 
 
 def main(argv: list[str] | None = None) -> int:
