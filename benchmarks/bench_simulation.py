@@ -166,20 +166,7 @@ def main(argv: list[str] | None = None) -> list[Row]:
                     f"{duration / wall:.2f}x real time; max |q - q_tight| {err:.1e} rad",
                 )
             )
-            arrays = [
-                result.t,
-                result.q,
-                result.qd,
-                result.q_ref,
-                result.s,
-                result.sd,
-                result.spool,
-                result.command,
-                result.actuator_force,
-            ]
-            for group in (result.pressures, result.flows, result.energy, result.volume):
-                arrays.extend(group.values())
-            memory[f"{label} {engine}: result arrays [MB]"] = sum(a.nbytes for a in arrays) / 1e6
+            memory[f"{label} {engine}: result arrays [MB]"] = result.nbytes / 1e6
         if engines[-1] == "compiled" and label.startswith("3-axis"):
             rows.extend(_tolerance_rows(wrist, reference, duration, label, q_ref))
         lsoda_duration = min(duration, 0.1 if args.quick else 2.0)

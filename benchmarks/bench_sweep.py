@@ -69,30 +69,18 @@ def _child(kind: str, duration: float, n: int) -> dict[str, float]:
         return {"peak_rss_mb": loaded_mb, "loaded_rss_mb": loaded_mb, "result_mb": 0.0}
     if kind == "simulate":
         result = wristdyn.simulate(wrist, maneuver(), duration, payload=10.0)
-        arrays: list[np.ndarray | None] = [
-            result.t,
-            result.q,
-            result.qd,
-            result.q_ref,
-            result.s,
-            result.sd,
-            result.spool,
-            result.command,
-            result.actuator_force,
-        ]
-        for group in (result.pressures, result.flows, result.energy, result.volume):
-            arrays.extend(group.values())
+        result_mb = result.nbytes / 1e6
         records = len(result.t)
     else:
         batch = compiled.run_batch(
             wrist, maneuver(), duration, payload=np.linspace(0.0, MAX_PAYLOAD, n), keep_records=True
         )
-        arrays = [batch.t, batch.q, batch.states, batch.commands, batch.channels, batch.x0]
+        result_mb = _result_mb([batch.t, batch.q, batch.states, batch.commands, batch.channels, batch.x0])
         records = len(batch.t) * n
     return {
         "peak_rss_mb": _peak_rss_mb(),
         "loaded_rss_mb": loaded_mb,
-        "result_mb": _result_mb(arrays),
+        "result_mb": result_mb,
         "records": float(records),
     }
 

@@ -11,6 +11,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+import wristdyn
 from wristdyn.description import (
     DEFAULT_URDF_PATH,
     STEEL_DENSITY,
@@ -216,3 +217,22 @@ def test_invalid_design_raises_parameter_error(design, changes):
     """A non-physical or inconsistent WristDesign raises ParameterError."""
     with pytest.raises(ParameterError):
         replace(design, **changes)
+
+
+def test_installed_copy_without_urdf_folder_generates_the_same_urdf(monkeypatch, tmp_path):
+    """Without the committed urdf/ (a non-editable install), load() uses the same text generated into the cache."""
+    from wristdyn import description
+
+    committed_path = description.DEFAULT_URDF_PATH
+    committed = committed_path.read_text()
+    monkeypatch.setattr(description, "DEFAULT_URDF_PATH", tmp_path / "missing" / "hydraulic_wrist.urdf")
+    monkeypatch.setenv("WRISTDYN_GENERATED_DIR", str(tmp_path / "cache"))
+    path = description.default_urdf_path()
+    assert path.parent == tmp_path / "cache"
+    assert path.read_text() == committed
+    stamp = path.stat().st_mtime_ns
+    assert description.default_urdf_path() == path and path.stat().st_mtime_ns == stamp  # not rewritten
+    wrist = wristdyn.load()
+    assert wrist.urdf_path == path
+    q = np.array([0.1, 0.2, 0.3])
+    np.testing.assert_array_equal(wrist.mass_matrix(q), wristdyn.load(committed_path).mass_matrix(q))

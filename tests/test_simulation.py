@@ -209,6 +209,15 @@ def test_result_is_sampled_uniformly(wrist):
     assert set(r.pressures) == {"supply", "pitch_a", "pitch_b", "swing_a", "swing_b", "motor_a", "motor_b"}
 
 
+def test_result_size_grows_linearly_with_records(wrist):
+    """SimResult.nbytes counts every recorded array: the same bytes per record at 26 and 51 records, >= t, q, p."""
+    short = simulate(wrist, Hold(np.zeros(3)), 0.05, sample_rate=500.0)
+    long = simulate(wrist, Hold(np.zeros(3)), 0.10, sample_rate=500.0)
+    per_record = (long.nbytes - short.nbytes) / (len(long.t) - len(short.t))
+    assert per_record == pytest.approx(short.nbytes / len(short.t), rel=1e-9)
+    assert per_record >= 8 * (1 + 3 + 7)
+
+
 def test_open_loop_valve_command_extends_cylinder(wrist):
     """Opening the pitch valve positively extends the pitch rod and increases α (open loop)."""
     r = simulate(wrist, Hold(np.zeros(3)), 0.1, valve_commands=lambda t: np.array([0.3, 0.0, 0.0]))

@@ -664,6 +664,22 @@ def readme_text(current: str, design: WristDesign) -> str:
     return f"{head}{_BEGIN}\n{inertial_table(design)}\n{_END}{tail}"
 
 
+def default_urdf_path() -> Path:
+    """The URDF of the default wrist as a file.
+
+    In a source checkout (or an editable install) that is the committed
+    ``urdf/hydraulic_wrist.urdf``. An installed copy of the package has no ``urdf/``
+    folder beside it, so the same text, generated from :func:`default_design` (the
+    committed file equals it byte for byte, see ``wristdyn urdf --check``), is
+    written once into the user cache (:func:`wristdyn._cache.generated_directory`).
+    """
+    if DEFAULT_URDF_PATH.is_file():
+        return DEFAULT_URDF_PATH
+    from ._cache import generated_directory, write_if_changed
+
+    return write_if_changed(generated_directory() / DEFAULT_URDF_PATH.name, urdf_text(default_design()))
+
+
 def main(argv: list[str] | None = None) -> int:
     """Write (or check) the committed URDF of the default design.
 

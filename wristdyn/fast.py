@@ -46,9 +46,7 @@ from __future__ import annotations
 import hashlib
 import importlib.util
 import math
-import os
 import sys
-import tempfile
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -61,6 +59,7 @@ import numpy as np
 import pinocchio as pin
 from numba import njit
 
+from ._cache import generated_directory, write_if_changed
 from .errors import InputShapeError, WristdynError
 
 JOINT_UNIVERSE = 0
@@ -1206,38 +1205,15 @@ def _generated_source(
 _GENERATED_MODULES: dict[str, ModuleType] = {}
 
 
-def _generated_directory(directory: str | Path | None) -> Path:
-    """Where generated modules go: the argument, $WRISTDYN_GENERATED_DIR, the user cache or the temp directory."""
-    if directory is not None:
-        candidates = [Path(directory)]
-    else:
-        env = os.environ.get("WRISTDYN_GENERATED_DIR")
-        cache_home = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
-        candidates = [Path(env)] if env else []
-        candidates += [Path(cache_home) / "wristdyn" / "generated", Path(tempfile.gettempdir()) / "wristdyn-generated"]
-    for path in candidates:
-        try:
-            path.mkdir(parents=True, exist_ok=True)
-        except OSError:
-            continue
-        if os.access(path, os.W_OK):
-            return path
-    raise WristdynError(f"no writable directory for generated kernels among {[str(p) for p in candidates]}")
-
-
 def _load_generated(source: str, directory: str | Path | None) -> tuple[ModuleType, Path]:
     digest = hashlib.sha256(source.encode()).hexdigest()[:20]
     name = f"wristdyn_generated_{digest}"
-    folder = _generated_directory(directory)
+    folder = generated_directory(directory)
     path = folder / f"{name}.py"
     if name in _GENERATED_MODULES:
         return _GENERATED_MODULES[name], path
-    if not path.exists() or path.read_text() != source:
-        # Atomic, and only when the content changes: numba's cache is keyed on the file's timestamp.
-        fd, tmp = tempfile.mkstemp(dir=folder, suffix=".tmp")
-        with os.fdopen(fd, "w") as handle:
-            handle.write(source)
-        os.replace(tmp, path)
+    # Atomic, and only when the content changes: numba's cache is keyed on the file's timestamp.
+    write_if_changed(path, source)
     spec = importlib.util.spec_from_file_location(name, path)
     if spec is None or spec.loader is None:  # pragma: no cover - file just written
         raise WristdynError(f"cannot import the generated kernel {path}")

@@ -24,7 +24,7 @@ import numpy as np
 import pinocchio as pin
 
 from .cylinder_bodies import CylinderBodiesModel, CylinderInertia
-from .description import DEFAULT_URDF_PATH
+from .description import default_urdf_path
 from .errors import InputShapeError, JointLimitError, NonFiniteError, ParameterError, URDFError
 from .geometry import JOINT_NAMES, WristGeometry, geometry_from_model
 from .linkage import Linkages
@@ -720,7 +720,7 @@ def load(
         GeometryError: If the kinematic structure is not the paper's.
         ParameterError: If gravity, damping or armature are not physical.
     """
-    path = Path(urdf_path) if urdf_path is not None else DEFAULT_URDF_PATH
+    path = Path(urdf_path) if urdf_path is not None else default_urdf_path()
     try:
         text = path.read_text()
     except OSError as exc:

@@ -132,6 +132,15 @@ class SimResult:
         """q_ref − q (N, 3) [rad]."""
         return self.q_ref - self.q
 
+    @property
+    def nbytes(self) -> int:
+        """Memory held by the record's arrays [bytes] (grows linearly with duration × sample rate)."""
+        total = 0
+        for value in vars(self).values():
+            items = value.values() if isinstance(value, dict) else (value,)
+            total += sum(item.nbytes for item in items if isinstance(item, np.ndarray))
+        return total
+
     def energy_balance(self) -> dict[str, float]:
         """The energy balance of the whole run [J].
 
