@@ -95,11 +95,16 @@ def run_demo(
     t_end = float(maneuver.times[-1]) if duration is None else duration
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
+    from . import compiled
+
+    # Compile (first run in a checkout) or load the engine first, so the wall time below is the simulation's.
+    ready = sum(compiled.warmup(("run",)).values())
     result = simulate(wrist, maneuver, t_end, hydraulics=hyd, payload=payload, progress=progress)
     modes = modal_analysis(wrist, np.zeros(3), hyd, payload=payload)
     lines = [
         "wristdyn demo: default wrist, default maneuver (3 axes, minimum-jerk waypoints), "
         f"payload {payload:g} kg at the tool point",
+        f"compiled engine ready in {ready:.1f} s (compiled on the first run in a checkout, then loaded from cache)",
         result.summary(),
         "hydraulic natural frequencies at q = 0 [Hz]: "
         + ", ".join(f"{n} {f:.1f}" for n, f in zip(("pitch", "swing", "roll"), modes.frequencies, strict=True))
