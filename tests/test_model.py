@@ -460,6 +460,16 @@ def test_non_finite_inputs_raise(wrist, bad):
             case()
 
 
+def test_large_finite_inputs_are_accepted(wrist):
+    """Finiteness is checked per entry: rates whose sum overflows (3 × 1e308) are finite and accepted."""
+    q = np.array([0.1, 0.2, 0.3])
+    big = np.array([1e308, 1e308, 1e308])
+    assert wristdyn.model._vector("qd", big, 3) is big
+    assert wristdyn.model._vector("qd", [1e308, 1e308, 1e308], 3).tolist() == big.tolist()
+    assert wristdyn.model._vector3("qd", big) is big
+    assert wrist.check_configuration(q) is q
+
+
 def test_dynamics_results_are_fresh_arrays(wrist):
     """Every joint-space call returns an array the caller owns: writing into it changes no later result."""
     q, v = np.array([0.21, -0.13, 0.4]), np.array([0.4, -0.5, 0.6])

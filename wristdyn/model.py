@@ -61,8 +61,8 @@ def _vector(name: str, value: ArrayLike, size: int) -> np.ndarray:
         values = arr.tolist()
     total = 0.0
     for x in values:
-        total += x
-    if total - total != 0.0:  # NaN or ±inf anywhere makes the sum non-finite
+        total += x - x  # 0 for a finite x, NaN for NaN or ±inf (a plain sum would overflow on large finite values)
+    if total != 0.0:
         raise NonFiniteError(name, arr)
     return arr
 
