@@ -32,6 +32,7 @@ from typing import Literal
 import numpy as np
 
 from .errors import ParameterError
+from .geometry import CYLINDER_PIVOTS
 
 STEEL_DENSITY = 7850.0
 """Density of structural steel [kg/m^3] (EN 10025 S355: 7850 kg/m^3)."""
@@ -613,9 +614,9 @@ def urdf_text(design: WristDesign) -> str:
         f'    <armature joint="roll" value="{_f(design.roll_armature)}"/>',
     ]
     if design.pitch_cylinder is not None:
-        lines += _cylinder_xml("pitch", "O1", "O3", design.pitch_cylinder)
+        lines += _cylinder_xml("pitch", *CYLINDER_PIVOTS["pitch"], design.pitch_cylinder)
     if design.swing_cylinder is not None:
-        lines += _cylinder_xml("swing", "O5", "O6", design.swing_cylinder)
+        lines += _cylinder_xml("swing", *CYLINDER_PIVOTS["swing"], design.swing_cylinder)
     lines += ["  </wristdyn>", "</robot>", ""]
     return "\n".join(lines)
 

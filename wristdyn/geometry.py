@@ -21,6 +21,9 @@ import pinocchio as pin
 from .errors import GeometryError
 
 REQUIRED_FRAMES = ("floor_plate", "O1", "O2", "O3", "O4", "O5", "O6", "tool")
+
+CYLINDER_PIVOTS = {"pitch": ("O1", "O3"), "swing": ("O5", "O6")}
+"""(base pivot, rod pivot) frames of each cylinder (Figs. 3 and 4)."""
 """Frames every wrist URDF must define (as links attached by fixed joints)."""
 
 JOINT_NAMES = ("pitch", "swing", "roll")
@@ -208,7 +211,7 @@ def geometry_from_model(model: pin.Model) -> WristGeometry:
         q[0 if which == "pitch" else 1] = joint_value
         d = model.createData()
         pin.framesForwardKinematics(model, d, q)
-        a, b = ("O1", "O3") if which == "pitch" else ("O5", "O6")
+        a, b = CYLINDER_PIVOTS[which]
         return float(np.linalg.norm(d.oMf[model.getFrameId(a)].translation - d.oMf[model.getFrameId(b)].translation))
 
     return WristGeometry(

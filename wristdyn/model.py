@@ -26,7 +26,7 @@ import pinocchio as pin
 from .cylinder_bodies import CylinderBodiesModel, CylinderInertia
 from .description import default_urdf_path
 from .errors import InputShapeError, JointLimitError, NonFiniteError, ParameterError, URDFError
-from .geometry import JOINT_NAMES, WristGeometry, geometry_from_model
+from .geometry import CYLINDER_PIVOTS, JOINT_NAMES, WristGeometry, geometry_from_model
 from .linkage import Linkages
 from .urdf_check import Finding, validate_urdf_text
 
@@ -240,28 +240,24 @@ class Wrist:
         A finite float64 (3,) array within the limits takes ~0.5 us; anything else goes
         through :meth:`check_configuration`, which raises the precise error.
         """
+        accepted = False
         if q.__class__ is _NDARRAY and q.dtype is _F64:
             try:
                 alpha, beta, gamma = q.tolist()
-                finite = alpha - alpha + beta - beta + gamma - gamma == 0.0
+                accepted = alpha - alpha + beta - beta + gamma - gamma == 0.0
             except (TypeError, ValueError):
-                finite = False
-            if finite:
+                pass
+            if accepted and self.strict_limits:
                 lo_a, hi_a, lo_b, hi_b = self._limit_box
-                if not self.strict_limits or (lo_a <= alpha <= hi_a and lo_b <= beta <= hi_b):
-                    view = self._q_view
-                    view[0] = alpha
-                    view[1] = beta
-                    view[2] = math.cos(gamma)
-                    view[3] = math.sin(gamma)
-                    return self._q
-        alpha, beta, gamma = self.check_configuration(q).tolist()
-        qp = self._q
-        qp[0] = alpha
-        qp[1] = beta
-        qp[2] = math.cos(gamma)
-        qp[3] = math.sin(gamma)
-        return qp
+                accepted = lo_a <= alpha <= hi_a and lo_b <= beta <= hi_b
+        if not accepted:
+            alpha, beta, gamma = self.check_configuration(q).tolist()
+        view = self._q_view
+        view[0] = alpha
+        view[1] = beta
+        view[2] = math.cos(gamma)
+        view[3] = math.sin(gamma)
+        return self._q
 
     # --- kinematics ------------------------------------------------------------
     def frame_id(self, name: str) -> int:
@@ -576,13 +572,12 @@ class Wrist:
 
         With zero-inertia barrels and rods, Sᵀ·M_y·S = Dᵀ·M·D, Sᵀ·(M_y·Ṡ + C_y·S) =
         Dᵀ·(M·Ḋ + C·D) and Sᵀ·G_y = Dᵀ·G, so the generated kernel serves both paths
-        (``test_model`` checks it against the direct projection).
+        (``test_linkage`` checks all three against the direct projection).
         """
         if self._massless is None:
-            pivots = {"pitch": ("O1", "O3"), "swing": ("O5", "O6")}
             bodies = {
                 name: CylinderInertia(name, base, rod, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
-                for name, (base, rod) in pivots.items()
+                for name, (base, rod) in CYLINDER_PIVOTS.items()
             }
             self._massless = CylinderBodiesModel(self.model, self.linkage, bodies)
         return self._massless

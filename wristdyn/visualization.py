@@ -75,6 +75,7 @@ import numpy as np
 import pinocchio as pin
 
 from .errors import GeometryError, InputShapeError, NonFiniteError, ParameterError, WristdynError
+from .geometry import CYLINDER_PIVOTS
 from .model import Wrist
 
 __all__ = [
@@ -319,12 +320,11 @@ def cylinder_drawings(wrist: Wrist) -> dict[str, CylinderDrawing]:
     Raises:
         GeometryError: If a linkage has l <= S (the barrel cannot hold the stroke).
     """
-    pivots = {"pitch": ("O1", "O3"), "swing": ("O5", "O6")}
     out: dict[str, CylinderDrawing] = {}
     for name in ("pitch", "swing"):
         linkage = getattr(wrist.linkage, name)
         cyl = wrist.cylinders.get(name)
-        base, rod = (cyl.base_pivot, cyl.rod_pivot) if cyl is not None else pivots[name]
+        base, rod = (cyl.base_pivot, cyl.rod_pivot) if cyl is not None else CYLINDER_PIVOTS[name]
         barrel_r = cyl.barrel_radius if cyl is not None and math.isfinite(cyl.barrel_radius) else 0.03
         rod_r = cyl.rod_radius if cyl is not None and math.isfinite(cyl.rod_radius) else 0.011
         l, s_max = float(linkage.l), float(linkage.stroke_max)
