@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import platform
+import resource
 import statistics
 import time
 from collections.abc import Callable, Sequence
@@ -27,6 +28,11 @@ class Row:
     def ratio(self) -> float:
         """Cost relative to the baseline (NaN without one)."""
         return self.seconds / self.baseline_seconds if self.baseline_seconds > 0 else float("nan")
+
+
+def peak_rss_mb() -> float:
+    """Peak resident set size of this process so far [MB] (Linux reports kB)."""
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
 
 def per_call(fn: Callable[[], object], *, number: int, repeat: int) -> float:

@@ -15,7 +15,6 @@ from __future__ import annotations
 import argparse
 import importlib.util
 import math
-import resource
 import sys
 import time
 from pathlib import Path
@@ -24,7 +23,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _timing import Row, write_results
+from _timing import Row, peak_rss_mb, write_results
 
 import wristdyn
 from wristdyn.control import AngleSensors, PIDController
@@ -182,7 +181,7 @@ def main(argv: list[str] | None = None) -> list[Row]:
                 f"{lsoda_duration / wall:.2f}x real time; max |q - q_tight| {err:.1e} rad",
             )
         )
-    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+    peak = peak_rss_mb()
     memory["peak resident memory of this process [MB]"] = peak
     per_second = memory.get(f"3-axis tracking, {long_duration:g} s {engines[-1]}: result arrays [MB]", math.nan)
     memory["result growth [MB per simulated second at 1 kHz]"] = per_second / long_duration

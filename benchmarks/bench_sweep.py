@@ -22,7 +22,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import resource
 import subprocess
 import sys
 import time
@@ -32,7 +31,7 @@ from typing import Any
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _timing import Row, write_results
+from _timing import Row, peak_rss_mb, write_results
 
 import wristdyn
 
@@ -50,21 +49,13 @@ def maneuver() -> Any:
     )
 
 
-def _peak_rss_mb() -> float:
-    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0  # Linux: kB
-
-
-def _result_mb(arrays: list[np.ndarray | None]) -> float:
-    return sum(a.nbytes for a in arrays if a is not None) / 1e6
-
-
 def _child(kind: str, duration: float, n: int) -> dict[str, float]:
     """Run one memory case in this (fresh) process and report its sizes [MB]."""
     from wristdyn import compiled
 
     compiled.warmup()
     wrist = wristdyn.load()
-    loaded_mb = _peak_rss_mb()
+    loaded_mb = peak_rss_mb()
     if kind == "baseline":
         return {"peak_rss_mb": loaded_mb, "loaded_rss_mb": loaded_mb, "result_mb": 0.0}
     if kind == "simulate":
@@ -75,10 +66,11 @@ def _child(kind: str, duration: float, n: int) -> dict[str, float]:
         batch = compiled.run_batch(
             wrist, maneuver(), duration, payload=np.linspace(0.0, MAX_PAYLOAD, n), keep_records=True
         )
-        result_mb = _result_mb([batch.t, batch.q, batch.states, batch.commands, batch.channels, batch.x0])
+        kept = (batch.t, batch.q, batch.states, batch.commands, batch.channels, batch.x0)
+        result_mb = sum(a.nbytes for a in kept if a is not None) / 1e6
         records = len(batch.t) * n
     return {
-        "peak_rss_mb": _peak_rss_mb(),
+        "peak_rss_mb": peak_rss_mb(),
         "loaded_rss_mb": loaded_mb,
         "result_mb": result_mb,
         "records": float(records),
