@@ -18,14 +18,10 @@ writes its own (objects first, animation last, no URL, no network); render it wi
 
 from __future__ import annotations
 
-import contextlib
 import math
 import os
-import subprocess
-import time as _time
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-from types import TracebackType
 from typing import Any
 
 import numpy as np
@@ -36,25 +32,18 @@ from .errors import InputShapeError, NonFiniteError, ParameterError
 from .visualization import (
     _CAMERA_DIRECTION,
     _CAMERA_FOV,
-    _CAMERA_NODE,
-    BACKGROUND,
     CHAMBER_KEYS,
-    CYLINDER_PARTS,
-    NEUTRAL_CHAMBER,
-    TOOL_PATH_COLOR,
-    ViewerError,
     _check_range,
-    _color_int,
     _Frame,
     _Kinematics,
-    _Pose,
-    _probe_zmq,
+    _LiveViewer,
+    _load_scene,
     _RecordingWindow,
     _require_meshcat,
     _require_pinocchio_meshcat,
-    _rigid_and_scale,
+    _scene_frame,
+    _set_tool_path,
     _write_animation_page,
-    pressure_color,
 )
 
 __all__ = ["MountedViewer", "export_mounted_html"]
@@ -63,11 +52,6 @@ ArrayLike = Sequence[float] | np.ndarray
 
 _ROOT = "wristdyn_mounted"
 _ROBOT = f"{_ROOT}/robot"
-_TRIAD_AXES = (
-    ("x", (0.9, 0.1, 0.1), np.array([[0.0, 1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])),
-    ("y", (0.1, 0.75, 0.1), np.eye(3)),
-    ("z", (0.1, 0.2, 0.95), np.array([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]])),
-)
 
 
 class _MountedScene:
@@ -113,30 +97,17 @@ class _MountedScene:
     def frame(self, q_arm: ArrayLike, q_wrist: ArrayLike, pressures: Mapping[str, float] | None = None) -> _Frame:
         """Poses (world) and chamber colours at a configuration and chamber pressures [Pa]."""
         world_T_base = self._update(q_arm, q_wrist)
-        poses: dict[str, _Pose] = {}
-        for i, g in enumerate(self.visual_model.geometryObjects):
-            poses[self._visual_paths[i]] = _rigid_and_scale(
-                np.asarray(self.visual_data.oMg[i].homogeneous), np.asarray(g.meshScale)
-            )
-        colors: dict[str, tuple[float, float, float]] = {}
-        low, high = self.pressure_range
-        for name, placement in self.wrist_kin.cylinders().items():
-            base = f"{_ROOT}/cylinders/{name}"
-            poses[base] = _Pose(world_T_base @ placement.barrel)
-            for part, (_, unit) in CYLINDER_PARTS.items():
-                scale = np.array([1.0, placement.lengths[part], 1.0]) if unit else None
-                poses[f"{base}/{part}"] = _Pose(placement.parts[part], scale)
-            for part, key in zip(("chamber_a", "chamber_b"), CHAMBER_KEYS[name], strict=True):
-                value = None if pressures is None else pressures.get(key)
-                if value is None:
-                    colors[f"{base}/{part}"] = NEUTRAL_CHAMBER
-                else:
-                    p = float(value)
-                    if not math.isfinite(p):
-                        raise NonFiniteError(f"pressures[{key!r}]", p)
-                    colors[f"{base}/{part}"] = pressure_color(p, low, high)
-        poses[f"{_ROOT}/tool"] = _Pose(np.asarray(self.data.oMf[self.mounted.tool_frame_id].homogeneous).copy())
-        return _Frame(poses, colors)
+        return _scene_frame(
+            _ROOT,
+            self._visual_paths,
+            self.visual_model,
+            self.visual_data,
+            self.wrist_kin.cylinders(),
+            self.pressure_range,
+            pressures,
+            np.asarray(self.data.oMf[self.mounted.tool_frame_id].homogeneous).copy(),
+            world_T_base,
+        )
 
     def tool_position(self) -> np.ndarray:
         """The tool point P in the world at the last update (3,) [m]."""
@@ -186,49 +157,22 @@ class _MountedScene:
     # --- objects -----------------------------------------------------------------------
     def load(self, vis: Any) -> None:
         """Send every object, the root, the camera and the background to a meshcat visualizer."""
-        mg = _require_meshcat().geometry
-        visualizer = _require_pinocchio_meshcat()
-        viz = visualizer(self.model, None, self.visual_model)
-        viz.initViewer(viewer=vis)
-        viz.loadViewerModel(rootNodeName=_ROBOT)
-        self.pinocchio = viz
-        names = [viz.getViewerNodeName(g, pin.GeometryType.VISUAL) for g in self.visual_model.geometryObjects]
-        if names != self._visual_paths:
-            raise ViewerError(f"unexpected pinocchio node names: {names[:3]} ...")
-        vis[_ROOT].set_transform(self.root_transform)
-        for name, drawing in self.wrist_kin.drawings.items():
-            for part, (color, unit) in CYLINDER_PARTS.items():
-                start, end, radius = drawing.parts(0.0, drawing.closed_length)[part]
-                height = 1.0 if unit else end - start
-                material = mg.MeshPhongMaterial(color=_color_int(color), shininess=60.0)
-                vis[f"{_ROOT}/cylinders/{name}/{part}"].set_object(mg.Cylinder(height, radius), material)
-        if self.tool_triad > 0.0:
-            length, radius = self.tool_triad, 0.05 * self.tool_triad
-            for axis, color, rot in _TRIAD_AXES:
-                node = vis[f"{_ROOT}/tool/{axis}"]
-                node.set_object(mg.Cylinder(length, radius), mg.MeshLambertMaterial(color=_color_int(color)))
-                t = np.eye(4)
-                t[:3, :3] = rot
-                t[:3, 3] = 0.5 * length * rot[:, 1]
-                node.set_transform(t)
-        vis["/Background"].set_property("top_color", list(BACKGROUND[0]))
-        vis["/Background"].set_property("bottom_color", list(BACKGROUND[1]))
-        vis["/Grid"].set_property("visible", bool(self.show_grid))
-        vis["/Axes"].set_property("visible", False)
-        vis[_CAMERA_NODE].set_property("position", self.camera_position())
+        self.pinocchio = _load_scene(
+            vis,
+            root=_ROOT,
+            model=self.model,
+            visual_model=self.visual_model,
+            visual_paths=self._visual_paths,
+            root_transform=self.root_transform,
+            drawings=self.wrist_kin.drawings,
+            tool_triad=self.tool_triad,
+            show_grid=self.show_grid,
+            camera_position=self.camera_position(),
+        )
 
     def set_tool_path(self, vis: Any, points: np.ndarray | None) -> None:
         """Draw the tool-point path (world points (N, 3) [m]) as a line, or remove it (None)."""
-        if points is None or len(points) < 2:
-            vis[f"{_ROOT}/tool_path"].delete()
-            return
-        mg = _require_meshcat().geometry
-        pts = np.asarray(points, dtype=np.float32)
-        if len(pts) > 4000:
-            pts = pts[np.linspace(0, len(pts) - 1, 4000).round().astype(int)]
-        vis[f"{_ROOT}/tool_path"].set_object(
-            mg.Line(mg.PointsGeometry(pts.T.copy()), mg.LineBasicMaterial(color=_color_int(TOOL_PATH_COLOR)))
-        )
+        _set_tool_path(vis, _ROOT, points)
 
     def tool_positions(self, q_arm: np.ndarray, q_wrist: np.ndarray) -> np.ndarray:
         """The tool point in the world (N, 3) [m] along configurations (rows)."""
@@ -369,7 +313,7 @@ def export_mounted_html(
 
 
 # --- the live viewer ----------------------------------------------------------------------------
-class MountedViewer:
+class MountedViewer(_LiveViewer):
     """A live meshcat viewer of the wrist on its carrier arm.
 
     Example:
@@ -414,42 +358,7 @@ class MountedViewer:
         self._scene = _MountedScene(mounted, pressure_range=pressure_range, show_grid=show_grid, tool_triad=tool_triad)
         self.pressure_range = self._scene.pressure_range
         self._scene.set_layout(mounted.arm.home[None, :], np.zeros((1, 3)))
-        if zmq_url is not None:
-            _probe_zmq(zmq_url)
-        try:
-            self._vis = meshcat.Visualizer(zmq_url=zmq_url)
-        except Exception as exc:
-            raise ViewerError(f"could not start the meshcat viewer: {exc}") from exc
-        self._server: subprocess.Popen[bytes] | None = self._vis.window.server_proc if zmq_url is None else None
-        self._closed = False
-        try:
-            self._scene.load(self._vis)
-            self.display(mounted.arm.home, np.zeros(3))
-            if open_browser:
-                self._vis.open()
-        except BaseException:
-            self.close()
-            raise
-
-    @property
-    def url(self) -> str:
-        """Address of the viewer's page, as reported by the meshcat server."""
-        return str(self._vis.url())
-
-    @property
-    def server_process(self) -> subprocess.Popen[bytes] | None:
-        """The meshcat server process this viewer started (None if it connected to one)."""
-        return self._server
-
-    @property
-    def meshcat(self) -> Any:
-        """The underlying ``meshcat.Visualizer``."""
-        return self._vis
-
-    @property
-    def closed(self) -> bool:
-        """Whether :meth:`close` was called."""
-        return self._closed
+        self._connect(meshcat, zmq_url, open_browser, lambda: self.display(mounted.arm.home, np.zeros(3)))
 
     def display(self, q_arm: ArrayLike, q_wrist: ArrayLike, pressures: Mapping[str, float] | None = None) -> None:
         """Show the arm and wrist at a configuration, chambers coloured by pressure.
@@ -459,13 +368,8 @@ class MountedViewer:
             q_wrist: Wrist angles (α, β, γ) [rad].
             pressures: Absolute chamber pressures [Pa] by key (``pitch_a`` …).
         """
-        if self._closed:
-            raise ViewerError("the viewer is closed")
-        frame = self._scene.frame(q_arm, q_wrist, pressures)
-        for node, pose in frame.poses.items():
-            self._vis[node].set_transform(pose.matrix())
-        for node, rgb in frame.colors.items():
-            self._vis[node].set_property("color", [*rgb, 1.0])
+        self._check_open()
+        self._draw(self._scene.frame(q_arm, q_wrist, pressures))
 
     def play(
         self,
@@ -489,59 +393,15 @@ class MountedViewer:
             fps: Frames sent per second of wall time [Hz].
             show_tool_path: Draw the tool point's path first.
         """
-        if not (math.isfinite(speed) and speed > 0.0):
-            raise ParameterError("speed", speed, "finite and > 0")
-        if not (math.isfinite(fps) and fps > 0.0):
-            raise ParameterError("fps", fps, "finite and > 0 [Hz]")
+        self._check_rates(speed, fps)
         t, qa, qw, chamber = _trajectory(self.mounted, times, q_arm_traj, q_wrist_traj, pressures)
         if show_tool_path:
             stride = max(1, len(t) // 2000)
             self._scene.set_tool_path(self._vis, self._scene.tool_positions(qa[::stride], qw[::stride]))
-        duration = float(t[-1] - t[0])
-        start = _time.perf_counter()
-        while True:
-            elapsed = (_time.perf_counter() - start) * speed
-            tk = min(float(t[0]) + elapsed, float(t[-1]))
+
+        def show(tk: float) -> None:
             self.display(
                 _interp(t, qa, tk), _interp(t, qw, tk), {k: float(np.interp(tk, t, v)) for k, v in chamber.items()}
             )
-            if elapsed >= duration:
-                break
-            next_wall = start + (math.floor(elapsed / speed * fps) + 1) / fps
-            _time.sleep(max(0.0, next_wall - _time.perf_counter()))
 
-    def close(self) -> None:
-        """Stop the meshcat server this viewer started and release its socket (idempotent)."""
-        if self._closed:
-            return
-        self._closed = True
-        window = getattr(getattr(self, "_vis", None), "window", None)
-        sock = getattr(window, "zmq_socket", None)
-        if sock is not None:
-            with contextlib.suppress(Exception):
-                sock.close(linger=0)
-        proc = getattr(self, "_server", None)
-        if proc is not None:
-            if proc.poll() is None:
-                proc.terminate()
-                try:
-                    proc.wait(timeout=5.0)
-                except subprocess.TimeoutExpired:
-                    proc.kill()
-                    proc.wait(timeout=5.0)
-            for stream in (proc.stdout, proc.stderr):
-                if stream is not None:
-                    with contextlib.suppress(Exception):
-                        stream.close()
-
-    def __enter__(self) -> MountedViewer:
-        return self
-
-    def __exit__(
-        self, exc_type: type[BaseException] | None, exc: BaseException | None, tb: TracebackType | None
-    ) -> None:
-        self.close()
-
-    def __del__(self) -> None:
-        with contextlib.suppress(Exception):
-            self.close()
+        self._pace(float(t[0]), float(t[-1]), speed, fps, show)

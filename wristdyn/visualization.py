@@ -69,7 +69,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from types import TracebackType
-from typing import Any, Protocol
+from typing import Any, Protocol, TypeVar
 
 import numpy as np
 import pinocchio as pin
@@ -140,6 +140,11 @@ _CAMERA_FOV = 75.0  # [deg]: meshcat's default PerspectiveCamera
 _CAMERA_DIRECTION = np.array([1.0, 0.6, 0.3])  # from the wrist towards the eye, scene axes (z up)
 _ROD_ALONG_Y = np.array([[0.0, 1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])  # three.js cylinder y → barrel x
 _MIN_LENGTH = 1e-4  # [m]: shortest drawn chamber (a zero scale cannot be decomposed)
+_TRIAD_AXES = (  # tool-frame axes: name, colour, rotation of three.js's cylinder (along y) onto the axis
+    ("x", (0.9, 0.1, 0.1), np.array([[0.0, 1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])),
+    ("y", (0.1, 0.75, 0.1), np.eye(3)),
+    ("z", (0.1, 0.2, 0.95), np.array([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]])),
+)
 
 
 # --- errors ----------------------------------------------------------------------
@@ -529,6 +534,133 @@ def _check_q(name: str, q: ArrayLike) -> np.ndarray:
     return arr
 
 
+def _load_scene(
+    vis: Any,
+    *,
+    root: str,
+    model: pin.Model,
+    visual_model: Any,
+    visual_paths: list[str],
+    root_transform: np.ndarray,
+    drawings: Mapping[str, CylinderDrawing],
+    tool_triad: float,
+    show_grid: bool,
+    camera_position: list[float],
+) -> Any:
+    """Send a scene's objects to a meshcat visualizer: link visuals, cylinders, tool triad, background, camera.
+
+    Args:
+        vis: A ``meshcat.Visualizer`` (live, or on a recording window).
+        root: The scene's root node; the links go under ``root/robot``.
+        model: Pinocchio model of the links.
+        visual_model: Its visual geometry.
+        visual_paths: The node of each geometry object, as the frames address them.
+        root_transform: Pose of the root node (4, 4).
+        drawings: Cylinder drawings by name.
+        tool_triad: Length of the tool frame's axes [m] (0: none).
+        show_grid: Show meshcat's ground grid.
+        camera_position: Eye position in three.js axes [m].
+
+    Returns:
+        The ``pinocchio.visualize.MeshcatVisualizer`` holding the link visuals.
+    """
+    mg = _require_meshcat().geometry
+    meshcat_visualizer = _require_pinocchio_meshcat()
+    viz = meshcat_visualizer(model, None, visual_model)
+    viz.initViewer(viewer=vis)
+    viz.loadViewerModel(rootNodeName=f"{root}/robot")
+    names = [viz.getViewerNodeName(g, pin.GeometryType.VISUAL) for g in visual_model.geometryObjects]
+    if names != visual_paths:
+        raise ViewerError(f"unexpected pinocchio node names: {names[:3]} ...")
+    vis[root].set_transform(root_transform)
+    for name, drawing in drawings.items():
+        for part, (color, unit) in CYLINDER_PARTS.items():
+            start, end, radius = drawing.parts(0.0, drawing.closed_length)[part]
+            height = 1.0 if unit else end - start
+            material = mg.MeshPhongMaterial(color=_color_int(color), shininess=60.0)
+            vis[f"{root}/cylinders/{name}/{part}"].set_object(mg.Cylinder(height, radius), material)
+    if tool_triad > 0.0:
+        length, radius = tool_triad, 0.05 * tool_triad
+        for axis, color, rot in _TRIAD_AXES:
+            node = vis[f"{root}/tool/{axis}"]
+            node.set_object(mg.Cylinder(length, radius), mg.MeshLambertMaterial(color=_color_int(color)))
+            t = np.eye(4)
+            t[:3, :3] = rot
+            t[:3, 3] = 0.5 * length * rot[:, 1]
+            node.set_transform(t)
+    vis["/Background"].set_property("top_color", list(BACKGROUND[0]))
+    vis["/Background"].set_property("bottom_color", list(BACKGROUND[1]))
+    vis["/Grid"].set_property("visible", bool(show_grid))
+    vis["/Axes"].set_property("visible", False)
+    vis[_CAMERA_NODE].set_property("position", camera_position)
+    return viz
+
+
+def _set_tool_path(vis: Any, root: str, points: np.ndarray | None) -> None:
+    """Draw a tool-point path (N, 3) [m], in the root node's axes, as a line under ``root``; None removes it."""
+    if points is None or len(points) < 2:
+        vis[f"{root}/tool_path"].delete()
+        return
+    mg = _require_meshcat().geometry
+    pts = np.asarray(points, dtype=np.float32)
+    if len(pts) > 4000:
+        pts = pts[np.linspace(0, len(pts) - 1, 4000).round().astype(int)]
+    vis[f"{root}/tool_path"].set_object(
+        mg.Line(mg.PointsGeometry(pts.T.copy()), mg.LineBasicMaterial(color=_color_int(TOOL_PATH_COLOR)))
+    )
+
+
+def _scene_frame(
+    root: str,
+    visual_paths: list[str],
+    visual_model: Any,
+    visual_data: Any,
+    cylinders: Mapping[str, CylinderPlacement],
+    pressure_range: tuple[float, float],
+    pressures: Mapping[str, float] | None,
+    tool_pose: np.ndarray,
+    base_pose: np.ndarray | None = None,
+) -> _Frame:
+    """Poses and chamber colours of one instant, from updated kinematics.
+
+    Args:
+        root: The scene's root node.
+        visual_paths: Node of each geometry object.
+        visual_model: The visual geometry.
+        visual_data: Its placements, updated to this instant.
+        cylinders: Cylinder placements in Σ0.
+        pressure_range: Colour-map range [Pa].
+        pressures: Absolute chamber pressures [Pa] by key; missing ones are grey.
+        tool_pose: Pose of the tool node (4, 4).
+        base_pose: Pose of Σ0 under the root (None: Σ0 is the root's frame).
+
+    Raises:
+        NonFiniteError: On a non-finite pressure.
+    """
+    poses: dict[str, _Pose] = {}
+    for i, g in enumerate(visual_model.geometryObjects):
+        poses[visual_paths[i]] = _rigid_and_scale(np.asarray(visual_data.oMg[i].homogeneous), np.asarray(g.meshScale))
+    colors: dict[str, tuple[float, float, float]] = {}
+    low, high = pressure_range
+    for name, placement in cylinders.items():
+        base = f"{root}/cylinders/{name}"
+        poses[base] = _Pose(placement.barrel if base_pose is None else base_pose @ placement.barrel)
+        for part, (_, unit) in CYLINDER_PARTS.items():
+            scale = np.array([1.0, placement.lengths[part], 1.0]) if unit else None
+            poses[f"{base}/{part}"] = _Pose(placement.parts[part], scale)
+        for part, key in zip(("chamber_a", "chamber_b"), CHAMBER_KEYS[name], strict=True):
+            value = None if pressures is None else pressures.get(key)
+            if value is None:
+                colors[f"{base}/{part}"] = NEUTRAL_CHAMBER
+            else:
+                p = float(value)
+                if not math.isfinite(p):
+                    raise NonFiniteError(f"pressures[{key!r}]", p)
+                colors[f"{base}/{part}"] = pressure_color(p, low, high)
+    poses[f"{root}/tool"] = _Pose(tool_pose)
+    return _Frame(poses, colors)
+
+
 class _Scene:
     """The wrist's meshcat scene: objects, root, camera; per-instant poses and colours."""
 
@@ -595,85 +727,38 @@ class _Scene:
         Args:
             vis: A ``meshcat.Visualizer`` (live, or on a recording window).
         """
-        meshcat = _require_meshcat()
-        mg = meshcat.geometry
-        meshcat_visualizer = _require_pinocchio_meshcat()
-        viz = meshcat_visualizer(self.wrist.model, None, self.visual_model)
-        viz.initViewer(viewer=vis)
-        viz.loadViewerModel(rootNodeName=_ROBOT)
-        self.pinocchio = viz
-        names = [viz.getViewerNodeName(g, pin.GeometryType.VISUAL) for g in self.visual_model.geometryObjects]
-        if names != self._visual_paths:
-            raise ViewerError(f"unexpected pinocchio node names: {names[:3]} ...")
-        vis[_ROOT].set_transform(self.root_transform)
-        for name, drawing in self.kin.drawings.items():
-            for part, (color, unit) in CYLINDER_PARTS.items():
-                start, end, radius = drawing.parts(0.0, drawing.closed_length)[part]
-                height = 1.0 if unit else end - start
-                material = mg.MeshPhongMaterial(color=_color_int(color), shininess=60.0)
-                vis[f"{_ROOT}/cylinders/{name}/{part}"].set_object(mg.Cylinder(height, radius), material)
-        if self.tool_triad > 0.0:
-            length, radius = self.tool_triad, 0.05 * self.tool_triad
-            for axis, color, rot in (
-                ("x", (0.9, 0.1, 0.1), np.array([[0.0, 1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])),
-                ("y", (0.1, 0.75, 0.1), np.eye(3)),
-                ("z", (0.1, 0.2, 0.95), np.array([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]])),
-            ):
-                node = vis[f"{_ROOT}/tool/{axis}"]
-                node.set_object(mg.Cylinder(length, radius), mg.MeshLambertMaterial(color=_color_int(color)))
-                t = np.eye(4)
-                t[:3, :3] = rot
-                t[:3, 3] = 0.5 * length * rot[:, 1]
-                node.set_transform(t)
-        vis["/Background"].set_property("top_color", list(BACKGROUND[0]))
-        vis["/Background"].set_property("bottom_color", list(BACKGROUND[1]))
-        vis["/Grid"].set_property("visible", bool(self.show_grid))
-        vis["/Axes"].set_property("visible", False)
-        vis[_CAMERA_NODE].set_property("position", self.camera_position())
+        self.pinocchio = _load_scene(
+            vis,
+            root=_ROOT,
+            model=self.wrist.model,
+            visual_model=self.visual_model,
+            visual_paths=self._visual_paths,
+            root_transform=self.root_transform,
+            drawings=self.kin.drawings,
+            tool_triad=self.tool_triad,
+            show_grid=self.show_grid,
+            camera_position=self.camera_position(),
+        )
 
     def set_tool_path(self, vis: Any, points: np.ndarray | None) -> None:
         """Draw the tool-point path (Σ0 points (N, 3) [m]) as a line, or remove it (None)."""
-        if points is None or len(points) < 2:
-            vis[f"{_ROOT}/tool_path"].delete()
-            return
-        mg = _require_meshcat().geometry
-        pts = np.asarray(points, dtype=np.float32)
-        if len(pts) > 4000:
-            pts = pts[np.linspace(0, len(pts) - 1, 4000).round().astype(int)]
-        vis[f"{_ROOT}/tool_path"].set_object(
-            mg.Line(mg.PointsGeometry(pts.T.copy()), mg.LineBasicMaterial(color=_color_int(TOOL_PATH_COLOR)))
-        )
+        _set_tool_path(vis, _ROOT, points)
 
     # --- state ---------------------------------------------------------------------
     def frame(self, q: ArrayLike, pressures: Mapping[str, float] | None = None) -> _Frame:
         """Poses and colours at joint angles q [rad] and chamber pressures [Pa]."""
-        qa = _check_q("q", q)
         kin = self.kin
-        kin.update(qa)
-        poses: dict[str, _Pose] = {}
-        for i, g in enumerate(self.visual_model.geometryObjects):
-            poses[self._visual_paths[i]] = _rigid_and_scale(
-                np.asarray(kin.visual_data.oMg[i].homogeneous), np.asarray(g.meshScale)
-            )
-        colors: dict[str, tuple[float, float, float]] = {}
-        low, high = self.pressure_range
-        for name, placement in kin.cylinders().items():
-            base = f"{_ROOT}/cylinders/{name}"
-            poses[base] = _Pose(placement.barrel)
-            for part, (_, unit) in CYLINDER_PARTS.items():
-                scale = np.array([1.0, placement.lengths[part], 1.0]) if unit else None
-                poses[f"{base}/{part}"] = _Pose(placement.parts[part], scale)
-            for part, key in zip(("chamber_a", "chamber_b"), CHAMBER_KEYS[name], strict=True):
-                value = None if pressures is None else pressures.get(key)
-                if value is None:
-                    colors[f"{base}/{part}"] = NEUTRAL_CHAMBER
-                else:
-                    p = float(value)
-                    if not math.isfinite(p):
-                        raise NonFiniteError(f"pressures[{key!r}]", p)
-                    colors[f"{base}/{part}"] = pressure_color(p, low, high)
-        poses[f"{_ROOT}/tool"] = _Pose(kin.frame("tool"))
-        return _Frame(poses, colors)
+        kin.update(_check_q("q", q))
+        return _scene_frame(
+            _ROOT,
+            self._visual_paths,
+            self.visual_model,
+            kin.visual_data,
+            kin.cylinders(),
+            self.pressure_range,
+            pressures,
+            kin.frame("tool"),
+        )
 
     def tool_positions(self, q: np.ndarray) -> np.ndarray:
         """Tool point P in Σ0 (N, 3) [m] for joint angles (N, 3) [rad]."""
@@ -759,7 +844,148 @@ def workspace_sweep(
     return t, q
 
 
-class WristViewer:
+_ViewerT = TypeVar("_ViewerT", bound="_LiveViewer")
+
+
+class _LiveViewer:
+    """A meshcat server session shared by the live viewers: connect, draw frames, pace replays, stop.
+
+    Subclasses build their scene (``self._scene``, with ``load(vis)``), then call
+    :meth:`_connect`.
+    """
+
+    _scene: Any
+
+    def _connect(self, meshcat: Any, zmq_url: str | None, open_browser: bool, show_first: Any) -> None:
+        """Start (zmq_url None) or reach a meshcat server, load the scene and show the first frame.
+
+        Raises:
+            ViewerError: If the server cannot be started or reached.
+        """
+        if zmq_url is not None:
+            _probe_zmq(zmq_url)
+        try:
+            self._vis = meshcat.Visualizer(zmq_url=zmq_url)
+        except Exception as exc:
+            raise ViewerError(f"could not start the meshcat viewer: {exc}") from exc
+        self._server: subprocess.Popen[bytes] | None = self._vis.window.server_proc if zmq_url is None else None
+        self._closed = False
+        self._last_colors: dict[str, tuple[float, float, float]] = {}
+        try:
+            self._scene.load(self._vis)
+            show_first()
+            if open_browser:
+                self._vis.open()
+        except BaseException:
+            self.close()
+            raise
+
+    # --- properties ----------------------------------------------------------------
+    @property
+    def url(self) -> str:
+        """Address of the viewer's page, as reported by the meshcat server."""
+        return str(self._vis.url())
+
+    @property
+    def server_process(self) -> subprocess.Popen[bytes] | None:
+        """The meshcat server process this viewer started (None if it connected to one)."""
+        return self._server
+
+    @property
+    def meshcat(self) -> Any:
+        """The underlying ``meshcat.Visualizer``."""
+        return self._vis
+
+    @property
+    def pinocchio(self) -> Any:
+        """The underlying ``pinocchio.visualize.MeshcatVisualizer`` (the link visuals)."""
+        return self._scene.pinocchio
+
+    @property
+    def closed(self) -> bool:
+        """Whether :meth:`close` was called."""
+        return self._closed
+
+    # --- drawing -------------------------------------------------------------------
+    def _check_open(self) -> None:
+        if self._closed:
+            raise ViewerError("the viewer is closed")
+
+    def _draw(self, frame: _Frame) -> None:
+        """Send a frame's poses, and the colours that changed by more than half a level of 255."""
+        for path, pose in frame.poses.items():
+            self._vis[path].set_transform(pose.matrix())
+        for path, rgb in frame.colors.items():
+            last = self._last_colors.get(path)
+            if last is None or max(abs(a - b) for a, b in zip(last, rgb, strict=True)) > 0.5 / 255.0:
+                self._vis[path].set_property("color", [*rgb, 1.0])
+                self._last_colors[path] = rgb
+
+    @staticmethod
+    def _check_rates(speed: float, fps: float) -> None:
+        """Refuse a playback speed or frame rate that is not finite and positive (ParameterError)."""
+        if not (math.isfinite(speed) and speed > 0.0):
+            raise ParameterError("speed", speed, "finite and > 0")
+        if not (math.isfinite(fps) and fps > 0.0):
+            raise ParameterError("fps", fps, "finite and > 0 [Hz]")
+
+    @staticmethod
+    def _pace(t0: float, t1: float, speed: float, fps: float, show: Any) -> None:
+        """Call show(t) for t from t0 to t1 [s] at fps frames per wall second, time scaled by speed."""
+        duration = t1 - t0
+        start = _time.perf_counter()
+        while True:
+            elapsed = (_time.perf_counter() - start) * speed
+            show(min(t0 + elapsed, t1))
+            if elapsed >= duration:
+                break
+            next_wall = start + (math.floor(elapsed / speed * fps) + 1) / fps
+            _time.sleep(max(0.0, next_wall - _time.perf_counter()))
+
+    # --- lifetime ------------------------------------------------------------------
+    def close(self) -> None:
+        """Stop the meshcat server this viewer started and release its socket (idempotent).
+
+        meshcat's server runs in its own session and outlives the Python process that
+        started it unless killed: this terminates it (then kills it if it lingers) and
+        reaps it. A server reached through ``zmq_url`` is left running.
+        """
+        if getattr(self, "_closed", True):
+            return
+        self._closed = True
+        window = getattr(getattr(self, "_vis", None), "window", None)
+        sock = getattr(window, "zmq_socket", None)
+        if sock is not None:
+            with contextlib.suppress(Exception):
+                sock.close(linger=0)
+        proc = self._server
+        if proc is not None:
+            if proc.poll() is None:
+                proc.terminate()
+                try:
+                    proc.wait(timeout=5.0)
+                except subprocess.TimeoutExpired:
+                    proc.kill()
+                    proc.wait(timeout=5.0)
+            for stream in (proc.stdout, proc.stderr):
+                if stream is not None:
+                    with contextlib.suppress(Exception):
+                        stream.close()
+
+    def __enter__(self: _ViewerT) -> _ViewerT:
+        return self
+
+    def __exit__(
+        self, exc_type: type[BaseException] | None, exc: BaseException | None, tb: TracebackType | None
+    ) -> None:
+        self.close()
+
+    def __del__(self) -> None:
+        with contextlib.suppress(Exception):
+            self.close()
+
+
+class WristViewer(_LiveViewer):
     """A live meshcat viewer of the wrist, its cylinders (coloured by pressure) and its tool.
 
     Example:
@@ -811,55 +1037,9 @@ class WristViewer:
         self.wrist = wrist
         self._scene = _Scene(wrist, pressure_range=pressure_range, show_grid=show_grid, tool_triad=tool_triad)
         self.pressure_range = self._scene.pressure_range
-        if zmq_url is not None:
-            _probe_zmq(zmq_url)
-        try:
-            self._vis = meshcat.Visualizer(zmq_url=zmq_url)
-        except Exception as exc:
-            raise ViewerError(f"could not start the meshcat viewer: {exc}") from exc
-        self._server: subprocess.Popen[bytes] | None = self._vis.window.server_proc if zmq_url is None else None
-        self._closed = False
-        self._last_colors: dict[str, tuple[float, float, float]] = {}
-        try:
-            self._scene.load(self._vis)
-            self.display(np.zeros(3))
-            if open_browser:
-                self._vis.open()
-        except BaseException:
-            self.close()
-            raise
-
-    # --- properties ----------------------------------------------------------------
-    @property
-    def url(self) -> str:
-        """Address of the viewer's page, as reported by the meshcat server."""
-        return str(self._vis.url())
-
-    @property
-    def server_process(self) -> subprocess.Popen[bytes] | None:
-        """The meshcat server process this viewer started (None if it connected to one)."""
-        return self._server
-
-    @property
-    def meshcat(self) -> Any:
-        """The underlying ``meshcat.Visualizer``."""
-        return self._vis
-
-    @property
-    def pinocchio(self) -> Any:
-        """The underlying ``pinocchio.visualize.MeshcatVisualizer`` (the link visuals)."""
-        return self._scene.pinocchio
-
-    @property
-    def closed(self) -> bool:
-        """Whether :meth:`close` was called."""
-        return self._closed
+        self._connect(meshcat, zmq_url, open_browser, lambda: self.display(np.zeros(3)))
 
     # --- drawing -------------------------------------------------------------------
-    def _check_open(self) -> None:
-        if self._closed:
-            raise ViewerError("the viewer is closed")
-
     def display(self, q: ArrayLike, pressures: Mapping[str, float] | None = None) -> None:
         """Show the wrist at joint angles q with chamber pressures.
 
@@ -873,14 +1053,7 @@ class WristViewer:
             ViewerError: If the viewer is closed.
         """
         self._check_open()
-        frame = self._scene.frame(q, pressures)
-        for path, pose in frame.poses.items():
-            self._vis[path].set_transform(pose.matrix())
-        for path, rgb in frame.colors.items():
-            last = self._last_colors.get(path)
-            if last is None or max(abs(a - b) for a, b in zip(last, rgb, strict=True)) > 0.5 / 255.0:
-                self._vis[path].set_property("color", [*rgb, 1.0])
-                self._last_colors[path] = rgb
+        self._draw(self._scene.frame(q, pressures))
 
     def set_tool_path(self, points: np.ndarray | None) -> None:
         """Draw a tool-point path (N, 3) in Σ0 [m] as a line; None removes it."""
@@ -900,24 +1073,11 @@ class WristViewer:
             ParameterError: On a bad record, speed or rate.
         """
         self._check_open()
-        if not (math.isfinite(speed) and speed > 0.0):
-            raise ParameterError("speed", speed, "finite and > 0")
-        if not (math.isfinite(fps) and fps > 0.0):
-            raise ParameterError("fps", fps, "finite and > 0 [Hz]")
+        self._check_rates(speed, fps)
         t, q, pressures = _record_arrays(result)
         if show_tool_path:
             self.set_tool_path(self._scene.tool_positions(q[:: max(1, len(q) // 2000)]))
-        duration = float(t[-1] - t[0])
-        start = _time.perf_counter()
-        while True:
-            elapsed = (_time.perf_counter() - start) * speed
-            tk = min(float(t[0]) + elapsed, float(t[-1]))
-            qk, pk = _sample(t, q, pressures, tk)
-            self.display(qk, pk)
-            if elapsed >= duration:
-                break
-            next_wall = start + (math.floor(elapsed / speed * fps) + 1) / fps
-            _time.sleep(max(0.0, next_wall - _time.perf_counter()))
+        self._pace(float(t[0]), float(t[-1]), speed, fps, lambda tk: self.display(*_sample(t, q, pressures, tk)))
 
     def sweep(
         self, duration: float = 6.0, *, fps: float = 30.0, margin: float = 0.05, realtime: bool = True
@@ -942,48 +1102,6 @@ class WristViewer:
                 _time.sleep(max(0.0, start + float(tk) - _time.perf_counter()))
             self.display(qk)
         return q
-
-    # --- lifetime ------------------------------------------------------------------
-    def close(self) -> None:
-        """Stop the meshcat server this viewer started and release its socket (idempotent).
-
-        meshcat's server runs in its own session and outlives the Python process that
-        started it unless killed: this terminates it (then kills it if it lingers) and
-        reaps it. A server reached through ``zmq_url`` is left running.
-        """
-        if self._closed:
-            return
-        self._closed = True
-        window = getattr(getattr(self, "_vis", None), "window", None)
-        sock = getattr(window, "zmq_socket", None)
-        if sock is not None:
-            with contextlib.suppress(Exception):
-                sock.close(linger=0)
-        proc = self._server
-        if proc is not None:
-            if proc.poll() is None:
-                proc.terminate()
-                try:
-                    proc.wait(timeout=5.0)
-                except subprocess.TimeoutExpired:
-                    proc.kill()
-                    proc.wait(timeout=5.0)
-            for stream in (proc.stdout, proc.stderr):
-                if stream is not None:
-                    with contextlib.suppress(Exception):
-                        stream.close()
-
-    def __enter__(self) -> WristViewer:
-        return self
-
-    def __exit__(
-        self, exc_type: type[BaseException] | None, exc: BaseException | None, tb: TracebackType | None
-    ) -> None:
-        self.close()
-
-    def __del__(self) -> None:
-        with contextlib.suppress(Exception):
-            self.close()
 
 
 # --- records ------------------------------------------------------------------------------
