@@ -3,8 +3,9 @@
 They hold no model data of their own: the linkage constants arrive as a flat array
 (built by :class:`wristdyn.cylinder_bodies.CylinderBodiesModel`), and the rigid-body
 terms come from the kernel :mod:`wristdyn.fast` generates from the Pinocchio model.
-Each mirrors a pure-Python reference that the tests compare it with
-(:meth:`TriangleLinkage.unchecked`, :meth:`CylinderBodiesModel.coordinates_unchecked`,
+:func:`linkage_unchecked` is also the Python path (:meth:`TriangleLinkage.unchecked`
+calls its ``py_func``); the others mirror pure-Python references that the tests compare
+them with (:meth:`CylinderBodiesModel.coordinates_unchecked`,
 :meth:`CylinderBodiesModel.dynamics`).
 """
 

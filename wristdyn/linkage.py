@@ -24,8 +24,11 @@ from typing import overload
 
 import numpy as np
 
+from ._kernels import linkage_unchecked as _compiled_linkage_unchecked
 from .errors import GeometryError, JointLimitError, NonFiniteError, StrokeRangeError
 from .geometry import WristGeometry
+
+_linkage_unchecked = _compiled_linkage_unchecked.py_func  # the pure-Python function numba compiles
 
 DEAD_POINT_SIN = 0.1
 """Linkages with |sin| of the crank or transmission angle below this anywhere on the stroke are refused."""
@@ -331,28 +334,8 @@ class TriangleLinkage:
         Returns:
             (angle [rad], D [rad/m], dD/dx [rad/m^2], χ [rad], dχ/dx [rad/m], d²χ/dx² [rad/m^2]).
         """
-        d, c = self.d, self.c
-        big_l = self.l + x
-        dc = d * c
-        f = (d * d + c * c - big_l * big_l) / (2.0 * dc)
-        s2 = 1.0 - f * f
-        sq = math.sqrt(s2)
-        df = -big_l / dc
-        ratio = -df / sq
-        ratio_d = (1.0 / dc) / sq - f * df * df / (s2 * sq)
-        g = (d * d + big_l * big_l - c * c) / (2.0 * d * big_l)
-        dg = (big_l * big_l - d * d + c * c) / (2.0 * d * big_l * big_l)
-        ddg = (d * d - c * c) / (d * big_l**3)
-        t2 = 1.0 - g * g
-        tq = math.sqrt(t2)
-        return (
-            self.angle_min + math.acos(f) - self.phi0,
-            ratio,
-            ratio_d,
-            math.acos(g),
-            -dg / tq,
-            -ddg / tq - g * dg * dg / (t2 * tq),
-        )
+        # The compiled engine's kernel, run as plain Python: one formula for both.
+        return _linkage_unchecked(self.d, self.c, self.l, self.angle_min, self.phi0, float(x))
 
     def base_angle_derivatives(self, x: np.ndarray | float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Angle χ at the barrel pivot (between the fixed side and the cylinder) and its x-derivatives.
