@@ -75,7 +75,19 @@ from .errors import ParameterError, SimulationError, WristdynError
 from .hydraulics.orifice import smooth_ramp
 from .hydraulics.system import HydraulicParameters
 from .linkage import TriangleLinkage
-from .plant import IX_P, IX_PS, IX_U, IX_UD, MAX_LOG_PRESSURE, N_CORE, N_STATE, PENETRATION_MARGIN, PRESSURE_NAMES
+from .plant import (
+    CAVITATION_BAND,
+    IX_P,
+    IX_PS,
+    IX_U,
+    IX_UD,
+    MAX_LOG_PRESSURE,
+    N_CORE,
+    N_STATE,
+    PENETRATION_MARGIN,
+    PRESSURE_NAMES,
+    STATE_NAMES,
+)
 from .plant import QUADRATURES as _QUADRATURES
 
 if TYPE_CHECKING:
@@ -269,21 +281,6 @@ ERROR_MESSAGES = {
 }
 """Error code → message (the Python engine's wording; :func:`run_compiled` adds the numbers)."""
 
-STATE_NAMES = (
-    "x1",
-    "x2",
-    "theta_m",
-    "x1_dot",
-    "x2_dot",
-    "theta_m_dot",
-    *PRESSURE_NAMES,
-    "u_pitch",
-    "u_swing",
-    "u_roll",
-)
-"""Names of the first 16 state entries, as in the Python engine's errors."""
-CAVITATION_BAND = 3.0
-"""As :data:`wristdyn.simulation.CAVITATION_BAND`: cavitating while p < p_v + this × cavitation_width."""
 
 DOPRI_C = np.array([0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0, 1.0])
 DOPRI_A = np.array(

@@ -77,6 +77,14 @@ QUADRATURES = (
 N_STATE = N_CORE + len(QUADRATURES)
 PRESSURE_NAMES = ("supply", "pitch_a", "pitch_b", "swing_a", "swing_b", "motor_a", "motor_b")
 """Pressure node names, in state order from index 6."""
+STATE_NAMES = (
+    *("x1", "x2", "theta_m", "x1_dot", "x2_dot", "theta_m_dot"),
+    *PRESSURE_NAMES,
+    *("u_pitch", "u_swing", "u_roll"),
+)
+"""Names of the first 16 state entries (as errors report them)."""
+CAVITATION_BAND = 3.0
+"""A node counts as cavitating while p < p_vapour + this × cavitation_width."""
 MAX_LOG_PRESSURE = math.log(1e9)
 """A pressure state above ln(1 GPa) means the run diverged."""
 PENETRATION_MARGIN = 5e-3

@@ -38,7 +38,17 @@ from .errors import ParameterError, SimulationError
 from .hydraulics.system import HydraulicParameters, default_hydraulics
 from .hydraulics.valve import ServoValve
 from .model import ArrayLike, Wrist
-from .plant import IX_PS, IX_U, N_CORE, N_STATE, PRESSURE_NAMES, QUADRATURES, Plant
+from .plant import (
+    CAVITATION_BAND,
+    IX_PS,
+    IX_U,
+    N_CORE,
+    N_STATE,
+    PRESSURE_NAMES,
+    QUADRATURES,
+    STATE_NAMES,
+    Plant,
+)
 from .trajectory import as_trajectory
 
 DOPRI_C = (0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0, 1.0)
@@ -68,8 +78,6 @@ STATE_SCALES = np.concatenate(
 
 STABILITY_FACTOR = 2.0
 """|λ|·h bound used to choose the RK4 step (RK4 is stable to ≈ 2.8 on the real and imaginary axes)."""
-CAVITATION_BAND = 3.0
-"""A node counts as cavitating while p < p_vapour + this × cavitation_width."""
 
 
 @dataclass
@@ -461,20 +469,6 @@ def equilibrium_state(plant: Plant, s0: np.ndarray) -> tuple[np.ndarray, np.ndar
     return xx, xx[IX_U : IX_U + 3].copy()
 
 
-_STATE_NAMES = (
-    "x1",
-    "x2",
-    "theta_m",
-    "x1_dot",
-    "x2_dot",
-    "theta_m_dot",
-    *PRESSURE_NAMES,
-    "u_pitch",
-    "u_swing",
-    "u_roll",
-)
-
-
 def _check_state(plant: Plant, x: np.ndarray, t: float) -> None:
     """Raise SimulationError (with the named state) if x is non-finite or a stroke left its range."""
     problem = plant.check_stroke_state(x)
@@ -483,7 +477,7 @@ def _check_state(plant: Plant, x: np.ndarray, t: float) -> None:
     shown = np.nan_to_num(x[:16], nan=math.nan).copy()
     with np.errstate(over="ignore", invalid="ignore"):
         shown[IX_PS : IX_PS + 7] = plant.pressures(np.clip(np.nan_to_num(x, nan=0.0), -700.0, 700.0))
-    raise SimulationError(problem, t, dict(zip(_STATE_NAMES, shown.tolist(), strict=True)))
+    raise SimulationError(problem, t, dict(zip(STATE_NAMES, shown.tolist(), strict=True)))
 
 
 def _dopri_interval(
@@ -546,7 +540,7 @@ def _dopri_interval(
             raise SimulationError(
                 "the adaptive step fell below 1e-12 s (the model is too stiff here)",
                 t,
-                dict(zip(_STATE_NAMES, x[:16].tolist(), strict=True)),
+                dict(zip(STATE_NAMES, x[:16].tolist(), strict=True)),
             )
     return x, h
 
