@@ -26,7 +26,7 @@ from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 import numpy as np
 
 from .errors import OutOfRangeError, ParameterError
-from .trajectory import ReferenceSample
+from .trajectory import ReferenceSample, _vec3
 
 if TYPE_CHECKING:
     from .hydraulics.system import HydraulicParameters
@@ -36,19 +36,6 @@ AXIS_NAMES = ("alpha", "beta", "gamma")
 """Joint axis names in the order of q and of the commands."""
 
 _SAMPLE_TOLERANCE = 1e-6  # fraction of a sample period within which a call counts as "at" the instant
-
-
-def _finite_vec3(name: str, value: Any) -> np.ndarray:
-    """A finite float (3,) copy, or ParameterError naming ``name``."""
-    try:
-        arr = np.array(value, dtype=float)
-    except (TypeError, ValueError):
-        raise ParameterError(name, value, "three finite numbers (shape (3,))") from None
-    if arr.shape != (3,):
-        raise ParameterError(name, arr.shape, "shape (3,)")
-    if not (math.isfinite(arr[0]) and math.isfinite(arr[1]) and math.isfinite(arr[2])):
-        raise ParameterError(name, arr.tolist(), "finite (no NaN or inf)")
-    return arr
 
 
 def _finite_time(t: Any) -> float:
@@ -208,7 +195,7 @@ class AngleSensors:
             OutOfRangeError: If t is earlier than the previous call's time.
         """
         t = _finite_time(t)
-        arr = _finite_vec3("q", q)
+        arr = _vec3("q", q)
         if t < self._t_last:
             raise OutOfRangeError("t", t, self._t_last, math.inf, "s")
         self._t_last = t
@@ -491,14 +478,14 @@ class PIDController:
             ParameterError: On non-finite or wrongly shaped inputs.
         """
         self._t_last = _finite_time(t)
-        self._q_prev = _finite_vec3("q_measured", q_measured)
+        self._q_prev = _vec3("q_measured", q_measured)
         self._rate = np.zeros(3)
         self._integral = np.zeros(3)
         self._bias = np.zeros(3)
         self._command = np.zeros(3)
         self._u_ff = np.zeros(3)
         if initial_command is not None:
-            u0 = np.clip(_finite_vec3("initial_command", initial_command), -self._limit, self._limit)
+            u0 = np.clip(_vec3("initial_command", initial_command), -self._limit, self._limit)
             has_i = self._ki > 0.0
             self._integral = np.where(has_i, u0 / np.where(has_i, self._ki, 1.0), 0.0)
             self._bias = np.where(has_i, 0.0, u0)
@@ -547,7 +534,7 @@ class PIDController:
             OutOfRangeError: If t is earlier than the previous update.
         """
         t = _finite_time(t)
-        q = _finite_vec3("q_measured", q_measured)
+        q = _vec3("q_measured", q_measured)
         if not isinstance(reference, ReferenceSample):
             raise ParameterError("reference", type(reference).__name__, "a ReferenceSample")
         if self._t_last is None:
