@@ -320,6 +320,31 @@ def test_combined_equations_of_motion_hold(mounted: MountedWrist, rng, samples) 
         np.testing.assert_allclose(grad, g, rtol=1e-6, atol=1e-6)
 
 
+def test_combined_results_are_fresh_arrays(mounted: MountedWrist, rng, samples) -> None:
+    """Every whole-tree call returns an array the caller owns (writing into it changes no later result); M symmetric."""
+    ((q_w, qd_w, qdd_w),) = samples(1)
+    qa, qda, qdda = _arm_state(rng, mounted)
+    calls = [
+        lambda: mounted.mass_matrix(qa, q_w),
+        lambda: mounted.coriolis_matrix(qa, qda, q_w, qd_w),
+        lambda: mounted.gravity(qa, q_w),
+        lambda: mounted.inverse_dynamics(qa, qda, qdda, q_w, qd_w, qdd_w),
+        lambda: mounted.wrist_dynamics(qa, qda, qdda, q_w, qd_w)[0],
+        lambda: mounted.tool_jacobian(qa, q_w),
+        lambda: mounted.frame_jacobian("wristdyn_tool", qa, q_w),
+        lambda: mounted.joint_jacobian("wristdyn_roll", qa, q_w),
+    ]
+    for call in calls:
+        first = call()
+        expected = first.copy()
+        first[...] = 7.0
+        np.testing.assert_array_equal(call(), expected)
+    m = mounted.mass_matrix(qa, q_w)
+    np.testing.assert_array_equal(m, m.T)
+    mww = mounted.wrist_dynamics(qa, qda, qdda, q_w, qd_w)[0]
+    np.testing.assert_array_equal(mww, mww.T)
+
+
 def test_tool_jacobian_over_all_joints(mounted: MountedWrist, rng, samples) -> None:
     """The tool Jacobian maps q̇ to P's velocity (finite differences), and its wrist columns are R_mount·J_wrist."""
     w = mounted.wrist_velocity_indices

@@ -837,7 +837,7 @@ class MountedWrist:
             reference: Pinocchio reference frame (default: at the frame's origin, world axes).
         """
         fid = self.frame_id(name)
-        return pin.computeFrameJacobian(self.model, self.data, self._fill_q(q_arm, q_wrist), fid, reference).copy()
+        return pin.computeFrameJacobian(self.model, self.data, self._fill_q(q_arm, q_wrist), fid, reference)
 
     def joint_jacobian(
         self,
@@ -853,7 +853,7 @@ class MountedWrist:
             )
         jid = self.model.getJointId(joint)
         pin.computeJointJacobians(self.model, self.data, self._fill_q(q_arm, q_wrist))
-        return pin.getJointJacobian(self.model, self.data, jid, reference).copy()
+        return pin.getJointJacobian(self.model, self.data, jid, reference)
 
     def tool_jacobian(self, q_arm: ArrayLike, q_wrist: ArrayLike) -> np.ndarray:
         """Jacobian of the wrist's tool frame at P over all joints, world axes (6, nv)."""
@@ -863,7 +863,7 @@ class MountedWrist:
             self._fill_q(q_arm, q_wrist),
             self.tool_frame_id,
             pin.ReferenceFrame.LOCAL_WORLD_ALIGNED,
-        ).copy()
+        )
 
     def tool_position(self, q_arm: ArrayLike, q_wrist: ArrayLike) -> np.ndarray:
         """The tool point P in the world (3,) [m]."""
@@ -873,8 +873,8 @@ class MountedWrist:
     # --- dynamics of the whole tree ------------------------------------------------------
     def mass_matrix(self, q_arm: ArrayLike, q_wrist: ArrayLike) -> np.ndarray:
         """Joint-space inertia of the combined tree (nv, nv) [kg.m^2 / kg.m / kg], armatures included."""
-        m = pin.crba(self.model, self.data, self._fill_q(q_arm, q_wrist)).copy()
-        return np.triu(m) + np.triu(m, 1).T
+        # Pinocchio's binding returns a fresh array with both triangles filled (test_carrier checks).
+        return pin.crba(self.model, self.data, self._fill_q(q_arm, q_wrist))
 
     def coriolis_matrix(
         self, q_arm: ArrayLike, qd_arm: ArrayLike, q_wrist: ArrayLike, qd_wrist: ArrayLike
@@ -882,11 +882,11 @@ class MountedWrist:
         """Coriolis/centrifugal matrix C(q, q̇) of the combined tree (nv, nv), Ṁ − 2C skew."""
         q = self._fill_q(q_arm, q_wrist)
         v = self._fill(self._v, qd_arm, qd_wrist, _QD)
-        return pin.computeCoriolisMatrix(self.model, self.data, q, v).copy()
+        return pin.computeCoriolisMatrix(self.model, self.data, q, v)
 
     def gravity(self, q_arm: ArrayLike, q_wrist: ArrayLike) -> np.ndarray:
         """Generalized gravity G(q) of the combined tree (nv,) [N.m or N]."""
-        return pin.computeGeneralizedGravity(self.model, self.data, self._fill_q(q_arm, q_wrist)).copy()
+        return pin.computeGeneralizedGravity(self.model, self.data, self._fill_q(q_arm, q_wrist))
 
     def inverse_dynamics(
         self,
@@ -901,7 +901,7 @@ class MountedWrist:
         q = self._fill_q(q_arm, q_wrist)
         v = self._fill(self._v, qd_arm, qd_wrist, _QD)
         a = self._fill(self._a, qdd_arm, qdd_wrist, _QDD)
-        tau = pin.rnea(self.model, self.data, q, v, a).copy()
+        tau = pin.rnea(self.model, self.data, q, v, a)
         if self._damped:
             tau[self._v_wrist_idx] += self._damping * v[self._v_wrist_idx]
         return tau
@@ -937,9 +937,6 @@ class MountedWrist:
         sl = self._v_wrist_sel
         bias = tau[sl].copy()
         mww = m[sl, sl].copy() if isinstance(sl, slice) else m[np.ix_(sl, sl)]
-        mww[1, 0] = mww[0, 1]
-        mww[2, 0] = mww[0, 2]
-        mww[2, 1] = mww[1, 2]
         if self._damped:
             bias += self._damping * v[sl]
         return mww, bias

@@ -355,7 +355,6 @@ class CylinderBodiesModel:
         y, big_s, second = self.coordinates(s)
         v = big_s @ sd
         m_y = pin.crba(self.model, self.data, y)
-        m_y = np.triu(m_y) + np.triu(m_y, 1).T
         c_y = pin.computeCoriolisMatrix(self.model, self.data, y, v)
         g_y = pin.computeGeneralizedGravity(self.model, self.data, y)
         sdot = np.zeros_like(big_s)
