@@ -1951,7 +1951,6 @@ class _Kernels:
     frame_jacobian: Callable[..., None]
     model: fast.CompiledModel
     ints: np.ndarray
-    tool_joint: int
 
 
 _KERNELS: dict[bytes, _Kernels] = {}
@@ -2012,9 +2011,7 @@ def _kernels(wrist: Wrist) -> _Kernels:
     if gen.frame_jacobian is None:  # pragma: no cover - asked for above
         raise WristdynError("no frame Jacobian kernel was generated")
     ints = np.array([model.nq, nv, tool_frame, *barrel_q, *barrel_v, *rod_v, *col.tolist()], dtype=np.int64)
-    kernels = _Kernels(
-        gen.dynamics, unit.dynamics, gen.frame_jacobian, cm, ints, int(model.frames[tool_frame].parentJoint)
-    )
+    kernels = _Kernels(gen.dynamics, unit.dynamics, gen.frame_jacobian, cm, ints)
     _KERNELS[key] = kernels
     _remember(wrist, kernels)
     return kernels
@@ -2830,8 +2827,6 @@ def run_compiled(
         ParameterError: On invalid arguments.
         SimulationError: As the Python engine, if the run diverges.
     """
-    from .simulation import STATE_SCALES
-
     wall0 = time.perf_counter()
     plant = cplant.plant
     open_loop = valve_commands is not None
@@ -2864,13 +2859,7 @@ def run_compiled(
         cmds = np.zeros((0, 3))
         noise = sensor_noise(sensor_set, 1 + len(grid.control_times))
     ref = _reference_rows(reference, grid)
-    irun = np.zeros(N_RUN_INTS, dtype=np.int64)
-    irun[R_N_BASE], irun[R_PER_CONTROL], irun[R_PER_SAMPLE] = grid.n_base, grid.per_control, grid.per_sample
-    irun[R_INTEGRATOR] = 0 if integrator == "dopri5" else 1
-    irun[R_N_SUB] = grid.n_sub
-    irun[R_OPEN_LOOP] = 1 if open_loop else 0
-    frun = np.array([grid.base, tolerance, grid.h0, grid.h_max])
-    atol = np.ascontiguousarray(tolerance * STATE_SCALES, dtype=float)
+    irun, frun, atol = _run_settings(grid, integrator, tolerance, open_loop)
     n_rec = grid.n_records
     rec_k = np.zeros(n_rec, dtype=np.int64)
     rec_x = np.zeros((n_rec, N_STATE))
@@ -2891,6 +2880,23 @@ def run_compiled(
     out["wall_time"] = wall
     out["stats"] = {"steps": int(stats[ST_STEPS]), "rejected": int(stats[ST_REJECTED]), "rhs": int(stats[ST_RHS])}
     return out
+
+
+def _run_settings(
+    grid: Timing, integrator: str, tolerance: float, open_loop: bool
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The compiled core's run settings: ints (``R_*``), floats (``RF_*``) and the per-state absolute tolerances."""
+    from .simulation import STATE_SCALES
+
+    irun = np.zeros(N_RUN_INTS, dtype=np.int64)
+    irun[R_N_BASE], irun[R_PER_CONTROL], irun[R_PER_SAMPLE] = grid.n_base, grid.per_control, grid.per_sample
+    irun[R_INTEGRATOR] = 0 if integrator == "dopri5" else 1
+    irun[R_N_SUB] = grid.n_sub
+    irun[R_OPEN_LOOP] = 1 if open_loop else 0
+    frun = np.zeros(N_RUN_FLOATS)
+    frun[RF_BASE], frun[RF_TOLERANCE], frun[RF_H0], frun[RF_H_MAX] = grid.base, tolerance, grid.h0, grid.h_max
+    atol = np.ascontiguousarray(tolerance * STATE_SCALES, dtype=float)
+    return irun, frun, atol
 
 
 # --- batches ------------------------------------------------------------------------------------------------
@@ -3043,7 +3049,6 @@ def run_batch(
     """
     from .hydraulics.system import default_hydraulics
     from .plant import Plant
-    from .simulation import STATE_SCALES
 
     setup0 = time.perf_counter()
     hyd_rows = list(hydraulics) if hydraulics is not None and not isinstance(hydraulics, HydraulicParameters) else None
@@ -3115,12 +3120,7 @@ def run_batch(
         noise = noise.reshape(count, -1)
     else:
         noise = sensor_noise(base_sensors, n_measure).reshape(1, -1)
-    irun = np.zeros(N_RUN_INTS, dtype=np.int64)
-    irun[R_N_BASE], irun[R_PER_CONTROL], irun[R_PER_SAMPLE] = grid.n_base, grid.per_control, grid.per_sample
-    irun[R_INTEGRATOR] = 0 if integrator == "dopri5" else 1
-    irun[R_N_SUB] = grid.n_sub
-    frun = np.array([grid.base, tolerance, grid.h0, grid.h_max])
-    atol = np.array(tolerance * STATE_SCALES, dtype=float)
+    irun, frun, atol = _run_settings(grid, integrator, tolerance, open_loop=False)
     n_rec = grid.n_records
     kept = count if keep_records else 0
     rec_k = np.zeros((count, n_rec), dtype=np.int64)

@@ -51,7 +51,6 @@ from .hydraulics.system import HydraulicParameters
 from .hydraulics.valve import ServoValve, SolenoidValve
 from .model import Wrist
 
-N_MECH = 6
 IX_PS = 6
 IX_P = 7  # six chamber pressures from here
 IX_U = 13

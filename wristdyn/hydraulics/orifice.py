@@ -8,8 +8,6 @@ zero, always below the turbulent law and within 1 % of it for |Δp| ≥ 5·Δp_t
 
 from __future__ import annotations
 
-import math
-
 TURBULENT_MATCH_RATIO = 5.0
 """|Δp| ≥ this × Δp_t keeps the regularised flow within 1 % of the turbulent law."""
 
@@ -57,8 +55,3 @@ def smooth_ramp_derivative(z: float, width: float) -> float:
 def smooth_unit_saturation(z: float, width: float) -> float:
     """C¹ saturation of z onto [0, 1] (two :func:`smooth_ramp` corners)."""
     return smooth_ramp(z, width) - smooth_ramp(z - 1.0, width)
-
-
-def smooth_sign(v: float, v_eps: float) -> float:
-    """tanh(v / v_eps): a smooth sign for friction laws."""
-    return math.tanh(v / v_eps)
