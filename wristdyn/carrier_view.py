@@ -32,7 +32,7 @@ from .errors import InputShapeError, NonFiniteError, ParameterError
 from .visualization import (
     _CAMERA_DIRECTION,
     _CAMERA_FOV,
-    CHAMBER_KEYS,
+    _chamber_pressure_rows,
     _check_range,
     _Frame,
     _Kinematics,
@@ -207,17 +207,7 @@ def _trajectory(
         raise NonFiniteError("times/q_arm_traj/q_wrist_traj", "NaN or inf")
     if len(t) > 1 and not np.all(np.diff(t) > 0.0):
         raise ParameterError("times", "not increasing", "strictly increasing sample times [s]")
-    out: dict[str, np.ndarray] = {}
-    for keys in CHAMBER_KEYS.values():
-        for key in keys:
-            if pressures is not None and key in pressures:
-                p = np.asarray(pressures[key], dtype=float)
-                if p.shape != t.shape:
-                    raise InputShapeError(f"pressures[{key!r}]", p.shape, f"({len(t)},)")
-                if not np.all(np.isfinite(p)):
-                    raise NonFiniteError(f"pressures[{key!r}]", "NaN or inf")
-                out[key] = p
-    return t, qa, qw, out
+    return t, qa, qw, _chamber_pressure_rows(pressures, t, "pressures")
 
 
 def _interp(t: np.ndarray, rows: np.ndarray, tk: float) -> np.ndarray:

@@ -1123,17 +1123,26 @@ def _record_arrays(result: MotionRecord) -> tuple[np.ndarray, np.ndarray, dict[s
         raise NonFiniteError("result.t/q", "NaN or inf")
     if len(t) > 1 and not np.all(np.diff(t) > 0.0):
         raise ParameterError("result.t", "not increasing", "strictly increasing sample times [s]")
+    return t, q, _chamber_pressure_rows(raw, t, "result.pressures")
+
+
+def _chamber_pressure_rows(raw: Mapping[str, Any] | None, t: np.ndarray, name: str) -> dict[str, np.ndarray]:
+    """The chamber pressures [Pa] of a record that has them, each checked to be finite and one per sample time.
+
+    Raises:
+        InputShapeError, NonFiniteError: Naming ``name[key]``.
+    """
     pressures: dict[str, np.ndarray] = {}
     for keys in CHAMBER_KEYS.values():
         for key in keys:
             if raw is not None and key in raw:
                 p = np.asarray(raw[key], dtype=float)
                 if p.shape != t.shape:
-                    raise InputShapeError(f"result.pressures[{key!r}]", p.shape, f"({len(t)},)")
+                    raise InputShapeError(f"{name}[{key!r}]", p.shape, f"({len(t)},)")
                 if not np.all(np.isfinite(p)):
-                    raise NonFiniteError(f"result.pressures[{key!r}]", "NaN or inf")
+                    raise NonFiniteError(f"{name}[{key!r}]", "NaN or inf")
                 pressures[key] = p
-    return t, q, pressures
+    return pressures
 
 
 def _sample(
