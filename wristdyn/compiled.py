@@ -89,6 +89,7 @@ from .plant import (
     STATE_NAMES,
 )
 from .plant import QUADRATURES as _QUADRATURES
+from .simulation import Timing, timing
 
 if TYPE_CHECKING:
     from .model import Wrist
@@ -2591,100 +2592,6 @@ def _run_error(cplant: CompiledPlant, code: int, t: float, state: np.ndarray, in
             shown[IX_PS : IX_PS + 7] = plant.pressures(np.clip(np.nan_to_num(state, nan=0.0), -700.0, 700.0))
         return SimulationError(problem, t, dict(zip(STATE_NAMES, shown.tolist(), strict=True)))
     return SimulationError(ERROR_MESSAGES.get(code, f"compiled engine error {code}"), t, {"code": float(code)})
-
-
-@dataclasses.dataclass(frozen=True)
-class Timing:
-    """The time grid of a run, as simulate() builds it.
-
-    Attributes:
-        base: The base interval min(control period, sample period) [s].
-        n_base: Number of base intervals.
-        per_control: Base intervals per control period.
-        per_sample: Base intervals per record sample.
-        n_records: Number of records.
-        control_period: [s].
-        h0: First step [s] (RK4: the fixed step).
-        h_max: Largest step [s].
-        n_sub: RK4 steps per base interval (0 for dopri5).
-    """
-
-    base: float
-    n_base: int
-    per_control: int
-    per_sample: int
-    n_records: int
-    control_period: float
-    h0: float
-    h_max: float
-    n_sub: int
-
-    @property
-    def times(self) -> np.ndarray:
-        """The base instants k·base, k = 0..n_base, where the reference arrays are sampled [s]."""
-        return np.arange(self.n_base + 1) * self.base
-
-    @property
-    def control_times(self) -> np.ndarray:
-        """The control instants [s] (where open-loop commands are sampled)."""
-        return np.arange(0, self.n_base, self.per_control) * self.base
-
-
-def timing(
-    duration: float,
-    *,
-    sample_rate: float = 1000.0,
-    control_rate: float = 1000.0,
-    integrator: str = "dopri5",
-    step: float | None = None,
-    plant: Plant | None = None,
-) -> Timing:
-    """simulate()'s time grid (same formulas and checks).
-
-    Args:
-        duration: Simulated time [s], > 0.
-        sample_rate: Record rate [Hz]: an integer multiple or divisor of control_rate.
-        control_rate: Controller rate [Hz].
-        integrator: ``"dopri5"`` or ``"rk4"``.
-        step: RK4 step or dopri5 largest step [s] (RK4 default: stability_step(plant)).
-        plant: The plant (for the RK4 default step).
-
-    Raises:
-        ParameterError: On invalid values.
-    """
-    if not (math.isfinite(duration) and duration > 0.0):
-        raise ParameterError("duration", duration, "finite and > 0 [s]")
-    if not (math.isfinite(sample_rate) and sample_rate > 0.0):
-        raise ParameterError("sample_rate", sample_rate, "finite and > 0 [Hz]")
-    if not (math.isfinite(control_rate) and control_rate > 0.0):
-        raise ParameterError("controller.sample_rate", control_rate, "finite and > 0 [Hz]")
-    if integrator not in ("dopri5", "rk4"):
-        raise ParameterError("integrator", integrator, '"dopri5" or "rk4"')
-    if step is not None and not (math.isfinite(step) and step > 0.0):
-        raise ParameterError("step", step, "finite and > 0 [s]")
-    t_control, t_sample = 1.0 / control_rate, 1.0 / sample_rate
-    ratio = t_sample / t_control
-    if abs(ratio - round(ratio)) > 1e-9 and abs(1.0 / ratio - round(1.0 / ratio)) > 1e-9:
-        raise ParameterError("sample_rate", sample_rate, f"an integer multiple or divisor of {control_rate} Hz")
-    base = min(t_control, t_sample)
-    if integrator == "rk4":
-        if step is None:
-            if plant is None:
-                raise ParameterError("step", None, "a step [s] or the plant (RK4's default step)")
-            from .simulation import stability_step
-
-            step = stability_step(plant)
-        n_sub = max(1, math.ceil(base / step - 1e-9))
-        h0 = base / n_sub
-        h_max = h0
-    else:
-        n_sub = 0
-        h0 = min(base, step) if step is not None else base
-        h_max = step or base
-    n_base = round(duration / base)
-    per_sample = max(1, round(t_sample / base))
-    per_control = max(1, round(t_control / base))
-    return Timing(base, n_base, per_control, per_sample, n_base // per_sample + 1, t_control, h0, h_max, n_sub)
 
 
 def sample_reference(reference: Any, times: np.ndarray) -> np.ndarray:

@@ -580,6 +580,98 @@ class _Progress:
             sys.stderr.write("\n")
 
 
+@dataclass(frozen=True)
+class Timing:
+    """The time grid of a run (:func:`timing`).
+
+    Attributes:
+        base: The base interval min(control period, sample period) [s].
+        n_base: Number of base intervals.
+        per_control: Base intervals per control period.
+        per_sample: Base intervals per record sample.
+        n_records: Number of records.
+        control_period: [s].
+        h0: First step [s] (RK4: the fixed step).
+        h_max: Largest step [s].
+        n_sub: RK4 steps per base interval (0 for dopri5).
+    """
+
+    base: float
+    n_base: int
+    per_control: int
+    per_sample: int
+    n_records: int
+    control_period: float
+    h0: float
+    h_max: float
+    n_sub: int
+
+    @property
+    def times(self) -> np.ndarray:
+        """The base instants k·base, k = 0..n_base, where the reference arrays are sampled [s]."""
+        return np.arange(self.n_base + 1) * self.base
+
+    @property
+    def control_times(self) -> np.ndarray:
+        """The control instants [s] (where open-loop commands are sampled)."""
+        return np.arange(0, self.n_base, self.per_control) * self.base
+
+
+def timing(
+    duration: float,
+    *,
+    sample_rate: float = 1000.0,
+    control_rate: float = 1000.0,
+    integrator: str = "dopri5",
+    step: float | None = None,
+    plant: Plant | None = None,
+) -> Timing:
+    """The time grid of a run: simulate()'s, and the compiled engine's (one definition for both).
+
+    Args:
+        duration: Simulated time [s], > 0.
+        sample_rate: Record rate [Hz]: an integer multiple or divisor of control_rate.
+        control_rate: Controller rate [Hz].
+        integrator: ``"dopri5"`` or ``"rk4"``.
+        step: RK4 step or dopri5 largest step [s] (RK4 default: stability_step(plant)).
+        plant: The plant (for the RK4 default step).
+
+    Raises:
+        ParameterError: On invalid values.
+    """
+    if not (math.isfinite(duration) and duration > 0.0):
+        raise ParameterError("duration", duration, "finite and > 0 [s]")
+    if not (math.isfinite(sample_rate) and sample_rate > 0.0):
+        raise ParameterError("sample_rate", sample_rate, "finite and > 0 [Hz]")
+    if not (math.isfinite(control_rate) and control_rate > 0.0):
+        raise ParameterError("controller.sample_rate", control_rate, "finite and > 0 [Hz]")
+    if integrator not in ("dopri5", "rk4"):
+        raise ParameterError("integrator", integrator, '"dopri5" or "rk4"')
+    if step is not None and not (math.isfinite(step) and step > 0.0):
+        raise ParameterError("step", step, "finite and > 0 [s]")
+    t_control, t_sample = 1.0 / control_rate, 1.0 / sample_rate
+    ratio = t_sample / t_control
+    if abs(ratio - round(ratio)) > 1e-9 and abs(1.0 / ratio - round(1.0 / ratio)) > 1e-9:
+        raise ParameterError("sample_rate", sample_rate, f"an integer multiple or divisor of {control_rate} Hz")
+    base = min(t_control, t_sample)
+    if integrator == "rk4":
+        if step is None:
+            if plant is None:
+                raise ParameterError("step", None, "a step [s] or the plant (RK4's default step)")
+            step = stability_step(plant)
+        n_sub = max(1, math.ceil(base / step - 1e-9))
+        h0 = base / n_sub
+        h_max = h0
+    else:
+        n_sub = 0
+        h0 = min(base, step) if step is not None else base
+        h_max = step or base
+    n_base = round(duration / base)
+    per_sample = max(1, round(t_sample / base))
+    per_control = max(1, round(t_control / base))
+    return Timing(base, n_base, per_control, per_sample, n_base // per_sample + 1, t_control, h0, h_max, n_sub)
+
+
 def simulate(
     wrist: Wrist,
     reference: Any,
@@ -674,26 +766,12 @@ def simulate(
         raise ParameterError("valve_commands", type(valve_commands).__name__, "a callable t -> (3,) commands")
     ctrl = controller if controller is not None else PIDController(plant_wrist, hyd, feedforward=True)
     control_rate = float(getattr(ctrl, "sample_rate", 1000.0)) if valve_commands is None else 1000.0
-    if not (math.isfinite(control_rate) and control_rate > 0.0):
-        raise ParameterError("controller.sample_rate", control_rate, "finite and > 0 [Hz]")
-    t_control, t_sample = 1.0 / control_rate, 1.0 / sample_rate
-    ratio = t_sample / t_control
-    if abs(ratio - round(ratio)) > 1e-9 and abs(1.0 / ratio - round(1.0 / ratio)) > 1e-9:
-        raise ParameterError("sample_rate", sample_rate, f"an integer multiple or divisor of {control_rate} Hz")
-    base = min(t_control, t_sample)
-    if integrator not in ("dopri5", "rk4"):
-        raise ParameterError("integrator", integrator, '"dopri5" or "rk4"')
+    grid = timing(
+        duration, sample_rate=sample_rate, control_rate=control_rate, integrator=integrator, step=step, plant=plant
+    )
     if not (math.isfinite(tolerance) and 0.0 < tolerance < 1e-1):
         raise ParameterError("tolerance", tolerance, "in (0, 0.1)")
-    if step is not None and not (math.isfinite(step) and step > 0.0):
-        raise ParameterError("step", step, "finite and > 0 [s]")
-    if integrator == "rk4":
-        h_max = step if step is not None else stability_step(plant)
-        n_sub = max(1, math.ceil(base / h_max - 1e-9))
-        h = base / n_sub
-    else:
-        n_sub = 0
-        h = min(base, step) if step is not None else base
+    base, n_sub, h = grid.base, grid.n_sub, grid.h0
     atol = tolerance * STATE_SCALES
     stats = {"steps": 0, "rejected": 0, "rhs": 0}
     q_start = np.asarray(trajectory.sample(0.0).q if q0 is None else q0, dtype=float)
@@ -762,10 +840,7 @@ def simulate(
             out["wall_time"] = _time.perf_counter() - wall0
             return SimResult(**out, info={**info, **run_stats, "engine": "compiled"})
     # Record buffers.
-    n_base = round(duration / base)
-    per_sample = max(1, round(t_sample / base))
-    per_control = max(1, round(t_control / base))
-    n_rec = n_base // per_sample + 1
+    n_base, per_sample, per_control, n_rec = grid.n_base, grid.per_sample, grid.per_control, grid.n_records
     rec_t = np.zeros(n_rec)
     rec_x = np.zeros((n_rec, N_STATE))
     rec_q = np.zeros((n_rec, 3))
@@ -847,7 +922,7 @@ def simulate(
                 stats["rhs"] += 4
                 _check_state(plant, x, t0 + h)
         else:
-            x, h = _dopri_interval(plant, x, tk, tk + base, h, command, tolerance, atol, step or base, stats)
+            x, h = _dopri_interval(plant, x, tk, tk + base, h, command, tolerance, atol, grid.h_max, stats)
         for n, p in enumerate(plant.pressures(x).tolist()):
             name = PRESSURE_NAMES[n]
             p_min[name] = min(p_min[name], p)
@@ -886,7 +961,7 @@ def simulate(
         cavitation_events=cav_events,
         min_pressure=p_min,
         step=h,
-        control_period=t_control,
+        control_period=grid.control_period,
         wall_time=wall,
         info={**info, **stats, "engine": "python"},
     )
