@@ -105,20 +105,70 @@ def _random_state(rng: np.random.Generator, plant: Plant) -> tuple[np.ndarray, n
     return x, rng.uniform(-1.2, 1.2, 3)
 
 
+RHS_GROUPS = {
+    "stroke and motor rates [m/s, rad/s]": slice(0, 3),
+    "accelerations [m/s^2, rad/s^2]": slice(3, 6),
+    "ln-pressure rates [1/s]": slice(IX_PS, IX_U),
+    "spool rates [1/s]": slice(IX_U, IX_UD),
+    "spool accelerations [1/s^2]": slice(IX_UD, N_CORE),
+    "power integrands [W]": slice(N_CORE, N_CORE + 9),
+    "volume integrands [m^3/s]": slice(N_CORE + 9, N_STATE),
+}
+"""The rhs components grouped by physical quantity: a group's largest term sets its round-off floor."""
+ROUND_OFF = 1e-12
+"""Absolute floor of each comparison, relative to the largest magnitude of its group at the same state.
+
+A component that is a sum of terms that cancel (the external power with no external load, a net flow
+at rest) is round-off of its terms' size, not of its own: compared with atol=0 it fails on the last bit
+of a different numpy or numba build."""
+
+
+def _record_group(key: str) -> str:
+    """The physical quantity of a Plant.rhs record key (flows, energies, accelerations, forces)."""
+    for word in ("flow", "energy", "acceleration"):
+        if word in key:
+            return word
+    return "force"
+
+
+def _assert_scaled_close(actual: np.ndarray, expected: np.ndarray, floor: np.ndarray, what: str) -> None:
+    """|actual − expected| <= RHS_RTOL·|expected| + floor, component by component, with a readable report."""
+    err = np.abs(actual - expected)
+    bound = RHS_RTOL * np.abs(expected) + floor
+    bad = np.flatnonzero(~(err <= bound))
+    assert bad.size == 0, f"{what}: components {bad.tolist()} differ by {err[bad]} > {bound[bad]}"
+
+
 @pytest.mark.parametrize("name", list(CONFIGS))
 def test_rhs_matches_plant_at_random_states(wrist: wristdyn.Wrist, name: str) -> None:
-    """The compiled rhs and its algebraic outputs equal Plant.rhs component by component at random states."""
+    """The compiled rhs and its algebraic outputs equal Plant.rhs component by component at 25 random states.
+
+    Each component agrees to RHS_RTOL relative, with an absolute floor of ROUND_OFF times the largest
+    component of the same physical quantity at that state (so a sum that cancels to ~0 is judged on
+    the size of its terms). Every state is compared; the first mismatch names the state.
+    """
     plant, cplant = _plants(wrist, name)
     rng = np.random.default_rng(SEED)
-    for _ in range(25):
+    for n in range(25):
         x, command = _random_state(rng, plant)
         ref_record: dict[str, float] = {}
         out_record: dict[str, float] = {}
         expected = plant.rhs(0.0, x, command, ref_record)
-        np.testing.assert_allclose(cplant.rhs(0.0, x, command, out_record), expected, rtol=RHS_RTOL, atol=0.0)
+        actual = cplant.rhs(0.0, x, command, out_record)
+        floor = np.zeros(N_STATE)
+        for block in RHS_GROUPS.values():
+            floor[block] = ROUND_OFF * np.max(np.abs(expected[block]))
+        _assert_scaled_close(actual, expected, floor, f"{name}, state {n}: rhs")
         assert set(ref_record) == set(compiled.OUTPUT_NAMES)
-        for key, value in ref_record.items():
-            np.testing.assert_allclose(out_record[key], value, rtol=RHS_RTOL, atol=0.0, err_msg=key)
+        keys = sorted(ref_record)
+        want = np.array([ref_record[k] for k in keys])
+        got = np.array([out_record[k] for k in keys])
+        groups = np.array([_record_group(k) for k in keys])
+        record_floor = np.zeros(len(keys))
+        for group in set(groups.tolist()):
+            mask = groups == group
+            record_floor[mask] = ROUND_OFF * np.max(np.abs(want[mask]))
+        _assert_scaled_close(got, want, record_floor, f"{name}, state {n}: record {keys}")
 
 
 def test_packing_follows_the_plant(wrist: wristdyn.Wrist) -> None:
