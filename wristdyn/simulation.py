@@ -103,6 +103,9 @@ class SimResult:
         min_pressure: Node name → lowest pressure reached [Pa].
         step: Integration step [s]. control_period: [s]. wall_time: [s].
         info: Free-form run information (payload, integrator, …).
+        warnings: Short, specific sentences on what makes the run unhealthy
+            (limit cycle, unsettled tracking, saturated valves, cavitation, relief
+            flow, end-stop contact, large final error); empty for a healthy run.
     """
 
     t: np.ndarray
@@ -124,6 +127,7 @@ class SimResult:
     control_period: float
     wall_time: float = 0.0
     info: dict[str, Any] = field(default_factory=dict)
+    warnings: list[str] = field(default_factory=list)
 
     @property
     def duration(self) -> float:
@@ -250,6 +254,9 @@ class SimResult:
         lines.append(f"oil volume: pumped {vb['pumped'] * 1e3:.4f} L, residual {vb['relative_residual']:.2e}")
         cav = {k: n for k, n in self.cavitation_events.items() if n}
         lines.append(f"cavitation events: {cav if cav else 'none'}")
+        if self.warnings:
+            lines.append("WARNING: this run is not healthy:")
+            lines.extend(f"  - {w}" for w in self.warnings)
         return "\n".join(lines)
 
     def _integrator_text(self) -> str:
