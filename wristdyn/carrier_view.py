@@ -32,6 +32,7 @@ from .errors import InputShapeError, NonFiniteError, ParameterError
 from .visualization import (
     _CAMERA_DIRECTION,
     _CAMERA_FOV,
+    DEFAULT_HOST,
     _chamber_pressure_rows,
     _check_range,
     _Frame,
@@ -326,6 +327,7 @@ class MountedViewer(_LiveViewer):
         pressure_range: tuple[float, float] | None = None,
         show_grid: bool = False,
         tool_triad: float = 0.1,
+        host: str = DEFAULT_HOST,
     ) -> None:
         """Start (or connect to) a meshcat server and draw the mounted wrist at the arm's home pose.
 
@@ -337,6 +339,7 @@ class MountedViewer(_LiveViewer):
             pressure_range: Colour-map range [Pa].
             show_grid: Show meshcat's ground grid.
             tool_triad: Length of the tool frame's axes [m] (0: none).
+            host: Address a new server's web page listens on (default 127.0.0.1: this machine only).
 
         Raises:
             ImportError: If meshcat or pinocchio.visualize is missing.
@@ -348,7 +351,7 @@ class MountedViewer(_LiveViewer):
         self._scene = _MountedScene(mounted, pressure_range=pressure_range, show_grid=show_grid, tool_triad=tool_triad)
         self.pressure_range = self._scene.pressure_range
         self._scene.set_layout(mounted.arm.home[None, :], np.zeros((1, 3)))
-        self._connect(meshcat, zmq_url, open_browser, lambda: self.display(mounted.arm.home, np.zeros(3)))
+        self._connect(meshcat, zmq_url, open_browser, lambda: self.display(mounted.arm.home, np.zeros(3)), host)
 
     def display(self, q_arm: ArrayLike, q_wrist: ArrayLike, pressures: Mapping[str, float] | None = None) -> None:
         """Show the arm and wrist at a configuration, chambers coloured by pressure.

@@ -17,9 +17,10 @@ ends in ``_deg`` (degrees) or ``_MPa`` (megapascal, absolute)::
     t0 = 0.1                # [s]
     duration = 1.0          # [s]
 
-    [controller]
+    [controller]            # default gains: wristdyn.control.DEFAULT_GAINS
     feedforward = true
-    kp = [20, 20, 10]       # [1/rad] per axis (and ki, kd, output_limit)
+    kp = [6.0, 8.0, 0.2]    # [1/rad] per axis (pitch, swing, roll), or one number for all
+    ki = [18.0, 24.0, 0.6]  # [1/(rad.s)] (and kd [s/rad], output_limit [-], derivative_filter [Hz])
 
     [hydraulics.pitch_cylinder]   # any element: fluid, supply, pitch_valve, ...
     bore = 0.05             # a field of the element's dataclass
@@ -28,22 +29,31 @@ ends in ``_deg`` (degrees) or ``_MPa`` (megapascal, absolute)::
     urdf = "path/to/wrist.urdf"
     gravity = [0, 0, 9.80665]
 
-Unknown tables or keys are refused with an error that names them and lists the
-allowed ones; values are validated by the parameter dataclasses themselves.
+Unknown tables or keys are refused with an error that names them, lists the
+allowed ones and suggests the closest; values are validated by the parameter
+dataclasses themselves. Every error is a :class:`~wristdyn.errors.ConfigError`
+naming the file, the ``table.key``, the value as written (degrees for ``*_deg``
+keys, MPa for ``*_MPa``) and the allowed range.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import difflib
 import math
+import re
 import sys
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .errors import ParameterError
+from .errors import ConfigError, JointLimitError, ParameterError
 from .hydraulics.system import HydraulicParameters, default_hydraulics
+
+if TYPE_CHECKING:
+    from .control import PIDController, PIDGains
+    from .model import Wrist
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -53,6 +63,25 @@ else:  # pragma: no cover - exercised on Python 3.10 only
 TABLES = ("simulation", "reference", "controller", "hydraulics", "wrist")
 SIMULATION_KEYS = ("duration", "sample_rate", "payload", "f_tool", "step", "out")
 REFERENCE_TYPES = ("hold", "step", "minimum_jerk", "sine", "waypoints")
+CONTROLLER_KEYS = ("feedforward", "kp", "ki", "kd", "output_limit", "derivative_filter", "sample_rate")
+GAIN_KEYS = ("kp", "ki", "kd", "output_limit", "derivative_filter")
+_AXES = ("alpha", "beta", "gamma")
+_POSITION_KEYS = ("q", "q0", "q1", "center", "points")
+
+
+@dataclasses.dataclass(frozen=True)
+class AngleEntry:
+    """A joint-position entry of the ``[reference]`` table, kept to check it against the wrist's limits.
+
+    Attributes:
+        key: The key as written (``q1_deg``, ``points`` ...).
+        raw: The value as written (degrees for ``*_deg``).
+        q: The positions (N, 3) [rad].
+    """
+
+    key: str
+    raw: Any
+    q: np.ndarray
 
 
 @dataclasses.dataclass(frozen=True)
@@ -66,6 +95,8 @@ class SimulationSetup:
         hydraulics: Circuit parameters.
         controller: Keyword arguments for :class:`~wristdyn.control.PIDController`.
         urdf: Wrist URDF path or None. gravity: Gravity in Σ0 [m/s^2].
+        source: The file read (named in errors found later, e.g. by :func:`check_limits`).
+        positions: The reference's joint-position entries as written.
     """
 
     duration: float
@@ -79,49 +110,141 @@ class SimulationSetup:
     controller: dict[str, Any]
     urdf: Path | None
     gravity: tuple[float, float, float]
+    source: Path | None = None
+    positions: tuple[AngleEntry, ...] = ()
+
+
+def _did_you_mean(name: str, allowed: tuple[str, ...] | list[str], fmt: str = "{}") -> str:
+    close = difflib.get_close_matches(name, list(allowed), n=1)
+    return f"; did you mean {fmt.format(close[0])}?" if close else ""
 
 
 def _unknown(section: str, data: dict[str, Any], allowed: tuple[str, ...]) -> None:
     for key in data:
-        if key not in allowed:
-            raise ParameterError(f"{section}.{key}", data[key], f"a known key: one of {', '.join(allowed)}")
+        if key in allowed:
+            continue
+        if not section:
+            raise ConfigError(
+                None,
+                str(key),
+                data[key],
+                "one of " + ", ".join(f"[{t}]" for t in allowed) + _did_you_mean(str(key), allowed, "[{}]"),
+                problem=f"unknown table [{key}]",
+            )
+        raise ConfigError(
+            None,
+            f"{section}.{key}",
+            data[key],
+            f"one of {', '.join(allowed)}{_did_you_mean(str(key), allowed)}",
+            problem=f"unknown key {section}.{key}",
+        )
+
+
+def _table(name: str, value: Any) -> dict[str, Any]:
+    if not isinstance(value, dict):
+        raise ConfigError(None, name, value, f"a table ([{name}] with key = value lines)")
+    return value
 
 
 def _number(section: str, key: str, value: Any, *, positive: bool = False, minimum: float | None = None) -> float:
     if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
-        raise ParameterError(f"{section}.{key}", value, "a finite number")
+        raise ConfigError(None, f"{section}.{key}", value, "a finite number")
     if positive and value <= 0.0:
-        raise ParameterError(f"{section}.{key}", value, "> 0")
+        raise ConfigError(None, f"{section}.{key}", value, "> 0")
     if minimum is not None and value < minimum:
-        raise ParameterError(f"{section}.{key}", value, f">= {minimum}")
+        raise ConfigError(None, f"{section}.{key}", value, f">= {minimum:g}")
     return float(value)
 
 
-def _angles(section: str, data: dict[str, Any], name: str, default: Any = None) -> np.ndarray:
+def _finite_array(raw: Any) -> np.ndarray | None:
+    """The value as a float array, or None if it is not an array of finite numbers (booleans and strings refused)."""
+    try:
+        arr = np.asarray(raw, dtype=float)
+    except (TypeError, ValueError):
+        return None
+    flat = np.asarray(raw, dtype=object).ravel()
+    if any(isinstance(v, bool | str) for v in flat) or not np.all(np.isfinite(arr)):
+        return None
+    return arr
+
+
+def _angles(
+    section: str, data: dict[str, Any], name: str, default: Any = None, record: list[AngleEntry] | None = None
+) -> np.ndarray:
     """Read ``name`` [rad] or ``name_deg`` [deg] as a 3-vector."""
     if name in data and f"{name}_deg" in data:
-        raise ParameterError(f"{section}.{name}", data[name], f"only one of {name} and {name}_deg")
+        raise ConfigError(None, f"{section}.{name}", data[name], f"given once: as {name} [rad] or as {name}_deg [deg]")
     if f"{name}_deg" in data:
-        raw, scale = data[f"{name}_deg"], math.pi / 180.0
-        key = f"{name}_deg"
+        key, scale = f"{name}_deg", math.pi / 180.0
     elif name in data:
-        raw, scale, key = data[name], 1.0, name
+        key, scale = name, 1.0
     elif default is not None:
         return np.asarray(default, dtype=float)
     else:
-        raise ParameterError(f"{section}.{name}", None, f"required ({name} [rad] or {name}_deg [deg])")
-    arr = np.asarray(raw, dtype=float)
-    if arr.shape != (3,) or not np.all(np.isfinite(arr)):
-        raise ParameterError(f"{section}.{key}", raw, "three finite numbers (alpha, beta, gamma)")
+        raise ConfigError(None, f"{section}.{name}", None, f"given ({name} [rad] or {name}_deg [deg])")
+    raw = data[key]
+    arr = _finite_array(raw)
+    if arr is None or arr.shape != (3,):
+        unit = "deg" if scale != 1.0 else "rad"
+        raise ConfigError(None, f"{section}.{key}", raw, f"three finite numbers (alpha, beta, gamma) [{unit}]")
+    if record is not None and name in _POSITION_KEYS:
+        record.append(AngleEntry(key, raw, (arr * scale)[None, :]))
     return arr * scale
 
 
-def _reference(data: dict[str, Any]) -> Any:
+def _per_axis(section: str, key: str, raw: Any) -> np.ndarray:
+    """A number or three numbers (per axis) as a (3,) array."""
+    arr = _finite_array(raw)
+    if arr is None or arr.shape not in {(), (3,)}:
+        raise ConfigError(None, f"{section}.{key}", raw, "a finite number or three (pitch, swing, roll)")
+    return np.broadcast_to(arr, (3,)).copy()
+
+
+def _waypoints(data: dict[str, Any], record: list[AngleEntry]) -> Any:
+    from .trajectory import Waypoints
+
+    if "times" not in data:
+        raise ConfigError(None, "reference.times", None, "given: the waypoint times [s]")
+    raw_times = data["times"]
+    times = _finite_array(raw_times)
+    if times is None or times.ndim != 1 or times.size < 2:
+        raise ConfigError(None, "reference.times", raw_times, "a list of at least two finite times [s]")
+    for i in range(1, times.size):
+        if not times[i] > times[i - 1]:
+            raise ConfigError(
+                None,
+                "reference.times",
+                raw_times,
+                f"strictly increasing [s] (times[{i}] = {times[i]:g} follows times[{i - 1}] = {times[i - 1]:g})",
+            )
+    if "points" in data and "points_deg" in data:
+        raise ConfigError(None, "reference.points", data["points"], "given once: as points [rad] or points_deg [deg]")
+    key = "points_deg" if "points_deg" in data else "points"
+    if key not in data:
+        raise ConfigError(None, "reference.points", None, "given (points [rad] or points_deg [deg])")
+    raw = data[key]
+    points = _finite_array(raw)
+    unit = "deg" if key == "points_deg" else "rad"
+    if points is None or points.shape != (times.size, 3):
+        raise ConfigError(
+            None, f"reference.{key}", raw, f"{times.size} rows (one per time) of three finite numbers [{unit}]"
+        )
+    q = points * (math.pi / 180.0 if key == "points_deg" else 1.0)
+    record.append(AngleEntry(key, raw, q))
+    return Waypoints(times, q)
+
+
+def _reference(data: dict[str, Any], record: list[AngleEntry]) -> Any:
     from . import trajectory as tr
 
     kind = data.get("type", "hold")
     if kind not in REFERENCE_TYPES:
-        raise ParameterError("reference.type", kind, f"one of {', '.join(REFERENCE_TYPES)}")
+        raise ConfigError(
+            None,
+            "reference.type",
+            kind,
+            f"one of {', '.join(REFERENCE_TYPES)}{_did_you_mean(str(kind), REFERENCE_TYPES)}",
+        )
     allowed: dict[str, tuple[str, ...]] = {
         "hold": ("type", "q", "q_deg"),
         "step": ("type", "q0", "q0_deg", "q1", "q1_deg", "t_step"),
@@ -130,59 +253,184 @@ def _reference(data: dict[str, Any]) -> Any:
         "waypoints": ("type", "times", "points", "points_deg"),
     }
     _unknown("reference", data, allowed[kind])
+    zero = np.zeros(3)
     if kind == "hold":
-        return tr.Hold(_angles("reference", data, "q", np.zeros(3)))
+        return tr.Hold(_angles("reference", data, "q", zero, record))
     if kind == "step":
         return tr.Step(
-            _angles("reference", data, "q0", np.zeros(3)),
-            _angles("reference", data, "q1"),
+            _angles("reference", data, "q0", zero, record),
+            _angles("reference", data, "q1", None, record),
             _number("reference", "t_step", data.get("t_step", 0.1), minimum=0.0),
         )
     if kind == "minimum_jerk":
         return tr.MinimumJerk(
-            _angles("reference", data, "q0", np.zeros(3)),
-            _angles("reference", data, "q1"),
+            _angles("reference", data, "q0", zero, record),
+            _angles("reference", data, "q1", None, record),
             _number("reference", "t0", data.get("t0", 0.1), minimum=0.0),
             _number("reference", "duration", data.get("duration", 1.0), positive=True),
         )
     if kind == "sine":
-        freq = np.broadcast_to(np.asarray(data.get("frequency", 1.0), dtype=float), (3,))
         return tr.Sine(
-            _angles("reference", data, "center", np.zeros(3)),
+            _angles("reference", data, "center", zero, record),
             _angles("reference", data, "amplitude"),
-            freq.copy(),
-            np.broadcast_to(np.asarray(data.get("phase", 0.0), dtype=float), (3,)).copy(),
+            _per_axis("reference", "frequency", data.get("frequency", 1.0)),
+            _per_axis("reference", "phase", data.get("phase", 0.0)),
         )
-    times = np.asarray(data.get("times"), dtype=float)
-    key = "points_deg" if "points_deg" in data else "points"
-    if key not in data:
-        raise ParameterError("reference.points", None, "required (points [rad] or points_deg [deg])")
-    points = np.asarray(data[key], dtype=float) * (math.pi / 180.0 if key == "points_deg" else 1.0)
-    return tr.Waypoints(times, points)
+    return _waypoints(data, record)
+
+
+_PA_NUMBER = re.compile(r"(-?\d+(?:\.\d*)?(?:[eE][-+]?\d+)?) Pa\b")
+
+
+def _in_mpa(text: str) -> str:
+    """Rewrite every ``<number> Pa`` of a message in MPa."""
+    return _PA_NUMBER.sub(lambda m: f"{float(m.group(1)) / 1e6:g} MPa", text)
+
+
+def _hydraulic_error(element: str, values: dict[str, Any], exc: ParameterError) -> ConfigError:
+    """Blame the user's key for an element's validation error, in the key's unit.
+
+    The element's own check names its field (``Cylinder.rod``); when that field is
+    not one the file set, the file's key made an unchanged field invalid (``bore``
+    below the default rod): the message names the file's key and the field it broke.
+    """
+    attr = exc.field.rsplit(".", 1)[-1]
+    names = {(k[:-4] if k.endswith("_MPa") else k): k for k in values}
+    key = names.get(attr)
+    if key is not None:
+        valid = _in_mpa(exc.valid) if key.endswith("_MPa") else exc.valid
+        return ConfigError(None, f"hydraulics.{element}.{key}", values[key], valid)
+    key = next(iter(values))
+    other = exc.value
+    shown = f"{other / 1e6:g} MPa" if "pressure" in attr and isinstance(other, int | float) else f"{other!r}"
+    valid = _in_mpa(exc.valid) if any(k.endswith("_MPa") for k in values) else exc.valid
+    return ConfigError(
+        None,
+        f"hydraulics.{element}.{key}",
+        values[key],
+        f"a value with which the unchanged {attr} = {shown} satisfies {attr} {valid}",
+    )
 
 
 def _hydraulics(data: dict[str, Any]) -> HydraulicParameters:
     hyd = default_hydraulics()
-    elements = {f.name for f in dataclasses.fields(HydraulicParameters)}
+    elements = tuple(sorted(f.name for f in dataclasses.fields(HydraulicParameters)))
     for element, values in data.items():
         if element not in elements:
-            raise ParameterError(f"hydraulics.{element}", values, f"an element: one of {', '.join(sorted(elements))}")
+            raise ConfigError(
+                None,
+                f"hydraulics.{element}",
+                values,
+                f"one of {', '.join(elements)}{_did_you_mean(element, elements)}",
+                problem=f"unknown hydraulic element [hydraulics.{element}]",
+            )
         if not isinstance(values, dict):
-            raise ParameterError(f"hydraulics.{element}", values, "a table of the element's fields")
+            raise ConfigError(None, f"hydraulics.{element}", values, "a table of the element's fields")
         current = getattr(hyd, element)
-        fields = {f.name for f in dataclasses.fields(current)}
+        fields = tuple(sorted(f.name for f in dataclasses.fields(current) if f.name != "accumulator"))
         changes: dict[str, Any] = {}
         for key, value in values.items():
             name, scale = (key[:-4], 1e6) if key.endswith("_MPa") else (key, 1.0)
-            if name not in fields or name == "accumulator":
-                raise ParameterError(
+            if name not in fields:
+                raise ConfigError(
+                    None,
                     f"hydraulics.{element}.{key}",
                     value,
-                    f"a field of {type(current).__name__}: one of {', '.join(sorted(fields))}",
+                    f"a field of {type(current).__name__}: one of {', '.join(fields)}{_did_you_mean(name, fields)}",
+                    problem=f"unknown key hydraulics.{element}.{key}",
                 )
             changes[name] = _number(f"hydraulics.{element}", key, value) * scale
-        hyd = dataclasses.replace(hyd, **{element: dataclasses.replace(current, **changes)})
+        try:
+            hyd = dataclasses.replace(hyd, **{element: dataclasses.replace(current, **changes)})
+        except ParameterError as exc:
+            raise _hydraulic_error(element, values, exc) from exc
     return hyd
+
+
+def _controller(data: dict[str, Any]) -> dict[str, Any]:
+    _unknown("controller", data, CONTROLLER_KEYS)
+    if "feedforward" in data and not isinstance(data["feedforward"], bool):
+        raise ConfigError(None, "controller.feedforward", data["feedforward"], "true or false")
+    if "sample_rate" in data:
+        _number("controller", "sample_rate", data["sample_rate"], positive=True)
+    for key in GAIN_KEYS:
+        if key in data:
+            _per_axis("controller", key, data[key])
+    return dict(data)
+
+
+def _read(path: Path) -> dict[str, Any]:
+    try:
+        text = path.read_text()
+    except OSError as exc:
+        problem = "cannot read it"
+        raise ConfigError(None, "file", str(path), f"a readable file ({exc.strerror})", problem=problem) from exc
+    suffix = path.suffix.lower()
+    if suffix in {".yaml", ".yml"}:
+        try:
+            import yaml
+        except ImportError as exc:  # pragma: no cover - PyYAML is an optional dependency
+            raise ConfigError(
+                None, "file", str(path), "TOML, or install PyYAML (pip install pyyaml) for YAML", problem="YAML"
+            ) from exc
+        try:
+            data = yaml.safe_load(text) or {}
+        except yaml.YAMLError as exc:
+            raise ConfigError(None, "file", str(path), f"valid YAML ({exc})", problem="not valid YAML") from exc
+    elif suffix == ".toml":
+        try:
+            data = tomllib.loads(text)
+        except tomllib.TOMLDecodeError as exc:
+            raise ConfigError(None, "file", str(path), f"valid TOML ({exc})", problem="not valid TOML") from exc
+    else:
+        problem = f"unknown file type {suffix!r}"
+        raise ConfigError(None, "file", str(path), "a .toml, .yaml or .yml file", problem=problem)
+    if not isinstance(data, dict):
+        raise ConfigError(None, "file", str(path), "a mapping of tables", problem="no tables")
+    return data
+
+
+def _parse(path: Path) -> SimulationSetup:
+    data = _read(path)
+    _unknown("", data, TABLES)
+    sim = _table("simulation", data.get("simulation", {}))
+    _unknown("simulation", sim, SIMULATION_KEYS)
+    f_tool = sim.get("f_tool")
+    if f_tool is not None:
+        arr = _finite_array(f_tool)
+        if arr is None or arr.shape not in {(3,), (6,)}:
+            raise ConfigError(None, "simulation.f_tool", f_tool, "3 (force [N]) or 6 (wrench [N, N.m]) finite numbers")
+        f_tool = tuple(arr.tolist())
+    ctrl = _controller(_table("controller", data.get("controller", {})))
+    wrist = _table("wrist", data.get("wrist", {}))
+    _unknown("wrist", wrist, ("urdf", "gravity"))
+    gravity = _finite_array(wrist.get("gravity", (0.0, 0.0, 9.80665)))
+    if gravity is None or gravity.shape != (3,):
+        raise ConfigError(None, "wrist.gravity", wrist.get("gravity"), "three finite numbers [m/s^2]")
+    positions: list[AngleEntry] = []
+    reference = _reference(_table("reference", data.get("reference", {})), positions)
+    return SimulationSetup(
+        duration=_number("simulation", "duration", sim.get("duration", 2.0), positive=True),
+        sample_rate=_number("simulation", "sample_rate", sim.get("sample_rate", 1000.0), positive=True),
+        payload=_number("simulation", "payload", sim.get("payload", 0.0), minimum=0.0),
+        f_tool=f_tool,
+        step=_number("simulation", "step", sim["step"], positive=True) if "step" in sim else None,
+        out=Path(sim["out"]) if "out" in sim else None,
+        reference=reference,
+        hydraulics=_hydraulics(_table("hydraulics", data.get("hydraulics", {}))),
+        controller=ctrl,
+        urdf=(path.parent / wrist["urdf"]) if "urdf" in wrist else None,
+        gravity=(float(gravity[0]), float(gravity[1]), float(gravity[2])),
+        source=path,
+        positions=tuple(positions),
+    )
+
+
+def _in_file(path: Path | None, exc: ParameterError) -> ConfigError:
+    """The error as a ConfigError that names the file."""
+    if isinstance(exc, ConfigError):
+        return ConfigError(path, exc.key, exc.value, exc.valid, problem=exc.problem)
+    return ConfigError(path, exc.field, exc.value, re.sub(r"np\.float64\(([^)]*)\)", r"\1", exc.valid))
 
 
 def load_setup(path: str | Path) -> SimulationSetup:
@@ -195,54 +443,79 @@ def load_setup(path: str | Path) -> SimulationSetup:
         The validated set-up.
 
     Raises:
-        ParameterError: Naming the table and key of any unknown or invalid value.
+        ConfigError: Naming the file, the table and key of any unknown or invalid
+            value, the value as written and the allowed range.
     """
     path = Path(path)
     try:
-        text = path.read_text()
-    except OSError as exc:
-        raise ParameterError("file", str(path), f"a readable file ({exc.strerror})") from exc
-    if path.suffix.lower() in {".yaml", ".yml"}:
+        return _parse(path)
+    except ParameterError as exc:
+        raise _in_file(path, exc) from exc
+
+
+def check_limits(setup: SimulationSetup, wrist: Wrist) -> None:
+    """Check the set-up's reference against the wrist's joint limits, naming the key that leaves them.
+
+    Args:
+        setup: A set-up from :func:`load_setup`.
+        wrist: The wrist it runs on.
+
+    Raises:
+        ConfigError: Naming the file, the ``reference`` key, its value as written and
+            the limits in the key's unit (degrees for ``*_deg`` keys).
+    """
+    lower, upper = np.asarray(wrist.lower_limits, dtype=float), np.asarray(wrist.upper_limits, dtype=float)
+    uses_deg = any(e.key.endswith("_deg") for e in setup.positions)
+    for entry in setup.positions:
+        deg = entry.key.endswith("_deg")
+        scale, unit = (180.0 / math.pi, "deg") if deg else (1.0, "rad")
+        for j in (0, 1):
+            lo, hi = float(lower[j]), float(upper[j])
+            if np.any(entry.q[:, j] < lo - 1e-9) or np.any(entry.q[:, j] > hi + 1e-9):
+                raise ConfigError(
+                    setup.source,
+                    f"reference.{entry.key}",
+                    entry.raw,
+                    f"within the joint limits: {_AXES[j]} in [{lo * scale:.6g}, {hi * scale:.6g}] {unit}",
+                )
+    try:
+        setup.reference.validate(wrist)
+    except JointLimitError as exc:
+        scale, unit = (180.0 / math.pi, "deg") if uses_deg else (1.0, "rad")
+        raise ConfigError(
+            setup.source,
+            "reference",
+            exc.value * scale,
+            f"within [{exc.lower * scale:.6g}, {exc.upper * scale:.6g}] {unit}",
+            problem=f"the reference reaches {exc.name} = {exc.value * scale:.6g} {unit}",
+        ) from exc
+
+
+def build_controller(setup: SimulationSetup, wrist: Wrist) -> PIDController:
+    """The PID controller of a set-up: its ``[controller]`` values over :data:`~wristdyn.control.DEFAULT_GAINS`.
+
+    Args:
+        setup: A set-up from :func:`load_setup`.
+        wrist: The wrist (with its payload, for the feedforward).
+
+    Raises:
+        ConfigError: Naming the ``controller`` key of a gain the controller refuses.
+    """
+    from .control import DEFAULT_GAINS, PIDController
+
+    ctrl = setup.controller
+    feedforward = bool(ctrl.get("feedforward", True))
+    sample_rate = float(ctrl.get("sample_rate", 1000.0))
+    given = {k: _per_axis("controller", k, ctrl[k]) for k in GAIN_KEYS if k in ctrl}
+    gains: list[PIDGains] = []
+    for i, default in enumerate(DEFAULT_GAINS):
         try:
-            import yaml
-        except ImportError as exc:  # pragma: no cover - PyYAML is an optional dependency
-            raise ParameterError("file", str(path), "TOML, or install PyYAML (pip install pyyaml) for YAML") from exc
-        data = yaml.safe_load(text) or {}
-    elif path.suffix.lower() == ".toml":
-        try:
-            data = tomllib.loads(text)
-        except tomllib.TOMLDecodeError as exc:
-            raise ParameterError("file", str(path), f"valid TOML ({exc})") from exc
-    else:
-        raise ParameterError("file", str(path), "a .toml, .yaml or .yml file")
-    if not isinstance(data, dict):
-        raise ParameterError("file", str(path), "a mapping of tables")
-    _unknown("", data, TABLES)
-    sim = data.get("simulation", {})
-    _unknown("simulation", sim, SIMULATION_KEYS)
-    f_tool = sim.get("f_tool")
-    if f_tool is not None:
-        arr = np.asarray(f_tool, dtype=float)
-        if arr.shape not in {(3,), (6,)} or not np.all(np.isfinite(arr)):
-            raise ParameterError("simulation.f_tool", f_tool, "3 (force [N]) or 6 (wrench) finite numbers")
-        f_tool = tuple(arr.tolist())
-    ctrl = data.get("controller", {})
-    _unknown("controller", ctrl, ("feedforward", "kp", "ki", "kd", "output_limit", "derivative_filter", "sample_rate"))
-    wrist = data.get("wrist", {})
-    _unknown("wrist", wrist, ("urdf", "gravity"))
-    gravity = np.asarray(wrist.get("gravity", (0.0, 0.0, 9.80665)), dtype=float)
-    if gravity.shape != (3,) or not np.all(np.isfinite(gravity)):
-        raise ParameterError("wrist.gravity", wrist.get("gravity"), "three finite numbers [m/s^2]")
-    return SimulationSetup(
-        duration=_number("simulation", "duration", sim.get("duration", 2.0), positive=True),
-        sample_rate=_number("simulation", "sample_rate", sim.get("sample_rate", 1000.0), positive=True),
-        payload=_number("simulation", "payload", sim.get("payload", 0.0), minimum=0.0),
-        f_tool=f_tool,
-        step=_number("simulation", "step", sim["step"], positive=True) if "step" in sim else None,
-        out=Path(sim["out"]) if "out" in sim else None,
-        reference=_reference(data.get("reference", {})),
-        hydraulics=_hydraulics(data.get("hydraulics", {})),
-        controller=dict(ctrl),
-        urdf=(path.parent / wrist["urdf"]) if "urdf" in wrist else None,
-        gravity=(float(gravity[0]), float(gravity[1]), float(gravity[2])),
+            gains.append(dataclasses.replace(default, **{k: float(v[i]) for k, v in given.items()}))
+        except ParameterError as exc:
+            key = exc.field.rsplit(".", 1)[-1]
+            if key in ctrl:
+                raise ConfigError(setup.source, f"controller.{key}", ctrl[key], f"{exc.valid} on every axis") from exc
+            raise _in_file(setup.source, exc) from exc
+    return PIDController(
+        wrist, setup.hydraulics, gains=(gains[0], gains[1], gains[2]), sample_rate=sample_rate, feedforward=feedforward
     )

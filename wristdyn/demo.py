@@ -94,7 +94,6 @@ def run_demo(
     maneuver = default_maneuver()
     t_end = float(maneuver.times[-1]) if duration is None else duration
     out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
     from . import compiled
 
     # Compile (first run in a checkout) or load the engine first, so the wall time below is the simulation's.
@@ -113,14 +112,49 @@ def run_demo(
         + " (design rule >= 3)",
     ]
     summary = "\n".join(lines)
+    files = write_outputs(out, result, wrist, summary, hydraulics=hyd, payload=payload, html=html, plots=plots)
+    return DemoOutputs(out, result, summary, files)
+
+
+def write_outputs(
+    out_dir: str | Path,
+    result: SimResult,
+    wrist: Wrist,
+    summary: str,
+    *,
+    hydraulics: HydraulicParameters,
+    payload: float = 0.0,
+    html: bool = True,
+    plots: bool = True,
+) -> tuple[Path, ...]:
+    """Write a run's outputs: ``summary.txt``, ``simulation.csv``, the PNG plots, ``animation.html``.
+
+    The one writer of ``wristdyn demo`` and ``wristdyn simulate``.
+
+    Args:
+        out_dir: Output folder (created).
+        result: The simulation result.
+        wrist: The wrist simulated (without the payload).
+        summary: The text of ``summary.txt``.
+        hydraulics: The circuit simulated.
+        payload: Mass at the tool point [kg], drawn in the animation.
+        html: Write the HTML animation (self-contained, opens offline).
+        plots: Write the PNG plots.
+
+    Returns:
+        Every file written.
+    """
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
     files = [out / "summary.txt", result.to_csv(out / "simulation.csv")]
     (out / "summary.txt").write_text(summary + "\n")
     if plots:
         from .plotting import save_report_plots
 
-        files += save_report_plots(result, wrist, out, hydraulics=hyd)
+        files += save_report_plots(result, wrist, out, hydraulics=hydraulics)
     if html:
         from .visualization import export_html
 
-        files.append(export_html(result, out / "animation.html", wrist=wrist.with_payload(payload)))
-    return DemoOutputs(out, result, summary, tuple(files))
+        shown = wrist.with_payload(payload) if payload > 0.0 else wrist
+        files.append(export_html(result, out / "animation.html", wrist=shown))
+    return tuple(files)

@@ -89,6 +89,49 @@ class ParameterError(WristdynError, ValueError):
         super().__init__(f"{field} = {value!r} is invalid: must be {valid}")
 
 
+class ConfigError(ParameterError):
+    """A value in a set-up file (``wristdyn simulate FILE``) is unknown or invalid.
+
+    The message names the file, the ``table.key``, the value as the user wrote it
+    (degrees for ``*_deg`` keys, MPa for ``*_MPa``) and the allowed range.
+
+    Attributes:
+        file: The set-up file (None if not known yet).
+        key: ``table.key`` (or ``table`` for a whole table).
+        value: The value as written in the file.
+        valid: Description of the valid range, in the unit of the key.
+    """
+
+    def __init__(self, file: Any, key: str, value: Any, valid: str, *, problem: str | None = None) -> None:
+        self.file = file
+        self.key = key
+        self.problem = problem
+        ValueError.__init__(self)  # message set below; ParameterError's would repr numpy scalars
+        self.field = key
+        self.value = value
+        self.valid = valid
+        what = problem if problem is not None else f"{key} = {_plain(value)} is invalid"
+        where = f"{file}: " if file is not None else ""
+        self.args = (f"{where}{what}: must be {valid}",)
+
+
+def _plain(value: Any) -> str:
+    """A value as a user would write it: plain numbers and lists, no numpy reprs (``[1.5, 2, 0]``)."""
+    if hasattr(value, "tolist") and not isinstance(value, str):
+        value = value.tolist()
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, float):
+        return f"{value:.10g}"
+    if isinstance(value, int | str):
+        return repr(value) if isinstance(value, str) else str(value)
+    if isinstance(value, list | tuple):
+        return "[" + ", ".join(_plain(v) for v in value) + "]"
+    if isinstance(value, dict):
+        return "{" + ", ".join(f"{k} = {_plain(v)}" for k, v in value.items()) + "}"
+    return repr(value)
+
+
 class GeometryError(WristdynError, ValueError):
     """The wrist's kinematic structure or linkage geometry is not usable.
 
@@ -112,6 +155,7 @@ class URDFError(WristdynError, ValueError):
 
 
 __all__ = [
+    "ConfigError",
     "GeometryError",
     "InputShapeError",
     "JointLimitError",

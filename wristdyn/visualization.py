@@ -55,14 +55,17 @@ Optional dependencies: ``meshcat`` (viewer, export) and ``pinocchio.visualize``
 
 from __future__ import annotations
 
+import atexit
 import base64
 import contextlib
+import io
 import itertools
 import math
 import os
 import re
 import shutil
 import subprocess
+import sys
 import tempfile
 import time as _time
 from collections.abc import Mapping, Sequence
@@ -788,6 +791,91 @@ class _RecordingWindow:
 
 
 # --- the live viewer ----------------------------------------------------------------
+DEFAULT_HOST = "127.0.0.1"
+"""Address the live viewer's web page listens on unless told otherwise (this machine only)."""
+
+SERVER_START_TIMEOUT = 60.0
+"""How long a new meshcat server may take to announce its URLs [s]."""
+
+_RUNNING_SERVERS: set[subprocess.Popen[bytes]] = set()
+
+
+def _start_server(host: str) -> tuple[subprocess.Popen[bytes], str]:
+    """Start a meshcat server whose page listens on host (:mod:`wristdyn._viewer_server`).
+
+    Returns:
+        (the server process, the ZMQ address to connect to).
+
+    Raises:
+        ViewerError: If it exits or stays silent before announcing its URLs.
+    """
+    import selectors
+
+    args = [sys.executable, "-u", "-m", "wristdyn._viewer_server", "--host", host, "--parent", str(os.getpid())]
+    env = dict(os.environ)
+    package_root = str(Path(__file__).resolve().parent.parent)
+    env["PYTHONPATH"] = os.pathsep.join(p for p in (package_root, env.get("PYTHONPATH", "")) if p)
+    proc = subprocess.Popen(
+        args, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env, start_new_session=True
+    )
+    _RUNNING_SERVERS.add(proc)
+    try:
+        assert proc.stdout is not None
+        lines: dict[str, str] = {}
+        deadline = _time.monotonic() + SERVER_START_TIMEOUT
+        with selectors.DefaultSelector() as sel:
+            sel.register(proc.stdout, selectors.EVENT_READ)
+            while "web_url" not in lines:
+                if not sel.select(timeout=max(0.0, deadline - _time.monotonic())):
+                    raise ViewerError(f"the meshcat server did not start within {SERVER_START_TIMEOUT:g} s")
+                line = proc.stdout.readline().decode("utf-8", "replace").strip()
+                if not line and proc.poll() is not None:
+                    err = proc.stderr.read().decode("utf-8", "replace") if proc.stderr else ""
+                    raise ViewerError(
+                        f"the meshcat server exited with code {proc.returncode} on {host!r}: {err.strip()[-800:]}"
+                    )
+                key, sep, value = line.partition("=")
+                if sep:
+                    lines[key] = value
+        for stream in (proc.stdout, proc.stderr):
+            if stream is not None:
+                stream.close()
+        return proc, lines["zmq_url"]
+    except BaseException:
+        _stop_server(proc)
+        raise
+
+
+def _stop_server(proc: subprocess.Popen[bytes]) -> None:
+    """Terminate a server's process group (kill it if it lingers), reap it and close its pipes."""
+    import signal
+
+    def signal_group(sig: int) -> None:
+        with contextlib.suppress(ProcessLookupError, PermissionError):
+            os.killpg(proc.pid, sig)
+
+    if proc.poll() is None:
+        signal_group(signal.SIGTERM)
+        try:
+            proc.wait(timeout=5.0)
+        except subprocess.TimeoutExpired:
+            signal_group(signal.SIGKILL)
+            proc.wait(timeout=5.0)
+    signal_group(signal.SIGKILL)  # anything the server left in its group
+    for stream in (proc.stdout, proc.stderr):
+        if stream is not None:
+            with contextlib.suppress(Exception):
+                stream.close()
+    _RUNNING_SERVERS.discard(proc)
+
+
+@atexit.register
+def _stop_running_servers() -> None:
+    for proc in list(_RUNNING_SERVERS):
+        with contextlib.suppress(Exception):
+            _stop_server(proc)
+
+
 def _probe_zmq(zmq_url: str, timeout: float = 5.0) -> None:
     """Check that a meshcat server answers at zmq_url (meshcat itself would block forever)."""
     import zmq
@@ -856,22 +944,27 @@ class _LiveViewer:
 
     _scene: Any
 
-    def _connect(self, meshcat: Any, zmq_url: str | None, open_browser: bool, show_first: Any) -> None:
+    def _connect(
+        self, meshcat: Any, zmq_url: str | None, open_browser: bool, show_first: Any, host: str = DEFAULT_HOST
+    ) -> None:
         """Start (zmq_url None) or reach a meshcat server, load the scene and show the first frame.
 
         Raises:
             ViewerError: If the server cannot be started or reached.
         """
-        if zmq_url is not None:
-            _probe_zmq(zmq_url)
-        try:
-            self._vis = meshcat.Visualizer(zmq_url=zmq_url)
-        except Exception as exc:
-            raise ViewerError(f"could not start the meshcat viewer: {exc}") from exc
-        self._server: subprocess.Popen[bytes] | None = self._vis.window.server_proc if zmq_url is None else None
         self._closed = False
+        self._server: subprocess.Popen[bytes] | None = None
         self._last_colors: dict[str, tuple[float, float, float]] = {}
         try:
+            if zmq_url is None:
+                self._server, zmq_url = _start_server(host)
+            else:
+                _probe_zmq(zmq_url)
+            try:
+                with contextlib.redirect_stdout(io.StringIO()):  # meshcat prints the URL itself
+                    self._vis = meshcat.Visualizer(zmq_url=zmq_url)
+            except Exception as exc:
+                raise ViewerError(f"could not start the meshcat viewer: {exc}") from exc
             self._scene.load(self._vis)
             show_first()
             if open_browser:
@@ -946,9 +1039,11 @@ class _LiveViewer:
     def close(self) -> None:
         """Stop the meshcat server this viewer started and release its socket (idempotent).
 
-        meshcat's server runs in its own session and outlives the Python process that
-        started it unless killed: this terminates it (then kills it if it lingers) and
-        reaps it. A server reached through ``zmq_url`` is left running.
+        The server runs in its own session (an interrupt of a notebook cell must not
+        end it): this terminates its process group (then kills it if it lingers) and
+        reaps it. A server reached through ``zmq_url`` is left running. A server whose
+        viewer's process ends without closing it (a signal, ``os._exit``) stops by
+        itself within a second (:mod:`wristdyn._viewer_server`).
         """
         if getattr(self, "_closed", True):
             return
@@ -958,19 +1053,8 @@ class _LiveViewer:
         if sock is not None:
             with contextlib.suppress(Exception):
                 sock.close(linger=0)
-        proc = self._server
-        if proc is not None:
-            if proc.poll() is None:
-                proc.terminate()
-                try:
-                    proc.wait(timeout=5.0)
-                except subprocess.TimeoutExpired:
-                    proc.kill()
-                    proc.wait(timeout=5.0)
-            for stream in (proc.stdout, proc.stderr):
-                if stream is not None:
-                    with contextlib.suppress(Exception):
-                        stream.close()
+        if self._server is not None:
+            _stop_server(self._server)
 
     def __enter__(self: _ViewerT) -> _ViewerT:
         return self
@@ -1008,6 +1092,7 @@ class WristViewer(_LiveViewer):
         pressure_range: tuple[float, float] | None = None,
         show_grid: bool = False,
         tool_triad: float = 0.1,
+        host: str = DEFAULT_HOST,
     ) -> None:
         """Start (or connect to) a meshcat server and draw the wrist at q = 0.
 
@@ -1023,6 +1108,8 @@ class WristViewer(_LiveViewer):
                 :func:`~wristdyn.hydraulics.default_hydraulics`).
             show_grid: Show meshcat's ground grid (hidden by default: it would cut the wrist).
             tool_triad: Length of the tool frame's axes [m] (0: none).
+            host: Address a new server's web page listens on: 127.0.0.1 (default)
+                serves this machine only, ``0.0.0.0`` every interface.
 
         Raises:
             ImportError: If meshcat or pinocchio.visualize is missing (with an install hint).
@@ -1037,7 +1124,7 @@ class WristViewer(_LiveViewer):
         self.wrist = wrist
         self._scene = _Scene(wrist, pressure_range=pressure_range, show_grid=show_grid, tool_triad=tool_triad)
         self.pressure_range = self._scene.pressure_range
-        self._connect(meshcat, zmq_url, open_browser, lambda: self.display(np.zeros(3)))
+        self._connect(meshcat, zmq_url, open_browser, lambda: self.display(np.zeros(3)), host)
 
     # --- drawing -------------------------------------------------------------------
     def display(self, q: ArrayLike, pressures: Mapping[str, float] | None = None) -> None:
