@@ -16,13 +16,18 @@ RESULTS_DIR = Path(__file__).resolve().parent / "results"
 
 @dataclass(frozen=True)
 class Row:
-    """One benchmark row: a measured cost and, where there is one, its baseline in the same run."""
+    """One benchmark row: a measured cost and, where there is one, its baseline in the same run.
+
+    ``missing`` (e.g. "not installed") marks a row that was not measured: the table prints it
+    instead of a time, and ``seconds`` is 0.
+    """
 
     name: str
     seconds: float
     baseline_name: str = ""
     baseline_seconds: float = 0.0
     note: str = ""
+    missing: str = ""
 
     @property
     def ratio(self) -> float:
@@ -74,9 +79,10 @@ def table(title: str, rows: Sequence[Row]) -> str:
         "|---|---:|---|---:|---:|---|",
     ]
     for r in rows:
-        ratio = f"{r.ratio:.2f}" if r.baseline_seconds > 0 else ""
+        ratio = f"{r.ratio:.2f}" if r.baseline_seconds > 0 and not r.missing else ""
         base_t = _fmt_time(r.baseline_seconds) if r.baseline_seconds > 0 else ""
-        lines.append(f"| {r.name} | {_fmt_time(r.seconds)} | {r.baseline_name} | {base_t} | {ratio} | {r.note} |")
+        time_text = r.missing or _fmt_time(r.seconds)
+        lines.append(f"| {r.name} | {time_text} | {r.baseline_name} | {base_t} | {ratio} | {r.note} |")
     return "\n".join(lines)
 
 

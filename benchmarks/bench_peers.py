@@ -36,7 +36,7 @@ def _mujoco_rows(
     try:
         import mujoco
     except ImportError:
-        return [Row("MuJoCo", 0.0, note="not installed (pip install mujoco)")]
+        return [Row("MuJoCo", 0.0, note="pip install mujoco", missing="not installed")]
     m = mujoco.MjModel.from_xml_path(str(wrist.urdf_path))
     m.opt.gravity[:] = wrist.gravity_vector
     m.dof_armature[:] = wrist.model.armature
@@ -100,7 +100,7 @@ def _pybullet_rows(
     try:
         import pybullet as pb
     except ImportError:
-        return [Row("PyBullet", 0.0, note="not installed (pip install pybullet)")]
+        return [Row("PyBullet", 0.0, note="pip install pybullet", missing="not installed")]
     client = pb.connect(pb.DIRECT)
     try:
         pb.setGravity(*wrist.gravity_vector.tolist(), physicsClientId=client)

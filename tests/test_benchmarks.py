@@ -34,3 +34,16 @@ def test_benchmark_runs_quick_and_writes_its_table(script, tmp_path, capsys):
     if script == "bench_dynamics":
         assert all(r.baseline_seconds > 0 for r in rows if r.baseline_name)
     sys.modules.pop(script, None)
+
+
+def test_table_prints_not_installed_for_a_missing_peer():
+    """A row marked missing prints its text ("not installed") instead of a time, and no ratio."""
+    import _timing
+
+    text = _timing.table(
+        "t", [_timing.Row("MuJoCo", 0.0, "pin.crba", 2e-6, missing="not installed"), _timing.Row("pin", 3e-6)]
+    )
+    row = next(line for line in text.splitlines() if line.startswith("| MuJoCo"))
+    cells = [c.strip() for c in row.strip("|").split("|")]
+    assert cells[1] == "not installed" and cells[4] == ""
+    assert "0.000 us" not in text and "3.000 us" in text

@@ -121,9 +121,9 @@ def test_setup_file_yaml(tmp_path):
         ("[reference]\ntype = 'spline'\n", "reference.type"),
         ("[reference]\ntype = 'hold'\nq_deg = [1, 2]\n", "reference.q_deg"),
         ("[hydraulics.pitch_cylinder]\nbroe = 0.05\n", "hydraulics.pitch_cylinder.broe"),
-        ("[hydraulics.pitch_cylinder]\nrod = 0.06\n", "Cylinder.rod"),
+        ("[hydraulics.pitch_cylinder]\nrod = 0.06\n", "hydraulics.pitch_cylinder.rod"),
         ("[hydraulics.pump]\nmax_flow = 1.0\n", "hydraulics.pump"),
-        ("[extra]\na = 1\n", ".extra"),
+        ("[extra]\na = 1\n", "extra"),
     ],
 )
 def test_setup_file_errors_name_the_field(tmp_path, text, field):
@@ -134,7 +134,7 @@ def test_setup_file_errors_name_the_field(tmp_path, text, field):
 
 
 def test_simulate_command_runs_a_file(tmp_path, capsys):
-    """`wristdyn simulate FILE --out DIR` runs the set-up, prints the summary and writes the CSV."""
+    """`wristdyn simulate FILE --out DIR` runs the set-up, prints the summary, writes the CSV and summary.txt."""
     path = _write(
         tmp_path / "run.toml",
         "[simulation]\nduration = 0.1\n[reference]\ntype = 'step'\nq1_deg = [2, 0, 0]\nt_step = 0.02\n",
@@ -144,6 +144,9 @@ def test_simulate_command_runs_a_file(tmp_path, capsys):
     text = capsys.readouterr().out
     assert "pitch" in text and "energy" in text
     assert (out / "simulation.csv").exists()
+    assert "energy" in (out / "summary.txt").read_text()
+    for name in ("simulation.csv", "summary.txt", "animation.html"):
+        assert str(out / name) in text
 
 
 def test_simulate_command_bad_file_exits_2(tmp_path, capsys):
@@ -167,3 +170,212 @@ def test_demo_writes_every_output(tmp_path):
         assert p.exists() and p.stat().st_size > 500, p
     assert "natural frequencies" in outputs.summary
     assert math.isfinite(outputs.result.energy_balance()["relative_residual"])
+
+
+# --- outputs, --strict, exit codes ------------------------------------------------------------
+_SHORT_RUN = "[simulation]\nduration = 0.1\n[reference]\ntype = 'step'\nq1_deg = [2, 0, 0]\nt_step = 0.02\n"
+
+
+def test_simulate_writes_to_wristdyn_out_by_default(tmp_path, monkeypatch, capsys):
+    """Without --out, `simulate` writes summary.txt, simulation.csv and animation.html to ./wristdyn-out and lists them."""
+    path = _write(tmp_path / "run.toml", _SHORT_RUN)
+    monkeypatch.chdir(tmp_path)
+    assert cli.main(["simulate", str(path), "--no-plots", "--quiet"]) == 0
+    out = capsys.readouterr().out
+    folder = tmp_path / "wristdyn-out"
+    for name in ("summary.txt", "simulation.csv", "animation.html"):
+        assert (folder / name).stat().st_size > 500, name
+        assert str(Path("wristdyn-out") / name) in out
+    assert "wrote 3 files to" in out and str(folder) in out
+    assert "<script" in (folder / "animation.html").read_text()[:200_000]
+
+
+def test_demo_and_simulate_share_one_writer(tmp_path, monkeypatch):
+    """`demo` and `simulate` both write through wristdyn.demo.write_outputs (one writer, not a copy)."""
+    import wristdyn.demo
+
+    calls: list[str] = []
+    real = wristdyn.demo.write_outputs
+
+    def recording(out_dir, *args, **kwargs):
+        calls.append(Path(out_dir).name)
+        return real(out_dir, *args, **kwargs)
+
+    monkeypatch.setattr(wristdyn.demo, "write_outputs", recording)
+    path = _write(tmp_path / "run.toml", _SHORT_RUN)
+    assert cli.main(["simulate", str(path), "--out", str(tmp_path / "sim"), "--no-plots", "--no-html", "--quiet"]) == 0
+    assert cli.main(["demo", "--out", str(tmp_path / "dem"), "--duration", "0.05", "--no-plots", "--no-html"]) == 0
+    assert calls == ["sim", "dem"]
+
+
+def _unhealthy(monkeypatch, module, name="simulate"):
+    """Make module.simulate return its real result with one synthetic warning."""
+    real = getattr(module, name)
+
+    def with_warning(*args, **kwargs):
+        result = real(*args, **kwargs)
+        result.warnings.append("synthetic: roll did not settle")
+        return result
+
+    monkeypatch.setattr(module, name, with_warning)
+
+
+@pytest.mark.parametrize("strict", [False, True])
+def test_simulate_strict_exits_3_on_warnings(tmp_path, monkeypatch, capsys, strict):
+    """A run with warnings prints them under WARNING; exit 0 without --strict, 3 with it."""
+    import wristdyn.simulation
+
+    _unhealthy(monkeypatch, wristdyn.simulation)
+    path = _write(tmp_path / "run.toml", _SHORT_RUN)
+    argv = ["simulate", str(path), "--out", str(tmp_path / "o"), "--no-plots", "--no-html", "--quiet"]
+    assert cli.main(argv + (["--strict"] if strict else [])) == (3 if strict else 0)
+    printed = capsys.readouterr()
+    assert "WARNING" in printed.out and "synthetic: roll did not settle" in printed.out
+    assert "not healthy" in printed.err
+
+
+def test_demo_strict_exits_3_on_warnings(tmp_path, monkeypatch, capsys):
+    """`demo --strict` exits 3 when the run has warnings, and the summary.txt it writes lists them."""
+    import wristdyn.demo
+
+    _unhealthy(monkeypatch, wristdyn.demo)
+    out = tmp_path / "d"
+    argv = ["demo", "--out", str(out), "--duration", "0.05", "--no-plots", "--no-html", "--quiet", "--strict"]
+    assert cli.main(argv) == 3
+    assert "synthetic: roll did not settle" in (out / "summary.txt").read_text()
+
+
+def test_strict_healthy_run_exits_0(tmp_path):
+    """A run without warnings exits 0 under --strict."""
+    path = _write(tmp_path / "run.toml", _SHORT_RUN)
+    argv = ["simulate", str(path), "--out", str(tmp_path / "o"), "--no-plots", "--no-html", "--quiet", "--strict"]
+    assert cli.main(argv) == 0
+
+
+@pytest.mark.parametrize("command", [[], ["simulate"], ["demo"]])
+def test_help_documents_exit_codes_and_strict(capsys, command):
+    """`--help` (top level, simulate, demo) lists the exit codes 0-3; simulate and demo offer --strict."""
+    with pytest.raises(SystemExit):
+        cli.main([*command, "--help"])
+    out = " ".join(capsys.readouterr().out.split())
+    for text in ("0 ok", "1 a check found errors", "2 invalid input or a failed run", "3 the run is not healthy"):
+        assert text in out
+    if command:
+        assert "--strict" in out
+    for code in ("0", "1", "2", "3"):
+        assert f"* {code} " in (cli.__doc__ or "")
+
+
+def test_view_help_shows_duration_and_host(capsys):
+    """`view --help` offers --duration (default: until Ctrl-C) and --host (default 127.0.0.1)."""
+    with pytest.raises(SystemExit):
+        cli.main(["view", "--help"])
+    out = " ".join(capsys.readouterr().out.split())
+    assert "--duration" in out and "until Ctrl-C" in out
+    assert "--host" in out and "127.0.0.1" in out
+
+
+def test_check_missing_file_exits_2(tmp_path, capsys):
+    """`wristdyn check missing.urdf` is invalid input: exit 2 naming the file (1 stays for check findings)."""
+    assert cli.main(["check", str(tmp_path / "missing.urdf")]) == 2
+    assert "missing.urdf" in capsys.readouterr().err
+
+
+def test_broken_pipe_exits_quietly():
+    """Output into a closed pipe ends quietly: exit 0, no traceback (`wristdyn report | head -1`)."""
+    exe = str(Path(sys.executable).parent / "wristdyn")
+    proc = subprocess.Popen([exe, "report"], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    assert proc.stdout is not None and proc.stderr is not None
+    proc.stdout.close()  # the reader is gone before the first write
+    err = proc.stderr.read().decode()
+    assert proc.wait(timeout=120) == 0, err
+    assert "Traceback" not in err and "BrokenPipe" not in err
+    shell = subprocess.run(
+        f"'{exe}' report | head -1", shell=True, capture_output=True, text=True, timeout=120, check=False
+    )
+    assert shell.stdout.strip() and len(shell.stdout.splitlines()) == 1
+    assert "Traceback" not in shell.stderr and "BrokenPipe" not in shell.stderr
+
+
+# --- an installed (non-editable) copy ------------------------------------------------------
+def _snapshot(folder: Path) -> dict[str, tuple[int, int]]:
+    return {
+        str(p.relative_to(folder)): (p.stat().st_mtime_ns, p.stat().st_size)
+        for p in folder.rglob("*")
+        if p.is_file() and "__pycache__" not in p.parts
+    }
+
+
+def test_source_checkout_decision():
+    """This checkout is a source checkout; a package folder whose parent has no pyproject.toml is not."""
+    from wristdyn import description
+
+    assert description.source_checkout() is True
+    assert (description.SOURCE_ROOT / "pyproject.toml").is_file()
+
+
+def test_source_checkout_false_without_pyproject(monkeypatch, tmp_path):
+    """With the package's parent lacking the project's pyproject.toml (site-packages), it is an installed copy."""
+    from wristdyn import description
+
+    monkeypatch.setattr(description, "SOURCE_ROOT", tmp_path)
+    assert description.source_checkout() is False
+    (tmp_path / "pyproject.toml").write_text('[project]\nname = "other"\n')
+    assert description.source_checkout() is False
+
+
+@pytest.fixture
+def installed(monkeypatch, tmp_path):
+    """Act as an installed copy (source_checkout() False), with the user cache in tmp_path/cache."""
+    from wristdyn import description
+
+    monkeypatch.setattr(description, "source_checkout", lambda: False)
+    monkeypatch.setenv("WRISTDYN_GENERATED_DIR", str(tmp_path / "cache"))
+    return tmp_path / "cache" / "hydraulic_wrist.urdf"
+
+
+def test_installed_bench_says_where_the_scripts_are(installed, capsys):
+    """In an installed copy `wristdyn bench` exits 2 saying the scripts are not packaged and how to run them."""
+    assert cli.main(["bench", "--quick"]) == 2
+    err = " ".join(capsys.readouterr().err.split())
+    assert "not packaged" in err and "benchmarks/" in err and "python benchmarks/run_all.py" in err
+
+
+def test_checkout_bench_finds_the_scripts():
+    """In the checkout, the benchmark folder is found beside the package."""
+    assert cli.benchmarks_directory() == REPO / "benchmarks"
+
+
+def test_installed_urdf_check_checks_the_cached_copy(installed, capsys):
+    """`urdf --check` in an installed copy checks the user-cache URDF load() uses: missing ok, fresh ok, stale 1."""
+    from wristdyn import description
+
+    assert cli.main(["urdf", "--check"]) == 0
+    assert "not generated yet" in capsys.readouterr().out
+    assert description.default_urdf_path() == installed  # what load() uses
+    assert cli.main(["urdf", "--check"]) == 0
+    assert str(installed) in capsys.readouterr().out
+    installed.write_text(installed.read_text().replace("0.00025", "0.00026"))
+    assert cli.main(["urdf", "--check"]) == 1
+    assert f"{installed} is out of date" in capsys.readouterr().err
+
+
+def test_installed_urdf_writes_only_to_an_explicit_path_outside(installed, tmp_path, capsys):
+    """In an installed copy `urdf` refuses without --out and inside the package folder; writes --out elsewhere."""
+    from wristdyn import description
+
+    package = REPO / "wristdyn"
+    before, before_urdf = _snapshot(package), _snapshot(REPO / "urdf")
+    assert cli.main(["urdf"]) == 2
+    assert "installed copy" in capsys.readouterr().err
+    inside = description.SOURCE_ROOT / "urdf" / "stray.urdf"
+    assert cli.main(["urdf", "--out", str(inside)]) == 2
+    assert "refusing" in capsys.readouterr().err and not inside.exists()
+    assert cli.main(["urdf", "--out", str(package / "x.urdf")]) == 2
+    target = tmp_path / "mine.urdf"
+    assert cli.main(["urdf", "--out", str(target)]) == 0
+    assert target.read_text() == description.urdf_text(description.default_design())
+    wrist = __import__("wristdyn").load()
+    assert wrist.urdf_path == installed  # the cache copy, not a urdf/ beside the package
+    assert _snapshot(package) == before and _snapshot(REPO / "urdf") == before_urdf
+    assert not (package / "x.urdf").exists()

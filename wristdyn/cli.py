@@ -1,26 +1,80 @@
 """The ``wristdyn`` command line.
 
-Exit codes: 0 success, 1 a check found errors, 2 invalid input or a failed run
-(the message names the file, field and allowed range).
+Exit codes:
+
+* 0 — success (also a viewer stopped by Ctrl-C, SIGTERM or SIGHUP).
+* 1 — a check found errors (``check``, ``urdf --check``).
+* 2 — invalid input or a failed run: the message names the file, field and allowed range.
+* 3 — the run finished but is not healthy (its WARNING lines), with ``--strict``.
 """
 
 from __future__ import annotations
 
 import argparse
 import contextlib
+import math
+import os
+import signal
 import sys
-from collections.abc import Sequence
+import time
+from collections.abc import Iterator, Sequence
 from pathlib import Path
+from types import FrameType
+from typing import TYPE_CHECKING
 
 from .errors import WristdynError
 from .model import load
 from .report import model_report
 from .urdf_check import check_urdf
 
+if TYPE_CHECKING:
+    from .simulation import SimResult
+
+EXIT_OK = 0
+EXIT_CHECK_FAILED = 1
+EXIT_INVALID = 2
+EXIT_UNHEALTHY = 3
+
+EXIT_CODES_HELP = (
+    "exit codes: 0 ok; 1 a check found errors; 2 invalid input or a failed run; "
+    "3 the run is not healthy (WARNING lines) and --strict was given"
+)
+
+DEFAULT_OUT = "wristdyn-out"
+"""Output folder of ``demo`` and ``simulate`` unless told otherwise."""
+
+SWEEP_PERIOD = 12.0
+"""Length of one workspace sweep of ``wristdyn view`` [s]; it repeats until stopped."""
+
+BENCHMARKS_HELP = (
+    "the benchmark scripts are not packaged: they live in the benchmarks/ folder of the wristdyn source "
+    "repository. Clone it, install it (pip install -e '.[bench]') and run `wristdyn bench [--quick]` there, "
+    "or `python benchmarks/run_all.py [--quick]` (one script: python benchmarks/bench_dynamics.py)"
+)
+
+
+def _print_files(out_dir: Path, files: Sequence[Path]) -> None:
+    print(f"\nwrote {len(files)} files to {out_dir.resolve()}:")
+    for path in files:
+        print(f"  {path}")
+
+
+def _health(result: SimResult, strict: bool) -> int:
+    """Exit code for a finished run: 3 with --strict when it has warnings (summary() printed them)."""
+    if not result.warnings:
+        return EXIT_OK
+    if strict:
+        print(
+            f"wristdyn: the run is not healthy ({len(result.warnings)} warning(s)); exit 3 (--strict)", file=sys.stderr
+        )
+        return EXIT_UNHEALTHY
+    print(f"wristdyn: the run is not healthy ({len(result.warnings)} warning(s)); --strict exits 3", file=sys.stderr)
+    return EXIT_OK
+
 
 def _cmd_report(args: argparse.Namespace) -> int:
     print(model_report(load(args.urdf)))
-    return 0
+    return EXIT_OK
 
 
 def _cmd_demo(args: argparse.Namespace) -> int:
@@ -30,77 +84,106 @@ def _cmd_demo(args: argparse.Namespace) -> int:
         args.out, duration=args.duration, html=not args.no_html, plots=not args.no_plots, progress=not args.quiet
     )
     print(outputs.summary)
-    print(f"\nwrote {len(outputs.files)} files to {outputs.out_dir.resolve()}:")
-    for path in outputs.files:
-        print(f"  {path}")
-    return 0
+    _print_files(outputs.out_dir, outputs.files)
+    return _health(outputs.result, args.strict)
 
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
-    from .config import load_setup
-    from .control import PIDController, PIDGains
+    from .config import build_controller, check_limits, load_setup
+    from .demo import write_outputs
     from .simulation import simulate
 
     setup = load_setup(args.config)
     wrist = load(setup.urdf, gravity=setup.gravity)
+    check_limits(setup, wrist)
     plant_wrist = wrist.with_payload(setup.payload) if setup.payload > 0 else wrist
-    ctrl_args = dict(setup.controller)
-    feedforward = bool(ctrl_args.pop("feedforward", True))
-    sample_rate = float(ctrl_args.pop("sample_rate", 1000.0))
-    gains = None
-    if ctrl_args:
-        import numpy as np
-
-        defaults = PIDController(plant_wrist, setup.hydraulics).gains
-        gains = tuple(
-            PIDGains(
-                **{
-                    **{f: getattr(defaults[i], f) for f in ("kp", "ki", "kd", "derivative_filter", "output_limit")},
-                    **{k: float(np.broadcast_to(np.asarray(v, dtype=float), (3,))[i]) for k, v in ctrl_args.items()},
-                }
-            )
-            for i in range(3)
-        )
-    controller = PIDController(
-        plant_wrist, setup.hydraulics, gains=gains, sample_rate=sample_rate, feedforward=feedforward
-    )
     result = simulate(
         wrist,
         setup.reference,
         setup.duration,
         hydraulics=setup.hydraulics,
-        controller=controller,
+        controller=build_controller(setup, plant_wrist),
         payload=setup.payload,
         f_tool=setup.f_tool,
         sample_rate=setup.sample_rate,
         step=setup.step,
         progress=not args.quiet,
     )
-    print(result.summary())
-    out = Path(args.out) if args.out else setup.out
-    if out is not None:
-        out.mkdir(parents=True, exist_ok=True)
-        written = [result.to_csv(out / "simulation.csv")]
-        if not args.no_plots:
-            from .plotting import save_report_plots
+    summary = f"wristdyn simulate {setup.source}\n{result.summary()}"
+    print(summary)
+    out = Path(args.out) if args.out else (setup.out if setup.out is not None else Path(DEFAULT_OUT))
+    files = write_outputs(
+        out,
+        result,
+        wrist,
+        summary,
+        hydraulics=setup.hydraulics,
+        payload=setup.payload,
+        html=not args.no_html,
+        plots=not args.no_plots,
+    )
+    _print_files(out, files)
+    return _health(result, args.strict)
 
-            written += save_report_plots(result, wrist, out, hydraulics=setup.hydraulics)
-        print(f"wrote {len(written)} files to {out.resolve()}")
-    return 0
+
+class _Stopped(BaseException):
+    """SIGTERM or SIGHUP arrived: unwind (closing the viewer) and exit cleanly.
+
+    A BaseException, like KeyboardInterrupt, so that no ``except Exception`` on the way
+    turns it into an error.
+    """
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(signal.Signals(signum).name)
+        self.signum = signum
+
+
+@contextlib.contextmanager
+def _stop_on_signals() -> Iterator[None]:
+    """Turn SIGTERM and SIGHUP into an exception for the duration, so that ``with`` blocks clean up."""
+    names = [n for n in ("SIGTERM", "SIGHUP") if hasattr(signal, n)]
+
+    def handler(signum: int, frame: FrameType | None) -> None:
+        for name in names:  # one clean shutdown: ignore repeats while unwinding
+            signal.signal(getattr(signal, name), signal.SIG_IGN)
+        raise _Stopped(signum)
+
+    previous = {n: signal.signal(getattr(signal, n), handler) for n in names}
+    try:
+        yield
+    finally:
+        for name, old in previous.items():
+            signal.signal(getattr(signal, name), old)
 
 
 def _cmd_view(args: argparse.Namespace) -> int:
     from .visualization import WristViewer
 
-    with WristViewer(load(args.urdf), open_browser=args.open) as viewer:
-        print(f"meshcat viewer at {viewer.url}  (Ctrl-C to stop)")
-        with contextlib.suppress(KeyboardInterrupt):
-            viewer.sweep(args.duration)
-    return 0
+    stopped = "finished"
+    with _stop_on_signals():
+        try:
+            with WristViewer(load(args.urdf), open_browser=args.open, host=args.host) as viewer:
+                until = f"for {args.duration:g} s" if args.duration is not None else "until stopped"
+                print(f"meshcat viewer at {viewer.url}  (running {until}; Ctrl-C to stop)", flush=True)
+                deadline = None if args.duration is None else time.monotonic() + args.duration
+                while True:
+                    remaining = SWEEP_PERIOD if deadline is None else deadline - time.monotonic()
+                    if remaining <= 0.05:
+                        break
+                    viewer.sweep(min(SWEEP_PERIOD, remaining))
+        except KeyboardInterrupt:
+            stopped = "stopped (Ctrl-C)"
+        except _Stopped as exc:
+            stopped = f"stopped ({exc})"
+    print(f"wristdyn view: {stopped}; the meshcat server is shut down", file=sys.stderr)
+    return EXIT_OK
 
 
 def _cmd_check(args: argparse.Namespace) -> int:
-    status = 0
+    missing = [p for p in args.urdf if not Path(p).is_file()]
+    if missing:
+        raise WristdynError(f"no such file: {', '.join(missing)} (give URDF files to check)")
+    status = EXIT_OK
     for path in args.urdf:
         findings = check_urdf(path, wrist=args.wrist)
         errors = [f for f in findings if f.severity == "error"]
@@ -110,48 +193,88 @@ def _cmd_check(args: argparse.Namespace) -> int:
         for f in findings:
             print(f"  {f}")
         if errors:
-            status = 1
+            status = EXIT_CHECK_FAILED
     return status
+
+
+def benchmarks_directory() -> Path | None:
+    """The benchmark scripts' folder of a source checkout (None in an installed copy: they are not packaged)."""
+    from .description import SOURCE_ROOT, source_checkout
+
+    folder = SOURCE_ROOT / "benchmarks"
+    return folder if source_checkout() and (folder / "run_all.py").is_file() else None
 
 
 def _cmd_bench(args: argparse.Namespace) -> int:
     import runpy
 
-    script = Path(__file__).resolve().parent.parent / "benchmarks" / "run_all.py"
-    if not script.exists():
-        raise WristdynError(f"benchmark scripts not found at {script.parent} (run from a source checkout)")
+    folder = benchmarks_directory()
+    if folder is None:
+        raise WristdynError(BENCHMARKS_HELP)
+    script = folder / "run_all.py"
     sys.argv = [str(script), *(["--quick"] if args.quick else [])]
     runpy.run_path(str(script), run_name="__main__")
-    return 0
+    return EXIT_OK
 
 
 def _cmd_urdf(args: argparse.Namespace) -> int:
     from . import description
 
-    return description.main(["--check"] if args.check else [])
+    return description.main([*(["--check"] if args.check else []), *(["--out", args.out] if args.out else [])])
+
+
+def _positive_seconds(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not (math.isfinite(value) and value > 0.0):
+        raise argparse.ArgumentTypeError(f"{text!r} is not a finite time > 0 [s]")
+    return value
 
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``wristdyn`` command."""
-    parser = argparse.ArgumentParser(prog="wristdyn", description="Dynamics of a 3-DOF hydraulic robot wrist.")
+    parser = argparse.ArgumentParser(
+        prog="wristdyn", description="Dynamics of a 3-DOF hydraulic robot wrist.", epilog=EXIT_CODES_HELP
+    )
     parser.add_argument("--version", action="version", version=f"%(prog)s {_version()}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    demo = sub.add_parser("demo", help="the main job: simulate the default wrist and write plots, HTML and CSV")
-    demo.add_argument("--out", default="wristdyn-out", help="output folder (default: %(default)s)")
-    demo.add_argument("--duration", type=float, default=None, help="simulated time [s] (default: 2.4)")
+    demo = sub.add_parser(
+        "demo", help="the main job: simulate the default wrist and write plots, HTML and CSV", epilog=EXIT_CODES_HELP
+    )
+    demo.add_argument("--out", default=DEFAULT_OUT, help="output folder (default: %(default)s)")
+    demo.add_argument("--duration", type=_positive_seconds, default=None, help="simulated time [s] (default: 2.4)")
     demo.add_argument("--no-html", action="store_true", help="skip the HTML animation")
     demo.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
     demo.add_argument("--quiet", action="store_true", help="no progress bar")
+    demo.add_argument("--strict", action="store_true", help="exit 3 if the run is not healthy (WARNING lines)")
     demo.set_defaults(func=_cmd_demo)
-    simulate = sub.add_parser("simulate", help="simulate a set-up from a TOML or YAML file")
+    simulate = sub.add_parser(
+        "simulate",
+        help="simulate a set-up from a TOML or YAML file; writes the same outputs as demo",
+        epilog=EXIT_CODES_HELP,
+    )
     simulate.add_argument("config", help="TOML or YAML file (see wristdyn/config.py for the schema)")
-    simulate.add_argument("--out", default=None, help="output folder for CSV and plots")
-    simulate.add_argument("--no-plots", action="store_true", help="CSV only")
+    simulate.add_argument(
+        "--out", default=None, help=f"output folder (default: the file's simulation.out, else {DEFAULT_OUT})"
+    )
+    simulate.add_argument("--no-html", action="store_true", help="skip the HTML animation")
+    simulate.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
     simulate.add_argument("--quiet", action="store_true", help="no progress bar")
+    simulate.add_argument("--strict", action="store_true", help="exit 3 if the run is not healthy (WARNING lines)")
     simulate.set_defaults(func=_cmd_simulate)
     view = sub.add_parser("view", help="live meshcat viewer with a scripted sweep through the workspace")
     view.add_argument("urdf", nargs="?", default=None, help="wrist URDF (default: the shipped wrist)")
-    view.add_argument("--duration", type=float, default=30.0, help="sweep duration [s]")
+    view.add_argument(
+        "--duration", type=_positive_seconds, default=None, help="stop after this time [s] (default: run until Ctrl-C)"
+    )
+    view.add_argument(
+        "--host",
+        default="127.0.0.1",
+        help="address the viewer's web page listens on (default: %(default)s, this machine only; 0.0.0.0: every "
+        "interface)",
+    )
     view.add_argument("--open", action="store_true", help="open a browser tab")
     view.set_defaults(func=_cmd_view)
     check = sub.add_parser("check", help="check URDF files for non-physical or malformed content")
@@ -161,11 +284,19 @@ def build_parser() -> argparse.ArgumentParser:
     report = sub.add_parser("report", help="model report: masses, limits, geometry, M and G at a few poses")
     report.add_argument("urdf", nargs="?", default=None, help="wrist URDF (default: the shipped wrist)")
     report.set_defaults(func=_cmd_report)
-    bench = sub.add_parser("bench", help="run the benchmarks and print their tables")
+    bench = sub.add_parser("bench", help="run the benchmarks and print their tables (source checkout only)")
     bench.add_argument("--quick", action="store_true", help="short runs (CI)")
     bench.set_defaults(func=_cmd_bench)
-    urdf = sub.add_parser("urdf", help="regenerate urdf/hydraulic_wrist.urdf from wristdyn/description.py")
-    urdf.add_argument("--check", action="store_true", help="exit 1 if the committed URDF or its README is stale")
+    urdf = sub.add_parser(
+        "urdf",
+        help="regenerate urdf/hydraulic_wrist.urdf from wristdyn/description.py (checkout), or write it to --out",
+    )
+    urdf.add_argument(
+        "--check",
+        action="store_true",
+        help="exit 1 if the URDF is stale: the committed one and its README (checkout), the generated one (installed)",
+    )
+    urdf.add_argument("--out", default=None, help="write (or check) the URDF at this path instead")
     urdf.set_defaults(func=_cmd_urdf)
     return parser
 
@@ -181,10 +312,19 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        return int(args.func(args))
+        status = int(args.func(args))
+        sys.stdout.flush()  # a closed pipe shows here, not in the interpreter's final flush
+        return status
     except WristdynError as exc:
         print(f"wristdyn: error: {exc}", file=sys.stderr)
-        return 2
+        return EXIT_INVALID
+    except BrokenPipeError:
+        # The reader went away (`wristdyn report | head`): stop quietly. Python flushes stdout
+        # at exit, which would fail again: point it at devnull first.
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        with contextlib.suppress(Exception):
+            os.dup2(devnull, sys.stdout.fileno())
+        return EXIT_OK
     except KeyboardInterrupt:  # pragma: no cover - interactive
         print("wristdyn: interrupted", file=sys.stderr)
         return 130

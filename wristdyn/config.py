@@ -308,7 +308,7 @@ def _hydraulic_error(element: str, values: dict[str, Any], exc: ParameterError) 
         None,
         f"hydraulics.{element}.{key}",
         values[key],
-        f"a value with which the unchanged {attr} = {shown} satisfies {attr} {valid}",
+        f"a value with which the element's unchanged {attr} = {shown} is valid ({attr} must be {valid})",
     )
 
 

@@ -37,8 +37,11 @@ from .geometry import CYLINDER_PIVOTS
 STEEL_DENSITY = 7850.0
 """Density of structural steel [kg/m^3] (EN 10025 S355: 7850 kg/m^3)."""
 
-DEFAULT_URDF_PATH = Path(__file__).resolve().parent.parent / "urdf" / "hydraulic_wrist.urdf"
-"""Where the generated URDF of the default wrist is committed."""
+SOURCE_ROOT = Path(__file__).resolve().parent.parent
+"""The folder holding the ``wristdyn`` package: the repository in a source checkout, site-packages when installed."""
+
+DEFAULT_URDF_PATH = SOURCE_ROOT / "urdf" / "hydraulic_wrist.urdf"
+"""Where the generated URDF of the default wrist is committed (in a source checkout)."""
 
 URDF_README_PATH = DEFAULT_URDF_PATH.parent / "README.md"
 """The URDF's provenance document, whose table at the end is generated too."""
@@ -665,6 +668,29 @@ def readme_text(current: str, design: WristDesign) -> str:
     return f"{head}{_BEGIN}\n{inertial_table(design)}\n{_END}{tail}"
 
 
+def source_checkout() -> bool:
+    """Whether this copy of wristdyn runs from a source checkout (or an editable install of one).
+
+    The one place that decides it: the package's parent folder holds the project's
+    ``pyproject.toml`` (an installed copy's parent is site-packages, which has none).
+    In a checkout, ``wristdyn urdf`` may rewrite the committed ``urdf/`` and
+    ``wristdyn bench`` finds ``benchmarks/``; an installed copy writes nothing beside
+    its package.
+    """
+    try:
+        text = (SOURCE_ROOT / "pyproject.toml").read_text()
+    except OSError:
+        return False
+    return 'name = "wristdyn"' in text
+
+
+def cached_urdf_path() -> Path:
+    """Where an installed copy keeps the generated default URDF (the user cache; not written here)."""
+    from ._cache import generated_directory
+
+    return generated_directory() / DEFAULT_URDF_PATH.name
+
+
 def default_urdf_path() -> Path:
     """The URDF of the default wrist as a file.
 
@@ -674,29 +700,73 @@ def default_urdf_path() -> Path:
     committed file equals it byte for byte, see ``wristdyn urdf --check``), is
     written once into the user cache (:func:`wristdyn._cache.generated_directory`).
     """
-    if DEFAULT_URDF_PATH.is_file():
+    if source_checkout() and DEFAULT_URDF_PATH.is_file():
         return DEFAULT_URDF_PATH
-    from ._cache import generated_directory, write_if_changed
+    from ._cache import write_if_changed
 
-    return write_if_changed(generated_directory() / DEFAULT_URDF_PATH.name, urdf_text(default_design()))
+    return write_if_changed(cached_urdf_path(), urdf_text(default_design()))
+
+
+def _inside(path: Path, folder: Path) -> bool:
+    try:
+        path.resolve().relative_to(folder.resolve())
+    except ValueError:
+        return False
+    return True
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Write (or check) the committed URDF of the default design.
+    """Write (or check) the URDF of the default design.
+
+    In a source checkout: writes (``--check``: checks) the committed
+    ``urdf/hydraulic_wrist.urdf`` and the table of ``urdf/README.md``, or the URDF
+    alone at ``--out``. In an installed copy there is nothing committed: ``--check``
+    checks the generated copy that :func:`wristdyn.load` uses (in the user cache),
+    and writing needs an explicit ``--out`` outside the package (nothing is written
+    into site-packages).
 
     Args:
         argv: Command-line arguments; ``--check`` exits 1 if the file is stale.
 
     Returns:
-        Process exit code.
+        Process exit code: 0 ok, 1 stale (``--check``), 2 refused.
     """
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0] if __doc__ else None)
-    parser.add_argument("--check", action="store_true", help="exit 1 if the committed URDF is out of date")
-    parser.add_argument("--out", type=Path, default=DEFAULT_URDF_PATH, help="output path")
+    parser.add_argument("--check", action="store_true", help="exit 1 if the URDF (and its README table) is out of date")
+    parser.add_argument(
+        "--out", type=Path, default=None, help="output path (default: the committed urdf/ of a source checkout)"
+    )
     args = parser.parse_args(argv)
     design = default_design()
-    outputs = {args.out: urdf_text(design)}
-    if URDF_README_PATH.exists():
+    checkout = source_checkout()
+    if args.out is not None and not checkout and _inside(args.out, SOURCE_ROOT):
+        print(
+            f"wristdyn urdf: refusing to write {args.out}: it is inside the installed package's folder "
+            f"{SOURCE_ROOT}; give an --out path elsewhere",
+            file=sys.stderr,
+        )
+        return 2
+    if args.out is None and not checkout:
+        cached = cached_urdf_path()
+        if args.check:
+            if not cached.is_file():
+                print(f"{cached}: not generated yet (wristdyn.load() writes it on first use); nothing is stale")
+                return 0
+            if cached.read_text() != urdf_text(design):
+                print(f"{cached} is out of date: wristdyn.load() rewrites it on its next call", file=sys.stderr)
+                return 1
+            print(f"{cached}: up to date (the generated default URDF that wristdyn.load() uses)")
+            return 0
+        print(
+            "wristdyn urdf: this is an installed copy (no source checkout): the default URDF is generated from "
+            f"wristdyn/description.py into {cached} whenever wristdyn.load() needs it, so there is nothing to "
+            "regenerate. To write a copy, give a path: wristdyn urdf --out my_wrist.urdf",
+            file=sys.stderr,
+        )
+        return 2
+    out = args.out if args.out is not None else DEFAULT_URDF_PATH
+    outputs = {out: urdf_text(design)}
+    if checkout and out == DEFAULT_URDF_PATH and URDF_README_PATH.exists():
         outputs[URDF_README_PATH] = readme_text(URDF_README_PATH.read_text(), design)
     if args.check:
         stale = [p for p, text in outputs.items() if not p.exists() or p.read_text() != text]
