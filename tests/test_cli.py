@@ -177,7 +177,7 @@ _SHORT_RUN = "[simulation]\nduration = 0.1\n[reference]\ntype = 'step'\nq1_deg =
 
 
 def test_simulate_writes_to_wristdyn_out_by_default(tmp_path, monkeypatch, capsys):
-    """Without --out, `simulate` writes summary.txt, simulation.csv and animation.html to ./wristdyn-out and lists them."""
+    """Without --out, `simulate` writes summary.txt, simulation.csv, animation.html to ./wristdyn-out, listing them."""
     path = _write(tmp_path / "run.toml", _SHORT_RUN)
     monkeypatch.chdir(tmp_path)
     assert cli.main(["simulate", str(path), "--no-plots", "--quiet"]) == 0

@@ -31,7 +31,7 @@ def _error(tmp_path: Path, text: str) -> ConfigError:
 
 
 def test_bore_below_default_rod_blames_the_bore(tmp_path):
-    """bore = 0.02 (below the default 22 mm rod) names hydraulics.pitch_cylinder.bore, its value and the rod."""
+    """A bore of 0.02 m (below the default 22 mm rod) names hydraulics.pitch_cylinder.bore, its value and the rod."""
     err = _error(tmp_path, "[hydraulics.pitch_cylinder]\nbore = 0.02\n")
     text = str(err)
     assert err.key == "hydraulics.pitch_cylinder.bore" and err.value == 0.02
@@ -132,7 +132,7 @@ def test_controller_values_are_checked_with_their_key(tmp_path):
 
 
 def test_controller_gains_override_defaults_per_axis(tmp_path):
-    """kp from the file replaces the default per axis; the other gains stay at DEFAULT_GAINS."""
+    """The file's kp replaces the default per axis; the other gains stay at DEFAULT_GAINS."""
     from wristdyn.control import DEFAULT_GAINS
 
     path = _write(tmp_path / "c.toml", "[controller]\nkp = [1.5, 2.5, 0.125]\nfeedforward = false\n")
@@ -143,7 +143,7 @@ def test_controller_gains_override_defaults_per_axis(tmp_path):
 
 def test_unreadable_file_names_it(tmp_path):
     """A missing file is a ConfigError naming the path."""
-    with pytest.raises(ConfigError, match="missing.toml"):
+    with pytest.raises(ConfigError, match=r"missing\.toml"):
         load_setup(tmp_path / "missing.toml")
 
 
