@@ -814,7 +814,11 @@ def _start_server(host: str) -> tuple[subprocess.Popen[bytes], str]:
     args = [sys.executable, "-u", "-m", "wristdyn._viewer_server", "--host", host, "--parent", str(os.getpid())]
     env = dict(os.environ)
     package_root = str(Path(__file__).resolve().parent.parent)
-    env["PYTHONPATH"] = os.pathsep.join(p for p in (package_root, env.get("PYTHONPATH", "")) if p)
+    import site
+
+    installed_in = {str(Path(p).resolve()) for p in [*site.getsitepackages(), site.getusersitepackages()]}
+    if package_root not in installed_in:  # a checkout or a sys.path entry: let the server import wristdyn too
+        env["PYTHONPATH"] = os.pathsep.join(p for p in (package_root, env.get("PYTHONPATH", "")) if p)
     proc = subprocess.Popen(
         args, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env, start_new_session=True
     )
