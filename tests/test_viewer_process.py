@@ -159,3 +159,21 @@ def test_orphaned_server_stops_by_itself():
         assert _gone(server, 15.0), server
     for port in ports:
         assert _released(port, servers), port
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="127.0.0.2 is a loopback address on Linux")
+def test_view_host_option_binds_that_address():
+    """`--host 127.0.0.2` puts the page on 127.0.0.2 only (and in the URL); the ZMQ socket stays on 127.0.0.1."""
+    proc, match = _start("--host", "127.0.0.2")
+    try:
+        assert match.group(2) == "127.0.0.2"
+        listening = _listening(_servers(proc))
+        web_port = int(match.group(3))
+        assert ("127.0.0.2", web_port) in listening, listening
+        assert {ip for ip, port in listening if port != web_port} == {"127.0.0.1"}, listening
+        proc.send_signal(signal.SIGTERM)
+        assert proc.wait(timeout=60) == 0
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait(timeout=30)
