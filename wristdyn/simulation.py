@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import csv
 import inspect
+import json
 import math
 import sys
 from collections.abc import Callable
@@ -35,6 +36,7 @@ from scipy.optimize import root
 
 from .control import AngleSensors, Controller, PIDController
 from .errors import ParameterError, SimulationError
+from .health import run_warnings
 from .hydraulics.system import HydraulicParameters, default_hydraulics
 from .hydraulics.valve import ServoValve
 from .model import ArrayLike, Wrist
@@ -129,10 +131,19 @@ class SimResult:
     info: dict[str, Any] = field(default_factory=dict)
     warnings: list[str] = field(default_factory=list)
 
+    def __repr__(self) -> str:
+        """A one-line description (the arrays are in the attributes, the table in :meth:`summary`)."""
+        payload = self.info.get("payload")
+        load = f"{float(payload):g} kg" if isinstance(payload, int | float) else "unknown"
+        return (
+            f"SimResult(duration={self.duration:.4g} s, samples={len(self.t)}, "
+            f"engine={self.info.get('engine', 'unknown')!s}, payload={load}, warnings={len(self.warnings)})"
+        )
+
     @property
     def duration(self) -> float:
-        """Simulated time [s]."""
-        return float(self.t[-1] - self.t[0])
+        """Simulated time [s] (0 for an empty record)."""
+        return float(self.t[-1] - self.t[0]) if len(self.t) else 0.0
 
     @property
     def real_time_factor(self) -> float:
@@ -268,42 +279,174 @@ class SimResult:
             f"(mean {self.duration / steps * 1e6:.0f} us, {self.info.get('rejected', 0)} rejected)"
         )
 
-    def to_csv(self, path: str | Path) -> Path:
+    def to_csv(self, path: str | Path, *, metadata: bool = False) -> Path:
         """Write every sampled channel as CSV columns (SI units, named with units).
+
+        Floats are written by ``csv.writer`` as ``repr`` (the shortest text that reads
+        back to the same double), so :meth:`from_csv` returns every array bit for bit.
+        Columns, in order: ``t_s``; per angle (alpha, beta, gamma) ``*_rad``,
+        ``*_ref_rad``, ``*_rate_rad_s``; ``x1_m, x2_m, theta_m_rad``; ``p_<node>_Pa``;
+        ``spool_<axis>, command_<axis>``; ``force_pitch_N, force_swing_N,
+        torque_roll_Nm``; ``flow_<name>_m3_s``; ``energy_<name>_J``; then
+        ``x1_rate_m_s, x2_rate_m_s, theta_m_rate_rad_s`` and ``volume_<name>_m3``.
 
         Args:
             path: Output file.
+            metadata: Also write the scalars (step, control_period, wall_time,
+                cavitation_events, min_pressure, info, warnings) as ``# name: <JSON>``
+                comment lines before the header, which :meth:`from_csv` reads back
+                (info values JSON cannot hold are written as their text). Off by
+                default so that the file stays a plain table (one header line).
 
         Returns:
             The path written.
         """
         path = Path(path)
-        columns: dict[str, np.ndarray] = {"t_s": self.t}
-        for i, name in enumerate(("alpha", "beta", "gamma")):
-            columns[f"{name}_rad"] = self.q[:, i]
-            columns[f"{name}_ref_rad"] = self.q_ref[:, i]
-            columns[f"{name}_rate_rad_s"] = self.qd[:, i]
-        for i, (name, unit) in enumerate((("x1", "m"), ("x2", "m"), ("theta_m", "rad"))):
-            columns[f"{name}_{unit}"] = self.s[:, i]
-        for k, v in self.pressures.items():
-            columns[f"p_{k}_Pa"] = v
-        for i, name in enumerate(("pitch", "swing", "roll")):
-            columns[f"spool_{name}"] = self.spool[:, i]
-            columns[f"command_{name}"] = self.command[:, i]
-        columns["force_pitch_N"] = self.actuator_force[:, 0]
-        columns["force_swing_N"] = self.actuator_force[:, 1]
-        columns["torque_roll_Nm"] = self.actuator_force[:, 2]
-        for k, v in self.flows.items():
-            columns[f"flow_{k}_m3_s"] = v
-        for k, v in self.energy.items():
-            columns[f"energy_{k}_J"] = v
+        columns = self._csv_columns()
         path.parent.mkdir(parents=True, exist_ok=True)
         with path.open("w", newline="") as fh:
+            if metadata:
+                fh.write(f"{_CSV_MAGIC}\n")
+                for key in _CSV_SCALARS:
+                    fh.write(f"# {key}: {json.dumps(getattr(self, key), default=str)}\n")
             writer = csv.writer(fh)
             writer.writerow(columns)
             data = np.column_stack(list(columns.values()))
             writer.writerows(data.tolist())
         return path
+
+    def _csv_columns(self) -> dict[str, np.ndarray]:
+        columns: dict[str, np.ndarray] = {"t_s": self.t}
+        for i, name in enumerate(_CSV_ANGLES):
+            columns[f"{name}_rad"] = self.q[:, i]
+            columns[f"{name}_ref_rad"] = self.q_ref[:, i]
+            columns[f"{name}_rate_rad_s"] = self.qd[:, i]
+        for i, name in enumerate(_CSV_ACTUATORS):
+            columns[name] = self.s[:, i]
+        for k, v in self.pressures.items():
+            columns[f"p_{k}_Pa"] = v
+        for i, name in enumerate(_CSV_AXES):
+            columns[f"spool_{name}"] = self.spool[:, i]
+            columns[f"command_{name}"] = self.command[:, i]
+        for i, name in enumerate(_CSV_FORCES):
+            columns[name] = self.actuator_force[:, i]
+        for k, v in self.flows.items():
+            columns[f"flow_{k}_m3_s"] = v
+        for k, v in self.energy.items():
+            columns[f"energy_{k}_J"] = v
+        for i, name in enumerate(_CSV_ACTUATOR_RATES):
+            columns[name] = self.sd[:, i]
+        for k, v in self.volume.items():
+            columns[f"volume_{k}_m3"] = v
+        return columns
+
+    @classmethod
+    def from_csv(cls, path: str | Path) -> SimResult:
+        """Read back a record written by :meth:`to_csv`.
+
+        Every array (t, q, qd, q_ref, s, sd, pressures, spool, command,
+        actuator_force, flows, energy, volume) equals the written one exactly, so
+        :meth:`energy_balance` and :meth:`volume_balance` give the same numbers. The
+        scalars are read from the ``# name: <JSON>`` lines of ``to_csv(...,
+        metadata=True)``; without them (the default file) they are not stored and come
+        back as: step and control_period NaN, wall_time 0, cavitation_events,
+        min_pressure and info empty, warnings empty (call
+        :func:`wristdyn.health.run_warnings` for the checks the arrays allow).
+
+        Args:
+            path: A CSV file written by :meth:`to_csv`.
+
+        Returns:
+            The record.
+
+        Raises:
+            ParameterError: Naming the file, line or column: unreadable file, missing
+                column, wrong column count, a cell that is not a number, bad metadata.
+        """
+        p = Path(path)
+        try:
+            text = p.read_text()
+        except OSError as exc:
+            raise ParameterError("path", str(p), f"a readable CSV file ({exc})") from exc
+        lines = text.splitlines()
+        scalars: dict[str, Any] = {}
+        n_comment = 0
+        while n_comment < len(lines) and lines[n_comment].startswith("#"):
+            line = lines[n_comment]
+            n_comment += 1
+            key, sep, value = line[1:].partition(":")
+            key = key.strip()
+            if not sep or key not in _CSV_SCALARS:
+                continue
+            try:
+                scalars[key] = json.loads(value)
+            except json.JSONDecodeError as exc:
+                raise ParameterError(f"{key} (line {n_comment})", value.strip(), f"JSON ({exc.msg})") from None
+        rows = list(csv.reader(lines[n_comment:]))
+        if not rows or not rows[0]:
+            raise ParameterError("path", str(p), "a CSV file written by SimResult.to_csv (header and data rows)")
+        header = rows[0]
+        data = np.empty((len(rows) - 1, len(header)))
+        for i, row in enumerate(rows[1:]):
+            line_no = n_comment + i + 2
+            if len(row) != len(header):
+                raise ParameterError(f"line {line_no}", len(row), f"{len(header)} columns, as the header")
+            for j, cell in enumerate(row):
+                try:
+                    data[i, j] = float(cell)
+                except ValueError:
+                    raise ParameterError(f"{header[j]} (line {line_no})", cell, "a number") from None
+        col = {name: data[:, j] for j, name in enumerate(header)}
+
+        def need(name: str) -> np.ndarray:
+            if name not in col:
+                raise ParameterError(f"column {name}", None, f"present in {p} (as SimResult.to_csv writes it)")
+            return col[name].copy()
+
+        def stack(names: list[str]) -> np.ndarray:
+            return np.column_stack([need(n) for n in names]) if names else np.zeros((len(data), 0))
+
+        def group(prefix: str, suffix: str) -> dict[str, np.ndarray]:
+            return {
+                n[len(prefix) : len(n) - len(suffix)]: col[n].copy()
+                for n in header
+                if n.startswith(prefix) and n.endswith(suffix) and len(n) > len(prefix) + len(suffix)
+            }
+
+        return cls(
+            t=need("t_s"),
+            q=stack([f"{a}_rad" for a in _CSV_ANGLES]),
+            qd=stack([f"{a}_rate_rad_s" for a in _CSV_ANGLES]),
+            q_ref=stack([f"{a}_ref_rad" for a in _CSV_ANGLES]),
+            s=stack(list(_CSV_ACTUATORS)),
+            sd=stack(list(_CSV_ACTUATOR_RATES)),
+            pressures=group("p_", "_Pa"),
+            spool=stack([f"spool_{a}" for a in _CSV_AXES]),
+            command=stack([f"command_{a}" for a in _CSV_AXES]),
+            actuator_force=stack(list(_CSV_FORCES)),
+            flows=group("flow_", "_m3_s"),
+            energy=group("energy_", "_J"),
+            volume=group("volume_", "_m3"),
+            cavitation_events={str(k): int(v) for k, v in dict(scalars.get("cavitation_events", {})).items()},
+            min_pressure={str(k): float(v) for k, v in dict(scalars.get("min_pressure", {})).items()},
+            step=float(scalars.get("step", math.nan)),
+            control_period=float(scalars.get("control_period", math.nan)),
+            wall_time=float(scalars.get("wall_time", 0.0)),
+            info=dict(scalars.get("info", {})),
+            warnings=[str(w) for w in scalars.get("warnings", [])],
+        )
+
+
+_CSV_MAGIC = "# wristdyn SimResult"
+"""First line of a CSV written with metadata."""
+_CSV_SCALARS = ("step", "control_period", "wall_time", "cavitation_events", "min_pressure", "info", "warnings")
+"""The SimResult fields written as ``# name: <JSON>`` lines by ``to_csv(metadata=True)``."""
+_CSV_ANGLES = ("alpha", "beta", "gamma")
+_CSV_AXES = ("pitch", "swing", "roll")
+_CSV_ACTUATORS = ("x1_m", "x2_m", "theta_m_rad")
+_CSV_ACTUATOR_RATES = ("x1_rate_m_s", "x2_rate_m_s", "theta_m_rate_rad_s")
+_CSV_FORCES = ("force_pitch_N", "force_swing_N", "torque_roll_Nm")
+"""Column names of the CSV record (:meth:`SimResult.to_csv`)."""
 
 
 def stability_step(plant: Plant) -> float:
@@ -568,6 +711,43 @@ def _as_load(value: ArrayLike | Callable[[float], Any] | None, name: str, sizes:
     return lambda t: arr
 
 
+def _command_source(controller: Any, valve_commands: Callable[[float], Any] | None) -> str:
+    """How warnings and errors name the source of the valve commands."""
+    if valve_commands is not None:
+        name = getattr(valve_commands, "__qualname__", type(valve_commands).__name__)
+        return f"valve_commands {name}"
+    return f"controller {type(controller).__name__}"
+
+
+def _checked_command(raw: Any, source: str, t: float, state: dict[str, float]) -> tuple[np.ndarray, bool]:
+    """A sampled valve command (3,), clipped to [−1, 1], and whether it had to be clipped.
+
+    Args:
+        raw: What the controller (or valve_commands callable) returned.
+        source: Its name in messages (:func:`_command_source`).
+        t: The control sample time [s].
+        state: Named values shown with an error (the angles the source saw).
+
+    Raises:
+        SimulationError: If the command is not numeric, not of shape (3,) or not finite.
+    """
+    try:
+        command = np.asarray(raw, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise SimulationError(f"{source} returned a command that is not numeric: {raw!r} ({exc})", t, state) from None
+    if command.shape != (3,):
+        raise SimulationError(f"{source} returned a command of shape {command.shape}, expected (3,)", t, state)
+    if not np.all(np.isfinite(command)):
+        raise SimulationError(
+            f"{source} returned a non-finite command {command.tolist()}",
+            t,
+            {**state, **{f"command_{a}": float(c) for a, c in zip(("pitch", "swing", "roll"), command, strict=True)}},
+        )
+    if np.any(np.abs(command) > 1.0):
+        return np.clip(command, -1.0, 1.0), True
+    return command, False
+
+
 class _Progress:
     def __init__(self, enabled: bool, total: int) -> None:
         self.enabled, self.total, self.shown = enabled, total, -1
@@ -793,6 +973,9 @@ def simulate(
             ctrl.reset(0.0, q_meas0, initial_command=u_eq)  # type: ignore[call-arg]
         else:
             ctrl.reset(0.0, q_meas0)
+    source = _command_source(ctrl, valve_commands)
+    cav_threshold = plant.fluid.vapour_pressure + CAVITATION_BAND * plant.fluid.cavitation_width
+    n_clipped = 0
     info = {
         "payload": payload,
         "integrator": integrator,
@@ -804,6 +987,10 @@ def simulate(
         "valves": [type(v).__name__ for v in hyd.valves],
         "open_loop": valve_commands is not None,
         "servo_valves": all(isinstance(v, ServoValve) for v in hyd.valves),
+        "cavitation_pressure": cav_threshold,
+        "strokes": [float(v) for v in plant.strokes],
+        "command_source": source,
+        "command_samples": len(grid.control_times),
     }
     if engine not in ("auto", "python", "compiled"):
         raise ParameterError("engine", engine, '"auto", "python" or "compiled"')
@@ -827,6 +1014,13 @@ def simulate(
         if reason is None:
             assert ctl is None or isinstance(ctl, PIDController)  # unsupported_reason refuses any other
             wall0 = _time.perf_counter()
+            open_loop_rows = None
+            if valve_commands is not None:
+                # Sampled and checked here, as the Python loop does: clipped and counted, or refused.
+                open_loop_rows = np.zeros((len(grid.control_times), 3))
+                for r, tk in enumerate(grid.control_times.tolist()):
+                    open_loop_rows[r], clipped = _checked_command(valve_commands(tk), source, tk, {})
+                    n_clipped += clipped
             cplant = _compiled.CompiledPlant(plant, f_tool=f_tool, unloaded=wrist, payload=payload)
             out = _compiled.run_compiled(
                 cplant,
@@ -837,7 +1031,7 @@ def simulate(
                 duration,
                 controller=ctl,
                 sensors=sensor_set,
-                valve_commands=valve_commands,
+                valve_commands=open_loop_rows,
                 sample_rate=sample_rate,
                 integrator=integrator,
                 tolerance=tolerance,
@@ -845,7 +1039,9 @@ def simulate(
             )
             run_stats = out.pop("stats")
             out["wall_time"] = _time.perf_counter() - wall0
-            return SimResult(**out, info={**info, **run_stats, "engine": "compiled"})
+            result = SimResult(**out, info={**info, **run_stats, "clipped_commands": n_clipped, "engine": "compiled"})
+            result.warnings = run_warnings(result)
+            return result
     # Record buffers.
     n_base, per_sample, per_control, n_rec = grid.n_base, grid.per_sample, grid.per_control, grid.n_records
     rec_t = np.zeros(n_rec)
@@ -860,7 +1056,6 @@ def simulate(
     }
     rec_energy = {k: np.zeros(n_rec) for k in ("kinetic", "potential", "end_stop_springs", "accumulator")}
     rec_geom = np.zeros(n_rec)
-    cav_threshold = plant.fluid.vapour_pressure + CAVITATION_BAND * plant.fluid.cavitation_width
     cavitating = [False] * 7
     cav_events = dict.fromkeys(PRESSURE_NAMES, 0)
     p_min = dict.fromkeys(PRESSURE_NAMES, math.inf)
@@ -900,20 +1095,16 @@ def simulate(
     for k in range(n_base):
         tk = k * base
         if k % per_control == 0:
+            q_now, _ = joint_state(x)
             if valve_commands is not None:
-                command = np.clip(np.asarray(valve_commands(tk), dtype=float), -1.0, 1.0)
-                if command.shape != (3,) or not np.all(np.isfinite(command)):
-                    raise ParameterError("valve_commands", command.tolist(), "(3,) finite commands")
+                raw = valve_commands(tk)
+                where = dict(zip(("alpha", "beta", "gamma"), q_now.tolist(), strict=True))
             else:
-                q_now, _ = joint_state(x)
                 q_meas = sensor_set.measure(tk, q_now)
-                command = np.asarray(ctrl.update(tk, q_meas, trajectory.sample(tk)), dtype=float)
-                if command.shape != (3,) or not np.all(np.isfinite(command)):
-                    raise SimulationError(
-                        "the controller returned an invalid command",
-                        tk,
-                        {"command": float(np.nan_to_num(command).ravel()[0])},
-                    )
+                raw = ctrl.update(tk, q_meas, trajectory.sample(tk))
+                where = dict(zip(("alpha_measured", "beta_measured", "gamma_measured"), q_meas.tolist(), strict=True))
+            command, clipped = _checked_command(raw, source, tk, where)
+            n_clipped += clipped
         if k % per_sample == 0:
             record(j_rec, tk, x)
             j_rec += 1
@@ -937,7 +1128,7 @@ def simulate(
             if below and not cavitating[n]:
                 cav_events[name] += 1
             cavitating[n] = below
-        bar.update(k)
+        bar.update(k + 1)
     if j_rec < n_rec:
         record(j_rec, n_base * base, x)
         j_rec += 1
@@ -948,7 +1139,7 @@ def simulate(
     energy.update({k: v[:j_rec] for k, v in rec_energy.items()})
     volume = {k: rec_x[:j_rec, q_index[k]].copy() for k in QUADRATURES if k.endswith("volume")}
     volume["geometric"] = rec_geom[:j_rec]
-    return SimResult(
+    result = SimResult(
         t=rec_t[:j_rec],
         q=rec_q[:j_rec],
         qd=rec_qd[:j_rec],
@@ -970,5 +1161,7 @@ def simulate(
         step=h,
         control_period=grid.control_period,
         wall_time=wall,
-        info={**info, **stats, "engine": "python"},
+        info={**info, **stats, "clipped_commands": n_clipped, "engine": "python"},
     )
+    result.warnings = run_warnings(result)
+    return result
