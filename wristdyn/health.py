@@ -342,7 +342,7 @@ def oscillation_warnings(result: SimResult, th: HealthThresholds = DEFAULT_THRES
             if not tracked:
                 f_amp = sine_amplitude(t, force[:, i], osc.frequency)
                 out.append(
-                    f"{axis}: sustained oscillation {osc.frequency:.1f} Hz, {math.degrees(osc.amplitude):.2f} deg "
+                    f"{axis}: sustained oscillation {osc.frequency:.1f} Hz, {math.degrees(osc.amplitude):.3g} deg "
                     f"amplitude over the last {window:.2f} s ({f_name} {f_amp:.4g} {f_unit} amplitude; "
                     f"threshold {math.degrees(th.angle_amplitude):.3g} deg)"
                 )

@@ -714,7 +714,7 @@ def _as_load(value: ArrayLike | Callable[[float], Any] | None, name: str, sizes:
 def _command_source(controller: Any, valve_commands: Callable[[float], Any] | None) -> str:
     """How warnings and errors name the source of the valve commands."""
     if valve_commands is not None:
-        name = getattr(valve_commands, "__qualname__", type(valve_commands).__name__)
+        name = getattr(valve_commands, "__name__", type(valve_commands).__name__)
         return f"valve_commands {name}"
     return f"controller {type(controller).__name__}"
 

@@ -697,9 +697,11 @@ class Table(Trajectory):
     def from_csv(cls, path: str | Path, interpolation: Literal["cubic", "linear"] = "cubic") -> Table:
         """Read a table from a CSV file.
 
-        The header names the columns ``t,alpha,beta,gamma`` (time [s], angles
-        [rad]); any angle column may instead be ``alpha_deg``, ``beta_deg``,
-        ``gamma_deg`` in degrees. Blank lines and lines starting with ``#`` are
+        The header names the time column ``t`` or ``t_s`` [s] and, per angle, one of
+        ``alpha``/``alpha_rad`` [rad] or ``alpha_deg`` [deg] (likewise beta, gamma);
+        other columns are ignored, so a record written by
+        :meth:`wristdyn.simulation.SimResult.to_csv` (``t_s, alpha_rad, ...``) reads
+        as the motion it recorded. Blank lines and lines starting with ``#`` are
         skipped; names are case-insensitive.
 
         Args:
@@ -728,24 +730,28 @@ class Table(Trajectory):
             raise ParameterError("path", str(p), "a CSV file with a header t,alpha,beta,gamma and data rows")
         header_line, header = rows[0]
         names = [c.strip().lower() for c in header]
+        wanted = [("t", "t_s")] + [(axis, axis + "_rad", axis + _DEGREE_SUFFIX) for axis in AXIS_NAMES]
+        picked: list[int] = []
         degrees = [False, False, False]
-        valid_header = len(names) == 4 and names[0] == "t"
-        if valid_header:
-            for j, axis in enumerate(AXIS_NAMES):
-                if names[j + 1] == axis + _DEGREE_SUFFIX:
-                    degrees[j] = True
-                elif names[j + 1] != axis:
-                    valid_header = False
-        if not valid_header:
-            raise ParameterError(
-                f"header (line {header_line})", header, "t,alpha,beta,gamma (or alpha_deg,beta_deg,gamma_deg)"
-            )
+        for j, options in enumerate(wanted):
+            present = [names.index(o) for o in options if o in names]
+            if len(present) != 1 or any(names.count(o) > 1 for o in options):
+                raise ParameterError(
+                    f"header (line {header_line})",
+                    header,
+                    "one column each of t (or t_s), alpha, beta, gamma (or alpha_rad, ..., or alpha_deg, ... "
+                    "in degrees); other columns are ignored",
+                )
+            picked.append(present[0])
+            if j > 0:
+                degrees[j - 1] = names[present[0]].endswith(_DEGREE_SUFFIX)
         data = np.empty((len(rows) - 1, 4))
         for i, (line, row) in enumerate(rows[1:]):
-            if len(row) != 4:
-                raise ParameterError(f"line {line}", row, f"4 columns: {','.join(names)}")
-            for j, cell in enumerate(row):
-                column = f"{names[j]} (line {line})"
+            if len(row) != len(names):
+                raise ParameterError(f"line {line}", row, f"{len(names)} columns: {','.join(names)}")
+            for j, col in enumerate(picked):
+                cell = row[col]
+                column = f"{names[col]} (line {line})"
                 try:
                     value = float(cell)
                 except ValueError:
