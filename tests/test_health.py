@@ -123,7 +123,7 @@ def test_dominant_oscillation_measures_frequency_and_amplitude() -> None:
     assert osc.crossing_frequency == pytest.approx(17.2, rel=0.1)
 
 
-@pytest.mark.parametrize(("axis", "floor", "unit"), [(0, 500.0, "N"), (1, 500.0, "N"), (2, 5.0, "N.m")])
+@pytest.mark.parametrize(("axis", "floor", "unit"), [(0, 500.0, "N"), (1, 500.0, "N"), (2, 1.0, "N.m")])
 def test_force_oscillation_threshold(axis: int, floor: float, unit: str) -> None:
     """A rod force / motor torque oscillation at 1.05 × its floor is flagged (with its unit); at 0.95 × it is not."""
     base = record()
@@ -354,7 +354,7 @@ def test_long_tool_pitch_limit_cycle_is_flagged(long_tool: wristdyn.Wrist) -> No
     w = result.warnings
     assert 15.0 < _number(r"^pitch: sustained oscillation ([\d.]+) Hz", w) < 20.0
     assert 0.5 < _number(r"^pitch: sustained oscillation [\d.]+ Hz, ([\d.]+) deg", w) < 1.2
-    assert _number(r"^pitch: .*\(rod force ([\d.e+]+) N amplitude", w) > 5e3
+    assert _number(r"^pitch: .*\(rod force ([\d.]+) kN amplitude", w) > 5.0
     assert not [x for x in w if "oscillation" in x and not x.startswith("pitch")], w
 
 

@@ -90,19 +90,21 @@ class HealthThresholds:
             [rad]; default 0.05 deg, > 2 counts of the 14-bit pitch/swing encoders
             (0.022 deg, so quantisation hunting stays below) and 12× the demo's ripple.
         rod_force_amplitude: Amplitude floor of a rod force oscillation [N]; 500 N is
-            about 1.6 % of a rod's stall force at 16 MPa and 17× the demo's ripple.
+            2.5 % of a rod's stall force (16 MPa on the 40 mm bore: 20 kN) and 17× the
+            demo's ripple.
         motor_torque_amplitude: Amplitude floor of a motor torque oscillation [N.m];
-            5 N.m is about 15 % of the motor's peak torque in the kp = [20, 20, 10]
-            limit cycle (32 N.m) and 2000× the demo's ripple.
+            1 N.m is 4 % of the motor's stall torque (16 MPa × 1.6 cm^3/rad: 25 N.m)
+            and 500× the demo's ripple.
         sustain_ratio: Least ratio of the oscillation amplitude in the second half of
             the window to the first [-]; 0.7 over 0.25 s refuses transients decaying
             faster than 1.4 /s (a damping ratio of 0.013 at 17 Hz).
         reference_rest: The reference of an axis is at rest once it stays within this
             of its final value [rad]; 1e-6 rad is 400× below the pitch encoder step.
         settle_time: Time allowed after the reference comes to rest before its error
-            must be settled [s]; the default PID settles to < 0.1 deg in 0.15 s.
+            must be settled [s]; in the demo every axis is within 0.11 deg 0.05 s after
+            its reference stops.
         settled_error: Largest |tracking error| allowed once settle_time has passed
-            [rad]; default 0.25 deg, 3× the demo's slowest-settling axis (roll, 0.09 deg).
+            [rad]; default 0.25 deg, 2.4× the demo's largest error then (roll, 0.106 deg).
         final_error: Largest |tracking error| allowed at the last sample [rad];
             default 0.5 deg, 5× the demo's worst final error.
         saturation_level: |valve command| counted as saturated [-] (the commands are
@@ -125,7 +127,7 @@ class HealthThresholds:
     min_cycles: float = 3.0
     angle_amplitude: float = math.radians(0.05)
     rod_force_amplitude: float = 500.0
-    motor_torque_amplitude: float = 5.0
+    motor_torque_amplitude: float = 1.0
     sustain_ratio: float = 0.7
     reference_rest: float = 1e-6
     settle_time: float = 0.3
@@ -343,7 +345,7 @@ def oscillation_warnings(result: SimResult, th: HealthThresholds = DEFAULT_THRES
                 f_amp = sine_amplitude(t, force[:, i], osc.frequency)
                 out.append(
                     f"{axis}: sustained oscillation {osc.frequency:.1f} Hz, {math.degrees(osc.amplitude):.3g} deg "
-                    f"amplitude over the last {window:.2f} s ({f_name} {f_amp:.4g} {f_unit} amplitude; "
+                    f"amplitude over the last {window:.2f} s ({f_name} {_force_text(f_amp, f_unit)} amplitude; "
                     f"threshold {math.degrees(th.angle_amplitude):.3g} deg)"
                 )
                 continue
@@ -353,11 +355,18 @@ def oscillation_warnings(result: SimResult, th: HealthThresholds = DEFAULT_THRES
             if ref_amp < th.angle_amplitude:
                 a_amp = sine_amplitude(t, angle[:, i], osc.frequency)
                 out.append(
-                    f"{axis}: sustained {f_name} oscillation {osc.frequency:.1f} Hz, {osc.amplitude:.4g} {f_unit} "
-                    f"amplitude over the last {window:.2f} s (angle {math.degrees(a_amp):.3f} deg; "
-                    f"threshold {f_floor:.4g} {f_unit})"
+                    f"{axis}: sustained {f_name} oscillation {osc.frequency:.1f} Hz, "
+                    f"{_force_text(osc.amplitude, f_unit)} amplitude over the last {window:.2f} s "
+                    f"(angle {math.degrees(a_amp):.3g} deg; threshold {_force_text(f_floor, f_unit)})"
                 )
     return out
+
+
+def _force_text(value: float, unit: str) -> str:
+    """A force [N] (in kN from 1 kN) or torque [N.m] with 3 significant digits."""
+    if unit == "N" and abs(value) >= 1e3:
+        return f"{value / 1e3:.3g} kN"
+    return f"{value:.3g} {unit}"
 
 
 def tracking_warnings(result: SimResult, th: HealthThresholds = DEFAULT_THRESHOLDS) -> list[str]:

@@ -104,10 +104,13 @@ class SimResult:
         cavitation_events: Node name → number of entries into the vapour floor.
         min_pressure: Node name → lowest pressure reached [Pa].
         step: Integration step [s]. control_period: [s]. wall_time: [s].
-        info: Free-form run information (payload, integrator, …).
+        info: Free-form run information (payload, integrator, engine, the strokes,
+            the cavitation pressure, the command source and how many of its
+            command_samples had clipped_commands, …).
         warnings: Short, specific sentences on what makes the run unhealthy
             (limit cycle, unsettled tracking, saturated valves, cavitation, relief
-            flow, end-stop contact, large final error); empty for a healthy run.
+            flow, end-stop contact, large final error, clipped commands); empty for a
+            healthy run. simulate() fills them with :func:`wristdyn.health.run_warnings`.
     """
 
     t: np.ndarray
@@ -918,12 +921,16 @@ def simulate(
             (compiled where supported, else python).
 
     Returns:
-        The sampled result.
+        The sampled result, its ``warnings`` filled by :func:`wristdyn.health.run_warnings`.
+        Commands outside [−1, 1] (from the controller or valve_commands) are clipped
+        and counted there.
 
     Raises:
         ParameterError: On invalid arguments (duration, rates, loads, references).
         JointLimitError: If the reference or q0 leaves the joint limits.
-        SimulationError: If the run diverges (with the time and the state).
+        SimulationError: If the run diverges (with the time and the state), or the
+            controller or valve_commands returns a non-finite or non-(3,) command
+            (naming it and the sample time).
     """
     import time as _time
 
