@@ -1,0 +1,167 @@
+"""Each script in examples/ runs as a user runs it (``python examples/<name>.py``) and prints what it claims.
+
+The scripts run in subprocesses with ``WRISTDYN_EXAMPLES_QUICK=1`` (short runs) and
+``WRISTDYN_EXAMPLES_OUT`` set to a scratch folder; numba's cache folder
+(``NUMBA_CACHE_DIR``) and wristdyn's generated kernels (``WRISTDYN_GENERATED_DIR``)
+come from this process's environment, so the compiled engine is compiled at most once.
+Every test checks numbers against values worked out independently of the code under
+test (geometry by hand, masses read from the URDF file, physical ordering), not just
+the exit status.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+EXAMPLES = ROOT / "examples"
+URDF = ROOT / "urdf" / "hydraulic_wrist.urdf"
+G = 9.80665  # [m/s^2]
+TIMEOUT = 600.0  # [s]: a first compiled run on a cold cache compiles for up to a minute, more on a loaded machine
+
+
+def run_example(name: str, out: Path) -> str:
+    """Run ``examples/<name>.py`` in a subprocess (quick mode, files into ``out``); its stdout, after exit 0."""
+    env = {**os.environ, "WRISTDYN_EXAMPLES_QUICK": "1", "WRISTDYN_EXAMPLES_OUT": str(out), "MPLBACKEND": "Agg"}
+    proc = subprocess.run(
+        [sys.executable, str(EXAMPLES / f"{name}.py")],
+        cwd=out,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=TIMEOUT,
+        check=False,
+    )
+    assert proc.returncode == 0, f"{name}.py exited {proc.returncode}\nstdout:\n{proc.stdout}\nstderr:\n{proc.stderr}"
+    return proc.stdout
+
+
+def numbers(line: str) -> list[float]:
+    """The numbers in a line of output, in order."""
+    return [float(x) for x in re.findall(r"[-+]?(?:\d+\.\d*|\.\d+|\d+)(?:[eE][-+]?\d+)?", line)]
+
+
+def line_with(output: str, prefix: str) -> str:
+    """The first output line starting with ``prefix`` (the text after it)."""
+    for line in output.splitlines():
+        if line.startswith(prefix):
+            return line[len(prefix) :]
+    raise AssertionError(f"no line starting with {prefix!r} in:\n{output}")
+
+
+def test_every_example_is_tested_and_documented():
+    """examples/ holds the six promised scripts, each with a module docstring and under ~80 lines."""
+    scripts = sorted(p.stem for p in EXAMPLES.glob("*.py") if not p.name.startswith("_"))
+    assert scripts == sorted(EXPECTED), scripts
+    for name in scripts:
+        text = (EXAMPLES / f"{name}.py").read_text(encoding="utf-8")
+        assert text.startswith('"""'), name
+        assert len(text.splitlines()) <= 80, name
+
+
+def check_quickstart(out: str, folder: Path) -> None:
+    """P is l0 = 0.3 m from Σ0's origin with p_z = l0·cos α·cos β; F·ṡ = τ·q̇; the round trip returns q."""
+    p = numbers(line_with(out, "tool point P in Σ0 [m]:"))
+    alpha, beta = math.radians(20.0), math.radians(-15.0)
+    assert math.isclose(math.hypot(*p), 0.3, abs_tol=2e-4), p  # printed to 4 decimals
+    assert math.isclose(p[2], 0.3 * math.cos(alpha) * math.cos(beta), abs_tol=1e-4), p
+    f_power, tau_power = _power(out)
+    assert abs(f_power) > 0.1
+    assert math.isclose(f_power, tau_power, rel_tol=0.0, abs_tol=2e-6), (f_power, tau_power)
+    assert numbers(line_with(out, "round trip"))[-1] < 1e-12
+
+
+def _power(out: str) -> tuple[float, float]:
+    """(F·ṡ, τ·q̇) [W] from the quickstart's power line."""
+    m = re.search(r"F\.sd = (\S+) W, tau\.qd = (\S+) W", out)
+    assert m, out
+    return float(m.group(1)), float(m.group(2))
+
+
+def check_simulate_and_plot(out: str, folder: Path) -> None:
+    """The run ends within 0.2 deg of a (25, -18, 60) deg move, closes its energy books, writes a CSV and two PNGs."""
+    assert line_with(out, "engine:").strip() == "compiled"
+    assert max(numbers(line_with(out, "final |error| [deg]:"))) < 0.2
+    assert abs(numbers(line_with(out, "energy balance relative residual:"))[0]) < 1e-6
+    written = folder / "simulate_and_plot"
+    rows = (written / "simulation.csv").read_text().splitlines()
+    header = rows[0].split(",")
+    assert header[0] == "t_s" and "p_pitch_a_Pa" in header
+    duration = 0.5 + 0.4  # the quick run [s], sampled at 1 kHz
+    assert len(rows) - 1 == round(duration * 1000) + 1
+    assert float(rows[-1].split(",")[0]) == pytest.approx(duration, abs=1e-9)
+    for png in ("tracking.png", "pressures.png"):
+        assert (written / png).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", png
+
+
+def check_custom_controller(out: str, folder: Path) -> None:
+    """The P controller passes the protocol check, runs on the Python engine at 500 Hz and reaches the target."""
+    assert line_with(out, "follows the protocol:").strip() == "True"
+    engine = line_with(out, "engine:")
+    assert engine.split()[0] == "python"
+    assert numbers(engine)[-1] == 225  # instants k/500 Hz in [0, 0.45 s)
+    final, target = numbers(line_with(out, "final q [deg]:")), numbers(line_with(out, "target  [deg]:"))
+    assert target == [15.0, 10.0, -30.0]
+    assert max(abs(a - b) for a, b in zip(final, target, strict=True)) < 0.5
+    assert line_with(out, "commands stayed in [-1, 1]:").strip() == "True"
+
+
+def check_carrier_arm(out: str, folder: Path) -> None:
+    """The flange carries the URDF's masses + 5 kg at rest, more and less while swinging; the wrist holds its pose."""
+    urdf_mass = sum(float(m) for m in re.findall(r'<mass value="([^"]+)"', URDF.read_text()))
+    rest = line_with(out, "load on the flange at rest:")
+    newton, kg = numbers(rest)
+    assert math.isclose(kg, urdf_mass + 5.0, abs_tol=0.006), (kg, urdf_mass)
+    assert math.isclose(newton, (urdf_mass + 5.0) * G, abs_tol=0.006)
+    assert line_with(out, "engine:").strip() == "python"
+    assert numbers(line_with(out, "peak |error| while the arm swings:"))[0] < 0.1
+    assert abs(numbers(line_with(out, "carrier's work on the wrist:"))[-1]) < 1e-6
+    low, high, at_rest = numbers(line_with(out, "flange force while swinging:"))
+    assert low < at_rest < high
+
+
+def check_batch_sweep(out: str, folder: Path) -> None:
+    """Every payload's run finishes, and the pitch cylinder's peak force grows with the payload."""
+    rows = [numbers(line) for line in out.splitlines() if re.match(r"\s+\d+\.\d\s+ok\s", line)]
+    assert [r[0] for r in rows] == [0.0, 5.0, 10.0], out
+    forces = [r[-1] for r in rows]
+    assert forces == sorted(forces) and forces[0] < forces[-1], forces
+    assert all(max(r[1:4]) < 1.0 for r in rows), rows  # peak errors [deg]
+    assert line_with(out, "failed runs:").strip() == "0"
+
+
+def check_offline_animation(out: str, folder: Path) -> None:
+    """The page is written into the output folder, holds the inlined viewer and names no http(s) URL."""
+    page = folder / "offline_animation" / "animation.html"
+    assert str(page) in line_with(out, "wrote ")
+    text = page.read_text(encoding="utf-8")
+    assert "MeshCat.Viewer" in text
+    assert not re.findall(r"https?://", text, re.IGNORECASE)
+    assert page.stat().st_size > 500_000  # meshcat's JavaScript is inline
+
+
+EXPECTED = {
+    "quickstart": check_quickstart,
+    "simulate_and_plot": check_simulate_and_plot,
+    "custom_controller": check_custom_controller,
+    "carrier_arm": check_carrier_arm,
+    "batch_sweep": check_batch_sweep,
+    "offline_animation": check_offline_animation,
+}
+
+
+@pytest.mark.parametrize("name", sorted(EXPECTED))
+def test_example_runs_and_prints_checkable_numbers(name, tmp_path):
+    """``python examples/<name>.py`` exits 0, writes only into its output folder, and its numbers check out."""
+    before = {p.name for p in ROOT.iterdir()} | {p.name for p in EXAMPLES.iterdir()}
+    out = run_example(name, tmp_path)
+    EXPECTED[name](out, tmp_path)
+    after = {p.name for p in ROOT.iterdir()} | {p.name for p in EXAMPLES.iterdir()}
+    assert after <= before | {"__pycache__"}, after - before
