@@ -35,8 +35,8 @@ browser:
 	  else echo "chromium not found and not root: browser tests will skip"; fi; }
 
 lint: $(STAMP)
-	$(BIN)/ruff check wristdyn tests benchmarks
-	$(BIN)/ruff format --check wristdyn tests benchmarks
+	$(BIN)/ruff check wristdyn tests benchmarks examples
+	$(BIN)/ruff format --check wristdyn tests benchmarks examples
 
 typecheck: $(STAMP)
 	$(BIN)/mypy
