@@ -22,6 +22,7 @@ import re
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 README = Path(__file__).resolve().parent.parent / "README.md"
@@ -170,9 +171,17 @@ def test_opt_outs_are_listed_and_few():
 
 
 @pytest.mark.parametrize("section", SECTIONS)
-def test_readme_section_runs_and_prints_what_it_says(section, tmp_path, monkeypatch, capsys):
+def test_readme_section_runs_and_prints_what_it_says(section, tmp_path, monkeypatch):
     """Each README section's python blocks run in order in one namespace and print their ``# -> `` lines."""
     monkeypatch.chdir(tmp_path)  # a snippet that writes a file writes it here
+    with np.printoptions():  # snippets may set numpy's print options: restore them for the rest of the suite
+        checked = _run_section(section)
+    if section in {b.section for b in BLOCKS if b.opt_out is None}:
+        assert checked > 0, f"section {section!r} prints nothing the README states (add '# -> ' lines)"
+
+
+def _run_section(section: str) -> int:
+    """Run a section's blocks statement by statement in one namespace; the number of outputs checked."""
     namespace: dict[str, object] = {"__name__": "__readme__"}
     checked = 0
     for block in (b for b in BLOCKS if b.section == section):
@@ -193,5 +202,4 @@ def test_readme_section_runs_and_prints_what_it_says(section, tmp_path, monkeypa
             problem = output_matches("\n".join(expected), buffer.getvalue().strip())
             assert problem is None, f"{where}: {problem}"
             checked += 1
-    if section in {b.section for b in BLOCKS if b.opt_out is None}:
-        assert checked > 0, f"section {section!r} prints nothing the README states (add '# -> ' lines)"
+    return checked
