@@ -4,8 +4,9 @@ Run ``python examples/custom_controller.py``. Any object with ``sample_rate``,
 ``reset(t, q_measured)`` and ``update(t, q_measured, reference)`` (returning the three
 spool commands in [-1, 1]) can close the loop; no base class is needed. ``simulate``
 runs it on the Python reference engine (the compiled one is for the built-in PID).
-A valve-driven axis integrates its command, so P alone already brings the error to
-near zero once the reference stops; during the move it lags by about q̇_ref / (c·kp).
+A valve-driven axis integrates its command (q̇ ≈ c·u), so during the move a P loop lags
+by about q̇_ref / (c·kp) and, once the reference stops, P alone pulls the error back
+down (no integrator needed for that; gravity and leakage leave a small offset).
 ``WRISTDYN_EXAMPLES_QUICK=1`` shortens the run.
 """
 

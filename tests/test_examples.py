@@ -56,7 +56,7 @@ def line_with(output: str, prefix: str) -> str:
     raise AssertionError(f"no line starting with {prefix!r} in:\n{output}")
 
 
-def test_every_example_is_tested_and_documented():
+def test_every_example_is_tested_and_documented() -> None:
     """examples/ holds the six promised scripts, each with a module docstring and under ~80 lines."""
     scripts = sorted(p.stem for p in EXAMPLES.glob("*.py") if not p.name.startswith("_"))
     assert scripts == sorted(EXPECTED), scripts
@@ -102,7 +102,7 @@ def check_simulate_and_plot(out: str, folder: Path) -> None:
 
 
 def check_custom_controller(out: str, folder: Path) -> None:
-    """The P controller passes the protocol check, runs on the Python engine at 500 Hz and reaches the target."""
+    """The P controller passes the protocol check, runs on the Python engine at 500 Hz, lags as a P loop should."""
     assert line_with(out, "follows the protocol:").strip() == "True"
     engine = line_with(out, "engine:")
     assert engine.split()[0] == "python"
@@ -111,6 +111,16 @@ def check_custom_controller(out: str, folder: Path) -> None:
     assert target == [15.0, 10.0, -30.0]
     assert max(abs(a - b) for a, b in zip(final, target, strict=True)) < 0.5
     assert line_with(out, "commands stayed in [-1, 1]:").strip() == "True"
+    # A valve-driven axis is an integrator q̇ ≈ c·u, so a P loop lags a ramp by q̇_ref / (c·kp). Hand numbers:
+    # velocity gains c ≈ 6.7, 5.0, 157 rad/s per unit command (PIDController's notes), the example's kp, and
+    # a minimum-jerk move's peak rate 1.875·Δ/T over the quick run's T = 0.2 s.
+    c, kp = (6.7, 5.0, 157.0), (7.5, 10.0, 0.25)
+    lag = [
+        math.degrees(1.875 * math.radians(abs(d)) / 0.2 / (ci * ki)) for d, ci, ki in zip(target, c, kp, strict=True)
+    ]
+    peak = numbers(line_with(out, "peak |error| [deg]:"))
+    for observed, predicted in zip(peak, lag, strict=True):
+        assert 0.7 * predicted < observed < 1.3 * predicted, (peak, lag)
 
 
 def check_carrier_arm(out: str, folder: Path) -> None:
@@ -158,7 +168,7 @@ EXPECTED = {
 
 
 @pytest.mark.parametrize("name", sorted(EXPECTED))
-def test_example_runs_and_prints_checkable_numbers(name, tmp_path):
+def test_example_runs_and_prints_checkable_numbers(name: str, tmp_path: Path) -> None:
     """``python examples/<name>.py`` exits 0, writes only into its output folder, and its numbers check out."""
     before = {p.name for p in ROOT.iterdir()} | {p.name for p in EXAMPLES.iterdir()}
     out = run_example(name, tmp_path)

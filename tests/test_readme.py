@@ -119,14 +119,14 @@ SECTIONS = list(dict.fromkeys(b.section for b in BLOCKS))
 OPTED_OUT = [b for b in BLOCKS if b.opt_out is not None]
 
 
-def test_the_readme_has_python_blocks_to_run():
+def test_the_readme_has_python_blocks_to_run() -> None:
     """The extractor finds the README's python blocks (the quick tour and the carrier arm at least)."""
     assert len(BLOCKS) >= 2, BLOCKS
     assert any("wristdyn.simulate(" in b.code for b in BLOCKS)
     assert any("wristdyn.mount(" in b.code for b in BLOCKS)
 
 
-def test_extractor_reads_sections_markers_and_fences():
+def test_extractor_reads_sections_markers_and_fences() -> None:
     """readme_blocks keeps python blocks only, with their section, first line and opt-out reason."""
     text = "\n".join(
         [
@@ -151,7 +151,7 @@ def test_extractor_reads_sections_markers_and_fences():
     assert blocks == [Block("One", 4, "x = 1", None), Block("Two", 13, "y = 2\nz = 3", "needs a display")]
 
 
-def test_output_comparison_allows_the_last_digit_only():
+def test_output_comparison_allows_the_last_digit_only() -> None:
     """output_matches accepts a difference of one unit in the last shown digit and rejects anything more."""
     assert output_matches("[ 0.0776 -2.89 ]", "[0.0777 -2.89]") is None
     assert output_matches("[ 0.08  0.06]", "[0.08 0.06]") is None
@@ -163,7 +163,7 @@ def test_output_comparison_allows_the_last_digit_only():
     assert output_matches("2.0e-3", "2.2e-3") is not None
 
 
-def test_opt_outs_are_listed_and_few():
+def test_opt_outs_are_listed_and_few() -> None:
     """Blocks that opt out say why, and there are at most MAX_OPT_OUTS of them (listed in the failure)."""
     listed = [f"README.md:{b.line} ({b.section}): {b.opt_out}" for b in OPTED_OUT]
     assert all(b.opt_out for b in OPTED_OUT), listed
@@ -171,7 +171,9 @@ def test_opt_outs_are_listed_and_few():
 
 
 @pytest.mark.parametrize("section", SECTIONS)
-def test_readme_section_runs_and_prints_what_it_says(section, tmp_path, monkeypatch):
+def test_readme_section_runs_and_prints_what_it_says(
+    section: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
     """Each README section's python blocks run in order in one namespace and print their ``# -> `` lines."""
     monkeypatch.chdir(tmp_path)  # a snippet that writes a file writes it here
     with np.printoptions():  # snippets may set numpy's print options: restore them for the rest of the suite
@@ -189,6 +191,9 @@ def _run_section(section: str) -> int:
             print(f"README.md:{block.line}: not tested ({block.opt_out})")
             continue
         tree = ast.parse(block.code, filename=f"README.md:{block.line}")
+        stated = sum(line.lstrip().startswith(EXPECT) for line in block.code.splitlines())
+        attached = sum(len(_expectations(block.code, statement)) for statement in tree.body)
+        assert attached == stated, f"README.md:{block.line}: a '# -> ' line does not follow a statement directly"
         for statement in tree.body:
             expected = _expectations(block.code, statement)
             code = compile(ast.Module([statement], type_ignores=[]), f"README.md:{block.line}", "exec")
