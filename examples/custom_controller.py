@@ -6,7 +6,7 @@ spool commands in [-1, 1]) can close the loop; no base class is needed. ``simula
 runs it on the Python reference engine (the compiled one is for the built-in PID).
 A valve-driven axis integrates its command (q̇ ≈ c·u), so during the move a P loop lags
 by about q̇_ref / (c·kp) and, once the reference stops, P alone pulls the error back
-down (no integrator needed for that; gravity and leakage leave a small offset).
+down; a small offset can stay, since a P loop needs an error to hold any non-zero command.
 ``WRISTDYN_EXAMPLES_QUICK=1`` shortens the run.
 """
 
