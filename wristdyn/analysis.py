@@ -16,11 +16,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import scipy.linalg
 
-from .errors import WristdynError
+from .errors import ArgumentTypeError, InputShapeError, ParameterError, WristdynError, boolean, real_array, real_number
 from .hydraulics.system import HydraulicParameters, default_hydraulics
 from .hydraulics.valve import ServoValve
 from .model import ArrayLike, Wrist
@@ -54,6 +55,30 @@ class ModalAnalysis:
         return self.valve_bandwidth_ratio >= VALVE_BANDWIDTH_RULE
 
 
+def _pressures(pressures: ArrayLike) -> np.ndarray:
+    """Validated chamber pressures (6,) [Pa]: real, finite, > 0 (absolute)."""
+    p = real_array("pressures", pressures, "shape (6,) absolute pressures [Pa]")
+    if p.shape != (6,):
+        raise InputShapeError("pressures", p.shape, "(6,): pitch A, B, swing A, B, motor A, B")
+    if not (np.all(np.isfinite(p)) and np.all(p > 0.0)):
+        raise ParameterError("pressures", p.tolist(), "finite absolute pressures > 0 [Pa]")
+    return p
+
+
+def _check_arguments(
+    wrist: Any, hydraulics: Any, payload: Any, pressures: Any, gravity_stiffness: Any
+) -> tuple[HydraulicParameters, float, np.ndarray | None]:
+    """The boundary checks of :func:`modal_analysis` (types and values of every argument)."""
+    if not isinstance(wrist, Wrist):
+        raise ArgumentTypeError("wrist", wrist, "a Wrist (wristdyn.load())")
+    if hydraulics is not None and not isinstance(hydraulics, HydraulicParameters):
+        raise ArgumentTypeError("hydraulics", hydraulics, "HydraulicParameters or None")
+    mass = real_number("payload", payload, "finite and >= 0 [kg]", lower=0.0)
+    boolean("gravity_stiffness", gravity_stiffness)
+    hyd = hydraulics if hydraulics is not None else default_hydraulics()
+    return hyd, mass, None if pressures is None else _pressures(pressures)
+
+
 def hydraulic_stiffness(
     wrist: Wrist, s: np.ndarray, hydraulics: HydraulicParameters, pressures: ArrayLike | None = None
 ) -> np.ndarray:
@@ -65,10 +90,20 @@ def hydraulic_stiffness(
         hydraulics: Circuit parameters.
         pressures: Chamber pressures (pitch A, B, swing A, B, motor A, B) [Pa] for
             the pressure-dependent bulk modulus; default the mean of supply and tank.
+
+    Raises:
+        ArgumentTypeError: If wrist or hydraulics have the wrong type.
+        InputShapeError, NonFiniteError, StrokeRangeError: If s is not valid actuator coordinates.
+        ParameterError: If pressures are not finite and > 0.
     """
+    if not isinstance(wrist, Wrist):
+        raise ArgumentTypeError("wrist", wrist, "a Wrist (wristdyn.load())")
+    if not isinstance(hydraulics, HydraulicParameters):
+        raise ArgumentTypeError("hydraulics", hydraulics, "HydraulicParameters")
+    s = wrist.check_actuator(s)
     fluid = hydraulics.fluid
     p_mid = 0.5 * (hydraulics.supply.compensator_pressure + hydraulics.supply.tank_pressure)
-    p = np.full(6, p_mid) if pressures is None else np.asarray(pressures, dtype=float)
+    p = np.full(6, p_mid) if pressures is None else _pressures(pressures)
     k = np.zeros(3)
     for i, cyl in enumerate(hydraulics.cylinders):
         stroke = (wrist.linkage.pitch, wrist.linkage.swing)[i].stroke_max
@@ -104,10 +139,17 @@ def modal_analysis(
 
     Returns:
         The modal analysis.
+
+    Raises:
+        ArgumentTypeError: If an argument has the wrong type.
+        ParameterError: If payload or pressures are not physical.
+        InputShapeError, NonFiniteError, JointLimitError: If q is not a pose within the limits.
+        WristdynError: If the pose is statically unstable.
     """
-    hyd = hydraulics if hydraulics is not None else default_hydraulics()
+    hyd, payload, pressures = _check_arguments(wrist, hydraulics, payload, pressures, gravity_stiffness)
+    q_checked = wrist.check_configuration(q, strict=True)
     plant_wrist = wrist.with_payload(payload) if payload > 0.0 else wrist
-    s = plant_wrist.actuator_from_joint(wrist.check_configuration(q, strict=True))
+    s = plant_wrist.actuator_from_joint(q_checked)
     m_s, _, _ = plant_wrist.actuator_dynamics(s, np.zeros(3), cylinder_inertia=plant_wrist.cylinder_bodies is not None)
     k = np.diag(hydraulic_stiffness(plant_wrist, s, hyd, pressures))
     if gravity_stiffness:
@@ -154,6 +196,9 @@ def natural_frequencies(
         wrist: The wrist.
         q: Joint angles (α, β, γ) [rad].
         hydraulics: Circuit parameters (default :func:`default_hydraulics`).
-        payload: Mass at the tool point [kg].
+        payload: Mass at the tool point [kg], >= 0.
+
+    Raises:
+        The errors of :func:`modal_analysis`.
     """
     return modal_analysis(wrist, q, hydraulics, payload=payload).frequencies

@@ -7,7 +7,12 @@ offending value and, where one exists, the valid range, so that a message such a
 
 from __future__ import annotations
 
+import math
+import numbers
+from collections.abc import Callable
 from typing import Any
+
+import numpy as np
 
 
 class WristdynError(Exception):
@@ -89,6 +94,57 @@ class ParameterError(WristdynError, ValueError):
         super().__init__(f"{field} = {value!r} is invalid: must be {valid}")
 
 
+def _shown(value: Any, limit: int = 120) -> str:
+    """repr of a value, shortened to ``limit`` characters (large arrays, long strings)."""
+    try:
+        text = repr(value)
+    except Exception:  # a broken __repr__ must not hide the real error
+        text = f"<{type(value).__name__} object>"
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+class ArgumentTypeError(ParameterError, TypeError):
+    """An argument has the wrong type: API misuse rather than a bad physical value.
+
+    A :class:`ParameterError` (so ``except ParameterError`` keeps catching it) and a
+    :class:`TypeError` (as Python raises for a wrong type).
+
+    Attributes:
+        field: Argument name.
+        value: The offending value.
+        valid: What was expected, as text.
+        received: Name of the type that was given.
+    """
+
+    def __init__(self, field: str, value: Any, valid: str) -> None:
+        self.field = field
+        self.value = value
+        self.valid = valid
+        self.received = type(value).__name__
+        Exception.__init__(self, f"{field} must be {valid}; got {self.received} {_shown(value)}")
+
+
+class UnknownNameError(ParameterError, KeyError):
+    """A name (frame, joint) that the model does not have.
+
+    A :class:`ParameterError` and a :class:`KeyError` (as a failed lookup raises).
+
+    Attributes:
+        field: Argument name.
+        value: The unknown name.
+        valid: The names that exist, as text.
+    """
+
+    def __init__(self, field: str, value: Any, valid: str) -> None:
+        self.field = field
+        self.value = value
+        self.valid = valid
+        Exception.__init__(self, f"{field}: no {_shown(value)}; {valid}")
+
+    def __str__(self) -> str:
+        return str(self.args[0])  # not KeyError's quoted repr
+
+
 class GeometryError(WristdynError, ValueError):
     """The wrist's kinematic structure or linkage geometry is not usable.
 
@@ -112,6 +168,7 @@ class URDFError(WristdynError, ValueError):
 
 
 __all__ = [
+    "ArgumentTypeError",
     "GeometryError",
     "InputShapeError",
     "JointLimitError",
@@ -121,6 +178,7 @@ __all__ = [
     "SimulationError",
     "StrokeRangeError",
     "URDFError",
+    "UnknownNameError",
     "WristdynError",
 ]
 
@@ -138,3 +196,111 @@ class SimulationError(WristdynError, RuntimeError):
         self.state = dict(state)
         shown = ", ".join(f"{k}={v:.6g}" for k, v in self.state.items())
         super().__init__(f"t = {time:.6f} s: {message}\n  state: {shown}")
+
+
+# --- argument checks shared by the public entry points ---------------------------------------
+_REAL_KINDS = frozenset("iuf")  # numpy dtype kinds accepted as real numbers (not bool, complex, str, object)
+
+
+def is_real(value: Any) -> bool:
+    """True for a real number: int, float, numpy real scalar or 0-d real array; not bool, str or complex."""
+    if isinstance(value, bool | np.bool_):
+        return False
+    if isinstance(value, numbers.Real):
+        return True
+    return isinstance(value, np.ndarray) and value.ndim == 0 and value.dtype.kind in _REAL_KINDS
+
+
+def real_number(
+    name: str,
+    value: Any,
+    valid: str,
+    *,
+    lower: float = -math.inf,
+    upper: float = math.inf,
+    lower_open: bool = False,
+    upper_open: bool = False,
+) -> float:
+    """A finite real argument within [lower, upper] (or open ends), as a float.
+
+    Args:
+        name: Argument name, for the message.
+        value: The argument.
+        valid: What is valid, with the unit, e.g. ``"finite and > 0 [s]"``.
+        lower: Lower bound.
+        upper: Upper bound.
+        lower_open: Exclude the lower bound.
+        upper_open: Exclude the upper bound.
+
+    Raises:
+        ArgumentTypeError: If value is not a real number (a str, None, bool, array, ...).
+        ParameterError: If it is NaN, infinite or outside the bounds.
+    """
+    if not is_real(value):
+        raise ArgumentTypeError(name, value, f"a real number ({valid})")
+    x = float(value)
+    if not math.isfinite(x) or x < lower or x > upper or (lower_open and x == lower) or (upper_open and x == upper):
+        raise ParameterError(name, value, valid)
+    return x
+
+
+def real_array(name: str, value: Any, expected: str) -> np.ndarray:
+    """An array argument of real numbers as float64 (no shape or finiteness check; no copy if already float64).
+
+    Args:
+        name: Argument name, for the message.
+        value: The argument (array, nested sequence, scalar).
+        expected: What is expected, e.g. ``"shape (3,) [rad]"``.
+
+    Raises:
+        ArgumentTypeError: If value is None, contains strings, bools, complex numbers or
+            other objects, or is a ragged nested sequence.
+    """
+    if isinstance(value, np.ndarray) and value.dtype.kind in _REAL_KINDS:
+        return value.astype(np.float64, copy=False)
+    if value is None or isinstance(value, str | bytes):
+        raise ArgumentTypeError(name, value, f"real numbers, {expected}")
+    try:
+        raw = np.asarray(value)
+    except (TypeError, ValueError):  # ragged nested sequences, objects numpy cannot hold
+        raise ArgumentTypeError(name, value, f"real numbers, {expected}") from None
+    if raw.dtype.kind not in _REAL_KINDS:
+        raise ArgumentTypeError(name, value, f"real numbers, {expected}")
+    return raw.astype(np.float64, copy=False)
+
+
+def boolean(name: str, value: Any) -> bool:
+    """A bool argument (Python or numpy bool).
+
+    Raises:
+        ArgumentTypeError: For anything else (1, "yes", None, ...).
+    """
+    if isinstance(value, bool | np.bool_):
+        return bool(value)
+    raise ArgumentTypeError(name, value, "True or False")
+
+
+def function(name: str, value: Any, valid: str) -> Callable[..., Any]:
+    """A callable argument.
+
+    Raises:
+        ArgumentTypeError: If value is not callable.
+    """
+    if not callable(value):
+        raise ArgumentTypeError(name, value, valid)
+    return value
+
+
+def choice(name: str, value: Any, options: tuple[str, ...]) -> str:
+    """One of a few string options.
+
+    Raises:
+        ArgumentTypeError: If value is not a str.
+        ParameterError: If it is not one of the options.
+    """
+    shown = " or ".join(f'"{o}"' for o in options)
+    if not isinstance(value, str):
+        raise ArgumentTypeError(name, value, shown)
+    if value not in options:
+        raise ParameterError(name, value, shown)
+    return value

@@ -25,7 +25,16 @@ from typing import overload
 import numpy as np
 
 from ._kernels import linkage_unchecked as _compiled_linkage_unchecked
-from .errors import GeometryError, JointLimitError, NonFiniteError, StrokeRangeError
+from .errors import (
+    GeometryError,
+    InputShapeError,
+    JointLimitError,
+    NonFiniteError,
+    StrokeRangeError,
+    boolean,
+    real_array,
+    real_number,
+)
 from .geometry import WristGeometry
 
 _linkage_unchecked = _compiled_linkage_unchecked.py_func  # the pure-Python function numba compiles
@@ -126,6 +135,8 @@ class TriangleLinkage:
     # --- validation ---------------------------------------------------------------
     def _scalar_stroke(self, x: float, clip: bool) -> float:
         """Validate one stroke (the fast path of every scalar call)."""
+        if clip.__class__ is not bool:
+            clip = boolean("clip", clip)
         if x - x != 0.0:
             raise NonFiniteError(f"{self.name} stroke", x)
         s_max = self.stroke_max
@@ -136,7 +147,9 @@ class TriangleLinkage:
         return x
 
     def _strokes(self, x: np.ndarray | float, clip: bool) -> np.ndarray:
-        arr = np.asarray(x, dtype=float)
+        if clip.__class__ is not bool:
+            clip = boolean("clip", clip)
+        arr = real_array(f"{self.name} stroke x", x, "strokes [m] in [0, S]")
         if not np.all(np.isfinite(arr)):
             raise NonFiniteError(f"{self.name} stroke", arr)
         s_max = self.stroke_max
@@ -162,12 +175,14 @@ class TriangleLinkage:
             StrokeRangeError: If outside [0, S] and clip is False.
             NonFiniteError: If NaN or inf.
         """
-        if isinstance(x, float | int):
+        if isinstance(x, float | int) and x.__class__ is not bool:
             return np.asarray(self._scalar_stroke(float(x), clip))
         return self._strokes(x, clip)
 
     def _angles(self, angle: np.ndarray | float, clip: bool) -> np.ndarray:
-        arr = np.asarray(angle, dtype=float)
+        if clip.__class__ is not bool:
+            clip = boolean("clip", clip)
+        arr = real_array(f"{self.name} angle", angle, "joint angles [rad] within the limits")
         if not np.all(np.isfinite(arr)):
             raise NonFiniteError(f"{self.name} angle", arr)
         if clip:
@@ -198,7 +213,7 @@ class TriangleLinkage:
             StrokeRangeError: If x is outside [0, S] and clip is False.
             NonFiniteError: If x contains NaN or inf.
         """
-        if isinstance(x, float | int):
+        if isinstance(x, float | int) and x.__class__ is not bool:
             return self.unchecked(self._scalar_stroke(float(x), clip))[0]
         xs = self._strokes(x, clip)
         out = self.angle_min + self._phi(xs) - self.phi0
@@ -219,8 +234,10 @@ class TriangleLinkage:
             JointLimitError: If the angle is outside the limits and clip is False.
             NonFiniteError: If the angle contains NaN or inf.
         """
-        if isinstance(angle, float | int):
+        if isinstance(angle, float | int) and angle.__class__ is not bool:
             a_f = float(angle)
+            if clip.__class__ is not bool:
+                clip = boolean("clip", clip)
             if a_f - a_f != 0.0:
                 raise NonFiniteError(f"{self.name} angle", a_f)
             if a_f < self.angle_min or a_f > self.angle_max:
@@ -271,7 +288,7 @@ class TriangleLinkage:
             x: Rod extension(s) [m], in [0, S].
             clip: Clip to [0, S] instead of raising.
         """
-        if isinstance(x, float | int):
+        if isinstance(x, float | int) and x.__class__ is not bool:
             return self.unchecked(self._scalar_stroke(float(x), clip))[1]
         out = self.derivatives(x, clip=clip)[1]
         return float(out) if np.ndim(x) == 0 else out
@@ -283,7 +300,7 @@ class TriangleLinkage:
             x: Rod extension(s) [m], in [0, S].
             clip: Clip to [0, S] instead of raising.
         """
-        if isinstance(x, float | int):
+        if isinstance(x, float | int) and x.__class__ is not bool:
             return self.unchecked(self._scalar_stroke(float(x), clip))[2]
         out = self.derivatives(x, clip=clip)[2]
         return float(out) if np.ndim(x) == 0 else out
@@ -297,7 +314,7 @@ class TriangleLinkage:
             x: Rod extension(s) [m], in [0, S].
             clip: Clip to [0, S] instead of raising.
         """
-        if isinstance(x, float | int):
+        if isinstance(x, float | int) and x.__class__ is not bool:
             return 1.0 / self.unchecked(self._scalar_stroke(float(x), clip))[1]
         xs = self._strokes(x, clip)
         big_l = self.l + xs
@@ -390,11 +407,21 @@ class Linkages:
         """Eq. (8) with E7: V_P = J(x)·(ẋ1, ẋ2), J of shape (3, 2) [m/m].
 
         Args:
-            x: Strokes (x1, x2) [m].
-            l0: Distance from Σ0's origin to P [m].
+            x: Strokes (x1, x2) [m], each within its range [0, S].
+            l0: Distance from Σ0's origin to P [m], > 0.
+
+        Raises:
+            ArgumentTypeError: If x or l0 are not real numbers.
+            InputShapeError: If x is not of shape (2,).
+            NonFiniteError, StrokeRangeError: If a stroke is NaN/inf or out of range.
+            ParameterError: If l0 is not finite and > 0.
         """
-        t1, d1, _ = self.pitch.derivatives(x[0])
-        t2, d2, _ = self.swing.derivatives(x[1])
+        strokes = real_array("x", x, "strokes (x1, x2) [m]")
+        if strokes.shape != (2,):
+            raise InputShapeError("x", strokes.shape, "(2,)")
+        l0 = real_number("l0", l0, "finite and > 0 [m]", lower=0.0, lower_open=True)
+        t1, d1, _ = self.pitch.derivatives(strokes[0])
+        t2, d2, _ = self.swing.derivatives(strokes[1])
         c1, s1, c2, s2 = math.cos(t1), math.sin(t1), math.cos(t2), math.sin(t2)
         return l0 * np.array(
             [

@@ -15,6 +15,7 @@ with τ_c = joint_damping·q̇ and J the tool Jacobian at P.
 from __future__ import annotations
 
 import math
+import os
 import xml.etree.ElementTree as ET
 from collections.abc import Sequence
 from pathlib import Path
@@ -25,7 +26,18 @@ import pinocchio as pin
 
 from .cylinder_bodies import CylinderBodiesModel, CylinderInertia
 from .description import default_urdf_path
-from .errors import InputShapeError, JointLimitError, NonFiniteError, ParameterError, URDFError
+from .errors import (
+    ArgumentTypeError,
+    InputShapeError,
+    JointLimitError,
+    NonFiniteError,
+    ParameterError,
+    UnknownNameError,
+    URDFError,
+    boolean,
+    real_array,
+    real_number,
+)
 from .geometry import CYLINDER_PIVOTS, JOINT_NAMES, WristGeometry, geometry_from_model
 from .linkage import Linkages
 from .urdf_check import Finding, validate_urdf_text
@@ -44,10 +56,15 @@ _F64 = np.dtype(np.float64)
 
 
 def _vector(name: str, value: ArrayLike, size: int) -> np.ndarray:
-    """Validate a vector argument: shape (size,), finite.
+    """Validate a vector argument: real numbers, shape (size,), finite.
 
     A float64 array of the right shape is returned as it is (no copy): this is the
     hot path of every dynamics call, kept to a few hundred nanoseconds.
+
+    Raises:
+        ArgumentTypeError: If value is None, a string, or holds non-real entries.
+        InputShapeError: If its shape is not (size,).
+        NonFiniteError: If it contains NaN or ±inf.
     """
     if value.__class__ is _NDARRAY and value.dtype is _F64 and value.ndim == 1:
         arr: np.ndarray = value
@@ -55,7 +72,7 @@ def _vector(name: str, value: ArrayLike, size: int) -> np.ndarray:
         if len(values) != size:
             raise InputShapeError(name, arr.shape, f"({size},)")
     else:
-        arr = np.asarray(value, dtype=float)
+        arr = real_array(name, value, f"shape ({size},)")
         if arr.shape != (size,):
             raise InputShapeError(name, arr.shape, f"({size},)")
         values = arr.tolist()
@@ -162,7 +179,7 @@ class Wrist:
             if all(n in self.cylinders for n in ("pitch", "swing"))
             else None
         )
-        damping = np.asarray(joint_damping, dtype=float)
+        damping = real_array("joint_damping", joint_damping, "a number or three numbers [N.m.s/rad]")
         if damping.shape not in {(), (3,)}:
             raise InputShapeError("joint_damping", damping.shape, "() or (3,)")
         damping = np.broadcast_to(damping, (3,)).copy()
@@ -170,7 +187,7 @@ class Wrist:
             raise ParameterError("joint_damping", damping.tolist(), "finite and >= 0 [N.m.s/rad]")
         self.joint_damping = damping
         self._damped = bool(np.any(damping > 0.0))
-        self.strict_limits = strict_limits
+        self.strict_limits = boolean("strict_limits", strict_limits)
         self.warnings = tuple(warnings)
         self.tool_frame_id = model.getFrameId("tool")
         self._frame_ids = {f.name: i for i, f in enumerate(model.frames)}
@@ -199,28 +216,36 @@ class Wrist:
         """Gravity acceleration in Σ0 [m/s^2]."""
         return np.array(self.model.gravity.linear)
 
-    def check_configuration(self, q: ArrayLike, *, strict: bool | None = None) -> np.ndarray:
+    def check_configuration(self, q: ArrayLike, *, strict: bool | None = None, name: str = "q") -> np.ndarray:
         """Validate joint angles.
 
         Args:
             q: Joint angles (α, β, γ) [rad].
             strict: Refuse angles outside the joint limits (default: the wrist's
                 ``strict_limits``).
+            name: The argument's name in error messages (e.g. ``"q0"``); a limit error
+                names the axis, ``"alpha"`` or ``"beta"`` (prefixed by the name if it is
+                not ``"q"``).
 
         Returns:
             q as a float array of shape (3,).
 
         Raises:
+            ArgumentTypeError: If q is not real numbers (None, a string, ...).
             InputShapeError: If q is not of shape (3,).
             NonFiniteError: If q contains NaN or inf.
             JointLimitError: If strict and α or β is outside its limits.
         """
-        arr = _vector("q", q, 3)
-        if self.strict_limits if strict is None else strict:
-            for i, (name, unit) in enumerate((("alpha", "rad"), ("beta", "rad"))):
+        arr = _vector(name, q, 3)
+        if self.strict_limits if strict is None else boolean("strict", strict):
+            for i, (axis, unit) in enumerate((("alpha", "rad"), ("beta", "rad"))):
                 if not self.lower_limits[i] - _LIMIT_SLACK <= arr[i] <= self.upper_limits[i] + _LIMIT_SLACK:
                     raise JointLimitError(
-                        name, float(arr[i]), float(self.lower_limits[i]), float(self.upper_limits[i]), unit
+                        axis if name == "q" else f"{name} {axis}",
+                        float(arr[i]),
+                        float(self.lower_limits[i]),
+                        float(self.upper_limits[i]),
+                        unit,
                     )
         return arr
 
@@ -264,12 +289,15 @@ class Wrist:
         """Index of a frame by name.
 
         Raises:
-            KeyError: If the model has no such frame (the message lists them).
+            UnknownNameError: If the model has no such frame (a KeyError; the message lists them).
+            ArgumentTypeError: If name is not a string.
         """
-        try:
-            return self._frame_ids[name]
-        except KeyError:
-            raise KeyError(f"no frame {name!r}; frames: {sorted(self._frame_ids)}") from None
+        fid = self._frame_ids.get(name) if isinstance(name, str) else None
+        if fid is None:
+            if not isinstance(name, str):
+                raise ArgumentTypeError("name", name, "a frame name (str)")
+            raise UnknownNameError("name", name, f"frames: {', '.join(sorted(self._frame_ids))}")
+        return fid
 
     def base_T_frame(self, name: str, q: ArrayLike) -> np.ndarray:
         """Homogeneous transform of a frame in Σ0 (4, 4) [m]."""
@@ -352,7 +380,7 @@ class Wrist:
         """
         if f_tool is None:
             return np.zeros(3)
-        f = np.asarray(f_tool, dtype=float)
+        f = real_array("f_tool", f_tool, "a (3,) force [N] or (6,) wrench [N, N.m]")
         if f.shape not in {(3,), (6,)}:
             raise InputShapeError("f_tool", f.shape, "(3,) force or (6,) wrench")
         if not np.all(np.isfinite(f)):
@@ -561,6 +589,8 @@ class Wrist:
         """
         arr = self._checked_strokes(s)
         v = _vector("sd", sd, 3)
+        if cylinder_inertia.__class__ is not bool:
+            cylinder_inertia = boolean("cylinder_inertia", cylinder_inertia)
         if cylinder_inertia:
             if self._cylinder_bodies is None:
                 raise ParameterError("cylinder_inertia", True, "False: this URDF has no <wristdyn><cylinder> data")
@@ -644,14 +674,23 @@ class Wrist:
 
         Returns:
             A new Wrist whose roll link carries the payload.
+
+        Raises:
+            ArgumentTypeError: If mass is not a real number or inertia not real numbers.
+            ParameterError: If mass is negative or not finite, or inertia is not a
+                finite, symmetric, positive semi-definite (3, 3) matrix.
         """
-        if not (math.isfinite(mass) and mass >= 0.0):
-            raise ParameterError("payload", mass, "finite and >= 0 [kg]")
+        mass = real_number("payload", mass, "finite and >= 0 [kg]", lower=0.0)
+        rot = np.zeros((3, 3)) if inertia is None else real_array("inertia", inertia, "a (3, 3) matrix [kg.m^2]")
+        if rot.shape != (3, 3) or not np.all(np.isfinite(rot)):
+            raise ParameterError("inertia", rot.tolist(), "a finite (3, 3) matrix [kg.m^2]")
+        if not np.allclose(rot, rot.T, rtol=1e-9, atol=1e-12 * max(1.0, float(np.abs(rot).max()))):
+            raise ParameterError("inertia", rot.tolist(), "a symmetric (3, 3) matrix [kg.m^2]")
+        eig_min = float(np.linalg.eigvalsh(rot).min())
+        if eig_min < -1e-12 * max(1.0, float(np.abs(rot).max())):
+            raise ParameterError("inertia", rot.tolist(), f"positive semi-definite [kg.m^2] (eigenvalue {eig_min:.3g})")
         model = pin.Model(self.model)
         tool = model.frames[self.tool_frame_id]
-        rot = np.zeros((3, 3)) if inertia is None else np.asarray(inertia, dtype=float)
-        if rot.shape != (3, 3) or not np.all(np.isfinite(rot)):
-            raise ParameterError("payload inertia", np.asarray(inertia).tolist(), "a finite (3, 3) matrix [kg.m^2]")
         if mass > 0.0:
             body = pin.Inertia(mass, np.zeros(3), rot)
             model.appendBodyToJoint(tool.parentJoint, body, tool.placement)
@@ -711,33 +750,43 @@ def load(
         The wrist.
 
     Raises:
-        URDFError: If the URDF is malformed or non-physical.
+        URDFError: If the URDF is missing, unreadable, malformed or non-physical.
         GeometryError: If the kinematic structure is not the paper's.
+        ArgumentTypeError: If an argument has the wrong type (e.g. a string gravity).
+        InputShapeError: If gravity, armature or joint_damping have the wrong shape.
         ParameterError: If gravity, damping or armature are not physical.
     """
+    # The arguments first: a bad one fails before the URDF is read.
+    g = real_array("gravity", gravity, "shape (3,) [m/s^2]")
+    if g.shape != (3,):
+        raise InputShapeError("gravity", g.shape, "(3,)")
+    if not np.all(np.isfinite(g)):
+        raise ParameterError("gravity", g.tolist(), "three finite numbers [m/s^2]")
+    arm_given = None
+    if armature is not None:
+        arm_given = real_array("armature", armature, "shape (3,) [kg.m^2]")
+        if arm_given.shape != (3,):
+            raise InputShapeError("armature", arm_given.shape, "(3,)")
+        if not np.all(np.isfinite(arm_given)) or np.any(arm_given < 0.0):
+            raise ParameterError("armature", arm_given.tolist(), "finite and >= 0 [kg.m^2]")
+    strict_limits = boolean("strict_limits", strict_limits)
+    if urdf_path is not None and not isinstance(urdf_path, str | os.PathLike):
+        raise ArgumentTypeError("urdf_path", urdf_path, "a path (str or os.PathLike) or None")
     path = Path(urdf_path) if urdf_path is not None else default_urdf_path()
+    if path.is_dir():
+        raise URDFError(str(path), ["urdf_path is a directory, not a URDF file"])
     try:
         text = path.read_text()
-    except OSError as exc:
-        raise URDFError(str(path), [f"cannot read the file: {exc}"]) from exc
+    except (OSError, UnicodeDecodeError) as exc:
+        raise URDFError(str(path), [f"urdf_path: cannot read the file: {exc}"]) from exc
     warnings = validate_urdf_text(text, wrist=True, source=str(path))
     try:
         model = pin.buildModelFromXML(text)
     except (RuntimeError, ValueError) as exc:  # pragma: no cover - checker catches what we know
         raise URDFError(str(path), [f"Pinocchio refused it: {exc}"]) from exc
     arm_by_joint, cylinders = _parse_extension(text)
-    g = np.asarray(gravity, dtype=float)
-    if g.shape != (3,):
-        raise InputShapeError("gravity", g.shape, "(3,)")
-    if not np.all(np.isfinite(g)):
-        raise ParameterError("gravity", g.tolist(), "three finite numbers [m/s^2]")
     model.gravity = pin.Motion(g, np.zeros(3))
-    if armature is None:
-        arm = np.array([arm_by_joint.get(n, 0.0) for n in JOINT_NAMES])
-    else:
-        arm = np.asarray(armature, dtype=float)
-        if arm.shape != (3,):
-            raise InputShapeError("armature", arm.shape, "(3,)")
+    arm = np.array([arm_by_joint.get(n, 0.0) for n in JOINT_NAMES]) if arm_given is None else arm_given
     if not np.all(np.isfinite(arm)) or np.any(arm < 0.0):
         raise ParameterError("armature", arm.tolist(), "finite and >= 0 [kg.m^2]")
     model.armature = arm
