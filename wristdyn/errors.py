@@ -95,7 +95,7 @@ class ParameterError(WristdynError, ValueError):
 
 
 def _shown(value: Any, limit: int = 120) -> str:
-    """repr of a value, shortened to ``limit`` characters (large arrays, long strings)."""
+    """The repr of a value, shortened to ``limit`` characters (large arrays, long strings)."""
     try:
         text = repr(value)
     except Exception:  # a broken __repr__ must not hide the real error

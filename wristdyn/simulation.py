@@ -34,7 +34,17 @@ import numpy as np
 from scipy.optimize import root
 
 from .control import AngleSensors, Controller, PIDController
-from .errors import ParameterError, SimulationError
+from .errors import (
+    ArgumentTypeError,
+    ParameterError,
+    SimulationError,
+    WristdynError,
+    boolean,
+    choice,
+    function,
+    real_array,
+    real_number,
+)
 from .hydraulics.system import HydraulicParameters, default_hydraulics
 from .hydraulics.valve import ServoValve
 from .model import ArrayLike, Wrist
@@ -747,20 +757,93 @@ def simulate(
     """
     import time as _time
 
-    if not (math.isfinite(duration) and duration > 0.0):
-        raise ParameterError("duration", duration, "finite and > 0 [s]")
-    if not (math.isfinite(sample_rate) and sample_rate > 0.0):
-        raise ParameterError("sample_rate", sample_rate, "finite and > 0 [Hz]")
+    # --- argument checks: every argument's type and value, before any work --------------------
+    if not isinstance(wrist, Wrist):
+        raise ArgumentTypeError("wrist", wrist, "a Wrist (wristdyn.load())")
+    duration = real_number("duration", duration, "finite and > 0 [s]", lower=0.0, lower_open=True)
+    payload = real_number("payload", payload, "finite and >= 0 [kg]", lower=0.0)
+    sample_rate = real_number("sample_rate", sample_rate, "finite and > 0 [Hz]", lower=0.0, lower_open=True)
+    tolerance = real_number(
+        "tolerance", tolerance, "in (0, 0.1)", lower=0.0, upper=0.1, lower_open=True, upper_open=True
+    )
+    if step is not None:
+        step = real_number("step", step, "finite and > 0 [s], or None", lower=0.0, lower_open=True)
+    integrator = choice("integrator", integrator, ("dopri5", "rk4"))
+    engine = choice("engine", engine, ("auto", "python", "compiled"))
+    if progress is not None:
+        progress = boolean("progress", progress)
+    world_gravity = real_array("world_gravity", world_gravity, "shape (3,) [m/s^2]")
+    if world_gravity.shape != (3,) or not np.all(np.isfinite(world_gravity)):
+        raise ParameterError("world_gravity", world_gravity.tolist(), "three finite numbers [m/s^2]")
+
+    def probe(name: str, function: Callable[[float], Any], valid: str) -> Any:
+        """function(0.0), a failure of the call reported as a ParameterError naming the argument."""
+        try:
+            return function(0.0)
+        except WristdynError:
+            raise
+        except Exception as exc:
+            raise ParameterError(name, function, f"{valid}; calling it at t = 0 raised {exc!r}") from exc
+
+    def vector(name: str, value: Any, sizes: tuple[int, ...], valid: str) -> None:
+        """Check a finite real vector of one of the sizes (ParameterError naming the argument)."""
+        arr = real_array(name, value, valid)
+        if arr.shape not in {(n,) for n in sizes} or not np.all(np.isfinite(arr)):
+            raise ParameterError(name, arr.tolist(), valid)
+
+    for name, load, sizes, what in (
+        ("f_tool", f_tool, (3, 6), "a (3,) force [N] or (6,) wrench [N, N.m]"),
+        ("disturbance", disturbance, (3,), "(3,) joint torques [N.m]"),
+    ):
+        if callable(load):
+            vector(name, probe(name, load, f"a callable t -> {what}"), sizes, f"a callable returning finite {what}")
+        elif load is not None:
+            vector(name, load, sizes, f"finite {what}, a callable t -> value, or None")
+    if valve_commands is not None:
+        function("valve_commands", valve_commands, "a callable t -> (3,) spool commands in [-1, 1], or None")
+        commands = probe("valve_commands", valve_commands, "a callable t -> (3,) commands")
+        vector("valve_commands", commands, (3,), "a callable returning (3,) finite commands")
+    if base_motion is not None:
+        function("base_motion", base_motion, "a callable t -> (world_T_base (4, 4), v (6,), a (6,)), or None")
+        motion = probe("base_motion", base_motion, "a callable t -> (world_T_base, v, a)")
+        if not (isinstance(motion, tuple | list) and len(motion) == 3):
+            raise ParameterError("base_motion", motion, "a callable returning (world_T_base (4, 4), v (6,), a (6,))")
+        pose = real_array("base_motion world_T_base", motion[0], "a (4, 4) rigid transform")
+        rot = pose[:3, :3] if pose.shape == (4, 4) else np.zeros((3, 3))
+        if not (
+            pose.shape == (4, 4)
+            and np.all(np.isfinite(pose))
+            and np.allclose(rot.T @ rot, np.eye(3), atol=1e-9)
+            and np.linalg.det(rot) > 0.0
+        ):
+            raise ParameterError("base_motion world_T_base", pose.tolist(), "a finite (4, 4) rigid transform")
+        vector("base_motion velocity", motion[1], (6,), "a finite (6,) spatial velocity [m/s, rad/s]")
+        vector("base_motion acceleration", motion[2], (6,), "a finite (6,) spatial acceleration [m/s^2, rad/s^2]")
+    if controller is not None:
+        for member in ("reset", "update"):
+            if not callable(getattr(controller, member, None)):
+                raise ArgumentTypeError(
+                    "controller", controller, f"a Controller (sample_rate, reset(), update()); {member}() is missing"
+                )
+        real_number(
+            "controller.sample_rate",
+            getattr(controller, "sample_rate", None),
+            "finite and > 0 [Hz]",
+            lower=0.0,
+            lower_open=True,
+        )
+    if sensors is not None:
+        for member in ("reset", "measure"):
+            if not callable(getattr(sensors, member, None)):
+                raise ArgumentTypeError("sensors", sensors, f"AngleSensors (reset(), measure()); {member}() is missing")
     hyd = hydraulics if hydraulics is not None else default_hydraulics()
     if not isinstance(hyd, HydraulicParameters):
-        raise ParameterError("hydraulics", type(hyd).__name__, "HydraulicParameters")
+        raise ArgumentTypeError("hydraulics", hyd, "HydraulicParameters or None")
+    if q0 is not None:
+        q0 = wrist.check_configuration(q0, strict=True, name="q0")
     trajectory = as_trajectory(reference)
-    plant_wrist = wrist.with_payload(payload) if payload > 0.0 else wrist
-    if payload < 0.0 or not math.isfinite(payload):
-        raise ParameterError("payload", payload, "finite and >= 0 [kg]")
     trajectory.validate(wrist)
-    if base_motion is not None and not callable(base_motion):
-        raise ParameterError("base_motion", type(base_motion).__name__, "a callable t -> (world_T_base, v, a)")
+    plant_wrist = wrist.with_payload(payload) if payload > 0.0 else wrist
     plant = Plant(
         plant_wrist,
         hyd,

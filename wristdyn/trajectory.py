@@ -31,7 +31,7 @@ from typing import TYPE_CHECKING, Any, Literal
 import numpy as np
 from scipy.interpolate import CubicHermiteSpline, PchipInterpolator
 
-from .errors import JointLimitError, ParameterError
+from .errors import ArgumentTypeError, JointLimitError, ParameterError, is_real, real_array
 from .paper import angles_from_tool_direction
 
 if TYPE_CHECKING:
@@ -59,10 +59,7 @@ def _vec3(name: str, value: Any) -> np.ndarray:
         if math.isfinite(arr[0]) and math.isfinite(arr[1]) and math.isfinite(arr[2]):
             arr.flags.writeable = False
             return arr
-    try:
-        arr = np.array(value, dtype=float)
-    except (TypeError, ValueError):
-        raise ParameterError(name, value, "three finite numbers (shape (3,))") from None
+    arr = np.array(real_array(name, value, "three finite numbers (shape (3,))"))  # a copy
     if arr.shape != (3,):
         raise ParameterError(name, arr.shape, "shape (3,)")
     if not np.all(np.isfinite(arr)):
@@ -73,21 +70,17 @@ def _vec3(name: str, value: Any) -> np.ndarray:
 
 def _per_axis(name: str, value: Any) -> np.ndarray:
     """A finite (3,) vector; a scalar is broadcast to the three axes."""
-    try:
-        arr = np.array(value, dtype=float)
-    except (TypeError, ValueError):
-        raise ParameterError(name, value, "a number or three numbers") from None
+    arr = real_array(name, value, "a number or three numbers")
     if arr.shape == ():
         arr = np.full(3, float(arr))
     return _vec3(name, arr)
 
 
 def _number(name: str, value: Any) -> float:
-    """A finite real number, or ParameterError naming ``name``."""
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise ParameterError(name, value, "a finite number") from None
+    """A finite real number, or ParameterError (ArgumentTypeError for a str, None, bool, ...) naming ``name``."""
+    if not is_real(value):
+        raise ArgumentTypeError(name, value, "a finite number")
+    x = float(value)
     if not math.isfinite(x):
         raise ParameterError(name, value, "a finite number")
     return x
@@ -108,10 +101,7 @@ def _time(t: Any) -> float:
 
 def _times_array(name: str, value: Any, min_len: int = 1) -> np.ndarray:
     """A 1-D, finite, strictly increasing time vector [s] (read-only copy)."""
-    try:
-        arr = np.array(value, dtype=float)
-    except (TypeError, ValueError):
-        raise ParameterError(name, value, "a 1-D sequence of finite numbers [s]") from None
+    arr = np.array(real_array(name, value, "a 1-D sequence of finite numbers [s]"))  # a copy
     if arr.ndim != 1 or arr.size < min_len:
         raise ParameterError(name, arr.shape, f"a 1-D sequence of at least {min_len} times [s]")
     bad = np.flatnonzero(~np.isfinite(arr))
@@ -131,10 +121,7 @@ def _times_array(name: str, value: Any, min_len: int = 1) -> np.ndarray:
 
 def _points_array(name: str, value: Any, n: int) -> np.ndarray:
     """A finite (n, 3) array of joint angles [rad] (read-only copy)."""
-    try:
-        arr = np.array(value, dtype=float)
-    except (TypeError, ValueError):
-        raise ParameterError(name, value, f"an ({n}, 3) array of joint angles [rad]") from None
+    arr = np.array(real_array(name, value, f"an ({n}, 3) array of joint angles [rad]"))  # a copy
     if arr.shape != (n, 3):
         raise ParameterError(name, arr.shape, f"shape ({n}, 3): one (alpha, beta, gamma) row per time")
     bad = np.argwhere(~np.isfinite(arr))
@@ -604,10 +591,7 @@ class ToolDirections(Trajectory):
     def __post_init__(self) -> None:
         times = _times_array("ToolDirections.times", self.times)
         n = len(times)
-        try:
-            dirs = np.array(self.directions, dtype=float)
-        except (TypeError, ValueError):
-            raise ParameterError("ToolDirections.directions", self.directions, f"an ({n}, 3) array") from None
+        dirs = np.array(real_array("ToolDirections.directions", self.directions, f"an ({n}, 3) array"))  # a copy
         if dirs.shape != (n, 3):
             raise ParameterError("ToolDirections.directions", dirs.shape, f"shape ({n}, 3): one 3-vector per time")
         angles = np.empty((n, 2))
@@ -617,7 +601,7 @@ class ToolDirections(Trajectory):
                 raise ParameterError(f"ToolDirections.directions[{k}]", dirs[k].tolist(), "a finite non-zero 3-vector")
             angles[k] = angles_from_tool_direction(dirs[k])
         angles[:, 0] = np.unwrap(angles[:, 0])
-        gamma = np.array(self.gamma, dtype=float)
+        gamma = np.array(real_array("ToolDirections.gamma", self.gamma, f"a number or shape ({n},) [rad]"))
         if gamma.shape == ():
             gamma = np.full(n, float(gamma))
         if gamma.shape != (n,):
@@ -685,7 +669,7 @@ class Table(Trajectory):
         times = _times_array("Table.t", self.t, min_len=2)
         object.__setattr__(self, "t", times)
         object.__setattr__(self, "q", _points_array("Table.q", self.q, len(times)))
-        if self.interpolation not in ("cubic", "linear"):
+        if not isinstance(self.interpolation, str) or self.interpolation not in ("cubic", "linear"):
             raise ParameterError("Table.interpolation", self.interpolation, '"cubic" or "linear"')
         if self.interpolation == "cubic":
             slopes = PchipInterpolator(times, self.q, axis=0).derivative()(times)
@@ -840,7 +824,7 @@ class FunctionTrajectory(Trajectory):
 
     def __post_init__(self) -> None:
         if not callable(self.function):
-            raise ParameterError("function", self.function, "a callable t -> q (3,) [rad]")
+            raise ArgumentTypeError("function", self.function, "a callable t -> q (3,) [rad]")
         duration = _number("duration", self.duration)
         if duration < 0.0:
             raise ParameterError("duration", self.duration, ">= 0 [s]")
