@@ -61,7 +61,17 @@ from typing import Any, Literal
 import numpy as np
 import pinocchio as pin
 
-from .errors import InputShapeError, ParameterError, URDFError, WristdynError
+from .errors import (
+    ArgumentTypeError,
+    InputShapeError,
+    ParameterError,
+    UnknownNameError,
+    URDFError,
+    WristdynError,
+    boolean,
+    choice,
+    real_array,
+)
 from .geometry import JOINT_NAMES
 from .model import STANDARD_GRAVITY, Wrist, _vector
 from .urdf_check import Finding, check_urdf, check_urdf_text
@@ -406,13 +416,17 @@ def load_arm(
             or example-robot-data is missing.
         URDFError: If the file cannot be read or Pinocchio refuses it.
     """
+    if not isinstance(arm, str | os.PathLike):
+        raise ArgumentTypeError("arm", arm, "an arm name (str) or a URDF path")
     text_arg = os.fspath(arm)
+    if not isinstance(text_arg, str):
+        raise ArgumentTypeError("arm", arm, "an arm name (str) or a URDF path (str, not bytes)")
     spec = ARMS.get(text_arg)
     path = Path(text_arg)
     if spec is None and not (path.suffix.lower() == ".urdf" or path.is_file()):
         names = available_arms()
         shown = ", ".join(names) if names else f"none (example-robot-data not found: {ERD_INSTALL_HINT})"
-        raise WristdynError(f"unknown arm {text_arg!r}: give a URDF path or one of: {shown}")
+        raise UnknownNameError("arm", text_arg, f"give a URDF path or one of: {shown}")
     dirs: list[str] = []
     if spec is not None:
         robots = example_robot_data_dir()
@@ -531,7 +545,7 @@ def _prefixed_wrist(wrist: Wrist, prefix: str) -> tuple[pin.Model, pin.GeometryM
 def _se3(placement: pin.SE3 | np.ndarray | None, name: str) -> pin.SE3 | None:
     if placement is None or isinstance(placement, pin.SE3):
         return placement
-    m = np.asarray(placement, dtype=float)
+    m = real_array(name, placement, "a (4, 4) homogeneous transform or a pinocchio.SE3")
     if m.shape != (4, 4):
         raise InputShapeError(name, m.shape, "(4, 4) homogeneous transform (or a pinocchio.SE3)")
     r = m[:3, :3]
@@ -714,7 +728,7 @@ class MountedWrist:
         if self._arm_direct:  # every arm joint has nq = nv = 1: angles are the configuration
             qp[self._q_arm_sel] = _vector("q_arm", q_arm, self.nq_arm)
         else:
-            arr = np.asarray(q_arm, dtype=float)
+            arr = real_array("q_arm", q_arm, f"({self.nv_arm},) joint angles or ({self.nq_arm},) configuration")
             if arr.shape == (self.nv_arm,) and self._arm_angles_ok:
                 qa = _vector("q_arm", arr, self.nv_arm)
                 if self._plain_q.size:
@@ -730,7 +744,7 @@ class MountedWrist:
                     expected = f"({self.nq_arm},) Pinocchio configuration"
                 raise InputShapeError("q_arm", arr.shape, expected)
         if self._strict:
-            self.wrist.check_configuration(q_wrist, strict=True)
+            self.wrist.check_configuration(q_wrist, strict=True, name="q_wrist")
         alpha, beta, gamma = _vector("q_wrist", q_wrist, 3).tolist()
         i0, i1, i2, i3 = self._q_wrist_idx
         qp[i0] = alpha
@@ -772,7 +786,10 @@ class MountedWrist:
 
         Raises:
             WristdynError: If there is no such frame (the message lists the body frames).
+            ArgumentTypeError: If name is not a string.
         """
+        if not isinstance(name, str):
+            raise ArgumentTypeError("name", name, "a frame name (str)")
         fid = self._frame_ids.get(name)
         if fid is None or self.model.frames[fid].type != pin.FrameType.BODY:
             return _frame_index(self.model, name, "the mounted model")
@@ -837,6 +854,8 @@ class MountedWrist:
             reference: Pinocchio reference frame (default: at the frame's origin, world axes).
         """
         fid = self.frame_id(name)
+        if not isinstance(reference, pin.ReferenceFrame):
+            raise ArgumentTypeError("reference", reference, "a pinocchio.ReferenceFrame")
         return pin.computeFrameJacobian(self.model, self.data, self._fill_q(q_arm, q_wrist), fid, reference)
 
     def joint_jacobian(
@@ -847,6 +866,10 @@ class MountedWrist:
         reference: pin.ReferenceFrame = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED,
     ) -> np.ndarray:
         """Jacobian of a joint's frame over all joints (6, nv) (arm joint names, or the wrist's with the prefix)."""
+        if not isinstance(joint, str):
+            raise ArgumentTypeError("joint", joint, "a joint name (str)")
+        if not isinstance(reference, pin.ReferenceFrame):
+            raise ArgumentTypeError("reference", reference, "a pinocchio.ReferenceFrame")
         if not self.model.existJointName(joint):
             raise WristdynError(
                 f"no joint {joint!r}; joints: {', '.join(self.arm_joint_names + self.wrist_joint_names)}"
@@ -978,8 +1001,7 @@ class MountedWrist:
             [force (3,) [N], moment about the mount frame's origin (3,) [N.m]], in the
             mount frame's axes.
         """
-        if acting_on not in ("arm", "wrist"):
-            raise ParameterError("acting_on", acting_on, '"arm" or "wrist"')
+        choice("acting_on", acting_on, ("arm", "wrist"))
         q = self._fill_q(q_arm, q_wrist)
         v = self._fill(self._v, qd_arm, qd_wrist, _QD)
         a = self._fill(self._a, qdd_arm, qdd_wrist, _QDD)
@@ -1046,10 +1068,29 @@ def mount(
         The mounted wrist.
 
     Raises:
-        WristdynError: On an unknown arm name (listing the available ones), a missing
-            frame (listing the frames) or a name clash.
+        UnknownNameError: On an unknown arm name (listing the available ones).
+        WristdynError: On a missing frame (listing the frames) or a name clash.
+        ArgumentTypeError: If an argument has the wrong type (wrist, arm, frame, prefix, ...).
         ParameterError, InputShapeError: On a bad placement or gravity.
     """
+    if not isinstance(wrist, Wrist):
+        raise ArgumentTypeError("wrist", wrist, "a Wrist (wristdyn.load())")
+    if frame is not None and not isinstance(frame, str):
+        raise ArgumentTypeError("frame", frame, "a frame name (str) or None")
+    if not isinstance(prefix, str):
+        raise ArgumentTypeError("prefix", prefix, "a non-empty string")
+    boolean("geometry", geometry)
+    for name, geom in (("visual_model", visual_model), ("collision_model", collision_model)):
+        if geom is not None and not isinstance(geom, pin.GeometryModel):
+            raise ArgumentTypeError(name, geom, "a pinocchio.GeometryModel or None")
+    g = real_array("gravity", gravity, "shape (3,) [m/s^2]")
+    if g.shape != (3,):
+        raise InputShapeError("gravity", g.shape, "(3,)")
+    if not np.all(np.isfinite(g)):
+        raise ParameterError("gravity", g.tolist(), "three finite numbers [m/s^2]")
+    if not prefix:
+        raise ParameterError("prefix", prefix, "a non-empty string")
+    given = _se3(placement, "placement")
     if isinstance(arm, LoadedArm):
         loaded = arm
     elif isinstance(arm, pin.Model):
@@ -1062,18 +1103,10 @@ def mount(
             pin.SE3.Identity(),
             np.zeros(arm.nv),
         )
-    elif isinstance(arm, (str, os.PathLike)):
+    elif isinstance(arm, str | os.PathLike):
         loaded = load_arm(arm, package_dirs=package_dirs, geometry=geometry)
     else:
-        raise ParameterError("arm", type(arm).__name__, "an arm name, a URDF path or a pinocchio.Model")
-    g = np.asarray(gravity, dtype=float)
-    if g.shape != (3,):
-        raise InputShapeError("gravity", g.shape, "(3,)")
-    if not np.all(np.isfinite(g)):
-        raise ParameterError("gravity", g.tolist(), "three finite numbers [m/s^2]")
-    if not prefix:
-        raise ParameterError("prefix", prefix, "a non-empty string")
-    given = _se3(placement, "placement")
+        raise ArgumentTypeError("arm", arm, "an arm name, a URDF path, a pinocchio.Model or a LoadedArm")
     if frame is None:
         frame = loaded.flange
         pose = given if given is not None else loaded.flange_pose * default_placement(wrist)

@@ -139,7 +139,7 @@ class UnknownNameError(ParameterError, KeyError):
         self.field = field
         self.value = value
         self.valid = valid
-        Exception.__init__(self, f"{field}: no {_shown(value)}; {valid}")
+        Exception.__init__(self, f"unknown {field} {_shown(value)}; {valid}")
 
     def __str__(self) -> str:
         return str(self.args[0])  # not KeyError's quoted repr
