@@ -200,6 +200,7 @@ class SimulationError(WristdynError, RuntimeError):
 
 # --- argument checks shared by the public entry points ---------------------------------------
 _REAL_KINDS = frozenset("iuf")  # numpy dtype kinds accepted as real numbers (not bool, complex, str, object)
+_F64 = np.dtype(np.float64)
 
 
 def is_real(value: Any) -> bool:
@@ -256,17 +257,21 @@ def real_array(name: str, value: Any, expected: str) -> np.ndarray:
         ArgumentTypeError: If value is None, contains strings, bools, complex numbers or
             other objects, or is a ragged nested sequence.
     """
-    if isinstance(value, np.ndarray) and value.dtype.kind in _REAL_KINDS:
-        return value.astype(np.float64, copy=False)
-    if value is None or isinstance(value, str | bytes):
+    if value.__class__ is np.ndarray:
+        raw = value
+    elif value is None or isinstance(value, str | bytes):
         raise ArgumentTypeError(name, value, f"real numbers, {expected}")
-    try:
-        raw = np.asarray(value)
-    except (TypeError, ValueError):  # ragged nested sequences, objects numpy cannot hold
-        raise ArgumentTypeError(name, value, f"real numbers, {expected}") from None
-    if raw.dtype.kind not in _REAL_KINDS:
+    else:
+        try:
+            raw = np.asarray(value)
+        except (TypeError, ValueError):  # ragged nested sequences, objects numpy cannot hold
+            raise ArgumentTypeError(name, value, f"real numbers, {expected}") from None
+    dtype = raw.dtype
+    if dtype is _F64:
+        return raw
+    if dtype.kind not in _REAL_KINDS:
         raise ArgumentTypeError(name, value, f"real numbers, {expected}")
-    return raw.astype(np.float64, copy=False)
+    return raw.astype(np.float64)
 
 
 def boolean(name: str, value: Any) -> bool:
