@@ -257,9 +257,10 @@ def real_array(name: str, value: Any, expected: str) -> np.ndarray:
         ArgumentTypeError: If value is None, contains strings, bools, complex numbers or
             other objects, or is a ragged nested sequence.
     """
-    if value.__class__ is np.ndarray:
+    cls = value.__class__
+    if cls is np.ndarray:
         raw = value
-    elif value is None or isinstance(value, str | bytes):
+    elif cls is not list and cls is not tuple and (value is None or isinstance(value, (str, bytes))):
         raise ArgumentTypeError(name, value, f"real numbers, {expected}")
     else:
         try:

@@ -53,6 +53,7 @@ _LIMIT_SLACK = 1e-12  # [rad]: round-off tolerated at a joint limit in strict mo
 _NDARRAY = np.ndarray
 _LOCAL_WORLD_ALIGNED = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 _F64 = np.dtype(np.float64)
+_SHAPE_TEXT = {n: f"shape ({n},)" for n in (2, 3, 4, 6)}
 
 
 def _vector(name: str, value: ArrayLike, size: int) -> np.ndarray:
@@ -72,7 +73,7 @@ def _vector(name: str, value: ArrayLike, size: int) -> np.ndarray:
         if len(values) != size:
             raise InputShapeError(name, arr.shape, f"({size},)")
     else:
-        arr = real_array(name, value, f"shape ({size},)")
+        arr = real_array(name, value, _SHAPE_TEXT.get(size) or f"shape ({size},)")
         if arr.shape != (size,):
             raise InputShapeError(name, arr.shape, f"({size},)")
         values = arr.tolist()
