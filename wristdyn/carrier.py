@@ -753,10 +753,21 @@ class MountedWrist:
         qp[i3] = math.sin(gamma)
         return qp
 
-    def _fill(self, buf: np.ndarray, arm: ArrayLike, wrist: ArrayLike | None, names: tuple[str, str]) -> np.ndarray:
-        """A combined velocity-sized vector from its arm and wrist parts (wrist None: zeros), in buf."""
+    def _fill(
+        self,
+        buf: np.ndarray,
+        arm: ArrayLike,
+        wrist: ArrayLike | None,
+        names: tuple[str, str],
+        *,
+        wrist_at_rest: bool = False,
+    ) -> np.ndarray:
+        """A combined velocity-sized vector from its arm and wrist parts (wrist_at_rest: zeros), in buf.
+
+        A user's wrist part is always validated (None is refused, not taken as zeros).
+        """
         buf[self._v_arm_sel] = _vector(names[0], arm, self.nv_arm)
-        if wrist is None:
+        if wrist_at_rest:
             buf[self._v_wrist_sel] = 0.0
         else:
             buf[self._v_wrist_sel] = _vector(names[1], wrist, 3)
@@ -828,8 +839,8 @@ class MountedWrist:
             the origin's classical acceleration is a_lin + ω × v_lin).
         """
         q = self._fill_q(q_arm, np.zeros(3))
-        v = self._fill(self._v, qd_arm, None, _QD)
-        a = self._fill(self._a, qdd_arm, None, _QDD)
+        v = self._fill(self._v, qd_arm, None, _QD, wrist_at_rest=True)
+        a = self._fill(self._a, qdd_arm, None, _QDD, wrist_at_rest=True)
         pin.forwardKinematics(self.model, self.data, q, v, a)
         placement = pin.updateFramePlacement(self.model, self.data, self.base_frame_id).homogeneous.copy()
         vel = pin.getFrameVelocity(self.model, self.data, self.base_frame_id, pin.ReferenceFrame.LOCAL).vector.copy()
@@ -954,7 +965,7 @@ class MountedWrist:
         """
         q = self._fill_q(q_arm, q_wrist)
         v = self._fill(self._v, qd_arm, qd_wrist, _QD)
-        a = self._fill(self._a, qdd_arm, None, _QDD)
+        a = self._fill(self._a, qdd_arm, None, _QDD, wrist_at_rest=True)
         tau = pin.rnea(self.model, self.data, q, v, a)
         m = pin.crba(self.model, self.data, q)
         sl = self._v_wrist_sel

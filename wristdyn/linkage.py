@@ -419,6 +419,8 @@ class Linkages:
         strokes = real_array("x", x, "strokes (x1, x2) [m]")
         if strokes.shape != (2,):
             raise InputShapeError("x", strokes.shape, "(2,)")
+        if not np.all(np.isfinite(strokes)):
+            raise NonFiniteError("x", strokes)
         l0 = real_number("l0", l0, "finite and > 0 [m]", lower=0.0, lower_open=True)
         t1, d1, _ = self.pitch.derivatives(strokes[0])
         t2, d2, _ = self.swing.derivatives(strokes[1])

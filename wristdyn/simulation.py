@@ -766,6 +766,8 @@ def simulate(
     tolerance = real_number(
         "tolerance", tolerance, "in (0, 0.1)", lower=0.0, upper=0.1, lower_open=True, upper_open=True
     )
+    if duration * sample_rate > 1e9:  # the record (~60 float64 channels per sample) would not fit in memory
+        raise ParameterError("duration", duration, f"<= {1e9 / sample_rate:.6g} s at sample_rate {sample_rate:g} Hz")
     if step is not None:
         step = real_number("step", step, "finite and > 0 [s], or None", lower=0.0, lower_open=True)
     integrator = choice("integrator", integrator, ("dopri5", "rk4"))
