@@ -437,6 +437,8 @@ def load_arm(
                 f"available: {', '.join(available_arms())}"
             )
     if package_dirs is not None:
+        if not (isinstance(package_dirs, list | tuple) and all(isinstance(d, str | os.PathLike) for d in package_dirs)):
+            raise ArgumentTypeError("package_dirs", package_dirs, "a sequence of folders (str or os.PathLike) or None")
         dirs = [os.fspath(d) for d in package_dirs]
     else:
         with contextlib.suppress(WristdynError):

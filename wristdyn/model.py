@@ -56,7 +56,7 @@ _F64 = np.dtype(np.float64)
 _SHAPE_TEXT = {n: f"shape ({n},)" for n in (2, 3, 4, 6)}
 
 
-def _vector(name: str, value: ArrayLike, size: int) -> np.ndarray:
+def _vector(name: str, value: Any, size: int) -> np.ndarray:
     """Validate a vector argument: real numbers, shape (size,), finite.
 
     A float64 array of the right shape is returned as it is (no copy): this is the
