@@ -578,15 +578,27 @@ def _raising(t: float) -> Any:
     raise RuntimeError("user callable failed")
 
 
-def _controller(sample_rate: Any, has_reset: bool, has_update: bool) -> Any:
+def _controller(sample_rate: Any, has_reset: bool, has_update: bool, arity_ok: bool = True) -> Any:
+    """A user controller class instance; a member missing, or (arity_ok False) taking too few arguments."""
     members: dict[str, Any] = {}
     if sample_rate is not _MISSING:
         members["sample_rate"] = sample_rate
     if has_reset:
-        members["reset"] = lambda self, t, q: None
+        members["reset"] = (lambda self, t, q: None) if arity_ok else (lambda self: None)
     if has_update:
         members["update"] = lambda self, t, q, reference: np.zeros(3)
     return type("UserController", (), members)()
+
+
+class _SensorsWithoutArguments:
+    """A sensor set whose measure() takes no (t, q)."""
+
+    def reset(self) -> None:
+        """Nothing to reset."""
+
+    def measure(self) -> np.ndarray:
+        """A measurement without arguments (wrong signature)."""
+        return np.zeros(3)
 
 
 _MISSING = object()
@@ -607,7 +619,15 @@ BAD_MOTION = st.one_of(
 )
 SIMULATE_BAD: dict[str, st.SearchStrategy[Any]] = {
     "wrist": st.one_of(st.none(), st.integers(), st.text(max_size=3), st.just(object())),
-    "reference": st.one_of(st.none(), st.text(max_size=4), FINITE, st.lists(FINITE, min_size=4, max_size=5)),
+    "reference": st.one_of(
+        st.none(),
+        st.text(max_size=4),
+        FINITE,
+        st.lists(FINITE, min_size=4, max_size=5),
+        st.just(_raising),
+        st.just(lambda: np.zeros(3)),
+        bad_vectors(3).filter(lambda v: v is not None).map(_returning),
+    ),
     "duration": st.one_of(bad_scalar(0.0, open_lower=True), st.floats(1e7, 1e300)),
     "payload": bad_scalar(0.0),
     "f_tool": st.one_of(bad_vectors(3, (3, 6)).filter(lambda v: v is not None), bad_callables(3, (3, 6))),
@@ -631,8 +651,11 @@ SIMULATE_BAD: dict[str, st.SearchStrategy[Any]] = {
         st.builds(_controller, st.just(500.0), st.booleans(), st.booleans()).filter(
             lambda c: not (hasattr(c, "reset") and hasattr(c, "update"))
         ),
+        st.builds(_controller, st.just(500.0), st.just(True), st.just(True), st.just(False)),
     ),
-    "sensors": st.one_of(st.integers(), st.text(max_size=3), st.just(object()), st.floats()),
+    "sensors": st.one_of(
+        st.integers(), st.text(max_size=3), st.just(object()), st.floats(), st.just(_SensorsWithoutArguments())
+    ),
     "hydraulics": st.one_of(
         st.integers(), st.text(max_size=3), st.just(object()), st.dictionaries(st.text(max_size=2), FINITE)
     ),

@@ -821,12 +821,27 @@ def simulate(
             raise ParameterError("base_motion world_T_base", pose.tolist(), "a finite (4, 4) rigid transform")
         vector("base_motion velocity", motion[1], (6,), "a finite (6,) spatial velocity [m/s, rad/s]")
         vector("base_motion acceleration", motion[2], (6,), "a finite (6,) spatial acceleration [m/s^2, rad/s^2]")
-    if controller is not None:
-        for member in ("reset", "update"):
-            if not callable(getattr(controller, member, None)):
+
+    def protocol(name: str, obj: Any, valid: str, members: dict[str, tuple[str, ...]]) -> None:
+        """Check that obj has callable members accepting the given positional arguments (without calling them)."""
+        for member, arguments in members.items():
+            method = getattr(obj, member, None)
+            if not callable(method):
+                raise ArgumentTypeError(name, obj, f"{valid}; {member}() is missing")
+            try:
+                signature = inspect.signature(method)
+            except (TypeError, ValueError):  # no signature to inspect (a builtin): the call will tell
+                continue
+            try:
+                signature.bind(*arguments)
+            except TypeError:
                 raise ArgumentTypeError(
-                    "controller", controller, f"a Controller (sample_rate, reset(), update()); {member}() is missing"
-                )
+                    name, obj, f"{valid}; {member}{signature} cannot be called as {member}({', '.join(arguments)})"
+                ) from None
+
+    if controller is not None:
+        controller_members = {"reset": ("t", "q_measured"), "update": ("t", "q_measured", "reference")}
+        protocol("controller", controller, "a Controller (sample_rate, reset(), update())", controller_members)
         real_number(
             "controller.sample_rate",
             getattr(controller, "sample_rate", None),
@@ -835,16 +850,20 @@ def simulate(
             lower_open=True,
         )
     if sensors is not None:
-        for member in ("reset", "measure"):
-            if not callable(getattr(sensors, member, None)):
-                raise ArgumentTypeError("sensors", sensors, f"AngleSensors (reset(), measure()); {member}() is missing")
+        sensor_members: dict[str, tuple[str, ...]] = {"reset": (), "measure": ("t", "q")}
+        protocol("sensors", sensors, "AngleSensors (reset(), measure())", sensor_members)
     hyd = hydraulics if hydraulics is not None else default_hydraulics()
     if not isinstance(hyd, HydraulicParameters):
         raise ArgumentTypeError("hydraulics", hyd, "HydraulicParameters or None")
     if q0 is not None:
         q0 = wrist.check_configuration(q0, strict=True, name="q0")
     trajectory = as_trajectory(reference)
-    trajectory.validate(wrist)
+    try:
+        trajectory.validate(wrist)
+    except WristdynError:
+        raise
+    except Exception as exc:  # a user callable that fails when sampled
+        raise ParameterError("reference", reference, f"a reference that can be sampled; it raised {exc!r}") from exc
     plant_wrist = wrist.with_payload(payload) if payload > 0.0 else wrist
     plant = Plant(
         plant_wrist,
