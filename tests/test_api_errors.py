@@ -249,7 +249,7 @@ def _finite_of_shape(out: Any, shape: Any) -> None:
 
 
 @pytest.mark.parametrize(("method", "which"), WRIST_CASES, ids=[f"{m}-{i}" for m, i in WRIST_CASES])
-@budget(12)
+@budget(20)
 @given(data=st.data())
 def test_wrist_method_refuses_a_malformed_argument(method: str, which: int, data: st.DataObject) -> None:
     """A malformed argument (type, string, None, shape, ragged, NaN, ±inf) of a Wrist method raises naming it."""
@@ -406,7 +406,7 @@ LINKAGE_CASES = [(link, m) for link in ("pitch", "swing") for m in STROKE_METHOD
 
 
 @pytest.mark.parametrize(("link", "method"), LINKAGE_CASES, ids=[f"{a}-{b}" for a, b in LINKAGE_CASES])
-@budget(15)
+@budget(20)
 @given(x=BAD_STROKE_VALUES)
 def test_linkage_refuses_malformed_strokes(link: str, method: str, x: Any) -> None:
     """Stroke maps refuse strings, None, bools, ragged lists, NaN and ±inf, naming the cylinder's stroke."""
