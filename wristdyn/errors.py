@@ -3,6 +3,14 @@
 Every error derives from :class:`WristdynError`. Errors about a value carry the
 offending value and, where one exists, the valid range, so that a message such as
 ``stroke x1 = 0.091 m is outside [0, 0.0764] m`` tells the user what to change.
+
+A wrong *type* of argument (a string, None, a bool where a number is expected) is
+API misuse rather than a bad physical value: :class:`ArgumentTypeError`, both a
+:class:`ParameterError` and a :class:`TypeError`, names the argument, the type
+received and what was expected. The public entry points validate their arguments
+once, at the boundary, with the checks at the end of this module
+(:func:`real_number`, :func:`real_array`, :func:`boolean`, :func:`function`,
+:func:`choice`), so that no raw TypeError, ValueError or AttributeError escapes.
 """
 
 from __future__ import annotations
