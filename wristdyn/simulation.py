@@ -35,7 +35,17 @@ import numpy as np
 from scipy.optimize import root
 
 from .control import AngleSensors, Controller, PIDController
-from .errors import ParameterError, SimulationError
+from .errors import (
+    ArgumentTypeError,
+    ParameterError,
+    SimulationError,
+    WristdynError,
+    boolean,
+    choice,
+    function,
+    real_array,
+    real_number,
+)
 from .health import run_warnings
 from .hydraulics.system import HydraulicParameters, default_hydraulics
 from .hydraulics.valve import ServoValve
@@ -934,20 +944,114 @@ def simulate(
     """
     import time as _time
 
-    if not (math.isfinite(duration) and duration > 0.0):
-        raise ParameterError("duration", duration, "finite and > 0 [s]")
-    if not (math.isfinite(sample_rate) and sample_rate > 0.0):
-        raise ParameterError("sample_rate", sample_rate, "finite and > 0 [Hz]")
+    # --- argument checks: every argument's type and value, before any work --------------------
+    if not isinstance(wrist, Wrist):
+        raise ArgumentTypeError("wrist", wrist, "a Wrist (wristdyn.load())")
+    duration = real_number("duration", duration, "finite and > 0 [s]", lower=0.0, lower_open=True)
+    payload = real_number("payload", payload, "finite and >= 0 [kg]", lower=0.0)
+    sample_rate = real_number("sample_rate", sample_rate, "finite and > 0 [Hz]", lower=0.0, lower_open=True)
+    tolerance = real_number(
+        "tolerance", tolerance, "in (0, 0.1)", lower=0.0, upper=0.1, lower_open=True, upper_open=True
+    )
+    if duration * sample_rate > 1e9:  # the record (~60 float64 channels per sample) would not fit in memory
+        raise ParameterError("duration", duration, f"<= {1e9 / sample_rate:.6g} s at sample_rate {sample_rate:g} Hz")
+    if step is not None:
+        step = real_number("step", step, "finite and > 0 [s], or None", lower=0.0, lower_open=True)
+    integrator = choice("integrator", integrator, ("dopri5", "rk4"))
+    engine = choice("engine", engine, ("auto", "python", "compiled"))
+    if progress is not None:
+        progress = boolean("progress", progress)
+    world_gravity = real_array("world_gravity", world_gravity, "shape (3,) [m/s^2]")
+    if world_gravity.shape != (3,) or not np.all(np.isfinite(world_gravity)):
+        raise ParameterError("world_gravity", world_gravity.tolist(), "three finite numbers [m/s^2]")
+
+    def probe(name: str, function: Callable[[float], Any], valid: str) -> Any:
+        """function(0.0), a failure of the call reported as a ParameterError naming the argument."""
+        try:
+            return function(0.0)
+        except WristdynError:
+            raise
+        except Exception as exc:
+            raise ParameterError(name, function, f"{valid}; calling it at t = 0 raised {exc!r}") from exc
+
+    def vector(name: str, value: Any, sizes: tuple[int, ...], valid: str) -> None:
+        """Check a finite real vector of one of the sizes (ParameterError naming the argument)."""
+        arr = real_array(name, value, valid)
+        if arr.shape not in {(n,) for n in sizes} or not np.all(np.isfinite(arr)):
+            raise ParameterError(name, arr.tolist(), valid)
+
+    for name, load, sizes, what in (
+        ("f_tool", f_tool, (3, 6), "a (3,) force [N] or (6,) wrench [N, N.m]"),
+        ("disturbance", disturbance, (3,), "(3,) joint torques [N.m]"),
+    ):
+        if callable(load):
+            vector(name, probe(name, load, f"a callable t -> {what}"), sizes, f"a callable returning finite {what}")
+        elif load is not None:
+            vector(name, load, sizes, f"finite {what}, a callable t -> value, or None")
+    if valve_commands is not None:
+        function("valve_commands", valve_commands, "a callable t -> (3,) spool commands in [-1, 1], or None")
+        commands = probe("valve_commands", valve_commands, "a callable t -> (3,) commands")
+        vector("valve_commands", commands, (3,), "a callable returning (3,) finite commands")
+    if base_motion is not None:
+        function("base_motion", base_motion, "a callable t -> (world_T_base (4, 4), v (6,), a (6,)), or None")
+        motion = probe("base_motion", base_motion, "a callable t -> (world_T_base, v, a)")
+        if not (isinstance(motion, tuple | list) and len(motion) == 3):
+            raise ParameterError("base_motion", motion, "a callable returning (world_T_base (4, 4), v (6,), a (6,))")
+        pose = real_array("base_motion world_T_base", motion[0], "a (4, 4) rigid transform")
+        rot = pose[:3, :3] if pose.shape == (4, 4) else np.zeros((3, 3))
+        if not (
+            pose.shape == (4, 4)
+            and np.all(np.isfinite(pose))
+            and np.allclose(rot.T @ rot, np.eye(3), atol=1e-9)
+            and np.linalg.det(rot) > 0.0
+        ):
+            raise ParameterError("base_motion world_T_base", pose.tolist(), "a finite (4, 4) rigid transform")
+        vector("base_motion velocity", motion[1], (6,), "a finite (6,) spatial velocity [m/s, rad/s]")
+        vector("base_motion acceleration", motion[2], (6,), "a finite (6,) spatial acceleration [m/s^2, rad/s^2]")
+
+    def protocol(name: str, obj: Any, valid: str, members: dict[str, tuple[str, ...]]) -> None:
+        """Check that obj has callable members accepting the given positional arguments (without calling them)."""
+        for member, arguments in members.items():
+            method = getattr(obj, member, None)
+            if not callable(method):
+                raise ArgumentTypeError(name, obj, f"{valid}; {member}() is missing")
+            try:
+                signature = inspect.signature(method)
+            except (TypeError, ValueError):  # no signature to inspect (a builtin): the call will tell
+                continue
+            try:
+                signature.bind(*arguments)
+            except TypeError:
+                raise ArgumentTypeError(
+                    name, obj, f"{valid}; {member}{signature} cannot be called as {member}({', '.join(arguments)})"
+                ) from None
+
+    if controller is not None:
+        controller_members = {"reset": ("t", "q_measured"), "update": ("t", "q_measured", "reference")}
+        protocol("controller", controller, "a Controller (sample_rate, reset(), update())", controller_members)
+        real_number(
+            "controller.sample_rate",
+            getattr(controller, "sample_rate", None),
+            "finite and > 0 [Hz]",
+            lower=0.0,
+            lower_open=True,
+        )
+    if sensors is not None:
+        sensor_members: dict[str, tuple[str, ...]] = {"reset": (), "measure": ("t", "q")}
+        protocol("sensors", sensors, "AngleSensors (reset(), measure())", sensor_members)
     hyd = hydraulics if hydraulics is not None else default_hydraulics()
     if not isinstance(hyd, HydraulicParameters):
-        raise ParameterError("hydraulics", type(hyd).__name__, "HydraulicParameters")
+        raise ArgumentTypeError("hydraulics", hyd, "HydraulicParameters or None")
+    if q0 is not None:
+        q0 = wrist.check_configuration(q0, strict=True, name="q0")
     trajectory = as_trajectory(reference)
+    try:
+        trajectory.validate(wrist)
+    except WristdynError:
+        raise
+    except Exception as exc:  # a user callable that fails when sampled
+        raise ParameterError("reference", reference, f"a reference that can be sampled; it raised {exc!r}") from exc
     plant_wrist = wrist.with_payload(payload) if payload > 0.0 else wrist
-    if payload < 0.0 or not math.isfinite(payload):
-        raise ParameterError("payload", payload, "finite and >= 0 [kg]")
-    trajectory.validate(wrist)
-    if base_motion is not None and not callable(base_motion):
-        raise ParameterError("base_motion", type(base_motion).__name__, "a callable t -> (world_T_base, v, a)")
     plant = Plant(
         plant_wrist,
         hyd,
@@ -956,15 +1060,11 @@ def simulate(
         base_motion=base_motion,
         world_gravity=np.asarray(world_gravity, dtype=float),
     )
-    if valve_commands is not None and not callable(valve_commands):
-        raise ParameterError("valve_commands", type(valve_commands).__name__, "a callable t -> (3,) commands")
     ctrl = controller if controller is not None else PIDController(plant_wrist, hyd, feedforward=True)
     control_rate = float(getattr(ctrl, "sample_rate", 1000.0)) if valve_commands is None else 1000.0
     grid = timing(
         duration, sample_rate=sample_rate, control_rate=control_rate, integrator=integrator, step=step, plant=plant
     )
-    if not (math.isfinite(tolerance) and 0.0 < tolerance < 1e-1):
-        raise ParameterError("tolerance", tolerance, "in (0, 0.1)")
     base, n_sub, h = grid.base, grid.n_sub, grid.h0
     atol = tolerance * STATE_SCALES
     stats = {"steps": 0, "rejected": 0, "rhs": 0}
@@ -999,8 +1099,6 @@ def simulate(
         "command_source": source,
         "command_samples": len(grid.control_times),
     }
-    if engine not in ("auto", "python", "compiled"):
-        raise ParameterError("engine", engine, '"auto", "python" or "compiled"')
     if engine != "python":
         from . import compiled as _compiled
 
