@@ -18,6 +18,8 @@ from .carrier import MountedWrist, mount
 from .carrier_view import MountedViewer, export_mounted_html
 from .control import AngleSensors, Controller, PIDController
 from .errors import (
+    ArgumentTypeError,
+    ConfigError,
     GeometryError,
     InputShapeError,
     JointLimitError,
@@ -26,10 +28,12 @@ from .errors import (
     ParameterError,
     SimulationError,
     StrokeRangeError,
+    UnknownNameError,
     URDFError,
     WristdynError,
 )
 from .geometry import WristGeometry
+from .health import HealthThresholds, run_warnings
 from .hydraulics import HydraulicParameters, default_hydraulics
 from .model import Wrist, load
 from .paper import compare_with_paper
@@ -40,9 +44,12 @@ __version__ = "0.1.0"
 
 __all__ = [
     "AngleSensors",
+    "ArgumentTypeError",
+    "ConfigError",
     "Controller",
     "Finding",
     "GeometryError",
+    "HealthThresholds",
     "HydraulicParameters",
     "InputShapeError",
     "JointLimitError",
@@ -56,6 +63,7 @@ __all__ = [
     "SimulationError",
     "StrokeRangeError",
     "URDFError",
+    "UnknownNameError",
     "Wrist",
     "WristGeometry",
     "WristdynError",
@@ -69,6 +77,7 @@ __all__ = [
     "modal_analysis",
     "mount",
     "natural_frequencies",
+    "run_warnings",
     "simulate",
     "trajectory",
 ]
