@@ -7,9 +7,9 @@ runs the whole loop — sensors, PID with feedforward, Dormand–Prince 5(4) (or
 per control period, records — in one ``@njit`` call, with the same formulas in the
 same order:
 
-* :func:`_rhs` is ``Plant.rhs`` line by line (the 14 quadratures included); only
-  ``x**0.25`` is computed as ``sqrt(sqrt(x))`` (≤ 1 ulp apart, four times faster)
-  and ``expm1(-u)`` is skipped where it is exactly −1.
+* :func:`_rhs` is ``Plant.rhs`` line by line (the 14 quadratures included); both
+  call the same element laws, the scalar ``@njit`` functions of
+  :mod:`wristdyn.hydraulics.laws`, with the parameters read from the packed row.
 * The rigid-body terms come from :func:`wristdyn.fast.generate_actuator_dynamics`:
   kernels generated from the wrist's augmented Pinocchio model (cylinder bodies
   included) and checked against Pinocchio in ``tests/test_fast.py``. A payload is
@@ -72,7 +72,7 @@ from . import fast
 from ._kernels import linkage_unchecked
 from .control import DEFAULT_GAINS, AngleSensors, PIDController, PIDGains
 from .errors import ParameterError, SimulationError, WristdynError
-from .hydraulics.orifice import smooth_ramp
+from .hydraulics import laws
 from .hydraulics.system import HydraulicParameters
 from .linkage import TriangleLinkage
 from .plant import (
@@ -100,7 +100,7 @@ if TYPE_CHECKING:
 G_P_V = 0  # vapour pressure [Pa]
 G_CAV_WIDTH = 1  # cavitation width [Pa]
 G_P_ATM = 2  # ambient pressure [Pa]
-G_SIMPLE_FLUID = 3  # 1 if the fluid has no free air
+# 3: free
 G_AIR = 4  # air fraction [-]
 G_BULK = 5  # oil bulk modulus [Pa]
 G_AIR_N = 6  # polytropic index of the air [-]
@@ -108,7 +108,7 @@ G_P_TANK = 7  # tank pressure [Pa]
 G_MAX_FLOW = 8  # pump flow [m^3/s]
 G_COMP_P = 9  # compensator pressure [Pa]
 G_COMP_BAND = 10  # compensator band [Pa]
-G_COMP_ROUND = 11  # pressure_rounding / compensator_band [-]
+# 11: free
 G_P_ROUND = 12  # pressure rounding [Pa]
 G_RELIEF_P = 13  # relief cracking pressure [Pa]
 G_RELIEF_K = 14  # relief conductance [m^3/(s.Pa)]
@@ -135,8 +135,8 @@ G_F_TOOL = 36  # the load at P (6) [N], [N.m]
 G_PAYLOAD = 42  # point mass at P [kg] (added through the unit-payload kernel)
 G_CAV_THRESHOLD = 43  # p_v + CAVITATION_BAND·width [Pa]
 G_VALVE = 44  # three valve blocks of N_VALVE_FIELDS
-V_KIND, V_K, V_G, V_T2, V_LAP, V_ROUND, V_FULL, V_OMEGA, V_ZETA, V_LIMIT, V_SWRATE, V_FOLLOW, V_THRESHOLD = range(13)
-N_VALVE_FIELDS = 13
+V_KIND, V_K, V_G, V_DP_T, V_LAP, V_ROUND, V_OMEGA, V_ZETA, V_LIMIT, V_SWITCHING_TIME, V_THRESHOLD = range(11)
+N_VALVE_FIELDS = 11
 G_CYLINDER = G_VALVE + 3 * N_VALVE_FIELDS  # two cylinder (and linkage) blocks of N_CYLINDER_FIELDS
 (
     C_AREA_A,
@@ -185,8 +185,8 @@ K_FF_DAMPING = 17  # its joint damping (3)
 K_LOWER, K_UPPER = 20, 23  # joint limits (3 each) [rad]
 K_FF_PS, K_FF_PT, K_FF_PATM, K_FF_PV = 26, 27, 28, 29  # the controller's circuit pressures [Pa]
 K_FF_AXIS = 30  # three blocks of N_FF_FIELDS
-F_K, F_LAP, F_ROUND, F_FULL, F_AA, F_AB, F_AR = range(7)
-N_FF_FIELDS = 7
+F_K, F_LAP, F_ROUND, F_AA, F_AB, F_AR = range(6)
+N_FF_FIELDS = 6
 K_RESOLUTION = K_FF_AXIS + 3 * N_FF_FIELDS  # sensor resolution (3) [rad]
 K_NOISE = K_RESOLUTION + 3  # sensor noise std (3) [rad]
 K_RATE = K_NOISE + 3  # sensor rate (3) [Hz], inf: no hold
@@ -316,15 +316,6 @@ def _copy(dst: np.ndarray, src: np.ndarray) -> None:
 
 
 @_flat
-def _smooth_ramp(z: float, width: float) -> float:
-    if z <= 0.0:
-        return 0.0
-    if z < width:
-        return 0.5 * z * z / width
-    return z - 0.5 * width
-
-
-@_flat
 def _linkage(p: np.ndarray, o: int, x: float) -> tuple[float, float, float, float, float, float]:
     """TriangleLinkage.unchecked of the linkage block at offset o."""
     return linkage_unchecked(p[o + C_D], p[o + C_C], p[o + C_L], p[o + C_ANGLE_MIN], p[o + C_PHI0], x)
@@ -340,92 +331,17 @@ def _stroke_of_angle(p: np.ndarray, o: int, angle: float) -> float:
 
 
 @_flat
-def _rate_factor(p: np.ndarray, pressure: float, wall_series: float, wall: float) -> float:
-    """Plant._rate_factor: β_eff(p) / (p − p_v)."""
-    width = p[G_CAV_WIDTH]
-    u = (pressure - p[G_P_V]) / width
-    # Beyond u = 40, expm1(-u) is exactly -1.0 in double precision: skip the call.
-    floor_over = (1.0 / u) / width if u > 40.0 else (-math.expm1(-u) / u if u > 1e-9 else 1.0 - 0.5 * u) / width
-    if p[G_SIMPLE_FLUID] != 0.0:
-        return wall_series * floor_over
-    pp = max(pressure, 1.0)
-    r = p[G_AIR] * (p[G_P_ATM] / pp) ** (1.0 / p[G_AIR_N])
-    bulk = p[G_BULK] * (1.0 + r) / (1.0 + r * p[G_BULK] / (p[G_AIR_N] * pp))
-    beta = 1.0 / (1.0 / bulk + 1.0 / wall)
-    return beta * floor_over
-
-
-@_flat
-def _land_flows(
-    p: np.ndarray, vo: int, u: float, ps: float, pt: float, pa: float, pb: float
-) -> tuple[float, float, float, float]:
-    """(P→A, A→T, P→B, B→T) of the valve block at vo (plant._land_flows)."""
-    u = 1.0 if u > 1.0 else (-1.0 if u < -1.0 else u)
-    lap, rounding, full = p[vo + V_LAP], p[vo + V_ROUND], p[vo + V_FULL]
-    pos = _smooth_ramp(u - lap, rounding) / full
-    neg = _smooth_ramp(-u - lap, rounding) / full
-    k, g, t2 = p[vo + V_K], p[vo + V_G], p[vo + V_T2]
-    d_pa, d_at, d_pb, d_bt = ps - pa, pa - pt, ps - pb, pb - pt
-    return (
-        k * pos * d_pa / math.sqrt(math.sqrt(d_pa * d_pa + t2)) + g * d_pa,
-        k * neg * d_at / math.sqrt(math.sqrt(d_at * d_at + t2)) + g * d_at,
-        k * neg * d_pb / math.sqrt(math.sqrt(d_pb * d_pb + t2)) + g * d_pb,
-        k * pos * d_bt / math.sqrt(math.sqrt(d_bt * d_bt + t2)) + g * d_bt,
+def _rate_factor(p: np.ndarray, pressure: float, series: float, wall: float) -> float:
+    """laws.rate_factor with the fluid of the packed row (Plant.rhs's dz/dt = factor·Q/V)."""
+    return laws.rate_factor(
+        pressure, p[G_P_V], p[G_CAV_WIDTH], series, wall, p[G_BULK], p[G_AIR], p[G_AIR_N], p[G_P_ATM]
     )
 
 
 @_flat
-def _friction(p: np.ndarray, co: int, v: float, pa: float, pb: float) -> float:
-    """Cylinder.friction."""
-    loading = p[co + C_P_FRICTION] * (pa * p[co + C_AREA_A] + pb * p[co + C_AREA_B])
-    fc = p[co + C_COULOMB] + loading
-    fs = p[co + C_STATIC] + loading
-    stribeck = fc + (fs - fc) * math.exp(-((v / p[co + C_STRIBECK]) ** 2))
-    return stribeck * math.tanh(v / p[co + C_SMOOTHING]) + p[co + C_VISCOUS] * v
-
-
-@_flat
-def _stop_force(p: np.ndarray, co: int, x: float, v: float) -> tuple[float, float, float]:
-    """Cylinder.stop_force: (force, spring energy, dissipated power)."""
-    k, lam, stroke = p[co + C_STOP_K], p[co + C_STOP_LAMBDA], p[co + C_STROKE]
-    if x < 0.0:
-        delta, delta_dot, sign = -x, -v, 1.0
-    elif x > stroke:
-        delta, delta_dot, sign = x - stroke, v, -1.0
-    else:
-        return 0.0, 0.0, 0.0
-    spring = k * delta
-    total = max(spring * (1.0 + lam * delta_dot), 0.0)
-    return sign * total, 0.5 * k * delta * delta, (total - spring) * delta_dot
-
-
-@_flat
-def _compliance(p: np.ndarray, pressure: float) -> float:
-    """Accumulator.compliance (0 without an accumulator)."""
-    if p[G_HAS_ACC] == 0.0 or pressure <= p[G_ACC_P0]:
-        return 0.0
-    n = p[G_ACC_N]
-    return p[G_ACC_V0] * (p[G_ACC_P0] / pressure) ** (1.0 / n) / (n * pressure)
-
-
-@_flat
-def _oil_volume(p: np.ndarray, pressure: float) -> float:
-    """Accumulator.oil_volume."""
-    if pressure <= p[G_ACC_P0]:
-        return 0.0
-    return p[G_ACC_V0] * (1.0 - (p[G_ACC_P0] / pressure) ** (1.0 / p[G_ACC_N]))
-
-
-@_flat
-def _gas_energy(p: np.ndarray, pressure: float) -> float:
-    """Accumulator.stored_energy(p, p_atm) (0 without an accumulator)."""
-    if p[G_HAS_ACC] == 0.0 or pressure <= p[G_ACC_P0]:
-        return 0.0
-    n, v0, p0 = p[G_ACC_N], p[G_ACC_V0], p[G_ACC_P0]
-    v = _oil_volume(p, pressure)
-    isothermal = abs(n - 1.0) < 1e-12
-    work = p0 * v0 * math.log(v0 / (v0 - v)) if isothermal else (pressure * (v0 - v) - p0 * v0) / (n - 1.0)
-    return work - p[G_P_ATM] * v
+def _chamber_volumes(p: np.ndarray, co: int, x: float) -> tuple[float, float]:
+    """laws.chamber_volumes of the cylinder block at co."""
+    return laws.chamber_volumes(x, p[co + C_STROKE], p[co + C_AREA_A], p[co + C_AREA_B], p[co + C_V0A], p[co + C_V0B])
 
 
 # --- mechanics ------------------------------------------------------------------------------
@@ -615,18 +531,12 @@ def _spool_rates(p: np.ndarray, x: np.ndarray, cmd: np.ndarray, dx: np.ndarray) 
         vo = G_VALVE + i * N_VALVE_FIELDS
         u, ud = x[IX_U + i], x[IX_UD + i]
         if p[vo + V_KIND] == 0.0:
-            limit = p[vo + V_LIMIT]
-            uc = max(-limit, min(limit, cmd[i]))
-            omega = p[vo + V_OMEGA]
             dx[IX_U + i] = ud
-            dx[IX_UD + i] = omega * omega * (uc - u) - 2.0 * p[vo + V_ZETA] * omega * ud
+            dx[IX_UD + i] = laws.servo_spool_acceleration(
+                u, ud, cmd[i], p[vo + V_OMEGA], p[vo + V_ZETA], p[vo + V_LIMIT]
+            )
         else:
-            c = cmd[i]
-            threshold = p[vo + V_THRESHOLD]
-            target = 1.0 if c > threshold else (-1.0 if c < -threshold else 0.0)
-            rate = p[vo + V_FOLLOW] * (target - u)
-            switching = p[vo + V_SWRATE]
-            dx[IX_U + i] = max(-switching, min(switching, rate))
+            dx[IX_U + i] = laws.solenoid_spool_rate(u, cmd[i], p[vo + V_THRESHOLD], p[vo + V_SWITCHING_TIME])
             dx[IX_UD + i] = 0.0
 
 
@@ -667,7 +577,9 @@ def _rhs(
         u = x[IX_U + i]
         pa = p_v + math.exp(min(x[IX_P + 2 * i], MAX_LOG_PRESSURE))
         pb = p_v + math.exp(min(x[IX_P + 2 * i + 1], MAX_LOG_PRESSURE))
-        f_pa, f_at, f_pb, f_bt = _land_flows(p, vo, u, ps, p_t, pa, pb)
+        f_pa, f_at, f_pb, f_bt = laws.land_flows(
+            u, ps, p_t, pa, pb, p[vo + V_K], p[vo + V_G], p[vo + V_DP_T], p[vo + V_LAP], p[vo + V_ROUND]
+        )
         q_supply += f_pa + f_pb
         to_tank += f_at + f_bt
         throttle += (ps - pa) * f_pa + (pa - p_t) * f_at + (ps - pb) * f_pb + (pb - p_t) * f_bt
@@ -675,8 +587,7 @@ def _rhs(
             co = G_CYLINDER + i * N_CYLINDER_FIELDS
             area_a, area_b = p[co + C_AREA_A], p[co + C_AREA_B]
             xi, vi = x[i], x[3 + i]
-            va = p[co + C_V0A] + area_a * xi
-            vb = p[co + C_V0B] + area_b * (p[co + C_STROKE] - xi)
+            va, vb = _chamber_volumes(p, co, xi)
             q_int = p[co + C_K_INT] * (pa - pb)
             q_ext = p[co + C_K_EXT] * (pb - p_atm)
             net_a = f_pa - f_at - q_int - area_a * vi
@@ -685,8 +596,20 @@ def _rhs(
             dx[IX_P + 2 * i] = _rate_factor(p, pa, beta_w, wall) / va * net_a
             dx[IX_P + 2 * i + 1] = _rate_factor(p, pb, beta_w, wall) / vb * net_b
             f_hyd = pa * area_a - pb * area_b - p_atm * p[co + C_ROD_AREA]
-            f_fric = _friction(p, co, vi, pa, pb)
-            f_stop, e_stop, p_stop = _stop_force(p, co, xi, vi)
+            f_fric = laws.cylinder_friction(
+                vi,
+                pa,
+                pb,
+                area_a,
+                area_b,
+                p[co + C_COULOMB],
+                p[co + C_STATIC],
+                p[co + C_STRIBECK],
+                p[co + C_VISCOUS],
+                p[co + C_SMOOTHING],
+                p[co + C_P_FRICTION],
+            )
+            f_stop, e_stop, p_stop = laws.end_stop(xi, vi, p[co + C_STROKE], p[co + C_STOP_K], p[co + C_STOP_LAMBDA])
             force = f_hyd - f_fric + f_stop
             if i == 0:
                 f_0 = force
@@ -721,7 +644,7 @@ def _rhs(
             dx[IX_P + 4] = _rate_factor(p, pa, beta_m, wall) / p[G_M_VA] * net_a
             dx[IX_P + 5] = _rate_factor(p, pb, beta_m, wall) / p[G_M_VB] * net_b
             t_hyd = disp * (pa - pb)
-            t_fric = p[G_M_COULOMB] * math.tanh(omega / p[G_M_SMOOTH]) + p[G_M_VISC] * omega
+            t_fric = laws.motor_friction(omega, p[G_M_COULOMB], p[G_M_VISC], p[G_M_SMOOTH])
             f_2 = t_hyd - t_fric
             leak += (pa - pb) * q_int + (pa - p_atm) * q_ea + (pb - p_atm) * q_eb
             friction_loss += t_fric * omega
@@ -735,13 +658,12 @@ def _rhs(
                 out[O_MOTOR + 3] = t_fric
                 out[O_MOTOR + 4] = f_pa - f_at
                 out[O_MOTOR + 5] = f_pb - f_bt
-    band = p[G_COMP_BAND]
-    z = (p[G_COMP_P] - ps) / band
-    w = p[G_COMP_ROUND]
-    q_pump = p[G_MAX_FLOW] * (_smooth_ramp(z, w) - _smooth_ramp(z - 1.0, w))
-    q_relief = p[G_RELIEF_K] * _smooth_ramp(ps - p[G_RELIEF_P], p[G_P_ROUND])
+    q_pump = laws.pump_flow(ps, p[G_MAX_FLOW], p[G_COMP_P], p[G_COMP_BAND], p[G_P_ROUND])
+    q_relief = laws.relief_flow(ps, p[G_RELIEF_P], p[G_RELIEF_K], p[G_P_ROUND])
     factor = _rate_factor(p, ps, p[G_LINE_BETA], p[G_LINE_WALL])
-    acc = _compliance(p, ps)
+    acc = 0.0
+    if p[G_HAS_ACC] != 0.0:
+        acc = laws.accumulator_compliance(ps, p[G_ACC_V0], p[G_ACC_P0], p[G_ACC_N])
     net_s = q_pump - q_relief - q_supply
     dzs = net_s / (p[G_LINE_V] / factor + (ps - p_v) * acc)
     dx[IX_PS] = dzs
@@ -1032,45 +954,23 @@ def _pid_reset(kp: np.ndarray, cs: np.ndarray, t: float, q: np.ndarray, u0: np.n
 
 
 @_flat
-def _command_for_opening(kp: np.ndarray, fo: int, opening: float) -> float:
-    """ServoValve.command_for_opening of the feedforward block at fo."""
-    lap, w = kp[fo + F_LAP], kp[fo + F_ROUND]
-    o = min(1.0, max(0.0, opening))
-    r = o * kp[fo + F_FULL]
-    excess = r + 0.5 * w if r >= 0.5 * w else math.sqrt(2.0 * w * r)
-    return min(1.0, max(0.0, lap + excess)) if o > 0.0 else max(0.0, lap)
-
-
-@_flat
 def _feedforward_command(kp: np.ndarray, axis: int, force: float, velocity: float) -> float:
     """HydraulicParameters.feedforward_command(axis, force, velocity) with the controller's circuit."""
-    if velocity == 0.0:
-        return 0.0
     fo = K_FF_AXIS + axis * N_FF_FIELDS
-    p_s, p_t, p_atm, p_v = kp[K_FF_PS], kp[K_FF_PT], kp[K_FF_PATM], kp[K_FF_PV]
-    k = kp[fo + F_K]
-    a_a, a_b, a_r = kp[fo + F_AA], kp[fo + F_AB], kp[fo + F_AR]
-    sign = 1.0 if velocity > 0.0 else -1.0
-    if sign > 0:
-        a_in, a_out = a_a, a_b
-    else:
-        a_in, a_out = a_b, a_a
-    f_in = sign * (force + p_atm * a_r)
-    speed = abs(velocity)
-    q_in, q_out = a_in * speed, a_out * speed
-    margin = p_s * a_in - p_t * a_out - f_in
-    if margin <= 0.0:
-        return sign
-    opening = math.sqrt((q_in * q_in * a_in + q_out * q_out * a_out) / (k * k * margin))
-    p_in = p_s - (q_in / (k * opening)) ** 2
-    if p_in < p_v:
-        p_out = (p_v * a_in - f_in) / a_out
-        if p_out <= p_t:
-            return sign
-        opening = q_out / (k * math.sqrt(p_out - p_t))
-    if opening >= 1.0:
-        return sign
-    return sign * _command_for_opening(kp, fo, opening)
+    return laws.feedforward_command(
+        force,
+        velocity,
+        kp[K_FF_PS],
+        kp[K_FF_PT],
+        kp[K_FF_PATM],
+        kp[K_FF_PV],
+        kp[fo + F_K],
+        kp[fo + F_AA],
+        kp[fo + F_AB],
+        kp[fo + F_AR],
+        kp[fo + F_LAP],
+        kp[fo + F_ROUND],
+    )
 
 
 @_flat
@@ -1229,15 +1129,15 @@ def _record(
     aux[A_ENERGY + 1] = potential
     aux[A_ENERGY + 2] = out[O_STOP_ENERGY]
     ps = p[G_P_V] + math.exp(min(x[IX_PS], MAX_LOG_PRESSURE))
-    aux[A_ENERGY + 3] = _gas_energy(p, ps)
     total = 0.0
     for i in range(2):
-        co = G_CYLINDER + i * N_CYLINDER_FIELDS
-        va = p[co + C_V0A] + p[co + C_AREA_A] * x[i]
-        vb = p[co + C_V0B] + p[co + C_AREA_B] * (p[co + C_STROKE] - x[i])
+        va, vb = _chamber_volumes(p, G_CYLINDER + i * N_CYLINDER_FIELDS, x[i])
         total += va + vb
+    aux[A_ENERGY + 3] = 0.0
     if p[G_HAS_ACC] != 0.0:
-        total += _oil_volume(p, ps)
+        v0, p0, n = p[G_ACC_V0], p[G_ACC_P0], p[G_ACC_N]
+        aux[A_ENERGY + 3] = laws.accumulator_gas_energy(ps, v0, p0, n, p[G_P_ATM])
+        total += laws.accumulator_oil_volume(ps, v0, p0, n)
     aux[A_GEOMETRIC] = total
 
 
@@ -2116,7 +2016,6 @@ def pack_plant(wrist: Wrist, hydraulics: HydraulicParameters, f_tool: Any = None
     p[G_P_V] = fl.vapour_pressure
     p[G_CAV_WIDTH] = fl.cavitation_width
     p[G_P_ATM] = fl.atmospheric_pressure
-    p[G_SIMPLE_FLUID] = 1.0 if fl.air_fraction == 0.0 else 0.0
     p[G_AIR] = fl.air_fraction
     p[G_BULK] = fl.bulk_modulus
     p[G_AIR_N] = fl.polytropic_index
@@ -2124,7 +2023,6 @@ def pack_plant(wrist: Wrist, hydraulics: HydraulicParameters, f_tool: Any = None
     p[G_MAX_FLOW] = sup.max_flow
     p[G_COMP_P] = sup.compensator_pressure
     p[G_COMP_BAND] = sup.compensator_band
-    p[G_COMP_ROUND] = sup.pressure_rounding / sup.compensator_band
     p[G_P_ROUND] = sup.pressure_rounding
     p[G_RELIEF_P] = sup.relief_pressure
     p[G_RELIEF_K] = sup.relief_conductance
@@ -2156,8 +2054,8 @@ def pack_plant(wrist: Wrist, hydraulics: HydraulicParameters, f_tool: Any = None
         vc = _valve_constants(valve)
         o = G_VALVE + i * N_VALVE_FIELDS
         valve_row = (
-            vc.kind, vc.k, vc.g, vc.dp_t2, vc.lap, vc.rounding, vc.full, vc.omega, vc.zeta, vc.limit,
-            vc.switching_rate, vc.follow, vc.threshold,
+            vc.kind, vc.k, vc.g, vc.dp_t, vc.lap, vc.rounding, vc.omega, vc.zeta, vc.limit, vc.switching_time,
+            vc.threshold,
         )  # fmt: skip
         p[o : o + N_VALVE_FIELDS] = valve_row
     for i, (lk, cyl, joint) in enumerate(
@@ -2245,14 +2143,8 @@ def pack_controller(
         k[K_FF_PV] = hydraulics.fluid.vapour_pressure
         for i, valve in enumerate(hydraulics.valves):
             o = K_FF_AXIS + i * N_FF_FIELDS
-            if i < 2:
-                cyl = hydraulics.cylinders[i]
-                a_a, a_b, a_r = cyl.area_a, cyl.area_b, cyl.rod_area
-            else:
-                d_m = hydraulics.roll_motor.displacement
-                a_a, a_b, a_r = d_m, d_m, 0.0
-            full = smooth_ramp(1.0 - valve.lap, valve.opening_rounding)
-            k[o : o + N_FF_FIELDS] = (valve.conductance, valve.lap, valve.opening_rounding, full, a_a, a_b, a_r)
+            *_, conductance, a_a, a_b, a_r = hydraulics.feedforward_parameters(i)
+            k[o : o + N_FF_FIELDS] = (conductance, valve.lap, valve.opening_rounding, a_a, a_b, a_r)
     channels = sensors.params if sensors is not None else None
     for i in range(3):
         if channels is None:

@@ -28,7 +28,8 @@ from ._kernels import linkage_unchecked as _compiled_linkage_unchecked
 from .errors import GeometryError, JointLimitError, NonFiniteError, StrokeRangeError
 from .geometry import WristGeometry
 
-_linkage_unchecked = _compiled_linkage_unchecked.py_func  # the pure-Python function numba compiles
+# The pure-Python function numba compiles (the function itself under NUMBA_DISABLE_JIT=1).
+_linkage_unchecked = getattr(_compiled_linkage_unchecked, "py_func", _compiled_linkage_unchecked)
 
 DEAD_POINT_SIN = 0.1
 """Linkages with |sin| of the crank or transmission angle below this anywhere on the stroke are refused."""

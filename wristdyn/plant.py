@@ -46,7 +46,7 @@ import numpy as np
 import pinocchio as pin
 
 from .errors import ParameterError
-from .hydraulics.orifice import smooth_ramp, smooth_unit_saturation
+from .hydraulics import laws
 from .hydraulics.system import HydraulicParameters
 from .hydraulics.valve import ServoValve, SolenoidValve
 from .model import Wrist
@@ -107,69 +107,37 @@ def _on_free_flyer(model: pin.Model, world_gravity: np.ndarray | None) -> pin.Mo
 
 @dataclass(frozen=True)
 class _ValveConstants:
+    """A valve's parameters of the :mod:`~wristdyn.hydraulics.laws` valve functions, as floats."""
+
     kind: int  # 0 servo, 1 solenoid
-    k: float
-    g: float
-    dp_t2: float
+    k: float  # conductance [m^3/(s.Pa^0.5)]
+    g: float  # leakage conductance [m^3/(s.Pa)]
+    dp_t: float  # transition pressure [Pa]
     lap: float
     rounding: float
-    full: float
-    omega: float
-    zeta: float
-    limit: float
-    switching_rate: float
-    follow: float
-    threshold: float
+    omega: float  # servo: spool natural frequency [rad/s]
+    zeta: float  # servo: damping [-]
+    limit: float  # servo: command limit [-] (1 for a solenoid valve)
+    switching_time: float  # solenoid: full-stroke time [s] (0 for a servo valve)
+    threshold: float  # solenoid: switching threshold [-]
+
+    @property
+    def land_parameters(self) -> tuple[float, float, float, float, float]:
+        """(K, G, Δp_t, lap, rounding): the parameters of :func:`~wristdyn.hydraulics.laws.land_flows` after p_b."""
+        return self.k, self.g, self.dp_t, self.lap, self.rounding
 
 
 def _valve_constants(valve: ServoValve | SolenoidValve) -> _ValveConstants:
-    full = smooth_ramp(1.0 - valve.lap, valve.opening_rounding)
-    if isinstance(valve, ServoValve):
-        return _ValveConstants(
-            0,
-            valve.conductance,
-            valve.leakage_conductance,
-            valve.transition_pressure**2,
-            valve.lap,
-            valve.opening_rounding,
-            full,
-            valve.omega,
-            valve.damping,
-            valve.command_limit,
-            0.0,
-            0.0,
-            0.0,
-        )
-    return _ValveConstants(
-        1,
+    lands = (
         valve.conductance,
         valve.leakage_conductance,
-        valve.transition_pressure**2,
-        valve.lap,
-        valve.opening_rounding,
-        full,
-        0.0,
-        0.0,
-        1.0,
-        1.0 / valve.switching_time,
-        20.0 / valve.switching_time,
-        valve.threshold,
+        float(valve.transition_pressure),
+        float(valve.lap),
+        float(valve.opening_rounding),
     )
-
-
-def _land_flows(vc: _ValveConstants, u: float, ps: float, pt: float, pa: float, pb: float) -> tuple[float, ...]:
-    """(P→A, A→T, P→B, B→T) flows [m^3/s] of a 4/3 valve at spool u."""
-    u = 1.0 if u > 1.0 else (-1.0 if u < -1.0 else u)
-    pos = smooth_ramp(u - vc.lap, vc.rounding) / vc.full
-    neg = smooth_ramp(-u - vc.lap, vc.rounding) / vc.full
-    k, g, t2 = vc.k, vc.g, vc.dp_t2
-    d_pa, d_at, d_pb, d_bt = ps - pa, pa - pt, ps - pb, pb - pt
-    return (
-        k * pos * d_pa / (d_pa * d_pa + t2) ** 0.25 + g * d_pa,
-        k * neg * d_at / (d_at * d_at + t2) ** 0.25 + g * d_at,
-        k * neg * d_pb / (d_pb * d_pb + t2) ** 0.25 + g * d_pb,
-        k * pos * d_bt / (d_bt * d_bt + t2) ** 0.25 + g * d_bt,
-    )
+    if isinstance(valve, ServoValve):
+        return _ValveConstants(0, *lands, valve.omega, float(valve.damping), float(valve.command_limit), 0.0, 0.0)
+    return _ValveConstants(1, *lands, 0.0, 0.0, 1.0, float(valve.switching_time), float(valve.threshold))
 
 
 def _solve3(m: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -259,23 +227,30 @@ class Plant:
         self.cylinders = h.cylinders
         self.motor = h.roll_motor
         self.supply = h.supply
+        self._floor = (float(h.fluid.vapour_pressure), float(h.fluid.cavitation_width))
         self._cyl = tuple(
             (
                 c.area_a,
                 c.area_b,
                 c.rod_area,
-                c.dead_volume_a + c.hose_volume_a,
-                c.dead_volume_b + c.hose_volume_b,
-                c.internal_leakage,
-                c.external_leakage,
-                self._series_modulus(c.wall_bulk_modulus),
+                float(c.dead_volume_a + c.hose_volume_a),
+                float(c.dead_volume_b + c.hose_volume_b),
+                float(c.internal_leakage),
+                float(c.external_leakage),
+                self._rate_parameters(c.wall_bulk_modulus),
+                c.friction_parameters,
+                (float(c.stop_stiffness), float(c.stop_damping)),
             )
             for c in h.cylinders
         )
-        self._motor_beta = self._series_modulus(h.roll_motor.wall_bulk_modulus)
-        self._line_beta = self._series_modulus(h.supply.line_wall_bulk_modulus)
-        self._floor = (h.fluid.vapour_pressure, h.fluid.cavitation_width)
-        self._simple_fluid = h.fluid.air_fraction == 0.0
+        mot = h.roll_motor
+        self._motor_rate = self._rate_parameters(mot.wall_bulk_modulus)
+        self._motor_friction = (float(mot.coulomb_friction), float(mot.viscous_friction), float(mot.friction_smoothing))
+        sup = h.supply
+        self._line_rate = self._rate_parameters(sup.line_wall_bulk_modulus)
+        self._pump = sup.pump_parameters
+        self._relief = (float(sup.relief_pressure), float(sup.relief_conductance), float(sup.pressure_rounding))
+        self._gas = sup.accumulator.gas_parameters if sup.accumulator is not None else None
         n = self.model.nv
         self._lower = np.tril_indices(n, -1)
         self.stroke_limits = []
@@ -298,18 +273,14 @@ class Plant:
         """State values z = ln(p − p_v) of absolute pressures p [Pa] (p > p_v)."""
         return np.log(np.asarray(p, dtype=float) - self._floor[0])
 
-    def _rate_factor(self, p: float, wall_series: float, wall: float) -> float:
-        """β_eff(p) / (p − p_v) [1], so that dz/dt = factor·Q/V; finite down to p = p_v."""
-        p_v, width = self._floor
-        u = (p - p_v) / width
-        floor_over = (-math.expm1(-u) / u if u > 1e-9 else 1.0 - 0.5 * u) / width
-        if self._simple_fluid:
-            return wall_series * floor_over
-        beta = 1.0 / (1.0 / self.fluid.fluid_bulk_modulus(max(p, 1.0)) + 1.0 / wall)
-        return beta * floor_over
+    def _rate_parameters(self, wall: float) -> tuple[float, ...]:
+        """The parameters of :func:`~wristdyn.hydraulics.laws.rate_factor` after p, for a container wall [Pa].
 
-    def _series_modulus(self, wall: float) -> float:
-        return 1.0 / (1.0 / self.fluid.bulk_modulus + 1.0 / wall)
+        dz/dt = rate_factor(p, …)·Q/V for z = ln(p − p_v).
+        """
+        fl = self.fluid
+        series = 1.0 / (1.0 / fl.bulk_modulus + 1.0 / wall)
+        return (*self._floor, series, float(wall), *fl.bulk_parameters)
 
     # --- mechanics -----------------------------------------------------------------
     def _wrist_coordinates(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -427,34 +398,29 @@ class Plant:
             vc = self.valves[i]
             u, ud = xs[IX_U + i], xs[IX_UD + i]
             if vc.kind == 0:
-                uc = max(-vc.limit, min(vc.limit, cmd[i]))
                 dx[IX_U + i] = ud
-                dx[IX_UD + i] = vc.omega * vc.omega * (uc - u) - 2.0 * vc.zeta * vc.omega * ud
+                dx[IX_UD + i] = laws.servo_spool_acceleration(u, ud, cmd[i], vc.omega, vc.zeta, vc.limit)
             else:
-                c = cmd[i]
-                target = 1.0 if c > vc.threshold else (-1.0 if c < -vc.threshold else 0.0)
-                rate = vc.follow * (target - u)
-                dx[IX_U + i] = max(-vc.switching_rate, min(vc.switching_rate, rate))
+                dx[IX_U + i] = laws.solenoid_spool_rate(u, cmd[i], vc.threshold, vc.switching_time)
             pa, pb = xs[IX_P + 2 * i], xs[IX_P + 2 * i + 1]
-            f_pa, f_at, f_pb, f_bt = _land_flows(vc, u, ps, p_t, pa, pb)
+            f_pa, f_at, f_pb, f_bt = laws.land_flows(u, ps, p_t, pa, pb, *vc.land_parameters)
             q_supply += f_pa + f_pb
             to_tank += f_at + f_bt
             throttle += (ps - pa) * f_pa + (pa - p_t) * f_at + (ps - pb) * f_pb + (pb - p_t) * f_bt
             if i < 2:
-                cyl = self.cylinders[i]
-                area_a, area_b, rod_area, v0a, v0b, k_int, k_ext, beta_w = self._cyl[i]
+                area_a, area_b, rod_area, v0a, v0b, k_int, k_ext, rate, friction, (k_stop, lam_stop) = self._cyl[i]
                 xi, vi = xs[i], xs[3 + i]
-                va = v0a + area_a * xi
-                vb = v0b + area_b * (self.strokes[i] - xi)
+                stroke = self.strokes[i]
+                va, vb = laws.chamber_volumes(xi, stroke, area_a, area_b, v0a, v0b)
                 q_int = k_int * (pa - pb)
                 q_ext = k_ext * (pb - p_atm)
                 net_a = f_pa - f_at - q_int - area_a * vi
                 net_b = f_pb - f_bt + q_int - q_ext + area_b * vi
-                dx[IX_P + 2 * i] = self._rate_factor(pa, beta_w, cyl.wall_bulk_modulus) / va * net_a
-                dx[IX_P + 2 * i + 1] = self._rate_factor(pb, beta_w, cyl.wall_bulk_modulus) / vb * net_b
+                dx[IX_P + 2 * i] = laws.rate_factor(pa, *rate) / va * net_a
+                dx[IX_P + 2 * i + 1] = laws.rate_factor(pb, *rate) / vb * net_b
                 f_hyd = pa * area_a - pb * area_b - p_atm * rod_area
-                f_fric = cyl.friction(vi, pa, pb)
-                f_stop, e_stop, p_stop = cyl.stop_force(xi, vi, self.strokes[i])
+                f_fric = laws.cylinder_friction(vi, pa, pb, *friction)
+                f_stop, e_stop, p_stop = laws.end_stop(xi, vi, stroke, k_stop, lam_stop)
                 forces[i] = f_hyd - f_fric + f_stop
                 leak += (pa - pb) * q_int + (pb - p_atm) * q_ext
                 friction_loss += f_fric * vi
@@ -481,11 +447,10 @@ class Plant:
                 q_eb = mot.external_leakage * (pb - p_atm)
                 net_a = f_pa - f_at - q_int - q_ea - q_disp
                 net_b = f_pb - f_bt + q_int - q_eb + q_disp
-                wall = mot.wall_bulk_modulus
-                dx[IX_P + 4] = self._rate_factor(pa, self._motor_beta, wall) / mot.chamber_volume_a * net_a
-                dx[IX_P + 5] = self._rate_factor(pb, self._motor_beta, wall) / mot.chamber_volume_b * net_b
+                dx[IX_P + 4] = laws.rate_factor(pa, *self._motor_rate) / mot.chamber_volume_a * net_a
+                dx[IX_P + 5] = laws.rate_factor(pb, *self._motor_rate) / mot.chamber_volume_b * net_b
                 t_hyd = mot.displacement * (pa - pb)
-                t_fric = mot.friction(omega)
+                t_fric = laws.motor_friction(omega, *self._motor_friction)
                 forces[2] = t_hyd - t_fric
                 leak += (pa - pb) * q_int + (pa - p_atm) * q_ea + (pb - p_atm) * q_eb
                 friction_loss += t_fric * omega
@@ -500,12 +465,10 @@ class Plant:
                     record["roll_flow_a"] = f_pa - f_at
                     record["roll_flow_b"] = f_pb - f_bt
         sup = self.supply
-        q_pump = sup.max_flow * smooth_unit_saturation(
-            (sup.compensator_pressure - ps) / sup.compensator_band, sup.pressure_rounding / sup.compensator_band
-        )
-        q_relief = sup.relief_conductance * smooth_ramp(ps - sup.relief_pressure, sup.pressure_rounding)
-        factor = self._rate_factor(ps, self._line_beta, sup.line_wall_bulk_modulus)
-        acc = sup.accumulator.compliance(ps) if sup.accumulator is not None else 0.0
+        q_pump = laws.pump_flow(ps, *self._pump)
+        q_relief = laws.relief_flow(ps, *self._relief)
+        factor = laws.rate_factor(ps, *self._line_rate)
+        acc = laws.accumulator_compliance(ps, *self._gas) if self._gas is not None else 0.0
         net_s = q_pump - q_relief - q_supply
         dzs = net_s / (sup.line_volume / factor + (ps - p_v) * acc)
         dx[IX_PS] = dzs

@@ -35,6 +35,7 @@ from scipy.optimize import root
 
 from .control import AngleSensors, Controller, PIDController
 from .errors import ParameterError, SimulationError
+from .hydraulics import laws
 from .hydraulics.system import HydraulicParameters, default_hydraulics
 from .hydraulics.valve import ServoValve
 from .model import ArrayLike, Wrist
@@ -48,6 +49,7 @@ from .plant import (
     QUADRATURES,
     STATE_NAMES,
     Plant,
+    _ValveConstants,
 )
 from .trajectory import as_trajectory
 
@@ -306,6 +308,11 @@ class SimResult:
         return path
 
 
+def _null_slope(vc: _ValveConstants) -> float:
+    """dQ/dΔp of a fully open land at Δp = 0, K/√Δp_t [m^3/(s.Pa)]."""
+    return float(laws.orifice_flow_derivative(0.0, vc.k, vc.dp_t))
+
+
 def stability_step(plant: Plant) -> float:
     """An RK4 step [s] small enough for the plant's fastest modes (an upper bound on |λ|).
 
@@ -317,14 +324,14 @@ def stability_step(plant: Plant) -> float:
     rates = []
     for i, cyl in enumerate(plant.cylinders):
         vc = plant.valves[i]
-        slope = vc.k / vc.dp_t2**0.25 * 2.0 + 2.0 * vc.g + cyl.internal_leakage + cyl.external_leakage
+        slope = 2.0 * _null_slope(vc) + 2.0 * vc.g + cyl.internal_leakage + cyl.external_leakage
         v_min = min(cyl.dead_volume_a + cyl.hose_volume_a, cyl.dead_volume_b + cyl.hose_volume_b)
         rates.append(beta / v_min * slope)
     mot, vc = plant.motor, plant.valves[2]
     rates.append(
         beta
         / min(mot.chamber_volume_a, mot.chamber_volume_b)
-        * (2.0 * vc.k / vc.dp_t2**0.25 + 2.0 * vc.g + mot.internal_leakage + mot.external_leakage)
+        * (2.0 * _null_slope(vc) + 2.0 * vc.g + mot.internal_leakage + mot.external_leakage)
     )
     sup = plant.supply
     beta_s = 1.0 / (1.0 / fluid.bulk_modulus + 1.0 / sup.line_wall_bulk_modulus)
@@ -334,11 +341,11 @@ def stability_step(plant: Plant) -> float:
         * (
             sup.max_flow / sup.compensator_band
             + sup.relief_conductance
-            + sum(2.0 * v.k / v.dp_t2**0.25 for v in plant.valves)
+            + sum(2.0 * _null_slope(v) for v in plant.valves)
         )
     )
     for v in plant.valves:
-        rates.append(v.omega if v.kind == 0 else v.follow)
+        rates.append(v.omega if v.kind == 0 else laws.SOLENOID_FOLLOW_GAIN / v.switching_time)
     # Mechanical modes: hydraulic and end-stop stiffness over the lightest actuator inertia.
     s_mid = np.array([0.5 * plant.strokes[0], 0.5 * plant.strokes[1], 0.0])
     m_s, *_ = plant.mechanics(0.0, s_mid, np.zeros(3))

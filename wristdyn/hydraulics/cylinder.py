@@ -6,6 +6,7 @@ import math
 from dataclasses import dataclass
 
 from ..errors import ParameterError
+from . import laws
 from ._validate import non_negative, positive
 
 
@@ -106,32 +107,50 @@ class Cylinder:
         return 0.25 * math.pi * self.rod**2
 
     def chamber_volumes(self, x: float, stroke: float) -> tuple[float, float]:
-        """Oil volumes (V_A, V_B) at stroke x [m^3], hoses included.
+        """Oil volumes (V_A, V_B) at stroke x [m^3], hoses included (:func:`.laws.chamber_volumes`).
 
         Args:
             x: Rod extension [m].
             stroke: Full stroke S [m].
         """
-        return (
-            self.dead_volume_a + self.hose_volume_a + self.area_a * x,
-            self.dead_volume_b + self.hose_volume_b + self.area_b * (stroke - x),
+        return laws.chamber_volumes(
+            float(x),
+            float(stroke),
+            self.area_a,
+            self.area_b,
+            float(self.dead_volume_a + self.hose_volume_a),
+            float(self.dead_volume_b + self.hose_volume_b),
         )
 
     def friction(self, v: float, p_a: float, p_b: float) -> float:
         """Seal friction opposing the rod velocity [N] (positive for v > 0).
 
         F = (F_c + (F_s − F_c)·exp(−(v/v_s)²))·tanh(v/v_ε) + b·v, with
-        F_c += pressure_friction·(p_A·A_A + p_B·A_B).
+        F_c and F_s += pressure_friction·(p_A·A_A + p_B·A_B) (:func:`.laws.cylinder_friction`).
 
         Args:
             v: Rod velocity [m/s].
             p_a: Absolute pressure in chamber A [Pa].
             p_b: Absolute pressure in chamber B [Pa].
         """
-        fc = self.coulomb_friction + self.pressure_friction * (p_a * self.area_a + p_b * self.area_b)
-        fs = self.static_friction + self.pressure_friction * (p_a * self.area_a + p_b * self.area_b)
-        stribeck = fc + (fs - fc) * math.exp(-((v / self.stribeck_velocity) ** 2))
-        return stribeck * math.tanh(v / self.friction_smoothing) + self.viscous_friction * v
+        return laws.cylinder_friction(float(v), float(p_a), float(p_b), *self.friction_parameters)
+
+    @property
+    def friction_parameters(self) -> tuple[float, float, float, float, float, float, float, float]:
+        """The parameters of :func:`.laws.cylinder_friction` after (v, p_a, p_b), as floats.
+
+        (A_A [m^2], A_B [m^2], F_c [N], F_s [N], v_s [m/s], b [N.s/m], v_ε [m/s], pressure_friction [-]).
+        """
+        return (
+            self.area_a,
+            self.area_b,
+            float(self.coulomb_friction),
+            float(self.static_friction),
+            float(self.stribeck_velocity),
+            float(self.viscous_friction),
+            float(self.friction_smoothing),
+            float(self.pressure_friction),
+        )
 
     def stop_force(self, x: float, v: float, stroke: float) -> tuple[float, float, float]:
         """End-stop contact: force on the rod, spring energy, dissipated power.
@@ -143,15 +162,6 @@ class Cylinder:
 
         Returns:
             (force along +x [N] — positive pushes the rod out, spring energy ½·k·δ²
-            [J], dissipated power [W] >= 0).
+            [J], dissipated power [W] >= 0), from :func:`.laws.end_stop`.
         """
-        k, lam = self.stop_stiffness, self.stop_damping
-        if x < 0.0:
-            delta, delta_dot, sign = -x, -v, 1.0
-        elif x > stroke:
-            delta, delta_dot, sign = x - stroke, v, -1.0
-        else:
-            return 0.0, 0.0, 0.0
-        spring = k * delta
-        total = max(spring * (1.0 + lam * delta_dot), 0.0)
-        return sign * total, 0.5 * k * delta * delta, (total - spring) * delta_dot
+        return laws.end_stop(float(x), float(v), float(stroke), float(self.stop_stiffness), float(self.stop_damping))

@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
+from . import laws
 from ._validate import in_range, non_negative, positive
 
 ATMOSPHERIC_PRESSURE = 101325.0
@@ -55,31 +55,49 @@ class Fluid:
 
         The standard entrained-air model (Jelali & Kroll eq. 3.10): with free air
         fraction a at atmospheric pressure p_a and polytropic index n,
-        β(p) = β_oil·(1 + a·(p_a/p)^(1/n)) / (1 + a·(p_a/p)^(1/n)·β_oil/(n·p)).
+        β(p) = β_oil·(1 + a·(p_a/p)^(1/n)) / (1 + a·(p_a/p)^(1/n)·β_oil/(n·p))
+        (:func:`.laws.fluid_bulk_modulus`).
 
         Args:
             p: Absolute pressure [Pa], > 0.
         """
-        if self.air_fraction == 0.0:
-            return self.bulk_modulus
-        r = self.air_fraction * (self.atmospheric_pressure / p) ** (1.0 / self.polytropic_index)
-        return self.bulk_modulus * (1.0 + r) / (1.0 + r * self.bulk_modulus / (self.polytropic_index * p))
+        return laws.fluid_bulk_modulus(float(p), *self.bulk_parameters)
+
+    @property
+    def bulk_parameters(self) -> tuple[float, float, float, float]:
+        """The fluid parameters of :func:`.laws.fluid_bulk_modulus` after p, as floats.
+
+        (β_oil [Pa], air fraction [-], polytropic index [-], atmospheric pressure [Pa]).
+        """
+        return (
+            float(self.bulk_modulus),
+            float(self.air_fraction),
+            float(self.polytropic_index),
+            float(self.atmospheric_pressure),
+        )
 
     def floor_factor(self, p: float) -> float:
-        """The smooth vapour-pressure floor: 1 − exp(−(p − p_v)/width) for p > p_v, else 0 [-]."""
-        z = (p - self.vapour_pressure) / self.cavitation_width
-        return -math.expm1(-z) if z > 0.0 else 0.0
+        """The smooth vapour-pressure floor: 1 − exp(−(p − p_v)/width) for p > p_v, else 0 [-].
+
+        Args:
+            p: Absolute pressure [Pa].
+        """
+        return laws.vapour_floor_factor(float(p), float(self.vapour_pressure), float(self.cavitation_width))
 
     def effective_bulk_modulus(self, p: float, wall_bulk_modulus: float) -> float:
         """Effective bulk modulus of fluid in a compliant container, floor included [Pa].
 
         1/β_eff = 1/β_fluid(p) + 1/β_wall (series compliance of fluid and
-        hose/tube walls), times :meth:`floor_factor`.
+        hose/tube walls), times :meth:`floor_factor` (:func:`.laws.effective_bulk_modulus`).
 
         Args:
             p: Absolute pressure [Pa].
             wall_bulk_modulus: Effective bulk modulus of the container walls [Pa].
         """
-        p_safe = max(p, 1.0)
-        beta = 1.0 / (1.0 / self.fluid_bulk_modulus(p_safe) + 1.0 / wall_bulk_modulus)
-        return beta * self.floor_factor(p)
+        return laws.effective_bulk_modulus(
+            float(p),
+            *self.bulk_parameters,
+            float(self.vapour_pressure),
+            float(self.cavitation_width),
+            float(wall_bulk_modulus),
+        )

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from . import laws
 from ._validate import non_negative, positive
 
 
@@ -43,9 +44,11 @@ class RotaryMotor:
         non_negative(self, "internal_leakage", "external_leakage", "coulomb_friction", "viscous_friction")
 
     def friction(self, omega: float) -> float:
-        """Friction torque opposing the speed [N.m]: T_c·tanh(ω/ω_ε) + b·ω.
+        """Friction torque opposing the speed [N.m]: T_c·tanh(ω/ω_ε) + b·ω (:func:`.laws.motor_friction`).
 
         Args:
             omega: Motor speed [rad/s].
         """
-        return self.coulomb_friction * math.tanh(omega / self.friction_smoothing) + self.viscous_friction * omega
+        return laws.motor_friction(
+            float(omega), float(self.coulomb_friction), float(self.viscous_friction), float(self.friction_smoothing)
+        )

@@ -2,13 +2,12 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 from ..errors import ParameterError
+from . import laws
 from ._validate import positive
 from .fluid import ATMOSPHERIC_PRESSURE
-from .orifice import smooth_ramp, smooth_unit_saturation
 from .valve import LITRE_PER_MINUTE
 
 
@@ -29,34 +28,37 @@ class Accumulator:
     def __post_init__(self) -> None:
         positive(self, "gas_volume", "precharge_pressure", "polytropic_index")
 
+    @property
+    def gas_parameters(self) -> tuple[float, float, float]:
+        """(V0 [m^3], p0 [Pa], n [-]) as floats: the parameters of the :mod:`.laws` accumulator functions."""
+        return float(self.gas_volume), float(self.precharge_pressure), float(self.polytropic_index)
+
     def oil_volume(self, p: float) -> float:
-        """Oil held at absolute pressure p [m^3]: V0·(1 − (p0/p)^(1/n)) above precharge, else 0."""
-        if p <= self.precharge_pressure:
-            return 0.0
-        return self.gas_volume * (1.0 - (self.precharge_pressure / p) ** (1.0 / self.polytropic_index))
+        """Oil held at absolute pressure p [m^3]: V0·(1 − (p0/p)^(1/n)) above precharge, else 0.
+
+        Args:
+            p: Absolute pressure [Pa].
+        """
+        return laws.accumulator_oil_volume(float(p), *self.gas_parameters)
 
     def compliance(self, p: float) -> float:
-        """dV_oil/dp [m^3/Pa] at absolute pressure p."""
-        if p <= self.precharge_pressure:
-            return 0.0
-        n = self.polytropic_index
-        return self.gas_volume * (self.precharge_pressure / p) ** (1.0 / n) / (n * p)
+        """dV_oil/dp [m^3/Pa] at absolute pressure p (:func:`.laws.accumulator_compliance`).
+
+        Args:
+            p: Absolute pressure [Pa].
+        """
+        return laws.accumulator_compliance(float(p), *self.gas_parameters)
 
     def stored_energy(self, p: float, reference_pressure: float) -> float:
         """∫ (p' − p_ref)·dV_oil from precharge to p [J]: the gas's stored energy above p_ref.
+
+        The law is :func:`.laws.accumulator_gas_energy`.
 
         Args:
             p: Absolute pressure [Pa].
             reference_pressure: Gauge reference [Pa] (ambient).
         """
-        if p <= self.precharge_pressure:
-            return 0.0
-        n, v0, p0 = self.polytropic_index, self.gas_volume, self.precharge_pressure
-        v = self.oil_volume(p)
-        # ∫ p dV_oil with V_gas = V0 − V_oil and p·V_gas^n = p0·V0^n.
-        isothermal = abs(n - 1.0) < 1e-12
-        work = p0 * v0 * math.log(v0 / (v0 - v)) if isothermal else (p * (v0 - v) - p0 * v0) / (n - 1.0)
-        return work - reference_pressure * v
+        return laws.accumulator_gas_energy(float(p), *self.gas_parameters, float(reference_pressure))
 
 
 @dataclass(frozen=True)
@@ -120,10 +122,29 @@ class PumpSource:
             )
 
     def pump_flow(self, p_supply: float) -> float:
-        """Pump delivery [m^3/s] at supply pressure p (full flow below the band, none above the setting)."""
-        z = (self.compensator_pressure - p_supply) / self.compensator_band
-        return self.max_flow * smooth_unit_saturation(z, self.pressure_rounding / self.compensator_band)
+        """Pump delivery [m^3/s] at supply pressure p (full flow below the band, none above the setting).
+
+        Args:
+            p_supply: Supply pressure [Pa] (:func:`.laws.pump_flow`).
+        """
+        return laws.pump_flow(float(p_supply), *self.pump_parameters)
+
+    @property
+    def pump_parameters(self) -> tuple[float, float, float, float]:
+        """(Q_max [m^3/s], p_c [Pa], band [Pa], rounding [Pa]) as floats: the parameters of :func:`.laws.pump_flow`."""
+        return (
+            float(self.max_flow),
+            float(self.compensator_pressure),
+            float(self.compensator_band),
+            float(self.pressure_rounding),
+        )
 
     def relief_flow(self, p_supply: float) -> float:
-        """Relief valve flow to tank [m^3/s]: conductance × (p − cracking), C¹-rounded."""
-        return self.relief_conductance * smooth_ramp(p_supply - self.relief_pressure, self.pressure_rounding)
+        """Relief valve flow to tank [m^3/s]: conductance × (p − cracking), C¹-rounded (:func:`.laws.relief_flow`).
+
+        Args:
+            p_supply: Supply pressure [Pa].
+        """
+        return laws.relief_flow(
+            float(p_supply), float(self.relief_pressure), float(self.relief_conductance), float(self.pressure_rounding)
+        )

@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field, replace
 
 from ..errors import ParameterError
+from . import laws
 from .cylinder import Cylinder
 from .fluid import Fluid
 from .motor import RotaryMotor
@@ -115,7 +115,8 @@ class HydraulicParameters:
         land alone sets the speed: p_A = p_v and o follows from B→T. Retracting and
         the motor (Q = D_m·ω, τ = D_m·(p_A − p_B)) likewise. The opening is then
         mapped back through the spool's lap and edge rounding
-        (:meth:`~.valve.ServoValve.command_for_opening`).
+        (:meth:`~.valve.ServoValve.command_for_opening`). The law is
+        :func:`.laws.feedforward_command`; this method picks the axis's parameters.
 
         Args:
             axis: 0 pitch, 1 swing (cylinders: force [N], velocity [m/s]), 2 roll
@@ -129,39 +130,42 @@ class HydraulicParameters:
         """
         if axis not in (0, 1, 2):
             raise ParameterError("axis", axis, "0 (pitch), 1 (swing) or 2 (roll)")
-        if velocity == 0.0:
-            return 0.0
         valve = self.valves[axis]
         p_s = self.supply.compensator_pressure if supply_pressure is None else supply_pressure
-        p_t = self.supply.tank_pressure
-        p_atm = self.fluid.atmospheric_pressure
-        p_v = self.fluid.vapour_pressure
-        k = valve.conductance
+        return laws.feedforward_command(
+            float(force),
+            float(velocity),
+            float(p_s),
+            *self.feedforward_parameters(axis),
+            float(valve.lap),
+            float(valve.opening_rounding),
+        )
+
+    def feedforward_parameters(self, axis: int) -> tuple[float, float, float, float, float, float, float]:
+        """An axis's parameters of :func:`.laws.feedforward_command` between p_supply and the lap, as floats.
+
+        Args:
+            axis: 0 pitch, 1 swing, 2 roll.
+
+        Returns:
+            (p_T [Pa], p_atm [Pa], p_v [Pa], K [m^3/(s.Pa^0.5)], A_A, A_B, A_rod [m^2]; for the
+            motor D_m, D_m [m^3/rad] and 0).
+        """
         if axis < 2:
             cyl = self.cylinders[axis]
             a_a, a_b, a_r = cyl.area_a, cyl.area_b, cyl.rod_area
         else:
-            d_m = self.roll_motor.displacement
+            d_m = float(self.roll_motor.displacement)
             a_a, a_b, a_r = d_m, d_m, 0.0
-        # Work in the "extending" frame: meter-in chamber (area a_in), meter-out chamber (a_out).
-        sign = 1.0 if velocity > 0.0 else -1.0
-        a_in, a_out = (a_a, a_b) if sign > 0 else (a_b, a_a)
-        f_in = sign * (force + p_atm * a_r)  # force the pressures must make: p_in·a_in − p_out·a_out
-        speed = abs(velocity)
-        q_in, q_out = a_in * speed, a_out * speed
-        margin = p_s * a_in - p_t * a_out - f_in
-        if margin <= 0.0:
-            return sign
-        opening = math.sqrt((q_in * q_in * a_in + q_out * q_out * a_out) / (k * k * margin))
-        p_in = p_s - (q_in / (k * opening)) ** 2
-        if p_in < p_v:  # overrunning: the meter-in side cavitates, the meter-out land controls
-            p_out = (p_v * a_in - f_in) / a_out
-            if p_out <= p_t:
-                return sign
-            opening = q_out / (k * math.sqrt(p_out - p_t))
-        if opening >= 1.0:
-            return sign
-        return sign * valve.command_for_opening(opening)
+        return (
+            float(self.supply.tank_pressure),
+            float(self.fluid.atmospheric_pressure),
+            float(self.fluid.vapour_pressure),
+            self.valves[axis].conductance,
+            a_a,
+            a_b,
+            a_r,
+        )
 
 
 def default_hydraulics() -> HydraulicParameters:

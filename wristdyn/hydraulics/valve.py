@@ -14,8 +14,8 @@ import math
 from dataclasses import dataclass
 
 from ..errors import ParameterError
+from . import laws
 from ._validate import in_range, non_negative, positive
-from .orifice import orifice_flow, smooth_ramp
 
 LITRE_PER_MINUTE = 1e-3 / 60.0
 """1 L/min in [m^3/s]."""
@@ -100,14 +100,13 @@ class _FourWayValve:
         """Normalised openings (P→A and B→T, P→B and A→T) of a spool at u ∈ [−1, 1] [-].
 
         A positive lap (overlap) closes both lands around null; a negative lap
-        (underlap) keeps them partly open. Openings reach 1 at |u| = 1.
+        (underlap) keeps them partly open. Openings reach 1 at |u| = 1
+        (:func:`.laws.land_openings`).
+
+        Args:
+            u: Spool position [-], clipped to [−1, 1].
         """
-        u = min(1.0, max(-1.0, u))
-        full = smooth_ramp(1.0 - self.lap, self.opening_rounding)
-        return (
-            smooth_ramp(u - self.lap, self.opening_rounding) / full,
-            smooth_ramp(-u - self.lap, self.opening_rounding) / full,
-        )
+        return laws.land_openings(float(u), float(self.lap), float(self.opening_rounding))
 
     def command_for_opening(self, opening: float) -> float:
         """The spool position u >= 0 whose P→A land opening is ``opening`` (inverse of :meth:`land_openings`).
@@ -118,14 +117,10 @@ class _FourWayValve:
         Returns:
             u in [lap, 1] (0 for no opening with an underlapped spool clipped at 0).
         """
-        o = min(1.0, max(0.0, opening))
-        r = o * smooth_ramp(1.0 - self.lap, self.opening_rounding)
-        w = self.opening_rounding
-        excess = r + 0.5 * w if r >= 0.5 * w else math.sqrt(2.0 * w * r)
-        return min(1.0, max(0.0, self.lap + excess)) if o > 0.0 else max(0.0, self.lap)
+        return laws.command_for_opening(float(opening), float(self.lap), float(self.opening_rounding))
 
     def flows(self, u: float, p_supply: float, p_tank: float, p_a: float, p_b: float) -> ValveFlows:
-        """Flows through the four lands [m^3/s].
+        """Flows through the four lands [m^3/s] (:func:`.laws.land_flows`).
 
         Args:
             u: Spool opening [-], clipped to [−1, 1].
@@ -134,14 +129,19 @@ class _FourWayValve:
             p_a: Absolute pressure at A [Pa].
             p_b: Absolute pressure at B [Pa].
         """
-        pos, neg = self.land_openings(u)
-        k, g, t = self.conductance, self.leakage_conductance, self.transition_pressure
-        return ValveFlows(
-            p_to_a=k * pos * orifice_flow(p_supply - p_a, 1.0, t) + g * (p_supply - p_a),
-            a_to_t=k * neg * orifice_flow(p_a - p_tank, 1.0, t) + g * (p_a - p_tank),
-            p_to_b=k * neg * orifice_flow(p_supply - p_b, 1.0, t) + g * (p_supply - p_b),
-            b_to_t=k * pos * orifice_flow(p_b - p_tank, 1.0, t) + g * (p_b - p_tank),
+        p_to_a, a_to_t, p_to_b, b_to_t = laws.land_flows(
+            float(u),
+            float(p_supply),
+            float(p_tank),
+            float(p_a),
+            float(p_b),
+            self.conductance,
+            self.leakage_conductance,
+            float(self.transition_pressure),
+            float(self.lap),
+            float(self.opening_rounding),
         )
+        return ValveFlows(p_to_a=p_to_a, a_to_t=a_to_t, p_to_b=p_to_b, b_to_t=b_to_t)
 
 
 @dataclass(frozen=True)
@@ -223,12 +223,12 @@ class SolenoidValve(_FourWayValve):
         in_range(self, "threshold", 1e-6, 1.0)
 
     def target(self, command: float) -> float:
-        """The spool position a command selects: −1, 0 or +1."""
-        if command > self.threshold:
-            return 1.0
-        if command < -self.threshold:
-            return -1.0
-        return 0.0
+        """The spool position a command selects: −1, 0 or +1 (:func:`.laws.solenoid_target`).
+
+        Args:
+            command: Valve command [-].
+        """
+        return laws.solenoid_target(float(command), float(self.threshold))
 
 
 Valve = ServoValve | SolenoidValve
