@@ -241,6 +241,14 @@ def test_vapour_floor_factor_inverts_its_exponential(rng: np.random.Generator) -
         assert laws.vapour_floor_factor(p_v - float(rng.uniform(0.0, 1e4)), p_v, width) == 0.0
 
 
+def test_series_bulk_modulus_adds_compliances(rng: np.random.Generator) -> None:
+    """Two equal moduli in series give half; a rigid wall (1e300) gives the fluid's; literal 1.6 and 2 GPa → 8/9 GPa."""
+    for beta in log_uniform(rng, 1e8, 1e10, 10):
+        assert laws.series_bulk_modulus(beta, beta) == pytest.approx(beta / 2.0, rel=1e-15)
+        assert laws.series_bulk_modulus(beta, 1e300) == pytest.approx(beta, rel=1e-15)
+    assert laws.series_bulk_modulus(1.6e9, 2e9) == pytest.approx(8e9 / 9.0, rel=1e-15)
+
+
 def test_effective_bulk_modulus_is_fluid_and_wall_in_series(rng: np.random.Generator) -> None:
     """1/(β_eff/floor) = 1/β_fluid + 1/β_wall; at and below 1 Pa the fluid modulus is that of 1 Pa."""
     for _ in range(N):
@@ -260,7 +268,7 @@ def test_effective_bulk_modulus_is_fluid_and_wall_in_series(rng: np.random.Gener
 def test_rate_factor_is_effective_modulus_over_gauge_pressure(air: float, rng: np.random.Generator) -> None:
     """rate_factor = β_eff(p)/(p − p_v) above the floor (both sides of u = 40), and → β_series/width at p = p_v."""
     beta, n, wall, p_v = 1.6e9, 1.4, 2e9, 2e3
-    series = 1.0 / (1.0 / beta + 1.0 / wall)
+    series = laws.series_bulk_modulus(beta, wall)
     for width in log_uniform(rng, 1e3, 1e5, 8):
         for u in (*rng.uniform(1e-6, 40.0, 5), *log_uniform(rng, 40.0, 1e4, 5), 40.0):
             p = p_v + float(u) * width
@@ -533,7 +541,7 @@ LAWS = sorted(
 
 def test_the_laws_are_listed() -> None:
     """Every element law of the module is found by the listing the compile test uses."""
-    assert len(LAWS) == 25
+    assert len(LAWS) == 26
     assert {"land_flows", "rate_factor", "feedforward_command", "accumulator_gas_energy"} <= set(LAWS)
 
 

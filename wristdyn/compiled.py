@@ -1954,10 +1954,6 @@ def _payload_between(loaded: Wrist, unloaded: Wrist) -> float | None:
     return mass if np.allclose(actual, expected, rtol=1e-12, atol=1e-13 * scale) else None
 
 
-def _series_modulus(fluid_bulk: float, wall: float) -> float:
-    return 1.0 / (1.0 / fluid_bulk + 1.0 / wall)
-
-
 def _stroke_limits(linkage: TriangleLinkage, cylinder: Any) -> tuple[float, float]:
     """Plant.stroke_limits of one cylinder."""
     stroke = linkage.stroke_max
@@ -2028,7 +2024,7 @@ def pack_plant(wrist: Wrist, hydraulics: HydraulicParameters, f_tool: Any = None
     p[G_RELIEF_K] = sup.relief_conductance
     p[G_LINE_V] = sup.line_volume
     p[G_LINE_WALL] = sup.line_wall_bulk_modulus
-    p[G_LINE_BETA] = _series_modulus(fl.bulk_modulus, sup.line_wall_bulk_modulus)
+    p[G_LINE_BETA] = laws.series_bulk_modulus(float(fl.bulk_modulus), float(sup.line_wall_bulk_modulus))
     if sup.accumulator is not None:
         p[G_HAS_ACC] = 1.0
         p[G_ACC_V0] = sup.accumulator.gas_volume
@@ -2040,7 +2036,7 @@ def pack_plant(wrist: Wrist, hydraulics: HydraulicParameters, f_tool: Any = None
     p[G_M_VA] = mot.chamber_volume_a
     p[G_M_VB] = mot.chamber_volume_b
     p[G_M_WALL] = mot.wall_bulk_modulus
-    p[G_M_BETA] = _series_modulus(fl.bulk_modulus, mot.wall_bulk_modulus)
+    p[G_M_BETA] = laws.series_bulk_modulus(float(fl.bulk_modulus), float(mot.wall_bulk_modulus))
     p[G_M_COULOMB] = mot.coulomb_friction
     p[G_M_VISC] = mot.viscous_friction
     p[G_M_SMOOTH] = mot.friction_smoothing
@@ -2072,7 +2068,7 @@ def pack_plant(wrist: Wrist, hydraulics: HydraulicParameters, f_tool: Any = None
             cyl.dead_volume_b + cyl.hose_volume_b,
             cyl.internal_leakage,
             cyl.external_leakage,
-            _series_modulus(fl.bulk_modulus, cyl.wall_bulk_modulus),
+            laws.series_bulk_modulus(float(fl.bulk_modulus), float(cyl.wall_bulk_modulus)),
             cyl.wall_bulk_modulus,
             cyl.coulomb_friction,
             cyl.static_friction,

@@ -279,7 +279,7 @@ class Plant:
         dz/dt = rate_factor(p, …)·Q/V for z = ln(p − p_v).
         """
         fl = self.fluid
-        series = 1.0 / (1.0 / fl.bulk_modulus + 1.0 / wall)
+        series = laws.series_bulk_modulus(float(fl.bulk_modulus), float(wall))
         return (*self._floor, series, float(wall), *fl.bulk_parameters)
 
     # --- mechanics -----------------------------------------------------------------

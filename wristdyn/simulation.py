@@ -320,7 +320,7 @@ def stability_step(plant: Plant) -> float:
         plant: The plant.
     """
     fluid = plant.fluid
-    beta = 1.0 / (1.0 / fluid.bulk_modulus + 1.0 / max(c.wall_bulk_modulus for c in plant.cylinders))
+    beta = laws.series_bulk_modulus(float(fluid.bulk_modulus), float(max(c.wall_bulk_modulus for c in plant.cylinders)))
     rates = []
     for i, cyl in enumerate(plant.cylinders):
         vc = plant.valves[i]
@@ -334,7 +334,7 @@ def stability_step(plant: Plant) -> float:
         * (2.0 * _null_slope(vc) + 2.0 * vc.g + mot.internal_leakage + mot.external_leakage)
     )
     sup = plant.supply
-    beta_s = 1.0 / (1.0 / fluid.bulk_modulus + 1.0 / sup.line_wall_bulk_modulus)
+    beta_s = laws.series_bulk_modulus(float(fluid.bulk_modulus), float(sup.line_wall_bulk_modulus))
     rates.append(
         beta_s
         / sup.line_volume

@@ -301,6 +301,19 @@ def vapour_floor_factor(p: float, vapour_pressure: float, cavitation_width: floa
 
 
 @_law
+def series_bulk_modulus(fluid_bulk_modulus: float, wall_bulk_modulus: float) -> float:
+    """Bulk modulus of fluid in a compliant container: 1/β = 1/β_fluid + 1/β_wall [Pa].
+
+    The compliances of the fluid and of the hose/tube walls add (Merritt §2.5).
+
+    Args:
+        fluid_bulk_modulus: β_fluid [Pa].
+        wall_bulk_modulus: β_wall of the container [Pa].
+    """
+    return 1.0 / (1.0 / fluid_bulk_modulus + 1.0 / wall_bulk_modulus)
+
+
+@_law
 def effective_bulk_modulus(
     p: float,
     bulk_modulus: float,
@@ -313,8 +326,8 @@ def effective_bulk_modulus(
 ) -> float:
     """β_eff of fluid in a compliant container, vapour floor included [Pa].
 
-    1/β_eff = 1/β_fluid(max(p, 1 Pa)) + 1/β_wall (fluid and hose/tube walls in
-    series, Merritt §2.5), times :func:`vapour_floor_factor`.
+    :func:`series_bulk_modulus` of β_fluid(max(p, 1 Pa)) and β_wall, times
+    :func:`vapour_floor_factor`.
 
     Args:
         p: Absolute pressure [Pa].
@@ -327,8 +340,7 @@ def effective_bulk_modulus(
         wall_bulk_modulus: β_wall of the container [Pa].
     """
     fluid = fluid_bulk_modulus(max(p, 1.0), bulk_modulus, air_fraction, polytropic_index, atmospheric_pressure)
-    beta = 1.0 / (1.0 / fluid + 1.0 / wall_bulk_modulus)
-    return beta * vapour_floor_factor(p, vapour_pressure, cavitation_width)
+    return series_bulk_modulus(fluid, wall_bulk_modulus) * vapour_floor_factor(p, vapour_pressure, cavitation_width)
 
 
 @_law
@@ -356,7 +368,7 @@ def rate_factor(
         p: Absolute pressure [Pa].
         vapour_pressure: p_v [Pa].
         cavitation_width: Width of the floor [Pa], > 0.
-        series_modulus: 1/(1/β_oil + 1/β_wall) [Pa] (used without free air).
+        series_modulus: :func:`series_bulk_modulus` of β_oil and β_wall [Pa] (used without free air).
         wall_bulk_modulus: β_wall [Pa].
         bulk_modulus: β_oil [Pa].
         air_fraction: Free air fraction at atmospheric pressure [-].
@@ -374,7 +386,7 @@ def rate_factor(
     if air_fraction == 0.0:
         return series_modulus * floor_over
     fluid = fluid_bulk_modulus(max(p, 1.0), bulk_modulus, air_fraction, polytropic_index, atmospheric_pressure)
-    return 1.0 / (1.0 / fluid + 1.0 / wall_bulk_modulus) * floor_over
+    return series_bulk_modulus(fluid, wall_bulk_modulus) * floor_over
 
 
 # --- actuators ----------------------------------------------------------------------------------------
