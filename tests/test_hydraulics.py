@@ -127,6 +127,22 @@ def test_orifice_flow_matches_turbulent_law_far_from_zero(rng: np.random.Generat
         assert abs(orifice_flow(dp, k, t) / turbulent - 1.0) > 0.01
 
 
+def test_orifice_flow_hand_values() -> None:
+    """orifice_flow at rated conditions: Q_N·√(Δp/Δp_N), times the regularisation's (1 + (Δp_t/Δp)²)^(−1/4).
+
+    The turbulent law Q = C_d·A·√(2Δp/ρ) rated at (Q_N, Δp_N) is Q = Q_N·√(Δp/Δp_N) whatever C_d, A and ρ;
+    the regularised law K·Δp/(Δp² + Δp_t²)^(1/4) differs from it by exactly that factor.
+    """
+    q_n, dp_n, dp_t = 20e-3 / 60.0, 35e5, 0.5e5  # 20 L/min at 35 bar, Δp_t 0.5 bar
+    k = q_n / math.sqrt(dp_n)
+    assert orifice_flow(dp_n, k, dp_t) == pytest.approx(q_n * (1.0 + (dp_t / dp_n) ** 2) ** -0.25, rel=1e-12)
+    # 70 bar: √2 × 20 L/min, regularisation factor (1 + 5.102e-5)^(−1/4) = 0.9999872.
+    assert orifice_flow(70e5, k, dp_t) == pytest.approx(math.sqrt(2.0) * q_n * 0.99998724530, rel=1e-9)
+    assert orifice_flow(-70e5, k, dp_t) == pytest.approx(-math.sqrt(2.0) * q_n * 0.99998724530, rel=1e-9)
+    # At Δp = Δp_t: K·√Δp_t·2^(−1/4) (the regularised law's own scale).
+    assert orifice_flow(dp_t, k, dp_t) == pytest.approx(q_n * math.sqrt(dp_t / dp_n) * 2.0**-0.25, rel=1e-12)
+
+
 def test_smooth_ramp_zero_for_non_positive_argument(rng: np.random.Generator) -> None:
     """smooth_ramp is exactly 0 for z ≤ 0."""
     width = 0.3
@@ -206,8 +222,9 @@ def test_critically_lapped_valve_blocks_at_null(rng: np.random.Generator) -> Non
     for _ in range(N):
         f = valve.flows(0.0, *pressures(rng))
         assert (f.p_to_a, f.a_to_t, f.p_to_b, f.b_to_t) == (0.0, 0.0, 0.0, 0.0)
-    # ... and opens as soon as u leaves null.
+    # ... and opens as soon as u leaves null: o = (0.01 − 5e-4)/(1 − 5e-4), 20 L/min·o·√(8 MPa/3.5 MPa).
     assert valve.flows(0.01, 16e6, 4e5, 8e6, 8e6).p_to_a > 0.0
+    assert valve.flows(0.01, 16e6, 4e5, 8e6, 8e6).p_to_a == pytest.approx(4.7898981883e-06, rel=1e-8)
 
 
 @pytest.mark.parametrize(
@@ -251,6 +268,10 @@ def test_overlap_keeps_lands_closed_inside_lap(cls: type, rng: np.random.Generat
         beyond = lap + 0.5 * (1.0 - lap)
         assert valve.land_openings(beyond)[0] > 0.0
         assert valve.land_openings(-beyond)[1] > 0.0
+        # Halfway between the lap and full travel: (½(1 − lap) − w/2)/((1 − lap) − w/2), w = 1e-3.
+        half = (0.5 * (1.0 - lap) - 0.5e-3) / ((1.0 - lap) - 0.5e-3)
+        assert valve.land_openings(beyond)[0] == pytest.approx(half, rel=1e-12)
+        assert valve.land_openings(-beyond)[1] == pytest.approx(half, rel=1e-12)
 
 
 @pytest.mark.parametrize("cls", VALVE_CLASSES)
@@ -310,6 +331,32 @@ def test_valve_flows_antisymmetric(valve: ServoValve | SolenoidValve, rng: np.ra
         assert g.a_to_t == pytest.approx(f.b_to_t, rel=1e-12, abs=1e-18)
         assert g.b_to_t == pytest.approx(f.a_to_t, rel=1e-12, abs=1e-18)
         assert f.p_to_a != pytest.approx(f.p_to_b, rel=1e-3)  # the swap is not trivially symmetric
+
+
+@pytest.mark.parametrize("u", [1.0, 0.5, -0.25, -1.0])
+def test_valve_land_flows_hand_values(u: float) -> None:
+    """Each land of the default servo valve passes Q_N·o·√(Δp/Δp_N)·(1 + (Δp_t/Δp)²)^(−1/4) + G·Δp.
+
+    Hand calculation from the datasheet numbers (20 L/min at 35 bar per land, 0.3 L/min null leakage at
+    70 bar P→T, Δp_t 0.5 bar, 1e-3 edge rounding): the opening of the land u opens is
+    o = (|u| − w/2)/(1 − w/2), the other land's is 0; G = 0.3 L/min / 70 bar.
+    """
+    q_n, dp_n, dp_t, w = 20e-3 / 60.0, 35e5, 0.5e5, 1e-3
+    g = 0.3e-3 / 60.0 / 70e5
+    p_s, p_t, p_a, p_b = 20e6, 5e5, 13e6, 4e6
+    opening = (abs(u) - 0.5 * w) / (1.0 - 0.5 * w)
+    pos, neg = (opening, 0.0) if u > 0 else (0.0, opening)
+
+    def land(o: float, dp: float) -> float:
+        return q_n * o * math.sqrt(dp / dp_n) * (1.0 + (dp_t / dp) ** 2) ** -0.25 + g * dp
+
+    f = ServoValve().flows(u, p_s, p_t, p_a, p_b)
+    assert f.p_to_a == pytest.approx(land(pos, p_s - p_a), rel=1e-9)
+    assert f.a_to_t == pytest.approx(land(neg, p_a - p_t), rel=1e-9)
+    assert f.p_to_b == pytest.approx(land(neg, p_s - p_b), rel=1e-9)
+    assert f.b_to_t == pytest.approx(land(pos, p_b - p_t), rel=1e-9)
+    # The open lands carry litres per minute, the closed ones only the leakage (≈ 0.1–0.2 L/min).
+    assert max(f.p_to_a, f.p_to_b) > 5.0 * LITRE_PER_MINUTE
 
 
 def test_solenoid_target_thresholds(rng: np.random.Generator) -> None:
@@ -418,16 +465,23 @@ def test_cylinder_friction_at_high_speed(rng: np.random.Generator) -> None:
 
 
 def test_cylinder_friction_stribeck_hump(rng: np.random.Generator) -> None:
-    """Near v ≈ v_s with F_s > F_c friction exceeds b·v + F_c (Stribeck hump); without it, it does not."""
+    """Near v ≈ v_s with F_s > F_c friction exceeds b·v + F_c (Stribeck hump); without it, it does not.
+
+    The hump at v = r·v_s is (220 N − 150 N)·e^(−r²) (hand values: 36.9105, 25.7516, 16.5849 N at r = 0.8,
+    1, 1.2); tanh(v/v_ε) ≥ tanh(8) differs from 1 by < 3e-7 there.
+    """
     c = Cylinder()
     flat = Cylinder(static_friction=c.coulomb_friction)
-    for v in rng.uniform(0.8 * c.stribeck_velocity, 1.2 * c.stribeck_velocity, 10):
-        kinetic = c.viscous_friction * v + c.coulomb_friction
-        excess = c.friction(float(v), 1e6, 1e6) - kinetic
-        hump = (c.static_friction - c.coulomb_friction) * math.exp(-((v / c.stribeck_velocity) ** 2))
-        assert excess > 0.05 * (c.static_friction - c.coulomb_friction)
-        assert excess == pytest.approx(hump, rel=1e-3)
-        assert flat.friction(float(v), 1e6, 1e6) <= kinetic * (1 + 1e-12)
+    for ratio, hump in ((0.8, 36.910469683), (1.0, 25.751560882), (1.2, 16.584943108)):
+        v = ratio * 0.01
+        kinetic = 1500.0 * v + 150.0
+        excess = c.friction(v, 1e6, 1e6) - kinetic
+        assert excess > 0.05 * (220.0 - 150.0)
+        assert excess == pytest.approx(hump, rel=1e-5)
+        assert flat.friction(v, 1e6, 1e6) <= kinetic * (1 + 1e-12)
+    for v in rng.uniform(0.8 * 0.01, 1.2 * 0.01, 10):
+        excess = c.friction(float(v), 1e6, 1e6) - (1500.0 * v + 150.0)
+        assert 16.58 < excess < 36.92  # the hump decreases monotonically between the tabulated ends
     # The breakaway peak: just above the smoothing velocity friction approaches F_s.
     v = 3 * c.friction_smoothing
     assert c.friction(v, 1e6, 1e6) > c.coulomb_friction + 0.5 * (c.static_friction - c.coulomb_friction)
@@ -443,8 +497,30 @@ def test_cylinder_pressure_friction_rises_with_pressure(rng: np.random.Generator
         f1, f2 = abs(c.friction(float(v), p1, p1)), abs(c.friction(float(v), p2, p2))
         assert f2 > f1
         assert f1 > abs(base.friction(float(v), p1, p1))
-        extra = 0.02 * (p2 - p1) * (c.area_a + c.area_b) * math.tanh(abs(v) / c.friction_smoothing)
+        # A_A + A_B = π/4·(2·0.040² − 0.022²) = 2.13314141e-3 m² (hand value for the 40/22 mm cylinder).
+        extra = 0.02 * (p2 - p1) * 2.13314141179e-3 * math.tanh(abs(v) / 1e-3)
         assert f2 - f1 == pytest.approx(extra, rel=1e-6)
+
+
+@pytest.mark.parametrize(
+    ("v", "p_a", "p_b", "expected"),
+    [
+        (0.005, 12e6, 3e6, 566.14848307),
+        (-0.002, 2e6, 15e6, -514.38968502),
+        (0.01, 8e6, 8e5, 405.83755871),
+        (0.0005, 1e7, 1e7, 299.48725415),
+    ],
+)
+def test_cylinder_pressure_friction_hand_values(v: float, p_a: float, p_b: float, expected: float) -> None:
+    """At low speed (Stribeck term alive) and p_A ≠ p_B, friction is the hand-computed value.
+
+    Hand calculation for the 40/22 mm cylinder with pressure_friction 0.02: A_A = 1.25663706e-3 m²,
+    A_B = 8.76504350e-4 m², L = 0.02·(p_A·A_A + p_B·A_B); F = (150 + L + 70·e^(−(v/0.01)²))·tanh(v/1e-3)
+    + 1500·v [N]. E.g. v = 5 mm/s, 12/3 MPa: L = 354.18 N, 504.18 + 70·e^(−0.25) = 558.70 N,
+    × tanh(5) = 558.65 N, + 7.5 N = 566.15 N. Swapping A_B for A_A in either term moves it by > 2 N.
+    """
+    c = Cylinder(pressure_friction=0.02)
+    assert c.friction(v, p_a, p_b) == pytest.approx(expected, rel=1e-8)
 
 
 def test_stop_force_zero_inside_stroke(rng: np.random.Generator) -> None:
@@ -774,7 +850,7 @@ def test_default_hydraulics_plausible() -> None:
     for valve in h.valves:
         assert 0.0 < valve.null_leakage < 0.05 * valve.rated_flow
     assert h.roll_motor.displacement * 2 * math.pi == pytest.approx(10e-6)
-    assert isinstance(h.fluid, Fluid) and h.supply.tank_pressure > h.fluid.vapour_pressure
+    assert h.fluid == Fluid() and h.supply.tank_pressure > h.fluid.vapour_pressure
     assert default_hydraulics() == h
 
 

@@ -50,17 +50,27 @@ threads, one compiled kernel), :func:`measure_sequence` and
 entry points (:func:`entry`, :func:`warmup`) are compiled on first use, with explicit
 signatures that take the generated kernels as typed function arguments, so they
 compile once for every model.
+
+numba keys a function's disk cache on its own file only, but the machine code here
+also holds what it calls and reads from other modules (:mod:`wristdyn._kernels`'s
+linkage law, :mod:`wristdyn.fast`'s kinematics, the state layout of
+:mod:`wristdyn.plant`). So this module's cache lives in a directory named after
+:func:`cache_key`, a hash of those sources and values (:func:`cache_directory`): a
+change to any of them compiles afresh instead of loading stale code.
 """
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
+import hashlib
 import itertools
 import math
 import os
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
 from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numba
@@ -68,7 +78,9 @@ import numpy as np
 import pinocchio as pin
 from numba import njit, types
 
-from . import fast
+from . import _kernels as _kernels_module
+from . import fast, plant
+from ._cache import generated_directory
 from ._kernels import linkage_unchecked
 from .control import DEFAULT_GAINS, AngleSensors, PIDController, PIDGains
 from .errors import ParameterError, SimulationError, WristdynError
@@ -298,10 +310,81 @@ DOPRI_A = np.array(
 DOPRI_E = np.array([71 / 57600, 0.0, -71 / 16695, 71 / 1920, -17253 / 339200, 22 / 525, -1 / 40])
 """Dormand–Prince 5(4) tableau, the same numbers as :mod:`wristdyn.simulation`'s."""
 
-_jit = njit(cache=True)
+CACHE_DEPENDENCIES: tuple[Path, ...] = (Path(_kernels_module.__file__), Path(fast.__file__))
+"""Sources whose compiled functions this module's compiled code calls (numba links them into its cache)."""
+_NUMBA_CONFIG: Any = numba.config
+"""numba's settings module (its attributes are set at run time from the environment)."""
+_PLANT_CONSTANTS = (
+    "CAVITATION_BAND",
+    "IX_P",
+    "IX_PS",
+    "IX_U",
+    "IX_UD",
+    "MAX_LOG_PRESSURE",
+    "N_CORE",
+    "N_STATE",
+    "PENETRATION_MARGIN",
+    "QUADRATURES",
+)
+"""Globals of :mod:`wristdyn.plant` that compiled code here reads (numba freezes their values)."""
+
+
+def cache_key(sources: Sequence[Path] = CACHE_DEPENDENCIES) -> str:
+    """A hash of everything this module's cached machine code depends on besides its own file.
+
+    Args:
+        sources: The dependency sources (default :data:`CACHE_DEPENDENCIES`); their bytes
+            are hashed together with the values of the plant constants compiled code reads.
+
+    Returns:
+        16 hexadecimal digits of a SHA-256.
+    """
+    digest = hashlib.sha256()
+    for path in sources:
+        digest.update(path.name.encode())
+        digest.update(Path(path).read_bytes())
+    digest.update(repr([(name, getattr(plant, name)) for name in _PLANT_CONSTANTS]).encode())
+    return digest.hexdigest()[:16]
+
+
+def cache_directory() -> Path:
+    """The directory of this module's numba cache: ``wristdyn-compiled-<cache_key()>`` under $NUMBA_CACHE_DIR.
+
+    Without $NUMBA_CACHE_DIR it goes under wristdyn's generated-files directory
+    (:func:`wristdyn._cache.generated_directory`).
+    """
+    base = Path(_NUMBA_CONFIG.CACHE_DIR) if _NUMBA_CONFIG.CACHE_DIR else generated_directory() / "numba"
+    return base / f"wristdyn-compiled-{_CACHE_KEY}"
+
+
+_CACHE_KEY = cache_key()
+
+
+@contextlib.contextmanager
+def _keyed_cache() -> Iterator[None]:
+    """Functions decorated inside use :func:`cache_directory` (numba reads the setting when caching is enabled)."""
+    saved = _NUMBA_CONFIG.CACHE_DIR
+    _NUMBA_CONFIG.CACHE_DIR = str(cache_directory())
+    try:
+        yield
+    finally:
+        _NUMBA_CONFIG.CACHE_DIR = saved
+
+
+def _cached_njit(**options: Any) -> Callable[[Callable[..., Any]], Any]:
+    """``njit(cache=True, **options)`` with the cache in :func:`cache_directory`."""
+
+    def decorate(function: Callable[..., Any]) -> Any:
+        with _keyed_cache():
+            return njit(cache=True, **options)(function)
+
+    return decorate
+
+
+_jit = _cached_njit()
 """Inner functions that allocate: compiled for the types of their first (compiled) caller, cached on disk."""
 _NO_RUNTIME: dict[str, Any] = {"_nrt": False}
-_flat = njit(cache=True, **_NO_RUNTIME)
+_flat = _cached_njit(**_NO_RUNTIME)
 """Inner functions that allocate nothing: without numba's reference counting. A call that passes
 arrays otherwise increfs and decrefs every array it uses, at both ends (tens of arrays here,
 more than the arithmetic of a small function); the caller keeps them alive."""
@@ -1923,7 +2006,8 @@ def entry(name: str) -> Any:
     found = _ENTRIES.get(name)
     if found is None:
         function, signature, nogil = _ENTRY_SPECS[name]
-        found = njit(signature, cache=True, nogil=nogil)(function)
+        with _keyed_cache():
+            found = njit(signature, cache=True, nogil=nogil)(function)
         _ENTRIES[name] = found
     return found
 
