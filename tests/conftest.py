@@ -5,12 +5,16 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pytest
 
 import wristdyn.model
 from wristdyn.description import DEFAULT_URDF_PATH
+
+if TYPE_CHECKING:
+    from wristdyn.plant import Plant
 
 SEED = 20240611
 """Seed of every random sample in the suite."""
@@ -159,5 +163,53 @@ def actuator_samples(rng: np.random.Generator, wrist: wristdyn.model.Wrist) -> C
 
     def make(n: int = N_SAMPLES, w: wristdyn.model.Wrist | None = None) -> list[ActuatorSample]:
         return [draw_actuator_sample(rng, w if w is not None else wrist) for _ in range(n)]
+
+    return make
+
+
+SupplyLimitCase = tuple["Plant", np.ndarray, float, float]
+
+PITCH_AREAS = (math.pi * 0.040**2 / 4.0, math.pi * (0.040**2 - 0.022**2) / 4.0, math.pi * 0.022**2 / 4.0)
+"""Hand values of the default 40/22 mm cylinder's A_A, A_B and rod area [m^2]."""
+TANK_PRESSURE = 3e5 + 101325.0
+"""The default tank pressure, 3 bar gauge [Pa abs]."""
+ATMOSPHERE = 101325.0
+"""[Pa]."""
+
+
+@pytest.fixture
+def supply_limit(wrist: wristdyn.model.Wrist) -> Callable[[str, float], SupplyLimitCase]:
+    """Factory ``supply_limit(side, margin)``: a circuit whose supply can hold the pitch load to within margin [N].
+
+    side "most": the pitch load (+120.8 N at q = (14°, −9°, 20°)) must be pushed; the compensator
+    pressure P is chosen so that the largest force the circuit can make, P·A_A − p_T·A_B − p_atm·A_rod
+    (hand formula, hand areas), is load − margin. side "least": the load (−81.5 N at (−30°, 0, 0))
+    must be pulled and the smallest force, p_T·A_A − P·A_B − p_atm·A_rod, is load + margin. So
+    margin > 0 is just outside what the supply can hold, margin < 0 just inside.
+
+    Returns:
+        (plant, s0 at rest, the hand-computed bound [N], the pitch load [N]).
+    """
+    from dataclasses import replace
+
+    from wristdyn.hydraulics import default_hydraulics
+    from wristdyn.plant import Plant
+
+    a_a, a_b, a_r = PITCH_AREAS
+
+    def make(side: str, margin: float) -> SupplyLimitCase:
+        q = np.radians([14.0, -9.0, 20.0] if side == "most" else [-30.0, 0.0, 0.0])
+        s0 = wrist.actuator_from_joint(q)
+        load = float(wrist.actuator_dynamics(s0, np.zeros(3))[2][0])
+        assert (load > 50.0) if side == "most" else (load < -50.0)
+        if side == "most":
+            bound = load - margin
+            p_comp = (bound + TANK_PRESSURE * a_b + ATMOSPHERE * a_r) / a_a
+        else:
+            bound = load + margin
+            p_comp = (TANK_PRESSURE * a_a - ATMOSPHERE * a_r - bound) / a_b
+        h = default_hydraulics()
+        supply = replace(h.supply, compensator_pressure=p_comp, compensator_band=1e3, relief_pressure=p_comp + 1e6)
+        return Plant(wrist, replace(h, supply=supply)), s0, bound, load
 
     return make

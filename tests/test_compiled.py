@@ -3,18 +3,20 @@
 from __future__ import annotations
 
 import dataclasses
+import hashlib
 import inspect
 import math
+import os
 import time
+from pathlib import Path
 from typing import Any
 
+import numba
 import numpy as np
 import pytest
 
-pytest.importorskip("numba")
-
 import wristdyn
-from wristdyn import compiled
+from wristdyn import _kernels, compiled, fast
 from wristdyn.control import DEFAULT_GAINS, AngleSensors, PIDController, PIDGains, SensorParameters
 from wristdyn.errors import ParameterError, SimulationError
 from wristdyn.hydraulics import default_hydraulics
@@ -61,6 +63,12 @@ def _hydraulics(name: str) -> HydraulicParameters:
         return h.lossless()
     if name == "air":
         return dataclasses.replace(h, fluid=Fluid(air_fraction=0.01))
+    if name == "pressure_friction":  # seal friction rising with p_A·A_A + p_B·A_B, different per cylinder
+        return dataclasses.replace(
+            h,
+            pitch_cylinder=dataclasses.replace(h.pitch_cylinder, pressure_friction=0.02),
+            swing_cylinder=dataclasses.replace(h.swing_cylinder, pressure_friction=0.035, static_friction=400.0),
+        )
     return h
 
 
@@ -73,6 +81,7 @@ CONFIGS: dict[str, tuple[float, str, Any]] = {
     "accumulator": (0.0, "accumulator", None),
     "lossless": (7.0, "lossless", None),
     "air": (0.0, "air", None),
+    "pressure_friction": (2.0, "pressure_friction", None),
 }
 """name → (payload [kg], circuit, constant f_tool)."""
 
@@ -169,6 +178,110 @@ def test_rhs_matches_plant_at_random_states(wrist: wristdyn.Wrist, name: str) ->
             mask = groups == group
             record_floor[mask] = ROUND_OFF * np.max(np.abs(want[mask]))
         _assert_scaled_close(got, want, record_floor, f"{name}, state {n}: record {keys}")
+
+
+LAND_Q_N, LAND_DP_N, LAND_DP_T, LAND_W = 20e-3 / 60.0, 35e5, 0.5e5, 1e-3
+"""The default pitch valve's datasheet numbers: 20 L/min at 35 bar per land, Δp_t 0.5 bar, edge rounding."""
+
+
+def _land(opening: float, dp: float) -> float:
+    """Hand calculation of one land [m^3/s]: Q_N·o·√(Δp/Δp_N)·(1 + (Δp_t/Δp)²)^(−1/4) (no null leakage)."""
+    if opening == 0.0:
+        return 0.0
+    return LAND_Q_N * opening * math.sqrt(dp / LAND_DP_N) * (1.0 + (LAND_DP_T / dp) ** 2) ** -0.25
+
+
+@pytest.mark.parametrize("engine", ["python", "compiled"])
+@pytest.mark.parametrize("u", [1.0, 0.4, -0.7])
+def test_land_flows_in_the_rhs_match_hand_calculation(wrist: wristdyn.Wrist, engine: str, u: float) -> None:
+    """Each engine's rhs passes the hand-calculated flow through each of the pitch valve's four lands.
+
+    Valves without null leakage; the pitch spool at u, swing and roll spools at 0 (closed, no flow).
+    The records give P→A − A→T, P→B − B→T, P→A + P→B and A→T + B→T, which fix all four lands; the open
+    land pair has opening o = (|u| − w/2)/(1 − w/2), the other pair is closed.
+    """
+    h = default_hydraulics()
+    tight = {
+        f"{axis}_valve": dataclasses.replace(v, null_leakage=0.0)
+        for axis, v in zip(("pitch", "swing", "roll"), h.valves, strict=True)
+    }
+    plant = Plant(wrist, dataclasses.replace(h, **tight))
+    p_s, p_t, p_a, p_b = 16e6, 3e5 + 101325.0, 9e6, 5e6
+    x = np.zeros(N_STATE)
+    x[0:3] = wrist.actuator_from_joint(Q_MANEUVER)
+    x[IX_PS : IX_PS + 7] = plant.pressure_state(np.array([p_s, p_a, p_b, 8e6, 8e6, 8e6, 8e6]))
+    x[IX_U] = u
+    record: dict[str, float] = {}
+    if engine == "python":
+        plant.rhs(0.0, x, np.zeros(3), record)
+    else:
+        compiled.CompiledPlant(plant).rhs(0.0, x, np.zeros(3), record)
+    o = (abs(u) - 0.5 * LAND_W) / (1.0 - 0.5 * LAND_W)
+    pos, neg = (o, 0.0) if u > 0 else (0.0, o)
+    p_to_a, a_to_t = _land(pos, p_s - p_a), _land(neg, p_a - p_t)
+    p_to_b, b_to_t = _land(neg, p_s - p_b), _land(pos, p_b - p_t)
+    assert record["pitch_flow_a"] == pytest.approx(p_to_a - a_to_t, rel=1e-9)
+    assert record["pitch_flow_b"] == pytest.approx(p_to_b - b_to_t, rel=1e-9)
+    assert record["valve_supply_flow"] == pytest.approx(p_to_a + p_to_b, rel=1e-9)
+    assert record["tank_flow"] == pytest.approx(a_to_t + b_to_t, rel=1e-9)
+
+
+@pytest.mark.parametrize("side", ["most", "least"])
+def test_compiled_supply_limit_is_exact_to_one_newton(supply_limit: Any, side: str) -> None:
+    """1 N beyond the hand-computed force limit the compiled equilibrium refuses the load; 1 N inside, not on pitch.
+
+    The same cases as test_simulation's (the fixture computes the limit from hand areas).
+    """
+    plant, s0, bound, load = supply_limit(side, 1.0)
+    with pytest.raises(SimulationError, match="cannot hold the static load on pitch") as exc:
+        compiled.compiled_equilibrium(compiled.CompiledPlant(plant), s0)
+    assert exc.value.state["required"] == pytest.approx(load, abs=1e-9)
+    assert exc.value.state["highest" if side == "most" else "lowest"] == pytest.approx(bound, abs=1e-6)
+    plant, s0, bound, load = supply_limit(side, -1.0)
+    if side == "most":
+        with pytest.raises(SimulationError, match="cannot hold the static load on swing"):
+            compiled.compiled_equilibrium(compiled.CompiledPlant(plant), s0)
+        return
+    x, _ = compiled.compiled_equilibrium(compiled.CompiledPlant(plant), s0)
+    p = plant.pressures(x)
+    a_a, a_b, a_r = math.pi * 0.040**2 / 4, math.pi * (0.040**2 - 0.022**2) / 4, math.pi * 0.022**2 / 4
+    assert p[1] * a_a - p[2] * a_b - 101325.0 * a_r == pytest.approx(load, abs=1e-3)
+
+
+def test_cache_key_follows_the_dependency_sources(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Editing a source compiled code links in, or a plant constant it compiles in, changes the cache key.
+
+    numba keys a cache on the decorated function's own file; compiled.py's cache directory carries
+    compiled.cache_key() instead, so stale machine code is never loaded after _kernels.py or fast.py
+    change. Every cached function of compiled.py (inner helpers and entry points) lives there, and the
+    process-wide numba setting is left as it was.
+    """
+    copies = []
+    for module in (_kernels, fast):
+        assert module.__file__ is not None
+        copy = tmp_path / Path(module.__file__).name
+        copy.write_bytes(Path(module.__file__).read_bytes())
+        copies.append(copy)
+    key = compiled.cache_key(copies)
+    assert key == compiled.cache_key() and len(key) == 16
+    for copy in copies:
+        original = copy.read_bytes()
+        copy.write_bytes(original + b"\nEDITED = 1.0  # a one-line change\n")
+        assert compiled.cache_key(copies) != key, copy.name
+        copy.write_bytes(original)
+        assert compiled.cache_key(copies) == key
+    monkeypatch.setattr(wristdyn.plant, "MAX_LOG_PRESSURE", math.log(2e9))
+    assert compiled.cache_key(copies) != key
+    monkeypatch.undo()
+    directory = compiled.cache_directory()
+    assert directory.name == f"wristdyn-compiled-{key}"
+    for function in (compiled._friction, compiled._rhs, compiled.entry("rhs")):
+        assert Path(function._cache.cache_path).is_relative_to(directory), function
+    assert os.environ.get("NUMBA_CACHE_DIR", "") == numba.config.CACHE_DIR
+    # The generated actuator-terms module (which compiles _kernels' functions in) is named after its text,
+    # and the text carries the digest of _kernels.py.
+    digest = hashlib.sha256(Path(str(_kernels.__file__)).read_bytes()).hexdigest()[:16]
+    assert _kernels.source_digest() == digest and digest in _kernels.actuator_terms_source("some_module")
 
 
 def test_packing_follows_the_plant(wrist: wristdyn.Wrist) -> None:
@@ -455,7 +568,12 @@ def test_batch_rows_equal_single_runs(wrist: wristdyn.Wrist) -> None:
 
 
 def test_report_real_time_factor_and_batch_throughput(wrist: wristdyn.Wrist) -> None:
-    """Report (not assert): real-time factor of a 10 s three-axis maneuver and a small batch's throughput."""
+    """Report the real-time factor of a 10 s maneuver and a batch's throughput; both runs must track.
+
+    The timings are printed, not asserted (shared machines). What is asserted: the 10 s run reaches its
+    end on the sampled reference and tracks the three-axis maneuver within 1.5°, 1°, 3° (measured 0.70°,
+    0.26°, 1.68°), and each of 64 payloads (0–12 kg) tracks its first 0.1 s within 1°, 1°, 3°.
+    """
     payload, duration = 10.0, 10.0
     loaded = wrist.with_payload(payload)
     plant = Plant(loaded, default_hydraulics())
@@ -471,8 +589,13 @@ def test_report_real_time_factor_and_batch_throughput(wrist: wristdyn.Wrist) -> 
         print(
             f"\n10 s maneuver, tolerance {tolerance:.0e}: {duration / out['wall_time']:.0f}x real time, {out['stats']}"
         )
+        assert out["t"][-1] == pytest.approx(duration, abs=1e-12)
+        expected_ref = np.array([MANEUVER.sample(float(t)).q for t in out["t"]])
+        np.testing.assert_allclose(out["q_ref"], expected_ref, rtol=0.0, atol=1e-12)
+        assert np.all(np.max(np.abs(out["q_ref"] - out["q"]), axis=0) < np.radians([1.5, 1.0, 3.0]))
     start = time.perf_counter()
     batch = compiled.run_batch(wrist, MANEUVER, 0.1, payload=np.linspace(0.0, 12.0, 64))
     wall = time.perf_counter() - start
     print(f"batch of 64 x 0.1 s: {wall:.3f} s ({batch.wall_time / 64 * 1e3:.2f} ms per run in the kernel)")
     assert np.all(batch.ok)
+    assert np.all(batch.max_error < np.radians([1.0, 1.0, 3.0]))

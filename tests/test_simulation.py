@@ -12,7 +12,7 @@ from wristdyn.analysis import modal_analysis, natural_frequencies
 from wristdyn.control import AngleSensors
 from wristdyn.errors import JointLimitError, ParameterError, SimulationError
 from wristdyn.hydraulics import default_hydraulics
-from wristdyn.simulation import SimResult, simulate
+from wristdyn.simulation import SimResult, equilibrium_state, simulate
 from wristdyn.trajectory import Hold, MinimumJerk
 
 Q_HOLD = np.radians([14.0, -9.0, 20.0])
@@ -285,6 +285,30 @@ def test_unreachable_static_load_is_refused(wrist):
     """A tool force the supply cannot hold is refused before the run with a SimulationError."""
     with pytest.raises(SimulationError, match="cannot hold"):
         simulate(wrist, Hold(np.radians([20.0, 0.0, 0.0])), 0.01, f_tool=[0.0, 2e5, 0.0])
+
+
+@pytest.mark.parametrize("side", ["most", "least"])
+def test_supply_limit_is_exact_to_one_newton(supply_limit, side):
+    """1 N beyond the hand-computed force limit equilibrium_state refuses the load; 1 N inside it holds it.
+
+    The limits are P·A_A − p_T·A_B − p_atm·A_rod (pushing) and p_T·A_A − P·A_B − p_atm·A_rod (pulling),
+    computed in the fixture from hand areas; the error reports the same number.
+    """
+    plant, s0, bound, load = supply_limit(side, 1.0)
+    with pytest.raises(SimulationError, match="cannot hold the static load on pitch") as exc:
+        equilibrium_state(plant, s0)
+    assert exc.value.state["required"] == pytest.approx(load, abs=1e-9)
+    assert exc.value.state["highest" if side == "most" else "lowest"] == pytest.approx(bound, abs=1e-6)
+    plant, s0, bound, load = supply_limit(side, -1.0)
+    if side == "most":
+        # At so low a supply the swing load is out of reach: the pitch check passed, the swing one fired.
+        with pytest.raises(SimulationError, match="cannot hold the static load on swing"):
+            equilibrium_state(plant, s0)
+        return
+    x, _ = equilibrium_state(plant, s0)
+    p = plant.pressures(x)
+    a_a, a_b, a_r = math.pi * 0.040**2 / 4, math.pi * (0.040**2 - 0.022**2) / 4, math.pi * 0.022**2 / 4
+    assert p[1] * a_a - p[2] * a_b - 101325.0 * a_r == pytest.approx(load, abs=1e-3)
 
 
 def test_summary_and_csv(tmp_path, move):
