@@ -99,8 +99,11 @@ def test_example_robot_data_is_located() -> None:
     robots = example_robot_data_dir()
     assert robots.name == "robots" and robots.parent.name == "example-robot-data"
     urdfs = example_robot_data_urdfs()
-    if example_robot_data_version() == "6.0.0":
-        assert len(urdfs) == 69
+    assert example_robot_data_version() == "6.0.0", (
+        f"requirements.lock pins example-robot-data 6.0.0, found {example_robot_data_version()}: "
+        "install from the lock (make install), or update the lock and re-pin the counts in this file"
+    )
+    assert len(urdfs) == 69
     assert {"ur5", "panda", "kinova", "so100"} <= set(available_arms())
 
 
@@ -121,8 +124,7 @@ def test_missing_frame_lists_the_frames(wrist: wristdyn.Wrist) -> None:
 @pytest.mark.parametrize("name", sorted(ARMS))
 def test_every_named_arm_carries_the_wrist_hanging_at_home(wrist: wristdyn.Wrist, name: str) -> None:
     """Each table arm mounts (nv = nv_arm + 3, its gripper stripped) and at its home pose z0 points down (±0.5°)."""
-    if name not in available_arms():
-        pytest.skip(f"{ARMS[name].urdf} is not in this example-robot-data")
+    assert name in available_arms(), f"{ARMS[name].urdf} is not in this example-robot-data (the lock pins 6.0.0)"
     mw = mount(wrist, name, geometry=False)
     assert mw.nv == mw.nv_arm + 3 and mw.model.nq == mw.nq_arm + 4
     frames = {f.name for f in mw.model.frames}
@@ -413,11 +415,11 @@ def test_checker_verdicts_on_example_robot_data_are_pinned() -> None:
     """The checker runs on every example-robot-data URDF; per file (errors, warnings, fields) match the pinned table."""
     pinned = json.loads(VERDICTS.read_text())
     version = example_robot_data_version()
-    if version != pinned["example_robot_data_version"]:
-        pytest.skip(
-            f"verdicts pinned for example-robot-data {pinned['example_robot_data_version']}, found {version}; "
-            f"regenerate: {pinned['regenerate']}"
-        )
+    assert version == pinned["example_robot_data_version"], (
+        f"verdicts pinned for example-robot-data {pinned['example_robot_data_version']} (requirements.lock), "
+        f"found {version}: install from the lock, or after updating the lock refresh the pinned verdicts with "
+        f"`{pinned['regenerate']}` and review the diff"
+    )
     robots = example_robot_data_dir()
     found: dict[str, dict[str, object]] = {}
     for path in example_robot_data_urdfs():
@@ -452,7 +454,6 @@ def _colour_counts(png: Path) -> dict[str, int]:
 @pytest.fixture(scope="module")
 def ur5_html(wrist: wristdyn.Wrist, tmp_path_factory: pytest.TempPathFactory) -> Path:
     """An offline replay of the wrist on a UR5 (meshes); chambers A at supply, B at tank pressure."""
-    pytest.importorskip("meshcat")
     from wristdyn.carrier_view import export_mounted_html
     from wristdyn.visualization import default_pressure_range
 
@@ -474,7 +475,8 @@ def test_mounted_html_is_offline_with_arm_and_wrist(ur5_html: Path) -> None:
     """The mounted replay holds no URL, animates last, and carries the arm's meshes and the wrist's nodes."""
     html = ur5_html.read_text(encoding="utf-8")
     assert not re.search(r"https?://", html)
-    umsgpack = pytest.importorskip("umsgpack")
+    import umsgpack  # meshcat's own dependency
+
     block = html[html.index("var commands = [") : html.index("];", html.index("var commands = ["))]
     commands = [umsgpack.unpackb(base64.b64decode(b)) for b in re.findall(r'"([A-Za-z0-9+/=]{8,})"', block)]
     assert commands[-1]["type"] == "set_animation" and all(c["type"] != "set_animation" for c in commands[:-1])
@@ -488,7 +490,6 @@ def test_mounted_screenshot_shows_arm_wrist_and_pressure(ur5_html: Path, tmp_pat
     """A headless screenshot shows the UR5's dark housings, the wrist's orange motor and red pressurised chambers."""
     from wristdyn.visualization import BrowserNotFoundError, find_chromium, render_png
 
-    pytest.importorskip("PIL.Image")
     try:
         find_chromium()
     except BrowserNotFoundError as exc:
@@ -500,7 +501,6 @@ def test_mounted_screenshot_shows_arm_wrist_and_pressure(ur5_html: Path, tmp_pat
 
 def test_live_mounted_viewer_draws_and_close_stops_its_server(wrist: wristdyn.Wrist) -> None:
     """A live MountedViewer serves the scene, displays and replays, and close() ends the meshcat server it started."""
-    pytest.importorskip("meshcat")
     from wristdyn.carrier_view import MountedViewer
 
     mw = mount(wrist, "panda")

@@ -14,9 +14,6 @@ from collections.abc import Callable
 import numpy as np
 import pinocchio as pin
 import pytest
-
-pytest.importorskip("numba")
-
 from numba import njit, types
 
 import wristdyn
@@ -578,7 +575,7 @@ def test_compiled_loop_allocates_nothing(
     states: dict[str, list[State]], compiled: dict[str, fast.FastDynamics]
 ) -> None:
     """actuator_space_dynamics 1000 times in compiled code allocates no more than once (numba NRT stats)."""
-    nrt = pytest.importorskip("numba.core.runtime._nrt_python")
+    from numba.core.runtime import _nrt_python as nrt
     from numba.core.runtime import rtsys
 
     fd = compiled["payload"]
@@ -602,7 +599,7 @@ def test_compiled_loop_allocates_nothing(
 
 
 def test_benchmark_reports_timings(models: dict[str, pin.Model], capsys: pytest.CaptureFixture[str]) -> None:
-    """benchmark() runs and gives a positive per-call time for every case (printed, not asserted against a bound)."""
+    """benchmark() times every case; per-call times are printed and only bounded by 1 ms (compiled, not interpreted)."""
     wrist = wristdyn.load().with_payload(7.0)
     cb = wrist.cylinder_bodies
     assert cb is not None
@@ -613,3 +610,7 @@ def test_benchmark_reports_timings(models: dict[str, pin.Model], capsys: pytest.
     with capsys.disabled():
         print("\nwristdyn.fast per-call times [us]: " + ", ".join(f"{k} {v * 1e6:.2f}" for k, v in times.items()))
     assert all(math.isfinite(t) and t > 0.0 for t in times.values())
+    calls = {k for k in times if "warmup" not in k}
+    assert {"warmup", "generated_warmup"} <= set(times) and len(calls) == 12, sorted(times)
+    # Per call, compiled or C++: microseconds. 1 ms would mean a fall back to interpreted code.
+    assert all(times[k] < 1e-3 for k in calls), {k: times[k] for k in calls}

@@ -172,6 +172,22 @@ def test_smooth_ramp_is_c1_at_its_corners(where: str, rng: np.random.Generator) 
         assert smooth_ramp_derivative(z0, width) == pytest.approx(expected, abs=1e-12)
 
 
+def test_smooth_ramp_derivative_matches_differences(rng: np.random.Generator) -> None:
+    """smooth_ramp_derivative is 0 below 0, z/width on (0, width), 1 beyond: central differences of smooth_ramp."""
+    assert (smooth_ramp_derivative(-0.1, 0.5), smooth_ramp_derivative(0.2, 0.5), smooth_ramp_derivative(0.7, 0.5)) == (
+        0.0,
+        0.4,
+        1.0,
+    )
+    for width in log_uniform(rng, 1e-3, 2.0, 10):
+        h = 1e-6 * width
+        for z in rng.uniform(-width, 3.0 * width, 20):
+            if min(abs(z), abs(z - width)) < 10.0 * h:
+                continue
+            fd = (smooth_ramp(float(z) + h, width) - smooth_ramp(float(z) - h, width)) / (2.0 * h)
+            assert smooth_ramp_derivative(float(z), width) == pytest.approx(fd, rel=1e-6, abs=1e-9)
+
+
 def test_smooth_unit_saturation_bounded_and_monotone(rng: np.random.Generator) -> None:
     """smooth_unit_saturation lies in [0, 1], is non-decreasing, 0 below 0 and 1 beyond 1 + width."""
     for width in log_uniform(rng, 1e-3, 0.45, 8):
@@ -357,6 +373,12 @@ def test_valve_land_flows_hand_values(u: float) -> None:
     assert f.b_to_t == pytest.approx(land(pos, p_b - p_t), rel=1e-9)
     # The open lands carry litres per minute, the closed ones only the leakage (≈ 0.1–0.2 L/min).
     assert max(f.p_to_a, f.p_to_b) > 5.0 * LITRE_PER_MINUTE
+
+
+def test_servo_valve_omega_is_two_pi_times_bandwidth() -> None:
+    """ServoValve.omega [rad/s] is 2π × bandwidth [Hz]: 376.991 rad/s at the default 60 Hz, 157.080 at 25 Hz."""
+    assert ServoValve().omega == pytest.approx(376.99111843, rel=1e-10)
+    assert ServoValve(bandwidth=25.0).omega == pytest.approx(157.07963268, rel=1e-10)
 
 
 def test_solenoid_target_thresholds(rng: np.random.Generator) -> None:
