@@ -238,6 +238,17 @@ def test_cylinder_inertia_effect_is_positive_on_pitch(wrist: wristdyn.model.Wris
     effect = cylinder_inertia_effect(wrist, n=11)
     assert isinstance(effect, CylinderInertiaEffect)
     print("\n" + effect.table())
+    # A grid point is the model's own diag M_s and G_s with and without the cylinder bodies.
+    assert (effect.x1[0], effect.x1[-1]) == (0.0, wrist.linkage.pitch.stroke_max)
+    i, j = 3, 8
+    s = np.array([effect.x1[i], effect.x2[j], effect.roll])
+    for flag, mass, gravity in (
+        (True, effect.mass_with, effect.gravity_with),
+        (False, effect.mass_without, effect.gravity_without),
+    ):
+        m_s, _, g_s = wrist.actuator_dynamics(s, np.zeros(3), cylinder_inertia=flag)
+        np.testing.assert_allclose(mass[i, j], np.diag(m_s), rtol=1e-12, atol=0.0)
+        np.testing.assert_allclose(gravity[i, j], g_s, rtol=1e-12, atol=1e-12 * np.abs(g_s).max())
     assert effect.mass_with.shape == (11, 11, 3)
     assert np.all(effect.mass_difference[:, :, 0] > 1.0)  # [kg]
     assert np.all(effect.mass_difference[:, :, 1] > 0.0)

@@ -21,7 +21,8 @@ from wristdyn.errors import (
     WristdynError,
 )
 
-G0 = np.array([0.0, 0.0, wristdyn.model.STANDARD_GRAVITY])
+G0 = np.array([0.0, 0.0, 9.80665])
+"""Standard gravity (ISO 80000-3, CGPM 1901) [m/s^2], along +z0: a literal, not the module's constant."""
 EYE = np.eye(3)
 DAMPING = np.array([2.0, 3.0, 0.5])
 ALL_FRAMES = ("floor_plate", "O1", "O2", "O3", "O4", "O5", "O6", "tool")
@@ -316,6 +317,7 @@ def test_tool_load_matches_pinocchio_fext(wrist, samples):
 def test_default_gravity_is_plus_z0(wrist):
     """Default gravity is +9.80665 m/s² along +z0 (ERRATA E10: the wrist hangs down)."""
     np.testing.assert_array_equal(wrist.gravity_vector, G0)
+    assert wristdyn.model.STANDARD_GRAVITY == 9.80665
 
 
 def test_gravity_is_gradient_of_potential_energy(wrist, samples):
@@ -350,7 +352,7 @@ def test_rotated_gravity(samples):
 def test_gravity_at_zero_comes_only_from_com_offsets(wrist):
     """G(0) = (−g·Σ m·c_y, g·Σ_(swing, roll) m·c_x, 0): only the deliberate COM offsets load q = 0."""
     inertias = [wrist.model.inertias[i] for i in (1, 2, 3)]
-    g = wristdyn.model.STANDARD_GRAVITY
+    g = 9.80665
     expected = np.array(
         [
             -g * sum(i.mass * i.lever[1] for i in inertias),
