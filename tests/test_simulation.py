@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -162,12 +163,19 @@ def test_minimum_jerk_move_tracks(move):
 
 
 def test_pressures_stay_physical(move):
-    """Every pressure stays above vapour pressure and below the relief's full-flow range, never NaN."""
+    """The supply stays in its compensator band; every chamber stays between tank and supply pressure.
+
+    (A pressure above the vapour pressure and finite holds by construction: the state is ln(p − p_v) and
+    a non-finite state raises. The bounds below can fail: measured chambers 4.8–11.8 MPa, supply
+    15.89–16.07 MPa against a 16.1 MPa setting with a 0.5 MPa band.)
+    """
     hyd = default_hydraulics()
+    supply = move.pressures["supply"]
+    assert np.all((supply > hyd.supply.compensator_pressure - hyd.supply.compensator_band) & (supply < 16.2e6))
     for name, p in move.pressures.items():
-        assert np.all(np.isfinite(p)), name
-        assert p.min() > hyd.fluid.vapour_pressure, name
         assert p.max() < hyd.supply.relief_pressure + 2e6, name
+        if name != "supply":
+            assert np.all((p > hyd.supply.tank_pressure) & (p < supply.max())), name
 
 
 def test_halving_the_tolerance_changes_q_by_less_than_1e5(wrist):
@@ -333,6 +341,17 @@ def test_modal_analysis_properties(wrist):
     assert not np.allclose(m.frequencies, uncoupled, rtol=1e-6)  # the coupling is real
     np.testing.assert_allclose(m.valve_bandwidth_ratio, 60.0 / m.frequencies, rtol=1e-12)
     assert m.meets_bandwidth_rule.dtype == bool
+    assert m.meets_bandwidth_rule.tolist() == [False, False, False]  # 60 Hz valves vs 77, 141, 26 Hz modes
+    # Each axis uses its own valve's bandwidth (45 Hz swing, 250 Hz roll); they do not enter the modes.
+    varied = dataclasses.replace(
+        hyd,
+        swing_valve=dataclasses.replace(hyd.swing_valve, bandwidth=45.0),
+        roll_valve=dataclasses.replace(hyd.roll_valve, bandwidth=250.0),
+    )
+    mv = modal_analysis(wrist, Q_HOLD, varied, gravity_stiffness=False)
+    np.testing.assert_allclose(mv.frequencies, m.frequencies, rtol=1e-12)
+    np.testing.assert_allclose(mv.valve_bandwidth_ratio * mv.frequencies, [60.0, 45.0, 250.0], rtol=1e-12)
+    assert mv.meets_bandwidth_rule.tolist() == [False, False, True]  # 250 Hz ≥ 3 × 26 Hz on roll only
     assert np.all(natural_frequencies(wrist, Q_HOLD, hyd, payload=20.0) < natural_frequencies(wrist, Q_HOLD, hyd))
 
 
