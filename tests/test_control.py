@@ -250,9 +250,14 @@ def test_positive_error_gives_positive_command(wrist):
     """Sign convention: a reference above the measurement commands a positive opening on every axis, and vice versa."""
     controller = PIDController(wrist)
     ref = ReferenceSample(np.array([0.05, 0.05, 0.05]), np.zeros(3), np.zeros(3))
-    assert np.all(controller.update(0.0, np.zeros(3), ref) > 0.0)
+    first = controller.update(0.0, np.zeros(3), ref)
+    assert np.all(first > 0.0)
+    # The first sample is the proportional term alone: kp·e with the default kp = 7.5, 10, 0.25.
+    np.testing.assert_allclose(first, [7.5 * 0.05, 10.0 * 0.05, 0.25 * 0.05], rtol=1e-12)
     controller.reset(0.0, np.zeros(3))
-    assert np.all(controller.update(0.0, np.full(3, 0.1), ref) < 0.0)
+    second = controller.update(0.0, np.full(3, 0.1), ref)
+    assert np.all(second < 0.0)
+    np.testing.assert_allclose(second, [-7.5 * 0.05, -10.0 * 0.05, -0.25 * 0.05], rtol=1e-12)
 
 
 def test_derivative_acts_on_filtered_measurement(wrist):
