@@ -1118,3 +1118,13 @@ def test_command_for_opening_inverts_land_openings() -> None:
             if lap < 0.0 and opening < valve.land_openings(0.0)[0]:
                 continue
             assert valve.land_openings(u)[0] == pytest.approx(opening, rel=1e-9)
+
+
+@pytest.mark.parametrize("lap", [-0.2, 0.0, 0.1])
+def test_command_for_opening_clips_its_argument(lap: float) -> None:
+    """Openings outside [0, 1] are clipped: below 0 gives the closed spool max(0, lap), above 1 the full stroke 1."""
+    valve = ServoValve(lap=lap)
+    for opening in (-0.3, -1e-9, 0.0):
+        assert valve.command_for_opening(opening) == max(0.0, lap)
+    for opening in (1.0, 1.0 + 1e-9, 7.0):
+        assert valve.command_for_opening(opening) == pytest.approx(1.0, abs=1e-15)
