@@ -7,6 +7,7 @@ worktree; its session databases stay there. Usage::
     python tests/cosmic_ray_sessions.py init WORKDIR      # copy the tree, create and filter the sessions
     python tests/cosmic_ray_sessions.py exec WORKDIR [SESSION ...]
     python tests/cosmic_ray_sessions.py report WORKDIR [SESSION ...]
+    python tests/cosmic_ray_sessions.py rerun WORKDIR [SESSION ...]   # survivors again, with today's tests
 
 A mutant is *killed* when the session's tests fail (or time out), *survived* when they pass.
 """
@@ -73,11 +74,16 @@ def _sample(database: Path, stride: int) -> None:
             )
 
 
-def init(workdir: Path, names: list[str]) -> None:
-    """Copy the committed tree to workdir and create each session's filtered, sampled database."""
+def _copy_tree(workdir: Path) -> None:
+    """Copy the worktree's tracked files (as they are on disk) to workdir."""
     workdir.mkdir(parents=True, exist_ok=True)
     copy = f"git ls-files -z | tar -cf - --null -T - | tar -xf - -C {shlex.quote(str(workdir))}"
     subprocess.run(copy, shell=True, cwd=ROOT, check=True)
+
+
+def init(workdir: Path, names: list[str]) -> None:
+    """Copy the committed tree to workdir and create each session's filtered, sampled database."""
+    _copy_tree(workdir)
     settings = _settings()
     (workdir / "cr").mkdir(exist_ok=True)
     for name in names:
@@ -98,6 +104,27 @@ def execute(workdir: Path, names: list[str]) -> None:
         _run([str(BIN / "cosmic-ray"), "exec", str(cfg), str(db)], workdir)
 
 
+def rerun(workdir: Path, names: list[str]) -> None:
+    """Run each session's surviving mutants again against the worktree's current tests and settings.
+
+    The tree is copied afresh (the mutated modules must be unchanged since ``init``: the databases
+    hold source positions), the configurations are rewritten from pyproject.toml, the survivors'
+    results are dropped (so they are pending) and the sessions are executed.
+    """
+    from cosmic_ray.work_db import WorkDB, WorkResultStorage, use_db
+    from cosmic_ray.work_item import TestOutcome
+
+    _copy_tree(workdir)
+    settings = _settings()
+    for name in names:
+        (workdir / "cr" / f"{name}.toml").write_text(_config(settings, settings["sessions"][name]))
+        with use_db(str(workdir / "cr" / f"{name}.sqlite"), WorkDB.Mode.open) as db:
+            survived = [w.job_id for w, r in db.completed_work_items if r.test_outcome == TestOutcome.SURVIVED]
+            with db._session_maker.begin() as session:
+                session.query(WorkResultStorage).filter(WorkResultStorage.job_id.in_(survived)).delete()
+    execute(workdir, names)
+
+
 def report(workdir: Path, names: list[str]) -> None:
     """Print killed / total per session and the diff of every surviving mutant."""
     from cosmic_ray.work_db import WorkDB, use_db
@@ -116,14 +143,14 @@ def report(workdir: Path, names: list[str]) -> None:
 
 
 def main(argv: list[str]) -> None:
-    """Command line: init | exec | report WORKDIR [SESSION ...]."""
-    if len(argv) < 2 or argv[0] not in ("init", "exec", "report"):
+    """Command line: init | exec | rerun | report WORKDIR [SESSION ...]."""
+    if len(argv) < 2 or argv[0] not in ("init", "exec", "rerun", "report"):
         raise SystemExit(__doc__)
     workdir = Path(argv[1]).resolve()
     if workdir == ROOT or ROOT in workdir.parents:
         raise SystemExit("WORKDIR must be outside the worktree: cosmic-ray mutates files in place")
     names = argv[2:] or list(_settings()["sessions"])
-    {"init": init, "exec": execute, "report": report}[argv[0]](workdir, names)
+    {"init": init, "exec": execute, "rerun": rerun, "report": report}[argv[0]](workdir, names)
 
 
 if __name__ == "__main__":

@@ -380,3 +380,29 @@ def test_public_api_exports_simulation():
     """The package root exports simulate, SimResult, natural_frequencies and default_hydraulics."""
     for name in ("simulate", "SimResult", "natural_frequencies", "default_hydraulics", "SimulationError"):
         assert hasattr(wristdyn, name), name
+
+
+def test_plant_mechanics_without_cylinder_bodies_is_the_models(urdf_text, edit_once, tmp_path):
+    """For a wrist without <cylinder> data the plant's own coordinates give the model's M_s and C_s·ṡ + G_s.
+
+    Roll angles away from 0 and ±π/2 (the COM offsets make G_s depend on θm through cos θm and sin θm).
+    """
+    from wristdyn.plant import Plant
+
+    start, end = urdf_text.index("    <cylinder "), urdf_text.index("  </wristdyn>")
+    path = tmp_path / "no_cylinders.urdf"
+    path.write_text(edit_once(urdf_text, urdf_text[start:end], ""))
+    bare = wristdyn.load(path)
+    assert bare.cylinder_bodies is None
+    plant = Plant(bare, default_hydraulics())
+    rng = np.random.default_rng(20240611)
+    for _ in range(5):
+        s = np.array([0.4 * bare.linkage.pitch.stroke_max, 0.7 * bare.linkage.swing.stroke_max, 0.0])
+        s[:2] *= rng.uniform(0.5, 1.3, 2)
+        s[2] = rng.uniform(0.2, 1.3) * rng.choice([-1.0, 1.0])
+        sd = rng.uniform(-0.05, 0.05, 3) * np.array([1.0, 1.0, 20.0])
+        m_s, b_s, _, _ = plant.mechanics(0.0, s, sd)
+        m_ref, c_ref, g_ref = bare.actuator_dynamics(s, sd, cylinder_inertia=False)
+        np.testing.assert_allclose(m_s, m_ref, rtol=1e-10, atol=1e-12 * np.abs(m_ref).max())
+        b_ref = c_ref @ sd + g_ref
+        np.testing.assert_allclose(b_s, b_ref, rtol=1e-9, atol=1e-10 * np.abs(b_ref).max())
