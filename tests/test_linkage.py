@@ -267,6 +267,17 @@ SCALAR_MAPS = ("angle", "length", "ratio", "ratio_derivative", "moment_arm", "tr
 
 
 @pytest.mark.parametrize("name", LINKAGES)
+def test_maps_give_floats_for_zero_dimensional_arrays(wrist, name):
+    """A 0-d array stroke gives a Python float (like a float stroke), equal to the float's result."""
+    lk = link(wrist, name)
+    x = 0.37 * lk.stroke_max
+    for method in SCALAR_MAPS:
+        out = getattr(lk, method)(np.array(x))
+        assert type(out) is float, method
+        assert out == pytest.approx(getattr(lk, method)(x), rel=1e-15), method
+
+
+@pytest.mark.parametrize("name", LINKAGES)
 @pytest.mark.parametrize("shape", [(7,), (4, 3)])
 def test_maps_are_vectorised(wrist, rng, name, shape):
     """Arrays of shape (n,) and (n, m) give elementwise the scalar results, in the same shape."""

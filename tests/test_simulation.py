@@ -305,6 +305,7 @@ def test_supply_limit_is_exact_to_one_newton(supply_limit, side):
     plant, s0, bound, load = supply_limit(side, 1.0)
     with pytest.raises(SimulationError, match="cannot hold the static load on pitch") as exc:
         equilibrium_state(plant, s0)
+    assert f"it needs {load:.1f} N, the circuit can give [" in str(exc.value)
     assert exc.value.state["required"] == pytest.approx(load, abs=1e-9)
     assert exc.value.state["highest" if side == "most" else "lowest"] == pytest.approx(bound, abs=1e-6)
     plant, s0, bound, load = supply_limit(side, -1.0)
@@ -406,3 +407,19 @@ def test_plant_mechanics_without_cylinder_bodies_is_the_models(urdf_text, edit_o
         np.testing.assert_allclose(m_s, m_ref, rtol=1e-10, atol=1e-12 * np.abs(m_ref).max())
         b_ref = c_ref @ sd + g_ref
         np.testing.assert_allclose(b_s, b_ref, rtol=1e-9, atol=1e-10 * np.abs(b_ref).max())
+
+
+def test_equilibrium_holds_the_load_at_time_zero(wrist):
+    """equilibrium_state balances the tool load at t = 0: a load ramping from f0 gives f0's equilibrium."""
+    from wristdyn.plant import Plant
+
+    f0, rate = np.array([30.0, -20.0, 40.0]), np.array([200.0, 150.0, -300.0])
+    s0 = wrist.actuator_from_joint(Q_HOLD)
+    ramp = Plant(wrist, default_hydraulics(), lambda t: f0 + rate * t)
+    constant = Plant(wrist, default_hydraulics(), lambda t: f0)
+    x_ramp, u_ramp = equilibrium_state(ramp, s0)
+    x_constant, u_constant = equilibrium_state(constant, s0)
+    np.testing.assert_allclose(x_ramp, x_constant, rtol=0.0, atol=1e-12)
+    np.testing.assert_allclose(u_ramp, u_constant, rtol=0.0, atol=1e-12)
+    later = Plant(wrist, default_hydraulics(), lambda t: f0 + rate)
+    assert np.max(np.abs(equilibrium_state(later, s0)[0] - x_constant)) > 1e-3  # the load does move it
