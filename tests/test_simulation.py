@@ -423,3 +423,25 @@ def test_equilibrium_holds_the_load_at_time_zero(wrist):
     np.testing.assert_allclose(u_ramp, u_constant, rtol=0.0, atol=1e-12)
     later = Plant(wrist, default_hydraulics(), lambda t: f0 + rate)
     assert np.max(np.abs(equilibrium_state(later, s0)[0] - x_constant)) > 1e-3  # the load does move it
+
+
+def test_equilibrium_refuses_a_solver_success_that_does_not_solve(wrist, monkeypatch):
+    """A root finder reporting success 10 Pa off the solution (residual ≈ 1e-2, > 1e-6) is caught by the check."""
+    import scipy.optimize
+
+    import wristdyn.simulation as simulation
+    from wristdyn.plant import Plant
+
+    plant = Plant(wrist, default_hydraulics())
+    s0 = wrist.actuator_from_joint(Q_HOLD)
+
+    def off_by_ten_pascal(fun, x0, **kwargs):
+        sol = scipy.optimize.root(fun, x0, **kwargs)
+        sol.x = sol.x + 1e-6  # the pressure unknowns are scaled by 1e7 Pa
+        sol.success = True
+        return sol
+
+    equilibrium_state(plant, s0)  # the genuine solve passes its own check
+    monkeypatch.setattr(simulation, "root", off_by_ten_pascal)
+    with pytest.raises(SimulationError, match="no static equilibrium found"):
+        equilibrium_state(plant, s0)
