@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -12,7 +13,7 @@ from wristdyn.analysis import modal_analysis, natural_frequencies
 from wristdyn.control import AngleSensors
 from wristdyn.errors import JointLimitError, ParameterError, SimulationError
 from wristdyn.hydraulics import default_hydraulics
-from wristdyn.simulation import SimResult, simulate
+from wristdyn.simulation import SimResult, equilibrium_state, simulate
 from wristdyn.trajectory import Hold, MinimumJerk
 
 Q_HOLD = np.radians([14.0, -9.0, 20.0])
@@ -162,12 +163,19 @@ def test_minimum_jerk_move_tracks(move):
 
 
 def test_pressures_stay_physical(move):
-    """Every pressure stays above vapour pressure and below the relief's full-flow range, never NaN."""
+    """The supply stays in its compensator band; every chamber stays between tank and supply pressure.
+
+    (A pressure above the vapour pressure and finite holds by construction: the state is ln(p − p_v) and
+    a non-finite state raises. The bounds below can fail: measured chambers 4.8–11.8 MPa, supply
+    15.89–16.07 MPa against a 16.1 MPa setting with a 0.5 MPa band.)
+    """
     hyd = default_hydraulics()
+    supply = move.pressures["supply"]
+    assert np.all((supply > hyd.supply.compensator_pressure - hyd.supply.compensator_band) & (supply < 16.2e6))
     for name, p in move.pressures.items():
-        assert np.all(np.isfinite(p)), name
-        assert p.min() > hyd.fluid.vapour_pressure, name
         assert p.max() < hyd.supply.relief_pressure + 2e6, name
+        if name != "supply":
+            assert np.all((p > hyd.supply.tank_pressure) & (p < supply.max())), name
 
 
 def test_halving_the_tolerance_changes_q_by_less_than_1e5(wrist):
@@ -287,6 +295,31 @@ def test_unreachable_static_load_is_refused(wrist):
         simulate(wrist, Hold(np.radians([20.0, 0.0, 0.0])), 0.01, f_tool=[0.0, 2e5, 0.0])
 
 
+@pytest.mark.parametrize("side", ["most", "least"])
+def test_supply_limit_is_exact_to_one_newton(supply_limit, side):
+    """1 N beyond the hand-computed force limit equilibrium_state refuses the load; 1 N inside it holds it.
+
+    The limits are P·A_A − p_T·A_B − p_atm·A_rod (pushing) and p_T·A_A − P·A_B − p_atm·A_rod (pulling),
+    computed in the fixture from hand areas; the error reports the same number.
+    """
+    plant, s0, bound, load = supply_limit(side, 1.0)
+    with pytest.raises(SimulationError, match="cannot hold the static load on pitch") as exc:
+        equilibrium_state(plant, s0)
+    assert f"it needs {load:.1f} N, the circuit can give [" in str(exc.value)
+    assert exc.value.state["required"] == pytest.approx(load, abs=1e-9)
+    assert exc.value.state["highest" if side == "most" else "lowest"] == pytest.approx(bound, abs=1e-6)
+    plant, s0, bound, load = supply_limit(side, -1.0)
+    if side == "most":
+        # At so low a supply the swing load is out of reach: the pitch check passed, the swing one fired.
+        with pytest.raises(SimulationError, match="cannot hold the static load on swing"):
+            equilibrium_state(plant, s0)
+        return
+    x, _ = equilibrium_state(plant, s0)
+    p = plant.pressures(x)
+    a_a, a_b, a_r = math.pi * 0.040**2 / 4, math.pi * (0.040**2 - 0.022**2) / 4, math.pi * 0.022**2 / 4
+    assert p[1] * a_a - p[2] * a_b - 101325.0 * a_r == pytest.approx(load, abs=1e-3)
+
+
 def test_summary_and_csv(tmp_path, move):
     """summary() reports the run in a table; to_csv writes one row per sample with named SI columns."""
     text = move.summary()
@@ -309,6 +342,17 @@ def test_modal_analysis_properties(wrist):
     assert not np.allclose(m.frequencies, uncoupled, rtol=1e-6)  # the coupling is real
     np.testing.assert_allclose(m.valve_bandwidth_ratio, 60.0 / m.frequencies, rtol=1e-12)
     assert m.meets_bandwidth_rule.dtype == bool
+    assert m.meets_bandwidth_rule.tolist() == [False, False, False]  # 60 Hz valves vs 77, 141, 26 Hz modes
+    # Each axis uses its own valve's bandwidth (45 Hz swing, 250 Hz roll); they do not enter the modes.
+    varied = dataclasses.replace(
+        hyd,
+        swing_valve=dataclasses.replace(hyd.swing_valve, bandwidth=45.0),
+        roll_valve=dataclasses.replace(hyd.roll_valve, bandwidth=250.0),
+    )
+    mv = modal_analysis(wrist, Q_HOLD, varied, gravity_stiffness=False)
+    np.testing.assert_allclose(mv.frequencies, m.frequencies, rtol=1e-12)
+    np.testing.assert_allclose(mv.valve_bandwidth_ratio * mv.frequencies, [60.0, 45.0, 250.0], rtol=1e-12)
+    assert mv.meets_bandwidth_rule.tolist() == [False, False, True]  # 250 Hz ≥ 3 × 26 Hz on roll only
     assert np.all(natural_frequencies(wrist, Q_HOLD, hyd, payload=20.0) < natural_frequencies(wrist, Q_HOLD, hyd))
 
 
@@ -337,3 +381,67 @@ def test_public_api_exports_simulation():
     """The package root exports simulate, SimResult, natural_frequencies and default_hydraulics."""
     for name in ("simulate", "SimResult", "natural_frequencies", "default_hydraulics", "SimulationError"):
         assert hasattr(wristdyn, name), name
+
+
+def test_plant_mechanics_without_cylinder_bodies_is_the_models(urdf_text, edit_once, tmp_path):
+    """For a wrist without <cylinder> data the plant's own coordinates give the model's M_s and C_s·ṡ + G_s.
+
+    Roll angles away from 0 and ±π/2 (the COM offsets make G_s depend on θm through cos θm and sin θm).
+    """
+    from wristdyn.plant import Plant
+
+    start, end = urdf_text.index("    <cylinder "), urdf_text.index("  </wristdyn>")
+    path = tmp_path / "no_cylinders.urdf"
+    path.write_text(edit_once(urdf_text, urdf_text[start:end], ""))
+    bare = wristdyn.load(path)
+    assert bare.cylinder_bodies is None
+    plant = Plant(bare, default_hydraulics())
+    rng = np.random.default_rng(20240611)
+    for _ in range(5):
+        s = np.array([0.4 * bare.linkage.pitch.stroke_max, 0.7 * bare.linkage.swing.stroke_max, 0.0])
+        s[:2] *= rng.uniform(0.5, 1.3, 2)
+        s[2] = rng.uniform(0.2, 1.3) * rng.choice([-1.0, 1.0])
+        sd = rng.uniform(-0.05, 0.05, 3) * np.array([1.0, 1.0, 20.0])
+        m_s, b_s, _, _ = plant.mechanics(0.0, s, sd)
+        m_ref, c_ref, g_ref = bare.actuator_dynamics(s, sd, cylinder_inertia=False)
+        np.testing.assert_allclose(m_s, m_ref, rtol=1e-10, atol=1e-12 * np.abs(m_ref).max())
+        b_ref = c_ref @ sd + g_ref
+        np.testing.assert_allclose(b_s, b_ref, rtol=1e-9, atol=1e-10 * np.abs(b_ref).max())
+
+
+def test_equilibrium_holds_the_load_at_time_zero(wrist):
+    """equilibrium_state balances the tool load at t = 0: a load ramping from f0 gives f0's equilibrium."""
+    from wristdyn.plant import Plant
+
+    f0, rate = np.array([30.0, -20.0, 40.0]), np.array([200.0, 150.0, -300.0])
+    s0 = wrist.actuator_from_joint(Q_HOLD)
+    ramp = Plant(wrist, default_hydraulics(), lambda t: f0 + rate * t)
+    constant = Plant(wrist, default_hydraulics(), lambda t: f0)
+    x_ramp, u_ramp = equilibrium_state(ramp, s0)
+    x_constant, u_constant = equilibrium_state(constant, s0)
+    np.testing.assert_allclose(x_ramp, x_constant, rtol=0.0, atol=1e-12)
+    np.testing.assert_allclose(u_ramp, u_constant, rtol=0.0, atol=1e-12)
+    later = Plant(wrist, default_hydraulics(), lambda t: f0 + rate)
+    assert np.max(np.abs(equilibrium_state(later, s0)[0] - x_constant)) > 1e-3  # the load does move it
+
+
+def test_equilibrium_refuses_a_solver_success_that_does_not_solve(wrist, monkeypatch):
+    """A root finder reporting success 10 Pa off the solution (residual ≈ 1e-2, > 1e-6) is caught by the check."""
+    import scipy.optimize
+
+    import wristdyn.simulation as simulation
+    from wristdyn.plant import Plant
+
+    plant = Plant(wrist, default_hydraulics())
+    s0 = wrist.actuator_from_joint(Q_HOLD)
+
+    def off_by_ten_pascal(fun, x0, **kwargs):
+        sol = scipy.optimize.root(fun, x0, **kwargs)
+        sol.x = sol.x + 1e-6  # the pressure unknowns are scaled by 1e7 Pa
+        sol.success = True
+        return sol
+
+    equilibrium_state(plant, s0)  # the genuine solve passes its own check
+    monkeypatch.setattr(simulation, "root", off_by_ten_pascal)
+    with pytest.raises(SimulationError, match="no static equilibrium found"):
+        equilibrium_state(plant, s0)
