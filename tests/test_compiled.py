@@ -8,6 +8,7 @@ import inspect
 import math
 import os
 import time
+import types
 from pathlib import Path
 from typing import Any
 
@@ -19,7 +20,7 @@ import wristdyn
 from wristdyn import _kernels, compiled, fast
 from wristdyn.control import DEFAULT_GAINS, AngleSensors, PIDController, PIDGains, SensorParameters
 from wristdyn.errors import ParameterError, SimulationError
-from wristdyn.hydraulics import default_hydraulics
+from wristdyn.hydraulics import default_hydraulics, laws
 from wristdyn.hydraulics.fluid import Fluid
 from wristdyn.hydraulics.supply import Accumulator
 from wristdyn.hydraulics.system import HydraulicParameters
@@ -248,16 +249,42 @@ def test_compiled_supply_limit_is_exact_to_one_newton(supply_limit: Any, side: s
     assert p[1] * a_a - p[2] * a_b - 101325.0 * a_r == pytest.approx(load, abs=1e-3)
 
 
+def test_cache_dependencies_cover_every_compiled_callee() -> None:
+    """Every numba function of another wristdyn module that compiled.py reaches is a CACHE_DEPENDENCIES source.
+
+    numba links a callee's machine code into its caller's cache entry but keys the entry on the
+    caller's file only; a callee module missing from the list would leave stale code cached.
+    """
+    from numba.core.registry import CPUDispatcher
+
+    package = Path(wristdyn.__file__).resolve().parent
+    deps = {Path(p).resolve() for p in compiled.CACHE_DEPENDENCIES}
+    seen = set()
+    for value in vars(compiled).values():
+        if isinstance(value, CPUDispatcher):
+            targets = [value]
+        elif isinstance(value, types.ModuleType) and value.__name__.startswith("wristdyn"):
+            targets = [v for v in vars(value).values() if isinstance(v, CPUDispatcher)]
+        else:
+            continue
+        for dispatcher in targets:
+            source = Path(inspect.getfile(dispatcher.py_func)).resolve()
+            if source.is_relative_to(package) and source != Path(compiled.__file__).resolve():
+                seen.add(source)
+                assert source in deps, f"{source.name} defines {dispatcher.__name__} but is not a cache dependency"
+    assert {Path(laws.__file__).resolve(), Path(_kernels.__file__).resolve()} <= seen
+
+
 def test_cache_key_follows_the_dependency_sources(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     """Editing a source compiled code links in, or a plant constant it compiles in, changes the cache key.
 
     numba keys a cache on the decorated function's own file; compiled.py's cache directory carries
-    compiled.cache_key() instead, so stale machine code is never loaded after _kernels.py or fast.py
-    change. Every cached function of compiled.py (inner helpers and entry points) lives there, and the
-    process-wide numba setting is left as it was.
+    compiled.cache_key() instead, so stale machine code is never loaded after _kernels.py, fast.py or
+    hydraulics/laws.py change. Every cached function of compiled.py (inner helpers and entry points)
+    lives there, and the process-wide numba setting is left as it was.
     """
     copies = []
-    for module in (_kernels, fast):
+    for module in (_kernels, fast, laws):
         assert module.__file__ is not None
         copy = tmp_path / Path(module.__file__).name
         copy.write_bytes(Path(module.__file__).read_bytes())
@@ -275,7 +302,7 @@ def test_cache_key_follows_the_dependency_sources(tmp_path: Path, monkeypatch: p
     monkeypatch.undo()
     directory = compiled.cache_directory()
     assert directory.name == f"wristdyn-compiled-{key}"
-    for function in (compiled._friction, compiled._rhs, compiled.entry("rhs")):
+    for function in (compiled._rate_factor, compiled._rhs, compiled.entry("rhs")):
         assert Path(function._cache.cache_path).is_relative_to(directory), function
     assert os.environ.get("NUMBA_CACHE_DIR", "") == numba.config.CACHE_DIR
     # The generated actuator-terms module (which compiles _kernels' functions in) is named after its text,

@@ -310,7 +310,7 @@ DOPRI_A = np.array(
 DOPRI_E = np.array([71 / 57600, 0.0, -71 / 16695, 71 / 1920, -17253 / 339200, 22 / 525, -1 / 40])
 """Dormand–Prince 5(4) tableau, the same numbers as :mod:`wristdyn.simulation`'s."""
 
-CACHE_DEPENDENCIES: tuple[Path, ...] = (Path(_kernels_module.__file__), Path(fast.__file__))
+CACHE_DEPENDENCIES: tuple[Path, ...] = (Path(_kernels_module.__file__), Path(fast.__file__), Path(laws.__file__))
 """Sources whose compiled functions this module's compiled code calls (numba links them into its cache)."""
 _NUMBA_CONFIG: Any = numba.config
 """numba's settings module (its attributes are set at run time from the environment)."""
