@@ -1912,17 +1912,23 @@ def entry(name: str) -> Any:
     return found
 
 
-def warmup(names: Sequence[str] = tuple(_ENTRY_SPECS)) -> dict[str, float]:
+def warmup(names: Sequence[str] = tuple(_ENTRY_SPECS), wrist: Wrist | None = None) -> dict[str, float]:
     """Compile (cold cache) or load (warm cache) entry points, and time each [s].
 
     Args:
         names: Entry points (default: all).
+        wrist: Also generate and compile (or load) this wrist's kernels (timed as ``"kernels"``),
+            so that a first run of it is not timed with their compilation.
     """
     times = {}
     for name in names:
         start = time.perf_counter()
         entry(name)
         times[name] = time.perf_counter() - start
+    if wrist is not None:
+        start = time.perf_counter()
+        _kernels(wrist)
+        times["kernels"] = time.perf_counter() - start
     return times
 
 
@@ -1997,6 +2003,14 @@ def _kernels(wrist: Wrist) -> _Kernels:
         raise WristdynError("no frame Jacobian kernel was generated")
     ints = np.array([model.nq, nv, tool_frame, *barrel_q, *barrel_v, *rod_v, *col.tolist()], dtype=np.int64)
     kernels = _Kernels(gen.dynamics, unit.dynamics, gen.frame_jacobian, cm, ints)
+    # Compile (or load from the cache) each kernel for the function type the entry points take it as,
+    # here rather than inside the first run's call, where numba would do it while converting it.
+    for kernel, kernel_type in (
+        (kernels.dynamics, _DYN),
+        (kernels.payload_dynamics, _DYN),
+        (kernels.frame_jacobian, _JAC),
+    ):
+        kernel.compile(kernel_type.signature)
     _KERNELS[key] = kernels
     _remember(wrist, kernels)
     return kernels

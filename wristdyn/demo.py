@@ -97,7 +97,7 @@ def run_demo(
     from . import compiled
 
     # Compile (first run in a checkout) or load the engine first, so the wall time below is the simulation's.
-    ready = sum(compiled.warmup(("run",)).values())
+    ready = sum(compiled.warmup(("run",), wrist=wrist).values())
     result = simulate(wrist, maneuver, t_end, hydraulics=hyd, payload=payload, progress=progress)
     modes = modal_analysis(wrist, np.zeros(3), hyd, payload=payload)
     lines = [
