@@ -2010,7 +2010,9 @@ def _kernels(wrist: Wrist) -> _Kernels:
         (kernels.payload_dynamics, _DYN),
         (kernels.frame_jacobian, _JAC),
     ):
-        kernel.compile(kernel_type.signature)
+        compile_for = getattr(kernel, "compile", None)  # None under NUMBA_DISABLE_JIT=1 (plain functions)
+        if compile_for is not None:
+            compile_for(kernel_type.signature)
     _KERNELS[key] = kernels
     _remember(wrist, kernels)
     return kernels
