@@ -626,3 +626,23 @@ def test_report_real_time_factor_and_batch_throughput(wrist: wristdyn.Wrist) -> 
     print(f"batch of 64 x 0.1 s: {wall:.3f} s ({batch.wall_time / 64 * 1e3:.2f} ms per run in the kernel)")
     assert np.all(batch.ok)
     assert np.all(batch.max_error < np.radians([1.0, 1.0, 3.0]))
+
+
+def test_kernels_are_compiled_for_their_function_types() -> None:
+    """warmup(wrist=) leaves the wrist's generated kernels compiled for the function types the entries take.
+
+    Otherwise numba compiles them while converting them at the first run's call, inside its timed
+    window (the demo's first run measured 1.2x instead of ~90x real time).
+    """
+    fresh = wristdyn.load(armature=[0.0123, 0.0234, 0.0345])  # a model no other test generated kernels for
+    assert fresh.cylinder_bodies is not None
+    assert compiled._model_key(fast.compile_model(fresh.cylinder_bodies.model)) not in compiled._KERNELS
+    times = compiled.warmup(("run",), wrist=fresh)
+    assert set(times) == {"run", "kernels"}
+    kernels = compiled._kernels(fresh)
+    for kernel, kernel_type in (
+        (kernels.dynamics, compiled._DYN),
+        (kernels.payload_dynamics, compiled._DYN),
+        (kernels.frame_jacobian, compiled._JAC),
+    ):
+        assert tuple(kernel_type.signature.args) in [tuple(s) for s in kernel.signatures], kernel
