@@ -234,9 +234,15 @@ def test_cavitation_thresholds() -> None:
     events = dict.fromkeys(PRESSURE_NAMES, 0)
     assert run_warnings(record(min_pressure={**dict.fromkeys(PRESSURE_NAMES, 8e6), "motor_b": 1.01 * FLOOR_P})) == []
     flagged = run_warnings(record(events={**events, "motor_a": 1}))
-    assert flagged == ["cavitation: motor_a 1 event, down to 8.0000 MPa (vapour floor 0.0320 MPa; threshold 0 events)"]
+    assert flagged == [
+        "cavitation: motor_a 1 event, down to 8.0000 MPa "
+        "(cavitating below 0.0320 MPa: vapour pressure + 3 cavitation widths; threshold 0 events)"
+    ]
     low = run_warnings(record(min_pressure={**dict.fromkeys(PRESSURE_NAMES, 8e6), "pitch_b": 0.99 * FLOOR_P}))
-    assert low == ["cavitation: pitch_b 0 events, down to 0.0317 MPa (vapour floor 0.0320 MPa; threshold 0 events)"]
+    assert low == [
+        "cavitation: pitch_b 0 events, down to 0.0317 MPa "
+        "(cavitating below 0.0320 MPa: vapour pressure + 3 cavitation widths; threshold 0 events)"
+    ]
 
 
 @pytest.mark.parametrize(("factor", "flagged"), [(1.05, True), (0.95, False)])

@@ -22,7 +22,8 @@ Checks (each threshold is a field of :class:`HealthThresholds`):
 * **final error** above ``final_error``.
 * **saturated valve commands** (|u| >= ``saturation_level``) in more than
   ``saturation_share`` of the samples.
-* **cavitation**: any entry into the vapour floor, or a node's lowest pressure at it.
+* **cavitation**: any entry into the cavitation band (p < p_v + CAVITATION_BAND × cavitation
+  width), or a node's lowest pressure in it.
 * **relief valve flow** above ``relief_flow``.
 * **end-stop contact**: a stroke past an end stop by more than ``end_stop_penetration``.
 * **clipped controller commands** (counted by :func:`~wristdyn.simulate`).
@@ -455,7 +456,8 @@ def hydraulic_warnings(result: SimResult, th: HealthThresholds = DEFAULT_THRESHO
             bad.append(f"{node} {n} event{'s' if n != 1 else ''}, down to {p_min / 1e6:.4f} MPa")
     if bad:
         out.append(
-            f"cavitation: {'; '.join(bad)} (vapour floor {floor / 1e6:.4f} MPa; "
+            f"cavitation: {'; '.join(bad)} (cavitating below {floor / 1e6:.4f} MPa: vapour pressure + "
+            f"{CAVITATION_BAND:g} cavitation widths; "
             f"threshold {th.cavitation_events} events)"
         )
     relief = result.flows.get("relief")
