@@ -12,7 +12,7 @@ LOCK   := requirements.lock
 STAMP  := $(VENV)/.installed-$(shell cat pyproject.toml $(LOCK) | cksum | cut -d' ' -f1)
 PIP    := python -m pip install --quiet --disable-pip-version-check
 
-.PHONY: demo test browser lint typecheck pytest urdf lock test-latest clean
+.PHONY: demo test browser lint typecheck nojit pytest urdf lock test-latest clean
 
 $(STAMP): pyproject.toml $(LOCK)
 	$(PYTHON) -m venv $(VENV)
@@ -23,7 +23,7 @@ $(STAMP): pyproject.toml $(LOCK)
 demo: $(STAMP)
 	$(BIN)/wristdyn demo
 
-test: $(STAMP) browser lint typecheck pytest
+test: $(STAMP) browser lint typecheck nojit pytest
 
 # Headless Chromium for the browser tests (Debian packages; needs root, as in CI).
 # Without it those tests skip and say why.
@@ -40,6 +40,10 @@ lint: $(STAMP)
 
 typecheck: $(STAMP)
 	$(BIN)/mypy
+
+# The element laws as plain Python (numba's JIT off): the same code is its own pure-Python reference.
+nojit: $(STAMP)
+	NUMBA_DISABLE_JIT=1 $(BIN)/python -m pytest -q -p no:cacheprovider tests/test_laws.py tests/test_hydraulics.py
 
 pytest: $(STAMP)
 	$(BIN)/python -m pytest -q
