@@ -1,10 +1,18 @@
-"""The user cache directory for files wristdyn generates (kernels, the default URDF in installed copies)."""
+"""The user cache directory for files wristdyn generates (kernels, the default URDF in installed copies).
+
+numba's on-disk caches of wristdyn's own ``@njit(cache=True)`` functions go there too
+(:func:`cached_njit`): numba's default is a ``__pycache__`` beside the source, which in an
+installed copy is site-packages. ``$NUMBA_CACHE_DIR`` still wins where it is set.
+"""
 
 from __future__ import annotations
 
+import contextlib
 import os
 import tempfile
+from collections.abc import Callable, Iterator
 from pathlib import Path
+from typing import Any
 
 from .errors import WristdynError
 
@@ -49,3 +57,50 @@ def write_if_changed(path: Path, text: str) -> Path:
         handle.write(text)
     os.replace(tmp, path)
     return path
+
+
+def numba_cache_directory(name: str = "") -> Path:
+    """The folder of wristdyn's numba caches: ``$NUMBA_CACHE_DIR`` if set, else ``<generated>/numba``.
+
+    Args:
+        name: A subfolder (e.g. one keyed on the sources a module's machine code depends on); "" for none.
+    """
+    import numba
+
+    config: Any = numba.config  # its attributes are set at run time from the environment
+    configured = config.CACHE_DIR
+    base = Path(configured) if configured else generated_directory() / "numba"
+    return base / name if name else base
+
+
+@contextlib.contextmanager
+def numba_cache_in(directory: Path) -> Iterator[None]:
+    """Functions decorated inside cache in ``directory`` (numba reads the setting when a function enables caching).
+
+    The process-wide setting is restored on exit.
+    """
+    import numba
+
+    config: Any = numba.config
+    saved = config.CACHE_DIR
+    config.CACHE_DIR = str(directory)
+    try:
+        yield
+    finally:
+        config.CACHE_DIR = saved
+
+
+def cached_njit(name: str = "", **options: Any) -> Callable[[Callable[..., Any]], Any]:
+    """``numba.njit(cache=True, **options)`` caching in :func:`numba_cache_directory` (``name``).
+
+    Args:
+        name: Subfolder of the cache directory ("" for the shared one).
+        options: numba's njit options (``inline``, ``_nrt``, …).
+    """
+    from numba import njit
+
+    def decorate(function: Callable[..., Any]) -> Any:
+        with numba_cache_in(numba_cache_directory(name)):
+            return njit(cache=True, **options)(function)
+
+    return decorate

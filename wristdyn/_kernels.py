@@ -16,13 +16,14 @@ import math
 from pathlib import Path
 
 import numpy as np
-from numba import njit
+
+from ._cache import cached_njit
 
 LINKAGE_FIELDS = 10
 """Per cylinder: d, c, l, angle_min, phi0, sign, chi0, barrel idx_q, barrel idx_v, rod idx_v."""
 
 
-@njit(cache=True)
+@cached_njit()
 def linkage_unchecked(
     d: float, c: float, l: float, angle_min: float, phi0: float, x: float
 ) -> tuple[float, float, float, float, float, float]:
@@ -50,7 +51,7 @@ def linkage_unchecked(
     )
 
 
-@njit(cache=True)
+@cached_njit()
 def augmented_coordinates(
     s: np.ndarray,
     sd: np.ndarray,

@@ -61,14 +61,13 @@ change to any of them compiles afresh instead of loading stale code.
 
 from __future__ import annotations
 
-import contextlib
 import dataclasses
 import hashlib
 import itertools
 import math
 import os
 import time
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, NamedTuple
@@ -80,7 +79,7 @@ from numba import njit, types
 
 from . import _kernels as _kernels_module
 from . import fast, plant
-from ._cache import generated_directory
+from ._cache import cached_njit, numba_cache_directory, numba_cache_in
 from ._kernels import linkage_unchecked
 from .control import DEFAULT_GAINS, AngleSensors, PIDController, PIDGains
 from .errors import ParameterError, SimulationError, WristdynError
@@ -312,8 +311,6 @@ DOPRI_E = np.array([71 / 57600, 0.0, -71 / 16695, 71 / 1920, -17253 / 339200, 22
 
 CACHE_DEPENDENCIES: tuple[Path, ...] = (Path(_kernels_module.__file__), Path(fast.__file__), Path(laws.__file__))
 """Sources whose compiled functions this module's compiled code calls (numba links them into its cache)."""
-_NUMBA_CONFIG: Any = numba.config
-"""numba's settings module (its attributes are set at run time from the environment)."""
 _PLANT_CONSTANTS = (
     "CAVITATION_BAND",
     "IX_P",
@@ -348,43 +345,21 @@ def cache_key(sources: Sequence[Path] = CACHE_DEPENDENCIES) -> str:
 
 
 def cache_directory() -> Path:
-    """The directory of this module's numba cache: ``wristdyn-compiled-<cache_key()>`` under $NUMBA_CACHE_DIR.
+    """The directory of this module's numba cache: ``wristdyn-compiled-<cache_key()>`` in wristdyn's numba cache.
 
-    Without $NUMBA_CACHE_DIR it goes under wristdyn's generated-files directory
-    (:func:`wristdyn._cache.generated_directory`).
+    That is under $NUMBA_CACHE_DIR where it is set, else under wristdyn's generated-files directory
+    (:func:`wristdyn._cache.numba_cache_directory`).
     """
-    base = Path(_NUMBA_CONFIG.CACHE_DIR) if _NUMBA_CONFIG.CACHE_DIR else generated_directory() / "numba"
-    return base / f"wristdyn-compiled-{_CACHE_KEY}"
+    return numba_cache_directory(_CACHE_NAME)
 
 
-_CACHE_KEY = cache_key()
+_CACHE_NAME = f"wristdyn-compiled-{cache_key()}"
 
 
-@contextlib.contextmanager
-def _keyed_cache() -> Iterator[None]:
-    """Functions decorated inside use :func:`cache_directory` (numba reads the setting when caching is enabled)."""
-    saved = _NUMBA_CONFIG.CACHE_DIR
-    _NUMBA_CONFIG.CACHE_DIR = str(cache_directory())
-    try:
-        yield
-    finally:
-        _NUMBA_CONFIG.CACHE_DIR = saved
-
-
-def _cached_njit(**options: Any) -> Callable[[Callable[..., Any]], Any]:
-    """``njit(cache=True, **options)`` with the cache in :func:`cache_directory`."""
-
-    def decorate(function: Callable[..., Any]) -> Any:
-        with _keyed_cache():
-            return njit(cache=True, **options)(function)
-
-    return decorate
-
-
-_jit = _cached_njit()
+_jit = cached_njit(_CACHE_NAME)
 """Inner functions that allocate: compiled for the types of their first (compiled) caller, cached on disk."""
 _NO_RUNTIME: dict[str, Any] = {"_nrt": False}
-_flat = _cached_njit(**_NO_RUNTIME)
+_flat = cached_njit(_CACHE_NAME, **_NO_RUNTIME)
 """Inner functions that allocate nothing: without numba's reference counting. A call that passes
 arrays otherwise increfs and decrefs every array it uses, at both ends (tens of arrays here,
 more than the arithmetic of a small function); the caller keeps them alive."""
@@ -1906,7 +1881,7 @@ def entry(name: str) -> Any:
     found = _ENTRIES.get(name)
     if found is None:
         function, signature, nogil = _ENTRY_SPECS[name]
-        with _keyed_cache():
+        with numba_cache_in(cache_directory()):
             found = njit(signature, cache=True, nogil=nogil)(function)
         _ENTRIES[name] = found
     return found

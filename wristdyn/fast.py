@@ -59,7 +59,7 @@ import numpy as np
 import pinocchio as pin
 from numba import njit
 
-from ._cache import generated_directory, write_if_changed
+from ._cache import cached_njit, generated_directory, write_if_changed
 from .errors import InputShapeError, WristdynError
 
 JOINT_UNIVERSE = 0
@@ -311,11 +311,11 @@ def create_data(cm: CompiledModel) -> CompiledData:
 
 
 # --- kernels -----------------------------------------------------------------------
-_kernel = njit(cache=True, inline="always")
+_kernel = cached_njit(inline="always")
 """Kernels are inlined into their compiled callers by numba: passing the model and data
 tuples through a call costs more than the smaller kernels themselves, and LLVM does not
 inline functions that large."""
-_helper = njit(cache=True)
+_helper = cached_njit()
 """Small helpers: LLVM inlines them (numba-level inlining of these only slows compilation)."""
 
 # Scalar code: each row is loaded once into locals and stored once, and nothing is

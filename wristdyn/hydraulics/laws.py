@@ -22,10 +22,10 @@ from __future__ import annotations
 
 import math
 
-from numba import njit
+from .._cache import cached_njit
 
-_law = njit(cache=True)
-"""Scalar laws: compiled on first call for the argument types, cached on disk."""
+_law = cached_njit()
+"""Scalar laws: compiled on first call for the argument types, cached on disk (wristdyn's numba cache)."""
 
 SOLENOID_FOLLOW_GAIN = 20.0
 """A solenoid spool approaches its target at this many full strokes per switching time, rate-limited [-]."""
