@@ -220,6 +220,7 @@ class URDFError(WristdynError, ValueError):
 
 __all__ = [
     "ArgumentTypeError",
+    "BrowserNotFoundError",
     "ConfigError",
     "GeometryError",
     "InputShapeError",
@@ -227,12 +228,26 @@ __all__ = [
     "NonFiniteError",
     "OutOfRangeError",
     "ParameterError",
+    "RenderError",
     "SimulationError",
     "StrokeRangeError",
     "URDFError",
     "UnknownNameError",
+    "ViewerError",
     "WristdynError",
 ]
+
+
+class ViewerError(WristdynError, RuntimeError):
+    """The meshcat viewer could not be started, reached or used."""
+
+
+class RenderError(WristdynError, RuntimeError):
+    """Headless Chromium failed to render a page."""
+
+
+class BrowserNotFoundError(RenderError):
+    """No Chromium executable was found (the message says how to install one)."""
 
 
 class SimulationError(WristdynError, RuntimeError):

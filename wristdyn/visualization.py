@@ -77,7 +77,15 @@ from typing import Any, Protocol, TypeVar
 import numpy as np
 import pinocchio as pin
 
-from .errors import GeometryError, InputShapeError, NonFiniteError, ParameterError, WristdynError
+from .errors import (
+    BrowserNotFoundError,
+    GeometryError,
+    InputShapeError,
+    NonFiniteError,
+    ParameterError,
+    RenderError,
+    ViewerError,
+)
 from .geometry import CYLINDER_PIVOTS
 from .model import Wrist
 
@@ -148,19 +156,6 @@ _TRIAD_AXES = (  # tool-frame axes: name, colour, rotation of three.js's cylinde
     ("y", (0.1, 0.75, 0.1), np.eye(3)),
     ("z", (0.1, 0.2, 0.95), np.array([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]])),
 )
-
-
-# --- errors ----------------------------------------------------------------------
-class ViewerError(WristdynError, RuntimeError):
-    """The meshcat viewer could not be started, reached or used."""
-
-
-class RenderError(WristdynError, RuntimeError):
-    """Headless Chromium failed to render a page."""
-
-
-class BrowserNotFoundError(RenderError):
-    """No Chromium executable was found (the message says how to install one)."""
 
 
 # --- inputs ----------------------------------------------------------------------
