@@ -1472,6 +1472,22 @@ def _equilibrium(
     return OK
 
 
+@_flat
+def _cavitation(p: np.ndarray, x: np.ndarray, stats: np.ndarray, fstats: np.ndarray, cavitating: np.ndarray) -> None:
+    """simulate()'s per-interval bookkeeping: lowest pressures, and entries below the cavitation threshold.
+
+    ``cavitating`` (7,) holds 1 for a node that was below the threshold after the previous interval.
+    """
+    threshold = p[G_CAV_THRESHOLD]
+    for m in range(7):
+        pressure = p[G_P_V] + math.exp(min(x[IX_PS + m], MAX_LOG_PRESSURE))
+        fstats[FS_P_MIN + m] = min(fstats[FS_P_MIN + m], pressure)
+        below = pressure < threshold
+        if below and cavitating[m] == 0:
+            stats[ST_CAVITATION + m] += 1
+        cavitating[m] = 1 if below else 0
+
+
 @_jit
 def _run_core(
     dyn: Callable[..., None],
@@ -1528,8 +1544,7 @@ def _run_core(
         stats[n] = 0
     for n in range(7):
         fstats[FS_P_MIN + n] = math.inf
-    cavitating = np.zeros(7, dtype=np.bool_)
-    threshold = p[G_CAV_THRESHOLD]
+    cavitating = np.zeros(7, dtype=np.int64)
     n_rec = rec_k.shape[0]
     wk_ff = _make_work(ip)  # the feedforward's own buffers: wk keeps describing x between intervals
     valid = False  # kbuf[0], out and wk hold f(x), the outputs and M_s at the current x
@@ -1609,13 +1624,7 @@ def _run_core(
             fstats[FS_STEP] = h
             stats[ST_RECORDS] = j
             return
-        for m in range(7):
-            pressure = p[G_P_V] + math.exp(min(x[IX_PS + m], MAX_LOG_PRESSURE))
-            fstats[FS_P_MIN + m] = min(fstats[FS_P_MIN + m], pressure)
-            below = pressure < threshold
-            if below and not cavitating[m]:
-                stats[ST_CAVITATION + m] += 1
-            cavitating[m] = below
+        _cavitation(p, x, stats, fstats, cavitating)
     if j < n_rec:
         _record(
             dyn,
@@ -1643,6 +1652,198 @@ def _run_core(
     stats[ST_RECORDS] = j
     fstats[FS_STEP] = h
     fstats[FS_TIME] = n_base * base
+
+
+# --- the driver: a Python controller, the plant compiled between its samples -----------------------------
+D_NEXT, D_VALID, D_SENSORS, D_CAVITATING = 0, 1, 2, 3
+N_DRIVER_FLAGS = D_CAVITATING + 7
+"""Layout of :class:`DriverState`'s ``flags``: the next base interval, whether kbuf[0], out and wk describe
+x (the FSAL stage), 1 with the compiled AngleSensors, and the nodes below the cavitation threshold (7)."""
+
+
+class DriverRun(NamedTuple):
+    """The constant inputs of a driver run (:mod:`wristdyn.driver`), passed whole to each compiled call."""
+
+    p: np.ndarray
+    ip: np.ndarray
+    kp: np.ndarray
+    noise: np.ndarray
+    irun: np.ndarray
+    frun: np.ndarray
+    atol: np.ndarray
+
+
+class DriverRecords(NamedTuple):
+    """The outputs of a driver run: records (written period by period), status and the failing state."""
+
+    rec_k: np.ndarray
+    rec_x: np.ndarray
+    rec_cmd: np.ndarray
+    rec_aux: np.ndarray
+    stats: np.ndarray
+    fstats: np.ndarray
+    err_state: np.ndarray
+
+
+class DriverState(NamedTuple):
+    """What a driver run carries from one control period to the next (allocated once per run).
+
+    ``cmd`` is the held command (the Python side writes it before each period); after a
+    period ``q`` and ``qd`` are the joint angles and rates at the next control instant
+    and, with the compiled sensors, ``q_meas`` their measurement there.
+    """
+
+    x: np.ndarray
+    cmd: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    q_meas: np.ndarray
+    ss: np.ndarray
+    flags: np.ndarray
+    kbuf: np.ndarray
+    xi: np.ndarray
+    x_new: np.ndarray
+    dx: np.ndarray
+    out: np.ndarray
+    wk: _Work
+    data: fast.CompiledData
+
+
+def _driver_state(cm: fast.CompiledModel, ip: np.ndarray, x0: np.ndarray) -> DriverState:
+    """A DriverState for a run from x0 (its buffers allocated in compiled code)."""
+    n = x0.shape[0]
+    x = np.zeros(n)
+    for m in range(n):
+        x[m] = x0[m]
+    return DriverState(
+        x,
+        np.zeros(3),
+        np.zeros(3),
+        np.zeros(3),
+        np.zeros(3),
+        np.zeros(7),
+        np.zeros(N_DRIVER_FLAGS, dtype=np.int64),
+        np.zeros((7, n)),
+        np.zeros(n),
+        np.zeros(n),
+        np.zeros(n),
+        np.zeros(N_OUTPUTS),
+        _make_work(ip),
+        _make_data(cm),
+    )
+
+
+@_flat
+def _driver_sense(run: DriverRun, rec: DriverRecords, st: DriverState, t: float) -> int:
+    """The joint state at a control instant into st.q, st.qd, and (compiled sensors) its measurement into st.q_meas."""
+    _joint_state(run.p, st.x, st.q, st.qd)
+    if st.flags[D_SENSORS] != 0:
+        code = _measure(run.kp, st.ss, t, st.q, run.noise, rec.stats, st.q_meas)
+        if code != OK:
+            rec.stats[ST_CODE] = code
+            rec.fstats[FS_TIME] = t
+            return code
+    return OK
+
+
+def _driver_start(run: DriverRun, rec: DriverRecords, st: DriverState, q_start: np.ndarray, u0: np.ndarray) -> int:
+    """Start a driver run: status cleared, the held command u0, the sensors reset and read at t = 0.
+
+    As simulate(): the sensors are reset and read once at q_start (the controller's
+    reset), then read again at t = 0 at the state's angles (the first update).
+    """
+    stats, fstats = rec.stats, rec.fstats
+    for n in range(N_STATUS):
+        stats[n] = 0
+    for n in range(N_FSTATUS):
+        fstats[n] = 0.0
+    for n in range(7):
+        fstats[FS_P_MIN + n] = math.inf
+    fstats[FS_STEP] = run.frun[RF_H0]
+    st.flags[D_NEXT] = 0
+    st.flags[D_VALID] = 0
+    for i in range(3):
+        st.cmd[i] = u0[i]
+    if st.flags[D_SENSORS] != 0:
+        _sensor_reset(st.ss)
+        code = _measure(run.kp, st.ss, 0.0, q_start, run.noise, stats, st.q_meas)
+        if code != OK:
+            stats[ST_CODE] = code
+            return code
+    return _driver_sense(run, rec, st, 0.0)
+
+
+def _driver_period(
+    dyn: Callable[..., None],
+    dynp: Callable[..., None],
+    jac: Callable[..., None],
+    cm: fast.CompiledModel,
+    run: DriverRun,
+    rec: DriverRecords,
+    st: DriverState,
+) -> int:
+    """One control period under the held command st.cmd: _run_core's records, integration and bookkeeping.
+
+    Advances from base interval ``st.flags[D_NEXT]`` (a control instant) to the next
+    control instant (or the end, whose record it then writes), then reads the joint
+    state there (:func:`_driver_sense`). Returns OK or the error code (also in
+    rec.stats, with the time and step in rec.fstats and the state in rec.err_state).
+    """
+    p, ip, irun, frun = run.p, run.ip, run.irun, run.frun
+    stats, fstats = rec.stats, rec.fstats
+    x, cmd, kbuf, flags = st.x, st.cmd, st.kbuf, st.flags
+    n_base, per_control, per_sample = irun[R_N_BASE], irun[R_PER_CONTROL], irun[R_PER_SAMPLE]
+    dopri = irun[R_INTEGRATOR] == 0
+    base, rtol, h_max = frun[RF_BASE], frun[RF_TOLERANCE], frun[RF_H_MAX]
+    h = fstats[FS_STEP]
+    valid = flags[D_VALID] != 0
+    j = stats[ST_RECORDS]
+    n_rec = rec.rec_k.shape[0]
+    k0 = flags[D_NEXT]
+    k1 = min(k0 + per_control, n_base)
+    cavitating = flags[D_CAVITATING : D_CAVITATING + 7]
+    for k in range(k0, k1):
+        tk = k * base
+        if k % per_sample == 0 and j < n_rec:
+            target = kbuf[0] if dopri else st.dx
+            _record(
+                dyn, dynp, jac, cm, p, ip, j, k, tk, x, cmd, target, st.out, rec.rec_k, rec.rec_x, rec.rec_cmd,
+                rec.rec_aux, st.wk, st.data, not valid,
+            )  # fmt: skip
+            valid = dopri
+            j += 1
+        if dopri:
+            code, t_end, h = _dopri_interval(
+                dyn, dynp, jac, p, ip, x, tk, tk + base, h, cmd, rtol, run.atol, h_max, kbuf, st.xi, st.x_new,
+                st.out, stats, rec.err_state, st.wk, not valid,
+            )  # fmt: skip
+            valid = code == OK
+        else:
+            code, t_end = _rk4_interval(
+                dyn, dynp, jac, p, ip, x, tk, h, irun[R_N_SUB], cmd, kbuf, st.xi, st.out, stats, rec.err_state, st.wk
+            )
+        if code != OK:
+            stats[ST_CODE] = code
+            fstats[FS_TIME] = t_end
+            fstats[FS_STEP] = h
+            stats[ST_RECORDS] = j
+            return code
+        _cavitation(p, x, stats, fstats, cavitating)
+    flags[D_NEXT] = k1
+    flags[D_VALID] = 1 if valid else 0
+    fstats[FS_STEP] = h
+    if k1 >= n_base:
+        if j < n_rec:
+            _record(
+                dyn, dynp, jac, cm, p, ip, j, n_base, n_base * base, x, cmd, st.dx, st.out, rec.rec_k, rec.rec_x,
+                rec.rec_cmd, rec.rec_aux, st.wk, st.data, not valid,
+            )  # fmt: skip
+            j += 1
+        stats[ST_RECORDS] = j
+        fstats[FS_TIME] = n_base * base
+        return OK
+    stats[ST_RECORDS] = j
+    return _driver_sense(run, rec, st, k1 * base)
 
 
 # --- compiled entry points (explicit signatures: compiled once, cached) --------------------------------
@@ -1875,7 +2076,30 @@ def _batch_rows(
                 summary[r, 12 + i] = force
 
 
+def _driver_types() -> tuple[Any, Any, Any]:
+    """Numba types of DriverRun, DriverRecords and DriverState (the same for every model and run)."""
+    f1, f2, i1 = np.zeros(0), np.zeros((0, 0)), np.zeros(0, np.int64)
+    ip = np.zeros(I_COLUMN + 3, dtype=np.int64)
+    ip[I_NQ] = ip[I_NV] = 3
+    i1_model, f2_model = np.zeros(0, np.int64), np.zeros((0, 0))
+    model = fast.CompiledModel(0, 0, 0, 0, *(i1_model,) * 6, f2_model, f2_model, f2_model, f1, f1, i1_model, f2_model)
+    state = DriverState(f1, f1, f1, f1, f1, f1, i1, f2, f1, f1, f1, f1, _make_work.py_func(ip), _make_data.py_func(model))
+    run = DriverRun(f1, i1, f1, f1, i1, f1, f1)
+    records = DriverRecords(i1, f2, f2, f2, i1, f1, f1)
+    return numba.typeof(run), numba.typeof(records), numba.typeof(state)
+
+
+_DRIVER_RUN, _DRIVER_RECORDS, _DRIVER_STATE = _driver_types()
+
+
 _ENTRY_SPECS: dict[str, tuple[Callable[..., Any], Any, bool]] = {
+    "driver_state": (_driver_state, _DRIVER_STATE(_MODEL, _I1, _F1), False),
+    "driver_start": (_driver_start, types.int64(_DRIVER_RUN, _DRIVER_RECORDS, _DRIVER_STATE, _F1, _F1), False),
+    "driver_period": (
+        _driver_period,
+        types.int64(_DYN, _DYN, _JAC, _MODEL, _DRIVER_RUN, _DRIVER_RECORDS, _DRIVER_STATE),
+        False,
+    ),
     "rhs": (_rhs_entry, types.void(_DYN, _DYN, _JAC, _MODEL, _F1, _I1, types.float64, _F1, _F1, _F1, _F1), False),
     "feedforward": (_feedforward_entry, types.void(_DYN, _DYN, _MODEL, _F1, _I1, _F1, _F2, _F1), False),
     "controller": (
@@ -2463,8 +2687,14 @@ def unsupported_reason(
     integrator: str = "dopri5",
     payload: float = 0.0,
     base_motion: Any = None,
+    driver: bool = False,
 ) -> str | None:
     """Why the compiled engine cannot run a simulate() configuration, or None if it can.
+
+    With ``driver``: why :mod:`wristdyn.driver` (any controller and sensors called from
+    Python once per control sample, the plant compiled between samples) cannot run it.
+    Both refuse a callable f_tool or disturbance, a moving base and a wrist without
+    cylinder bodies (these run on the Python engine).
 
     Args:
         wrist: The wrist passed to simulate() (without payload).
@@ -2478,6 +2708,7 @@ def unsupported_reason(
         integrator: ``"dopri5"`` or ``"rk4"``.
         payload: The payload at P [kg].
         base_motion: simulate()'s base_motion: only None (a fixed base) is compiled.
+        driver: Ask for the driver instead (the controller and sensors are then not checked).
 
     Returns:
         A one-line reason, or None.
@@ -2497,6 +2728,10 @@ def unsupported_reason(
         return "a moving base (base_motion) is not compiled"
     if integrator not in ("dopri5", "rk4"):
         return f"unknown integrator {integrator!r}"
+    if not (math.isfinite(payload) and payload >= 0.0):
+        return "invalid payload"
+    if driver:
+        return None
     if sensors is not None and type(sensors) is not AngleSensors:
         return f"custom sensors ({type(sensors).__name__}) are not compiled"
     if valve_commands is None and controller is not None:
@@ -2507,8 +2742,6 @@ def unsupported_reason(
                 return "the controller's feedforward model has no cylinder bodies"
             if controller.wrist is not wrist and _payload_between(controller.wrist, wrist) is None:
                 return "the controller's feedforward model is not the simulated wrist (with or without payload)"
-    if not (math.isfinite(payload) and payload >= 0.0):
-        return "invalid payload"
     return None
 
 

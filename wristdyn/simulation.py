@@ -1121,8 +1121,44 @@ def simulate(
             integrator=integrator,
             payload=payload,
         )
-        if engine == "compiled" and reason:
-            raise ParameterError("engine", "compiled", f"a supported configuration ({reason})")
+        driver_reason = reason
+        if reason is not None and valve_commands is None:
+            driver_reason = _compiled.unsupported_reason(
+                wrist,
+                f_tool=f_tool,
+                disturbance=disturbance,
+                base_motion=base_motion,
+                integrator=integrator,
+                payload=payload,
+                driver=True,
+            )
+        if engine == "compiled" and driver_reason:
+            raise ParameterError("engine", "compiled", f"a supported configuration ({driver_reason})")
+        if reason is not None and driver_reason is None:
+            from .driver import ENGINE_NAME, run_driver
+
+            wall0 = _time.perf_counter()
+            cplant = _compiled.CompiledPlant(plant, f_tool=f_tool, unloaded=wrist, payload=payload)
+            out = run_driver(
+                cplant,
+                x,
+                u_eq,
+                q_start,
+                trajectory,
+                duration,
+                controller=ctrl,
+                sensors=sensor_set,
+                sample_rate=sample_rate,
+                integrator=integrator,
+                tolerance=tolerance,
+                step=step,
+            )
+            run_stats = out.pop("stats")
+            n_clipped = out.pop("clipped_commands")
+            out["wall_time"] = _time.perf_counter() - wall0
+            result = SimResult(**out, info={**info, **run_stats, "clipped_commands": n_clipped, "engine": ENGINE_NAME})
+            result.warnings = run_warnings(result)
+            return result
         if reason is None:
             assert ctl is None or isinstance(ctl, PIDController)  # unsupported_reason refuses any other
             wall0 = _time.perf_counter()

@@ -1,0 +1,203 @@
+"""A user's Python controller at compiled speed: Python is called once per control sample, the plant runs compiled.
+
+simulate()'s Python engine calls ``Plant.rhs`` from Python six times per Dormand–Prince
+step; the compiled engine (:mod:`wristdyn.compiled`) runs the whole loop in numba but
+only for the built-in :class:`~wristdyn.control.PIDController` and
+:class:`~wristdyn.control.AngleSensors`. This driver sits in between. At every control
+instant t_k it does in Python what simulate()'s loop does::
+
+    q_meas = sensors.measure(t_k, q(t_k))            # compiled when sensors is AngleSensors itself
+    u      = controller.update(t_k, q_meas, reference sample at t_k)
+    u      = checked and clipped to [-1, 1]          # simulation._checked_command, counted
+
+and then one compiled call (:func:`wristdyn.compiled._driver_period`) advances the
+plant over the period under the held command ``u`` with the compiled engine's
+integrator and records (``_dopri_interval``/``_rk4_interval``, ``_record``), and reads
+the joint state (and, with AngleSensors, its measurement) at the next instant. The
+integration restarts at each base interval exactly as in both engines, so the run is
+the Python engine's run to the integrator's round-off.
+
+The reference is sampled once beforehand at the base instants (as
+:func:`wristdyn.compiled.run_compiled` does); the controller gets a
+:class:`~wristdyn.trajectory.ReferenceSample` of those rows (read-only views, not
+re-validated). The compiled call takes three NamedTuples (:class:`~wristdyn.compiled.DriverRun`,
+:class:`~wristdyn.compiled.DriverRecords`, :class:`~wristdyn.compiled.DriverState`)
+built once per run, so a sample costs a dispatch of seven arguments and no allocation
+besides what the controller and sensors allocate themselves.
+
+What this driver does not run (simulate() keeps them on the Python engine): a callable
+``f_tool`` or ``disturbance``, a moving base (``base_motion``) and a wrist without
+cylinder bodies (see :func:`wristdyn.compiled.unsupported_reason` with ``driver=True``).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from . import compiled
+from .compiled import CompiledPlant
+from .control import DEFAULT_GAINS, AngleSensors, Controller
+from .errors import ParameterError, SimulationError
+from .simulation import _checked_command, _command_source, timing
+from .trajectory import ReferenceSample
+
+ENGINE_NAME = "compiled-driver"
+"""``SimResult.info["engine"]`` of a run of this driver."""
+
+
+def _reference_samples(ref: np.ndarray) -> Callable[[int], ReferenceSample]:
+    """Row k of the sampled reference (n, 9) as a ReferenceSample of read-only views (rows already checked finite)."""
+    parts = []
+    for c in (0, 3, 6):
+        part = np.array(ref[:, c : c + 3], dtype=float)
+        part.flags.writeable = False
+        parts.append(part)
+    q, qd, qdd = parts
+    new, assign = object.__new__, object.__setattr__
+
+    def sample(k: int) -> ReferenceSample:
+        out = new(ReferenceSample)
+        assign(out, "q", q[k])
+        assign(out, "qd", qd[k])
+        assign(out, "qdd", qdd[k])
+        return out
+
+    return sample
+
+
+_NO_STATE: dict[str, float] = {}
+
+
+def run_driver(
+    cplant: CompiledPlant,
+    x0: np.ndarray,
+    u_eq: np.ndarray,
+    q_start: Any,
+    reference: Any,
+    duration: float,
+    *,
+    controller: Controller,
+    sensors: Any = None,
+    sample_rate: float = 1000.0,
+    integrator: str = "dopri5",
+    tolerance: float = 1e-6,
+    step: float | None = None,
+) -> dict[str, Any]:
+    """One closed-loop run with a Python controller (and sensors), the plant compiled between samples.
+
+    The controller and the sensors must be reset already, as simulate() leaves them
+    (``sensors.reset()``, ``controller.reset(0, sensors.measure(0, q_start), ...)``);
+    the first ``update`` is at t = 0. With :class:`~wristdyn.control.AngleSensors`
+    itself the measurements are made in compiled code with the same pre-drawn noise
+    (the object is not called again); any other sensors object is called from Python.
+
+    Args:
+        cplant: The compiled plant.
+        x0: Initial state (N_STATE,) (e.g. from equilibrium_state).
+        u_eq: Command held before the first update (3,) [-] (the equilibrium openings).
+        q_start: Initial joint angles (3,) [rad] (the reset measurement of AngleSensors).
+        reference: A trajectory (sampled at the base instants) or its samples, as
+            :func:`~wristdyn.compiled.run_compiled` takes it.
+        duration: Simulated time [s].
+        controller: Any :class:`~wristdyn.control.Controller`.
+        sensors: The sensors (None: AngleSensors()).
+        sample_rate: Record rate [Hz].
+        integrator: ``"dopri5"`` or ``"rk4"``.
+        tolerance: dopri5 relative tolerance.
+        step: dopri5 largest step or RK4 step [s].
+
+    Returns:
+        The fields of :func:`~wristdyn.compiled.run_compiled` (``wall_time`` and
+        ``stats`` included) plus ``clipped_commands``: the number of samples whose
+        command had to be clipped to [−1, 1].
+
+    Raises:
+        ParameterError: On invalid arguments.
+        SimulationError: If the run diverges, or the controller returns a command that
+            is not numeric, not (3,) or not finite (naming it and the sample time).
+    """
+    wall0 = time.perf_counter()
+    grid = timing(
+        duration,
+        sample_rate=sample_rate,
+        control_rate=float(controller.sample_rate),
+        integrator=integrator,
+        step=step,
+        plant=cplant.plant,
+    )
+    if not (math.isfinite(tolerance) and 0.0 < tolerance < 1e-1):
+        raise ParameterError("tolerance", tolerance, "in (0, 0.1)")
+    q_begin = np.array(q_start, dtype=float)
+    x_start = np.array(x0, dtype=float)
+    u0 = np.array(u_eq, dtype=float)
+    if q_begin.shape != (3,) or x_start.shape != (compiled.N_STATE,) or u0.shape != (3,):
+        raise ParameterError("x0", x_start.shape, f"({compiled.N_STATE},) with q_start and u_eq (3,)")
+    sensor_set = sensors if sensors is not None else AngleSensors()
+    compiled_sensors = type(sensor_set) is AngleSensors
+    kp = compiled.pack_controller(DEFAULT_GAINS, sensors=sensor_set if compiled_sensors else None)
+    n_measure = 1 + len(grid.control_times)
+    noise = compiled.sensor_noise(sensor_set, n_measure) if compiled_sensors else np.zeros(0)
+    ref = compiled._reference_rows(reference, grid)
+    irun, frun, atol = compiled._run_settings(grid, integrator, tolerance, open_loop=False)
+    n_rec = grid.n_records
+    run = compiled.DriverRun(cplant.params, cplant.ints, kp, noise, irun, frun, atol)
+    rec = compiled.DriverRecords(
+        np.zeros(n_rec, dtype=np.int64),
+        np.zeros((n_rec, compiled.N_STATE)),
+        np.zeros((n_rec, 3)),
+        np.zeros((n_rec, compiled.N_AUX)),
+        np.zeros(compiled.N_STATUS, dtype=np.int64),
+        np.zeros(compiled.N_FSTATUS),
+        np.zeros(compiled.N_STATE),
+    )
+    k = cplant.kernels
+    st = compiled.entry("driver_state")(k.model, cplant.ints, x_start)
+    st.flags[compiled.D_SENSORS] = 1 if compiled_sensors else 0
+    code = compiled.entry("driver_start")(run, rec, st, q_begin, u0)
+    period = compiled.entry("driver_period")
+    args = (*cplant._args(), run, rec, st)
+    source = _command_source(controller, None)
+    sample = _reference_samples(ref)
+    update, measure = controller.update, sensor_set.measure
+    cmd, q_true, q_compiled = st.cmd, st.q, st.q_meas
+    base, n_base, per_control = grid.base, grid.n_base, grid.per_control
+    n_clipped = 0
+    if code == compiled.OK:
+        if n_base == 0:  # no control instant: only the record of the start
+            code = period(*args)
+        for kk in range(0, n_base, per_control):
+            tk = kk * base
+            q_meas = q_compiled.copy() if compiled_sensors else measure(tk, q_true.copy())
+            raw = update(tk, q_meas, sample(kk))
+            try:
+                command, clipped = _checked_command(raw, source, tk, _NO_STATE)
+            except SimulationError:  # again, with the measured angles in the error's state
+                axes = ("alpha_measured", "beta_measured", "gamma_measured")
+                _checked_command(raw, source, tk, dict(zip(axes, np.asarray(q_meas).tolist(), strict=True)))
+                raise
+            n_clipped += clipped
+            cmd[:] = command
+            code = period(*args)
+            if code != compiled.OK:
+                break
+    stats, fstats = rec.stats, rec.fstats
+    wall = time.perf_counter() - wall0
+    if code != compiled.OK:
+        raise compiled._run_error(cplant, code, float(fstats[compiled.FS_TIME]), rec.err_state, 0.0)
+    out = compiled._results(cplant, grid, ref, rec.rec_k, rec.rec_x, rec.rec_cmd, rec.rec_aux, stats, fstats)
+    out["wall_time"] = wall
+    out["stats"] = {
+        "steps": int(stats[compiled.ST_STEPS]),
+        "rejected": int(stats[compiled.ST_REJECTED]),
+        "rhs": int(stats[compiled.ST_RHS]),
+    }
+    out["clipped_commands"] = n_clipped
+    return out
+
+
+__all__ = ["ENGINE_NAME", "run_driver"]
