@@ -77,6 +77,7 @@ import numba
 import numpy as np
 import pinocchio as pin
 from numba import njit, types
+from numba.typed import List as TypedList
 
 from . import _kernels as _kernels_module
 from . import fast, plant
@@ -1709,18 +1710,49 @@ class DriverState(NamedTuple):
     data: fast.CompiledData
 
 
-def _driver_state(cm: fast.CompiledModel, ip: np.ndarray, x0: np.ndarray) -> DriverState:
-    """A DriverState for a run from x0 (its buffers allocated in compiled code)."""
+class DriverContext(NamedTuple):
+    """Everything a driver run's compiled calls use (kept in a one-element typed List: see :func:`_driver_context`)."""
+
+    dyn: Callable[..., None]
+    dynp: Callable[..., None]
+    jac: Callable[..., None]
+    cm: fast.CompiledModel
+    run: DriverRun
+    rec: DriverRecords
+    st: DriverState
+
+
+def _driver_context(
+    dyn: Callable[..., None],
+    dynp: Callable[..., None],
+    jac: Callable[..., None],
+    cm: fast.CompiledModel,
+    run: DriverRun,
+    rec: DriverRecords,
+    x0: np.ndarray,
+    cmd: np.ndarray,
+    q: np.ndarray,
+    qd: np.ndarray,
+    q_meas: np.ndarray,
+) -> Any:
+    """A driver run's context, its work buffers allocated here, in a one-element numba typed List.
+
+    A typed List crosses into compiled code as one pointer, where a NamedTuple of some
+    sixty arrays costs about 100 us of unboxing per call and each generated kernel
+    passed as a first-class function some 10 us (numba looks its address up in Python):
+    the per-sample calls take the list alone. cmd, q, qd and q_meas are the caller's arrays (shared: the Python side writes
+    the command into cmd and reads q and q_meas), x0 is copied.
+    """
     n = x0.shape[0]
     x = np.zeros(n)
     for m in range(n):
         x[m] = x0[m]
-    return DriverState(
+    st = DriverState(
         x,
-        np.zeros(3),
-        np.zeros(3),
-        np.zeros(3),
-        np.zeros(3),
+        cmd,
+        q,
+        qd,
+        q_meas,
         np.zeros(7),
         np.zeros(N_DRIVER_FLAGS, dtype=np.int64),
         np.zeros((7, n)),
@@ -1728,9 +1760,12 @@ def _driver_state(cm: fast.CompiledModel, ip: np.ndarray, x0: np.ndarray) -> Dri
         np.zeros(n),
         np.zeros(n),
         np.zeros(N_OUTPUTS),
-        _make_work(ip),
+        _make_work(run.ip),
         _make_data(cm),
     )
+    context = TypedList()
+    context.append(DriverContext(dyn, dynp, jac, cm, run, rec, st))
+    return context
 
 
 @_flat
@@ -1746,12 +1781,16 @@ def _driver_sense(run: DriverRun, rec: DriverRecords, st: DriverState, t: float)
     return OK
 
 
-def _driver_start(run: DriverRun, rec: DriverRecords, st: DriverState, q_start: np.ndarray, u0: np.ndarray) -> int:
+def _driver_start(context: Any, q_start: np.ndarray, u0: np.ndarray, compiled_sensors: bool) -> int:
     """Start a driver run: status cleared, the held command u0, the sensors reset and read at t = 0.
 
-    As simulate(): the sensors are reset and read once at q_start (the controller's
-    reset), then read again at t = 0 at the state's angles (the first update).
+    As simulate(): the sensors (compiled_sensors: AngleSensors in compiled code) are
+    reset and read once at q_start (the controller's reset), then read again at t = 0
+    at the state's angles (the first update).
     """
+    ctx = context[0]
+    run, rec, st = ctx.run, ctx.rec, ctx.st
+    st.flags[D_SENSORS] = 1 if compiled_sensors else 0
     stats, fstats = rec.stats, rec.fstats
     for n in range(N_STATUS):
         stats[n] = 0
@@ -1773,15 +1812,7 @@ def _driver_start(run: DriverRun, rec: DriverRecords, st: DriverState, q_start: 
     return _driver_sense(run, rec, st, 0.0)
 
 
-def _driver_period(
-    dyn: Callable[..., None],
-    dynp: Callable[..., None],
-    jac: Callable[..., None],
-    cm: fast.CompiledModel,
-    run: DriverRun,
-    rec: DriverRecords,
-    st: DriverState,
-) -> int:
+def _driver_period(context: Any) -> int:
     """One control period under the held command st.cmd: _run_core's records, integration and bookkeeping.
 
     Advances from base interval ``st.flags[D_NEXT]`` (a control instant) to the next
@@ -1789,6 +1820,8 @@ def _driver_period(
     state there (:func:`_driver_sense`). Returns OK or the error code (also in
     rec.stats, with the time and step in rec.fstats and the state in rec.err_state).
     """
+    ctx = context[0]
+    dyn, dynp, jac, cm, run, rec, st = ctx.dyn, ctx.dynp, ctx.jac, ctx.cm, ctx.run, ctx.rec, ctx.st
     p, ip, irun, frun = run.p, run.ip, run.irun, run.frun
     stats, fstats = rec.stats, rec.fstats
     x, cmd, kbuf, flags = st.x, st.cmd, st.kbuf, st.flags
@@ -2086,20 +2119,22 @@ def _driver_types() -> tuple[Any, Any, Any]:
     state = DriverState(f1, f1, f1, f1, f1, f1, i1, f2, f1, f1, f1, f1, _make_work.py_func(ip), _make_data.py_func(model))
     run = DriverRun(f1, i1, f1, f1, i1, f1, f1)
     records = DriverRecords(i1, f2, f2, f2, i1, f1, f1)
-    return numba.typeof(run), numba.typeof(records), numba.typeof(state)
+    kernel = types.Tuple([_DYN, _DYN, _JAC])
+    context = types.NamedTuple([*kernel.types, *numba.typeof((model, run, records, state)).types], DriverContext)
+    return numba.typeof(run), numba.typeof(records), types.ListType(context)
 
 
-_DRIVER_RUN, _DRIVER_RECORDS, _DRIVER_STATE = _driver_types()
+_DRIVER_RUN, _DRIVER_RECORDS, _DRIVER_CONTEXT = _driver_types()
 
 
 _ENTRY_SPECS: dict[str, tuple[Callable[..., Any], Any, bool]] = {
-    "driver_state": (_driver_state, _DRIVER_STATE(_MODEL, _I1, _F1), False),
-    "driver_start": (_driver_start, types.int64(_DRIVER_RUN, _DRIVER_RECORDS, _DRIVER_STATE, _F1, _F1), False),
-    "driver_period": (
-        _driver_period,
-        types.int64(_DYN, _DYN, _JAC, _MODEL, _DRIVER_RUN, _DRIVER_RECORDS, _DRIVER_STATE),
+    "driver_context": (
+        _driver_context,
+        _DRIVER_CONTEXT(_DYN, _DYN, _JAC, _MODEL, _DRIVER_RUN, _DRIVER_RECORDS, _F1, _F1, _F1, _F1, _F1),
         False,
     ),
+    "driver_start": (_driver_start, types.int64(_DRIVER_CONTEXT, _F1, _F1, types.boolean), False),
+    "driver_period": (_driver_period, types.int64(_DRIVER_CONTEXT), False),
     "rhs": (_rhs_entry, types.void(_DYN, _DYN, _JAC, _MODEL, _F1, _I1, types.float64, _F1, _F1, _F1, _F1), False),
     "feedforward": (_feedforward_entry, types.void(_DYN, _DYN, _MODEL, _F1, _I1, _F1, _F2, _F1), False),
     "controller": (

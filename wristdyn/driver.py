@@ -155,21 +155,20 @@ def run_driver(
         np.zeros(compiled.N_FSTATUS),
         np.zeros(compiled.N_STATE),
     )
-    k = cplant.kernels
-    st = compiled.entry("driver_state")(k.model, cplant.ints, x_start)
-    st.flags[compiled.D_SENSORS] = 1 if compiled_sensors else 0
-    code = compiled.entry("driver_start")(run, rec, st, q_begin, u0)
+    cmd, q_true, qd_true, q_compiled = np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3)
+    context = compiled.entry("driver_context")(
+        *cplant._args(), run, rec, x_start, cmd, q_true, qd_true, q_compiled
+    )
+    code = compiled.entry("driver_start")(context, q_begin, u0, compiled_sensors)
     period = compiled.entry("driver_period")
-    args = (*cplant._args(), run, rec, st)
     source = _command_source(controller, None)
     sample = _reference_samples(ref)
     update, measure = controller.update, sensor_set.measure
-    cmd, q_true, q_compiled = st.cmd, st.q, st.q_meas
     base, n_base, per_control = grid.base, grid.n_base, grid.per_control
     n_clipped = 0
     if code == compiled.OK:
         if n_base == 0:  # no control instant: only the record of the start
-            code = period(*args)
+            code = period(context)
         for kk in range(0, n_base, per_control):
             tk = kk * base
             q_meas = q_compiled.copy() if compiled_sensors else measure(tk, q_true.copy())
@@ -182,7 +181,7 @@ def run_driver(
                 raise
             n_clipped += clipped
             cmd[:] = command
-            code = period(*args)
+            code = period(context)
             if code != compiled.OK:
                 break
     stats, fstats = rec.stats, rec.fstats
