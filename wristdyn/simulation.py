@@ -757,13 +757,14 @@ def _checked_command(raw: Any, source: str, t: float, state: dict[str, float]) -
         raise SimulationError(f"{source} returned a command that is not numeric: {raw!r} ({exc})", t, state) from None
     if command.shape != (3,):
         raise SimulationError(f"{source} returned a command of shape {command.shape}, expected (3,)", t, state)
-    if not np.all(np.isfinite(command)):
+    c0, c1, c2 = command.tolist()  # scalar checks: a few times cheaper than numpy's on three numbers
+    if not (math.isfinite(c0) and math.isfinite(c1) and math.isfinite(c2)):
         raise SimulationError(
             f"{source} returned a non-finite command {command.tolist()}",
             t,
             {**state, **{f"command_{a}": float(c) for a, c in zip(("pitch", "swing", "roll"), command, strict=True)}},
         )
-    if np.any(np.abs(command) > 1.0):
+    if abs(c0) > 1.0 or abs(c1) > 1.0 or abs(c2) > 1.0:
         return np.clip(command, -1.0, 1.0), True
     return command, False
 
