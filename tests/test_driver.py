@@ -1,0 +1,270 @@
+"""The compiled driver (wristdyn.driver): a Python controller and sensors, the plant compiled between samples."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+import pytest
+
+import wristdyn
+from wristdyn import compiled
+from wristdyn.control import AngleSensors, PIDController
+from wristdyn.driver import ENGINE_NAME
+from wristdyn.errors import ParameterError, SimulationError
+from wristdyn.simulation import SimResult, simulate
+from wristdyn.trajectory import Hold, ReferenceSample, Sine
+
+Q_ATOL = 1e-7
+"""Joint-angle agreement [rad] of a driver run with the Python engine's and the compiled engine's."""
+COMMAND_ATOL = 1e-6
+"""Command agreement [-] (the same controller fed angles that agree to Q_ATOL)."""
+BALANCE_TOLERANCE = 1e-6
+"""Relative residual of the energy and oil-volume balances of a 0.3 s run at tolerance 1e-6."""
+PAYLOAD = 5.0
+MANEUVER = Sine(
+    center=np.radians([10.0, -5.0, 0.0]), amplitude=np.radians([15.0, 10.0, 60.0]), frequency=[0.5, 0.7, 0.4]
+)
+"""A three-axis tracking maneuver inside the joint limits."""
+
+
+@pytest.fixture(scope="module")
+def wrist() -> wristdyn.Wrist:
+    """The shipped wrist with a little joint damping (so the damping terms are exercised)."""
+    return wristdyn.load(joint_damping=[0.5, 0.3, 0.05])
+
+
+class Proportional:
+    """u = clip(kp·(q_ref − q_measured), −1, 1): a plain Python P controller; counts its updates."""
+
+    def __init__(self, kp: tuple[float, float, float] = (7.5, 10.0, 0.25), sample_rate: float = 1000.0) -> None:
+        self.kp = np.asarray(kp, dtype=float)
+        self.sample_rate = sample_rate
+        self.updates = 0
+        self.seen: list[tuple[float, np.ndarray]] = []
+
+    def reset(self, t: float, q_measured: np.ndarray) -> None:
+        """Forget the updates."""
+        self.updates = 0
+        self.seen = []
+
+    def update(self, t: float, q_measured: np.ndarray, reference: ReferenceSample) -> np.ndarray:
+        """The P command; remembers (t, q_measured)."""
+        self.updates += 1
+        self.seen.append((t, np.array(q_measured)))
+        return np.clip(self.kp * (reference.q - q_measured), -1.0, 1.0)
+
+
+class DelegatingPID:
+    """The built-in PIDController behind a plain Python class: "custom" to simulate(), the same numbers."""
+
+    def __init__(self, inner: PIDController) -> None:
+        self.inner = inner
+
+    @property
+    def sample_rate(self) -> float:
+        """The inner controller's rate [Hz]."""
+        return self.inner.sample_rate
+
+    def reset(self, t: float, q_measured: np.ndarray, initial_command: np.ndarray | None = None) -> None:
+        """Delegated."""
+        self.inner.reset(t, q_measured, initial_command=initial_command)
+
+    def update(self, t: float, q_measured: np.ndarray, reference: ReferenceSample) -> np.ndarray:
+        """Delegated."""
+        return self.inner.update(t, q_measured, reference)
+
+
+def _assert_same_run(driver: SimResult, other: SimResult, *, same_steps: bool = True) -> None:
+    """Records, statistics and balances of two runs of the same configuration agree."""
+    assert np.array_equal(driver.t, other.t)
+    np.testing.assert_allclose(driver.q, other.q, rtol=0.0, atol=Q_ATOL)
+    np.testing.assert_allclose(driver.q_ref, other.q_ref, rtol=0.0, atol=1e-12)
+    np.testing.assert_allclose(driver.command, other.command, rtol=0.0, atol=COMMAND_ATOL)
+    assert driver.cavitation_events == other.cavitation_events
+    if same_steps:
+        assert driver.info["steps"] == other.info["steps"]
+        assert driver.info["rejected"] == other.info["rejected"]
+    for name, p_min in other.min_pressure.items():
+        assert driver.min_pressure[name] == pytest.approx(p_min, rel=1e-6)
+    for balance in ("energy_balance", "volume_balance"):
+        ours, theirs = getattr(driver, balance)(), getattr(other, balance)()
+        assert abs(ours["relative_residual"]) < BALANCE_TOLERANCE, ours
+        assert ours["turnover"] == pytest.approx(theirs["turnover"], rel=1e-6)
+
+
+def test_python_p_controller_matches_python_engine(wrist: wristdyn.Wrist) -> None:
+    """A Python P controller through the driver: the Python engine's run (q to 1e-7 rad, same steps, balances)."""
+    duration = 0.3
+    fast_controller, slow_controller = Proportional(), Proportional()
+    driver = simulate(wrist, MANEUVER, duration, controller=fast_controller, payload=PAYLOAD)
+    python = simulate(wrist, MANEUVER, duration, controller=slow_controller, payload=PAYLOAD, engine="python")
+    assert driver.info["engine"] == ENGINE_NAME and python.info["engine"] == "python"
+    _assert_same_run(driver, python)
+    assert driver.info["command_source"] == "controller Proportional"
+    assert driver.info["command_samples"] == 300 and driver.info["clipped_commands"] == 0
+    # The controller was called from Python at every control instant k/1 kHz, with the same measurements.
+    assert fast_controller.updates == slow_controller.updates == 300
+    times = [t for t, _ in fast_controller.seen]
+    assert times == [k * 1e-3 for k in range(300)]
+    measured = np.array([q for _, q in fast_controller.seen])
+    np.testing.assert_allclose(measured, np.array([q for _, q in slow_controller.seen]), rtol=0.0, atol=Q_ATOL)
+    assert driver.warnings == python.warnings
+
+
+def test_delegating_pid_matches_python_and_compiled_engines(wrist: wristdyn.Wrist) -> None:
+    """The built-in PID wrapped in a Python class: the Python engine's run and the fully compiled run."""
+    duration = 0.3
+    loaded = wrist.with_payload(PAYLOAD)
+    hyd = wristdyn.default_hydraulics()
+
+    def custom() -> DelegatingPID:
+        return DelegatingPID(PIDController(loaded, hyd, feedforward=True))
+
+    driver = simulate(wrist, MANEUVER, duration, controller=custom(), payload=PAYLOAD)
+    python = simulate(wrist, MANEUVER, duration, controller=custom(), payload=PAYLOAD, engine="python")
+    builtin = simulate(wrist, MANEUVER, duration, payload=PAYLOAD, engine="compiled")
+    assert driver.info["engine"] == ENGINE_NAME and builtin.info["engine"] == "compiled"
+    _assert_same_run(driver, python)
+    _assert_same_run(driver, builtin)
+    assert driver.info["command_source"] == "controller DelegatingPID"
+
+
+@pytest.mark.parametrize(
+    ("integrator", "sample_rate", "control_rate", "step"),
+    [("dopri5", 250.0, 1000.0, None), ("dopri5", 1000.0, 500.0, None), ("rk4", 2000.0, 1000.0, 1e-4)],
+)
+def test_record_rates_control_rates_and_rk4_match_python_engine(
+    wrist: wristdyn.Wrist, integrator: str, sample_rate: float, control_rate: float, step: float | None
+) -> None:
+    """Records slower and faster than the controller, a 500 Hz controller and RK4: the Python engine's run."""
+    duration = 0.1
+    kwargs: dict[str, Any] = {"sample_rate": sample_rate, "integrator": integrator, "step": step}
+    driver = simulate(wrist, MANEUVER, duration, controller=Proportional(sample_rate=control_rate), **kwargs)
+    python = simulate(
+        wrist, MANEUVER, duration, controller=Proportional(sample_rate=control_rate), engine="python", **kwargs
+    )
+    assert driver.info["engine"] == ENGINE_NAME
+    assert len(driver.t) == round(duration * sample_rate) + 1
+    _assert_same_run(driver, python)
+
+
+class Loud:
+    """A controller that commands 1.2 on roll for the first 10 ms, then holds zero."""
+
+    sample_rate = 1000.0
+
+    def reset(self, t: float, q_measured: np.ndarray) -> None:
+        """Nothing to reset."""
+
+    def update(self, t: float, q_measured: np.ndarray, reference: object) -> np.ndarray:
+        """1.2 on roll before 10 ms."""
+        return np.array([0.0, 0.0, 1.2 if t < 0.0095 else 0.0])
+
+
+class Broken:
+    """A controller that returns `bad` from 5 ms on."""
+
+    sample_rate = 1000.0
+
+    def __init__(self, bad: object) -> None:
+        self.bad = bad
+
+    def reset(self, t: float, q_measured: np.ndarray) -> None:
+        """Nothing to reset."""
+
+    def update(self, t: float, q_measured: np.ndarray, reference: object) -> object:
+        """Zero, then `bad` from 5 ms."""
+        return self.bad if t > 0.0045 else np.zeros(3)
+
+
+def test_commands_outside_range_are_clipped_and_counted(wrist: wristdyn.Wrist) -> None:
+    """Commands of 1.2 at the 10 samples before 10 ms (of 30) are clipped to 1 and counted by the driver."""
+    result = simulate(wrist, Hold(np.zeros(3)), 0.03, controller=Loud(), engine="compiled")
+    assert result.info["engine"] == ENGINE_NAME
+    assert result.info["clipped_commands"] == 10 and result.info["command_samples"] == 30
+    assert "controller Loud returned commands outside [-1, 1] at 10 of 30 samples; clipped" in result.warnings
+    np.testing.assert_array_equal(result.command[:10, 2], 1.0)
+    np.testing.assert_array_equal(result.command[10:, 2], 0.0)
+
+
+@pytest.mark.parametrize(
+    ("bad", "text"),
+    [
+        (np.array([math.nan, 0.0, 0.0]), "non-finite command"),
+        (np.array([0.0, math.inf, 0.0]), "non-finite command"),
+        (np.zeros(2), "shape (2,)"),
+        ("open", "not numeric"),
+    ],
+)
+def test_invalid_command_raises_naming_class_and_time(wrist: wristdyn.Wrist, bad: object, text: str) -> None:
+    """NaN, inf, a wrong shape or text from a controller: SimulationError naming the class and t = 5 ms."""
+    with pytest.raises(SimulationError) as info:
+        simulate(wrist, Hold(np.zeros(3)), 0.02, controller=Broken(bad), engine="compiled")
+    assert info.value.time == pytest.approx(0.005, abs=1e-12)
+    assert "controller Broken returned" in str(info.value)
+    assert text in str(info.value)
+    assert {"alpha_measured", "beta_measured", "gamma_measured"} <= set(info.value.state)
+
+
+class BiasedSensors:
+    """Ideal angles plus a constant bias, from Python; records every call."""
+
+    def __init__(self, bias: tuple[float, float, float]) -> None:
+        self.bias = np.asarray(bias, dtype=float)
+        self.calls: list[float] = []
+
+    def reset(self) -> None:
+        """Forget the calls."""
+        self.calls = []
+
+    def measure(self, t: float, q: np.ndarray) -> np.ndarray:
+        """q + bias."""
+        self.calls.append(t)
+        return np.asarray(q, dtype=float) + self.bias
+
+
+def test_custom_sensors_are_called_from_python(wrist: wristdyn.Wrist) -> None:
+    """A Python sensors object: called at the reset and every control instant; the controller sees its output."""
+    duration, bias = 0.05, (0.01, -0.02, 0.03)
+    sensors, controller = BiasedSensors(bias), Proportional()
+    driver = simulate(wrist, MANEUVER, duration, controller=controller, sensors=sensors)
+    assert driver.info["engine"] == ENGINE_NAME
+    assert sensors.calls == [0.0] + [k * 1e-3 for k in range(50)]  # reset measurement, then each update
+    # What the controller saw is the recorded angle at that instant plus the bias.
+    seen = np.array([q for _, q in controller.seen])
+    np.testing.assert_allclose(seen - driver.q[:50], np.tile(bias, (50, 1)), rtol=0.0, atol=1e-12)
+    python_sensors = BiasedSensors(bias)
+    python = simulate(wrist, MANEUVER, duration, controller=Proportional(), sensors=python_sensors, engine="python")
+    assert python_sensors.calls == sensors.calls
+    _assert_same_run(driver, python)
+    # The built-in PID with these sensors runs on the driver too (the PID in Python).
+    pid = simulate(wrist, MANEUVER, 0.02, sensors=BiasedSensors(bias))
+    assert pid.info["engine"] == ENGINE_NAME
+
+
+def test_built_in_sensors_with_a_custom_controller_are_measured_compiled(wrist: wristdyn.Wrist) -> None:
+    """AngleSensors with a non-default seed and ideal sensors: the driver's measurements are the Python engine's."""
+    for sensors in (AngleSensors(seed=7), AngleSensors.ideal()):
+        a, b = Proportional(), Proportional()
+        driver = simulate(wrist, MANEUVER, 0.05, controller=a, sensors=sensors)
+        python = simulate(wrist, MANEUVER, 0.05, controller=b, sensors=sensors, engine="python")
+        seen_driver = np.array([q for _, q in a.seen])
+        seen_python = np.array([q for _, q in b.seen])
+        np.testing.assert_allclose(seen_driver, seen_python, rtol=0.0, atol=1e-12)
+        _assert_same_run(driver, python)
+
+
+def test_what_stays_on_the_python_engine(wrist: wristdyn.Wrist) -> None:
+    """The driver takes custom controllers and sensors; callable loads and a moving base stay on the Python engine."""
+    controller = Proportional()
+    assert "custom controller" in str(compiled.unsupported_reason(wrist, controller=controller))
+    assert compiled.unsupported_reason(wrist, controller=controller, sensors=BiasedSensors((0, 0, 0)), driver=True) is None
+    assert "callable" in str(compiled.unsupported_reason(wrist, f_tool=lambda t: np.ones(3), driver=True))
+    assert "disturbance" in str(compiled.unsupported_reason(wrist, disturbance=lambda t: np.zeros(3), driver=True))
+    assert "moving base" in str(compiled.unsupported_reason(wrist, base_motion=lambda t: None, driver=True))
+    load = simulate(wrist, Hold(np.zeros(3)), 0.005, controller=controller, f_tool=lambda t: np.zeros(3))
+    assert load.info["engine"] == "python"
+    with pytest.raises(ParameterError, match="f_tool is a callable"):
+        simulate(wrist, Hold(np.zeros(3)), 0.005, controller=controller, f_tool=lambda t: np.zeros(3), engine="compiled")
