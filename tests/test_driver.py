@@ -150,43 +150,35 @@ def test_record_rates_control_rates_and_rk4_match_python_engine(
     _assert_same_run(driver, python)
 
 
-class Loud:
-    """A controller that commands 1.2 on roll for the first 10 ms, then holds zero."""
+class Overdriven(Proportional):
+    """The P controller plus 1.2 on roll for the first 10 ms (so its roll command leaves [−1, 1] there)."""
 
-    sample_rate = 1000.0
-
-    def reset(self, t: float, q_measured: np.ndarray) -> None:
-        """Nothing to reset."""
-
-    def update(self, t: float, q_measured: np.ndarray, reference: object) -> np.ndarray:
-        """1.2 on roll before 10 ms."""
-        return np.array([0.0, 0.0, 1.2 if t < 0.0095 else 0.0])
+    def update(self, t: float, q_measured: np.ndarray, reference: ReferenceSample) -> np.ndarray:
+        """P, plus 1.2 on roll before 10 ms."""
+        return super().update(t, q_measured, reference) + np.array([0.0, 0.0, 1.2 if t < 0.0095 else 0.0])
 
 
-class Broken:
-    """A controller that returns `bad` from 5 ms on."""
-
-    sample_rate = 1000.0
+class Failing(Proportional):
+    """The P controller, returning ``bad`` from 5 ms on."""
 
     def __init__(self, bad: object) -> None:
+        super().__init__()
         self.bad = bad
 
-    def reset(self, t: float, q_measured: np.ndarray) -> None:
-        """Nothing to reset."""
-
-    def update(self, t: float, q_measured: np.ndarray, reference: object) -> object:
-        """Zero, then `bad` from 5 ms."""
-        return self.bad if t > 0.0045 else np.zeros(3)
+    def update(self, t: float, q_measured: np.ndarray, reference: ReferenceSample) -> Any:
+        """P, then ``bad`` from 5 ms."""
+        command = super().update(t, q_measured, reference)
+        return self.bad if t > 0.0045 else command
 
 
 def test_commands_outside_range_are_clipped_and_counted(wrist: wristdyn.Wrist) -> None:
-    """Commands of 1.2 at the 10 samples before 10 ms (of 30) are clipped to 1 and counted by the driver."""
-    result = simulate(wrist, Hold(np.zeros(3)), 0.03, controller=Loud(), engine="compiled")
+    """Roll commands above 1 at the 10 samples before 10 ms (of 30) are clipped to 1 and counted by the driver."""
+    result = simulate(wrist, Hold(np.zeros(3)), 0.03, controller=Overdriven(), engine="compiled")
     assert result.info["engine"] == ENGINE_NAME
     assert result.info["clipped_commands"] == 10 and result.info["command_samples"] == 30
-    assert "controller Loud returned commands outside [-1, 1] at 10 of 30 samples; clipped" in result.warnings
+    assert "controller Overdriven returned commands outside [-1, 1] at 10 of 30 samples; clipped" in result.warnings
     np.testing.assert_array_equal(result.command[:10, 2], 1.0)
-    np.testing.assert_array_equal(result.command[10:, 2], 0.0)
+    assert np.max(np.abs(result.command[10:, 2])) < 1.0
 
 
 @pytest.mark.parametrize(
@@ -201,9 +193,9 @@ def test_commands_outside_range_are_clipped_and_counted(wrist: wristdyn.Wrist) -
 def test_invalid_command_raises_naming_class_and_time(wrist: wristdyn.Wrist, bad: object, text: str) -> None:
     """NaN, inf, a wrong shape or text from a controller: SimulationError naming the class and t = 5 ms."""
     with pytest.raises(SimulationError) as info:
-        simulate(wrist, Hold(np.zeros(3)), 0.02, controller=Broken(bad), engine="compiled")
+        simulate(wrist, Hold(np.zeros(3)), 0.02, controller=Failing(bad), engine="compiled")
     assert info.value.time == pytest.approx(0.005, abs=1e-12)
-    assert "controller Broken returned" in str(info.value)
+    assert "controller Failing returned" in str(info.value)
     assert text in str(info.value)
     assert {"alpha_measured", "beta_measured", "gamma_measured"} <= set(info.value.state)
 

@@ -102,10 +102,10 @@ def check_simulate_and_plot(out: str, folder: Path) -> None:
 
 
 def check_custom_controller(out: str, folder: Path) -> None:
-    """The P controller passes the protocol check, runs on the Python engine at 500 Hz, lags as a P loop should."""
+    """The P controller passes the protocol check, runs on the compiled driver at 500 Hz, lags as a P loop should."""
     assert line_with(out, "follows the protocol:").strip() == "True"
     engine = line_with(out, "engine:")
-    assert engine.split()[0] == "python"
+    assert engine.split()[0] == "compiled-driver"
     assert numbers(engine)[-1] == 225  # instants k/500 Hz in [0, 0.45 s)
     final, target = numbers(line_with(out, "final q [deg]:")), numbers(line_with(out, "target  [deg]:"))
     assert target == [15.0, 10.0, -30.0]

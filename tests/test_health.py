@@ -404,10 +404,13 @@ class Broken:
         return self.bad if t > 0.0045 else np.zeros(3)
 
 
-def test_controller_commands_outside_range_are_clipped_and_counted(wrist: wristdyn.Wrist) -> None:
-    """Commands of 1.2 at 10 of 30 samples are clipped to 1 and reported with the class name."""
-    result = simulate(wrist, Hold(np.zeros(3)), 0.03, controller=Loud(), sensors=wristdyn.AngleSensors.ideal())
-    assert result.info["engine"] == "python"
+@pytest.mark.parametrize(("engine", "ran"), [("python", "python"), ("auto", "compiled-driver")])
+def test_controller_commands_outside_range_are_clipped_and_counted(wrist: wristdyn.Wrist, engine: str, ran: str) -> None:
+    """Commands of 1.2 at 10 of 30 samples are clipped to 1 and reported with the class name, by either engine."""
+    result = simulate(
+        wrist, Hold(np.zeros(3)), 0.03, controller=Loud(), sensors=wristdyn.AngleSensors.ideal(), engine=engine
+    )
+    assert result.info["engine"] == ran
     assert "controller Loud returned commands outside [-1, 1] at 10 of 30 samples; clipped" in result.warnings
     assert result.command[5, 2] == 1.0
     assert np.max(np.abs(result.command)) == 1.0
