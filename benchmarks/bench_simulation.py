@@ -4,8 +4,9 @@ For the demo maneuver and a three-axis tracking maneuver (10 s, or 1 s with --qu
 at 1 kHz control, times ``wristdyn.simulate`` (each available engine) and the same
 plant integrated by ``scipy.integrate.solve_ivp(method="LSODA")`` restarted every
 control period — the naive approach — in the same run, and measures each one's largest
-joint-angle error against a tight-tolerance reference. Also reports the peak resident
-memory and how the result grows with duration.
+joint-angle error against a tight-tolerance reference; and a plain Python P controller
+on the compiled driver (wristdyn.driver) against the Python engine and the built-in PID
+compiled. Also reports the peak resident memory and how the result grows with duration.
 
 Usage: python benchmarks/bench_simulation.py [--quick]
 """
@@ -31,7 +32,7 @@ from wristdyn.demo import DEMO_PAYLOAD, default_maneuver
 from wristdyn.hydraulics import default_hydraulics
 from wristdyn.plant import Plant
 from wristdyn.simulation import equilibrium_state
-from wristdyn.trajectory import Sine
+from wristdyn.trajectory import ReferenceSample, Sine
 
 
 def tracking_maneuver(duration: float) -> Sine:
@@ -123,6 +124,70 @@ def _tolerance_rows(
     return out
 
 
+class ProportionalController:
+    """A plain Python P controller to the wristdyn.Controller protocol (examples/custom_controller.py's), at 1 kHz."""
+
+    sample_rate = 1000.0
+
+    def __init__(self, kp: tuple[float, float, float] = (7.5, 10.0, 0.25)) -> None:
+        self.kp = np.asarray(kp, dtype=float)
+
+    def reset(self, t: float, q_measured: np.ndarray) -> None:
+        """Nothing to reset."""
+
+    def update(self, t: float, q_measured: np.ndarray, reference: ReferenceSample) -> np.ndarray:
+        """u = clip(kp·(q_ref − q_measured), −1, 1)."""
+        return np.clip(self.kp * (reference.q - q_measured), -1.0, 1.0)
+
+
+def _python_controller_rows(
+    wrist: wristdyn.Wrist, reference: object, duration: float, label: str, python_duration: float
+) -> list[Row]:
+    """A Python P controller on the compiled driver vs the Python engine, and the built-in PID compiled, same run.
+
+    The driver calls the controller from Python once per control sample and integrates
+    the plant compiled in between; the built-in PID runs entirely compiled. Best of 3
+    for the compiled runs; the Python engine is timed over ``python_duration`` once.
+    """
+    best: dict[str, float] = {}
+    for name, kwargs in (
+        ("driver", {"controller": ProportionalController()}),
+        ("builtin", {"engine": "compiled"}),
+    ):
+        best[name] = math.inf
+        for _ in range(3):
+            t0 = time.perf_counter()
+            result = wristdyn.simulate(wrist, reference, duration, payload=DEMO_PAYLOAD, **kwargs)
+            best[name] = min(best[name], time.perf_counter() - t0)
+        if name == "driver":
+            assert result.info["engine"] == "compiled-driver", result.info["engine"]
+    t0 = time.perf_counter()
+    wristdyn.simulate(
+        wrist, reference, python_duration, payload=DEMO_PAYLOAD, controller=ProportionalController(), engine="python"
+    )
+    python_rtf = python_duration / (time.perf_counter() - t0)
+    driver_rtf, builtin_rtf = duration / best["driver"], duration / best["builtin"]
+    samples = round(duration * ProportionalController.sample_rate)
+    extra = (best["driver"] - best["builtin"]) / samples * 1e6
+    return [
+        Row(
+            f"{label}: Python P controller, compiled driver, best of 3",
+            best["driver"],
+            "built-in PID, fully compiled",
+            best["builtin"],
+            f"{driver_rtf:.1f}x real time (built-in PID compiled {builtin_rtf:.1f}x, ratio "
+            f"{driver_rtf / builtin_rtf:.2f}); {extra:+.1f} us per control sample",
+        ),
+        Row(
+            f"{label}: Python P controller, Python engine ({python_duration:g} s, scaled)",
+            duration / python_rtf,
+            "the same on the compiled driver",
+            best["driver"],
+            f"{python_rtf:.2f}x real time; the driver is {driver_rtf / python_rtf:.0f}x faster",
+        ),
+    ]
+
+
 def main(argv: list[str] | None = None) -> list[Row]:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="short maneuvers (CI)")
@@ -168,6 +233,8 @@ def main(argv: list[str] | None = None) -> list[Row]:
             memory[f"{label} {engine}: result arrays [MB]"] = result.nbytes / 1e6
         if engines[-1] == "compiled" and label.startswith("3-axis"):
             rows.extend(_tolerance_rows(wrist, reference, duration, label, q_ref))
+            python_duration = min(duration, 0.1 if args.quick else 1.0)
+            rows.extend(_python_controller_rows(wrist, reference, duration, label, python_duration))
         lsoda_duration = min(duration, 0.1 if args.quick else 2.0)
         q_lsoda, wall = simulate_lsoda(wrist, reference, lsoda_duration, DEMO_PAYLOAD)
         err = float(np.abs(q_lsoda - q_ref[: len(q_lsoda)]).max())
