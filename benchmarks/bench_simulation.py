@@ -136,7 +136,7 @@ class ProportionalController:
         """Nothing to reset."""
 
     def update(self, t: float, q_measured: np.ndarray, reference: ReferenceSample) -> np.ndarray:
-        """u = clip(kp·(q_ref − q_measured), −1, 1)."""
+        """The spool commands clip(kp·(q_ref − q_measured), −1, 1) (3,) [-]."""
         return np.clip(self.kp * (reference.q - q_measured), -1.0, 1.0)
 
 

@@ -212,7 +212,7 @@ class BiasedSensors:
         self.calls = []
 
     def measure(self, t: float, q: np.ndarray) -> np.ndarray:
-        """q + bias."""
+        """The angles plus the bias [rad]."""
         self.calls.append(t)
         return np.asarray(q, dtype=float) + self.bias
 
@@ -252,11 +252,14 @@ def test_what_stays_on_the_python_engine(wrist: wristdyn.Wrist) -> None:
     """The driver takes custom controllers and sensors; callable loads and a moving base stay on the Python engine."""
     controller = Proportional()
     assert "custom controller" in str(compiled.unsupported_reason(wrist, controller=controller))
-    assert compiled.unsupported_reason(wrist, controller=controller, sensors=BiasedSensors((0, 0, 0)), driver=True) is None
+    sensors = BiasedSensors((0.0, 0.0, 0.0))
+    assert compiled.unsupported_reason(wrist, controller=controller, sensors=sensors, driver=True) is None
     assert "callable" in str(compiled.unsupported_reason(wrist, f_tool=lambda t: np.ones(3), driver=True))
     assert "disturbance" in str(compiled.unsupported_reason(wrist, disturbance=lambda t: np.zeros(3), driver=True))
     assert "moving base" in str(compiled.unsupported_reason(wrist, base_motion=lambda t: None, driver=True))
     load = simulate(wrist, Hold(np.zeros(3)), 0.005, controller=controller, f_tool=lambda t: np.zeros(3))
     assert load.info["engine"] == "python"
     with pytest.raises(ParameterError, match="f_tool is a callable"):
-        simulate(wrist, Hold(np.zeros(3)), 0.005, controller=controller, f_tool=lambda t: np.zeros(3), engine="compiled")
+        simulate(
+            wrist, Hold(np.zeros(3)), 0.005, controller=controller, f_tool=lambda t: np.zeros(3), engine="compiled"
+        )

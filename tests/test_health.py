@@ -405,7 +405,9 @@ class Broken:
 
 
 @pytest.mark.parametrize(("engine", "ran"), [("python", "python"), ("auto", "compiled-driver")])
-def test_controller_commands_outside_range_are_clipped_and_counted(wrist: wristdyn.Wrist, engine: str, ran: str) -> None:
+def test_controller_commands_outside_range_are_clipped_and_counted(
+    wrist: wristdyn.Wrist, engine: str, ran: str
+) -> None:
     """Commands of 1.2 at 10 of 30 samples are clipped to 1 and reported with the class name, by either engine."""
     result = simulate(
         wrist, Hold(np.zeros(3)), 0.03, controller=Loud(), sensors=wristdyn.AngleSensors.ideal(), engine=engine

@@ -1740,8 +1740,9 @@ def _driver_context(
     A typed List crosses into compiled code as one pointer, where a NamedTuple of some
     sixty arrays costs about 100 us of unboxing per call and each generated kernel
     passed as a first-class function some 10 us (numba looks its address up in Python):
-    the per-sample calls take the list alone. cmd, q, qd and q_meas are the caller's arrays (shared: the Python side writes
-    the command into cmd and reads q and q_meas), x0 is copied.
+    the per-sample calls take the list alone. cmd, q, qd and q_meas are the caller's
+    arrays (shared: the Python side writes the command into cmd and reads q and
+    q_meas), x0 is copied.
     """
     n = x0.shape[0]
     x = np.zeros(n)
@@ -1889,11 +1890,15 @@ _DYN = fast.GENERATED_DYNAMICS_TYPE
 _JAC = fast.GENERATED_FRAME_JACOBIAN_TYPE
 
 
+def _empty_model() -> fast.CompiledModel:
+    """A CompiledModel of no joints (its numba type is every model's)."""
+    i1, f1, f2 = np.zeros(0, np.int64), np.zeros(0), np.zeros((0, 0))
+    return fast.CompiledModel(0, 0, 0, 0, i1, i1, i1, i1, i1, i1, f2, f2, f2, f1, f1, i1, f2)
+
+
 def _model_type() -> Any:
     """Numba type of a :class:`wristdyn.fast.CompiledModel` (the same for every model)."""
-    i1, f1, f2 = np.zeros(0, np.int64), np.zeros(0), np.zeros((0, 0))
-    dummy = fast.CompiledModel(0, 0, 0, 0, i1, i1, i1, i1, i1, i1, f2, f2, f2, f1, f1, i1, f2)
-    return numba.typeof(dummy)
+    return numba.typeof(_empty_model())
 
 
 _MODEL = _model_type()
@@ -2114,9 +2119,9 @@ def _driver_types() -> tuple[Any, Any, Any]:
     f1, f2, i1 = np.zeros(0), np.zeros((0, 0)), np.zeros(0, np.int64)
     ip = np.zeros(I_COLUMN + 3, dtype=np.int64)
     ip[I_NQ] = ip[I_NV] = 3
-    i1_model, f2_model = np.zeros(0, np.int64), np.zeros((0, 0))
-    model = fast.CompiledModel(0, 0, 0, 0, *(i1_model,) * 6, f2_model, f2_model, f2_model, f1, f1, i1_model, f2_model)
-    state = DriverState(f1, f1, f1, f1, f1, f1, i1, f2, f1, f1, f1, f1, _make_work.py_func(ip), _make_data.py_func(model))
+    model = _empty_model()
+    work, data = _make_work.py_func(ip), _make_data.py_func(model)
+    state = DriverState(f1, f1, f1, f1, f1, f1, i1, f2, f1, f1, f1, f1, work, data)
     run = DriverRun(f1, i1, f1, f1, i1, f1, f1)
     records = DriverRecords(i1, f2, f2, f2, i1, f1, f1)
     kernel = types.Tuple([_DYN, _DYN, _JAC])

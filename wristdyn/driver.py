@@ -156,9 +156,7 @@ def run_driver(
         np.zeros(compiled.N_STATE),
     )
     cmd, q_true, qd_true, q_compiled = np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3)
-    context = compiled.entry("driver_context")(
-        *cplant._args(), run, rec, x_start, cmd, q_true, qd_true, q_compiled
-    )
+    context = compiled.entry("driver_context")(*cplant._args(), run, rec, x_start, cmd, q_true, qd_true, q_compiled)
     code = compiled.entry("driver_start")(context, q_begin, u0, compiled_sensors)
     period = compiled.entry("driver_period")
     source = _command_source(controller, None)

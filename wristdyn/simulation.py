@@ -933,10 +933,12 @@ def simulate(
             to divide the control and sample periods); for ``"dopri5"`` the largest step.
         progress: Show a progress bar on stderr (default: for runs over 2 s on a TTY).
         engine: ``"python"`` (the reference, any configuration), ``"compiled"``
-            (:mod:`wristdyn.compiled`: the same model and loop in numba, 100× faster; for
-            the built-in PID controller and sensors, constant or no tool force, no
-            disturbance or base motion, a wrist with cylinder bodies) or ``"auto"``
-            (compiled where supported, else python).
+            (:mod:`wristdyn.compiled`: the same model and loop in numba, 100× faster, for
+            the built-in PID controller and sensors; any other controller or sensors run
+            on :mod:`wristdyn.driver`, called from Python once per control sample with the
+            plant compiled in between, ``info["engine"] == "compiled-driver"``; both need
+            a constant or no tool force, no disturbance or base motion and a wrist with
+            cylinder bodies) or ``"auto"`` (compiled where supported, else python).
 
     Returns:
         The sampled result, its ``warnings`` filled by :func:`wristdyn.health.run_warnings`.
