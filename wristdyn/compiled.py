@@ -1489,6 +1489,176 @@ def _cavitation(p: np.ndarray, x: np.ndarray, stats: np.ndarray, fstats: np.ndar
         cavitating[m] = 1 if below else 0
 
 
+# --- one control period: shared by the compiled loop (_run_core) and the driver (wristdyn.driver) ----------
+D_NEXT, D_VALID, D_SENSORS, D_CAVITATING = 0, 1, 2, 3
+N_DRIVER_FLAGS = D_CAVITATING + 7
+"""Layout of :class:`DriverState`'s ``flags``: the next base interval, whether kbuf[0], out and wk describe
+x (the FSAL stage), 1 with the compiled AngleSensors, and the nodes below the cavitation threshold (7)."""
+
+
+class DriverRun(NamedTuple):
+    """The constant inputs of a run (of _run_core, or of the driver: :mod:`wristdyn.driver`)."""
+
+    p: np.ndarray
+    ip: np.ndarray
+    kp: np.ndarray
+    noise: np.ndarray
+    irun: np.ndarray
+    frun: np.ndarray
+    atol: np.ndarray
+
+
+class DriverRecords(NamedTuple):
+    """The outputs of a run: records (written period by period), status and the failing state."""
+
+    rec_k: np.ndarray
+    rec_x: np.ndarray
+    rec_cmd: np.ndarray
+    rec_aux: np.ndarray
+    stats: np.ndarray
+    fstats: np.ndarray
+    err_state: np.ndarray
+
+
+class DriverState(NamedTuple):
+    """What a run carries from one control period to the next (allocated once per run).
+
+    ``cmd`` is the held command (the controller writes it before each period); after a
+    period ``q`` and ``qd`` are the joint angles and rates at the next control instant
+    and, with the compiled sensors, ``q_meas`` their measurement there.
+    """
+
+    x: np.ndarray
+    cmd: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    q_meas: np.ndarray
+    ss: np.ndarray
+    flags: np.ndarray
+    kbuf: np.ndarray
+    xi: np.ndarray
+    x_new: np.ndarray
+    dx: np.ndarray
+    out: np.ndarray
+    wk: _Work
+    data: fast.CompiledData
+
+
+@_flat
+def _begin(run: DriverRun, rec: DriverRecords, st: DriverState, q_start: np.ndarray) -> int:
+    """Start a run: status cleared, first step h0, and (with st.flags[D_SENSORS]) the sensors reset and read at q_start.
+
+    That first reading is the one the controller's reset takes (simulate()'s
+    ``controller.reset(0, sensors.measure(0, q_start))``); it is left in st.q_meas.
+    """
+    stats, fstats = rec.stats, rec.fstats
+    for n in range(N_STATUS):
+        stats[n] = 0
+    for n in range(N_FSTATUS):
+        fstats[n] = 0.0
+    for n in range(7):
+        fstats[FS_P_MIN + n] = math.inf
+    fstats[FS_STEP] = run.frun[RF_H0]
+    st.flags[D_NEXT] = 0
+    st.flags[D_VALID] = 0
+    for n in range(7):
+        st.flags[D_CAVITATING + n] = 0
+    if st.flags[D_SENSORS] != 0:
+        _sensor_reset(st.ss)
+        code = _measure(run.kp, st.ss, 0.0, q_start, run.noise, stats, st.q_meas)
+        if code != OK:
+            stats[ST_CODE] = code
+            return code
+    return OK
+
+
+@_flat
+def _sense(run: DriverRun, rec: DriverRecords, st: DriverState, t: float) -> int:
+    """The joint state at a control instant into st.q, st.qd, and (compiled sensors) its measurement into st.q_meas."""
+    _joint_state(run.p, st.x, st.q, st.qd)
+    if st.flags[D_SENSORS] != 0:
+        code = _measure(run.kp, st.ss, t, st.q, run.noise, rec.stats, st.q_meas)
+        if code != OK:
+            rec.stats[ST_CODE] = code
+            rec.fstats[FS_TIME] = t
+            return code
+    return OK
+
+
+@_flat
+def _advance(
+    dyn: Callable[..., None],
+    dynp: Callable[..., None],
+    jac: Callable[..., None],
+    cm: fast.CompiledModel,
+    run: DriverRun,
+    rec: DriverRecords,
+    st: DriverState,
+) -> int:
+    """One control period under the held command st.cmd: records, integration and bookkeeping (simulate()'s loop).
+
+    Advances from base interval ``st.flags[D_NEXT]`` (a control instant) to the next
+    control instant (or the end, whose record it then writes), then reads the joint
+    state there (:func:`_sense`). Returns OK or the error code (also in
+    rec.stats, with the time and step in rec.fstats and the state in rec.err_state).
+    """
+    p, ip, irun, frun = run.p, run.ip, run.irun, run.frun
+    stats, fstats = rec.stats, rec.fstats
+    x, cmd, kbuf, flags = st.x, st.cmd, st.kbuf, st.flags
+    n_base, per_control, per_sample = irun[R_N_BASE], irun[R_PER_CONTROL], irun[R_PER_SAMPLE]
+    dopri = irun[R_INTEGRATOR] == 0
+    base, rtol, h_max = frun[RF_BASE], frun[RF_TOLERANCE], frun[RF_H_MAX]
+    h = fstats[FS_STEP]
+    valid = flags[D_VALID] != 0
+    j = stats[ST_RECORDS]
+    n_rec = rec.rec_k.shape[0]
+    k0 = flags[D_NEXT]
+    k1 = min(k0 + per_control, n_base)
+    cavitating = flags[D_CAVITATING : D_CAVITATING + 7]
+    for k in range(k0, k1):
+        tk = k * base
+        if k % per_sample == 0 and j < n_rec:
+            target = kbuf[0] if dopri else st.dx
+            _record(
+                dyn, dynp, jac, cm, p, ip, j, k, tk, x, cmd, target, st.out, rec.rec_k, rec.rec_x, rec.rec_cmd,
+                rec.rec_aux, st.wk, st.data, not valid,
+            )  # fmt: skip
+            valid = dopri
+            j += 1
+        if dopri:
+            code, t_end, h = _dopri_interval(
+                dyn, dynp, jac, p, ip, x, tk, tk + base, h, cmd, rtol, run.atol, h_max, kbuf, st.xi, st.x_new,
+                st.out, stats, rec.err_state, st.wk, not valid,
+            )  # fmt: skip
+            valid = code == OK
+        else:
+            code, t_end = _rk4_interval(
+                dyn, dynp, jac, p, ip, x, tk, h, irun[R_N_SUB], cmd, kbuf, st.xi, st.out, stats, rec.err_state, st.wk
+            )
+        if code != OK:
+            stats[ST_CODE] = code
+            fstats[FS_TIME] = t_end
+            fstats[FS_STEP] = h
+            stats[ST_RECORDS] = j
+            return code
+        _cavitation(p, x, stats, fstats, cavitating)
+    flags[D_NEXT] = k1
+    flags[D_VALID] = 1 if valid else 0
+    fstats[FS_STEP] = h
+    if k1 >= n_base:
+        if j < n_rec:
+            _record(
+                dyn, dynp, jac, cm, p, ip, j, n_base, n_base * base, x, cmd, st.dx, st.out, rec.rec_k, rec.rec_x,
+                rec.rec_cmd, rec.rec_aux, st.wk, st.data, not valid,
+            )  # fmt: skip
+            j += 1
+        stats[ST_RECORDS] = j
+        fstats[FS_TIME] = n_base * base
+        return OK
+    stats[ST_RECORDS] = j
+    return _sense(run, rec, st, k1 * base)
+
+
 @_jit
 def _run_core(
     dyn: Callable[..., None],
@@ -1515,201 +1685,69 @@ def _run_core(
     fstats: np.ndarray,
     err_state: np.ndarray,
 ) -> None:
-    """The loop of simulate(): control updates, records, integration, cavitation bookkeeping.
+    """The loop of simulate(): control updates (PID or open-loop rows), then one :func:`_advance` per period.
 
     Also the ``run`` entry point itself (compiled with its explicit signature): an
     entry that only called it would re-optimise all of its code once more.
     """
     n_state = x0.shape[0]
     x = x0.copy()
-    wk = _make_work(ip)
-    data = _make_data(cm)
-    kbuf = np.zeros((7, n_state))
-    xi = np.zeros(n_state)
-    x_new = np.zeros(n_state)
-    dx = np.zeros(n_state)
-    out = np.zeros(N_OUTPUTS)
-    ss = np.zeros(7)
-    cs = np.zeros(13)
-    q_meas = np.zeros(3)
-    q_now = np.zeros(3)
-    qd_now = np.zeros(3)
-    u_ff = np.zeros(3)
     cmd = np.zeros(3)
-    n_base, per_control, per_sample = irun[R_N_BASE], irun[R_PER_CONTROL], irun[R_PER_SAMPLE]
-    dopri = irun[R_INTEGRATOR] == 0
-    n_sub = irun[R_N_SUB]
+    st = DriverState(
+        x,
+        cmd,
+        np.zeros(3),
+        np.zeros(3),
+        np.zeros(3),
+        np.zeros(7),
+        np.zeros(N_DRIVER_FLAGS, dtype=np.int64),
+        np.zeros((7, n_state)),
+        np.zeros(n_state),
+        np.zeros(n_state),
+        np.zeros(n_state),
+        np.zeros(N_OUTPUTS),
+        _make_work(ip),
+        _make_data(cm),
+    )
+    run = DriverRun(p, ip, kp, noise, irun, frun, atol)
+    rec = DriverRecords(rec_k, rec_x, rec_cmd, rec_aux, stats, fstats, err_state)
+    n_base, per_control = irun[R_N_BASE], irun[R_PER_CONTROL]
     open_loop = irun[R_OPEN_LOOP] != 0
-    base, rtol, h, h_max = frun[RF_BASE], frun[RF_TOLERANCE], frun[RF_H0], frun[RF_H_MAX]
-    for n in range(N_STATUS):
-        stats[n] = 0
-    for n in range(7):
-        fstats[FS_P_MIN + n] = math.inf
-    cavitating = np.zeros(7, dtype=np.int64)
-    n_rec = rec_k.shape[0]
-    wk_ff = _make_work(ip)  # the feedforward's own buffers: wk keeps describing x between intervals
-    valid = False  # kbuf[0], out and wk hold f(x), the outputs and M_s at the current x
+    base = frun[RF_BASE]
+    cs = np.zeros(13)
+    u_ff = np.zeros(3)
+    wk_ff = _make_work(ip)  # the feedforward's own buffers: st.wk keeps describing x between intervals
+    st.flags[D_SENSORS] = 0 if open_loop else 1
+    if _begin(run, rec, st, q_start) != OK:
+        return
     if not open_loop:
-        _sensor_reset(ss)
-        code = _measure(kp, ss, 0.0, q_start, noise, stats, q_meas)
-        if code != OK:
-            stats[ST_CODE] = code
-            return
-        _pid_reset(kp, cs, 0.0, q_meas, u0)
+        _pid_reset(kp, cs, 0.0, st.q_meas, u0)
         for i in range(3):
             cmd[i] = u0[i]
-    j = 0
-    for k in range(n_base):
+    if _sense(run, rec, st, 0.0) != OK:
+        return
+    while st.flags[D_NEXT] < n_base:
+        k = st.flags[D_NEXT]
         tk = k * base
-        if k % per_control == 0:
-            if open_loop:
-                row = k // per_control
-                for i in range(3):
-                    cmd[i] = cmds[row, i]
-            else:
-                _joint_state(p, x, q_now, qd_now)
-                code = _measure(kp, ss, tk, q_now, noise, stats, q_meas)
-                if code != OK:
-                    stats[ST_CODE] = code
-                    fstats[FS_TIME] = tk
-                    stats[ST_RECORDS] = j
-                    return
-                _pid_update(dyn, dynp, p, ip, kp, cs, tk, q_meas, ref[k], wk_ff, u_ff, cmd)
-                if not (math.isfinite(cmd[0]) and math.isfinite(cmd[1]) and math.isfinite(cmd[2])):
-                    stats[ST_CODE] = ERR_COMMAND
-                    fstats[FS_TIME] = tk
-                    fstats[FS_INFO] = cmd[0]
-                    _copy(err_state, x)
-                    stats[ST_RECORDS] = j
-                    return
-        if k % per_sample == 0 and j < n_rec:
-            target = kbuf[0] if dopri else dx
-            _record(
-                dyn, dynp, jac, cm, p, ip, j, k, tk, x, cmd, target, out, rec_k, rec_x, rec_cmd, rec_aux, wk, data,
-                not valid,
-            )  # fmt: skip
-            valid = dopri
-            j += 1
-        if dopri:
-            code, t_end, h = _dopri_interval(
-                dyn,
-                dynp,
-                jac,
-                p,
-                ip,
-                x,
-                tk,
-                tk + base,
-                h,
-                cmd,
-                rtol,
-                atol,
-                h_max,
-                kbuf,
-                xi,
-                x_new,
-                out,
-                stats,
-                err_state,
-                wk,
-                not valid,
-            )
-            valid = code == OK
+        if open_loop:
+            row = k // per_control
+            for i in range(3):
+                cmd[i] = cmds[row, i]
         else:
-            code, t_end = _rk4_interval(
-                dyn, dynp, jac, p, ip, x, tk, h, n_sub, cmd, kbuf, xi, out, stats, err_state, wk
-            )
-        if code != OK:
-            stats[ST_CODE] = code
-            fstats[FS_TIME] = t_end
-            fstats[FS_STEP] = h
-            stats[ST_RECORDS] = j
+            _pid_update(dyn, dynp, p, ip, kp, cs, tk, st.q_meas, ref[k], wk_ff, u_ff, cmd)
+            if not (math.isfinite(cmd[0]) and math.isfinite(cmd[1]) and math.isfinite(cmd[2])):
+                stats[ST_CODE] = ERR_COMMAND
+                fstats[FS_TIME] = tk
+                fstats[FS_INFO] = cmd[0]
+                _copy(err_state, x)
+                return
+        if _advance(dyn, dynp, jac, cm, run, rec, st) != OK:
             return
-        _cavitation(p, x, stats, fstats, cavitating)
-    if j < n_rec:
-        _record(
-            dyn,
-            dynp,
-            jac,
-            cm,
-            p,
-            ip,
-            j,
-            n_base,
-            n_base * base,
-            x,
-            cmd,
-            dx,
-            out,
-            rec_k,
-            rec_x,
-            rec_cmd,
-            rec_aux,
-            wk,
-            data,
-            not valid,
-        )
-        j += 1
-    stats[ST_RECORDS] = j
-    fstats[FS_STEP] = h
-    fstats[FS_TIME] = n_base * base
+    if n_base == 0:  # no control instant: only the record of the start
+        _advance(dyn, dynp, jac, cm, run, rec, st)
 
 
-# --- the driver: a Python controller, the plant compiled between its samples -----------------------------
-D_NEXT, D_VALID, D_SENSORS, D_CAVITATING = 0, 1, 2, 3
-N_DRIVER_FLAGS = D_CAVITATING + 7
-"""Layout of :class:`DriverState`'s ``flags``: the next base interval, whether kbuf[0], out and wk describe
-x (the FSAL stage), 1 with the compiled AngleSensors, and the nodes below the cavitation threshold (7)."""
-
-
-class DriverRun(NamedTuple):
-    """The constant inputs of a driver run (:mod:`wristdyn.driver`), passed whole to each compiled call."""
-
-    p: np.ndarray
-    ip: np.ndarray
-    kp: np.ndarray
-    noise: np.ndarray
-    irun: np.ndarray
-    frun: np.ndarray
-    atol: np.ndarray
-
-
-class DriverRecords(NamedTuple):
-    """The outputs of a driver run: records (written period by period), status and the failing state."""
-
-    rec_k: np.ndarray
-    rec_x: np.ndarray
-    rec_cmd: np.ndarray
-    rec_aux: np.ndarray
-    stats: np.ndarray
-    fstats: np.ndarray
-    err_state: np.ndarray
-
-
-class DriverState(NamedTuple):
-    """What a driver run carries from one control period to the next (allocated once per run).
-
-    ``cmd`` is the held command (the Python side writes it before each period); after a
-    period ``q`` and ``qd`` are the joint angles and rates at the next control instant
-    and, with the compiled sensors, ``q_meas`` their measurement there.
-    """
-
-    x: np.ndarray
-    cmd: np.ndarray
-    q: np.ndarray
-    qd: np.ndarray
-    q_meas: np.ndarray
-    ss: np.ndarray
-    flags: np.ndarray
-    kbuf: np.ndarray
-    xi: np.ndarray
-    x_new: np.ndarray
-    dx: np.ndarray
-    out: np.ndarray
-    wk: _Work
-    data: fast.CompiledData
-
-
+# --- the driver's compiled calls (wristdyn.driver: a Python controller, the plant compiled between samples) ---
 class DriverContext(NamedTuple):
     """Everything a driver run's compiled calls use (kept in a one-element typed List: see :func:`_driver_context`)."""
 
@@ -1769,115 +1807,28 @@ def _driver_context(
     return context
 
 
-@_flat
-def _driver_sense(run: DriverRun, rec: DriverRecords, st: DriverState, t: float) -> int:
-    """The joint state at a control instant into st.q, st.qd, and (compiled sensors) its measurement into st.q_meas."""
-    _joint_state(run.p, st.x, st.q, st.qd)
-    if st.flags[D_SENSORS] != 0:
-        code = _measure(run.kp, st.ss, t, st.q, run.noise, rec.stats, st.q_meas)
-        if code != OK:
-            rec.stats[ST_CODE] = code
-            rec.fstats[FS_TIME] = t
-            return code
-    return OK
-
-
 def _driver_start(context: Any, q_start: np.ndarray, u0: np.ndarray, compiled_sensors: bool) -> int:
-    """Start a driver run: status cleared, the held command u0, the sensors reset and read at t = 0.
+    """Start a driver run (:func:`_begin`) holding u0, and read the joint state at t = 0 (:func:`_sense`).
 
     As simulate(): the sensors (compiled_sensors: AngleSensors in compiled code) are
-    reset and read once at q_start (the controller's reset), then read again at t = 0
-    at the state's angles (the first update).
+    reset and read once at q_start (the controller's reset, made in Python), then
+    read again at t = 0 at the state's angles (the first update).
     """
     ctx = context[0]
     run, rec, st = ctx.run, ctx.rec, ctx.st
     st.flags[D_SENSORS] = 1 if compiled_sensors else 0
-    stats, fstats = rec.stats, rec.fstats
-    for n in range(N_STATUS):
-        stats[n] = 0
-    for n in range(N_FSTATUS):
-        fstats[n] = 0.0
-    for n in range(7):
-        fstats[FS_P_MIN + n] = math.inf
-    fstats[FS_STEP] = run.frun[RF_H0]
-    st.flags[D_NEXT] = 0
-    st.flags[D_VALID] = 0
+    code = _begin(run, rec, st, q_start)
+    if code != OK:
+        return code
     for i in range(3):
         st.cmd[i] = u0[i]
-    if st.flags[D_SENSORS] != 0:
-        _sensor_reset(st.ss)
-        code = _measure(run.kp, st.ss, 0.0, q_start, run.noise, stats, st.q_meas)
-        if code != OK:
-            stats[ST_CODE] = code
-            return code
-    return _driver_sense(run, rec, st, 0.0)
+    return _sense(run, rec, st, 0.0)
 
 
 def _driver_period(context: Any) -> int:
-    """One control period under the held command st.cmd: _run_core's records, integration and bookkeeping.
-
-    Advances from base interval ``st.flags[D_NEXT]`` (a control instant) to the next
-    control instant (or the end, whose record it then writes), then reads the joint
-    state there (:func:`_driver_sense`). Returns OK or the error code (also in
-    rec.stats, with the time and step in rec.fstats and the state in rec.err_state).
-    """
+    """One control period of a driver run under st.cmd (:func:`_advance`); OK or the error code."""
     ctx = context[0]
-    dyn, dynp, jac, cm, run, rec, st = ctx.dyn, ctx.dynp, ctx.jac, ctx.cm, ctx.run, ctx.rec, ctx.st
-    p, ip, irun, frun = run.p, run.ip, run.irun, run.frun
-    stats, fstats = rec.stats, rec.fstats
-    x, cmd, kbuf, flags = st.x, st.cmd, st.kbuf, st.flags
-    n_base, per_control, per_sample = irun[R_N_BASE], irun[R_PER_CONTROL], irun[R_PER_SAMPLE]
-    dopri = irun[R_INTEGRATOR] == 0
-    base, rtol, h_max = frun[RF_BASE], frun[RF_TOLERANCE], frun[RF_H_MAX]
-    h = fstats[FS_STEP]
-    valid = flags[D_VALID] != 0
-    j = stats[ST_RECORDS]
-    n_rec = rec.rec_k.shape[0]
-    k0 = flags[D_NEXT]
-    k1 = min(k0 + per_control, n_base)
-    cavitating = flags[D_CAVITATING : D_CAVITATING + 7]
-    for k in range(k0, k1):
-        tk = k * base
-        if k % per_sample == 0 and j < n_rec:
-            target = kbuf[0] if dopri else st.dx
-            _record(
-                dyn, dynp, jac, cm, p, ip, j, k, tk, x, cmd, target, st.out, rec.rec_k, rec.rec_x, rec.rec_cmd,
-                rec.rec_aux, st.wk, st.data, not valid,
-            )  # fmt: skip
-            valid = dopri
-            j += 1
-        if dopri:
-            code, t_end, h = _dopri_interval(
-                dyn, dynp, jac, p, ip, x, tk, tk + base, h, cmd, rtol, run.atol, h_max, kbuf, st.xi, st.x_new,
-                st.out, stats, rec.err_state, st.wk, not valid,
-            )  # fmt: skip
-            valid = code == OK
-        else:
-            code, t_end = _rk4_interval(
-                dyn, dynp, jac, p, ip, x, tk, h, irun[R_N_SUB], cmd, kbuf, st.xi, st.out, stats, rec.err_state, st.wk
-            )
-        if code != OK:
-            stats[ST_CODE] = code
-            fstats[FS_TIME] = t_end
-            fstats[FS_STEP] = h
-            stats[ST_RECORDS] = j
-            return code
-        _cavitation(p, x, stats, fstats, cavitating)
-    flags[D_NEXT] = k1
-    flags[D_VALID] = 1 if valid else 0
-    fstats[FS_STEP] = h
-    if k1 >= n_base:
-        if j < n_rec:
-            _record(
-                dyn, dynp, jac, cm, p, ip, j, n_base, n_base * base, x, cmd, st.dx, st.out, rec.rec_k, rec.rec_x,
-                rec.rec_cmd, rec.rec_aux, st.wk, st.data, not valid,
-            )  # fmt: skip
-            j += 1
-        stats[ST_RECORDS] = j
-        fstats[FS_TIME] = n_base * base
-        return OK
-    stats[ST_RECORDS] = j
-    return _driver_sense(run, rec, st, k1 * base)
+    return _advance(ctx.dyn, ctx.dynp, ctx.jac, ctx.cm, ctx.run, ctx.rec, ctx.st)
 
 
 # --- compiled entry points (explicit signatures: compiled once, cached) --------------------------------
