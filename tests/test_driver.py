@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from typing import Any
 
@@ -263,3 +264,32 @@ def test_what_stays_on_the_python_engine(wrist: wristdyn.Wrist) -> None:
         simulate(
             wrist, Hold(np.zeros(3)), 0.005, controller=controller, f_tool=lambda t: np.zeros(3), engine="compiled"
         )
+
+
+class FullPitch:
+    """A controller that holds the pitch valve fully open (+1) and the others closed."""
+
+    sample_rate = 1000.0
+
+    def reset(self, t: float, q_measured: np.ndarray) -> None:
+        """Nothing to reset."""
+
+    def update(self, t: float, q_measured: np.ndarray, reference: object) -> np.ndarray:
+        """(1, 0, 0)."""
+        return np.array([1.0, 0.0, 0.0])
+
+
+def test_a_diverging_run_raises_the_python_engines_error(wrist: wristdyn.Wrist) -> None:
+    """Pitch driven through a weakened end stop: the same SimulationError, time and state names as the Python engine."""
+    hyd = wristdyn.default_hydraulics()
+    weak = dataclasses.replace(hyd, pitch_cylinder=dataclasses.replace(hyd.pitch_cylinder, stop_stiffness=1e3))
+    q0 = np.radians([10.0, -5.0, 0.0])
+    errors = {}
+    for engine in ("python", "auto"):
+        with pytest.raises(SimulationError) as error:
+            simulate(wrist, Hold(q0), 0.5, hydraulics=weak, controller=FullPitch(), engine=engine)
+        errors[engine] = error.value
+    assert "pitch stroke" in str(errors["auto"]) and "pitch stroke" in str(errors["python"])
+    assert errors["auto"].time == pytest.approx(errors["python"].time, abs=1e-9)
+    assert errors["auto"].state.keys() == errors["python"].state.keys()
+    assert 0.0 < errors["auto"].time < 0.5
