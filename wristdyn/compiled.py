@@ -46,10 +46,12 @@ compiled engine can run a configuration), :func:`compiled_equilibrium`,
 fields), :func:`run_batch` (N wrists of different parameters: rows shared among
 threads, one compiled kernel), :func:`measure_sequence` and
 :func:`controller_sequence` (the ported sensors and controller, for tests) and
-:func:`benchmark`. Every ``@njit`` function is cached on disk (``cache=True``); the
-entry points (:func:`entry`, :func:`warmup`) are compiled on first use, with explicit
-signatures that take the generated kernels as typed function arguments, so they
-compile once for every model.
+:func:`benchmark`. :mod:`wristdyn.driver` runs a Python controller on the same
+per-period code (:func:`_advance`, which ``_run_core`` loops over) through the
+``driver_*`` entries: one compiled call per control sample. Every ``@njit``
+function is cached on disk (``cache=True``); the entry points (:func:`entry`,
+:func:`warmup`) are compiled on first use, with explicit signatures that take the
+generated kernels as typed function arguments, so they compile once for every model.
 
 numba keys a function's disk cache on its own file only, but the machine code here
 also holds what it calls and reads from other modules (:mod:`wristdyn._kernels`'s
@@ -2116,7 +2118,8 @@ def entry(name: str) -> Any:
 
     Args:
         name: One of ``rhs``, ``feedforward``, ``controller``, ``sensors``,
-            ``equilibrium``, ``run``, ``batch``.
+            ``equilibrium``, ``run``, ``batch``, ``driver_context``, ``driver_start``,
+            ``driver_period`` (the last three: :mod:`wristdyn.driver`'s).
     """
     found = _ENTRIES.get(name)
     if found is None:
@@ -3425,6 +3428,10 @@ __all__ = [
     "STATE_NAMES",
     "BatchResult",
     "CompiledPlant",
+    "DriverContext",
+    "DriverRecords",
+    "DriverRun",
+    "DriverState",
     "Timing",
     "benchmark",
     "compiled_equilibrium",
