@@ -260,10 +260,68 @@ def test_what_stays_on_the_python_engine(wrist: wristdyn.Wrist) -> None:
     assert "moving base" in str(compiled.unsupported_reason(wrist, base_motion=lambda t: None, driver=True))
     load = simulate(wrist, Hold(np.zeros(3)), 0.005, controller=controller, f_tool=lambda t: np.zeros(3))
     assert load.info["engine"] == "python"
-    with pytest.raises(ParameterError, match="f_tool is a callable"):
+    assert compiled.unsupported_reason(wrist, f_tool=lambda t: np.ones(3), driver=True, hold_loads=True) is None
+    with pytest.raises(ParameterError, match="disturbance"):
         simulate(
-            wrist, Hold(np.zeros(3)), 0.005, controller=controller, f_tool=lambda t: np.zeros(3), engine="compiled"
+            wrist, Hold(np.zeros(3)), 0.005, controller=controller, disturbance=lambda t: np.zeros(3), engine="compiled"
         )
+
+
+class Stamped(Proportional):
+    """The P controller, remembering the time of its latest update (a load can then be held at it)."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.t_last = 0.0
+
+    def update(self, t: float, q_measured: np.ndarray, reference: ReferenceSample) -> np.ndarray:
+        """P; stamps t."""
+        self.t_last = t
+        return super().update(t, q_measured, reference)
+
+
+def _wrench(t: float) -> np.ndarray:
+    """A load at P that changes within every control period: 40..120 N and 2..6 N.m swinging at 7 Hz."""
+    s = math.sin(2.0 * math.pi * 7.0 * t)
+    return np.array([40.0 + 80.0 * s, -30.0, 60.0 * s, 2.0, -1.5 + 4.0 * s, 3.0])
+
+
+def test_callable_f_tool_is_held_per_control_period_with_engine_compiled(wrist: wristdyn.Wrist) -> None:
+    """engine="compiled" holds a callable f_tool per control period: the Python engine's run of that held load.
+
+    The Python reference holds the same values by reading the controller's latest update
+    time in its f_tool; q agrees to 1e-7 rad. "auto" keeps the exact (Python) run.
+    """
+    duration = 0.2
+    driver = simulate(wrist, MANEUVER, duration, controller=Proportional(), f_tool=_wrench, engine="compiled")
+    assert driver.info["engine"] == ENGINE_NAME and driver.info["held_loads"] == ["f_tool"]
+    stamped = Stamped()
+    held = simulate(
+        wrist,
+        MANEUVER,
+        duration,
+        controller=stamped,
+        f_tool=lambda t: _wrench(stamped.t_last),
+        engine="python",
+    )
+    _assert_same_run(driver, held)
+    assert abs(driver.energy_balance()["external_work"]) > 1e-3  # the load did work, and it is booked
+    exact = simulate(wrist, MANEUVER, duration, controller=Proportional(), f_tool=_wrench)
+    assert exact.info["engine"] == "python" and "held_loads" not in exact.info
+    # Holding is an approximation: the exact run differs, by far less than the tracking error.
+    gap = float(np.max(np.abs(exact.q - driver.q)))
+    assert 0.0 < gap < 0.1 * float(np.max(np.abs(exact.tracking_error)))
+
+
+def test_a_held_f_tool_returning_nan_raises_naming_it_and_the_time(wrist: wristdyn.Wrist) -> None:
+    """A held f_tool that turns NaN at 3 ms: SimulationError naming f_tool at t = 3 ms."""
+
+    def load(t: float) -> np.ndarray:
+        return np.array([math.nan if t > 0.0025 else 10.0, 0.0, 0.0])
+
+    with pytest.raises(SimulationError, match="f_tool returned") as info:
+        simulate(wrist, Hold(np.zeros(3)), 0.01, controller=Proportional(), f_tool=load, engine="compiled")
+    assert info.value.time == pytest.approx(0.003, abs=1e-12)
 
 
 class FullPitch:

@@ -1774,15 +1774,17 @@ def _driver_context(
     q: np.ndarray,
     qd: np.ndarray,
     q_meas: np.ndarray,
+    flags: np.ndarray,
 ) -> Any:
     """A driver run's context, its work buffers allocated here, in a one-element numba typed List.
 
     A typed List crosses into compiled code as one pointer, where a NamedTuple of some
     sixty arrays costs about 100 us of unboxing per call and each generated kernel
     passed as a first-class function some 10 us (numba looks its address up in Python):
-    the per-sample calls take the list alone. cmd, q, qd and q_meas are the caller's
-    arrays (shared: the Python side writes the command into cmd and reads q and
-    q_meas), x0 is copied.
+    the per-sample calls take the list alone. cmd, q, qd, q_meas and flags
+    (N_DRIVER_FLAGS,) are the caller's arrays (shared: the Python side writes the
+    command into cmd, reads q and q_meas, and clears flags[D_VALID] when it changes
+    the plant row, e.g. a held load), x0 is copied.
     """
     n = x0.shape[0]
     x = np.zeros(n)
@@ -1795,7 +1797,7 @@ def _driver_context(
         qd,
         q_meas,
         np.zeros(7),
-        np.zeros(N_DRIVER_FLAGS, dtype=np.int64),
+        flags,
         np.zeros((7, n)),
         np.zeros(n),
         np.zeros(n),
@@ -2088,7 +2090,7 @@ _DRIVER_RUN, _DRIVER_RECORDS, _DRIVER_CONTEXT = _driver_types()
 _ENTRY_SPECS: dict[str, tuple[Callable[..., Any], Any, bool]] = {
     "driver_context": (
         _driver_context,
-        _DRIVER_CONTEXT(_DYN, _DYN, _JAC, _MODEL, _DRIVER_RUN, _DRIVER_RECORDS, _F1, _F1, _F1, _F1, _F1),
+        _DRIVER_CONTEXT(_DYN, _DYN, _JAC, _MODEL, _DRIVER_RUN, _DRIVER_RECORDS, _F1, _F1, _F1, _F1, _F1, _I1),
         False,
     ),
     "driver_start": (_driver_start, types.int64(_DRIVER_CONTEXT, _F1, _F1, types.boolean), False),
@@ -2682,13 +2684,15 @@ def unsupported_reason(
     payload: float = 0.0,
     base_motion: Any = None,
     driver: bool = False,
+    hold_loads: bool = False,
 ) -> str | None:
     """Why the compiled engine cannot run a simulate() configuration, or None if it can.
 
     With ``driver``: why :mod:`wristdyn.driver` (any controller and sensors called from
     Python once per control sample, the plant compiled between samples) cannot run it.
-    Both refuse a callable f_tool or disturbance, a moving base and a wrist without
-    cylinder bodies (these run on the Python engine).
+    Both refuse a callable f_tool (the driver accepts one with ``hold_loads``: sampled
+    at each control instant and held through the period), a disturbance, a moving base
+    and a wrist without cylinder bodies (these run on the Python engine).
 
     Args:
         wrist: The wrist passed to simulate() (without payload).
@@ -2703,6 +2707,7 @@ def unsupported_reason(
         payload: The payload at P [kg].
         base_motion: simulate()'s base_motion: only None (a fixed base) is compiled.
         driver: Ask for the driver instead (the controller and sensors are then not checked).
+        hold_loads: With driver, accept a callable f_tool (held once per control period).
 
     Returns:
         A one-line reason, or None.
@@ -2714,7 +2719,7 @@ def unsupported_reason(
         fast.compile_model(cb.model)
     except WristdynError as exc:
         return f"the augmented model cannot be compiled: {exc}"
-    if callable(f_tool):
+    if callable(f_tool) and not (driver and hold_loads):
         return "f_tool is a callable (only a constant force or wrench is compiled)"
     if disturbance is not None:
         return "a disturbance callable is not compiled"

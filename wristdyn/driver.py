@@ -25,9 +25,12 @@ re-validated). The compiled call takes three NamedTuples (:class:`~wristdyn.comp
 built once per run, so a sample costs a dispatch of seven arguments and no allocation
 besides what the controller and sensors allocate themselves.
 
-What this driver does not run (simulate() keeps them on the Python engine): a callable
-``f_tool`` or ``disturbance``, a moving base (``base_motion``) and a wrist without
-cylinder bodies (see :func:`wristdyn.compiled.unsupported_reason` with ``driver=True``).
+What this driver does not run (simulate() keeps them on the Python engine): a
+``disturbance``, a moving base (``base_motion``) and a wrist without cylinder bodies
+(see :func:`wristdyn.compiled.unsupported_reason` with ``driver=True``). A callable
+``f_tool`` runs here only when asked for (``simulate(engine="compiled")``): it is
+sampled at each control instant and held through the period (zero-order hold), not
+evaluated at every integration stage as the Python engine does.
 """
 
 from __future__ import annotations
@@ -73,6 +76,17 @@ def _reference_samples(ref: np.ndarray) -> Callable[[int], ReferenceSample]:
 _NO_STATE: dict[str, float] = {}
 
 
+def _held_load(f_tool: Callable[[float], Any], t: float, size: int) -> np.ndarray:
+    """f_tool(t) as a finite float vector of the packed size, or SimulationError naming f_tool and t."""
+    try:
+        load = np.asarray(f_tool(t), dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise SimulationError(f"f_tool returned a value that is not numeric ({exc})", t, {}) from None
+    if load.shape != (size,) or not np.all(np.isfinite(load)):
+        raise SimulationError(f"f_tool returned {load.tolist()}, expected {size} finite numbers", t, {})
+    return load
+
+
 def run_driver(
     cplant: CompiledPlant,
     x0: np.ndarray,
@@ -87,6 +101,7 @@ def run_driver(
     integrator: str = "dopri5",
     tolerance: float = 1e-6,
     step: float | None = None,
+    f_tool: Callable[[float], Any] | None = None,
 ) -> dict[str, Any]:
     """One closed-loop run with a Python controller (and sensors), the plant compiled between samples.
 
@@ -110,6 +125,10 @@ def run_driver(
         integrator: ``"dopri5"`` or ``"rk4"``.
         tolerance: dopri5 relative tolerance.
         step: dopri5 largest step or RK4 step [s].
+        f_tool: A callable load at P, t ↦ force (3,) [N] or wrench (6,) [N, N.m], Σ0 axes:
+            sampled at each control instant t_k and held (zero-order) from t_k to the next
+            instant, in the rhs and in the external-work balance alike. cplant must be
+            packed with its value at t = 0 (same size). None: cplant's constant load.
 
     Returns:
         The fields of :func:`~wristdyn.compiled.run_compiled` (``wall_time`` and
@@ -118,8 +137,9 @@ def run_driver(
 
     Raises:
         ParameterError: On invalid arguments.
-        SimulationError: If the run diverges, or the controller returns a command that
-            is not numeric, not (3,) or not finite (naming it and the sample time).
+        SimulationError: If the run diverges, the controller returns a command that is
+            not numeric, not (3,) or not finite (naming it and the sample time), or
+            f_tool returns a non-finite value or one of another size.
     """
     wall0 = time.perf_counter()
     grid = timing(
@@ -156,7 +176,10 @@ def run_driver(
         np.zeros(compiled.N_STATE),
     )
     cmd, q_true, qd_true, q_compiled = np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3)
-    context = compiled.entry("driver_context")(*cplant._args(), run, rec, x_start, cmd, q_true, qd_true, q_compiled)
+    flags = np.zeros(compiled.N_DRIVER_FLAGS, dtype=np.int64)
+    context = compiled.entry("driver_context")(
+        *cplant._args(), run, rec, x_start, cmd, q_true, qd_true, q_compiled, flags
+    )
     code = compiled.entry("driver_start")(context, q_begin, u0, compiled_sensors)
     period = compiled.entry("driver_period")
     source = _command_source(controller, None)
@@ -164,6 +187,10 @@ def run_driver(
     update, measure = controller.update, sensor_set.measure
     base, n_base, per_control = grid.base, grid.n_base, grid.per_control
     n_clipped = 0
+    params = cplant.params  # the compiled calls read this array: a held f_tool is written into it
+    n_load = int(params[compiled.G_F_TOOL_SIZE])
+    if f_tool is not None and n_load == 0:
+        raise ParameterError("f_tool", f_tool, "None, or a callable with cplant packed with its value at t = 0")
     if code == compiled.OK:
         if n_base == 0:  # no control instant: only the record of the start
             code = period(context)
@@ -179,6 +206,9 @@ def run_driver(
                 raise
             n_clipped += clipped
             cmd[:] = command
+            if f_tool is not None:
+                params[compiled.G_F_TOOL : compiled.G_F_TOOL + n_load] = _held_load(f_tool, tk, n_load)
+                flags[compiled.D_VALID] = 0  # the last stage saw the previous load: evaluate afresh
             code = period(context)
             if code != compiled.OK:
                 break

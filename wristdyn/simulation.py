@@ -938,7 +938,11 @@ def simulate(
             on :mod:`wristdyn.driver`, called from Python once per control sample with the
             plant compiled in between, ``info["engine"] == "compiled-driver"``; both need
             a constant or no tool force, no disturbance or base motion and a wrist with
-            cylinder bodies) or ``"auto"`` (compiled where supported, else python).
+            cylinder bodies) or ``"auto"`` (compiled where supported, else python). With
+            ``"compiled"`` and a callable f_tool the driver samples it at each control
+            instant and holds that value through the period (zero-order hold,
+            ``info["held_loads"] == ["f_tool"]``); ``"auto"`` leaves such a run on the
+            Python engine, which evaluates f_tool at every integration stage.
 
     Returns:
         The sampled result, its ``warnings`` filled by :func:`wristdyn.health.run_warnings`.
@@ -1134,6 +1138,7 @@ def simulate(
                 integrator=integrator,
                 payload=payload,
                 driver=True,
+                hold_loads=engine == "compiled",
             )
         if engine == "compiled" and driver_reason:
             raise ParameterError("engine", "compiled", f"a supported configuration ({driver_reason})")
@@ -1141,7 +1146,9 @@ def simulate(
             from .driver import ENGINE_NAME, run_driver
 
             wall0 = _time.perf_counter()
-            cplant = _compiled.CompiledPlant(plant, f_tool=f_tool, unloaded=wrist, payload=payload)
+            held: Callable[[float], Any] | None = f_tool if callable(f_tool) else None
+            load = np.asarray(held(0.0), dtype=float) if held is not None else f_tool
+            cplant = _compiled.CompiledPlant(plant, f_tool=load, unloaded=wrist, payload=payload)
             out = run_driver(
                 cplant,
                 x,
@@ -1155,11 +1162,15 @@ def simulate(
                 integrator=integrator,
                 tolerance=tolerance,
                 step=step,
+                f_tool=held,
             )
             run_stats = out.pop("stats")
             n_clipped = out.pop("clipped_commands")
             out["wall_time"] = _time.perf_counter() - wall0
-            result = SimResult(**out, info={**info, **run_stats, "clipped_commands": n_clipped, "engine": ENGINE_NAME})
+            run_info = {**info, **run_stats, "clipped_commands": n_clipped, "engine": ENGINE_NAME}
+            if held is not None:
+                run_info["held_loads"] = ["f_tool"]
+            result = SimResult(**out, info=run_info)
             result.warnings = run_warnings(result)
             return result
         if reason is None:
