@@ -46,10 +46,12 @@ compiled engine can run a configuration), :func:`compiled_equilibrium`,
 fields), :func:`run_batch` (N wrists of different parameters: rows shared among
 threads, one compiled kernel), :func:`measure_sequence` and
 :func:`controller_sequence` (the ported sensors and controller, for tests) and
-:func:`benchmark`. Every ``@njit`` function is cached on disk (``cache=True``); the
-entry points (:func:`entry`, :func:`warmup`) are compiled on first use, with explicit
-signatures that take the generated kernels as typed function arguments, so they
-compile once for every model.
+:func:`benchmark`. :mod:`wristdyn.driver` runs a Python controller on the same
+per-period code (:func:`_advance`, which ``_run_core`` loops over) through the
+``driver_*`` entries: one compiled call per control sample. Every ``@njit``
+function is cached on disk (``cache=True``); the entry points (:func:`entry`,
+:func:`warmup`) are compiled on first use, with explicit signatures that take the
+generated kernels as typed function arguments, so they compile once for every model.
 
 numba keys a function's disk cache on its own file only, but the machine code here
 also holds what it calls and reads from other modules (:mod:`wristdyn._kernels`'s
@@ -76,6 +78,7 @@ import numba
 import numpy as np
 import pinocchio as pin
 from numba import njit, types
+from numba.typed import List as TypedList
 
 from . import _kernels as _kernels_module
 from . import fast, plant
@@ -1447,6 +1450,192 @@ def _equilibrium(
     return OK
 
 
+@_flat
+def _cavitation(p: np.ndarray, x: np.ndarray, stats: np.ndarray, fstats: np.ndarray, cavitating: np.ndarray) -> None:
+    """simulate()'s per-interval bookkeeping: lowest pressures, and entries below the cavitation threshold.
+
+    ``cavitating`` (7,) holds 1 for a node that was below the threshold after the previous interval.
+    """
+    threshold = p[G_CAV_THRESHOLD]
+    for m in range(7):
+        pressure = p[G_P_V] + math.exp(min(x[IX_PS + m], MAX_LOG_PRESSURE))
+        fstats[FS_P_MIN + m] = min(fstats[FS_P_MIN + m], pressure)
+        below = pressure < threshold
+        if below and cavitating[m] == 0:
+            stats[ST_CAVITATION + m] += 1
+        cavitating[m] = 1 if below else 0
+
+
+# --- one control period: shared by the compiled loop (_run_core) and the driver (wristdyn.driver) ----------
+D_NEXT, D_VALID, D_SENSORS, D_CAVITATING = 0, 1, 2, 3
+N_DRIVER_FLAGS = D_CAVITATING + 7
+"""Layout of :class:`DriverState`'s ``flags``: the next base interval, whether kbuf[0], out and wk describe
+x (the FSAL stage), 1 with the compiled AngleSensors, and the nodes below the cavitation threshold (7)."""
+
+
+class DriverRun(NamedTuple):
+    """The constant inputs of a run (of _run_core, or of the driver: :mod:`wristdyn.driver`)."""
+
+    p: np.ndarray
+    ip: np.ndarray
+    kp: np.ndarray
+    noise: np.ndarray
+    irun: np.ndarray
+    frun: np.ndarray
+    atol: np.ndarray
+
+
+class DriverRecords(NamedTuple):
+    """The outputs of a run: records (written period by period), status and the failing state."""
+
+    rec_k: np.ndarray
+    rec_x: np.ndarray
+    rec_cmd: np.ndarray
+    rec_aux: np.ndarray
+    stats: np.ndarray
+    fstats: np.ndarray
+    err_state: np.ndarray
+
+
+class DriverState(NamedTuple):
+    """What a run carries from one control period to the next (allocated once per run).
+
+    ``cmd`` is the held command (the controller writes it before each period); after a
+    period ``q`` and ``qd`` are the joint angles and rates at the next control instant
+    and, with the compiled sensors, ``q_meas`` their measurement there.
+    """
+
+    x: np.ndarray
+    cmd: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    q_meas: np.ndarray
+    ss: np.ndarray
+    flags: np.ndarray
+    kbuf: np.ndarray
+    xi: np.ndarray
+    x_new: np.ndarray
+    dx: np.ndarray
+    out: np.ndarray
+    wk: _Work
+    data: fast.CompiledData
+
+
+@_flat
+def _begin(run: DriverRun, rec: DriverRecords, st: DriverState, q_start: np.ndarray) -> int:
+    """Start a run: status cleared, first step h0, and (with st.flags[D_SENSORS]) the sensors reset and read at q_start.
+
+    That first reading is the one the controller's reset takes (simulate()'s
+    ``controller.reset(0, sensors.measure(0, q_start))``); it is left in st.q_meas.
+    """
+    stats, fstats = rec.stats, rec.fstats
+    for n in range(N_STATUS):
+        stats[n] = 0
+    for n in range(N_FSTATUS):
+        fstats[n] = 0.0
+    for n in range(7):
+        fstats[FS_P_MIN + n] = math.inf
+    fstats[FS_STEP] = run.frun[RF_H0]
+    st.flags[D_NEXT] = 0
+    st.flags[D_VALID] = 0
+    for n in range(7):
+        st.flags[D_CAVITATING + n] = 0
+    if st.flags[D_SENSORS] != 0:
+        _sensor_reset(st.ss)
+        code = _measure(run.kp, st.ss, 0.0, q_start, run.noise, stats, st.q_meas)
+        if code != OK:
+            stats[ST_CODE] = code
+            return code
+    return OK
+
+
+@_flat
+def _sense(run: DriverRun, rec: DriverRecords, st: DriverState, t: float) -> int:
+    """The joint state at a control instant into st.q, st.qd, and (compiled sensors) its measurement into st.q_meas."""
+    _joint_state(run.p, st.x, st.q, st.qd)
+    if st.flags[D_SENSORS] != 0:
+        code = _measure(run.kp, st.ss, t, st.q, run.noise, rec.stats, st.q_meas)
+        if code != OK:
+            rec.stats[ST_CODE] = code
+            rec.fstats[FS_TIME] = t
+            return code
+    return OK
+
+
+@_flat
+def _advance(
+    dyn: Callable[..., None],
+    dynp: Callable[..., None],
+    jac: Callable[..., None],
+    cm: fast.CompiledModel,
+    run: DriverRun,
+    rec: DriverRecords,
+    st: DriverState,
+) -> int:
+    """One control period under the held command st.cmd: records, integration and bookkeeping (simulate()'s loop).
+
+    Advances from base interval ``st.flags[D_NEXT]`` (a control instant) to the next
+    control instant (or the end, whose record it then writes), then reads the joint
+    state there (:func:`_sense`). Returns OK or the error code (also in
+    rec.stats, with the time and step in rec.fstats and the state in rec.err_state).
+    """
+    p, ip, irun, frun = run.p, run.ip, run.irun, run.frun
+    stats, fstats = rec.stats, rec.fstats
+    x, cmd, kbuf, flags = st.x, st.cmd, st.kbuf, st.flags
+    n_base, per_control, per_sample = irun[R_N_BASE], irun[R_PER_CONTROL], irun[R_PER_SAMPLE]
+    dopri = irun[R_INTEGRATOR] == 0
+    base, rtol, h_max = frun[RF_BASE], frun[RF_TOLERANCE], frun[RF_H_MAX]
+    h = fstats[FS_STEP]
+    valid = flags[D_VALID] != 0
+    j = stats[ST_RECORDS]
+    n_rec = rec.rec_k.shape[0]
+    k0 = flags[D_NEXT]
+    k1 = min(k0 + per_control, n_base)
+    cavitating = flags[D_CAVITATING : D_CAVITATING + 7]
+    for k in range(k0, k1):
+        tk = k * base
+        if k % per_sample == 0 and j < n_rec:
+            target = kbuf[0] if dopri else st.dx
+            _record(
+                dyn, dynp, jac, cm, p, ip, j, k, tk, x, cmd, target, st.out, rec.rec_k, rec.rec_x, rec.rec_cmd,
+                rec.rec_aux, st.wk, st.data, not valid,
+            )  # fmt: skip
+            valid = dopri
+            j += 1
+        if dopri:
+            code, t_end, h = _dopri_interval(
+                dyn, dynp, jac, p, ip, x, tk, tk + base, h, cmd, rtol, run.atol, h_max, kbuf, st.xi, st.x_new,
+                st.out, stats, rec.err_state, st.wk, not valid,
+            )  # fmt: skip
+            valid = code == OK
+        else:
+            code, t_end = _rk4_interval(
+                dyn, dynp, jac, p, ip, x, tk, h, irun[R_N_SUB], cmd, kbuf, st.xi, st.out, stats, rec.err_state, st.wk
+            )
+        if code != OK:
+            stats[ST_CODE] = code
+            fstats[FS_TIME] = t_end
+            fstats[FS_STEP] = h
+            stats[ST_RECORDS] = j
+            return code
+        _cavitation(p, x, stats, fstats, cavitating)
+    flags[D_NEXT] = k1
+    flags[D_VALID] = 1 if valid else 0
+    fstats[FS_STEP] = h
+    if k1 >= n_base:
+        if j < n_rec:
+            _record(
+                dyn, dynp, jac, cm, p, ip, j, n_base, n_base * base, x, cmd, st.dx, st.out, rec.rec_k, rec.rec_x,
+                rec.rec_cmd, rec.rec_aux, st.wk, st.data, not valid,
+            )  # fmt: skip
+            j += 1
+        stats[ST_RECORDS] = j
+        fstats[FS_TIME] = n_base * base
+        return OK
+    stats[ST_RECORDS] = j
+    return _sense(run, rec, st, k1 * base)
+
+
 @_jit
 def _run_core(
     dyn: Callable[..., None],
@@ -1473,151 +1662,152 @@ def _run_core(
     fstats: np.ndarray,
     err_state: np.ndarray,
 ) -> None:
-    """The loop of simulate(): control updates, records, integration, cavitation bookkeeping.
+    """The loop of simulate(): control updates (PID or open-loop rows), then one :func:`_advance` per period.
 
     Also the ``run`` entry point itself (compiled with its explicit signature): an
     entry that only called it would re-optimise all of its code once more.
     """
     n_state = x0.shape[0]
     x = x0.copy()
-    wk = _make_work(ip)
-    data = _make_data(cm)
-    kbuf = np.zeros((7, n_state))
-    xi = np.zeros(n_state)
-    x_new = np.zeros(n_state)
-    dx = np.zeros(n_state)
-    out = np.zeros(N_OUTPUTS)
-    ss = np.zeros(7)
-    cs = np.zeros(13)
-    q_meas = np.zeros(3)
-    q_now = np.zeros(3)
-    qd_now = np.zeros(3)
-    u_ff = np.zeros(3)
     cmd = np.zeros(3)
-    n_base, per_control, per_sample = irun[R_N_BASE], irun[R_PER_CONTROL], irun[R_PER_SAMPLE]
-    dopri = irun[R_INTEGRATOR] == 0
-    n_sub = irun[R_N_SUB]
+    st = DriverState(
+        x,
+        cmd,
+        np.zeros(3),
+        np.zeros(3),
+        np.zeros(3),
+        np.zeros(7),
+        np.zeros(N_DRIVER_FLAGS, dtype=np.int64),
+        np.zeros((7, n_state)),
+        np.zeros(n_state),
+        np.zeros(n_state),
+        np.zeros(n_state),
+        np.zeros(N_OUTPUTS),
+        _make_work(ip),
+        _make_data(cm),
+    )
+    run = DriverRun(p, ip, kp, noise, irun, frun, atol)
+    rec = DriverRecords(rec_k, rec_x, rec_cmd, rec_aux, stats, fstats, err_state)
+    n_base, per_control = irun[R_N_BASE], irun[R_PER_CONTROL]
     open_loop = irun[R_OPEN_LOOP] != 0
-    base, rtol, h, h_max = frun[RF_BASE], frun[RF_TOLERANCE], frun[RF_H0], frun[RF_H_MAX]
-    for n in range(N_STATUS):
-        stats[n] = 0
-    for n in range(7):
-        fstats[FS_P_MIN + n] = math.inf
-    cavitating = np.zeros(7, dtype=np.bool_)
-    threshold = p[G_CAV_THRESHOLD]
-    n_rec = rec_k.shape[0]
-    wk_ff = _make_work(ip)  # the feedforward's own buffers: wk keeps describing x between intervals
-    valid = False  # kbuf[0], out and wk hold f(x), the outputs and M_s at the current x
+    base = frun[RF_BASE]
+    cs = np.zeros(13)
+    u_ff = np.zeros(3)
+    wk_ff = _make_work(ip)  # the feedforward's own buffers: st.wk keeps describing x between intervals
+    st.flags[D_SENSORS] = 0 if open_loop else 1
+    if _begin(run, rec, st, q_start) != OK:
+        return
     if not open_loop:
-        _sensor_reset(ss)
-        code = _measure(kp, ss, 0.0, q_start, noise, stats, q_meas)
-        if code != OK:
-            stats[ST_CODE] = code
-            return
-        _pid_reset(kp, cs, 0.0, q_meas, u0)
+        _pid_reset(kp, cs, 0.0, st.q_meas, u0)
         for i in range(3):
             cmd[i] = u0[i]
-    j = 0
-    for k in range(n_base):
+    if _sense(run, rec, st, 0.0) != OK:
+        return
+    while st.flags[D_NEXT] < n_base:
+        k = st.flags[D_NEXT]
         tk = k * base
-        if k % per_control == 0:
-            if open_loop:
-                row = k // per_control
-                for i in range(3):
-                    cmd[i] = cmds[row, i]
-            else:
-                _joint_state(p, x, q_now, qd_now)
-                code = _measure(kp, ss, tk, q_now, noise, stats, q_meas)
-                if code != OK:
-                    stats[ST_CODE] = code
-                    fstats[FS_TIME] = tk
-                    stats[ST_RECORDS] = j
-                    return
-                _pid_update(dyn, dynp, p, ip, kp, cs, tk, q_meas, ref[k], wk_ff, u_ff, cmd)
-                if not (math.isfinite(cmd[0]) and math.isfinite(cmd[1]) and math.isfinite(cmd[2])):
-                    stats[ST_CODE] = ERR_COMMAND
-                    fstats[FS_TIME] = tk
-                    fstats[FS_INFO] = cmd[0]
-                    _copy(err_state, x)
-                    stats[ST_RECORDS] = j
-                    return
-        if k % per_sample == 0 and j < n_rec:
-            target = kbuf[0] if dopri else dx
-            _record(
-                dyn, dynp, jac, cm, p, ip, j, k, tk, x, cmd, target, out, rec_k, rec_x, rec_cmd, rec_aux, wk, data,
-                not valid,
-            )  # fmt: skip
-            valid = dopri
-            j += 1
-        if dopri:
-            code, t_end, h = _dopri_interval(
-                dyn,
-                dynp,
-                jac,
-                p,
-                ip,
-                x,
-                tk,
-                tk + base,
-                h,
-                cmd,
-                rtol,
-                atol,
-                h_max,
-                kbuf,
-                xi,
-                x_new,
-                out,
-                stats,
-                err_state,
-                wk,
-                not valid,
-            )
-            valid = code == OK
+        if open_loop:
+            row = k // per_control
+            for i in range(3):
+                cmd[i] = cmds[row, i]
         else:
-            code, t_end = _rk4_interval(
-                dyn, dynp, jac, p, ip, x, tk, h, n_sub, cmd, kbuf, xi, out, stats, err_state, wk
-            )
-        if code != OK:
-            stats[ST_CODE] = code
-            fstats[FS_TIME] = t_end
-            fstats[FS_STEP] = h
-            stats[ST_RECORDS] = j
+            _pid_update(dyn, dynp, p, ip, kp, cs, tk, st.q_meas, ref[k], wk_ff, u_ff, cmd)
+            if not (math.isfinite(cmd[0]) and math.isfinite(cmd[1]) and math.isfinite(cmd[2])):
+                stats[ST_CODE] = ERR_COMMAND
+                fstats[FS_TIME] = tk
+                fstats[FS_INFO] = cmd[0]
+                _copy(err_state, x)
+                return
+        if _advance(dyn, dynp, jac, cm, run, rec, st) != OK:
             return
-        for m in range(7):
-            pressure = p[G_P_V] + math.exp(min(x[IX_PS + m], MAX_LOG_PRESSURE))
-            fstats[FS_P_MIN + m] = min(fstats[FS_P_MIN + m], pressure)
-            below = pressure < threshold
-            if below and not cavitating[m]:
-                stats[ST_CAVITATION + m] += 1
-            cavitating[m] = below
-    if j < n_rec:
-        _record(
-            dyn,
-            dynp,
-            jac,
-            cm,
-            p,
-            ip,
-            j,
-            n_base,
-            n_base * base,
-            x,
-            cmd,
-            dx,
-            out,
-            rec_k,
-            rec_x,
-            rec_cmd,
-            rec_aux,
-            wk,
-            data,
-            not valid,
-        )
-        j += 1
-    stats[ST_RECORDS] = j
-    fstats[FS_STEP] = h
-    fstats[FS_TIME] = n_base * base
+    if n_base == 0:  # no control instant: only the record of the start
+        _advance(dyn, dynp, jac, cm, run, rec, st)
+
+
+# --- the driver's compiled calls (wristdyn.driver: a Python controller, the plant compiled between samples) ---
+class DriverContext(NamedTuple):
+    """Everything a driver run's compiled calls use (kept in a one-element typed List: see :func:`_driver_context`)."""
+
+    dyn: Callable[..., None]
+    dynp: Callable[..., None]
+    jac: Callable[..., None]
+    cm: fast.CompiledModel
+    run: DriverRun
+    rec: DriverRecords
+    st: DriverState
+
+
+def _driver_context(
+    dyn: Callable[..., None],
+    dynp: Callable[..., None],
+    jac: Callable[..., None],
+    cm: fast.CompiledModel,
+    run: DriverRun,
+    rec: DriverRecords,
+    x0: np.ndarray,
+    cmd: np.ndarray,
+    q: np.ndarray,
+    qd: np.ndarray,
+    q_meas: np.ndarray,
+    flags: np.ndarray,
+) -> Any:
+    """A driver run's context, its work buffers allocated here, in a one-element numba typed List.
+
+    A typed List crosses into compiled code as one pointer, where a NamedTuple of some
+    sixty arrays costs about 100 us of unboxing per call and each generated kernel
+    passed as a first-class function some 10 us (numba looks its address up in Python):
+    the per-sample calls take the list alone. cmd, q, qd, q_meas and flags
+    (N_DRIVER_FLAGS,) are the caller's arrays (shared: the Python side writes the
+    command into cmd, reads q and q_meas, and clears flags[D_VALID] when it changes
+    the plant row, e.g. a held load), x0 is copied.
+    """
+    n = x0.shape[0]
+    x = np.zeros(n)
+    for m in range(n):
+        x[m] = x0[m]
+    st = DriverState(
+        x,
+        cmd,
+        q,
+        qd,
+        q_meas,
+        np.zeros(7),
+        flags,
+        np.zeros((7, n)),
+        np.zeros(n),
+        np.zeros(n),
+        np.zeros(n),
+        np.zeros(N_OUTPUTS),
+        _make_work(run.ip),
+        _make_data(cm),
+    )
+    context = TypedList()
+    context.append(DriverContext(dyn, dynp, jac, cm, run, rec, st))
+    return context
+
+
+def _driver_start(context: Any, q_start: np.ndarray, u0: np.ndarray, compiled_sensors: bool) -> int:
+    """Start a driver run (:func:`_begin`) holding u0, and read the joint state at t = 0 (:func:`_sense`).
+
+    As simulate(): the sensors (compiled_sensors: AngleSensors in compiled code) are
+    reset and read once at q_start (the controller's reset, made in Python), then
+    read again at t = 0 at the state's angles (the first update).
+    """
+    ctx = context[0]
+    run, rec, st = ctx.run, ctx.rec, ctx.st
+    st.flags[D_SENSORS] = 1 if compiled_sensors else 0
+    code = _begin(run, rec, st, q_start)
+    if code != OK:
+        return code
+    for i in range(3):
+        st.cmd[i] = u0[i]
+    return _sense(run, rec, st, 0.0)
+
+
+def _driver_period(context: Any) -> int:
+    """One control period of a driver run under st.cmd (:func:`_advance`); OK or the error code."""
+    ctx = context[0]
+    return _advance(ctx.dyn, ctx.dynp, ctx.jac, ctx.cm, ctx.run, ctx.rec, ctx.st)
 
 
 # --- compiled entry points (explicit signatures: compiled once, cached) --------------------------------
@@ -1630,11 +1820,15 @@ _DYN = fast.GENERATED_DYNAMICS_TYPE
 _JAC = fast.GENERATED_FRAME_JACOBIAN_TYPE
 
 
+def _empty_model() -> fast.CompiledModel:
+    """A CompiledModel of no joints (its numba type is every model's)."""
+    i1, f1, f2 = np.zeros(0, np.int64), np.zeros(0), np.zeros((0, 0))
+    return fast.CompiledModel(0, 0, 0, 0, i1, i1, i1, i1, i1, i1, f2, f2, f2, f1, f1, i1, f2)
+
+
 def _model_type() -> Any:
     """Numba type of a :class:`wristdyn.fast.CompiledModel` (the same for every model)."""
-    i1, f1, f2 = np.zeros(0, np.int64), np.zeros(0), np.zeros((0, 0))
-    dummy = fast.CompiledModel(0, 0, 0, 0, i1, i1, i1, i1, i1, i1, f2, f2, f2, f1, f1, i1, f2)
-    return numba.typeof(dummy)
+    return numba.typeof(_empty_model())
 
 
 _MODEL = _model_type()
@@ -1850,7 +2044,32 @@ def _batch_rows(
                 summary[r, 12 + i] = force
 
 
+def _driver_types() -> tuple[Any, Any, Any]:
+    """Numba types of DriverRun, DriverRecords and DriverState (the same for every model and run)."""
+    f1, f2, i1 = np.zeros(0), np.zeros((0, 0)), np.zeros(0, np.int64)
+    ip = np.zeros(I_COLUMN + 3, dtype=np.int64)
+    ip[I_NQ] = ip[I_NV] = 3
+    model = _empty_model()
+    work, data = _make_work.py_func(ip), _make_data.py_func(model)
+    state = DriverState(f1, f1, f1, f1, f1, f1, i1, f2, f1, f1, f1, f1, work, data)
+    run = DriverRun(f1, i1, f1, f1, i1, f1, f1)
+    records = DriverRecords(i1, f2, f2, f2, i1, f1, f1)
+    kernel = types.Tuple([_DYN, _DYN, _JAC])
+    context = types.NamedTuple([*kernel.types, *numba.typeof((model, run, records, state)).types], DriverContext)
+    return numba.typeof(run), numba.typeof(records), types.ListType(context)
+
+
+_DRIVER_RUN, _DRIVER_RECORDS, _DRIVER_CONTEXT = _driver_types()
+
+
 _ENTRY_SPECS: dict[str, tuple[Callable[..., Any], Any, bool]] = {
+    "driver_context": (
+        _driver_context,
+        _DRIVER_CONTEXT(_DYN, _DYN, _JAC, _MODEL, _DRIVER_RUN, _DRIVER_RECORDS, _F1, _F1, _F1, _F1, _F1, _I1),
+        False,
+    ),
+    "driver_start": (_driver_start, types.int64(_DRIVER_CONTEXT, _F1, _F1, types.boolean), False),
+    "driver_period": (_driver_period, types.int64(_DRIVER_CONTEXT), False),
     "rhs": (_rhs_entry, types.void(_DYN, _DYN, _JAC, _MODEL, _F1, _I1, types.float64, _F1, _F1, _F1, _F1), False),
     "feedforward": (_feedforward_entry, types.void(_DYN, _DYN, _MODEL, _F1, _I1, _F1, _F2, _F1), False),
     "controller": (
@@ -1876,7 +2095,8 @@ def entry(name: str) -> Any:
 
     Args:
         name: One of ``rhs``, ``feedforward``, ``controller``, ``sensors``,
-            ``equilibrium``, ``run``, ``batch``.
+            ``equilibrium``, ``run``, ``batch``, ``driver_context``, ``driver_start``,
+            ``driver_period`` (the last three: :mod:`wristdyn.driver`'s).
     """
     found = _ENTRIES.get(name)
     if found is None:
@@ -2454,8 +2674,16 @@ def unsupported_reason(
     integrator: str = "dopri5",
     payload: float = 0.0,
     base_motion: Any = None,
+    driver: bool = False,
+    hold_loads: bool = False,
 ) -> str | None:
     """Why the compiled engine cannot run a simulate() configuration, or None if it can.
+
+    With ``driver``: why :mod:`wristdyn.driver` (any controller and sensors called from
+    Python once per control sample, the plant compiled between samples) cannot run it.
+    Both refuse a callable f_tool (the driver accepts one with ``hold_loads``: sampled
+    at each control instant and held through the period), a disturbance, a moving base
+    and a wrist without cylinder bodies (these run on the Python engine).
 
     Args:
         wrist: The wrist passed to simulate() (without payload).
@@ -2469,6 +2697,8 @@ def unsupported_reason(
         integrator: ``"dopri5"`` or ``"rk4"``.
         payload: The payload at P [kg].
         base_motion: simulate()'s base_motion: only None (a fixed base) is compiled.
+        driver: Ask for the driver instead (the controller and sensors are then not checked).
+        hold_loads: With driver, accept a callable f_tool (held once per control period).
 
     Returns:
         A one-line reason, or None.
@@ -2480,7 +2710,7 @@ def unsupported_reason(
         fast.compile_model(cb.model)
     except WristdynError as exc:
         return f"the augmented model cannot be compiled: {exc}"
-    if callable(f_tool):
+    if callable(f_tool) and not (driver and hold_loads):
         return "f_tool is a callable (only a constant force or wrench is compiled)"
     if disturbance is not None:
         return "a disturbance callable is not compiled"
@@ -2488,6 +2718,10 @@ def unsupported_reason(
         return "a moving base (base_motion) is not compiled"
     if integrator not in ("dopri5", "rk4"):
         return f"unknown integrator {integrator!r}"
+    if not (math.isfinite(payload) and payload >= 0.0):
+        return "invalid payload"
+    if driver:
+        return None
     if sensors is not None and type(sensors) is not AngleSensors:
         return f"custom sensors ({type(sensors).__name__}) are not compiled"
     if valve_commands is None and controller is not None:
@@ -2498,8 +2732,6 @@ def unsupported_reason(
                 return "the controller's feedforward model has no cylinder bodies"
             if controller.wrist is not wrist and _payload_between(controller.wrist, wrist) is None:
                 return "the controller's feedforward model is not the simulated wrist (with or without payload)"
-    if not (math.isfinite(payload) and payload >= 0.0):
-        return "invalid payload"
     return None
 
 
@@ -3192,6 +3424,10 @@ __all__ = [
     "STATE_NAMES",
     "BatchResult",
     "CompiledPlant",
+    "DriverContext",
+    "DriverRecords",
+    "DriverRun",
+    "DriverState",
     "Timing",
     "benchmark",
     "compiled_equilibrium",

@@ -757,13 +757,14 @@ def _checked_command(raw: Any, source: str, t: float, state: dict[str, float]) -
         raise SimulationError(f"{source} returned a command that is not numeric: {raw!r} ({exc})", t, state) from None
     if command.shape != (3,):
         raise SimulationError(f"{source} returned a command of shape {command.shape}, expected (3,)", t, state)
-    if not np.all(np.isfinite(command)):
+    c0, c1, c2 = command.tolist()  # scalar checks: a few times cheaper than numpy's on three numbers
+    if not (math.isfinite(c0) and math.isfinite(c1) and math.isfinite(c2)):
         raise SimulationError(
             f"{source} returned a non-finite command {command.tolist()}",
             t,
             {**state, **{f"command_{a}": float(c) for a, c in zip(("pitch", "swing", "roll"), command, strict=True)}},
         )
-    if np.any(np.abs(command) > 1.0):
+    if abs(c0) > 1.0 or abs(c1) > 1.0 or abs(c2) > 1.0:
         return np.clip(command, -1.0, 1.0), True
     return command, False
 
@@ -932,10 +933,16 @@ def simulate(
             to divide the control and sample periods); for ``"dopri5"`` the largest step.
         progress: Show a progress bar on stderr (default: for runs over 2 s on a TTY).
         engine: ``"python"`` (the reference, any configuration), ``"compiled"``
-            (:mod:`wristdyn.compiled`: the same model and loop in numba, 100× faster; for
-            the built-in PID controller and sensors, constant or no tool force, no
-            disturbance or base motion, a wrist with cylinder bodies) or ``"auto"``
-            (compiled where supported, else python).
+            (:mod:`wristdyn.compiled`: the same model and loop in numba, 100× faster, for
+            the built-in PID controller and sensors; any other controller or sensors run
+            on :mod:`wristdyn.driver`, called from Python once per control sample with the
+            plant compiled in between, ``info["engine"] == "compiled-driver"``; both need
+            a constant or no tool force, no disturbance or base motion and a wrist with
+            cylinder bodies) or ``"auto"`` (compiled where supported, else python). With
+            ``"compiled"`` and a callable f_tool the driver samples it at each control
+            instant and holds that value through the period (zero-order hold,
+            ``info["held_loads"] == ["f_tool"]``); ``"auto"`` leaves such a run on the
+            Python engine, which evaluates f_tool at every integration stage.
 
     Returns:
         The sampled result, its ``warnings`` filled by :func:`wristdyn.health.run_warnings`.
@@ -1121,8 +1128,51 @@ def simulate(
             integrator=integrator,
             payload=payload,
         )
-        if engine == "compiled" and reason:
-            raise ParameterError("engine", "compiled", f"a supported configuration ({reason})")
+        driver_reason = reason
+        if reason is not None and valve_commands is None:
+            driver_reason = _compiled.unsupported_reason(
+                wrist,
+                f_tool=f_tool,
+                disturbance=disturbance,
+                base_motion=base_motion,
+                integrator=integrator,
+                payload=payload,
+                driver=True,
+                hold_loads=engine == "compiled",
+            )
+        if engine == "compiled" and driver_reason:
+            raise ParameterError("engine", "compiled", f"a supported configuration ({driver_reason})")
+        if reason is not None and driver_reason is None:
+            from .driver import ENGINE_NAME, run_driver
+
+            wall0 = _time.perf_counter()
+            held: Callable[[float], Any] | None = f_tool if callable(f_tool) else None
+            load = np.asarray(held(0.0), dtype=float) if held is not None else f_tool
+            cplant = _compiled.CompiledPlant(plant, f_tool=load, unloaded=wrist, payload=payload)
+            out = run_driver(
+                cplant,
+                x,
+                u_eq,
+                q_start,
+                trajectory,
+                duration,
+                controller=ctrl,
+                sensors=sensor_set,
+                sample_rate=sample_rate,
+                integrator=integrator,
+                tolerance=tolerance,
+                step=step,
+                f_tool=held,
+            )
+            run_stats = out.pop("stats")
+            n_clipped = out.pop("clipped_commands")
+            out["wall_time"] = _time.perf_counter() - wall0
+            run_info = {**info, **run_stats, "clipped_commands": n_clipped, "engine": ENGINE_NAME}
+            if held is not None:
+                run_info["held_loads"] = ["f_tool"]
+            result = SimResult(**out, info=run_info)
+            result.warnings = run_warnings(result)
+            return result
         if reason is None:
             assert ctl is None or isinstance(ctl, PIDController)  # unsupported_reason refuses any other
             wall0 = _time.perf_counter()
