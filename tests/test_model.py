@@ -575,11 +575,15 @@ def test_wrong_damping_shape_raises_wristdyn_error():
 
 
 def test_all_errors_derive_from_wristdyn_error():
-    """Every exported exception derives from WristdynError (and the value errors from ValueError)."""
+    """Every exported exception derives from WristdynError (and the value errors from ValueError).
+
+    The run-time failures (a simulation, the viewer, the headless renderer) derive from RuntimeError.
+    """
+    runtime = {"SimulationError", "ViewerError", "RenderError", "BrowserNotFoundError"}
     for name in wristdyn.errors.__all__:
         cls = getattr(wristdyn.errors, name)
         assert issubclass(cls, WristdynError), name
-        if name == "SimulationError":
+        if name in runtime:
             assert issubclass(cls, RuntimeError), name
         elif name != "WristdynError":
             assert issubclass(cls, ValueError), name
