@@ -69,6 +69,7 @@ import itertools
 import math
 import os
 import time
+import warnings
 from collections.abc import Callable, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
@@ -78,6 +79,7 @@ import numba
 import numpy as np
 import pinocchio as pin
 from numba import njit, types
+from numba.core.errors import NumbaExperimentalFeatureWarning
 from numba.typed import List as TypedList
 
 from . import _kernels as _kernels_module
@@ -2054,9 +2056,14 @@ def _driver_types() -> tuple[Any, Any, Any]:
     state = DriverState(f1, f1, f1, f1, f1, f1, i1, f2, f1, f1, f1, f1, work, data)
     run = DriverRun(f1, i1, f1, f1, i1, f1, f1)
     records = DriverRecords(i1, f2, f2, f2, i1, f1, f1)
-    kernel = types.Tuple([_DYN, _DYN, _JAC])
-    context = types.NamedTuple([*kernel.types, *numba.typeof((model, run, records, state)).types], DriverContext)
-    return numba.typeof(run), numba.typeof(records), types.ListType(context)
+    with warnings.catch_warnings():
+        # The generated kernels travel as first-class function types, as in every entry's signature
+        # (numba calls the feature experimental; it is what lets one compilation serve every model).
+        warnings.simplefilter("ignore", NumbaExperimentalFeatureWarning)
+        kernel = types.Tuple([_DYN, _DYN, _JAC])
+        context = types.NamedTuple([*kernel.types, *numba.typeof((model, run, records, state)).types], DriverContext)
+        context_list = types.ListType(context)
+    return numba.typeof(run), numba.typeof(records), context_list
 
 
 _DRIVER_RUN, _DRIVER_RECORDS, _DRIVER_CONTEXT = _driver_types()
