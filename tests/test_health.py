@@ -434,9 +434,12 @@ def test_controller_commands_outside_range_are_clipped_and_counted(
     ],
 )
 def test_invalid_controller_command_raises_naming_class_and_time(wrist: wristdyn.Wrist, bad: object, text: str) -> None:
-    """NaN, inf, a wrong shape or text from a controller raise SimulationError naming the class and sample time."""
+    """NaN, inf, a wrong shape or text from a controller raise SimulationError naming the class and sample time.
+
+    On the Python engine's loop (tests/test_driver.py checks the compiled driver's).
+    """
     with pytest.raises(SimulationError) as info:
-        simulate(wrist, Hold(np.zeros(3)), 0.02, controller=Broken(bad))
+        simulate(wrist, Hold(np.zeros(3)), 0.02, controller=Broken(bad), engine="python")
     assert info.value.time == pytest.approx(0.005, abs=1e-12)
     assert "controller Broken returned" in str(info.value)
     assert text in str(info.value)

@@ -880,6 +880,25 @@ def timing(
     return Timing(base, n_base, per_control, per_sample, n_base // per_sample + 1, t_control, h0, h_max, n_sub)
 
 
+def _compiled_result(out: dict[str, Any], wall0: float, info: dict[str, Any], engine: str, clipped: int) -> SimResult:
+    """The SimResult of a compiled run (fully compiled or the driver), with its run statistics and warnings.
+
+    Args:
+        out: The run's record (``run_compiled`` / ``run_driver``), its ``stats`` still in it.
+        wall0: ``time.perf_counter()`` when the run's set-up started [s].
+        info: simulate()'s run information.
+        engine: The engine's name for ``info["engine"]``.
+        clipped: Commands clipped to [-1, 1].
+    """
+    import time as _time
+
+    run_stats = out.pop("stats")
+    out["wall_time"] = _time.perf_counter() - wall0
+    result = SimResult(**out, info={**info, **run_stats, "clipped_commands": clipped, "engine": engine})
+    result.warnings = run_warnings(result)
+    return result
+
+
 def simulate(
     wrist: Wrist,
     reference: Any,
@@ -1164,15 +1183,8 @@ def simulate(
                 step=step,
                 f_tool=held,
             )
-            run_stats = out.pop("stats")
-            n_clipped = out.pop("clipped_commands")
-            out["wall_time"] = _time.perf_counter() - wall0
-            run_info = {**info, **run_stats, "clipped_commands": n_clipped, "engine": ENGINE_NAME}
-            if held is not None:
-                run_info["held_loads"] = ["f_tool"]
-            result = SimResult(**out, info=run_info)
-            result.warnings = run_warnings(result)
-            return result
+            extra: dict[str, Any] = {"held_loads": ["f_tool"]} if held is not None else {}
+            return _compiled_result(out, wall0, {**info, **extra}, ENGINE_NAME, out.pop("clipped_commands"))
         if reason is None:
             assert ctl is None or isinstance(ctl, PIDController)  # unsupported_reason refuses any other
             wall0 = _time.perf_counter()
@@ -1199,11 +1211,7 @@ def simulate(
                 tolerance=tolerance,
                 step=step,
             )
-            run_stats = out.pop("stats")
-            out["wall_time"] = _time.perf_counter() - wall0
-            result = SimResult(**out, info={**info, **run_stats, "clipped_commands": n_clipped, "engine": "compiled"})
-            result.warnings = run_warnings(result)
-            return result
+            return _compiled_result(out, wall0, info, "compiled", n_clipped)
     # Record buffers.
     n_base, per_sample, per_control, n_rec = grid.n_base, grid.per_sample, grid.per_control, grid.n_records
     rec_t = np.zeros(n_rec)
