@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 import wristdyn
-from wristdyn import _kernels, compiled, fast
+from wristdyn import _kernels, compiled, fast, state
 from wristdyn.control import DEFAULT_GAINS, AngleSensors, PIDController, PIDGains, SensorParameters
 from wristdyn.errors import ParameterError, SimulationError
 from wristdyn.hydraulics import default_hydraulics, laws
@@ -25,8 +25,9 @@ from wristdyn.hydraulics.fluid import Fluid
 from wristdyn.hydraulics.supply import Accumulator
 from wristdyn.hydraulics.system import HydraulicParameters
 from wristdyn.hydraulics.valve import SolenoidValve
-from wristdyn.plant import IX_PS, IX_U, IX_UD, N_CORE, N_STATE, Plant
+from wristdyn.plant import Plant
 from wristdyn.simulation import SimResult, equilibrium_state, simulate
+from wristdyn.state import IX_PS, IX_U, IX_UD, N_CORE, N_STATE
 from wristdyn.trajectory import Hold, ReferenceSample, Sine
 
 SEED = 20240611
@@ -276,15 +277,15 @@ def test_cache_dependencies_cover_every_compiled_callee() -> None:
 
 
 def test_cache_key_follows_the_dependency_sources(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    """Editing a source compiled code links in, or a plant constant it compiles in, changes the cache key.
+    """Editing a source compiled code links in, or a plant or state constant it compiles in, changes the cache key.
 
     numba keys a cache on the decorated function's own file; compiled.py's cache directory carries
-    compiled.cache_key() instead, so stale machine code is never loaded after _kernels.py, fast.py or
-    hydraulics/laws.py change. Every cached function of compiled.py (inner helpers and entry points)
+    compiled.cache_key() instead, so stale machine code is never loaded after _kernels.py, fast.py,
+    hydraulics/laws.py or state.py change. Every cached function of compiled.py (inner helpers and entry points)
     lives there, and the process-wide numba setting is left as it was.
     """
     copies = []
-    for module in (_kernels, fast, laws):
+    for module in (_kernels, fast, laws, state):
         assert module.__file__ is not None
         copy = tmp_path / Path(module.__file__).name
         copy.write_bytes(Path(module.__file__).read_bytes())
@@ -297,9 +298,16 @@ def test_cache_key_follows_the_dependency_sources(tmp_path: Path, monkeypatch: p
         assert compiled.cache_key(copies) != key, copy.name
         copy.write_bytes(original)
         assert compiled.cache_key(copies) == key
-    monkeypatch.setattr(wristdyn.plant, "MAX_LOG_PRESSURE", math.log(2e9))
+    monkeypatch.setattr(wristdyn.state, "MAX_LOG_PRESSURE", math.log(2e9))
     assert compiled.cache_key(copies) != key
     monkeypatch.undo()
+    monkeypatch.setattr(wristdyn.state, "STATE_SCALES", state.STATE_SCALES * (1 + 1e-12))
+    assert compiled.cache_key(copies) != key
+    monkeypatch.undo()
+    monkeypatch.setattr(wristdyn.plant, "PENETRATION_MARGIN", 6e-3)
+    assert compiled.cache_key(copies) != key
+    monkeypatch.undo()
+    assert compiled.cache_key(copies) == key
     directory = compiled.cache_directory()
     assert directory.name == f"wristdyn-compiled-{key}"
     for function in (compiled._rate_factor, compiled._rhs, compiled.entry("rhs")):

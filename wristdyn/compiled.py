@@ -82,6 +82,7 @@ from numba.typed import List as TypedList
 
 from . import _kernels as _kernels_module
 from . import fast, plant
+from . import state as _state_module
 from ._cache import cached_njit, numba_cache_directory, numba_cache_in
 from ._kernels import linkage_unchecked
 from .control import DEFAULT_GAINS, AngleSensors, PIDController, PIDGains
@@ -89,21 +90,43 @@ from .errors import ParameterError, SimulationError, WristdynError
 from .hydraulics import laws
 from .hydraulics.system import HydraulicParameters
 from .linkage import TriangleLinkage
-from .plant import (
+from .plant import PENETRATION_MARGIN
+from .simulation import Timing, timing
+from .state import (
+    A_ENERGY,
+    A_FLOW,
+    A_FORCE,
+    A_GEOMETRIC,
+    A_Q,
+    A_QD,
     CAVITATION_BAND,
+    ENERGY_NAMES,
+    FLOW_NAMES,
     IX_P,
     IX_PS,
     IX_U,
     IX_UD,
     MAX_LOG_PRESSURE,
+    N_AUX,
     N_CORE,
+    N_CYLINDER_OUTPUTS,
+    N_OUTPUTS,
     N_STATE,
-    PENETRATION_MARGIN,
+    O_ACCEL,
+    O_FORCE,
+    O_MOTOR,
+    O_NET_SUPPLY,
+    O_RELIEF_FLOW,
+    O_STOP_ENERGY,
+    O_SUPPLY_FLOW,
+    O_TANK,
+    O_VALVE_SUPPLY,
+    OUTPUT_NAMES,
     PRESSURE_NAMES,
+    QUADRATURES,
     STATE_NAMES,
+    STATE_SCALES,
 )
-from .plant import QUADRATURES as _QUADRATURES
-from .simulation import Timing, timing
 
 if TYPE_CHECKING:
     from .model import Wrist
@@ -207,59 +230,6 @@ K_RATE = K_NOISE + 3  # sensor rate (3) [Hz], inf: no hold
 N_CONTROL_PARAMETERS = K_RATE + 3
 """Length of a packed controller/sensor parameter row."""
 
-OUTPUT_NAMES = (
-    "net_flow_pitch_a",
-    "net_flow_pitch_b",
-    "pitch_hydraulic_force",
-    "pitch_friction",
-    "pitch_stop_force",
-    "pitch_flow_a",
-    "pitch_flow_b",
-    "net_flow_swing_a",
-    "net_flow_swing_b",
-    "swing_hydraulic_force",
-    "swing_friction",
-    "swing_stop_force",
-    "swing_flow_a",
-    "swing_flow_b",
-    "net_flow_motor_a",
-    "net_flow_motor_b",
-    "roll_hydraulic_torque",
-    "roll_friction",
-    "roll_flow_a",
-    "roll_flow_b",
-    "net_flow_supply",
-    "supply_flow",
-    "relief_flow",
-    "valve_supply_flow",
-    "tank_flow",
-    "stop_spring_energy",
-    "pitch_force",
-    "swing_force",
-    "roll_torque",
-    "acceleration_0",
-    "acceleration_1",
-    "acceleration_2",
-)
-"""The algebraic outputs of the compiled rhs, in order: the keys of ``Plant.rhs``'s record."""
-O_MOTOR = 14
-O_NET_SUPPLY, O_SUPPLY_FLOW, O_RELIEF_FLOW, O_VALVE_SUPPLY, O_TANK, O_STOP_ENERGY, O_FORCE, O_ACCEL = (
-    20,
-    21,
-    22,
-    23,
-    24,
-    25,
-    26,
-    29,
-)
-N_OUTPUTS = len(OUTPUT_NAMES)
-
-# Recorded algebraic channels per sample.
-A_Q, A_QD, A_FORCE, A_FLOW, A_ENERGY, A_GEOMETRIC = 0, 3, 6, 9, 17, 21
-N_AUX = 22
-FLOW_NAMES = ("pump", "relief", "pitch_a", "pitch_b", "swing_a", "swing_b", "motor_a", "motor_b")
-ENERGY_NAMES = ("kinetic", "potential", "end_stop_springs", "accumulator")
 
 # Run settings (int64 and float64) and status.
 R_N_BASE, R_PER_CONTROL, R_PER_SAMPLE, R_INTEGRATOR, R_N_SUB, R_OPEN_LOOP = range(6)
@@ -312,21 +282,18 @@ DOPRI_A = np.array(
 DOPRI_E = np.array([71 / 57600, 0.0, -71 / 16695, 71 / 1920, -17253 / 339200, 22 / 525, -1 / 40])
 """Dormand–Prince 5(4) tableau, the same numbers as :mod:`wristdyn.simulation`'s."""
 
-CACHE_DEPENDENCIES: tuple[Path, ...] = (Path(_kernels_module.__file__), Path(fast.__file__), Path(laws.__file__))
-"""Sources whose compiled functions this module's compiled code calls (numba links them into its cache)."""
-_PLANT_CONSTANTS = (
-    "CAVITATION_BAND",
-    "IX_P",
-    "IX_PS",
-    "IX_U",
-    "IX_UD",
-    "MAX_LOG_PRESSURE",
-    "N_CORE",
-    "N_STATE",
-    "PENETRATION_MARGIN",
-    "QUADRATURES",
+CACHE_DEPENDENCIES: tuple[Path, ...] = (
+    Path(_kernels_module.__file__),
+    Path(fast.__file__),
+    Path(laws.__file__),
+    Path(_state_module.__file__),
 )
+"""Sources whose compiled functions or frozen constants this module's compiled code uses (the state schema's
+constants are compiled in, the others' functions linked into its cache)."""
+_PLANT_CONSTANTS = ("PENETRATION_MARGIN",)
 """Globals of :mod:`wristdyn.plant` that compiled code here reads (numba freezes their values)."""
+_STATE_CONSTANTS = tuple(sorted(name for name in vars(_state_module) if name.isupper()))
+"""Every constant of :mod:`wristdyn.state` (the layout compiled code reads; numba freezes their values)."""
 
 
 def cache_key(sources: Sequence[Path] = CACHE_DEPENDENCIES) -> str:
@@ -334,7 +301,7 @@ def cache_key(sources: Sequence[Path] = CACHE_DEPENDENCIES) -> str:
 
     Args:
         sources: The dependency sources (default :data:`CACHE_DEPENDENCIES`); their bytes
-            are hashed together with the values of the plant constants compiled code reads.
+            are hashed together with the values of the plant and state constants compiled code reads.
 
     Returns:
         16 hexadecimal digits of a SHA-256.
@@ -344,6 +311,9 @@ def cache_key(sources: Sequence[Path] = CACHE_DEPENDENCIES) -> str:
         digest.update(path.name.encode())
         digest.update(Path(path).read_bytes())
     digest.update(repr([(name, getattr(plant, name)) for name in _PLANT_CONSTANTS]).encode())
+    values = [getattr(_state_module, name) for name in _STATE_CONSTANTS]
+    listed = [value.tolist() if isinstance(value, np.ndarray) else value for value in values]
+    digest.update(repr(list(zip(_STATE_CONSTANTS, listed, strict=True))).encode())
     return digest.hexdigest()[:16]
 
 
@@ -684,7 +654,7 @@ def _rhs(
             compression += (pa - p_atm) * net_a + (pb - p_atm) * net_b
             compression_vol += net_a + net_b
             if record:
-                o = 7 * i
+                o = N_CYLINDER_OUTPUTS * i
                 out[o] = net_a
                 out[o + 1] = net_b
                 out[o + 2] = f_hyd
@@ -1169,8 +1139,8 @@ def _record(
     aux[A_FLOW] = out[O_SUPPLY_FLOW]
     aux[A_FLOW + 1] = out[O_RELIEF_FLOW]
     for i in range(2):
-        aux[A_FLOW + 2 + 2 * i] = out[7 * i + 5]
-        aux[A_FLOW + 3 + 2 * i] = out[7 * i + 6]
+        aux[A_FLOW + 2 + 2 * i] = out[N_CYLINDER_OUTPUTS * i + 5]
+        aux[A_FLOW + 3 + 2 * i] = out[N_CYLINDER_OUTPUTS * i + 6]
     aux[A_FLOW + 6] = out[O_MOTOR + 4]
     aux[A_FLOW + 7] = out[O_MOTOR + 5]
     # Stored energies: ½·ṡᵀ·M_s·ṡ (M_s of this rhs call), V from the model's kinematics.
@@ -1292,7 +1262,7 @@ def _equilibrium_residual(
     j = 0
     for i in range(3):
         if active[i]:
-            o = O_MOTOR if i == 2 else 7 * i
+            o = O_MOTOR if i == 2 else N_CYLINDER_OUTPUTS * i
             res[1 + 3 * j] = out[o] / _SCALE_Q
             res[2 + 3 * j] = out[o + 1] / _SCALE_Q
             p_a, p_b = z[1 + 3 * j] * _SCALE_P, z[2 + 3 * j] * _SCALE_P
@@ -2855,10 +2825,10 @@ def _results(
     j = int(stats[ST_RECORDS])
     x = rec_x[:j]
     aux = rec_aux[:j]
-    q_index = {name: N_CORE + i for i, name in enumerate(_QUADRATURES)}
-    energy = {k: x[:, q_index[k]].copy() for k in _QUADRATURES if not k.endswith("volume")}
+    q_index = {name: N_CORE + i for i, name in enumerate(QUADRATURES)}
+    energy = {k: x[:, q_index[k]].copy() for k in QUADRATURES if not k.endswith("volume")}
     energy.update({name: aux[:, A_ENERGY + i].copy() for i, name in enumerate(ENERGY_NAMES)})
-    volume = {k: x[:, q_index[k]].copy() for k in _QUADRATURES if k.endswith("volume")}
+    volume = {k: x[:, q_index[k]].copy() for k in QUADRATURES if k.endswith("volume")}
     volume["geometric"] = aux[:, A_GEOMETRIC].copy()
     p_v = cplant.plant.fluid.vapour_pressure
     return {
@@ -2916,7 +2886,7 @@ def run_compiled(
             instants, or their (n_control, 3) array; the control rate is then 1 kHz.
         sample_rate: Record rate [Hz].
         integrator: ``"dopri5"`` or ``"rk4"``.
-        tolerance: dopri5 relative tolerance (absolute: × simulation.STATE_SCALES).
+        tolerance: dopri5 relative tolerance (absolute: × state.STATE_SCALES).
         step: dopri5 largest step or RK4 step [s].
 
     Returns:
@@ -2988,8 +2958,6 @@ def _run_settings(
     grid: Timing, integrator: str, tolerance: float, open_loop: bool
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The compiled core's run settings: ints (``R_*``), floats (``RF_*``) and the per-state absolute tolerances."""
-    from .simulation import STATE_SCALES
-
     irun = np.zeros(N_RUN_INTS, dtype=np.int64)
     irun[R_N_BASE], irun[R_PER_CONTROL], irun[R_PER_SAMPLE] = grid.n_base, grid.per_control, grid.per_sample
     irun[R_INTEGRATOR] = 0 if integrator == "dopri5" else 1

@@ -47,6 +47,7 @@ from .compiled import CompiledPlant
 from .control import DEFAULT_GAINS, AngleSensors, Controller
 from .errors import ParameterError, SimulationError
 from .simulation import _checked_command, _command_source, timing
+from .state import N_AUX, N_STATE
 from .trajectory import ReferenceSample
 
 ENGINE_NAME = "compiled-driver"
@@ -155,8 +156,8 @@ def run_driver(
     q_begin = np.array(q_start, dtype=float)
     x_start = np.array(x0, dtype=float)
     u0 = np.array(u_eq, dtype=float)
-    if q_begin.shape != (3,) or x_start.shape != (compiled.N_STATE,) or u0.shape != (3,):
-        raise ParameterError("x0", x_start.shape, f"({compiled.N_STATE},) with q_start and u_eq (3,)")
+    if q_begin.shape != (3,) or x_start.shape != (N_STATE,) or u0.shape != (3,):
+        raise ParameterError("x0", x_start.shape, f"({N_STATE},) with q_start and u_eq (3,)")
     sensor_set = sensors if sensors is not None else AngleSensors()
     compiled_sensors = type(sensor_set) is AngleSensors
     kp = compiled.pack_controller(DEFAULT_GAINS, sensors=sensor_set if compiled_sensors else None)
@@ -168,12 +169,12 @@ def run_driver(
     run = compiled.DriverRun(cplant.params, cplant.ints, kp, noise, irun, frun, atol)
     rec = compiled.DriverRecords(
         np.zeros(n_rec, dtype=np.int64),
-        np.zeros((n_rec, compiled.N_STATE)),
+        np.zeros((n_rec, N_STATE)),
         np.zeros((n_rec, 3)),
-        np.zeros((n_rec, compiled.N_AUX)),
+        np.zeros((n_rec, N_AUX)),
         np.zeros(compiled.N_STATUS, dtype=np.int64),
         np.zeros(compiled.N_FSTATUS),
-        np.zeros(compiled.N_STATE),
+        np.zeros(N_STATE),
     )
     cmd, q_true, qd_true, q_compiled = np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3)
     flags = np.zeros(compiled.N_DRIVER_FLAGS, dtype=np.int64)

@@ -43,7 +43,7 @@ import numpy as np
 
 from .errors import ParameterError
 from .hydraulics.fluid import Fluid
-from .plant import CAVITATION_BAND, PRESSURE_NAMES
+from .state import CAVITATION_BAND, PRESSURE_NAMES
 
 if TYPE_CHECKING:
     from .simulation import SimResult

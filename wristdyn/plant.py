@@ -1,18 +1,6 @@
 """The coupled hydraulic-mechanical plant: state layout and right-hand side.
 
-State x (all SI, absolute pressures):
-
-====== ==========================================================
-index  meaning
-====== ==========================================================
-0–2    s = (x1 [m], x2 [m], θm [rad])
-3–5    ṡ
-6      z_S = ln(p_S − p_v): supply pressure
-7–12   z = ln(p − p_v) of p_A, p_B of the pitch cylinder, swing cylinder, roll motor
-13–15  spool positions u (normalised)
-16–18  spool velocities u̇ [1/s] (zero for solenoid valves)
-19–    quadratures: energies [J] and volumes [m^3], see QUADRATURES
-====== ==========================================================
+The state layout (names, indices, units, tolerance scales) is :mod:`wristdyn.state`'s.
 
 Pressures are integrated as z = ln(p − p_v), p_v the fluid's vapour pressure: a
 pressure can then never cross the vapour floor, and the floor — where the effective
@@ -50,42 +38,8 @@ from .hydraulics import laws
 from .hydraulics.system import HydraulicParameters
 from .hydraulics.valve import ServoValve, SolenoidValve
 from .model import Wrist
+from .state import IX_P, IX_PS, IX_U, IX_UD, MAX_LOG_PRESSURE, N_CORE, N_STATE
 
-IX_PS = 6
-IX_P = 7  # six chamber pressures from here
-IX_U = 13
-IX_UD = 16
-N_CORE = 19
-QUADRATURES = (
-    "pump_energy",
-    "relief_loss",
-    "throttling_loss",
-    "return_line_loss",
-    "leakage_loss",
-    "friction_loss",
-    "end_stop_loss",
-    "compression_energy",
-    "external_work",
-    "pumped_volume",
-    "relief_volume",
-    "tank_volume",
-    "external_leak_volume",
-    "compression_volume",
-)
-"""Names of the integrated quantities after the core state, in order."""
-N_STATE = N_CORE + len(QUADRATURES)
-PRESSURE_NAMES = ("supply", "pitch_a", "pitch_b", "swing_a", "swing_b", "motor_a", "motor_b")
-"""Pressure node names, in state order from index 6."""
-STATE_NAMES = (
-    *("x1", "x2", "theta_m", "x1_dot", "x2_dot", "theta_m_dot"),
-    *PRESSURE_NAMES,
-    *("u_pitch", "u_swing", "u_roll"),
-)
-"""Names of the first 16 state entries (as errors report them)."""
-CAVITATION_BAND = 3.0
-"""A node counts as cavitating while p < p_vapour + this × cavitation_width."""
-MAX_LOG_PRESSURE = math.log(1e9)
-"""A pressure state above ln(1 GPa) means the run diverged."""
 PENETRATION_MARGIN = 5e-3
 """How far [m] past an end stop a stroke may go before the run is declared diverged."""
 

@@ -51,7 +51,8 @@ from .hydraulics import laws
 from .hydraulics.system import HydraulicParameters, default_hydraulics
 from .hydraulics.valve import ServoValve
 from .model import ArrayLike, Wrist
-from .plant import (
+from .plant import Plant, _ValveConstants
+from .state import (
     CAVITATION_BAND,
     IX_PS,
     IX_U,
@@ -60,8 +61,7 @@ from .plant import (
     PRESSURE_NAMES,
     QUADRATURES,
     STATE_NAMES,
-    Plant,
-    _ValveConstants,
+    STATE_SCALES,
 )
 from .trajectory import as_trajectory
 
@@ -77,18 +77,6 @@ DOPRI_A = (
 )
 DOPRI_E = np.array([71 / 57600, 0.0, -71 / 16695, 71 / 1920, -17253 / 339200, 22 / 525, -1 / 40])
 """Dormand–Prince 5(4): nodes, stage coefficients (the last row is the 5th-order solution) and error weights."""
-STATE_SCALES = np.concatenate(
-    [
-        [1e-4, 1e-4, 1e-3],  # strokes [m], motor angle [rad]
-        [1e-2, 1e-2, 1e-1],  # their rates
-        np.full(7, 0.1),  # ln(p − p_v): 10 % of pressure
-        np.full(3, 0.1),  # spool positions
-        np.full(3, 100.0),  # spool velocities [1/s]
-        np.full(9, 1.0),  # energies [J]
-        np.full(5, 1e-6),  # volumes [m^3]
-    ]
-)
-"""Scale of each state; absolute tolerance = tolerance × scale."""
 
 STABILITY_FACTOR = 2.0
 """|λ|·h bound used to choose the RK4 step (RK4 is stable to ≈ 2.8 on the real and imaginary axes)."""

@@ -1,0 +1,233 @@
+"""The simulation state's schema, in one place: names, indices, units and tolerance scales.
+
+Both engines (:mod:`wristdyn.plant` / :mod:`wristdyn.simulation` and the compiled
+:mod:`wristdyn.compiled`) read their layout from here. Everything is a module
+constant (ints, tuples of str, a float array), so numba freezes the values into
+compiled code; :mod:`wristdyn.compiled` hashes this file into its cache key.
+
+State x (all SI, absolute pressures):
+
+====== ==========================================================
+index  meaning
+====== ==========================================================
+0–2    s = (x1 [m], x2 [m], θm [rad])
+3–5    ṡ
+6      z_S = ln(p_S − p_v): supply pressure
+7–12   z = ln(p − p_v) of p_A, p_B of the pitch cylinder, swing cylinder, roll motor
+13–15  spool positions u (normalised)
+16–18  spool velocities u̇ [1/s] (zero for solenoid valves)
+19–    quadratures: energies [J] and volumes [m^3], see QUADRATURES
+====== ==========================================================
+
+The algebraic outputs of one rhs evaluation (``Plant.rhs``'s record, the compiled
+rhs's ``out`` vector) are named by :data:`OUTPUT_NAMES`; the recorded channels per
+sample of the compiled engine by the ``A_*`` offsets, :data:`FLOW_NAMES` and
+:data:`ENERGY_NAMES`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import OutOfRangeError, UnknownNameError
+
+# --- state blocks: (names, unit, atol scale per entry) ---------------------------------------------------------------
+STROKE_NAMES = ("x1", "x2", "theta_m")
+STROKE_UNITS = ("m", "m", "rad")
+STROKE_SCALES = (1e-4, 1e-4, 1e-3)
+RATE_NAMES = ("x1_dot", "x2_dot", "theta_m_dot")
+RATE_UNITS = ("m/s", "m/s", "rad/s")
+RATE_SCALES = (1e-2, 1e-2, 1e-1)
+PRESSURE_NAMES = ("supply", "pitch_a", "pitch_b", "swing_a", "swing_b", "motor_a", "motor_b")
+"""Pressure node names, in state order from :data:`IX_PS`."""
+PRESSURE_UNIT = "ln(Pa)"  # z = ln(p − p_v), p − p_v in [Pa]
+PRESSURE_SCALE = 0.1  # 10 % of pressure
+SPOOL_NAMES = ("u_pitch", "u_swing", "u_roll")
+SPOOL_UNIT = "1"  # normalised
+SPOOL_SCALE = 0.1
+SPOOL_RATE_NAMES = ("u_pitch_dot", "u_swing_dot", "u_roll_dot")
+SPOOL_RATE_UNIT = "1/s"
+SPOOL_RATE_SCALE = 100.0
+QUADRATURES = (
+    "pump_energy",
+    "relief_loss",
+    "throttling_loss",
+    "return_line_loss",
+    "leakage_loss",
+    "friction_loss",
+    "end_stop_loss",
+    "compression_energy",
+    "external_work",
+    "pumped_volume",
+    "relief_volume",
+    "tank_volume",
+    "external_leak_volume",
+    "compression_volume",
+)
+"""Names of the integrated quantities after the core state, in order (energies [J], then volumes [m^3])."""
+ENERGY_SCALE = 1.0  # [J]
+VOLUME_SCALE = 1e-6  # [m^3]
+
+# --- state indices (derived from the blocks) ------------------------------------------------------------------------
+IX_PS = len(STROKE_NAMES) + len(RATE_NAMES)
+"""Index of the supply pressure state."""
+IX_P = IX_PS + 1
+"""Index of the first of the six chamber pressure states."""
+IX_U = IX_PS + len(PRESSURE_NAMES)
+"""Index of the first spool position."""
+IX_UD = IX_U + len(SPOOL_NAMES)
+"""Index of the first spool velocity."""
+N_CORE = IX_UD + len(SPOOL_RATE_NAMES)
+"""Length of the core (non-quadrature) state."""
+STATE_NAMES = (*STROKE_NAMES, *RATE_NAMES, *PRESSURE_NAMES, *SPOOL_NAMES)
+"""Names of the first 16 state entries (as errors report them)."""
+ALL_STATE_NAMES = (*STATE_NAMES, *SPOOL_RATE_NAMES, *QUADRATURES)
+"""Names of every state entry, in state order."""
+N_STATE = len(ALL_STATE_NAMES)
+"""Length of the state vector."""
+
+STATE_UNITS = (
+    *STROKE_UNITS,
+    *RATE_UNITS,
+    *(PRESSURE_UNIT,) * len(PRESSURE_NAMES),
+    *(SPOOL_UNIT,) * len(SPOOL_NAMES),
+    *(SPOOL_RATE_UNIT,) * len(SPOOL_RATE_NAMES),
+    *("m^3" if name.endswith("volume") else "J" for name in QUADRATURES),
+)
+"""Unit of each state entry."""
+STATE_SCALES = np.array(
+    [
+        *STROKE_SCALES,
+        *RATE_SCALES,
+        *(PRESSURE_SCALE,) * len(PRESSURE_NAMES),
+        *(SPOOL_SCALE,) * len(SPOOL_NAMES),
+        *(SPOOL_RATE_SCALE,) * len(SPOOL_RATE_NAMES),
+        *(VOLUME_SCALE if name.endswith("volume") else ENERGY_SCALE for name in QUADRATURES),
+    ]
+)
+"""Scale of each state; absolute tolerance = tolerance × scale."""
+if not (len(STATE_SCALES) == len(STATE_UNITS) == N_STATE):  # pragma: no cover - a layout edit gone wrong
+    raise AssertionError(f"state schema: {len(STATE_SCALES)} scales, {len(STATE_UNITS)} units, {N_STATE} names")
+
+# --- limits of the state ---------------------------------------------------------------------------------------------
+CAVITATION_BAND = 3.0
+"""A node counts as cavitating while p < p_vapour + this × cavitation_width."""
+MAX_LOG_PRESSURE = math.log(1e9)
+"""A pressure state above ln(1 GPa) means the run diverged."""
+
+# --- algebraic outputs of one rhs evaluation (Plant.rhs's record keys, the compiled rhs's out vector) ---------------
+CYLINDER_OUTPUT_FIELDS = (
+    "net_flow_{}_a",
+    "net_flow_{}_b",
+    "{}_hydraulic_force",
+    "{}_friction",
+    "{}_stop_force",
+    "{}_flow_a",
+    "{}_flow_b",
+)
+"""Per-cylinder outputs, formatted with the axis name (pitch, swing)."""
+MOTOR_OUTPUT_NAMES = (
+    "net_flow_motor_a",
+    "net_flow_motor_b",
+    "roll_hydraulic_torque",
+    "roll_friction",
+    "roll_flow_a",
+    "roll_flow_b",
+)
+OUTPUT_NAMES = (
+    *(field.format("pitch") for field in CYLINDER_OUTPUT_FIELDS),
+    *(field.format("swing") for field in CYLINDER_OUTPUT_FIELDS),
+    *MOTOR_OUTPUT_NAMES,
+    "net_flow_supply",
+    "supply_flow",
+    "relief_flow",
+    "valve_supply_flow",
+    "tank_flow",
+    "stop_spring_energy",
+    "pitch_force",
+    "swing_force",
+    "roll_torque",
+    "acceleration_0",
+    "acceleration_1",
+    "acceleration_2",
+)
+"""The algebraic outputs of the rhs, in order: the keys of ``Plant.rhs``'s record."""
+N_CYLINDER_OUTPUTS = len(CYLINDER_OUTPUT_FIELDS)
+"""Outputs per cylinder; cylinder i's start at i × this."""
+O_MOTOR = OUTPUT_NAMES.index("net_flow_motor_a")
+O_NET_SUPPLY = OUTPUT_NAMES.index("net_flow_supply")
+O_SUPPLY_FLOW = OUTPUT_NAMES.index("supply_flow")
+O_RELIEF_FLOW = OUTPUT_NAMES.index("relief_flow")
+O_VALVE_SUPPLY = OUTPUT_NAMES.index("valve_supply_flow")
+O_TANK = OUTPUT_NAMES.index("tank_flow")
+O_STOP_ENERGY = OUTPUT_NAMES.index("stop_spring_energy")
+O_FORCE = OUTPUT_NAMES.index("pitch_force")
+O_ACCEL = OUTPUT_NAMES.index("acceleration_0")
+N_OUTPUTS = len(OUTPUT_NAMES)
+
+# --- recorded algebraic channels per sample (compiled engine) -------------------------------------------------------
+FLOW_NAMES = ("pump", "relief", "pitch_a", "pitch_b", "swing_a", "swing_b", "motor_a", "motor_b")
+"""The recorded flow channels [m^3/s], in order from :data:`A_FLOW`."""
+ENERGY_NAMES = ("kinetic", "potential", "end_stop_springs", "accumulator")
+"""The recorded energy channels [J], in order from :data:`A_ENERGY`."""
+A_Q = 0  # joint angles (3) [rad]
+A_QD = A_Q + 3  # joint rates (3) [rad/s]
+A_FORCE = A_QD + 3  # actuator forces / torque (3) [N], [N.m]
+A_FLOW = A_FORCE + 3
+A_ENERGY = A_FLOW + len(FLOW_NAMES)
+A_GEOMETRIC = A_ENERGY + len(ENERGY_NAMES)  # geometric (swept) volume [m^3]
+N_AUX = A_GEOMETRIC + 1
+"""Number of recorded algebraic channels per sample."""
+
+
+@dataclass(frozen=True)
+class StateEntry:
+    """One entry of the state vector, for documentation and error messages.
+
+    Attributes:
+        index: Its index in the state vector.
+        name: Its name (as in :data:`ALL_STATE_NAMES`).
+        unit: Its unit.
+        scale: Its absolute-tolerance scale, in its unit.
+    """
+
+    index: int
+    name: str
+    unit: str
+    scale: float
+
+    def __str__(self) -> str:
+        """``x[index] name [unit]``."""
+        return f"x[{self.index}] {self.name} [{self.unit}]"
+
+
+def state_entry(key: int | str) -> StateEntry:
+    """The description of one state entry.
+
+    Args:
+        key: Its index (0 ≤ key < N_STATE) or its name.
+
+    Returns:
+        Its :class:`StateEntry`.
+
+    Raises:
+        OutOfRangeError: For an index outside the state.
+        UnknownNameError: For an unknown name.
+    """
+    if isinstance(key, str):
+        if key not in ALL_STATE_NAMES:
+            raise UnknownNameError("state entry", key, f"one of {', '.join(ALL_STATE_NAMES)}")
+        index = ALL_STATE_NAMES.index(key)
+    else:
+        index = int(key)
+        if not 0 <= index < N_STATE:
+            raise OutOfRangeError("state index", index, 0, N_STATE - 1)
+    return StateEntry(index, ALL_STATE_NAMES[index], STATE_UNITS[index], float(STATE_SCALES[index]))
+
+
+def state_entries() -> tuple[StateEntry, ...]:
+    """Every state entry's description, in state order."""
+    return tuple(state_entry(i) for i in range(N_STATE))
