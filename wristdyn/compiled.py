@@ -761,7 +761,7 @@ def _check_state(p: np.ndarray, x: np.ndarray) -> int:
     for n in range(x.shape[0]):
         if not math.isfinite(x[n]):
             return ERR_NON_FINITE
-    for n in range(IX_PS, IX_PS + 7):
+    for n in range(IX_PS, IX_U):
         if x[n] > MAX_LOG_PRESSURE:
             return ERR_PRESSURE
     for i in range(2):
@@ -1257,7 +1257,7 @@ def _equilibrium_residual(
 ) -> None:
     """equilibrium_state's residual(z) into res."""
     _equilibrium_fill(p, s0, z, active, required, areas, x)
-    _rhs(dyn, dynp, jac, p, ip, 0.0, x, x[IX_U : IX_U + 3], dx, out, True, wk)
+    _rhs(dyn, dynp, jac, p, ip, 0.0, x, x[IX_U:IX_UD], dx, out, True, wk)
     res[0] = out[O_NET_SUPPLY] / _SCALE_Q
     j = 0
     for i in range(3):
@@ -2747,14 +2747,14 @@ def _run_error(cplant: CompiledPlant, code: int, t: float, state: np.ndarray, in
     """The SimulationError the Python engine raises for an error code of the compiled one."""
     plant = cplant.plant
     if code == ERR_STEP_UNDERFLOW:
-        return SimulationError(ERROR_MESSAGES[code], t, dict(zip(STATE_NAMES, state[:16].tolist(), strict=True)))
+        return SimulationError(ERROR_MESSAGES[code], t, dict(zip(STATE_NAMES, state[:IX_UD].tolist(), strict=True)))
     if code == ERR_COMMAND:
         return SimulationError(ERROR_MESSAGES[code], t, {"command": float(np.nan_to_num(info))})
     if code in (ERR_NON_FINITE, ERR_PRESSURE, ERR_STROKE_PITCH, ERR_STROKE_SWING):
         problem = plant.check_stroke_state(state) or ERROR_MESSAGES[code]
-        shown = np.nan_to_num(state[:16], nan=math.nan).copy()
+        shown = np.nan_to_num(state[:IX_UD], nan=math.nan).copy()
         with np.errstate(over="ignore", invalid="ignore"):
-            shown[IX_PS : IX_PS + 7] = plant.pressures(np.clip(np.nan_to_num(state, nan=0.0), -700.0, 700.0))
+            shown[IX_PS:IX_U] = plant.pressures(np.clip(np.nan_to_num(state, nan=0.0), -700.0, 700.0))
         return SimulationError(problem, t, dict(zip(STATE_NAMES, shown.tolist(), strict=True)))
     return SimulationError(ERROR_MESSAGES.get(code, f"compiled engine error {code}"), t, {"code": float(code)})
 
@@ -2839,7 +2839,7 @@ def _results(
         "s": x[:, 0:3].copy(),
         "sd": x[:, 3:6].copy(),
         "pressures": {name: p_v + np.exp(x[:, IX_PS + n]) for n, name in enumerate(PRESSURE_NAMES)},
-        "spool": x[:, IX_U : IX_U + 3].copy(),
+        "spool": x[:, IX_U:IX_UD].copy(),
         "command": rec_cmd[:j].copy(),
         "actuator_force": aux[:, A_FORCE : A_FORCE + 3].copy(),
         "flows": {name: aux[:, A_FLOW + i].copy() for i, name in enumerate(FLOW_NAMES)},

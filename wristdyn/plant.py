@@ -221,7 +221,7 @@ class Plant:
 
     def pressures(self, x: np.ndarray) -> np.ndarray:
         """Absolute pressures (7,) [Pa] of a state: supply, pitch A/B, swing A/B, motor A/B."""
-        return self._floor[0] + np.exp(np.minimum(np.asarray(x[IX_PS : IX_PS + 7], dtype=float), MAX_LOG_PRESSURE))
+        return self._floor[0] + np.exp(np.minimum(np.asarray(x[IX_PS:IX_U], dtype=float), MAX_LOG_PRESSURE))
 
     def pressure_state(self, p: np.ndarray | float) -> np.ndarray:
         """State values z = ln(p − p_v) of absolute pressures p [Pa] (p > p_v)."""
@@ -336,7 +336,7 @@ class Plant:
         """
         xs = x.tolist()
         p_v = self._floor[0]
-        for n in range(IX_PS, IX_PS + 7):
+        for n in range(IX_PS, IX_U):
             xs[n] = p_v + math.exp(min(xs[n], MAX_LOG_PRESSURE))
         ps = xs[IX_PS]
         p_atm, p_t = self.p_atm, self.p_tank
@@ -497,7 +497,7 @@ class Plant:
         """A message if a stroke left its extended range or a value is not finite, else None."""
         if not np.all(np.isfinite(x)):
             return "the state became non-finite"
-        if np.max(x[IX_PS : IX_PS + 7]) > MAX_LOG_PRESSURE:
+        if np.max(x[IX_PS:IX_U]) > MAX_LOG_PRESSURE:
             return "a pressure exceeded 1 GPa"
         for i, (lo, hi) in enumerate(self.stroke_limits):
             if not lo <= x[i] <= hi:

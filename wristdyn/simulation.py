@@ -56,6 +56,7 @@ from .state import (
     CAVITATION_BAND,
     IX_PS,
     IX_U,
+    IX_UD,
     N_CORE,
     N_STATE,
     PRESSURE_NAMES,
@@ -585,7 +586,7 @@ def equilibrium_state(plant: Plant, s0: np.ndarray) -> tuple[np.ndarray, np.ndar
             p += [p_a, p_b]
             xx[IX_U + i] = u
         floor = plant.fluid.vapour_pressure + 1.0
-        xx[IX_PS : IX_PS + 7] = plant.pressure_state(np.maximum(p, floor))
+        xx[IX_PS:IX_U] = plant.pressure_state(np.maximum(p, floor))
         return xx
 
     node = ("pitch", "swing", "motor")
@@ -594,7 +595,7 @@ def equilibrium_state(plant: Plant, s0: np.ndarray) -> tuple[np.ndarray, np.ndar
         p_s, axes = unpack(z)
         xx = fill(p_s, axes)
         out: dict[str, float] = {}
-        plant.rhs(0.0, xx, xx[IX_U : IX_U + 3], out)
+        plant.rhs(0.0, xx, xx[IX_U:IX_UD], out)
         res = [out["net_flow_supply"] / scale_q]
         for i in active:
             a_a, a_b, a_r = areas[i]
@@ -624,7 +625,7 @@ def equilibrium_state(plant: Plant, s0: np.ndarray) -> tuple[np.ndarray, np.ndar
             0.0,
             dict(zip(PRESSURE_NAMES, plant.pressures(xx), strict=True)),
         )
-    return xx, xx[IX_U : IX_U + 3].copy()
+    return xx, xx[IX_U:IX_UD].copy()
 
 
 def _check_state(plant: Plant, x: np.ndarray, t: float) -> None:
@@ -632,9 +633,9 @@ def _check_state(plant: Plant, x: np.ndarray, t: float) -> None:
     problem = plant.check_stroke_state(x)
     if problem is None:
         return
-    shown = np.nan_to_num(x[:16], nan=math.nan).copy()
+    shown = np.nan_to_num(x[:IX_UD], nan=math.nan).copy()
     with np.errstate(over="ignore", invalid="ignore"):
-        shown[IX_PS : IX_PS + 7] = plant.pressures(np.clip(np.nan_to_num(x, nan=0.0), -700.0, 700.0))
+        shown[IX_PS:IX_U] = plant.pressures(np.clip(np.nan_to_num(x, nan=0.0), -700.0, 700.0))
     raise SimulationError(problem, t, dict(zip(STATE_NAMES, shown.tolist(), strict=True)))
 
 
@@ -698,7 +699,7 @@ def _dopri_interval(
             raise SimulationError(
                 "the adaptive step fell below 1e-12 s (the model is too stiff here)",
                 t,
-                dict(zip(STATE_NAMES, x[:16].tolist(), strict=True)),
+                dict(zip(STATE_NAMES, x[:IX_UD].tolist(), strict=True)),
             )
     return x, h
 
@@ -1300,7 +1301,7 @@ def simulate(
             name: plant.fluid.vapour_pressure + np.exp(rec_x[:j_rec, IX_PS + n])
             for n, name in enumerate(PRESSURE_NAMES)
         },
-        spool=rec_x[:j_rec, IX_U : IX_U + 3].copy(),
+        spool=rec_x[:j_rec, IX_U:IX_UD].copy(),
         command=rec_cmd[:j_rec],
         actuator_force=rec_force[:j_rec],
         flows={k: v[:j_rec] for k, v in rec_flow.items()},
