@@ -51,17 +51,18 @@ from .hydraulics import laws
 from .hydraulics.system import HydraulicParameters, default_hydraulics
 from .hydraulics.valve import ServoValve
 from .model import ArrayLike, Wrist
-from .plant import (
+from .plant import Plant, _ValveConstants
+from .state import (
     CAVITATION_BAND,
     IX_PS,
     IX_U,
+    IX_UD,
     N_CORE,
     N_STATE,
     PRESSURE_NAMES,
     QUADRATURES,
     STATE_NAMES,
-    Plant,
-    _ValveConstants,
+    STATE_SCALES,
 )
 from .trajectory import as_trajectory
 
@@ -77,18 +78,6 @@ DOPRI_A = (
 )
 DOPRI_E = np.array([71 / 57600, 0.0, -71 / 16695, 71 / 1920, -17253 / 339200, 22 / 525, -1 / 40])
 """Dormand–Prince 5(4): nodes, stage coefficients (the last row is the 5th-order solution) and error weights."""
-STATE_SCALES = np.concatenate(
-    [
-        [1e-4, 1e-4, 1e-3],  # strokes [m], motor angle [rad]
-        [1e-2, 1e-2, 1e-1],  # their rates
-        np.full(7, 0.1),  # ln(p − p_v): 10 % of pressure
-        np.full(3, 0.1),  # spool positions
-        np.full(3, 100.0),  # spool velocities [1/s]
-        np.full(9, 1.0),  # energies [J]
-        np.full(5, 1e-6),  # volumes [m^3]
-    ]
-)
-"""Scale of each state; absolute tolerance = tolerance × scale."""
 
 STABILITY_FACTOR = 2.0
 """|λ|·h bound used to choose the RK4 step (RK4 is stable to ≈ 2.8 on the real and imaginary axes)."""
@@ -597,7 +586,7 @@ def equilibrium_state(plant: Plant, s0: np.ndarray) -> tuple[np.ndarray, np.ndar
             p += [p_a, p_b]
             xx[IX_U + i] = u
         floor = plant.fluid.vapour_pressure + 1.0
-        xx[IX_PS : IX_PS + 7] = plant.pressure_state(np.maximum(p, floor))
+        xx[IX_PS:IX_U] = plant.pressure_state(np.maximum(p, floor))
         return xx
 
     node = ("pitch", "swing", "motor")
@@ -606,7 +595,7 @@ def equilibrium_state(plant: Plant, s0: np.ndarray) -> tuple[np.ndarray, np.ndar
         p_s, axes = unpack(z)
         xx = fill(p_s, axes)
         out: dict[str, float] = {}
-        plant.rhs(0.0, xx, xx[IX_U : IX_U + 3], out)
+        plant.rhs(0.0, xx, xx[IX_U:IX_UD], out)
         res = [out["net_flow_supply"] / scale_q]
         for i in active:
             a_a, a_b, a_r = areas[i]
@@ -636,7 +625,7 @@ def equilibrium_state(plant: Plant, s0: np.ndarray) -> tuple[np.ndarray, np.ndar
             0.0,
             dict(zip(PRESSURE_NAMES, plant.pressures(xx), strict=True)),
         )
-    return xx, xx[IX_U : IX_U + 3].copy()
+    return xx, xx[IX_U:IX_UD].copy()
 
 
 def _check_state(plant: Plant, x: np.ndarray, t: float) -> None:
@@ -644,9 +633,9 @@ def _check_state(plant: Plant, x: np.ndarray, t: float) -> None:
     problem = plant.check_stroke_state(x)
     if problem is None:
         return
-    shown = np.nan_to_num(x[:16], nan=math.nan).copy()
+    shown = np.nan_to_num(x[:IX_UD], nan=math.nan).copy()
     with np.errstate(over="ignore", invalid="ignore"):
-        shown[IX_PS : IX_PS + 7] = plant.pressures(np.clip(np.nan_to_num(x, nan=0.0), -700.0, 700.0))
+        shown[IX_PS:IX_U] = plant.pressures(np.clip(np.nan_to_num(x, nan=0.0), -700.0, 700.0))
     raise SimulationError(problem, t, dict(zip(STATE_NAMES, shown.tolist(), strict=True)))
 
 
@@ -710,7 +699,7 @@ def _dopri_interval(
             raise SimulationError(
                 "the adaptive step fell below 1e-12 s (the model is too stiff here)",
                 t,
-                dict(zip(STATE_NAMES, x[:16].tolist(), strict=True)),
+                dict(zip(STATE_NAMES, x[:IX_UD].tolist(), strict=True)),
             )
     return x, h
 
@@ -1320,7 +1309,7 @@ def simulate(
             name: plant.fluid.vapour_pressure + np.exp(rec_x[:j_rec, IX_PS + n])
             for n, name in enumerate(PRESSURE_NAMES)
         },
-        spool=rec_x[:j_rec, IX_U : IX_U + 3].copy(),
+        spool=rec_x[:j_rec, IX_U:IX_UD].copy(),
         command=rec_cmd[:j_rec],
         actuator_force=rec_force[:j_rec],
         flows={k: v[:j_rec] for k, v in rec_flow.items()},
