@@ -149,6 +149,23 @@ def test_decaying_oscillation_is_a_transient(ratio: float, flagged: bool) -> Non
     assert bool(oscillations) is flagged, oscillations
 
 
+@pytest.mark.parametrize(("growth", "final"), [(3.0, 3.0), (10.0, 3.0), (30.0, 10.0)])
+def test_growing_oscillation_is_flagged(growth: float, final: float) -> None:
+    """An error growing by `growth` per half window, from below the floor to `final` × the floor, is flagged.
+
+    Its early cycles are far smaller than its late ones, so its zero crossings are counted against its
+    own envelope, and only its second half (where it has grown to) must exceed the floor; each case
+    has a second-half amplitude above the floor (with growth 30 and 3× at the end it is not).
+    """
+    base = record()
+    t_end = base.t[-1]
+    sigma = math.log(growth) / (0.5 * TH.window)
+    amplitude = final * TH.angle_amplitude * np.exp(sigma * (base.t - t_end))
+    q = column(len(base.t), 0, amplitude * np.sin(2 * np.pi * 31.0 * base.t))
+    oscillations = [w for w in run_warnings(record(q=q)) if "oscillation" in w]
+    assert len(oscillations) == 1 and oscillations[0].startswith("pitch: sustained oscillation 31."), oscillations
+
+
 def test_slow_large_motion_is_not_an_oscillation() -> None:
     """A 5 deg error wandering at 1 Hz (the 2000 kg stall) leaks into the band but is not a limit cycle."""
     base = record()
@@ -371,6 +388,20 @@ def test_heavy_payload_stall_is_flagged(wrist: wristdyn.Wrist) -> None:
     assert _number(r"^pitch: final tracking error ([\d.]+) deg", w) > 10.0
     assert _number(r"^pitch: tracking error has not settled: up to ([\d.]+) deg", w) > 10.0
     assert _number(r"^pitch: valve command saturated .* in ([\d.]+) %", w) > 20.0
+
+
+def test_growing_pitch_oscillation_after_a_fast_move_with_15_kg_is_flagged(wrist: wristdyn.Wrist) -> None:
+    """15 kg, a 0.8 s three-axis move, 0.3 s after it: pitch rings at ~32 Hz and grows (±12.7 kN); it is flagged.
+
+    Measured: the error's amplitude grows from 0.05 deg to 0.7 deg over the last 0.5 s; the same move
+    with 10 kg is healthy.
+    """
+    reference = MinimumJerk(np.zeros(3), np.radians([20.0, -15.0, 45.0]), t0=0.1, duration=0.8)
+    heavy = simulate(wrist, reference, 1.1, payload=15.0)
+    cycles = [w for w in heavy.warnings if w.startswith("pitch: sustained oscillation")]
+    assert len(cycles) == 1, heavy.warnings
+    assert 25.0 < _number(r"oscillation ([0-9.]+) Hz", cycles) < 40.0
+    assert simulate(wrist, reference, 1.1, payload=10.0).warnings == []
 
 
 def test_demo_is_healthy(wrist: wristdyn.Wrist) -> None:

@@ -186,7 +186,12 @@ class Oscillation:
         early: Its amplitude over the first half of the window.
         late: Its amplitude over the second half.
         crossing_frequency: Half the rate of the detrended signal's zero crossings
-            (:func:`crossing_frequency`, hysteresis half the amplitude) [Hz].
+            (:func:`crossing_frequency`, hysteresis half the amplitude) [Hz]. For a
+            growing oscillation (late > early) the signal, less its mean over one period, is
+            first divided by its envelope (the largest |value| within one period) and the
+            hysteresis is half of that:
+            against one band for the whole window the small early cycles would stay inside
+            a band set by the large late ones.
     """
 
     frequency: float
@@ -205,8 +210,13 @@ class Oscillation:
         return abs(self.crossing_frequency - self.frequency) <= REGULARITY * self.frequency
 
     def sustained(self, floor: float, ratio: float) -> bool:
-        """True if regular, above the floor over the window and its second half, and not decaying faster than ratio."""
-        return self.regular and self.amplitude > floor and self.late > floor and self.late >= ratio * self.early
+        """True if regular, above the floor in its second half, and not decaying faster than ratio.
+
+        A steady or decaying one must also be above the floor over the whole window; a growing
+        one (late > early, an instability) only where it has grown to, the second half.
+        """
+        whole = self.amplitude > floor or self.late > self.early
+        return self.regular and whole and self.late > floor and self.late >= ratio * self.early
 
 
 def sine_amplitude(t: np.ndarray, y: np.ndarray, frequency: float) -> float:
@@ -269,13 +279,20 @@ def dominant_oscillation(t: np.ndarray, y: np.ndarray, f_low: float, f_high: flo
             f += 0.5 * (a - c) / denom * float(freqs[1] - freqs[0])
     half = n // 2
     amplitude = sine_amplitude(t, y, f)
-    return Oscillation(
-        f,
-        amplitude,
-        sine_amplitude(t[:half], y[:half], f),
-        sine_amplitude(t[half:], y[half:], f),
-        crossing_frequency(t, resid, 0.5 * amplitude),
-    )
+    early = sine_amplitude(t[:half], y[:half], f)
+    late = sine_amplitude(t[half:], y[half:], f)
+    if late > early:  # growing: against its own envelope (see Oscillation.crossing_frequency)
+        period = max(1, round(1.0 / (f * dt)))
+        pad = (period // 2, period - 1 - period // 2)
+        windows = np.lib.stride_tricks.sliding_window_view(np.pad(y, pad, mode="edge"), period)
+        # About its mean over one period: a line fitted through the whole window can be larger than the early cycles.
+        local = y - windows.mean(axis=1)
+        padded = np.pad(np.abs(local), pad, mode="edge")
+        envelope = np.lib.stride_tricks.sliding_window_view(padded, period).max(axis=1)
+        crossings = crossing_frequency(t, local / np.maximum(envelope, np.finfo(float).tiny), 0.5)
+    else:
+        crossings = crossing_frequency(t, resid, 0.5 * amplitude)
+    return Oscillation(f, amplitude, early, late, crossings)
 
 
 def crossing_frequency(t: np.ndarray, y: np.ndarray, hysteresis: float) -> float:
