@@ -26,7 +26,8 @@ from wristdyn.hydraulics.supply import Accumulator
 from wristdyn.hydraulics.system import HydraulicParameters
 from wristdyn.hydraulics.valve import SolenoidValve
 from wristdyn.plant import Plant
-from wristdyn.simulation import SimResult, equilibrium_state, simulate
+from wristdyn.result import SimResult
+from wristdyn.simulation import equilibrium_state, simulate
 from wristdyn.state import IX_PS, IX_U, IX_UD, N_CORE, N_STATE
 from wristdyn.trajectory import Hold, ReferenceSample, Sine
 

@@ -14,7 +14,8 @@ from wristdyn import compiled
 from wristdyn.control import AngleSensors, PIDController
 from wristdyn.driver import ENGINE_NAME
 from wristdyn.errors import ParameterError, SimulationError
-from wristdyn.simulation import SimResult, simulate
+from wristdyn.result import SimResult
+from wristdyn.simulation import simulate
 from wristdyn.trajectory import Hold, ReferenceSample, Sine
 
 Q_ATOL = 1e-7

@@ -17,7 +17,7 @@ import pytest
 from numba import njit, types
 
 import wristdyn
-from wristdyn import fast
+from wristdyn import codegen, fast
 from wristdyn.cylinder_bodies import CylinderBodiesModel
 from wristdyn.errors import InputShapeError, WristdynError
 
@@ -42,7 +42,9 @@ _A1, _A2 = types.Array(types.float64, 1, "C"), types.Array(types.float64, 2, "C"
 
 
 @njit(
-    types.float64(fast.GENERATED_DYNAMICS_TYPE, fast.GENERATED_FRAME_JACOBIAN_TYPE, _A1, _A2, _A1, _A1, _A2, _A1, _A2),
+    types.float64(
+        codegen.GENERATED_DYNAMICS_TYPE, codegen.GENERATED_FRAME_JACOBIAN_TYPE, _A1, _A2, _A1, _A1, _A2, _A1, _A2
+    ),
     cache=True,
 )
 def _compiled_caller(
@@ -246,7 +248,7 @@ def test_unsupported_joint_type_is_refused(joint: pin.JointModel) -> None:
     with pytest.raises(WristdynError, match=rf"joint 2 'odd_joint' has type {joint.shortname()}"):
         fast.compile_model(model)
     with pytest.raises(WristdynError, match=rf"joint 2 'odd_joint' has type {joint.shortname()}"):
-        fast.generate_actuator_dynamics(model)
+        codegen.generate_actuator_dynamics(model)
 
 
 def test_wrapper_rejects_bad_shapes_and_unknown_frames(compiled: dict[str, fast.FastDynamics]) -> None:
@@ -432,16 +434,16 @@ def _structural_pattern(cb: CylinderBodiesModel) -> np.ndarray:
 
 
 @pytest.fixture(scope="module")
-def generated(models: dict[str, pin.Model]) -> dict[str, fast.GeneratedDynamics]:
+def generated(models: dict[str, pin.Model]) -> dict[str, codegen.GeneratedDynamics]:
     """Generated kernels (dense S, tool frame) per model; written to the user cache, compiled on first use."""
-    return {name: fast.generate_actuator_dynamics(m, frame="tool") for name, m in models.items()}
+    return {name: codegen.generate_actuator_dynamics(m, frame="tool") for name, m in models.items()}
 
 
 @pytest.mark.parametrize("name", MODEL_NAMES)
 def test_generated_dynamics_matches_pinocchio_projection(
     states: dict[str, list[State]],
     models: dict[str, pin.Model],
-    generated: dict[str, fast.GeneratedDynamics],
+    generated: dict[str, codegen.GeneratedDynamics],
     name: str,
 ) -> None:
     """The generated kernel gives Sᵀ·M_pin·S (1e-12) and Sᵀ·pin.rnea(y, S·ṡ, Ṡ·ṡ) (1e-10) for dense random S."""
@@ -461,7 +463,7 @@ def test_generated_dynamics_matches_pinocchio_projection(
 def test_generated_frame_jacobian_matches_pinocchio(
     states: dict[str, list[State]],
     models: dict[str, pin.Model],
-    generated: dict[str, fast.GeneratedDynamics],
+    generated: dict[str, codegen.GeneratedDynamics],
     name: str,
 ) -> None:
     """The generated J·S equals pin.computeFrameJacobian(tool, LOCAL_WORLD_ALIGNED)·S to 1e-12."""
@@ -485,7 +487,7 @@ def test_generated_dynamics_on_closed_chain_states(
     cb = wrist.cylinder_bodies
     assert cb is not None
     pattern = _structural_pattern(cb)
-    gen = fast.generate_actuator_dynamics(cb.model, pattern, frame="tool")
+    gen = codegen.generate_actuator_dynamics(cb.model, pattern, frame="tool")
     data = cb.model.createData()
     tool = cb.model.getFrameId("tool")
     col = cb.column_of_velocity
@@ -501,7 +503,7 @@ def test_generated_dynamics_on_closed_chain_states(
 
 
 def test_generated_kernels_are_callable_from_one_cached_compiled_caller(
-    states: dict[str, list[State]], models: dict[str, pin.Model], generated: dict[str, fast.GeneratedDynamics]
+    states: dict[str, list[State]], models: dict[str, pin.Model], generated: dict[str, codegen.GeneratedDynamics]
 ) -> None:
     """One @njit caller with an explicit signature runs every model's generated kernels, with the same results."""
     for name in MODEL_NAMES:
@@ -521,14 +523,14 @@ def test_generated_kernels_are_callable_from_one_cached_compiled_caller(
 
 def test_generated_kernels_are_reused_and_specific(models: dict[str, pin.Model]) -> None:
     """Generating twice reuses the same module file (unchanged, so numba's cache holds); another model gets another."""
-    first = fast.generate_actuator_dynamics(models["augmented"], frame="tool")
+    first = codegen.generate_actuator_dynamics(models["augmented"], frame="tool")
     stamp = first.source_path.stat().st_mtime_ns
-    again = fast.generate_actuator_dynamics(models["augmented"], frame="tool")
+    again = codegen.generate_actuator_dynamics(models["augmented"], frame="tool")
     assert again.source_path == first.source_path and again.dynamics is first.dynamics
     assert first.source_path.stat().st_mtime_ns == stamp
-    other = fast.generate_actuator_dynamics(models["payload"], frame="tool")
+    other = codegen.generate_actuator_dynamics(models["payload"], frame="tool")
     assert other.source_path != first.source_path
-    sparse = fast.generate_actuator_dynamics(models["augmented"], np.eye(models["augmented"].nv, 3, dtype=bool))
+    sparse = codegen.generate_actuator_dynamics(models["augmented"], np.eye(models["augmented"].nv, 3, dtype=bool))
     assert sparse.operations < first.operations and sparse.frame_jacobian is None
 
 
@@ -536,7 +538,7 @@ def test_generated_kernels_refuse_inputs_outside_their_patterns(models: dict[str
     """The Python entry points refuse S or Ṡ·ṡ with non-zeros the kernel would silently ignore, and a missing frame."""
     model = models["wrist"]
     pattern = np.eye(model.nv, 3, dtype=bool)
-    gen = fast.generate_actuator_dynamics(model, pattern, np.array([True, True, False]))
+    gen = codegen.generate_actuator_dynamics(model, pattern, np.array([True, True, False]))
     y = np.array([0.3, -0.2, math.cos(0.7), math.sin(0.7)])
     big_s = np.diag([1.2, 0.8, 1.0])
     gen.actuator_space_dynamics(y, big_s, np.array([0.1, 0.2, 0.0]), np.ones(3))
@@ -547,9 +549,9 @@ def test_generated_kernels_refuse_inputs_outside_their_patterns(models: dict[str
     with pytest.raises(WristdynError, match="without a frame"):
         gen.actuator_frame_jacobian(y, big_s)
     with pytest.raises(WristdynError, match="no frame named"):
-        fast.generate_actuator_dynamics(model, frame="nowhere")
+        codegen.generate_actuator_dynamics(model, frame="nowhere")
     with pytest.raises(WristdynError, match="velocity_pattern has shape"):
-        fast.generate_actuator_dynamics(model, np.ones((2, 3), dtype=bool))
+        codegen.generate_actuator_dynamics(model, np.ones((2, 3), dtype=bool))
 
 
 def test_kernels_leave_data_for_follow_up_calls(states: dict[str, list[State]], models: dict[str, pin.Model]) -> None:
@@ -583,13 +585,13 @@ def test_compiled_loop_allocates_nothing(
     cm, data = fd.compiled, fd.data
     y, _, a_bias = states["payload"][0]
     args = (y.copy(), np.full((fd.nv, 3), 0.5), a_bias, np.array([0.03, -0.05, 0.8]), np.zeros((3, 3)), np.zeros(3))
-    fast._actuator_dynamics_loop(cm, data, *args, 1)  # compile or load before counting
+    fast.actuator_dynamics_loop(cm, data, *args, 1)  # compile or load before counting
     nrt.memsys_enable_stats()
     try:
         counts = []
         for n in (1, 1000):
             before = rtsys.get_allocation_stats()
-            fast._actuator_dynamics_loop(cm, data, *args, n)
+            fast.actuator_dynamics_loop(cm, data, *args, n)
             after = rtsys.get_allocation_stats()
             counts.append(after.alloc - before.alloc)
     finally:
@@ -606,7 +608,7 @@ def test_benchmark_reports_timings(models: dict[str, pin.Model], capsys: pytest.
     s = np.array([0.3 * wrist.linkage.pitch.stroke_max, 0.6 * wrist.linkage.swing.stroke_max, 0.7])
     sd = np.array([0.03, -0.05, 0.8])
     y, big_s, second = cb.coordinates(s)
-    times = fast.benchmark(cb.model, y, big_s, second * sd[cb.column_of_velocity] ** 2, sd, repeat=500, loop=2000)
+    times = codegen.benchmark(cb.model, y, big_s, second * sd[cb.column_of_velocity] ** 2, sd, repeat=500, loop=2000)
     with capsys.disabled():
         print("\nwristdyn.fast per-call times [us]: " + ", ".join(f"{k} {v * 1e6:.2f}" for k, v in times.items()))
     assert all(math.isfinite(t) and t > 0.0 for t in times.values())

@@ -17,7 +17,8 @@ from wristdyn.description import default_design, urdf_text
 from wristdyn.errors import ParameterError, SimulationError
 from wristdyn.health import DEFAULT_THRESHOLDS, HealthThresholds, dominant_oscillation, run_warnings
 from wristdyn.hydraulics import default_hydraulics
-from wristdyn.simulation import SimResult, simulate
+from wristdyn.result import SimResult
+from wristdyn.simulation import simulate
 from wristdyn.state import PRESSURE_NAMES
 from wristdyn.trajectory import Hold, MinimumJerk
 

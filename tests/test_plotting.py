@@ -26,7 +26,7 @@ from wristdyn import plotting
 from wristdyn.errors import InputShapeError, ParameterError
 from wristdyn.hydraulics import ServoValve, default_hydraulics
 from wristdyn.paper import tool_position
-from wristdyn.simulation import SimResult
+from wristdyn.result import SimResult
 from wristdyn.trajectory import MinimumJerk
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"

@@ -13,7 +13,8 @@ from wristdyn.analysis import modal_analysis, natural_frequencies
 from wristdyn.control import AngleSensors
 from wristdyn.errors import JointLimitError, ParameterError, SimulationError
 from wristdyn.hydraulics import default_hydraulics
-from wristdyn.simulation import SimResult, equilibrium_state, simulate
+from wristdyn.result import SimResult
+from wristdyn.simulation import equilibrium_state, simulate
 from wristdyn.trajectory import Hold, MinimumJerk
 
 Q_HOLD = np.radians([14.0, -9.0, 20.0])

@@ -37,7 +37,8 @@ from .health import HealthThresholds, run_warnings
 from .hydraulics import HydraulicParameters, default_hydraulics
 from .model import Wrist, load
 from .paper import compare_with_paper
-from .simulation import SimResult, simulate
+from .result import SimResult
+from .simulation import simulate
 from .urdf_check import Finding, check_urdf
 
 __version__ = "0.1.0"

@@ -156,10 +156,10 @@ def actuator_terms_source(generated_module: str) -> str:
     and C_s·ṡ = c(ṡ).
 
     The text carries :func:`source_digest`, so the module's name (the hash of its source,
-    :func:`wristdyn.fast._load_generated`) and numba's cache of it change with this file.
+    :func:`wristdyn.codegen._load_generated`) and numba's cache of it change with this file.
 
     Args:
-        generated_module: ``__name__`` of the module of :func:`wristdyn.fast.generate_actuator_dynamics`.
+        generated_module: ``__name__`` of the module of :func:`wristdyn.codegen.generate_actuator_dynamics`.
     """
     return _ACTUATOR_TERMS_TEMPLATE.format(module=generated_module, kernels_digest=source_digest())
 

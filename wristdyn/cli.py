@@ -28,7 +28,7 @@ from .report import model_report
 from .urdf_check import check_urdf
 
 if TYPE_CHECKING:
-    from .simulation import SimResult
+    from .result import SimResult
 
 EXIT_OK = 0
 EXIT_CHECK_FAILED = 1

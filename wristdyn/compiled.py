@@ -10,7 +10,7 @@ same order:
 * :func:`_rhs` is ``Plant.rhs`` line by line (the 14 quadratures included); both
   call the same element laws, the scalar ``@njit`` functions of
   :mod:`wristdyn.hydraulics.laws`, with the parameters read from the packed row.
-* The rigid-body terms come from :func:`wristdyn.fast.generate_actuator_dynamics`:
+* The rigid-body terms come from :func:`wristdyn.codegen.generate_actuator_dynamics`:
   kernels generated from the wrist's augmented Pinocchio model (cylinder bodies
   included) and checked against Pinocchio in ``tests/test_fast.py``. A payload is
   a point mass at the tool point P, and M_s, b_s and the potential energy are
@@ -42,7 +42,7 @@ callee code in every caller, so each layer would add compile time.
 
 Entry points: :class:`CompiledPlant`, :func:`unsupported_reason` (None if the
 compiled engine can run a configuration), :func:`compiled_equilibrium`,
-:func:`run_compiled` (one run, a dict of the :class:`~wristdyn.simulation.SimResult`
+:func:`run_compiled` (one run, a dict of the :class:`~wristdyn.result.SimResult`
 fields), :func:`run_batch` (N wrists of different parameters: rows shared among
 threads, one compiled kernel), :func:`measure_sequence` and
 :func:`controller_sequence` (the ported sensors and controller, for tests) and
@@ -87,6 +87,7 @@ from . import fast, plant
 from . import state as _state_module
 from ._cache import cached_njit, numba_cache_directory, numba_cache_in
 from ._kernels import linkage_unchecked
+from .codegen import GENERATED_DYNAMICS_TYPE, GENERATED_FRAME_JACOBIAN_TYPE, generate_actuator_dynamics
 from .control import DEFAULT_GAINS, AngleSensors, PIDController, PIDGains
 from .errors import ParameterError, SimulationError, WristdynError
 from .hydraulics import laws
@@ -1788,8 +1789,8 @@ _F2 = types.Array(types.float64, 2, "C")
 _F3 = types.Array(types.float64, 3, "C")
 _I1 = types.Array(types.int64, 1, "C")
 _I2 = types.Array(types.int64, 2, "C")
-_DYN = fast.GENERATED_DYNAMICS_TYPE
-_JAC = fast.GENERATED_FRAME_JACOBIAN_TYPE
+_DYN = GENERATED_DYNAMICS_TYPE
+_JAC = GENERATED_FRAME_JACOBIAN_TYPE
 
 
 def _empty_model() -> fast.CompiledModel:
@@ -2169,8 +2170,8 @@ def _kernels(wrist: Wrist) -> _Kernels:
     bias = np.zeros(nv, dtype=bool)
     bias[[0, 1, *barrel_v]] = True
     tool_frame = int(model.getFrameId("tool"))
-    gen = fast.generate_actuator_dynamics(model, pattern, bias, frame=tool_frame)
-    unit = fast.generate_actuator_dynamics(_unit_payload_model(model, tool_frame), pattern, bias)
+    gen = generate_actuator_dynamics(model, pattern, bias, frame=tool_frame)
+    unit = generate_actuator_dynamics(_unit_payload_model(model, tool_frame), pattern, bias)
     if gen.frame_jacobian is None:  # pragma: no cover - asked for above
         raise WristdynError("no frame Jacobian kernel was generated")
     ints = np.array([model.nq, nv, tool_frame, *barrel_q, *barrel_v, *rod_v, *col.tolist()], dtype=np.int64)
@@ -2897,7 +2898,7 @@ def run_compiled(
         step: dopri5 largest step or RK4 step [s].
 
     Returns:
-        The :class:`~wristdyn.simulation.SimResult` fields ``t, q, qd, q_ref, s, sd,
+        The :class:`~wristdyn.result.SimResult` fields ``t, q, qd, q_ref, s, sd,
         pressures, spool, command, actuator_force, flows, energy, volume,
         cavitation_events, min_pressure, step, control_period, wall_time`` plus
         ``stats`` = {steps, rejected, rhs}: ``SimResult(**fields, info=...)``.

@@ -322,7 +322,7 @@ class CylinderBodiesModel:
         return m_s.copy(), c_s.copy(), g_s.copy()
 
     def _load_terms(self) -> Any:
-        from .fast import _load_generated
+        from .codegen import _load_generated
 
         gen = self.generated_kernel()
         module, _ = _load_generated(actuator_terms_source(gen.dynamics.py_func.__module__), None)
@@ -330,12 +330,12 @@ class CylinderBodiesModel:
         return self._terms
 
     def generated_kernel(self) -> Any:
-        """The M_s, b_s kernel generated from this model (:func:`wristdyn.fast.generate_actuator_dynamics`).
+        """The M_s, b_s kernel generated from this model (:func:`wristdyn.codegen.generate_actuator_dynamics`).
 
         Generated and compiled on first use (a few seconds), then loaded from the disk cache.
         """
         if self._generated is None:
-            from .fast import generate_actuator_dynamics
+            from .codegen import generate_actuator_dynamics
 
             pattern = np.zeros((self.model.nv, 3), dtype=bool)
             pattern[np.arange(self.model.nv), self.column_of_velocity] = True

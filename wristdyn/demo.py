@@ -11,7 +11,8 @@ import numpy as np
 from .analysis import modal_analysis
 from .hydraulics.system import HydraulicParameters, default_hydraulics
 from .model import Wrist, load
-from .simulation import SimResult, simulate
+from .result import SimResult
+from .simulation import simulate
 from .trajectory import Waypoints
 
 DEMO_PAYLOAD = 10.0

@@ -1,6 +1,6 @@
 """Is a run healthy? Short, specific warnings from a finished simulation record.
 
-:func:`run_warnings` looks at a :class:`~wristdyn.simulation.SimResult` once, after
+:func:`run_warnings` looks at a :class:`~wristdyn.result.SimResult` once, after
 the run (vectorised numpy over the record; nothing in the integration loop), and
 returns one sentence per problem, each naming the axis or node, the value found and
 the threshold it crossed, e.g. ``"pitch: sustained oscillation 17.8 Hz, 0.79 deg
@@ -46,7 +46,7 @@ from .hydraulics.fluid import Fluid
 from .state import CAVITATION_BAND, PRESSURE_NAMES
 
 if TYPE_CHECKING:
-    from .simulation import SimResult
+    from .result import SimResult
 
 AXES = ("pitch", "swing", "roll")
 """Axis names, in joint order (α, β, γ)."""

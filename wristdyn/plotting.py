@@ -40,7 +40,7 @@ from .errors import InputShapeError, ParameterError, WristdynError
 from .hydraulics.system import HydraulicParameters, default_hydraulics
 from .hydraulics.valve import ServoValve
 from .model import Wrist
-from .simulation import SimResult
+from .result import SimResult
 
 AXIS_NAMES = ("pitch", "swing", "roll")
 """Axis names in the order of q = (α, β, γ) and s = (x1, x2, θm)."""

@@ -684,7 +684,7 @@ class Table(Trajectory):
         The header names the time column ``t`` or ``t_s`` [s] and, per angle, one of
         ``alpha``/``alpha_rad`` [rad] or ``alpha_deg`` [deg] (likewise beta, gamma);
         other columns are ignored, so a record written by
-        :meth:`wristdyn.simulation.SimResult.to_csv` (``t_s, alpha_rad, ...``) reads
+        :meth:`wristdyn.result.SimResult.to_csv` (``t_s, alpha_rad, ...``) reads
         as the motion it recorded. Blank lines and lines starting with ``#`` are
         skipped; names are case-insensitive.
 

@@ -9,7 +9,7 @@ Three tools share one scene description (:class:`_Scene`):
   their pressures; the tool frame is a triad and the tool-point path an optional line.
   ``display(q, pressures)``, ``play(result)`` and ``sweep(duration)`` drive it.
 * :func:`export_html` — one self-contained ``.html`` file that replays a
-  :class:`~wristdyn.simulation.SimResult` (links, cylinders extending, chamber colours
+  :class:`~wristdyn.result.SimResult` (links, cylinders extending, chamber colours
   following pressure) in any browser, with no server and no network.
 * :func:`render_png` — a screenshot of such a file (at a chosen animation time) or of
   a live viewer's page, by headless Chromium.
@@ -160,7 +160,7 @@ _TRIAD_AXES = (  # tool-frame axes: name, colour, rotation of three.js's cylinde
 
 # --- inputs ----------------------------------------------------------------------
 class MotionRecord(Protocol):
-    """What the replays read from a simulation result (:class:`~wristdyn.simulation.SimResult` has it).
+    """What the replays read from a simulation result (:class:`~wristdyn.result.SimResult` has it).
 
     Attributes:
         t: Sample times (N,) [s], increasing.
@@ -1150,7 +1150,7 @@ class WristViewer(_LiveViewer):
         """Replay a simulation in the live viewer, in real time scaled by speed.
 
         Args:
-            result: A :class:`~wristdyn.simulation.SimResult` (or any :class:`MotionRecord`).
+            result: A :class:`~wristdyn.result.SimResult` (or any :class:`MotionRecord`).
             speed: Playback rate [-]: 1 real time, 0.1 ten times slower.
             fps: Frames sent per second of wall time [Hz].
             show_tool_path: Draw the whole run's tool-point path first.
@@ -1353,7 +1353,7 @@ def export_html(
     replay it.
 
     Args:
-        result: A :class:`~wristdyn.simulation.SimResult` (or any :class:`MotionRecord`).
+        result: A :class:`~wristdyn.result.SimResult` (or any :class:`MotionRecord`).
         path: Output file (``.html``); its folder must exist.
         wrist: The wrist simulated (default :func:`wristdyn.load`).
         fps: Animation frames per second [Hz], > 0.

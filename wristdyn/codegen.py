@@ -1,0 +1,748 @@
+"""Straight-line kernels generated from one Pinocchio model: M_s, b_s and the tool Jacobian in actuator space.
+
+:func:`generate_actuator_dynamics` traces the generic algorithms of :mod:`wristdyn.fast`
+once on one model, folds the model's constants in, and writes straight-line ``@njit``
+kernels for M_s, b_s and the tool Jacobian times S (about 6× faster than the generic
+kernels, see :func:`benchmark`). The simulator's inner loop calls them through the
+function types :data:`GENERATED_DYNAMICS_TYPE` and :data:`GENERATED_FRAME_JACOBIAN_TYPE`.
+``tests/test_fast.py`` checks them against Pinocchio on seeded random states.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import importlib.util
+import math
+import sys
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from types import ModuleType
+from typing import Any
+
+import numba
+import numpy as np
+import pinocchio as pin
+from numba import njit
+
+from ._cache import generated_directory, write_if_changed
+from .errors import InputShapeError, WristdynError
+from .fast import (
+    JOINT_PRISMATIC,
+    JOINT_REVOLUTE,
+    CompiledModel,
+    FastDynamics,
+    actuator_dynamics_loop,
+    actuator_space_dynamics,
+    checked_vector,
+    compile_model,
+    crba,
+    rnea,
+)
+
+# --- generated specialisation ----------------------------------------------------------
+# The same algorithms, traced once at generation time on one model: every constant of
+# the model (placements, axes, inertias, armature, gravity) is folded in, products with
+# exact zeros and ones vanish, and what is left is written out as straight-line numba
+# code. Joint placements and motion subspaces are kept in the joint frames (Pinocchio's
+# local convention), where they are sparsest.
+
+
+class _Sym:
+    """A traced scalar: a local variable of the generated function."""
+
+    __slots__ = ("name", "tracer")
+
+    def __init__(self, tracer: _Tracer, name: str) -> None:
+        self.tracer = tracer
+        self.name = name
+
+    def __add__(self, other: _Value) -> _Value:
+        return self.tracer.add(self, other)
+
+    def __radd__(self, other: _Value) -> _Value:
+        return self.tracer.add(other, self)
+
+    def __sub__(self, other: _Value) -> _Value:
+        return self.tracer.sub(self, other)
+
+    def __rsub__(self, other: _Value) -> _Value:
+        return self.tracer.sub(other, self)
+
+    def __mul__(self, other: _Value) -> _Value:
+        return self.tracer.mul(self, other)
+
+    def __rmul__(self, other: _Value) -> _Value:
+        return self.tracer.mul(other, self)
+
+    def __neg__(self) -> _Value:
+        return self.tracer.emit(f"-{self.name}")
+
+
+_Value = float | _Sym
+_Vec = list[_Value]
+_Mat = list[list[_Value]]
+
+
+def _text(x: _Value) -> str:
+    return repr(float(x)) if isinstance(x, float) else x.name
+
+
+class _Tracer:
+    """Records the operations on traced scalars as lines of Python, folding constants."""
+
+    def __init__(self) -> None:
+        self.lines: list[str] = []
+        self.operations = 0
+
+    def emit(self, expr: str, operations: int = 1) -> _Sym:
+        sym = _Sym(self, f"t{len(self.lines)}")
+        self.lines.append(f"    {sym.name} = {expr}")
+        self.operations += operations
+        return sym
+
+    def add(self, a: _Value, b: _Value) -> _Value:
+        if isinstance(a, float) and isinstance(b, float):
+            return a + b
+        if isinstance(a, float) and a == 0.0:
+            return b
+        if isinstance(b, float) and b == 0.0:
+            return a
+        return self.emit(f"{_text(a)} + {_text(b)}")
+
+    def sub(self, a: _Value, b: _Value) -> _Value:
+        if isinstance(a, float) and isinstance(b, float):
+            return a - b
+        if isinstance(b, float) and b == 0.0:
+            return a
+        if isinstance(a, float) and a == 0.0:
+            return self.emit(f"-{_text(b)}")
+        return self.emit(f"{_text(a)} - {_text(b)}")
+
+    def mul(self, a: _Value, b: _Value) -> _Value:
+        if isinstance(a, float) and isinstance(b, float):
+            return a * b
+        sym, other = (a, b) if isinstance(a, _Sym) else (b, a)
+        assert isinstance(sym, _Sym)
+        if isinstance(other, float):
+            if other == 0.0:
+                return 0.0
+            if other == 1.0:
+                return sym
+            if other == -1.0:
+                return self.emit(f"-{sym.name}")
+        return self.emit(f"{_text(a)} * {_text(b)}")
+
+
+def _dot(a: Sequence[_Value], b: Sequence[_Value]) -> _Value:
+    total: _Value = 0.0
+    for x, y in zip(a, b, strict=True):
+        total = total + x * y
+    return total
+
+
+def _vcross(a: _Vec, b: _Vec) -> _Vec:
+    return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+
+
+def _vadd(*vs: _Vec) -> _Vec:
+    out = list(vs[0])
+    for v in vs[1:]:
+        out = [x + y for x, y in zip(out, v, strict=True)]
+    return out
+
+
+def _vsub(a: _Vec, b: _Vec) -> _Vec:
+    return [x - y for x, y in zip(a, b, strict=True)]
+
+
+def _vscale(a: _Vec, s: _Value) -> _Vec:
+    return [x * s for x in a]
+
+
+def _mv(m: _Mat, x: _Vec) -> _Vec:
+    return [_dot(row, x) for row in m]
+
+
+def _mtv(m: _Mat, x: _Vec) -> _Vec:
+    return [_dot([m[0][c], m[1][c], m[2][c]], x) for c in range(3)]
+
+
+def _mm(a: _Mat, b: _Mat) -> _Mat:
+    return [[_dot(a[r], [b[0][c], b[1][c], b[2][c]]) for c in range(3)] for r in range(3)]
+
+
+def _consts(row: np.ndarray) -> _Vec:
+    return [float(x) for x in row]
+
+
+def _body_inertia(cm: CompiledModel, i: int) -> tuple[float, _Vec, _Mat]:
+    """(m, h = m·c, rotational inertia about the joint origin) of body i, as constants."""
+    m = float(cm.inertia[i, 0])
+    c = [float(x) for x in cm.inertia[i, 1:4]]
+    xx, xy, yy, xz, yz, zz = (float(x) for x in cm.inertia[i, 4:])
+    cc = c[0] * c[0] + c[1] * c[1] + c[2] * c[2]
+    inertia: _Mat = [
+        [xx + m * (cc - c[0] * c[0]), xy - m * c[0] * c[1], xz - m * c[0] * c[2]],
+        [xy - m * c[0] * c[1], yy + m * (cc - c[1] * c[1]), yz - m * c[1] * c[2]],
+        [xz - m * c[0] * c[2], yz - m * c[1] * c[2], zz + m * (cc - c[2] * c[2])],
+    ]
+    return m, [m * x for x in c], inertia
+
+
+def _inertia_times(m: _Value, h: _Vec, inertia: _Mat, lin: _Vec, ang: _Vec) -> tuple[_Vec, _Vec]:
+    """Spatial inertia (about the frame origin) times a motion: (m·v − h×ω, I·ω + h×v)."""
+    return _vsub(_vscale(lin, m), _vcross(h, ang)), _vadd(_mv(inertia, ang), _vcross(h, lin))
+
+
+def _motion_subspace(cm: CompiledModel, i: int) -> tuple[_Vec, _Vec]:
+    axis = _consts(cm.axis[i])
+    return (axis, [0.0, 0.0, 0.0]) if cm.kind[i] == JOINT_PRISMATIC else ([0.0, 0.0, 0.0], axis)
+
+
+def _trace_kinematics(tr: _Tracer, cm: CompiledModel) -> tuple[list[_Mat], list[_Vec]]:
+    """Placements of the joints in their parents, jointPlacement · M_J(q), reading q from ``y``."""
+    rotations: list[_Mat] = [[[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]]
+    translations: list[_Vec] = [[0.0, 0.0, 0.0]]
+    for i in range(1, cm.njoints):
+        iq = int(cm.idx_q[i])
+        ax, ay, az = _consts(cm.axis[i])
+        pr: _Mat = [_consts(cm.placement[i, 3 * r : 3 * r + 3]) for r in range(3)]
+        pt = _consts(cm.placement[i, 9:12])
+        if cm.kind[i] == JOINT_PRISMATIC:
+            x = tr.emit(f"y[{iq}]", 0)
+            rotations.append(pr)
+            translations.append(_vadd(pt, _vscale(_mv(pr, [ax, ay, az]), x)))
+            continue
+        if cm.kind[i] == JOINT_REVOLUTE:
+            angle = tr.emit(f"y[{iq}]", 0)
+            c: _Value = tr.emit(f"math.cos({angle.name})")
+            s: _Value = tr.emit(f"math.sin({angle.name})")
+        else:
+            c, s = tr.emit(f"y[{iq}]", 0), tr.emit(f"y[{iq + 1}]", 0)
+        if (ax, ay, az) == (1.0, 0.0, 0.0):
+            rj: _Mat = [[1.0, 0.0, 0.0], [0.0, c, -1.0 * s], [0.0, s, c]]
+        elif (ax, ay, az) == (0.0, 1.0, 0.0):
+            rj = [[c, 0.0, s], [0.0, 1.0, 0.0], [-1.0 * s, 0.0, c]]
+        elif (ax, ay, az) == (0.0, 0.0, 1.0):
+            rj = [[c, -1.0 * s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]
+        else:  # Rodrigues, as pinocchio::toRotationMatrix(axis, cos, sin)
+            t = 1.0 - c
+            rj = [
+                [t * (ax * ax) + c, t * (ax * ay) - s * az, t * (ax * az) + s * ay],
+                [t * (ax * ay) + s * az, t * (ay * ay) + c, t * (ay * az) - s * ax],
+                [t * (ax * az) - s * ay, t * (ay * az) + s * ax, t * (az * az) + c],
+            ]
+        rotations.append(_mm(pr, rj))
+        translations.append(pt)
+    return rotations, translations
+
+
+def _trace_rnea(cm: CompiledModel, rot: list[_Mat], trans: list[_Vec], qd: _Vec, qdd: _Vec) -> _Vec:
+    """τ = rnea(q, qd, qdd) (gravity and armature included), as :func:`rnea_from_kinematics`."""
+    zero: _Vec = [0.0, 0.0, 0.0]
+    gravity: _Vec = [-float(x) for x in cm.gravity]
+    vel: list[tuple[_Vec, _Vec]] = [(zero, zero)]
+    acc: list[tuple[_Vec, _Vec]] = [(gravity[:3], gravity[3:])]
+    frc: list[tuple[_Vec, _Vec]] = [(zero, zero)]
+    for i in range(1, cm.njoints):
+        par, vi = int(cm.parent[i]), int(cm.idx_v[i])
+        r, t = rot[i], trans[i]
+        pv, pw = vel[par]
+        pa, pb = acc[par]
+        v = _mtv(r, _vsub(pv, _vcross(t, pw)))
+        w = _mtv(r, pw)
+        a = _mtv(r, _vsub(pa, _vcross(t, pb)))
+        b = _mtv(r, pb)
+        s_lin, s_ang = _motion_subspace(cm, i)
+        j_lin, j_ang = _vscale(s_lin, qd[vi]), _vscale(s_ang, qd[vi])
+        v, w = _vadd(v, j_lin), _vadd(w, j_ang)
+        a = _vadd(a, _vscale(s_lin, qdd[vi]), _vcross(w, j_lin), _vcross(v, j_ang))
+        b = _vadd(b, _vscale(s_ang, qdd[vi]), _vcross(w, j_ang))
+        vel.append((v, w))
+        acc.append((a, b))
+        m, h, inertia = _body_inertia(cm, i)
+        l_lin, l_ang = _inertia_times(m, h, inertia, v, w)
+        f_lin, f_ang = _inertia_times(m, h, inertia, a, b)
+        frc.append((_vadd(f_lin, _vcross(w, l_lin)), _vadd(f_ang, _vcross(w, l_ang), _vcross(v, l_lin))))
+    tau: _Vec = [0.0] * cm.nv
+    for i in range(cm.njoints - 1, 0, -1):
+        vi = int(cm.idx_v[i])
+        f_lin, f_ang = frc[i]
+        s_lin, s_ang = _motion_subspace(cm, i)
+        tau[vi] = _dot(s_lin, f_lin) + _dot(s_ang, f_ang) + float(cm.armature[vi]) * qdd[vi]
+        par = int(cm.parent[i])
+        if par > 0:
+            g = _mv(rot[i], f_lin)
+            frc[par] = (_vadd(frc[par][0], g), _vadd(frc[par][1], _mv(rot[i], f_ang), _vcross(trans[i], g)))
+    return tau
+
+
+def _trace_crba(cm: CompiledModel, rot: list[_Mat], trans: list[_Vec]) -> _Mat:
+    """M(q) by composite rigid bodies in the joint frames (Pinocchio's local convention)."""
+    composite: list[tuple[_Value, _Vec, _Mat]] = [(0.0, [0.0] * 3, [[0.0] * 3 for _ in range(3)])]
+    composite += [_body_inertia(cm, i) for i in range(1, cm.njoints)]
+    out: _Mat = [[0.0] * cm.nv for _ in range(cm.nv)]
+    for i in range(cm.njoints - 1, 0, -1):
+        m, h, inertia = composite[i]
+        f_lin, f_ang = _inertia_times(m, h, inertia, *_motion_subspace(cm, i))
+        vi = int(cm.idx_v[i])
+        j = i
+        while True:
+            s_lin, s_ang = _motion_subspace(cm, j)
+            value = _dot(s_lin, f_lin) + _dot(s_ang, f_ang)
+            out[vi][int(cm.idx_v[j])] = value
+            out[int(cm.idx_v[j])][vi] = value
+            if cm.parent[j] == 0:
+                break
+            g = _mv(rot[j], f_lin)
+            f_lin, f_ang = g, _vadd(_mv(rot[j], f_ang), _vcross(trans[j], g))
+            j = int(cm.parent[j])
+        par = int(cm.parent[i])
+        if par > 0:
+            # Y_parent += liMi·Y_i: h' = R·h, I' = R·I·Rᵀ, then shift by t to the parent's origin:
+            # + m·(|t|²·1 − t·tᵀ) + 2·(t·h')·1 − t·h'ᵀ − h'·tᵀ, and the first moment gains m·t.
+            r, t = rot[i], trans[i]
+            hp = _mv(r, h)
+            rotated = _mm(_mm(r, inertia), [[r[c][k] for c in range(3)] for k in range(3)])
+            tt, th = _dot(t, t), _dot(t, hp)
+            pm, ph, pi = composite[par]
+            shifted: _Mat = [
+                [
+                    pi[a][b]
+                    + rotated[a][b]
+                    + ((m * tt + 2.0 * th) if a == b else 0.0)
+                    - m * (t[a] * t[b])
+                    - t[a] * hp[b]
+                    - hp[a] * t[b]
+                    for b in range(3)
+                ]
+                for a in range(3)
+            ]
+            composite[par] = (pm + m, _vadd(ph, hp, _vscale(t, m)), shifted)
+    for k in range(cm.nv):
+        out[k][k] = out[k][k] + float(cm.armature[k])
+    return out
+
+
+def _trace_frame_jacobian(cm: CompiledModel, rot: list[_Mat], trans: list[_Vec], frame: int) -> _Mat:
+    """LOCAL_WORLD_ALIGNED Jacobian (6, nv) of a frame."""
+    path = []
+    j = int(cm.frame_parent[frame])
+    while j > 0:
+        path.append(j)
+        j = int(cm.parent[j])
+    path.reverse()
+    world_r: dict[int, _Mat] = {0: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]}
+    world_p: dict[int, _Vec] = {0: [0.0, 0.0, 0.0]}
+    for j in path:
+        par = int(cm.parent[j])
+        world_r[j] = _mm(world_r[par], rot[j])
+        world_p[j] = _vadd(world_p[par], _mv(world_r[par], trans[j]))
+    jp = int(cm.frame_parent[frame])
+    origin = _vadd(world_p[jp], _mv(world_r[jp], _consts(cm.frame_placement[frame, 9:12])))
+    out: _Mat = [[0.0] * cm.nv for _ in range(6)]
+    for j in path:
+        u = _mv(world_r[j], _consts(cm.axis[j]))
+        # Prismatic: (u, 0); revolute: the velocity of the frame's origin u × (origin − joint), then u.
+        prismatic = cm.kind[j] == JOINT_PRISMATIC
+        column = [*u, 0.0, 0.0, 0.0] if prismatic else [*_vcross(u, _vsub(origin, world_p[j])), *u]
+        for r in range(6):
+            out[r][int(cm.idx_v[j])] = column[r]
+    return out
+
+
+def _project(big_s: _Mat, mat: _Mat, vec: _Vec, nu: int) -> tuple[_Mat, _Vec]:
+    """Sᵀ·mat·S (symmetric) and Sᵀ·vec."""
+    nv = len(big_s)
+    m_s: _Mat = [[0.0] * nu for _ in range(nu)]
+    b_s: _Vec = [0.0] * nu
+    for p in range(nu):
+        column = [big_s[i][p] for i in range(nv)]
+        b_s[p] = _dot(column, vec)
+        row = [_dot(column, [mat[i][k] for i in range(nv)]) for k in range(nv)]
+        for c in range(p, nu):
+            m_s[p][c] = m_s[c][p] = _dot(row, [big_s[k][c] for k in range(nv)])
+    return m_s, b_s
+
+
+def _generated_source(
+    cm: CompiledModel, velocity_pattern: np.ndarray, bias_pattern: np.ndarray, frame: int | None
+) -> tuple[str, int]:
+    """Source of the generated module and its operation count (one function, two with a frame)."""
+    nv, nu = velocity_pattern.shape
+    functions = []
+    operations = 0
+    for which in ("dynamics", "frame_jacobian"):
+        if which == "frame_jacobian" and frame is None:
+            continue
+        tr = _Tracer()
+        big_s: _Mat = [
+            [tr.emit(f"big_s[{i}, {c}]", 0) if velocity_pattern[i, c] else 0.0 for c in range(nu)] for i in range(nv)
+        ]
+        rot, trans = _trace_kinematics(tr, cm)
+        out: list[str] = []
+        if which == "dynamics":
+            sd = [tr.emit(f"sd[{c}]", 0) for c in range(nu)]
+            a_bias: _Vec = [tr.emit(f"a_bias[{i}]", 0) if bias_pattern[i] else 0.0 for i in range(nv)]
+            qd = [_dot(big_s[i], sd) for i in range(nv)]
+            tau = _trace_rnea(cm, rot, trans, qd, a_bias)
+            m_s, b_s = _project(big_s, _trace_crba(cm, rot, trans), tau, nu)
+            out += [f"    m_s[{p}, {c}] = {_text(m_s[p][c])}" for p in range(nu) for c in range(nu)]
+            out += [f"    b_s[{p}] = {_text(b_s[p])}" for p in range(nu)]
+            signature = "dynamics(y, big_s, a_bias, sd, m_s, b_s)"
+            doc = "M_s = Sᵀ·M(y)·S and b_s = Sᵀ·rnea(y, S·ṡ, Ṡ·ṡ) into m_s (nu, nu) and b_s (nu,)."
+        else:
+            assert frame is not None
+            jac = _trace_frame_jacobian(cm, rot, trans, frame)
+            for r in range(6):
+                for c in range(nu):
+                    value = _dot(jac[r], [big_s[i][c] for i in range(nv)])
+                    out.append(f"    j_s[{r}, {c}] = {_text(value)}")
+            signature = "frame_jacobian(y, big_s, j_s)"
+            doc = f"J·S (6, nu) into j_s: frame {frame}'s LOCAL_WORLD_ALIGNED Jacobian times S."
+        operations += tr.operations
+        body = "\n".join(tr.lines + out)
+        functions.append(f'@njit(cache=True)\ndef {signature}:\n    """{doc}"""\n{body}\n')
+    header = (
+        '"""Generated by wristdyn.fast.generate_actuator_dynamics from a Pinocchio model: do not edit.\n\n'
+        f"nq = {cm.nq}, nv = {nv}, nu = {nu}, frame = {frame}, {operations} arithmetic operations.\n"
+        '"""\n\nimport math\n\nfrom numba import njit\n'
+    )
+    return header + "\n\n" + "\n\n".join(functions), operations
+
+
+_GENERATED_MODULES: dict[str, ModuleType] = {}
+
+
+def _load_generated(source: str, directory: str | Path | None) -> tuple[ModuleType, Path]:
+    digest = hashlib.sha256(source.encode()).hexdigest()[:20]
+    name = f"wristdyn_generated_{digest}"
+    folder = generated_directory(directory)
+    path = folder / f"{name}.py"
+    if name in _GENERATED_MODULES:
+        return _GENERATED_MODULES[name], path
+    # Atomic, and only when the content changes: numba's cache is keyed on the file's timestamp.
+    write_if_changed(path, source)
+    spec = importlib.util.spec_from_file_location(name, path)
+    if spec is None or spec.loader is None:  # pragma: no cover - file just written
+        raise WristdynError(f"cannot import the generated kernel {path}")
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module
+    spec.loader.exec_module(module)
+    _GENERATED_MODULES[name] = module
+    return module, path
+
+
+@dataclass(frozen=True)
+class GeneratedDynamics:
+    """Straight-line numba kernels generated from one Pinocchio model.
+
+    ``dynamics(y, big_s, a_bias, sd, m_s, b_s)`` computes what
+    :func:`actuator_space_dynamics` does (M_s = Sᵀ·M(y)·S, b_s = Sᵀ·rnea(y, S·ṡ, Ṡ·ṡ))
+    and ``frame_jacobian(y, big_s, j_s)`` J·S for one frame (None without a frame).
+    Both are ``@njit`` dispatchers, callable from Python and from compiled code (pass
+    them as arguments to an ``@njit`` function). Entries of S outside
+    ``velocity_pattern`` and of Ṡ·ṡ outside ``bias_pattern`` are taken as zero, unread.
+
+    Attributes:
+        dynamics: The fused M_s, b_s kernel.
+        frame_jacobian: The J·S kernel, or None.
+        frame: Frame id of ``frame_jacobian``, or None.
+        velocity_pattern: (nv, nu) bool, entries of S the kernels read.
+        bias_pattern: (nv,) bool, entries of Ṡ·ṡ ``dynamics`` reads.
+        operations: Arithmetic operations left after constant folding (both kernels).
+        source_path: The generated module.
+        nq: Configuration size.
+    """
+
+    dynamics: Callable[..., None]
+    frame_jacobian: Callable[..., None] | None
+    frame: int | None
+    velocity_pattern: np.ndarray
+    bias_pattern: np.ndarray
+    operations: int
+    source_path: Path
+    nq: int
+
+    def _check_s(self, big_s: np.ndarray) -> np.ndarray:
+        s_map = np.ascontiguousarray(big_s, dtype=np.float64)
+        if s_map.shape != self.velocity_pattern.shape:
+            raise InputShapeError("big_s", s_map.shape, str(self.velocity_pattern.shape))
+        if np.any(s_map[~self.velocity_pattern] != 0.0):
+            raise WristdynError("big_s has non-zero entries outside the velocity pattern the kernel was generated for")
+        return s_map
+
+    def actuator_space_dynamics(
+        self, y: np.ndarray, big_s: np.ndarray, a_bias: np.ndarray, sd: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """M_s and b_s, with the inputs checked against the patterns (for Python callers).
+
+        Args:
+            y: Configuration (nq,).
+            big_s: Velocity map S (nv, nu), zero outside ``velocity_pattern``.
+            a_bias: Bias acceleration Ṡ·ṡ (nv,), zero outside ``bias_pattern``.
+            sd: Actuator rates ṡ (nu,) [m/s], [rad/s].
+
+        Returns:
+            (M_s (nu, nu), b_s (nu,)), fresh arrays, units as :meth:`FastDynamics.actuator_space_dynamics`.
+
+        Raises:
+            InputShapeError: If a shape is wrong.
+            WristdynError: If S or Ṡ·ṡ has non-zeros outside the patterns.
+        """
+        nv, nu = self.velocity_pattern.shape
+        s_map = self._check_s(big_s)
+        bias = checked_vector("a_bias", a_bias, nv)
+        if np.any(bias[~self.bias_pattern] != 0.0):
+            raise WristdynError("a_bias has non-zero entries outside the bias pattern the kernel was generated for")
+        m_s, b_s = np.zeros((nu, nu)), np.zeros(nu)
+        self.dynamics(checked_vector("y", y, self.nq), s_map, bias, checked_vector("sd", sd, nu), m_s, b_s)
+        return m_s, b_s
+
+    def actuator_frame_jacobian(self, y: np.ndarray, big_s: np.ndarray) -> np.ndarray:
+        """J·S for the frame the kernels were generated for (for Python callers).
+
+        Args:
+            y: Configuration (nq,).
+            big_s: Velocity map S (nv, nu), zero outside ``velocity_pattern``.
+
+        Returns:
+            (6, nu): linear rows first, world axes, per unit actuator rate.
+
+        Raises:
+            WristdynError: If generated without a frame, or S has non-zeros outside the pattern.
+        """
+        if self.frame_jacobian is None:
+            raise WristdynError("these kernels were generated without a frame")
+        s_map = self._check_s(big_s)
+        j_s = np.zeros((6, s_map.shape[1]))
+        self.frame_jacobian(checked_vector("y", y, self.nq), s_map, j_s)
+        return j_s
+
+
+def generate_actuator_dynamics(
+    model: pin.Model,
+    velocity_pattern: np.ndarray | None = None,
+    bias_pattern: np.ndarray | None = None,
+    *,
+    nu: int = 3,
+    frame: str | int | None = None,
+    directory: str | Path | None = None,
+) -> GeneratedDynamics:
+    """Generate, write and import constant-folded kernels for one model (about 6× faster than the generic ones).
+
+    The generic kernels' algorithms (local-frame kinematics, RNEA, CRBA, then the
+    projection) are traced once with the model's numbers folded in; the result is
+    a module of straight-line ``@njit(cache=True)`` code, named after the hash of
+    its source, so a later process reuses both the file and numba's cache. Pinocchio
+    remains the reference: ``tests/test_fast.py`` checks the generated kernels
+    against it like the generic ones.
+
+    Args:
+        model: The Pinocchio model (joints from :data:`SUPPORTED_JOINTS`).
+        velocity_pattern: (nv, nu) bool, the structurally non-zero entries of S
+            (default: all, i.e. a dense S); zeros let the projection skip work.
+        bias_pattern: (nv,) bool, the structurally non-zero entries of Ṡ·ṡ (default: all).
+        nu: Number of actuator coordinates when ``velocity_pattern`` is None.
+        frame: Frame (name or id) for the J·S kernel; None for none.
+        directory: Where to write the module (default: ``$WRISTDYN_GENERATED_DIR``, else
+            ``$XDG_CACHE_HOME/wristdyn/generated`` (``~/.cache/...``), else the temp directory).
+
+    Returns:
+        The kernels; they compile on first call (seconds) or load from numba's cache.
+
+    Raises:
+        WristdynError: If a joint type is unsupported, a frame is unknown or a pattern has the wrong shape.
+    """
+    cm = compile_model(model)
+    pattern = np.ones((cm.nv, nu), dtype=bool) if velocity_pattern is None else np.asarray(velocity_pattern, bool)
+    if pattern.ndim != 2 or pattern.shape[0] != cm.nv:
+        raise WristdynError(f"velocity_pattern has shape {pattern.shape}, expected ({cm.nv}, nu)")
+    bias = np.ones(cm.nv, dtype=bool) if bias_pattern is None else np.asarray(bias_pattern, dtype=bool)
+    if bias.shape != (cm.nv,):
+        raise WristdynError(f"bias_pattern has shape {bias.shape}, expected ({cm.nv},)")
+    fid: int | None = None
+    if frame is not None:
+        if isinstance(frame, str):
+            if not model.existFrame(frame):
+                raise WristdynError(f"no frame named {frame!r} in the model")
+            fid = int(model.getFrameId(frame))
+        elif 0 <= int(frame) < cm.nframes:
+            fid = int(frame)
+        else:
+            raise WristdynError(f"frame id {frame} is outside [0, {cm.nframes - 1}]")
+    source, operations = _generated_source(cm, pattern, bias, fid)
+    module, path = _load_generated(source, directory)
+    return GeneratedDynamics(
+        dynamics=module.dynamics,
+        frame_jacobian=getattr(module, "frame_jacobian", None),
+        frame=fid,
+        velocity_pattern=pattern.copy(),
+        bias_pattern=bias.copy(),
+        operations=operations,
+        source_path=path,
+        nq=cm.nq,
+    )
+
+
+_ARRAY_1D = numba.types.Array(numba.types.float64, 1, "C")
+_ARRAY_2D = numba.types.Array(numba.types.float64, 2, "C")
+GENERATED_DYNAMICS_TYPE = numba.types.FunctionType(
+    numba.types.void(_ARRAY_1D, _ARRAY_2D, _ARRAY_1D, _ARRAY_1D, _ARRAY_2D, _ARRAY_1D)
+)
+"""numba type of :attr:`GeneratedDynamics.dynamics` ``(y, big_s, a_bias, sd, m_s, b_s)``.
+
+Declare it in the explicit signature of an ``@njit(sig, cache=True)`` caller and pass
+the kernel as an argument: the caller then compiles once for every model, stays in
+numba's on-disk cache, and calls the kernel through a pointer (no measurable cost).
+Without an explicit signature numba specialises the caller on the kernel object
+itself, which is not cacheable across processes. All arrays C-contiguous float64.
+"""
+GENERATED_FRAME_JACOBIAN_TYPE = numba.types.FunctionType(numba.types.void(_ARRAY_1D, _ARRAY_2D, _ARRAY_2D))
+"""numba type of :attr:`GeneratedDynamics.frame_jacobian` ``(y, big_s, j_s)``, see :data:`GENERATED_DYNAMICS_TYPE`."""
+
+
+@njit
+def _generated_loop(
+    kernel: Callable[..., None],
+    y: np.ndarray,
+    big_s: np.ndarray,
+    a_bias: np.ndarray,
+    sd: np.ndarray,
+    m_s: np.ndarray,
+    b_s: np.ndarray,
+    n: int,
+) -> float:
+    """Benchmark: n calls of a generated kernel from compiled code (specialised on the kernel, so not cached)."""
+    total = 0.0
+    for k in range(n):
+        y[0] += 1e-9 if k % 2 == 0 else -1e-9
+        kernel(y, big_s, a_bias, sd, m_s, b_s)
+        total += m_s[0, 0] + b_s[0]
+    return total
+
+
+def benchmark(
+    model: pin.Model,
+    y: np.ndarray,
+    big_s: np.ndarray,
+    a_bias: np.ndarray,
+    sd: np.ndarray,
+    *,
+    repeat: int = 20000,
+    loop: int = 100000,
+) -> dict[str, float]:
+    """Per-call times [s] of the kernels and of Pinocchio's equivalents, for reports (not for asserts).
+
+    Args:
+        model: Pinocchio model.
+        y: Configuration (nq,).
+        big_s: Velocity map (nv, nu).
+        a_bias: Bias acceleration Ṡ·ṡ (nv,).
+        sd: Actuator rates (nu,).
+        repeat: Calls per Python-level timing (best of 5 rounds).
+        loop: Calls in the compiled loop.
+
+    Returns:
+        Seconds per call by case: ``numba_*`` a kernel called from Python through
+        numba's dispatcher, ``wrapper_*`` through :class:`FastDynamics`, ``pin_*``
+        Pinocchio from Python (``pin_actuator_projection``: crba, symmetrise, rnea and
+        the two projections, as ``Plant.mechanics``), ``njit_loop_*`` the kernel called
+        ``loop`` times from compiled code, ``*generated*`` the kernel of
+        :func:`generate_actuator_dynamics` (S's and Ṡ·ṡ's non-zeros as patterns);
+        ``warmup`` and ``generated_warmup`` are the first calls' times [s]
+        (compilation on a cold cache, loading on a warm one).
+    """
+    fd = FastDynamics(model)
+    times = {"warmup": fd.warmup()}
+    cm, data = fd.compiled, fd.data
+    pdata = model.createData()
+    y = np.ascontiguousarray(y, dtype=float)
+    big_s = np.ascontiguousarray(big_s, dtype=float)
+    a_bias = np.ascontiguousarray(a_bias, dtype=float)
+    sd = np.ascontiguousarray(sd, dtype=float)
+    v = big_s @ sd
+    nu = big_s.shape[1]
+    m_s, b_s = np.zeros((nu, nu)), np.zeros(nu)
+    lower = np.tril_indices(model.nv, -1)
+
+    def pin_projection() -> None:
+        m_y = pin.crba(model, pdata, y)
+        m_y[lower] = m_y.T[lower]
+        b_y = pin.rnea(model, pdata, y, big_s @ sd, a_bias)
+        _ = big_s.T @ m_y @ big_s, big_s.T @ b_y
+
+    cases: dict[str, Callable[[], Any]] = {
+        "numba_crba": lambda: crba(cm, data, y),
+        "numba_rnea": lambda: rnea(cm, data, y, v, a_bias),
+        "numba_actuator_space_dynamics": lambda: actuator_space_dynamics(cm, data, y, big_s, a_bias, sd, m_s, b_s),
+        "wrapper_mass_matrix": lambda: fd.mass_matrix(y),
+        "wrapper_rnea": lambda: fd.rnea(y, v, a_bias),
+        "wrapper_actuator_space_dynamics": lambda: fd.actuator_space_dynamics(y, big_s, a_bias, sd),
+        "pin_crba": lambda: pin.crba(model, pdata, y),
+        "pin_rnea": lambda: pin.rnea(model, pdata, y, v, a_bias),
+        "pin_actuator_projection": pin_projection,
+    }
+    start = time.perf_counter()
+    gen = generate_actuator_dynamics(model, big_s != 0.0, a_bias != 0.0)
+    gen.dynamics(y, big_s, a_bias, sd, m_s, b_s)
+    times["generated_warmup"] = time.perf_counter() - start
+    cases["generated_dynamics"] = lambda: gen.dynamics(y, big_s, a_bias, sd, m_s, b_s)
+    rounds = 5
+    for name, fn in cases.items():
+        fn()
+        best = math.inf
+        for _ in range(rounds):
+            start = time.perf_counter()
+            for _ in range(max(1, repeat // rounds)):
+                fn()
+            best = min(best, (time.perf_counter() - start) / max(1, repeat // rounds))
+        times[name] = best
+    loops: dict[str, Callable[[int], Any]] = {
+        "njit_loop_actuator_space_dynamics": lambda n: actuator_dynamics_loop(
+            cm, data, y_loop, big_s, a_bias, sd, m_s, b_s, n
+        ),
+        "njit_loop_generated_dynamics": lambda n: _generated_loop(gen.dynamics, y_loop, big_s, a_bias, sd, m_s, b_s, n),
+    }
+    for name, run in loops.items():
+        y_loop = y.copy()
+        run(1)  # compile or load
+        best = math.inf
+        for _ in range(rounds):
+            start = time.perf_counter()
+            run(loop)
+            best = min(best, (time.perf_counter() - start) / loop)
+        times[name] = best
+    return times
+
+
+def _main() -> None:  # pragma: no cover - manual benchmark
+    import wristdyn
+
+    wrist = wristdyn.load().with_payload(7.0)
+    cb = wrist.cylinder_bodies
+    if cb is None:
+        raise WristdynError("the shipped URDF has no cylinder bodies")
+    s = np.array([0.3 * wrist.linkage.pitch.stroke_max, 0.6 * wrist.linkage.swing.stroke_max, 0.7])
+    sd = np.array([0.03, -0.05, 0.8])
+    y, big_s, second = cb.coordinates(s)
+    col = cb.column_of_velocity
+    from wristdyn import codegen  # not this __main__ module: its kernels would be a second, uncached copy
+
+    for name, seconds in codegen.benchmark(cb.model, y, big_s, second * sd[col] * sd[col], sd).items():
+        print(f"{name:36s} {seconds * 1e6:12.3f} us")
+
+
+if __name__ == "__main__":  # pragma: no cover
+    _main()
+
+
+__all__ = [
+    "GENERATED_DYNAMICS_TYPE",
+    "GENERATED_FRAME_JACOBIAN_TYPE",
+    "GeneratedDynamics",
+    "benchmark",
+    "generate_actuator_dynamics",
+]
