@@ -14,7 +14,7 @@ from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
-from .errors import WristdynError
+from .errors import CacheError
 
 
 def generated_directory(directory: str | Path | None = None) -> Path:
@@ -42,7 +42,7 @@ def generated_directory(directory: str | Path | None = None) -> Path:
             continue
         if os.access(path, os.W_OK):
             return path
-    raise WristdynError(f"no writable directory for generated files among {[str(p) for p in candidates]}")
+    raise CacheError("no writable directory for generated files among", [str(p) for p in candidates])
 
 
 def write_if_changed(path: Path, text: str) -> Path:

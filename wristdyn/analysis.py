@@ -21,7 +21,15 @@ from typing import Any
 import numpy as np
 import scipy.linalg
 
-from .errors import ArgumentTypeError, InputShapeError, ParameterError, WristdynError, boolean, real_array, real_number
+from .errors import (
+    ArgumentTypeError,
+    InputShapeError,
+    ParameterError,
+    UnstablePoseError,
+    boolean,
+    real_array,
+    real_number,
+)
 from .hydraulics.system import HydraulicParameters, default_hydraulics
 from .hydraulics.valve import ServoValve
 from .model import ArrayLike, Wrist
@@ -167,7 +175,7 @@ def modal_analysis(
         k = 0.5 * (k + k.T)
     eigvals, vecs = scipy.linalg.eigh(k, m_s)
     if np.any(eigvals <= 0.0):
-        raise WristdynError(f"non-positive stiffness eigenvalue {eigvals.min():.3g}: the pose is unstable")
+        raise UnstablePoseError(q_checked.tolist(), float(eigvals.min()))
     freqs = np.sqrt(eigvals) / (2.0 * math.pi)
     # Assign each mode to the axis with the largest kinetic-energy share.
     shares = np.abs(vecs * (m_s @ vecs))

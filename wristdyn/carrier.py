@@ -64,9 +64,12 @@ import pinocchio as pin
 from .errors import (
     ArgumentTypeError,
     InputShapeError,
+    MissingDependencyError,
+    ModelError,
     ParameterError,
     UnknownNameError,
     URDFError,
+    UsageError,
     WristdynError,
     boolean,
     choice,
@@ -255,7 +258,9 @@ def example_robot_data_dir() -> Path:
     if configured:
         found = _robots_in(Path(configured))
         if found is None:
-            raise WristdynError(f"{ERD_ENV}={configured!r} has no robots/ folder; {ERD_INSTALL_HINT}")
+            raise MissingDependencyError(
+                ERD_DISTRIBUTION, f"{ERD_ENV}={configured!r} has no robots/ folder", ERD_INSTALL_HINT, configured
+            )
         return found
     try:
         dist = importlib.metadata.distribution(ERD_DISTRIBUTION)
@@ -274,7 +279,7 @@ def example_robot_data_dir() -> Path:
         found = _robots_in(Path(entry_path or ".") / "cmeel.prefix" / "share" / "example-robot-data")
         if found is not None:
             return found
-    raise WristdynError(f"example-robot-data is not installed; {ERD_INSTALL_HINT}")
+    raise MissingDependencyError(ERD_DISTRIBUTION, "example-robot-data is not installed", ERD_INSTALL_HINT)
 
 
 def example_robot_data_version() -> str:
@@ -432,9 +437,11 @@ def load_arm(
         robots = example_robot_data_dir()
         path = robots / spec.urdf
         if not path.is_file():
-            raise WristdynError(
-                f"arm {spec.name!r}: {path} is missing from example-robot-data {example_robot_data_version()}; "
-                f"available: {', '.join(available_arms())}"
+            raise MissingDependencyError(
+                ERD_DISTRIBUTION,
+                f"arm {spec.name!r}: {path} is missing from example-robot-data {example_robot_data_version()}",
+                f"available: {', '.join(available_arms())}",
+                str(path),
             )
     if package_dirs is not None:
         if not (isinstance(package_dirs, list | tuple) and all(isinstance(d, str | os.PathLike) for d in package_dirs)):
@@ -455,7 +462,7 @@ def load_arm(
     if spec is not None:
         home = np.array(spec.home, dtype=float)
         if home.shape != (model.nv,):
-            raise WristdynError(f"arm {spec.name!r}: home pose has {home.size} values, the model nv = {model.nv}")
+            raise ModelError(f"arm {spec.name!r} home pose", spec.home, f"{model.nv} values (the model's nv)")
         return LoadedArm(model, visual, collision, spec.name, spec.flange, spec.flange_pose, home, path, findings)
     return LoadedArm(
         model,
@@ -488,7 +495,7 @@ def _frame_index(model: pin.Model, name: str, what: str) -> int:
     matches = [i for i, f in enumerate(model.frames) if f.name == name]
     if not matches:
         bodies = sorted({f.name for f in model.frames if f.type == pin.FrameType.BODY})
-        raise WristdynError(f"{what} has no frame {name!r}; its body frames: {', '.join(bodies)}")
+        raise UnknownNameError("frame", name, f"{what}'s body frames: {', '.join(bodies)}")
     for kind in (pin.FrameType.BODY, pin.FrameType.FIXED_JOINT, pin.FrameType.OP_FRAME):
         for i in matches:
             if model.frames[i].type == kind:
@@ -617,8 +624,8 @@ class MountedWrist:
                     arm_model, wrist_model, arm.collision_model, pin.GeometryModel(), fid, placement
                 )
         except (RuntimeError, ValueError) as exc:
-            raise WristdynError(
-                f"cannot append the wrist to arm {arm.name!r} at {frame!r}: {exc} (try another prefix than {prefix!r})"
+            raise UsageError(
+                "prefix", prefix, f"a prefix that lets the wrist be appended to arm {arm.name!r} at {frame!r} ({exc})"
             ) from exc
         model.gravity = pin.Motion(np.asarray(gravity, dtype=float), np.zeros(3))
         self.model = model
@@ -884,8 +891,8 @@ class MountedWrist:
         if not isinstance(reference, pin.ReferenceFrame):
             raise ArgumentTypeError("reference", reference, "a pinocchio.ReferenceFrame")
         if not self.model.existJointName(joint):
-            raise WristdynError(
-                f"no joint {joint!r}; joints: {', '.join(self.arm_joint_names + self.wrist_joint_names)}"
+            raise UnknownNameError(
+                "joint", joint, f"joints: {', '.join(self.arm_joint_names + self.wrist_joint_names)}"
             )
         jid = self.model.getJointId(joint)
         pin.computeJointJacobians(self.model, self.data, self._fill_q(q_arm, q_wrist))
@@ -1102,7 +1109,7 @@ def mount(
     if not np.all(np.isfinite(g)):
         raise ParameterError("gravity", g.tolist(), "three finite numbers [m/s^2]")
     if not prefix:
-        raise ParameterError("prefix", prefix, "a non-empty string")
+        raise UsageError("prefix", prefix, "a non-empty string")
     given = _se3(placement, "placement")
     if isinstance(arm, LoadedArm):
         loaded = arm

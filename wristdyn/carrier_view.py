@@ -28,7 +28,7 @@ import numpy as np
 import pinocchio as pin
 
 from .carrier import MountedWrist
-from .errors import InputShapeError, NonFiniteError, ParameterError
+from .errors import InputShapeError, ModelError, NonFiniteError, ParameterError
 from .visualization import (
     _CAMERA_DIRECTION,
     _CAMERA_FOV,
@@ -67,7 +67,7 @@ class _MountedScene:
         tool_triad: float = 0.1,
     ) -> None:
         if mounted.visual_model is None or len(mounted.visual_model.geometryObjects) == 0:
-            raise ParameterError("mounted.visual_model", None, "visual geometry (mount with geometry=True)")
+            raise ModelError("mounted.visual_model", None, "visual geometry (mount with geometry=True)")
         if not (math.isfinite(tool_triad) and tool_triad >= 0.0):
             raise ParameterError("tool_triad", tool_triad, "finite and >= 0 [m]")
         self.mounted = mounted

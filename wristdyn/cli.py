@@ -22,7 +22,7 @@ from pathlib import Path
 from types import FrameType
 from typing import TYPE_CHECKING
 
-from .errors import WristdynError
+from .errors import MissingDependencyError, UsageError, WristdynError
 from .model import load
 from .report import model_report
 from .urdf_check import check_urdf
@@ -182,7 +182,7 @@ def _cmd_view(args: argparse.Namespace) -> int:
 def _cmd_check(args: argparse.Namespace) -> int:
     missing = [p for p in args.urdf if not Path(p).is_file()]
     if missing:
-        raise WristdynError(f"no such file: {', '.join(missing)} (give URDF files to check)")
+        raise UsageError("URDF", missing, "existing URDF files to check (no such file)")
     status = EXIT_OK
     for path in args.urdf:
         findings = check_urdf(path, wrist=args.wrist)
@@ -210,7 +210,7 @@ def _cmd_bench(args: argparse.Namespace) -> int:
 
     folder = benchmarks_directory()
     if folder is None:
-        raise WristdynError(BENCHMARKS_HELP)
+        raise MissingDependencyError("benchmarks", "this is an installed copy", BENCHMARKS_HELP)
     script = folder / "run_all.py"
     sys.argv = [str(script), *(["--quick"] if args.quick else [])]
     runpy.run_path(str(script), run_name="__main__")

@@ -36,7 +36,7 @@ import numpy as np
 import pinocchio as pin
 
 from .cylinder_bodies import CylinderBodiesModel
-from .errors import InputShapeError, NonFiniteError, ParameterError
+from .errors import InputShapeError, ModelError, NonFiniteError, ParameterError
 from .model import Wrist
 
 ArrayLike = Sequence[float] | np.ndarray
@@ -125,7 +125,7 @@ class ClosedChainWrist:
         """
         bodies = wrist.cylinder_bodies
         if bodies is None:
-            raise ParameterError("wrist.cylinder_bodies", None, "a URDF with <wristdyn><cylinder> data")
+            raise ModelError("wrist.cylinder_bodies", None, "a URDF with <wristdyn><cylinder> data")
         if not (math.isfinite(accuracy) and accuracy > 0.0):
             raise ParameterError("accuracy", accuracy, "finite and > 0 [N]")
         if not (math.isfinite(mu) and mu > 0.0):
@@ -627,7 +627,7 @@ def cylinder_inertia_effect(wrist: Wrist, n: int = 11, *, roll: float = 0.0) -> 
     if not math.isfinite(roll):
         raise ParameterError("roll", roll, "finite [rad]")
     if wrist.cylinder_bodies is None:
-        raise ParameterError("wrist.cylinder_bodies", None, "a URDF with <wristdyn><cylinder> data")
+        raise ModelError("wrist.cylinder_bodies", None, "a URDF with <wristdyn><cylinder> data")
     x1 = np.linspace(0.0, wrist.linkage.pitch.stroke_max, n)
     x2 = np.linspace(0.0, wrist.linkage.swing.stroke_max, n)
     shape = (n, n, 3)

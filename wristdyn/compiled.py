@@ -88,7 +88,7 @@ from . import state as _state_module
 from ._cache import cached_njit, numba_cache_directory, numba_cache_in
 from ._kernels import linkage_unchecked
 from .control import DEFAULT_GAINS, AngleSensors, PIDController, PIDGains
-from .errors import ParameterError, SimulationError, WristdynError
+from .errors import InputShapeError, ModelError, ParameterError, SimulationError, UsageError, WristdynError
 from .hydraulics import laws
 from .hydraulics.system import HydraulicParameters
 from .linkage import TriangleLinkage
@@ -2147,7 +2147,7 @@ def _kernels(wrist: Wrist) -> _Kernels:
         return seen[1]
     cb = wrist.cylinder_bodies
     if cb is None:
-        raise ParameterError("wrist", "no cylinder bodies", "a wrist whose URDF gives the cylinders' own bodies")
+        raise ModelError("wrist", "no cylinder bodies", "a wrist whose URDF gives the cylinders' own bodies")
     model = cb.model
     cm = fast.compile_model(model)
     key = _model_key(cm)
@@ -2165,14 +2165,14 @@ def _kernels(wrist: Wrist) -> _Kernels:
         barrel_v.append(int(model.joints[joint.barrel_joint].idx_v))
         rod_v.append(int(model.joints[joint.rod_joint].idx_v))
         if int(model.joints[joint.rod_joint].idx_q) != barrel_q[-1] + 1:
-            raise WristdynError(f"{joint.name} cylinder: the rod's configuration does not follow the barrel's")
+            raise ModelError(f"{joint.name} cylinder rod idx_q", model.joints[joint.rod_joint].idx_q, "barrel's + 1")
     bias = np.zeros(nv, dtype=bool)
     bias[[0, 1, *barrel_v]] = True
     tool_frame = int(model.getFrameId("tool"))
     gen = fast.generate_actuator_dynamics(model, pattern, bias, frame=tool_frame)
     unit = fast.generate_actuator_dynamics(_unit_payload_model(model, tool_frame), pattern, bias)
     if gen.frame_jacobian is None:  # pragma: no cover - asked for above
-        raise WristdynError("no frame Jacobian kernel was generated")
+        raise ModelError("tool frame", tool_frame, "a frame the Jacobian kernel is generated for")
     ints = np.array([model.nq, nv, tool_frame, *barrel_q, *barrel_v, *rod_v, *col.tolist()], dtype=np.int64)
     kernels = _Kernels(gen.dynamics, unit.dynamics, gen.frame_jacobian, cm, ints)
     # Compile (or load from the cache) each kernel for the function type the entry points take it as,
@@ -2244,7 +2244,7 @@ def _load_vector(f_tool: Any) -> np.ndarray | None:
     if f_tool is None:
         return None
     if callable(f_tool):
-        raise ParameterError("f_tool", "a callable", "a constant (3,) force or (6,) wrench for the compiled engine")
+        raise UsageError("f_tool", "a callable", "a constant (3,) force or (6,) wrench for the compiled engine")
     arr = np.asarray(f_tool, dtype=float)
     if arr.shape not in {(3,), (6,)} or not np.all(np.isfinite(arr)):
         raise ParameterError("f_tool", arr.tolist(), "finite, shape (3,) or (6,)")
@@ -2274,7 +2274,7 @@ def pack_plant(wrist: Wrist, hydraulics: HydraulicParameters, f_tool: Any = None
 
     cb = wrist.cylinder_bodies
     if cb is None:
-        raise ParameterError("wrist", "no cylinder bodies", "a wrist whose URDF gives the cylinders' own bodies")
+        raise ModelError("wrist", "no cylinder bodies", "a wrist whose URDF gives the cylinders' own bodies")
     if not (math.isfinite(payload) and payload >= 0.0):
         raise ParameterError("payload", payload, "finite and >= 0 [kg]")
     load = _load_vector(f_tool)
@@ -2399,7 +2399,7 @@ def pack_controller(
         k[K_LIMIT + i] = g.output_limit
     if feedforward:
         if hydraulics is None or wrist is None:
-            raise ParameterError("feedforward", "wrist or hydraulics missing", "a Wrist and HydraulicParameters")
+            raise UsageError("feedforward", "wrist or hydraulics missing", "a Wrist and HydraulicParameters")
         k[K_FEEDFORWARD] = 1.0
         k[K_FF_PAYLOAD] = payload
         k[K_FF_DAMPING : K_FF_DAMPING + 3] = wrist.joint_damping
@@ -2479,25 +2479,25 @@ class CompiledPlant:
                 ``plant.wrist`` is not ``unloaded`` plus a point mass at P.
         """
         if plant.disturbance is not None:
-            raise ParameterError("disturbance", "a callable", "None for the compiled engine")
+            raise UsageError("disturbance", "a callable", "None for the compiled engine")
         if getattr(plant, "base_motion", None) is not None:
-            raise ParameterError("base_motion", "a callable", "None for the compiled engine (a fixed base)")
+            raise UsageError("base_motion", "a callable", "None for the compiled engine (a fixed base)")
         load = _load_vector(f_tool)
         if (plant.f_tool is None) != (load is None):
-            raise ParameterError(
+            raise UsageError(
                 "f_tool", None if load is None else load.tolist(), "the constant value of plant.f_tool"
             )
         if load is not None and plant.f_tool is not None:
             probe = np.asarray(plant.f_tool(0.0), dtype=float)
             if probe.shape != load.shape or not np.array_equal(probe, load):
-                raise ParameterError("f_tool", load.tolist(), f"plant.f_tool's value {probe.tolist()}")
+                raise UsageError("f_tool", load.tolist(), f"plant.f_tool's value {probe.tolist()}")
         base = unloaded if unloaded is not None else plant.wrist
         found = _payload_between(plant.wrist, base)
         if found is None:
-            raise ParameterError("unloaded", "another wrist", "the plant's wrist without its tool-point payload")
+            raise UsageError("unloaded", "another wrist", "the plant's wrist without its tool-point payload")
         if payload is not None:
             if not (math.isfinite(payload) and abs(payload - found) <= 1e-12 * max(1.0, abs(payload))):
-                raise ParameterError("payload", payload, f"the payload the models differ by ({found} kg)")
+                raise UsageError("payload", payload, f"the payload the models differ by ({found} kg)")
             found = float(payload)
         self.plant = plant
         self.unloaded = base
@@ -2553,7 +2553,7 @@ class CompiledPlant:
             else:
                 found = _payload_between(controller.wrist, self.unloaded)
                 if found is None:
-                    raise ParameterError(
+                    raise UsageError(
                         "controller.wrist", "another model", "the plant's wrist, with or without a payload at P"
                     )
                 ff_payload = found
@@ -2924,11 +2924,11 @@ def run_compiled(
         s0 = cplant.unloaded.actuator_from_joint(q_begin)
         x0, u_eq = compiled_equilibrium(cplant, s0)
     if u_eq is None:
-        raise ParameterError("u_eq", None, "the equilibrium commands (3,) with x0")
+        raise UsageError("u_eq", None, "the equilibrium commands (3,) with x0")
     x_start = np.array(x0, dtype=float)
     u0 = np.array(u_eq, dtype=float)
     if x_start.shape != (N_STATE,) or u0.shape != (3,):
-        raise ParameterError("x0", x_start.shape, f"({N_STATE},) with u_eq (3,)")
+        raise InputShapeError("x0", x_start.shape, f"({N_STATE},) with u_eq (3,)")
     sensor_set = sensors if sensors is not None else AngleSensors()
     kp = cplant.controller_parameters(None if open_loop else controller, sensor_set)
     if open_loop:
@@ -3047,7 +3047,7 @@ def _three_gains(value: Any, name: str) -> tuple[PIDGains, PIDGains, PIDGains]:
         return (value, value, value)
     items = tuple(value)
     if len(items) != 3 or not all(isinstance(g, PIDGains) for g in items):
-        raise ParameterError(name, value, "a PIDGains or three (pitch, swing, roll)")
+        raise UsageError(name, value, "a PIDGains or three (pitch, swing, roll)")
     return (items[0], items[1], items[2])
 
 
@@ -3056,7 +3056,7 @@ def _batch_count(n: int | None, **per_row: int | None) -> int:
     if n is not None:
         lengths["n"] = n
     if len(set(lengths.values())) > 1:
-        raise ParameterError("run_batch", lengths, "per-row arguments of one common length")
+        raise UsageError("run_batch", lengths, "per-row arguments of one common length")
     return next(iter(lengths.values())) if lengths else 1
 
 

@@ -25,7 +25,7 @@ from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 
 import numpy as np
 
-from .errors import OutOfRangeError, ParameterError
+from .errors import ArgumentTypeError, OutOfRangeError, ParameterError, UsageError
 from .trajectory import ReferenceSample, _vec3
 
 if TYPE_CHECKING:
@@ -43,7 +43,7 @@ def _finite_time(t: Any) -> float:
     try:
         x = float(t)
     except (TypeError, ValueError):
-        raise ParameterError("t", t, "a finite time [s]") from None
+        raise ArgumentTypeError("t", t, "a finite time [s]") from None
     if not math.isfinite(x):
         raise ParameterError("t", t, "a finite time [s]")
     return x
@@ -154,7 +154,7 @@ class AngleSensors:
             and len(chosen) == 3
             and all(isinstance(p, SensorParameters) for p in chosen)
         ):
-            raise ParameterError("params", params, "a tuple of three SensorParameters (alpha, beta, gamma) or None")
+            raise UsageError("params", params, "a tuple of three SensorParameters (alpha, beta, gamma) or None")
         if not (isinstance(seed, int | np.integer) and not isinstance(seed, bool) and seed >= 0):
             raise ParameterError("seed", seed, "an integer >= 0")
         self.params: tuple[SensorParameters, SensorParameters, SensorParameters] = (chosen[0], chosen[1], chosen[2])
@@ -407,13 +407,13 @@ class PIDController:
         elif isinstance(gains, Sequence) and len(gains) == 3 and all(isinstance(g, PIDGains) for g in gains):
             chosen = (gains[0], gains[1], gains[2])
         else:
-            raise ParameterError("gains", gains, "a PIDGains, three PIDGains (pitch, swing, roll) or None")
+            raise UsageError("gains", gains, "a PIDGains, three PIDGains (pitch, swing, roll) or None")
         if not isinstance(feedforward, bool):
-            raise ParameterError("feedforward", feedforward, "True or False")
+            raise ArgumentTypeError("feedforward", feedforward, "True or False")
         if feedforward and hydraulics is None:
-            raise ParameterError("hydraulics", None, "HydraulicParameters when feedforward=True")
+            raise UsageError("hydraulics", None, "HydraulicParameters when feedforward=True")
         if feedforward and wrist is None:
-            raise ParameterError("wrist", None, "a Wrist when feedforward=True")
+            raise UsageError("wrist", None, "a Wrist when feedforward=True")
         self.wrist = wrist
         self.hydraulics = hydraulics
         self._gains = chosen
@@ -501,7 +501,7 @@ class PIDController:
             ParameterError: If the controller has no wrist or no hydraulics.
         """
         if self.wrist is None or self.hydraulics is None:
-            raise ParameterError("feedforward", "wrist or hydraulics missing", "a Wrist and HydraulicParameters")
+            raise UsageError("feedforward", "wrist or hydraulics missing", "a Wrist and HydraulicParameters")
         wrist = self.wrist
         q_ref = np.asarray(reference.q, dtype=float)
         q = np.clip(q_ref, wrist.lower_limits, wrist.upper_limits)
@@ -536,7 +536,7 @@ class PIDController:
         t = _finite_time(t)
         q = _vec3("q_measured", q_measured)
         if not isinstance(reference, ReferenceSample):
-            raise ParameterError("reference", type(reference).__name__, "a ReferenceSample")
+            raise ArgumentTypeError("reference", reference, "a ReferenceSample")
         if self._t_last is None:
             self.reset(t, q)
         assert self._t_last is not None

@@ -45,7 +45,7 @@ import numpy as np
 from . import compiled
 from .compiled import CompiledPlant
 from .control import DEFAULT_GAINS, AngleSensors, Controller
-from .errors import ParameterError, SimulationError
+from .errors import InputShapeError, ParameterError, SimulationError, UsageError
 from .simulation import _checked_command, _command_source, timing
 from .state import N_AUX, N_STATE
 from .trajectory import ReferenceSample
@@ -157,7 +157,7 @@ def run_driver(
     x_start = np.array(x0, dtype=float)
     u0 = np.array(u_eq, dtype=float)
     if q_begin.shape != (3,) or x_start.shape != (N_STATE,) or u0.shape != (3,):
-        raise ParameterError("x0", x_start.shape, f"({N_STATE},) with q_start and u_eq (3,)")
+        raise InputShapeError("x0", x_start.shape, f"({N_STATE},) with q_start and u_eq (3,)")
     sensor_set = sensors if sensors is not None else AngleSensors()
     compiled_sensors = type(sensor_set) is AngleSensors
     kp = compiled.pack_controller(DEFAULT_GAINS, sensors=sensor_set if compiled_sensors else None)
@@ -191,7 +191,7 @@ def run_driver(
     params = cplant.params  # the compiled calls read this array: a held f_tool is written into it
     n_load = int(params[compiled.G_F_TOOL_SIZE])
     if f_tool is not None and n_load == 0:
-        raise ParameterError("f_tool", f_tool, "None, or a callable with cplant packed with its value at t = 0")
+        raise UsageError("f_tool", f_tool, "None, or a callable with cplant packed with its value at t = 0")
     if code == compiled.OK:
         if n_base == 0:  # no control instant: only the record of the start
             code = period(context)

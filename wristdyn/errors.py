@@ -4,13 +4,41 @@ Every error derives from :class:`WristdynError`. Errors about a value carry the
 offending value and, where one exists, the valid range, so that a message such as
 ``stroke x1 = 0.091 m is outside [0, 0.0764] m`` tells the user what to change.
 
-A wrong *type* of argument (a string, None, a bool where a number is expected) is
-API misuse rather than a bad physical value: :class:`ArgumentTypeError`, both a
-:class:`ParameterError` and a :class:`TypeError`, names the argument, the type
-received and what was expected. The public entry points validate their arguments
-once, at the boundary, with the checks at the end of this module
-(:func:`real_number`, :func:`real_array`, :func:`boolean`, :func:`function`,
-:func:`choice`), so that no raw TypeError, ValueError or AttributeError escapes.
+Which class means what:
+
+* :class:`ParameterError` -- a *physical* value is invalid: a negative mass, a rod
+  not thinner than its bore, a non-physical inertia, a pressure or a time out of its
+  range (:class:`ConfigError` for a value in a set-up file).
+* :class:`UsageError` -- the *call* is wrong, not a physical value: a wrong type,
+  shape, option name or combination of arguments, an unsupported configuration, a
+  file that is not in the expected format. Its subclasses:
+  :class:`ArgumentTypeError` (a wrong type, also a :class:`TypeError`),
+  :class:`UnknownNameError` (a frame, joint, arm name that does not exist, also a
+  :class:`KeyError`), :class:`InputShapeError` (an array of the wrong shape) and
+  :class:`ModelError` (the model given cannot do what was asked: a wrist without
+  cylinder bodies, a joint type the compiled kernels do not support).
+* :class:`OutOfRangeError` (:class:`JointLimitError`, :class:`StrokeRangeError`),
+  :class:`NonFiniteError`, :class:`GeometryError`, :class:`URDFError`,
+  :class:`UnstablePoseError` -- a value, a geometry, a file or a pose that the
+  physics rejects.
+* :class:`SimulationError` -- a run diverged; :class:`MissingDependencyError` -- an
+  optional package or data set is not installed; :class:`CacheError` -- the
+  generated-code directory cannot be written or read; :class:`ViewerError`,
+  :class:`RenderError`, :class:`BrowserNotFoundError` -- the viewer or Chromium.
+
+Changed in this version: :class:`ArgumentTypeError` and :class:`UnknownNameError`
+were subclasses of :class:`ParameterError`; they are now subclasses of
+:class:`UsageError` (still a :class:`TypeError` and a :class:`KeyError`, and both
+still :class:`ValueError`), so ``except ParameterError`` no longer catches a wrong
+type or an unknown name. Catch :class:`WristdynError` (or ``ValueError``) for
+both kinds. A wrong option name (``engine``, ``integrator``), a wrong shape, a
+callable where a constant is needed and a wrist without cylinder bodies, formerly
+reported as :class:`ParameterError`, are :class:`UsageError` now.
+
+The public entry points validate their arguments once, at the boundary, with the
+checks at the end of this module (:func:`real_number`, :func:`real_array`,
+:func:`boolean`, :func:`function`, :func:`choice`), so that no raw TypeError,
+ValueError or AttributeError escapes.
 """
 
 from __future__ import annotations
@@ -27,8 +55,33 @@ class WristdynError(Exception):
     """Root of every exception raised by wristdyn."""
 
 
-class InputShapeError(WristdynError, ValueError):
+class UsageError(WristdynError, ValueError):
+    """The call is wrong -- a wrong type, shape, name or combination of arguments -- not a physical value.
+
+    Raised for an unknown option (``engine="fast"``), an argument that cannot be used
+    with another (a callable ``f_tool`` for the compiled engine), an unsupported
+    configuration or a file that is not in the expected format. Same constructor and
+    message as :class:`ParameterError`: ``engine = 'fast' is invalid: must be "auto",
+    "python" or "compiled"``.
+
+    Attributes:
+        field: Argument name.
+        value: The offending value.
+        valid: What is accepted, as text.
+    """
+
+    def __init__(self, field: str, value: Any, valid: str) -> None:
+        self.field = field
+        self.value = value
+        self.valid = valid
+        super().__init__(f"{field} = {_shown(value)} is invalid: must be {valid}")
+
+
+class InputShapeError(UsageError):
     """An array argument has the wrong shape.
+
+    A :class:`UsageError` (and so a ValueError); ``field``, ``value`` and ``valid``
+    repeat ``name``, ``shape`` and ``expected``.
 
     Attributes:
         name: Argument name.
@@ -40,7 +93,23 @@ class InputShapeError(WristdynError, ValueError):
         self.name = name
         self.shape = shape
         self.expected = expected
-        super().__init__(f"{name} has shape {shape}, expected {expected}")
+        self.field, self.value, self.valid = name, shape, expected
+        Exception.__init__(self, f"{name} has shape {shape}, expected {expected}")
+
+
+class ModelError(UsageError):
+    """The model given cannot do what was asked.
+
+    A wrist without cylinder bodies where the cylinders' own inertia or the compiled
+    engine needs them, a joint type or layout the compiled kernels do not support, a
+    wrist whose gravity is not along +z0 for the paper's formulas, an arm whose data
+    does not fit its model.
+
+    Attributes:
+        field: What of the model is wrong (``"wrist"``, ``"joint 2 'roll'"``, ...).
+        value: The offending value.
+        valid: What is needed, as text.
+    """
 
 
 class NonFiniteError(WristdynError, ValueError):
@@ -154,11 +223,12 @@ def _shown(value: Any, limit: int = 120) -> str:
     return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
-class ArgumentTypeError(ParameterError, TypeError):
+class ArgumentTypeError(UsageError, TypeError):
     """An argument has the wrong type: API misuse rather than a bad physical value.
 
-    A :class:`ParameterError` (so ``except ParameterError`` keeps catching it) and a
-    :class:`TypeError` (as Python raises for a wrong type).
+    A :class:`UsageError` and a :class:`TypeError` (as Python raises for a wrong
+    type). It was a :class:`ParameterError` before; ``except ParameterError`` no
+    longer catches it.
 
     Attributes:
         field: Argument name.
@@ -175,10 +245,11 @@ class ArgumentTypeError(ParameterError, TypeError):
         Exception.__init__(self, f"{field} must be {valid}; got {self.received} {_shown(value)}")
 
 
-class UnknownNameError(ParameterError, KeyError):
-    """A name (frame, joint) that the model does not have.
+class UnknownNameError(UsageError, KeyError):
+    """A name (frame, joint, arm) that does not exist.
 
-    A :class:`ParameterError` and a :class:`KeyError` (as a failed lookup raises).
+    A :class:`UsageError` and a :class:`KeyError` (as a failed lookup raises). It was
+    a :class:`ParameterError` before; ``except ParameterError`` no longer catches it.
 
     Attributes:
         field: Argument name.
@@ -218,13 +289,60 @@ class URDFError(WristdynError, ValueError):
         super().__init__(f"{source}: {len(self.findings)} problem(s):\n{lines}")
 
 
+class UnstablePoseError(WristdynError, ValueError):
+    """A pose is statically unstable, so an analysis that needs a stable equilibrium has none.
+
+    Attributes:
+        q: The pose (alpha, beta, gamma) [rad].
+        eigenvalue: The smallest stiffness eigenvalue of K v = lambda M v (<= 0) [1/s^2].
+    """
+
+    def __init__(self, q: Any, eigenvalue: float) -> None:
+        self.q = q
+        self.eigenvalue = eigenvalue
+        super().__init__(
+            f"pose q = {_shown(q)} rad is statically unstable: stiffness eigenvalue {eigenvalue:.3g} 1/s^2, must be > 0"
+        )
+
+
+class MissingDependencyError(WristdynError, RuntimeError):
+    """An optional package, data set or source-checkout file is not installed or not found.
+
+    Attributes:
+        dependency: What is missing (``"example-robot-data"``, ``"benchmarks"``).
+        value: The offending value (a configured path, a missing file), or None.
+        hint: How to install it.
+    """
+
+    def __init__(self, dependency: str, problem: str, hint: str, value: Any = None) -> None:
+        self.dependency = dependency
+        self.value = value
+        self.hint = hint
+        super().__init__(f"{problem}; {hint}")
+
+
+class CacheError(WristdynError, RuntimeError):
+    """The directory for generated code cannot be written, or a generated file cannot be imported.
+
+    Attributes:
+        value: The directory or directories tried, or the file.
+    """
+
+    def __init__(self, problem: str, value: Any) -> None:
+        self.value = value
+        super().__init__(f"{problem}: {value}")
+
+
 __all__ = [
     "ArgumentTypeError",
     "BrowserNotFoundError",
+    "CacheError",
     "ConfigError",
     "GeometryError",
     "InputShapeError",
     "JointLimitError",
+    "MissingDependencyError",
+    "ModelError",
     "NonFiniteError",
     "OutOfRangeError",
     "ParameterError",
@@ -233,6 +351,8 @@ __all__ = [
     "StrokeRangeError",
     "URDFError",
     "UnknownNameError",
+    "UnstablePoseError",
+    "UsageError",
     "ViewerError",
     "WristdynError",
 ]
@@ -369,11 +489,11 @@ def choice(name: str, value: Any, options: tuple[str, ...]) -> str:
 
     Raises:
         ArgumentTypeError: If value is not a str.
-        ParameterError: If it is not one of the options.
+        UsageError: If it is not one of the options.
     """
     shown = " or ".join(f'"{o}"' for o in options)
     if not isinstance(value, str):
         raise ArgumentTypeError(name, value, shown)
     if value not in options:
-        raise ParameterError(name, value, shown)
+        raise UsageError(name, value, shown)
     return value

@@ -60,7 +60,7 @@ import pinocchio as pin
 from numba import njit
 
 from ._cache import cached_njit, generated_directory, write_if_changed
-from .errors import InputShapeError, WristdynError
+from .errors import CacheError, InputShapeError, ModelError, UnknownNameError, UsageError
 
 JOINT_UNIVERSE = 0
 """Kind code of the universe (joint 0, never moves)."""
@@ -187,9 +187,9 @@ def _joint_axis(model: pin.Model, jid: int, kind: int, fixed: tuple[float, float
     axis, other = (s[:3], s[3:]) if kind == JOINT_PRISMATIC else (s[3:], s[:3])
     label = f"joint {jid} '{model.names[jid]}' ({jmodel.shortname()})"
     if np.any(other != 0.0) or not np.all(np.isfinite(axis)) or not np.linalg.norm(axis) > 0.0:
-        raise WristdynError(f"{label}: unexpected motion subspace {s.tolist()}")
+        raise ModelError(f"{label} motion subspace", s.tolist(), "a constant unit axis, zero in the other three rows")
     if fixed is not None and not np.array_equal(axis, np.array(fixed)):
-        raise WristdynError(f"{label}: axis {axis.tolist()} is not {list(fixed)}")
+        raise ModelError(f"{label} axis", axis.tolist(), f"{list(fixed)} for this joint type")
     return axis.copy()
 
 
@@ -226,17 +226,22 @@ def compile_model(model: pin.Model) -> CompiledModel:
         jmodel = model.joints[i]
         type_name = jmodel.shortname()
         if type_name not in SUPPORTED_JOINTS:
-            raise WristdynError(
-                f"joint {i} '{model.names[i]}' has type {type_name}, which wristdyn.fast does not support "
-                f"(supported: {', '.join(sorted(SUPPORTED_JOINTS))})"
+            raise ModelError(
+                f"joint {i} '{model.names[i]}' type",
+                type_name,
+                f"a type wristdyn.fast supports: {', '.join(sorted(SUPPORTED_JOINTS))}",
             )
         code, fixed = SUPPORTED_JOINTS[type_name]
         expected_nq = 2 if code == JOINT_REVOLUTE_UNBOUNDED else 1
         if jmodel.nq != expected_nq or jmodel.nv != 1:
-            raise WristdynError(f"joint {i} '{model.names[i]}' ({type_name}): nq = {jmodel.nq}, nv = {jmodel.nv}")
+            raise ModelError(
+                f"joint {i} '{model.names[i]}' ({type_name}) (nq, nv)", (jmodel.nq, jmodel.nv), f"({expected_nq}, 1)"
+            )
         parent[i] = int(model.parents[i])
         if not 0 <= parent[i] < i:
-            raise WristdynError(f"joint {i} '{model.names[i]}': parent {parent[i]} is not an earlier joint")
+            raise ModelError(
+                f"joint {i} '{model.names[i]}' parent", int(parent[i]), f"an earlier joint, in [0, {i - 1}]"
+            )
         kind[i] = code
         idx_q[i] = int(jmodel.idx_q)
         idx_v[i] = int(jmodel.idx_v)
@@ -250,7 +255,7 @@ def compile_model(model: pin.Model) -> CompiledModel:
         inertia[i, 1:4] = np.asarray(body.lever, dtype=float)
         inertia[i, 4:] = (sym[0, 0], sym[0, 1], sym[1, 1], sym[0, 2], sym[1, 2], sym[2, 2])
     if sorted(idx_v[1:].tolist()) != list(range(model.nv)):
-        raise WristdynError(f"velocity indices {idx_v[1:].tolist()} do not cover 0..{model.nv - 1} once each")
+        raise ModelError("velocity indices", idx_v[1:].tolist(), f"0..{model.nv - 1}, each once")
     nf = int(model.nframes)
     frame_parent = np.array([int(model.frames[k].parentJoint) for k in range(nf)], dtype=np.int64)
     frame_placement = np.array([_placement_row(model.frames[k].placement) for k in range(nf)]).reshape(
@@ -1216,7 +1221,7 @@ def _load_generated(source: str, directory: str | Path | None) -> tuple[ModuleTy
     write_if_changed(path, source)
     spec = importlib.util.spec_from_file_location(name, path)
     if spec is None or spec.loader is None:  # pragma: no cover - file just written
-        raise WristdynError(f"cannot import the generated kernel {path}")
+        raise CacheError("cannot import the generated kernel", path)
     module = importlib.util.module_from_spec(spec)
     sys.modules[name] = module
     spec.loader.exec_module(module)
@@ -1260,7 +1265,7 @@ class GeneratedDynamics:
         if s_map.shape != self.velocity_pattern.shape:
             raise InputShapeError("big_s", s_map.shape, str(self.velocity_pattern.shape))
         if np.any(s_map[~self.velocity_pattern] != 0.0):
-            raise WristdynError("big_s has non-zero entries outside the velocity pattern the kernel was generated for")
+            raise UsageError("big_s", s_map.tolist(), "zero outside the velocity pattern the kernel was generated for")
         return s_map
 
     def actuator_space_dynamics(
@@ -1285,7 +1290,7 @@ class GeneratedDynamics:
         s_map = self._check_s(big_s)
         bias = _vector("a_bias", a_bias, nv)
         if np.any(bias[~self.bias_pattern] != 0.0):
-            raise WristdynError("a_bias has non-zero entries outside the bias pattern the kernel was generated for")
+            raise UsageError("a_bias", bias.tolist(), "zero outside the bias pattern the kernel was generated for")
         m_s, b_s = np.zeros((nu, nu)), np.zeros(nu)
         self.dynamics(_vector("y", y, self.nq), s_map, bias, _vector("sd", sd, nu), m_s, b_s)
         return m_s, b_s
@@ -1304,7 +1309,7 @@ class GeneratedDynamics:
             WristdynError: If generated without a frame, or S has non-zeros outside the pattern.
         """
         if self.frame_jacobian is None:
-            raise WristdynError("these kernels were generated without a frame")
+            raise UsageError("frame", None, "given to generate_actuator_dynamics for a frame Jacobian")
         s_map = self._check_s(big_s)
         j_s = np.zeros((6, s_map.shape[1]))
         self.frame_jacobian(_vector("y", y, self.nq), s_map, j_s)
@@ -1348,20 +1353,20 @@ def generate_actuator_dynamics(
     cm = compile_model(model)
     pattern = np.ones((cm.nv, nu), dtype=bool) if velocity_pattern is None else np.asarray(velocity_pattern, bool)
     if pattern.ndim != 2 or pattern.shape[0] != cm.nv:
-        raise WristdynError(f"velocity_pattern has shape {pattern.shape}, expected ({cm.nv}, nu)")
+        raise InputShapeError("velocity_pattern", pattern.shape, f"({cm.nv}, nu)")
     bias = np.ones(cm.nv, dtype=bool) if bias_pattern is None else np.asarray(bias_pattern, dtype=bool)
     if bias.shape != (cm.nv,):
-        raise WristdynError(f"bias_pattern has shape {bias.shape}, expected ({cm.nv},)")
+        raise InputShapeError("bias_pattern", bias.shape, f"({cm.nv},)")
     fid: int | None = None
     if frame is not None:
         if isinstance(frame, str):
             if not model.existFrame(frame):
-                raise WristdynError(f"no frame named {frame!r} in the model")
+                raise UnknownNameError("frame", frame, "the model has no frame of that name")
             fid = int(model.getFrameId(frame))
         elif 0 <= int(frame) < cm.nframes:
             fid = int(frame)
         else:
-            raise WristdynError(f"frame id {frame} is outside [0, {cm.nframes - 1}]")
+            raise UnknownNameError("frame", frame, f"frame ids are 0..{cm.nframes - 1}")
     source, operations = _generated_source(cm, pattern, bias, fid)
     module, path = _load_generated(source, directory)
     return GeneratedDynamics(
@@ -1504,10 +1509,10 @@ class FastDynamics:
         """
         if isinstance(frame, str):
             if frame not in self._frame_ids:
-                raise WristdynError(f"no frame named {frame!r} in the model")
+                raise UnknownNameError("frame", frame, "the model has no frame of that name")
             return self._frame_ids[frame]
         if not 0 <= int(frame) < self.compiled.nframes:
-            raise WristdynError(f"frame id {frame} is outside [0, {self.compiled.nframes - 1}]")
+            raise UnknownNameError("frame", frame, f"frame ids are 0..{self.compiled.nframes - 1}")
         return int(frame)
 
     def mass_matrix(self, q: np.ndarray) -> np.ndarray:
@@ -1764,7 +1769,7 @@ def _main() -> None:  # pragma: no cover - manual benchmark
     wrist = wristdyn.load().with_payload(7.0)
     cb = wrist.cylinder_bodies
     if cb is None:
-        raise WristdynError("the shipped URDF has no cylinder bodies")
+        raise ModelError("wrist.cylinder_bodies", None, "the shipped URDF's cylinder bodies")
     s = np.array([0.3 * wrist.linkage.pitch.stroke_max, 0.6 * wrist.linkage.swing.stroke_max, 0.7])
     sd = np.array([0.03, -0.05, 0.8])
     y, big_s, second = cb.coordinates(s)

@@ -41,7 +41,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .errors import ParameterError
+from .errors import ArgumentTypeError, ParameterError
 from .hydraulics.fluid import Fluid
 from .state import CAVITATION_BAND, PRESSURE_NAMES
 
@@ -551,7 +551,7 @@ def run_warnings(result: SimResult, thresholds: HealthThresholds = DEFAULT_THRES
         cavitation, relief flow, end-stop contact.
     """
     if not isinstance(thresholds, HealthThresholds):
-        raise ParameterError("thresholds", type(thresholds).__name__, "HealthThresholds")
+        raise ArgumentTypeError("thresholds", thresholds, "HealthThresholds")
     return [
         *command_warnings(result),
         *oscillation_warnings(result, thresholds),

@@ -30,6 +30,7 @@ from .errors import (
     ArgumentTypeError,
     InputShapeError,
     JointLimitError,
+    ModelError,
     NonFiniteError,
     ParameterError,
     UnknownNameError,
@@ -594,7 +595,7 @@ class Wrist:
             cylinder_inertia = boolean("cylinder_inertia", cylinder_inertia)
         if cylinder_inertia:
             if self._cylinder_bodies is None:
-                raise ParameterError("cylinder_inertia", True, "False: this URDF has no <wristdyn><cylinder> data")
+                raise ModelError("cylinder_inertia", True, "False: this URDF has no <wristdyn><cylinder> data")
             return self._cylinder_bodies.fast_dynamics(arr, v)
         return self._tree_projection().fast_dynamics(arr, v)
 

@@ -24,7 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import ParameterError, WristdynError
+from .errors import ModelError, ParameterError
 from .model import Wrist
 
 
@@ -183,7 +183,7 @@ def paper_parameters(wrist: Wrist) -> PaperParameters:
     model = wrist.model
     g = np.array(model.gravity.linear)
     if not _is_along_plus_z(g):
-        raise WristdynError(f"the paper's model assumes gravity along +z0; this wrist has gravity {g.tolist()}")
+        raise ModelError("gravity", g.tolist(), "along +z0 (the paper's model assumes it) [m/s^2]")
     part1 = model.inertias[1]
     c1 = part1.lever
     ixx1 = float(part1.inertia[0, 0] + part1.mass * (c1[1] ** 2 + c1[2] ** 2))

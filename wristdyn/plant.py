@@ -33,7 +33,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from .errors import ParameterError
+from .errors import UsageError
 from .hydraulics import laws
 from .hydraulics.system import HydraulicParameters
 from .hydraulics.valve import ServoValve, SolenoidValve
@@ -165,7 +165,7 @@ class Plant:
             self._second = np.zeros(3)
         if base_motion is not None:
             if f_tool is not None:
-                raise ParameterError("f_tool", "given with base_motion", "None (not supported on a moving base yet)")
+                raise UsageError("f_tool", "given with base_motion", "None (not supported on a moving base yet)")
             self.model = _on_free_flyer(self.model, world_gravity)
         self._nb = 6 if base_motion is not None else 0
         self.data = self.model.createData()

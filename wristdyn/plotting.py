@@ -36,7 +36,7 @@ except ImportError as exc:  # pragma: no cover - depends on the environment
     ) from exc
 
 from .analysis import VALVE_BANDWIDTH_RULE, natural_frequencies
-from .errors import InputShapeError, ParameterError, WristdynError
+from .errors import InputShapeError, ParameterError, UsageError, WristdynError
 from .hydraulics.system import HydraulicParameters, default_hydraulics
 from .hydraulics.valve import ServoValve
 from .model import Wrist
@@ -92,7 +92,7 @@ def _new_figure(width: float, height: float) -> Figure:
 def _check_path(path: str | Path) -> Path:
     out = Path(path)
     if out.suffix.lower().lstrip(".") not in SAVE_FORMATS:
-        raise ParameterError(
+        raise UsageError(
             "path", str(path), f"a file name ending in one of {', '.join('.' + f for f in SAVE_FORMATS)}"
         )
     return out
@@ -141,7 +141,7 @@ def _check_series(result: SimResult, names: Sequence[str]) -> int:
 def _require_keys(mapping: dict[str, np.ndarray], keys: Sequence[str], name: str) -> None:
     missing = [k for k in keys if k not in mapping]
     if missing:
-        raise ParameterError(name, sorted(mapping), f"a dict with the keys {', '.join(keys)} (missing {missing})")
+        raise UsageError(name, sorted(mapping), f"a dict with the keys {', '.join(keys)} (missing {missing})")
 
 
 def _reference_pressures(result: SimResult, hydraulics: HydraulicParameters | None) -> dict[str, float]:
@@ -190,7 +190,7 @@ def plot_tracking(
         InputShapeError: If the record's arrays disagree in shape.
     """
     if error_unit not in ("mrad", "deg"):
-        raise ParameterError("error_unit", error_unit, "'mrad' or 'deg'")
+        raise UsageError("error_unit", error_unit, "'mrad' or 'deg'")
     _check_series(result, ("q", "q_ref"))
     t = result.t
     error = result.tracking_error
@@ -853,7 +853,7 @@ def save_report_plots(
     """
     fmts = [f.lower().lstrip(".") for f in formats] if not isinstance(formats, str) else [formats.lower().lstrip(".")]
     if not fmts or any(f not in SAVE_FORMATS for f in fmts):
-        raise ParameterError("formats", list(formats), f"a non-empty selection of {', '.join(SAVE_FORMATS)}")
+        raise UsageError("formats", list(formats), f"a non-empty selection of {', '.join(SAVE_FORMATS)}")
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     mass = float(payload if payload is not None else result.info.get("payload", 0.0))

@@ -39,6 +39,7 @@ from .errors import (
     ArgumentTypeError,
     ParameterError,
     SimulationError,
+    UsageError,
     WristdynError,
     boolean,
     choice,
@@ -371,7 +372,7 @@ class SimResult:
         try:
             text = p.read_text()
         except OSError as exc:
-            raise ParameterError("path", str(p), f"a readable CSV file ({exc})") from exc
+            raise UsageError("path", str(p), f"a readable CSV file ({exc})") from exc
         lines = text.splitlines()
         scalars: dict[str, Any] = {}
         n_comment = 0
@@ -385,26 +386,26 @@ class SimResult:
             try:
                 scalars[key] = json.loads(value)
             except json.JSONDecodeError as exc:
-                raise ParameterError(f"{key} (line {n_comment})", value.strip(), f"JSON ({exc.msg})") from None
+                raise UsageError(f"{key} (line {n_comment})", value.strip(), f"JSON ({exc.msg})") from None
         rows = list(csv.reader(lines[n_comment:]))
         if not rows or not rows[0]:
-            raise ParameterError("path", str(p), "a CSV file written by SimResult.to_csv (header and data rows)")
+            raise UsageError("path", str(p), "a CSV file written by SimResult.to_csv (header and data rows)")
         header = rows[0]
         data = np.empty((len(rows) - 1, len(header)))
         for i, row in enumerate(rows[1:]):
             line_no = n_comment + i + 2
             if len(row) != len(header):
-                raise ParameterError(f"line {line_no}", len(row), f"{len(header)} columns, as the header")
+                raise UsageError(f"line {line_no}", len(row), f"{len(header)} columns, as the header")
             for j, cell in enumerate(row):
                 try:
                     data[i, j] = float(cell)
                 except ValueError:
-                    raise ParameterError(f"{header[j]} (line {line_no})", cell, "a number") from None
+                    raise UsageError(f"{header[j]} (line {line_no})", cell, "a number") from None
         col = {name: data[:, j] for j, name in enumerate(header)}
 
         def need(name: str) -> np.ndarray:
             if name not in col:
-                raise ParameterError(f"column {name}", None, f"present in {p} (as SimResult.to_csv writes it)")
+                raise UsageError(f"column {name}", None, f"present in {p} (as SimResult.to_csv writes it)")
             return col[name].copy()
 
         def stack(names: list[str]) -> np.ndarray:
@@ -710,7 +711,7 @@ def _as_load(value: ArrayLike | Callable[[float], Any] | None, name: str, sizes:
     if callable(value):
         probe = np.asarray(value(0.0), dtype=float)
         if probe.shape not in {(n,) for n in sizes}:
-            raise ParameterError(
+            raise UsageError(
                 name, probe.shape, f"a callable returning shape {' or '.join(f'({n},)' for n in sizes)}"
             )
         return value
@@ -843,18 +844,18 @@ def timing(
     if not (math.isfinite(control_rate) and control_rate > 0.0):
         raise ParameterError("controller.sample_rate", control_rate, "finite and > 0 [Hz]")
     if integrator not in ("dopri5", "rk4"):
-        raise ParameterError("integrator", integrator, '"dopri5" or "rk4"')
+        raise UsageError("integrator", integrator, '"dopri5" or "rk4"')
     if step is not None and not (math.isfinite(step) and step > 0.0):
         raise ParameterError("step", step, "finite and > 0 [s]")
     t_control, t_sample = 1.0 / control_rate, 1.0 / sample_rate
     ratio = t_sample / t_control
     if abs(ratio - round(ratio)) > 1e-9 and abs(1.0 / ratio - round(1.0 / ratio)) > 1e-9:
-        raise ParameterError("sample_rate", sample_rate, f"an integer multiple or divisor of {control_rate} Hz")
+        raise UsageError("sample_rate", sample_rate, f"an integer multiple or divisor of {control_rate} Hz")
     base = min(t_control, t_sample)
     if integrator == "rk4":
         if step is None:
             if plant is None:
-                raise ParameterError("step", None, "a step [s] or the plant (RK4's default step)")
+                raise UsageError("step", None, "a step [s] or the plant (RK4's default step)")
             step = stability_step(plant)
         n_sub = max(1, math.ceil(base / step - 1e-9))
         h0 = base / n_sub
@@ -994,7 +995,7 @@ def simulate(
         except WristdynError:
             raise
         except Exception as exc:
-            raise ParameterError(name, function, f"{valid}; calling it at t = 0 raised {exc!r}") from exc
+            raise UsageError(name, function, f"{valid}; calling it at t = 0 raised {exc!r}") from exc
 
     def vector(name: str, value: Any, sizes: tuple[int, ...], valid: str) -> None:
         """Check a finite real vector of one of the sizes (ParameterError naming the argument)."""
@@ -1018,7 +1019,7 @@ def simulate(
         function("base_motion", base_motion, "a callable t -> (world_T_base (4, 4), v (6,), a (6,)), or None")
         motion = probe("base_motion", base_motion, "a callable t -> (world_T_base, v, a)")
         if not (isinstance(motion, tuple | list) and len(motion) == 3):
-            raise ParameterError("base_motion", motion, "a callable returning (world_T_base (4, 4), v (6,), a (6,))")
+            raise UsageError("base_motion", motion, "a callable returning (world_T_base (4, 4), v (6,), a (6,))")
         pose = real_array("base_motion world_T_base", motion[0], "a (4, 4) rigid transform")
         rot = pose[:3, :3] if pose.shape == (4, 4) else np.zeros((3, 3))
         if not (
@@ -1072,7 +1073,7 @@ def simulate(
     except WristdynError:
         raise
     except Exception as exc:  # a user callable that fails when sampled
-        raise ParameterError("reference", reference, f"a reference that can be sampled; it raised {exc!r}") from exc
+        raise UsageError("reference", reference, f"a reference that can be sampled; it raised {exc!r}") from exc
     plant_wrist = wrist.with_payload(payload) if payload > 0.0 else wrist
     plant = Plant(
         plant_wrist,
@@ -1149,7 +1150,7 @@ def simulate(
                 hold_loads=engine == "compiled",
             )
         if engine == "compiled" and driver_reason:
-            raise ParameterError("engine", "compiled", f"a supported configuration ({driver_reason})")
+            raise UsageError("engine", "compiled", f"a supported configuration ({driver_reason})")
         if reason is not None and driver_reason is None:
             from .driver import ENGINE_NAME, run_driver
 

@@ -31,7 +31,7 @@ from typing import TYPE_CHECKING, Any, Literal
 import numpy as np
 from scipy.interpolate import CubicHermiteSpline, PchipInterpolator
 
-from .errors import ArgumentTypeError, JointLimitError, ParameterError, is_real, real_array
+from .errors import ArgumentTypeError, InputShapeError, JointLimitError, ParameterError, UsageError, is_real, real_array
 from .paper import angles_from_tool_direction
 
 if TYPE_CHECKING:
@@ -61,7 +61,7 @@ def _vec3(name: str, value: Any) -> np.ndarray:
             return arr
     arr = np.array(real_array(name, value, "three finite numbers (shape (3,))"))  # a copy
     if arr.shape != (3,):
-        raise ParameterError(name, arr.shape, "shape (3,)")
+        raise InputShapeError(name, arr.shape, "shape (3,)")
     if not np.all(np.isfinite(arr)):
         raise ParameterError(name, arr.tolist(), "finite (no NaN or inf)")
     arr.flags.writeable = False
@@ -103,7 +103,7 @@ def _times_array(name: str, value: Any, min_len: int = 1) -> np.ndarray:
     """A 1-D, finite, strictly increasing time vector [s] (read-only copy)."""
     arr = np.array(real_array(name, value, "a 1-D sequence of finite numbers [s]"))  # a copy
     if arr.ndim != 1 or arr.size < min_len:
-        raise ParameterError(name, arr.shape, f"a 1-D sequence of at least {min_len} times [s]")
+        raise InputShapeError(name, arr.shape, f"a 1-D sequence of at least {min_len} times [s]")
     bad = np.flatnonzero(~np.isfinite(arr))
     if bad.size:
         i = int(bad[0])
@@ -123,7 +123,7 @@ def _points_array(name: str, value: Any, n: int) -> np.ndarray:
     """A finite (n, 3) array of joint angles [rad] (read-only copy)."""
     arr = np.array(real_array(name, value, f"an ({n}, 3) array of joint angles [rad]"))  # a copy
     if arr.shape != (n, 3):
-        raise ParameterError(name, arr.shape, f"shape ({n}, 3): one (alpha, beta, gamma) row per time")
+        raise InputShapeError(name, arr.shape, f"shape ({n}, 3): one (alpha, beta, gamma) row per time")
     bad = np.argwhere(~np.isfinite(arr))
     if bad.size:
         i, j = (int(k) for k in bad[0])
@@ -136,7 +136,7 @@ def _sample_times(t: Any) -> np.ndarray:
     """A finite 1-D array of sample times [s]."""
     arr = np.atleast_1d(np.asarray(t, dtype=float))
     if arr.ndim != 1:
-        raise ParameterError("times", arr.shape, "a 1-D array of times [s]")
+        raise InputShapeError("times", arr.shape, "a 1-D array of times [s]")
     if not np.all(np.isfinite(arr)):
         raise ParameterError("times", arr.tolist(), "finite times [s]")
     return arr
@@ -593,7 +593,7 @@ class ToolDirections(Trajectory):
         n = len(times)
         dirs = np.array(real_array("ToolDirections.directions", self.directions, f"an ({n}, 3) array"))  # a copy
         if dirs.shape != (n, 3):
-            raise ParameterError("ToolDirections.directions", dirs.shape, f"shape ({n}, 3): one 3-vector per time")
+            raise InputShapeError("ToolDirections.directions", dirs.shape, f"shape ({n}, 3): one 3-vector per time")
         angles = np.empty((n, 2))
         for k in range(n):
             norm = float(np.linalg.norm(dirs[k]))
@@ -605,7 +605,7 @@ class ToolDirections(Trajectory):
         if gamma.shape == ():
             gamma = np.full(n, float(gamma))
         if gamma.shape != (n,):
-            raise ParameterError("ToolDirections.gamma", gamma.shape, f"a number or shape ({n},) [rad]")
+            raise InputShapeError("ToolDirections.gamma", gamma.shape, f"a number or shape ({n},) [rad]")
         if not np.all(np.isfinite(gamma)):
             raise ParameterError("ToolDirections.gamma", gamma.tolist(), "finite [rad]")
         dirs.flags.writeable = False
@@ -670,7 +670,7 @@ class Table(Trajectory):
         object.__setattr__(self, "t", times)
         object.__setattr__(self, "q", _points_array("Table.q", self.q, len(times)))
         if not isinstance(self.interpolation, str) or self.interpolation not in ("cubic", "linear"):
-            raise ParameterError("Table.interpolation", self.interpolation, '"cubic" or "linear"')
+            raise UsageError("Table.interpolation", self.interpolation, '"cubic" or "linear"')
         if self.interpolation == "cubic":
             slopes = PchipInterpolator(times, self.q, axis=0).derivative()(times)
             slopes[0] = 0.0
@@ -704,14 +704,14 @@ class Table(Trajectory):
         try:
             text = p.read_text()
         except OSError as exc:
-            raise ParameterError("path", str(p), f"a readable CSV file ({exc})") from exc
+            raise UsageError("path", str(p), f"a readable CSV file ({exc})") from exc
         rows = [
             (n, row)
             for n, row in enumerate(csv.reader(text.splitlines()), start=1)
             if row and any(c.strip() for c in row) and not row[0].lstrip().startswith("#")
         ]
         if not rows:
-            raise ParameterError("path", str(p), "a CSV file with a header t,alpha,beta,gamma and data rows")
+            raise UsageError("path", str(p), "a CSV file with a header t,alpha,beta,gamma and data rows")
         header_line, header = rows[0]
         names = [c.strip().lower() for c in header]
         wanted = [("t", "t_s")] + [(axis, axis + "_rad", axis + _DEGREE_SUFFIX) for axis in AXIS_NAMES]
@@ -720,7 +720,7 @@ class Table(Trajectory):
         for j, options in enumerate(wanted):
             present = [names.index(o) for o in options if o in names]
             if len(present) != 1 or any(names.count(o) > 1 for o in options):
-                raise ParameterError(
+                raise UsageError(
                     f"header (line {header_line})",
                     header,
                     "one column each of t (or t_s), alpha, beta, gamma (or alpha_rad, ..., or alpha_deg, ... "
@@ -732,14 +732,14 @@ class Table(Trajectory):
         data = np.empty((len(rows) - 1, 4))
         for i, (line, row) in enumerate(rows[1:]):
             if len(row) != len(names):
-                raise ParameterError(f"line {line}", row, f"{len(names)} columns: {','.join(names)}")
+                raise UsageError(f"line {line}", row, f"{len(names)} columns: {','.join(names)}")
             for j, col in enumerate(picked):
                 cell = row[col]
                 column = f"{names[col]} (line {line})"
                 try:
                     value = float(cell)
                 except ValueError:
-                    raise ParameterError(column, cell, "a number") from None
+                    raise UsageError(column, cell, "a number") from None
                 if not math.isfinite(value):
                     raise ParameterError(column, cell, "finite (no NaN or inf)")
                 data[i, j] = value
@@ -753,7 +753,7 @@ class Table(Trajectory):
             k = int(bad[0]) + 1
             raise ParameterError(f"t (line {lines[k]})", float(data[k, 0]), f"> {data[k - 1, 0]!r} (increasing)")
         if len(data) < 2:
-            raise ParameterError("path", str(p), "at least two data rows")
+            raise UsageError("path", str(p), "at least two data rows")
         return cls(data[:, 0], data[:, 1:], interpolation)
 
     def to_csv(self, path: str | Path, degrees: bool = False) -> None:
@@ -882,7 +882,7 @@ def as_trajectory(reference: Trajectory | Callable[[float], Any] | ArrayLike, *,
     try:
         return Hold(_vec3("reference", reference))
     except ParameterError:
-        raise ParameterError(
+        raise UsageError(
             "reference", reference, "a Trajectory, a callable t -> q (3,) [rad] or constant angles (3,) [rad]"
         ) from None
 

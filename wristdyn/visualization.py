@@ -81,9 +81,11 @@ from .errors import (
     BrowserNotFoundError,
     GeometryError,
     InputShapeError,
+    ModelError,
     NonFiniteError,
     ParameterError,
     RenderError,
+    UsageError,
     ViewerError,
 )
 from .geometry import CYLINDER_PIVOTS
@@ -196,7 +198,7 @@ def _check_range(pressure_range: tuple[float, float] | None) -> tuple[float, flo
     try:
         low, high = (float(v) for v in pressure_range)
     except (TypeError, ValueError):
-        raise ParameterError("pressure_range", pressure_range, "a pair (low, high) [Pa]") from None
+        raise UsageError("pressure_range", pressure_range, "a pair (low, high) [Pa]") from None
     if not (math.isfinite(low) and math.isfinite(high) and high > low):
         raise ParameterError("pressure_range", pressure_range, "finite (low, high) with high > low [Pa]")
     return low, high
@@ -671,7 +673,7 @@ class _Scene:
         tool_triad: float = 0.1,
     ) -> None:
         if wrist.urdf_path is None:
-            raise ParameterError("wrist.urdf_path", None, "the URDF file of the wrist (build it with wristdyn.load())")
+            raise ModelError("wrist.urdf_path", None, "the URDF file of the wrist (build it with wristdyn.load())")
         if not (math.isfinite(tool_triad) and tool_triad >= 0.0):
             raise ParameterError("tool_triad", tool_triad, "finite and >= 0 [m]")
         self.wrist = wrist
@@ -1198,7 +1200,7 @@ def _record_arrays(result: MotionRecord) -> tuple[np.ndarray, np.ndarray, dict[s
         q = np.asarray(result.q, dtype=float)
         raw = result.pressures
     except AttributeError as exc:
-        raise ParameterError(
+        raise UsageError(
             "result", type(result).__name__, "an object with t, q and pressures (a SimResult)"
         ) from exc
     if t.ndim != 1 or len(t) < 1:
@@ -1576,12 +1578,12 @@ def render_png(
     with tempfile.TemporaryDirectory(prefix="wristdyn-chromium-") as tmp:
         if _is_url(target):
             if time is not None:
-                raise ParameterError("time", time, "None for a URL (seeking needs an HTML file)")
+                raise UsageError("time", time, "None for a URL (seeking needs an HTML file)")
             url = target
         else:
             source = Path(target)
             if not source.is_file():
-                raise ParameterError("html_path", target, "an existing HTML file or a URL")
+                raise UsageError("html_path", target, "an existing HTML file or a URL")
             if time is None:
                 url = source.resolve().as_uri()
             else:

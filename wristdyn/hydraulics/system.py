@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
 
-from ..errors import ParameterError
+from ..errors import ArgumentTypeError, ParameterError, UsageError
 from . import laws
 from .cylinder import Cylinder
 from .fluid import Fluid
@@ -51,11 +51,11 @@ class HydraulicParameters:
             ("roll_motor", RotaryMotor),
         ):
             if not isinstance(getattr(self, name), kind):
-                raise ParameterError(f"HydraulicParameters.{name}", type(getattr(self, name)).__name__, kind.__name__)
+                raise ArgumentTypeError(f"HydraulicParameters.{name}", getattr(self, name), kind.__name__)
         for name in ("pitch_valve", "swing_valve", "roll_valve"):
             if not isinstance(getattr(self, name), ServoValve | SolenoidValve):
-                raise ParameterError(
-                    f"HydraulicParameters.{name}", type(getattr(self, name)).__name__, "ServoValve or SolenoidValve"
+                raise ArgumentTypeError(
+                    f"HydraulicParameters.{name}", getattr(self, name), "ServoValve or SolenoidValve"
                 )
         if self.supply.tank_pressure <= self.fluid.vapour_pressure:
             raise ParameterError(
@@ -129,7 +129,7 @@ class HydraulicParameters:
             Spool command in [−1, 1] (saturated where the force is unreachable).
         """
         if axis not in (0, 1, 2):
-            raise ParameterError("axis", axis, "0 (pitch), 1 (swing) or 2 (roll)")
+            raise UsageError("axis", axis, "0 (pitch), 1 (swing) or 2 (roll)")
         valve = self.valves[axis]
         p_s = self.supply.compensator_pressure if supply_pressure is None else supply_pressure
         return laws.feedforward_command(
