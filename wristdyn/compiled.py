@@ -2484,9 +2484,7 @@ class CompiledPlant:
             raise UsageError("base_motion", "a callable", "None for the compiled engine (a fixed base)")
         load = _load_vector(f_tool)
         if (plant.f_tool is None) != (load is None):
-            raise UsageError(
-                "f_tool", None if load is None else load.tolist(), "the constant value of plant.f_tool"
-            )
+            raise UsageError("f_tool", None if load is None else load.tolist(), "the constant value of plant.f_tool")
         if load is not None and plant.f_tool is not None:
             probe = np.asarray(plant.f_tool(0.0), dtype=float)
             if probe.shape != load.shape or not np.array_equal(probe, load):

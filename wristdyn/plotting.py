@@ -92,9 +92,7 @@ def _new_figure(width: float, height: float) -> Figure:
 def _check_path(path: str | Path) -> Path:
     out = Path(path)
     if out.suffix.lower().lstrip(".") not in SAVE_FORMATS:
-        raise UsageError(
-            "path", str(path), f"a file name ending in one of {', '.join('.' + f for f in SAVE_FORMATS)}"
-        )
+        raise UsageError("path", str(path), f"a file name ending in one of {', '.join('.' + f for f in SAVE_FORMATS)}")
     return out
 
 

@@ -711,9 +711,7 @@ def _as_load(value: ArrayLike | Callable[[float], Any] | None, name: str, sizes:
     if callable(value):
         probe = np.asarray(value(0.0), dtype=float)
         if probe.shape not in {(n,) for n in sizes}:
-            raise UsageError(
-                name, probe.shape, f"a callable returning shape {' or '.join(f'({n},)' for n in sizes)}"
-            )
+            raise UsageError(name, probe.shape, f"a callable returning shape {' or '.join(f'({n},)' for n in sizes)}")
         return value
     arr = np.asarray(value, dtype=float)
     if arr.shape not in {(n,) for n in sizes} or not np.all(np.isfinite(arr)):

@@ -1200,9 +1200,7 @@ def _record_arrays(result: MotionRecord) -> tuple[np.ndarray, np.ndarray, dict[s
         q = np.asarray(result.q, dtype=float)
         raw = result.pressures
     except AttributeError as exc:
-        raise UsageError(
-            "result", type(result).__name__, "an object with t, q and pressures (a SimResult)"
-        ) from exc
+        raise UsageError("result", type(result).__name__, "an object with t, q and pressures (a SimResult)") from exc
     if t.ndim != 1 or len(t) < 1:
         raise InputShapeError("result.t", t.shape, "(N,) with N >= 1")
     if q.shape != (len(t), 3):
