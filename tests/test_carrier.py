@@ -28,7 +28,7 @@ from wristdyn.carrier import (
     load_arm,
     mount,
 )
-from wristdyn.errors import InputShapeError, WristdynError
+from wristdyn.errors import InputShapeError, UnknownNameError, UsageError, WristdynError
 from wristdyn.urdf_check import check_urdf
 
 VERDICTS = Path(__file__).parent / "data" / "erd_checker_verdicts.json"
@@ -116,8 +116,8 @@ def test_unknown_arm_lists_the_available_names(wrist: wristdyn.Wrist) -> None:
 
 
 def test_missing_frame_lists_the_frames(wrist: wristdyn.Wrist) -> None:
-    """A mount frame the arm lacks raises WristdynError naming the arm's body frames."""
-    with pytest.raises(WristdynError, match=r"no frame 'flange_x'.*tool0"):
+    """A mount frame the arm lacks raises UnknownNameError naming the arm's body frames."""
+    with pytest.raises(UnknownNameError, match=r"unknown frame 'flange_x'; .*body frames: .*tool0"):
         mount(wrist, "ur5", frame="flange_x", geometry=False)
 
 
@@ -571,12 +571,10 @@ def test_static_carrier_equals_rotated_gravity():
 
 
 def test_base_motion_with_tool_force_is_refused():
-    """A tool force together with a moving base is refused with a ParameterError (not supported yet)."""
-    from wristdyn.errors import ParameterError
-
+    """A tool force together with a moving base is refused with a UsageError naming f_tool (not supported yet)."""
     wrist = wristdyn.load()
     eye = np.eye(4)
-    with pytest.raises(ParameterError):
+    with pytest.raises(UsageError, match="f_tool"):
         wristdyn.simulate(
             wrist,
             wristdyn.trajectory.Hold(np.zeros(3)),

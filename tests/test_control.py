@@ -20,7 +20,7 @@ from wristdyn.control import (
     PIDGains,
     SensorParameters,
 )
-from wristdyn.errors import OutOfRangeError, ParameterError
+from wristdyn.errors import ArgumentTypeError, InputShapeError, OutOfRangeError, ParameterError, UsageError
 from wristdyn.hydraulics import default_hydraulics
 from wristdyn.trajectory import Hold, MinimumJerk, ReferenceSample, Sine, Trajectory
 
@@ -148,20 +148,25 @@ def test_ideal_sensors_return_the_true_angles(rng):
 
 
 def test_sensor_input_validation():
-    """Bad sensor parameters or inputs raise ParameterError naming the field; going back in time, OutOfRangeError."""
+    """Bad sensor parameters or inputs raise ParameterError or a misuse error naming the field; OutOfRangeError.
+
+    Going back in time is an OutOfRangeError.
+
+    A wrong tuple of parameters is a UsageError, a q of the wrong shape an InputShapeError.
+    """
     cases = [
-        (lambda: SensorParameters(resolution=-1e-4), "SensorParameters.resolution"),
-        (lambda: SensorParameters(noise_std=math.nan), "SensorParameters.noise_std"),
-        (lambda: SensorParameters(sample_rate=0.0), "SensorParameters.sample_rate"),
-        (lambda: SensorParameters.encoder(0), "bits"),
-        (lambda: AngleSensors((PITCH_SENSOR, SWING_SENSOR)), "params"),  # type: ignore[arg-type]
-        (lambda: AngleSensors(seed=-1), "seed"),
-        (lambda: AngleSensors().measure(0.0, [0.0, 0.0]), "q"),
-        (lambda: AngleSensors().measure(0.0, [0.0, math.inf, 0.0]), "q"),
-        (lambda: AngleSensors().measure(math.nan, [0.0, 0.0, 0.0]), "t"),
+        (lambda: SensorParameters(resolution=-1e-4), "SensorParameters.resolution", ParameterError),
+        (lambda: SensorParameters(noise_std=math.nan), "SensorParameters.noise_std", ParameterError),
+        (lambda: SensorParameters(sample_rate=0.0), "SensorParameters.sample_rate", ParameterError),
+        (lambda: SensorParameters.encoder(0), "bits", ParameterError),
+        (lambda: AngleSensors((PITCH_SENSOR, SWING_SENSOR)), "params", UsageError),  # type: ignore[arg-type]
+        (lambda: AngleSensors(seed=-1), "seed", ParameterError),
+        (lambda: AngleSensors().measure(0.0, [0.0, 0.0]), "q", InputShapeError),
+        (lambda: AngleSensors().measure(0.0, [0.0, math.inf, 0.0]), "q", ParameterError),
+        (lambda: AngleSensors().measure(math.nan, [0.0, 0.0, 0.0]), "t", ParameterError),
     ]
-    for make, field in cases:
-        with pytest.raises(ParameterError) as info:
+    for make, field, cls in cases:
+        with pytest.raises(cls) as info:
             make()
         assert info.value.field == field
     sensors = AngleSensors()
@@ -421,25 +426,41 @@ def test_user_class_satisfies_the_controller_protocol(wrist):
 
 
 def test_pid_validation_names_the_field(wrist):
-    """Negative or non-finite gains, bad output limit or rate, feedforward without hydraulics raise ParameterError."""
+    """Bad gains, output limit or rate raise ParameterError, misuse a UsageError subclass, each naming the field.
+
+    Misuse: wrong gains, feedforward without hydraulics or wrist (UsageError), a q of the wrong shape
+    (InputShapeError), a reference that is not a ReferenceSample (ArgumentTypeError).
+    """
     cases = [
-        (lambda: PIDGains(kp=-1.0), "PIDGains.kp"),
-        (lambda: PIDGains(kp=1.0, ki=math.nan), "PIDGains.ki"),
-        (lambda: PIDGains(kp=1.0, kd=math.inf), "PIDGains.kd"),
-        (lambda: PIDGains(kp=1.0, derivative_filter=0.0), "PIDGains.derivative_filter"),
-        (lambda: PIDGains(kp=1.0, output_limit=0.0), "PIDGains.output_limit"),
-        (lambda: PIDGains(kp=1.0, output_limit=1.5), "PIDGains.output_limit"),
-        (lambda: PIDController(wrist, sample_rate=0.0), "sample_rate"),
-        (lambda: PIDController(wrist, sample_rate=math.nan), "sample_rate"),
-        (lambda: PIDController(wrist, gains=[DEFAULT_GAINS[0]] * 2), "gains"),
-        (lambda: PIDController(wrist, feedforward=True), "hydraulics"),
-        (lambda: PIDController(None, default_hydraulics(), feedforward=True), "wrist"),
-        (lambda: PIDController(wrist).update(0.0, [0.0, 0.0], Hold(np.zeros(3)).sample(0.0)), "q_measured"),
-        (lambda: PIDController(wrist).update(0.0, np.zeros(3), np.zeros(3)), "reference"),  # type: ignore[arg-type]
-        (lambda: PIDController(wrist).update(math.inf, np.zeros(3), Hold(np.zeros(3)).sample(0.0)), "t"),
+        (lambda: PIDGains(kp=-1.0), "PIDGains.kp", ParameterError),
+        (lambda: PIDGains(kp=1.0, ki=math.nan), "PIDGains.ki", ParameterError),
+        (lambda: PIDGains(kp=1.0, kd=math.inf), "PIDGains.kd", ParameterError),
+        (lambda: PIDGains(kp=1.0, derivative_filter=0.0), "PIDGains.derivative_filter", ParameterError),
+        (lambda: PIDGains(kp=1.0, output_limit=0.0), "PIDGains.output_limit", ParameterError),
+        (lambda: PIDGains(kp=1.0, output_limit=1.5), "PIDGains.output_limit", ParameterError),
+        (lambda: PIDController(wrist, sample_rate=0.0), "sample_rate", ParameterError),
+        (lambda: PIDController(wrist, sample_rate=math.nan), "sample_rate", ParameterError),
+        (lambda: PIDController(wrist, gains=[DEFAULT_GAINS[0]] * 2), "gains", UsageError),
+        (lambda: PIDController(wrist, feedforward=True), "hydraulics", UsageError),
+        (lambda: PIDController(None, default_hydraulics(), feedforward=True), "wrist", UsageError),
+        (
+            lambda: PIDController(wrist).update(0.0, [0.0, 0.0], Hold(np.zeros(3)).sample(0.0)),
+            "q_measured",
+            InputShapeError,
+        ),
+        (
+            lambda: PIDController(wrist).update(0.0, np.zeros(3), np.zeros(3)),  # type: ignore[arg-type]
+            "reference",
+            ArgumentTypeError,
+        ),
+        (
+            lambda: PIDController(wrist).update(math.inf, np.zeros(3), Hold(np.zeros(3)).sample(0.0)),
+            "t",
+            ParameterError,
+        ),
     ]
-    for make, field in cases:
-        with pytest.raises(ParameterError) as info:
+    for make, field, cls in cases:
+        with pytest.raises(cls) as info:
             make()
         assert info.value.field == field
     controller = PIDController(wrist)

@@ -19,7 +19,7 @@ from numba import njit, types
 import wristdyn
 from wristdyn import fast
 from wristdyn.cylinder_bodies import CylinderBodiesModel
-from wristdyn.errors import InputShapeError, WristdynError
+from wristdyn.errors import InputShapeError, ModelError, UnknownNameError, UsageError
 
 N_STATES = 20
 """Random states per model and property."""
@@ -243,22 +243,22 @@ def test_unsupported_joint_type_is_refused(joint: pin.JointModel) -> None:
     model = pin.Model()
     first = model.addJoint(0, pin.JointModelRX(), pin.SE3.Identity(), "fine")
     model.addJoint(first, joint, pin.SE3.Identity(), "odd_joint")
-    with pytest.raises(WristdynError, match=rf"joint 2 'odd_joint' has type {joint.shortname()}"):
+    with pytest.raises(ModelError, match=rf"joint 2 'odd_joint' type = '{joint.shortname()}' is invalid"):
         fast.compile_model(model)
-    with pytest.raises(WristdynError, match=rf"joint 2 'odd_joint' has type {joint.shortname()}"):
+    with pytest.raises(ModelError, match=rf"joint 2 'odd_joint' type = '{joint.shortname()}' is invalid"):
         fast.generate_actuator_dynamics(model)
 
 
 def test_wrapper_rejects_bad_shapes_and_unknown_frames(compiled: dict[str, fast.FastDynamics]) -> None:
-    """FastDynamics raises InputShapeError for a wrong-sized q and WristdynError for an unknown frame."""
+    """FastDynamics raises InputShapeError for a wrong-sized q and UnknownNameError for an unknown frame."""
     fd = compiled["wrist"]
     with pytest.raises(InputShapeError):
         fd.mass_matrix(np.zeros(3))
     with pytest.raises(InputShapeError):
         fd.actuator_space_dynamics(np.zeros(4), np.zeros((4, 3)), np.zeros(3), np.zeros(3))
-    with pytest.raises(WristdynError, match="no frame named 'nowhere'"):
+    with pytest.raises(UnknownNameError, match="unknown frame 'nowhere'; the model has no frame of that name"):
         fd.frame_jacobian(np.array([0.1, 0.2, 1.0, 0.0]), "nowhere")
-    with pytest.raises(WristdynError, match="outside"):
+    with pytest.raises(UnknownNameError, match=r"unknown frame 10000; frame ids are 0\.\."):
         fd.frame_jacobian(np.array([0.1, 0.2, 1.0, 0.0]), 10_000)
 
 
@@ -540,15 +540,15 @@ def test_generated_kernels_refuse_inputs_outside_their_patterns(models: dict[str
     y = np.array([0.3, -0.2, math.cos(0.7), math.sin(0.7)])
     big_s = np.diag([1.2, 0.8, 1.0])
     gen.actuator_space_dynamics(y, big_s, np.array([0.1, 0.2, 0.0]), np.ones(3))
-    with pytest.raises(WristdynError, match="velocity pattern"):
+    with pytest.raises(UsageError, match=r"big_s = .* zero outside the velocity pattern"):
         gen.actuator_space_dynamics(y, big_s + 0.1, np.zeros(3), np.ones(3))
-    with pytest.raises(WristdynError, match="bias pattern"):
+    with pytest.raises(UsageError, match=r"a_bias = .* zero outside the bias pattern"):
         gen.actuator_space_dynamics(y, big_s, np.array([0.1, 0.2, 0.3]), np.ones(3))
-    with pytest.raises(WristdynError, match="without a frame"):
+    with pytest.raises(UsageError, match="frame = None is invalid: must be given"):
         gen.actuator_frame_jacobian(y, big_s)
-    with pytest.raises(WristdynError, match="no frame named"):
+    with pytest.raises(UnknownNameError, match="unknown frame 'nowhere'"):
         fast.generate_actuator_dynamics(model, frame="nowhere")
-    with pytest.raises(WristdynError, match="velocity_pattern has shape"):
+    with pytest.raises(InputShapeError, match="velocity_pattern has shape"):
         fast.generate_actuator_dynamics(model, np.ones((2, 3), dtype=bool))
 
 

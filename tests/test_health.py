@@ -14,7 +14,7 @@ import wristdyn
 from wristdyn.control import PIDController, PIDGains
 from wristdyn.demo import DEMO_PAYLOAD, default_maneuver
 from wristdyn.description import default_design, urdf_text
-from wristdyn.errors import ParameterError, SimulationError
+from wristdyn.errors import ArgumentTypeError, ParameterError, SimulationError
 from wristdyn.health import DEFAULT_THRESHOLDS, HealthThresholds, dominant_oscillation, run_warnings
 from wristdyn.hydraulics import default_hydraulics
 from wristdyn.simulation import SimResult, simulate
@@ -317,7 +317,7 @@ def test_thresholds_are_validated() -> None:
     ):
         with pytest.raises(ParameterError, match=f"HealthThresholds.{field}"):
             HealthThresholds(**{field: value})
-    with pytest.raises(ParameterError, match="thresholds"):
+    with pytest.raises(ArgumentTypeError, match="thresholds must be HealthThresholds; got dict"):
         run_warnings(record(), thresholds={"window": 1.0})  # type: ignore[arg-type]
 
 

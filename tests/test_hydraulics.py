@@ -11,7 +11,7 @@ import pytest
 from scipy.integrate import quad
 from scipy.optimize import brentq
 
-from wristdyn.errors import ParameterError
+from wristdyn.errors import ArgumentTypeError, ParameterError, UsageError
 from wristdyn.hydraulics import (
     ATMOSPHERIC_PRESSURE,
     LITRE_PER_MINUTE,
@@ -57,9 +57,9 @@ def pressures(rng: np.random.Generator) -> tuple[float, float, float, float]:
     return p_s, p_t, p_a, p_b
 
 
-def raises_field(field: str, make: Callable[[], object]) -> None:
-    """Assert that make() raises ParameterError whose .field is field."""
-    with pytest.raises(ParameterError) as exc:
+def raises_field(field: str, make: Callable[[], object], cls: type[Exception] = ParameterError) -> None:
+    """Assert that make() raises cls (ParameterError unless told) whose .field is field."""
+    with pytest.raises(cls) as exc:
         make()
     assert exc.value.field == field
 
@@ -929,10 +929,13 @@ def test_lossless_zeroes_only_losses() -> None:
     ["fluid", "supply", "pitch_valve", "swing_valve", "roll_valve", "pitch_cylinder", "swing_cylinder", "roll_motor"],
 )
 def test_hydraulic_parameters_reject_wrong_types(name: str) -> None:
-    """An element of the wrong type raises ParameterError naming HydraulicParameters.<field>."""
+    """An element of the wrong type raises ArgumentTypeError naming HydraulicParameters.<field> and the type given."""
     wrong = RotaryMotor() if name != "roll_motor" else Cylinder()
-    raises_field(f"HydraulicParameters.{name}", lambda: HydraulicParameters(**{name: wrong}))
-    raises_field(f"HydraulicParameters.{name}", lambda: HydraulicParameters(**{name: None}))
+    field = f"HydraulicParameters.{name}"
+    raises_field(field, lambda: HydraulicParameters(**{name: wrong}), ArgumentTypeError)
+    raises_field(field, lambda: HydraulicParameters(**{name: None}), ArgumentTypeError)
+    with pytest.raises(ArgumentTypeError, match=f"{field} must be .*; got {type(wrong).__name__} "):
+        HydraulicParameters(**{name: wrong})
 
 
 def test_hydraulic_parameters_refuse_tank_below_vapour_pressure() -> None:
@@ -1074,10 +1077,10 @@ def test_feedforward_command_saturates_and_rests(axis: int, rng: np.random.Gener
 
 
 def test_feedforward_command_invalid_axis() -> None:
-    """An axis other than 0, 1, 2 raises ParameterError naming 'axis'."""
+    """An axis other than 0, 1, 2 raises UsageError (misuse, not a physical value) naming 'axis'."""
     h = default_hydraulics()
     for axis in (-1, 3, 7):
-        raises_field("axis", lambda a=axis: h.feedforward_command(a, 100.0, 0.01))
+        raises_field("axis", lambda a=axis: h.feedforward_command(a, 100.0, 0.01), UsageError)
 
 
 def test_feedforward_command_overlapped_valve_reproduces_force(rng: np.random.Generator) -> None:

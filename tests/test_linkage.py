@@ -14,8 +14,8 @@ from wristdyn.errors import (
     GeometryError,
     InputShapeError,
     JointLimitError,
+    ModelError,
     NonFiniteError,
-    ParameterError,
     StrokeRangeError,
 )
 from wristdyn.linkage import TriangleLinkage
@@ -888,7 +888,7 @@ def test_cylinder_bodies_property(wrist, urdf_text, edit_once, tmp_path):
     bare = wristdyn.model.load(path_)
     assert bare.cylinder_bodies is None
     s, sd = np.array([0.03, 0.04, 0.5]), np.array([0.02, -0.03, 0.4])
-    with pytest.raises(ParameterError):
+    with pytest.raises(ModelError, match="cylinder_inertia = True"):
         bare.actuator_dynamics(s, sd, cylinder_inertia=True)
     np.testing.assert_allclose(
         bare.actuator_dynamics(s, sd, cylinder_inertia=False)[0],

@@ -579,7 +579,14 @@ def test_all_errors_derive_from_wristdyn_error():
 
     The run-time failures (a simulation, the viewer, the headless renderer) derive from RuntimeError.
     """
-    runtime = {"SimulationError", "ViewerError", "RenderError", "BrowserNotFoundError"}
+    runtime = {
+        "SimulationError",
+        "ViewerError",
+        "RenderError",
+        "BrowserNotFoundError",
+        "MissingDependencyError",
+        "CacheError",
+    }
     for name in wristdyn.errors.__all__:
         cls = getattr(wristdyn.errors, name)
         assert issubclass(cls, WristdynError), name

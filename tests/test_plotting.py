@@ -23,7 +23,7 @@ from matplotlib.lines import Line2D
 
 import wristdyn
 from wristdyn import plotting
-from wristdyn.errors import InputShapeError, ParameterError
+from wristdyn.errors import InputShapeError, ParameterError, UsageError
 from wristdyn.hydraulics import ServoValve, default_hydraulics
 from wristdyn.paper import tool_position
 from wristdyn.simulation import SimResult
@@ -217,7 +217,7 @@ def test_tracking_lines_equal_the_record(result, figures):
     in_deg = plotting.plot_tracking(result, error_unit="deg")
     np.testing.assert_allclose(ydata(in_deg, "error_roll"), np.degrees(result.q_ref[:, 2] - result.q[:, 2]))
     assert "[deg]" in lines_by_gid(in_deg)["error_roll"].axes.get_ylabel()
-    with pytest.raises(ParameterError):
+    with pytest.raises(UsageError, match="error_unit = 'rad'"):
         plotting.plot_tracking(result, error_unit="rad")
 
 
@@ -394,29 +394,29 @@ def test_report_pngs_are_not_blank_and_sized_for_100_dpi(report):
 
 
 def test_single_figure_saves_pdf_and_refuses_unknown_suffixes(result, wrist, tmp_path):
-    """A .pdf path gives a PDF file; an unknown suffix or format raises ParameterError before writing."""
+    """A .pdf path gives a PDF file; an unknown suffix or format raises UsageError before writing."""
     target = tmp_path / "sub" / "power.pdf"
     fig = plotting.plot_power(result, path=target)
     assert isinstance(fig, Figure)
     assert target.read_bytes()[:5] == b"%PDF-"
-    with pytest.raises(ParameterError):
+    with pytest.raises(UsageError, match=r"flows\.txt"):
         plotting.plot_flows(result, path=tmp_path / "flows.txt")
-    with pytest.raises(ParameterError):
+    with pytest.raises(UsageError, match="formats"):
         plotting.save_report_plots(result, None, tmp_path / "bad", formats=("png", "bmp"))
-    with pytest.raises(ParameterError):
+    with pytest.raises(UsageError, match="formats"):
         plotting.save_report_plots(result, None, tmp_path / "bad", formats=())
     assert not (tmp_path / "flows.txt").exists() and not (tmp_path / "bad").exists()
 
 
 def test_inconsistent_record_raises_input_shape_error(result):
-    """A record whose arrays disagree with t raises InputShapeError, a missing channel ParameterError."""
+    """A record whose arrays disagree with t raises InputShapeError, a missing channel UsageError."""
     with pytest.raises(InputShapeError):
         plotting.plot_tracking(replace(result, q=result.q[:-1]))
     with pytest.raises(InputShapeError):
         plotting.plot_actuators(replace(result, spool=result.spool[:, :2]))
     with pytest.raises(InputShapeError):
         plotting.plot_flows(replace(result, flows=dict(result.flows, pump=result.flows["pump"][:-2])))
-    with pytest.raises(ParameterError):
+    with pytest.raises(UsageError, match="missing"):
         plotting.plot_pressures(replace(result, pressures={"supply": result.pressures["supply"]}))
 
 

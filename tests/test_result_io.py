@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import wristdyn
-from wristdyn.errors import ParameterError
+from wristdyn.errors import UsageError
 from wristdyn.simulation import SimResult, simulate
 from wristdyn.trajectory import Hold, MinimumJerk, Table
 
@@ -101,24 +101,27 @@ def test_csv_keeps_awkward_floats(tmp_path: Path, move: SimResult) -> None:
 
 
 def test_from_csv_refuses_bad_files(tmp_path: Path, move: SimResult) -> None:
-    """A missing file, a missing column, a short row or a non-number raise ParameterError naming it."""
-    with pytest.raises(ParameterError) as info:
+    """A missing file, a missing column, a short row or a non-number raise UsageError naming it.
+
+    UsageError: the file is not in the format SimResult.to_csv writes (not a bad physical value).
+    """
+    with pytest.raises(UsageError) as info:
         SimResult.from_csv(tmp_path / "missing.csv")
     assert info.value.field == "path"
     lines = move.to_csv(tmp_path / "run.csv").read_text().splitlines()
     header = lines[0].split(",")
     cut = [",".join(c for j, c in enumerate(line.split(",")) if header[j] != "x2_rate_m_s") for line in lines]
     (tmp_path / "cut.csv").write_text("\n".join(cut) + "\n")
-    with pytest.raises(ParameterError, match="x2_rate_m_s"):
+    with pytest.raises(UsageError, match="x2_rate_m_s"):
         SimResult.from_csv(tmp_path / "cut.csv")
     (tmp_path / "short.csv").write_text("\n".join([*lines[:3], "0.1,0.2", *lines[3:]]) + "\n")
-    with pytest.raises(ParameterError) as info:
+    with pytest.raises(UsageError) as info:
         SimResult.from_csv(tmp_path / "short.csv")
     assert info.value.field == "line 4"
     bad = lines[2].split(",")
     bad[3] = "oops"
     (tmp_path / "text.csv").write_text("\n".join([lines[0], lines[1], ",".join(bad), *lines[3:]]) + "\n")
-    with pytest.raises(ParameterError) as info:
+    with pytest.raises(UsageError) as info:
         SimResult.from_csv(tmp_path / "text.csv")
     assert info.value.field == f"{header[3]} (line 3)"
 
@@ -148,11 +151,11 @@ def test_table_column_names_mix_and_ignore_others(tmp_path: Path) -> None:
     ["t,t_s,alpha,beta,gamma", "t,alpha,alpha_rad,beta,gamma", "t_s,alpha_rad,beta_rad", "t,alpha,beta,gamma,gamma"],
 )
 def test_table_refuses_ambiguous_or_missing_columns(tmp_path: Path, header: str) -> None:
-    """Two time or angle columns for one quantity, or a missing one, raise ParameterError naming the header."""
+    """Two time or angle columns for one quantity, or a missing one, raise UsageError naming the header."""
     n = len(header.split(","))
     path = tmp_path / "bad.csv"
     path.write_text(f"{header}\n{','.join(['0'] * n)}\n{','.join(['1'] * n)}\n")
-    with pytest.raises(ParameterError) as info:
+    with pytest.raises(UsageError) as info:
         Table.from_csv(path)
     assert "header" in info.value.field
 

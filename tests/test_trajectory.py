@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import wristdyn.paper
-from wristdyn.errors import JointLimitError, ParameterError
+from wristdyn.errors import InputShapeError, JointLimitError, ParameterError, UsageError
 from wristdyn.trajectory import (
     FunctionTrajectory,
     Hold,
@@ -238,30 +238,34 @@ def test_table_csv_degree_columns(tmp_path: Path):
 
 
 @pytest.mark.parametrize(
-    ("text", "field_part"),
+    ("text", "field_part", "cls"),
     [
-        ("time,alpha,beta,gamma\n0,0,0,0\n1,0,0,0\n", "header"),
-        ("t,alpha,beta\n0,0,0\n1,0,0\n", "header"),
-        ("t,alpha,beta,gamma\n0,0,0,0\n1,0,0\n", "line 3"),
-        ("t,alpha,beta,gamma\n0,0,0,0\n1,0,nan,0\n", "beta (line 3)"),
-        ("t,alpha,beta,gamma\n0,0,0,0\n1,0,zero,0\n", "beta (line 3)"),
-        ("t,alpha,beta,gamma\n0,0,0,0\n1,0,0,0\n1,0.1,0,0\n", "t (line 4)"),
-        ("t,alpha,beta,gamma\n0,0,0,0\n", "path"),
-        ("", "path"),
+        ("time,alpha,beta,gamma\n0,0,0,0\n1,0,0,0\n", "header", UsageError),
+        ("t,alpha,beta\n0,0,0\n1,0,0\n", "header", UsageError),
+        ("t,alpha,beta,gamma\n0,0,0,0\n1,0,0\n", "line 3", UsageError),
+        ("t,alpha,beta,gamma\n0,0,0,0\n1,0,nan,0\n", "beta (line 3)", ParameterError),
+        ("t,alpha,beta,gamma\n0,0,0,0\n1,0,zero,0\n", "beta (line 3)", UsageError),
+        ("t,alpha,beta,gamma\n0,0,0,0\n1,0,0,0\n1,0.1,0,0\n", "t (line 4)", ParameterError),
+        ("t,alpha,beta,gamma\n0,0,0,0\n", "path", UsageError),
+        ("", "path", UsageError),
     ],
 )
-def test_table_csv_refuses_bad_files(tmp_path: Path, text, field_part):
-    """from_csv raises ParameterError naming the header, the line or the column of the problem."""
+def test_table_csv_refuses_bad_files(tmp_path: Path, text, field_part, cls):
+    """from_csv raises an error naming the header, the line or the column of the problem.
+
+    UsageError for a file that is not in the format (header, column count, a cell that is not a number),
+    ParameterError for a bad value (NaN, times out of order).
+    """
     path = tmp_path / "bad.csv"
     path.write_text(text)
-    with pytest.raises(ParameterError) as info:
+    with pytest.raises(cls) as info:
         Table.from_csv(path)
     assert field_part in info.value.field
 
 
 def test_table_csv_missing_file(tmp_path: Path):
-    """from_csv of a missing file raises ParameterError naming the path."""
-    with pytest.raises(ParameterError) as info:
+    """from_csv of a missing file raises UsageError naming the path."""
+    with pytest.raises(UsageError) as info:
         Table.from_csv(tmp_path / "missing.csv")
     assert info.value.field == "path"
 
@@ -343,11 +347,11 @@ def test_as_trajectory_passes_trajectories_and_wraps_constants():
     held = as_trajectory([0.1, 0.2, 0.3])
     assert isinstance(held, Hold)
     np.testing.assert_array_equal(held(4.0), [0.1, 0.2, 0.3])
-    with pytest.raises(ParameterError) as info:
+    with pytest.raises(UsageError) as info:
         as_trajectory("sine")
     assert info.value.field == "reference"
     bad = as_trajectory(lambda t: np.zeros(2))
-    with pytest.raises(ParameterError):
+    with pytest.raises(InputShapeError):
         bad.sample(0.0)
 
 
@@ -382,10 +386,26 @@ BAD_INPUTS: list[tuple[str, Callable[[], object], str]] = [
 ]
 
 
+MISUSE_INPUTS: dict[str, type[Exception]] = {
+    "hold shape": InputShapeError,
+    "mj q1 shape": InputShapeError,
+    "waypoints shape": InputShapeError,
+    "waypoints empty": InputShapeError,
+    "tool shape": InputShapeError,
+    "tool gamma": InputShapeError,
+    "table one row": InputShapeError,
+    "table kind": UsageError,
+}
+"""The BAD_INPUTS cases that are misuse (a wrong shape or option), not a bad physical value."""
+
+
 @pytest.mark.parametrize(("case", "make", "field"), BAD_INPUTS, ids=[c[0] for c in BAD_INPUTS])
 def test_bad_inputs_raise_parameter_error_naming_the_field(case, make, field):
-    """Wrong shapes, NaN/inf, non-positive durations, unordered times and zero directions raise ParameterError."""
-    with pytest.raises(ParameterError) as info:
+    """NaN/inf, non-positive durations, unordered times and zero directions raise ParameterError naming the field.
+
+    Wrong shapes raise InputShapeError and an unknown interpolation UsageError (MISUSE_INPUTS).
+    """
+    with pytest.raises(MISUSE_INPUTS.get(case, ParameterError)) as info:
         make()
     assert info.value.field == field, case
 
