@@ -48,7 +48,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .errors import ConfigError, JointLimitError, ParameterError
+from .errors import ConfigError, JointLimitError, ParameterError, UsageError
 from .hydraulics.system import HydraulicParameters, default_hydraulics
 
 if TYPE_CHECKING:
@@ -287,7 +287,7 @@ def _in_mpa(text: str) -> str:
     return _PA_NUMBER.sub(lambda m: f"{float(m.group(1)) / 1e6:g} MPa", text)
 
 
-def _hydraulic_error(element: str, values: dict[str, Any], exc: ParameterError) -> ConfigError:
+def _hydraulic_error(element: str, values: dict[str, Any], exc: ParameterError | UsageError) -> ConfigError:
     """Blame the user's key for an element's validation error, in the key's unit.
 
     The element's own check names its field (``Cylinder.rod``); when that field is
@@ -342,7 +342,7 @@ def _hydraulics(data: dict[str, Any]) -> HydraulicParameters:
             changes[name] = _number(f"hydraulics.{element}", key, value) * scale
         try:
             hyd = dataclasses.replace(hyd, **{element: dataclasses.replace(current, **changes)})
-        except ParameterError as exc:
+        except (ParameterError, UsageError) as exc:
             raise _hydraulic_error(element, values, exc) from exc
     return hyd
 
@@ -426,7 +426,7 @@ def _parse(path: Path) -> SimulationSetup:
     )
 
 
-def _in_file(path: Path | None, exc: ParameterError) -> ConfigError:
+def _in_file(path: Path | None, exc: ParameterError | UsageError) -> ConfigError:
     """The error as a ConfigError that names the file."""
     if isinstance(exc, ConfigError):
         return ConfigError(path, exc.key, exc.value, exc.valid, problem=exc.problem)
@@ -449,7 +449,7 @@ def load_setup(path: str | Path) -> SimulationSetup:
     path = Path(path)
     try:
         return _parse(path)
-    except ParameterError as exc:
+    except (ParameterError, UsageError) as exc:
         raise _in_file(path, exc) from exc
 
 
@@ -511,7 +511,7 @@ def build_controller(setup: SimulationSetup, wrist: Wrist) -> PIDController:
     for i, default in enumerate(DEFAULT_GAINS):
         try:
             gains.append(dataclasses.replace(default, **{k: float(v[i]) for k, v in given.items()}))
-        except ParameterError as exc:
+        except (ParameterError, UsageError) as exc:
             key = exc.field.rsplit(".", 1)[-1]
             if key in ctrl:
                 raise ConfigError(setup.source, f"controller.{key}", ctrl[key], f"{exc.valid} on every axis") from exc

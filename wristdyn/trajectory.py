@@ -873,7 +873,7 @@ def as_trajectory(reference: Trajectory | Callable[[float], Any] | ArrayLike, *,
         The trajectory.
 
     Raises:
-        ParameterError: If the reference is none of these.
+        UsageError: If the reference is none of these.
     """
     if isinstance(reference, Trajectory):
         return reference
@@ -881,7 +881,7 @@ def as_trajectory(reference: Trajectory | Callable[[float], Any] | ArrayLike, *,
         return FunctionTrajectory(reference, duration=end_time)
     try:
         return Hold(_vec3("reference", reference))
-    except ParameterError:
+    except (ParameterError, UsageError):
         raise UsageError(
             "reference", reference, "a Trajectory, a callable t -> q (3,) [rad] or constant angles (3,) [rad]"
         ) from None
