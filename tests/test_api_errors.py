@@ -35,6 +35,7 @@ from wristdyn.errors import (
     StrokeRangeError,
     UnknownNameError,
     URDFError,
+    UsageError,
     WristdynError,
 )
 from wristdyn.trajectory import Hold, MinimumJerk, Sine, Step, Waypoints
@@ -838,10 +839,11 @@ def test_mounted_valid_call_still_works(mounted: wristdyn.MountedWrist) -> None:
 
 
 # --- the exception classes -----------------------------------------------------------------------------------------
-def test_argument_type_error_is_a_parameter_error_and_a_type_error() -> None:
-    """ArgumentTypeError subclasses ParameterError and TypeError and carries the name, value, expectation, type."""
+def test_argument_type_error_is_a_usage_error_and_a_type_error() -> None:
+    """ArgumentTypeError subclasses UsageError and TypeError (not ParameterError) and carries name, value, type."""
     err = ArgumentTypeError("duration", "1", "a real number")
-    assert isinstance(err, ParameterError) and isinstance(err, TypeError) and isinstance(err, ValueError)
+    assert isinstance(err, UsageError) and isinstance(err, TypeError) and isinstance(err, ValueError)
+    assert not isinstance(err, ParameterError)
     assert (err.field, err.value, err.valid, err.received) == ("duration", "1", "a real number", "str")
     assert str(err) == "duration must be a real number; got str '1'"
     assert issubclass(InputShapeError, WristdynError) and issubclass(NonFiniteError, WristdynError)
@@ -854,7 +856,8 @@ def test_huge_argument_reprs_are_shortened() -> None:
 
 
 def test_user_callable_errors_are_reported_with_the_argument() -> None:
-    """A user callable that raises when probed at t = 0 is reported as a ParameterError naming the argument."""
+    """A user callable that raises when probed at t = 0 is reported as a UsageError naming the argument."""
     err = raises_naming("f_tool", lambda: _simulate(f_tool=_raising))
     assert "user callable failed" in str(err)
+    assert isinstance(err, UsageError) and not isinstance(err, ParameterError)
     assert isinstance(err.__cause__, RuntimeError)

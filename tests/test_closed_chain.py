@@ -8,7 +8,7 @@ import pytest
 
 import wristdyn.model
 from wristdyn.closed_chain import ClosedChainWrist, CylinderInertiaEffect, cylinder_inertia_effect
-from wristdyn.errors import InputShapeError, ParameterError
+from wristdyn.errors import InputShapeError, ModelError, ParameterError
 
 N = 20
 """Random samples per property test."""
@@ -265,9 +265,9 @@ def test_cylinder_inertia_effect_is_positive_on_pitch(wrist: wristdyn.model.Wris
 def test_invalid_inputs_are_refused(chain: ClosedChainWrist, wrist: wristdyn.model.Wrist) -> None:
     """A wrist without cylinder bodies, bad solver settings, shapes and time steps raise wristdyn errors."""
     bare = wristdyn.model.Wrist(wrist.model)
-    with pytest.raises(ParameterError):
+    with pytest.raises(ModelError, match=r"wrist\.cylinder_bodies"):
         ClosedChainWrist(bare)
-    with pytest.raises(ParameterError):
+    with pytest.raises(ModelError, match=r"wrist\.cylinder_bodies"):
         cylinder_inertia_effect(bare)
     with pytest.raises(ParameterError):
         cylinder_inertia_effect(wrist, n=1)

@@ -19,7 +19,7 @@ import pytest
 import wristdyn
 from wristdyn import _kernels, compiled, fast, state
 from wristdyn.control import DEFAULT_GAINS, AngleSensors, PIDController, PIDGains, SensorParameters
-from wristdyn.errors import ParameterError, SimulationError
+from wristdyn.errors import SimulationError, UsageError
 from wristdyn.hydraulics import default_hydraulics, laws
 from wristdyn.hydraulics.fluid import Fluid
 from wristdyn.hydraulics.supply import Accumulator
@@ -560,9 +560,9 @@ def test_infeasible_equilibrium_and_unsupported_configurations(wrist: wristdyn.W
         pass
 
     assert "custom controller" in str(compiled.unsupported_reason(wrist, controller=Custom(None)))
-    with pytest.raises(ParameterError):
+    with pytest.raises(UsageError, match="f_tool"):
         compiled.CompiledPlant(Plant(wrist, default_hydraulics(), lambda t: np.ones(3)))  # no constant value given
-    with pytest.raises(ParameterError):
+    with pytest.raises(UsageError, match=r"payload = 3\.0"):
         compiled.CompiledPlant(Plant(wrist.with_payload(2.0), default_hydraulics()), unloaded=wrist, payload=3.0)
 
 

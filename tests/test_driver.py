@@ -13,7 +13,7 @@ import wristdyn
 from wristdyn import compiled
 from wristdyn.control import AngleSensors, PIDController
 from wristdyn.driver import ENGINE_NAME
-from wristdyn.errors import ParameterError, SimulationError
+from wristdyn.errors import SimulationError, UsageError
 from wristdyn.simulation import SimResult, simulate
 from wristdyn.trajectory import Hold, ReferenceSample, Sine
 
@@ -261,7 +261,7 @@ def test_what_stays_on_the_python_engine(wrist: wristdyn.Wrist) -> None:
     load = simulate(wrist, Hold(np.zeros(3)), 0.005, controller=controller, f_tool=lambda t: np.zeros(3))
     assert load.info["engine"] == "python"
     assert compiled.unsupported_reason(wrist, f_tool=lambda t: np.ones(3), driver=True, hold_loads=True) is None
-    with pytest.raises(ParameterError, match="disturbance"):
+    with pytest.raises(UsageError, match="disturbance"):
         simulate(
             wrist, Hold(np.zeros(3)), 0.005, controller=controller, disturbance=lambda t: np.zeros(3), engine="compiled"
         )

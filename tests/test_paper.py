@@ -9,7 +9,7 @@ import pinocchio as pin
 import pytest
 
 from wristdyn import paper
-from wristdyn.errors import ParameterError, WristdynError
+from wristdyn.errors import ModelError, ParameterError
 from wristdyn.model import Wrist, load
 
 
@@ -148,5 +148,5 @@ def test_comparison_reports_real_differences_for_shipped_wrist() -> None:
 
 def test_paper_model_refuses_other_mountings() -> None:
     """The paper's potential (17) assumes gravity along +z0; other mountings are refused."""
-    with pytest.raises(WristdynError, match="gravity"):
+    with pytest.raises(ModelError, match="gravity"):
         paper.paper_parameters(load(gravity=(9.81, 0.0, 0.0)))

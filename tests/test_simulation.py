@@ -11,7 +11,7 @@ import pytest
 import wristdyn
 from wristdyn.analysis import modal_analysis, natural_frequencies
 from wristdyn.control import AngleSensors
-from wristdyn.errors import JointLimitError, ParameterError, SimulationError
+from wristdyn.errors import JointLimitError, ParameterError, SimulationError, UsageError
 from wristdyn.hydraulics import default_hydraulics
 from wristdyn.simulation import SimResult, equilibrium_state, simulate
 from wristdyn.trajectory import Hold, MinimumJerk
@@ -280,7 +280,7 @@ def test_bad_references_and_arguments_are_refused(wrist):
     with pytest.raises(ParameterError) as exc2:
         simulate(wrist, Hold(np.zeros(3)), -1.0)
     assert exc2.value.field == "duration"
-    with pytest.raises(ParameterError) as exc3:
+    with pytest.raises(UsageError) as exc3:  # not a multiple or divisor of the control rate: unsupported
         simulate(wrist, Hold(np.zeros(3)), 0.01, sample_rate=300.0)
     assert exc3.value.field == "sample_rate"
     with pytest.raises(ParameterError):
