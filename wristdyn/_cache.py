@@ -26,7 +26,7 @@ def generated_directory(directory: str | Path | None = None) -> Path:
             (``~/.cache/...``), else ``<tmp>/wristdyn-generated``).
 
     Raises:
-        WristdynError: If none of the candidates is writable.
+        CacheError: If none of the candidates is writable.
     """
     if directory is not None:
         candidates = [Path(directory)]

@@ -152,7 +152,7 @@ def modal_analysis(
         ArgumentTypeError: If an argument has the wrong type.
         ParameterError: If payload or pressures are not physical.
         InputShapeError, NonFiniteError, JointLimitError: If q is not a pose within the limits.
-        WristdynError: If the pose is statically unstable.
+        UnstablePoseError: If the pose is statically unstable.
     """
     hyd, payload, pressures = _check_arguments(wrist, hydraulics, payload, pressures, gravity_stiffness)
     q_checked = wrist.check_configuration(q, strict=True)

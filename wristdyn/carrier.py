@@ -252,7 +252,7 @@ def example_robot_data_dir() -> Path:
         ``.../share/example-robot-data/robots``.
 
     Raises:
-        WristdynError: If none is found (the message says how to install it).
+        MissingDependencyError: If none is found (the message says how to install it).
     """
     configured = os.environ.get(ERD_ENV)
     if configured:
@@ -417,8 +417,9 @@ def load_arm(
         The arm's models, default flange and viewing pose.
 
     Raises:
-        WristdynError: If the name is unknown (the message lists the available names)
-            or example-robot-data is missing.
+        UnknownNameError: If the name is unknown (the message lists the available names).
+        MissingDependencyError: If example-robot-data or the arm's file in it is missing.
+        ModelError: If the arm's home pose does not fit its model.
         URDFError: If the file cannot be read or Pinocchio refuses it.
     """
     if not isinstance(arm, str | os.PathLike):
@@ -805,7 +806,7 @@ class MountedWrist:
         """Index of a frame of the combined model (wrist frames carry the prefix, e.g. ``wristdyn_tool``).
 
         Raises:
-            WristdynError: If there is no such frame (the message lists the body frames).
+            UnknownNameError: If there is no such frame (the message lists the body frames).
             ArgumentTypeError: If name is not a string.
         """
         if not isinstance(name, str):
@@ -1089,7 +1090,8 @@ def mount(
 
     Raises:
         UnknownNameError: On an unknown arm name (listing the available ones).
-        WristdynError: On a missing frame (listing the frames) or a name clash.
+        UnknownNameError: On a missing frame (listing the frames).
+        UsageError: On an empty prefix or a name clash under the prefix.
         ArgumentTypeError: If an argument has the wrong type (wrist, arm, frame, prefix, ...).
         ParameterError, InputShapeError: On a bad placement or gravity.
     """

@@ -121,7 +121,8 @@ class ClosedChainWrist:
             max_iter: Proximal iteration cap, >= 1.
 
         Raises:
-            ParameterError: If the wrist has no cylinder bodies or a setting is invalid.
+            ModelError: If the wrist has no cylinder bodies.
+            ParameterError: If a setting is invalid.
         """
         bodies = wrist.cylinder_bodies
         if bodies is None:
@@ -620,7 +621,8 @@ def cylinder_inertia_effect(wrist: Wrist, n: int = 11, *, roll: float = 0.0) -> 
         The diagonal of M_s and G_s with and without the cylinder bodies on the grid.
 
     Raises:
-        ParameterError: If n < 2, roll is not finite, or the wrist has no cylinder bodies.
+        ParameterError: If n < 2 or roll is not finite.
+        ModelError: If the wrist has no cylinder bodies.
     """
     if n < 2:
         raise ParameterError("n", n, ">= 2")

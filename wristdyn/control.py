@@ -145,8 +145,8 @@ class AngleSensors:
             seed: Seed of the noise generator [-].
 
         Raises:
-            ParameterError: If params is not three SensorParameters or seed is not
-                a non-negative integer.
+            UsageError: If params is not three SensorParameters.
+            ParameterError: If seed is not a non-negative integer.
         """
         chosen = (PITCH_SENSOR, SWING_SENSOR, ROLL_SENSOR) if params is None else params
         if not (
@@ -191,7 +191,8 @@ class AngleSensors:
             Measured angles (3,) [rad].
 
         Raises:
-            ParameterError: If t or q is not finite or q is not of shape (3,).
+            ParameterError: If t or q is not finite.
+            InputShapeError: If q is not of shape (3,).
             OutOfRangeError: If t is earlier than the previous call's time.
         """
         t = _finite_time(t)
@@ -395,8 +396,9 @@ class PIDController:
             feedforward: Add the model-based valve feedforward.
 
         Raises:
-            ParameterError: On a non-positive sample rate, gains that are not
-                PIDGains, or feedforward without a wrist or hydraulics.
+            ParameterError: On a non-positive sample rate.
+            UsageError: On gains that are not PIDGains, or feedforward without a wrist or hydraulics.
+            ArgumentTypeError: If feedforward is not a bool.
         """
         if not (_is_real(sample_rate) and math.isfinite(sample_rate) and sample_rate > 0.0):
             raise ParameterError("sample_rate", sample_rate, "finite and > 0 [Hz]")
@@ -498,7 +500,7 @@ class PIDController:
             reference: Joint reference q [rad], q̇ [rad/s], q̈ [rad/s^2].
 
         Raises:
-            ParameterError: If the controller has no wrist or no hydraulics.
+            UsageError: If the controller has no wrist or no hydraulics.
         """
         if self.wrist is None or self.hydraulics is None:
             raise UsageError("feedforward", "wrist or hydraulics missing", "a Wrist and HydraulicParameters")

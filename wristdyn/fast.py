@@ -208,7 +208,7 @@ def compile_model(model: pin.Model) -> CompiledModel:
         The compiled model, a snapshot: later edits of ``model`` are not seen.
 
     Raises:
-        WristdynError: If a joint type is not supported (the message names the joint
+        ModelError: If a joint type is not supported (the message names the joint
             and its type), or the model's indices are not the one-DOF layout expected.
     """
     nj = int(model.njoints)
@@ -1284,7 +1284,7 @@ class GeneratedDynamics:
 
         Raises:
             InputShapeError: If a shape is wrong.
-            WristdynError: If S or Ṡ·ṡ has non-zeros outside the patterns.
+            UsageError: If S or Ṡ·ṡ has non-zeros outside the patterns.
         """
         nv, nu = self.velocity_pattern.shape
         s_map = self._check_s(big_s)
@@ -1306,7 +1306,7 @@ class GeneratedDynamics:
             (6, nu): linear rows first, world axes, per unit actuator rate.
 
         Raises:
-            WristdynError: If generated without a frame, or S has non-zeros outside the pattern.
+            UsageError: If generated without a frame, or S has non-zeros outside the pattern.
         """
         if self.frame_jacobian is None:
             raise UsageError("frame", None, "given to generate_actuator_dynamics for a frame Jacobian")
@@ -1348,7 +1348,9 @@ def generate_actuator_dynamics(
         The kernels; they compile on first call (seconds) or load from numba's cache.
 
     Raises:
-        WristdynError: If a joint type is unsupported, a frame is unknown or a pattern has the wrong shape.
+        ModelError: If a joint type is unsupported.
+        UnknownNameError: If the frame is unknown.
+        InputShapeError: If a pattern has the wrong shape.
     """
     cm = compile_model(model)
     pattern = np.ones((cm.nv, nu), dtype=bool) if velocity_pattern is None else np.asarray(velocity_pattern, bool)
@@ -1464,7 +1466,7 @@ class FastDynamics:
             model: The Pinocchio model (joints from :data:`SUPPORTED_JOINTS`).
 
         Raises:
-            WristdynError: If a joint type is not supported.
+            ModelError: If a joint type is not supported.
         """
         self.compiled = compile_model(model)
         self.data = create_data(self.compiled)
@@ -1505,7 +1507,7 @@ class FastDynamics:
             The frame id (the first frame of that name, as ``model.getFrameId``).
 
         Raises:
-            WristdynError: If there is no such frame.
+            UnknownNameError: If there is no such frame.
         """
         if isinstance(frame, str):
             if frame not in self._frame_ids:

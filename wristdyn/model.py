@@ -586,7 +586,7 @@ class Wrist:
             (M_s (3, 3), C_s (3, 3), G_s (3,)).
 
         Raises:
-            WristdynError: If cylinder_inertia is asked for and the URDF has no
+            ModelError: If cylinder_inertia is asked for and the URDF has no
                 cylinder bodies.
         """
         arr = self._checked_strokes(s)

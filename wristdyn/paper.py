@@ -178,7 +178,7 @@ def paper_parameters(wrist: Wrist) -> PaperParameters:
         The paper's parameters.
 
     Raises:
-        WristdynError: If gravity is not along +z0 (the paper's eq. (17) assumes it).
+        ModelError: If gravity is not along +z0 (the paper's eq. (17) assumes it).
     """
     model = wrist.model
     g = np.array(model.gravity.linear)

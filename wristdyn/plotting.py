@@ -184,7 +184,7 @@ def plot_tracking(
         The figure (3 × 2 axes).
 
     Raises:
-        ParameterError: On an unknown error_unit or file suffix.
+        UsageError: On an unknown error_unit or file suffix.
         InputShapeError: If the record's arrays disagree in shape.
     """
     if error_unit not in ("mrad", "deg"):
@@ -254,7 +254,7 @@ def plot_actuators(
 
     Raises:
         InputShapeError: If the record's arrays disagree in shape.
-        ParameterError: On an unknown file suffix.
+        UsageError: On an unknown file suffix.
     """
     _check_series(result, ("s", "spool", "command", "actuator_force"))
     t = result.t
@@ -324,7 +324,7 @@ def plot_pressures(
         The figure (2 × 2 axes: supply, pitch, swing, roll).
 
     Raises:
-        ParameterError: If a pressure channel is missing, or on an unknown file suffix.
+        UsageError: If a pressure channel is missing, or on an unknown file suffix.
         InputShapeError: If the record's arrays disagree in shape.
     """
     nodes = ("supply", *(f"{node}_{port}" for _, node in _PRESSURE_NODES for port in ("a", "b")))
@@ -402,7 +402,7 @@ def plot_flows(result: SimResult, *, path: str | Path | None = None, dpi: float 
         The figure (2 × 2 axes: supply, pitch, swing, roll).
 
     Raises:
-        ParameterError: If a flow channel is missing, or on an unknown file suffix.
+        UsageError: If a flow channel is missing, or on an unknown file suffix.
         InputShapeError: If the record's arrays disagree in shape.
     """
     keys = ("pump", "relief", *(f"{node}_{port}" for _, node in _PRESSURE_NODES for port in ("a", "b")))
@@ -449,7 +449,7 @@ def energy_terms(result: SimResult) -> dict[str, np.ndarray]:
         Energy key (as in ``result.energy``) → (N,) [J]; ``"pump_energy"`` first.
 
     Raises:
-        ParameterError: If an energy channel is missing.
+        UsageError: If an energy channel is missing.
     """
     _require_keys(result.energy, ("pump_energy", *(k for k, *_ in _ENERGY_TERMS)), "result.energy")
     e = result.energy
@@ -481,7 +481,7 @@ def plot_power(result: SimResult, *, path: str | Path | None = None, dpi: float 
         The figure (two axes).
 
     Raises:
-        ParameterError: If an energy channel is missing, or on an unknown file suffix.
+        UsageError: If an energy channel is missing, or on an unknown file suffix.
         InputShapeError: If the record's arrays disagree in shape.
     """
     terms = energy_terms(result)
@@ -599,7 +599,8 @@ def plot_workspace(
         The figure (one 3-D and three 2-D axes).
 
     Raises:
-        ParameterError: If n < 2, or on an unknown file suffix.
+        ParameterError: If n < 2.
+        UsageError: On an unknown file suffix.
     """
     _, _, points = workspace_grid(wrist, n)
     p = 1e3 * points
@@ -756,7 +757,8 @@ def plot_linkage_curves(
         The figure (three axes: angle, moment arm, natural frequency).
 
     Raises:
-        ParameterError: If n < 2, or on an unknown file suffix.
+        ParameterError: If n < 2.
+        UsageError: On an unknown file suffix.
     """
     hyd = hydraulics if hydraulics is not None else default_hydraulics()
     curves = linkage_curves(wrist, hyd, payload, n, roll)
@@ -847,7 +849,7 @@ def save_report_plots(
         The paths written, figure by figure, formats in the given order.
 
     Raises:
-        ParameterError: On an unknown or empty format list.
+        UsageError: On an unknown or empty format list.
     """
     fmts = [f.lower().lstrip(".") for f in formats] if not isinstance(formats, str) else [formats.lower().lstrip(".")]
     if not fmts or any(f not in SAVE_FORMATS for f in fmts):

@@ -696,9 +696,9 @@ class Table(Trajectory):
             The table, angles in radians.
 
         Raises:
-            ParameterError: Naming the header, the line or the column: unreadable
-                file, wrong header, wrong column count, a non-number or NaN/inf,
-                times not strictly increasing, fewer than two rows.
+            UsageError: Naming the header, the line or the column: unreadable
+                file, wrong header, wrong column count, a non-number, fewer than two rows.
+            ParameterError: On NaN/inf or times not strictly increasing.
         """
         p = Path(path)
         try:

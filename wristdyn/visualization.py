@@ -1561,7 +1561,8 @@ def render_png(
     Raises:
         BrowserNotFoundError: If Chromium is not installed (with the install command).
         RenderError: If Chromium fails or writes no image.
-        ParameterError: On a bad size, time or budget, or a time for a URL.
+        ParameterError: On a bad size, time or budget.
+        UsageError: On a time for a URL, or a target that is neither an HTML file nor a URL.
     """
     width, height = (int(v) for v in size)
     if width <= 0 or height <= 0:
