@@ -36,7 +36,7 @@ import numpy as np
 import pinocchio as pin
 
 from .cylinder_bodies import CylinderBodiesModel
-from .errors import InputShapeError, NonFiniteError, ParameterError
+from .errors import InputShapeError, ModelError, NonFiniteError, ParameterError
 from .model import Wrist
 
 ArrayLike = Sequence[float] | np.ndarray
@@ -121,11 +121,12 @@ class ClosedChainWrist:
             max_iter: Proximal iteration cap, >= 1.
 
         Raises:
-            ParameterError: If the wrist has no cylinder bodies or a setting is invalid.
+            ModelError: If the wrist has no cylinder bodies.
+            ParameterError: If a setting is invalid.
         """
         bodies = wrist.cylinder_bodies
         if bodies is None:
-            raise ParameterError("wrist.cylinder_bodies", None, "a URDF with <wristdyn><cylinder> data")
+            raise ModelError("wrist.cylinder_bodies", None, "a URDF with <wristdyn><cylinder> data")
         if not (math.isfinite(accuracy) and accuracy > 0.0):
             raise ParameterError("accuracy", accuracy, "finite and > 0 [N]")
         if not (math.isfinite(mu) and mu > 0.0):
@@ -620,14 +621,15 @@ def cylinder_inertia_effect(wrist: Wrist, n: int = 11, *, roll: float = 0.0) -> 
         The diagonal of M_s and G_s with and without the cylinder bodies on the grid.
 
     Raises:
-        ParameterError: If n < 2, roll is not finite, or the wrist has no cylinder bodies.
+        ParameterError: If n < 2 or roll is not finite.
+        ModelError: If the wrist has no cylinder bodies.
     """
     if n < 2:
         raise ParameterError("n", n, ">= 2")
     if not math.isfinite(roll):
         raise ParameterError("roll", roll, "finite [rad]")
     if wrist.cylinder_bodies is None:
-        raise ParameterError("wrist.cylinder_bodies", None, "a URDF with <wristdyn><cylinder> data")
+        raise ModelError("wrist.cylinder_bodies", None, "a URDF with <wristdyn><cylinder> data")
     x1 = np.linspace(0.0, wrist.linkage.pitch.stroke_max, n)
     x2 = np.linspace(0.0, wrist.linkage.swing.stroke_max, n)
     shape = (n, n, 3)

@@ -27,7 +27,7 @@ import pinocchio as pin
 from numba import njit
 
 from ._cache import generated_directory, write_if_changed
-from .errors import InputShapeError, WristdynError
+from .errors import CacheError, InputShapeError, ModelError, UnknownNameError, UsageError
 from .fast import (
     JOINT_PRISMATIC,
     JOINT_REVOLUTE,
@@ -427,7 +427,7 @@ def _load_generated(source: str, directory: str | Path | None) -> tuple[ModuleTy
     write_if_changed(path, source)
     spec = importlib.util.spec_from_file_location(name, path)
     if spec is None or spec.loader is None:  # pragma: no cover - file just written
-        raise WristdynError(f"cannot import the generated kernel {path}")
+        raise CacheError("cannot import the generated kernel", path)
     module = importlib.util.module_from_spec(spec)
     sys.modules[name] = module
     spec.loader.exec_module(module)
@@ -471,7 +471,7 @@ class GeneratedDynamics:
         if s_map.shape != self.velocity_pattern.shape:
             raise InputShapeError("big_s", s_map.shape, str(self.velocity_pattern.shape))
         if np.any(s_map[~self.velocity_pattern] != 0.0):
-            raise WristdynError("big_s has non-zero entries outside the velocity pattern the kernel was generated for")
+            raise UsageError("big_s", s_map.tolist(), "zero outside the velocity pattern the kernel was generated for")
         return s_map
 
     def actuator_space_dynamics(
@@ -490,13 +490,13 @@ class GeneratedDynamics:
 
         Raises:
             InputShapeError: If a shape is wrong.
-            WristdynError: If S or Ṡ·ṡ has non-zeros outside the patterns.
+            UsageError: If S or Ṡ·ṡ has non-zeros outside the patterns.
         """
         nv, nu = self.velocity_pattern.shape
         s_map = self._check_s(big_s)
         bias = checked_vector("a_bias", a_bias, nv)
         if np.any(bias[~self.bias_pattern] != 0.0):
-            raise WristdynError("a_bias has non-zero entries outside the bias pattern the kernel was generated for")
+            raise UsageError("a_bias", bias.tolist(), "zero outside the bias pattern the kernel was generated for")
         m_s, b_s = np.zeros((nu, nu)), np.zeros(nu)
         self.dynamics(checked_vector("y", y, self.nq), s_map, bias, checked_vector("sd", sd, nu), m_s, b_s)
         return m_s, b_s
@@ -512,10 +512,10 @@ class GeneratedDynamics:
             (6, nu): linear rows first, world axes, per unit actuator rate.
 
         Raises:
-            WristdynError: If generated without a frame, or S has non-zeros outside the pattern.
+            UsageError: If generated without a frame, or S has non-zeros outside the pattern.
         """
         if self.frame_jacobian is None:
-            raise WristdynError("these kernels were generated without a frame")
+            raise UsageError("frame", None, "given to generate_actuator_dynamics for a frame Jacobian")
         s_map = self._check_s(big_s)
         j_s = np.zeros((6, s_map.shape[1]))
         self.frame_jacobian(checked_vector("y", y, self.nq), s_map, j_s)
@@ -554,25 +554,27 @@ def generate_actuator_dynamics(
         The kernels; they compile on first call (seconds) or load from numba's cache.
 
     Raises:
-        WristdynError: If a joint type is unsupported, a frame is unknown or a pattern has the wrong shape.
+        ModelError: If a joint type is unsupported.
+        UnknownNameError: If the frame is unknown.
+        InputShapeError: If a pattern has the wrong shape.
     """
     cm = compile_model(model)
     pattern = np.ones((cm.nv, nu), dtype=bool) if velocity_pattern is None else np.asarray(velocity_pattern, bool)
     if pattern.ndim != 2 or pattern.shape[0] != cm.nv:
-        raise WristdynError(f"velocity_pattern has shape {pattern.shape}, expected ({cm.nv}, nu)")
+        raise InputShapeError("velocity_pattern", pattern.shape, f"({cm.nv}, nu)")
     bias = np.ones(cm.nv, dtype=bool) if bias_pattern is None else np.asarray(bias_pattern, dtype=bool)
     if bias.shape != (cm.nv,):
-        raise WristdynError(f"bias_pattern has shape {bias.shape}, expected ({cm.nv},)")
+        raise InputShapeError("bias_pattern", bias.shape, f"({cm.nv},)")
     fid: int | None = None
     if frame is not None:
         if isinstance(frame, str):
             if not model.existFrame(frame):
-                raise WristdynError(f"no frame named {frame!r} in the model")
+                raise UnknownNameError("frame", frame, "the model has no frame of that name")
             fid = int(model.getFrameId(frame))
         elif 0 <= int(frame) < cm.nframes:
             fid = int(frame)
         else:
-            raise WristdynError(f"frame id {frame} is outside [0, {cm.nframes - 1}]")
+            raise UnknownNameError("frame", frame, f"frame ids are 0..{cm.nframes - 1}")
     source, operations = _generated_source(cm, pattern, bias, fid)
     module, path = _load_generated(source, directory)
     return GeneratedDynamics(
@@ -724,7 +726,7 @@ def _main() -> None:  # pragma: no cover - manual benchmark
     wrist = wristdyn.load().with_payload(7.0)
     cb = wrist.cylinder_bodies
     if cb is None:
-        raise WristdynError("the shipped URDF has no cylinder bodies")
+        raise ModelError("wrist.cylinder_bodies", None, "the shipped URDF's cylinder bodies")
     s = np.array([0.3 * wrist.linkage.pitch.stroke_max, 0.6 * wrist.linkage.swing.stroke_max, 0.7])
     sd = np.array([0.03, -0.05, 0.8])
     y, big_s, second = cb.coordinates(s)

@@ -25,7 +25,7 @@ from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 
 import numpy as np
 
-from .errors import OutOfRangeError, ParameterError
+from .errors import ArgumentTypeError, OutOfRangeError, ParameterError, UsageError
 from .trajectory import ReferenceSample, _vec3
 
 if TYPE_CHECKING:
@@ -43,7 +43,7 @@ def _finite_time(t: Any) -> float:
     try:
         x = float(t)
     except (TypeError, ValueError):
-        raise ParameterError("t", t, "a finite time [s]") from None
+        raise ArgumentTypeError("t", t, "a finite time [s]") from None
     if not math.isfinite(x):
         raise ParameterError("t", t, "a finite time [s]")
     return x
@@ -145,8 +145,8 @@ class AngleSensors:
             seed: Seed of the noise generator [-].
 
         Raises:
-            ParameterError: If params is not three SensorParameters or seed is not
-                a non-negative integer.
+            UsageError: If params is not three SensorParameters.
+            ParameterError: If seed is not a non-negative integer.
         """
         chosen = (PITCH_SENSOR, SWING_SENSOR, ROLL_SENSOR) if params is None else params
         if not (
@@ -154,7 +154,7 @@ class AngleSensors:
             and len(chosen) == 3
             and all(isinstance(p, SensorParameters) for p in chosen)
         ):
-            raise ParameterError("params", params, "a tuple of three SensorParameters (alpha, beta, gamma) or None")
+            raise UsageError("params", params, "a tuple of three SensorParameters (alpha, beta, gamma) or None")
         if not (isinstance(seed, int | np.integer) and not isinstance(seed, bool) and seed >= 0):
             raise ParameterError("seed", seed, "an integer >= 0")
         self.params: tuple[SensorParameters, SensorParameters, SensorParameters] = (chosen[0], chosen[1], chosen[2])
@@ -191,7 +191,8 @@ class AngleSensors:
             Measured angles (3,) [rad].
 
         Raises:
-            ParameterError: If t or q is not finite or q is not of shape (3,).
+            ParameterError: If t or q is not finite.
+            InputShapeError: If q is not of shape (3,).
             OutOfRangeError: If t is earlier than the previous call's time.
         """
         t = _finite_time(t)
@@ -395,8 +396,9 @@ class PIDController:
             feedforward: Add the model-based valve feedforward.
 
         Raises:
-            ParameterError: On a non-positive sample rate, gains that are not
-                PIDGains, or feedforward without a wrist or hydraulics.
+            ParameterError: On a non-positive sample rate.
+            UsageError: On gains that are not PIDGains, or feedforward without a wrist or hydraulics.
+            ArgumentTypeError: If feedforward is not a bool.
         """
         if not (_is_real(sample_rate) and math.isfinite(sample_rate) and sample_rate > 0.0):
             raise ParameterError("sample_rate", sample_rate, "finite and > 0 [Hz]")
@@ -407,13 +409,13 @@ class PIDController:
         elif isinstance(gains, Sequence) and len(gains) == 3 and all(isinstance(g, PIDGains) for g in gains):
             chosen = (gains[0], gains[1], gains[2])
         else:
-            raise ParameterError("gains", gains, "a PIDGains, three PIDGains (pitch, swing, roll) or None")
+            raise UsageError("gains", gains, "a PIDGains, three PIDGains (pitch, swing, roll) or None")
         if not isinstance(feedforward, bool):
-            raise ParameterError("feedforward", feedforward, "True or False")
+            raise ArgumentTypeError("feedforward", feedforward, "True or False")
         if feedforward and hydraulics is None:
-            raise ParameterError("hydraulics", None, "HydraulicParameters when feedforward=True")
+            raise UsageError("hydraulics", None, "HydraulicParameters when feedforward=True")
         if feedforward and wrist is None:
-            raise ParameterError("wrist", None, "a Wrist when feedforward=True")
+            raise UsageError("wrist", None, "a Wrist when feedforward=True")
         self.wrist = wrist
         self.hydraulics = hydraulics
         self._gains = chosen
@@ -498,10 +500,10 @@ class PIDController:
             reference: Joint reference q [rad], q̇ [rad/s], q̈ [rad/s^2].
 
         Raises:
-            ParameterError: If the controller has no wrist or no hydraulics.
+            UsageError: If the controller has no wrist or no hydraulics.
         """
         if self.wrist is None or self.hydraulics is None:
-            raise ParameterError("feedforward", "wrist or hydraulics missing", "a Wrist and HydraulicParameters")
+            raise UsageError("feedforward", "wrist or hydraulics missing", "a Wrist and HydraulicParameters")
         wrist = self.wrist
         q_ref = np.asarray(reference.q, dtype=float)
         q = np.clip(q_ref, wrist.lower_limits, wrist.upper_limits)
@@ -536,7 +538,7 @@ class PIDController:
         t = _finite_time(t)
         q = _vec3("q_measured", q_measured)
         if not isinstance(reference, ReferenceSample):
-            raise ParameterError("reference", type(reference).__name__, "a ReferenceSample")
+            raise ArgumentTypeError("reference", reference, "a ReferenceSample")
         if self._t_last is None:
             self.reset(t, q)
         assert self._t_last is not None

@@ -54,7 +54,7 @@ import numpy as np
 import pinocchio as pin
 
 from ._cache import cached_njit
-from .errors import InputShapeError, WristdynError
+from .errors import InputShapeError, ModelError, UnknownNameError
 
 JOINT_UNIVERSE = 0
 """Kind code of the universe (joint 0, never moves)."""
@@ -181,9 +181,9 @@ def _joint_axis(model: pin.Model, jid: int, kind: int, fixed: tuple[float, float
     axis, other = (s[:3], s[3:]) if kind == JOINT_PRISMATIC else (s[3:], s[:3])
     label = f"joint {jid} '{model.names[jid]}' ({jmodel.shortname()})"
     if np.any(other != 0.0) or not np.all(np.isfinite(axis)) or not np.linalg.norm(axis) > 0.0:
-        raise WristdynError(f"{label}: unexpected motion subspace {s.tolist()}")
+        raise ModelError(f"{label} motion subspace", s.tolist(), "a constant unit axis, zero in the other three rows")
     if fixed is not None and not np.array_equal(axis, np.array(fixed)):
-        raise WristdynError(f"{label}: axis {axis.tolist()} is not {list(fixed)}")
+        raise ModelError(f"{label} axis", axis.tolist(), f"{list(fixed)} for this joint type")
     return axis.copy()
 
 
@@ -202,7 +202,7 @@ def compile_model(model: pin.Model) -> CompiledModel:
         The compiled model, a snapshot: later edits of ``model`` are not seen.
 
     Raises:
-        WristdynError: If a joint type is not supported (the message names the joint
+        ModelError: If a joint type is not supported (the message names the joint
             and its type), or the model's indices are not the one-DOF layout expected.
     """
     nj = int(model.njoints)
@@ -220,17 +220,22 @@ def compile_model(model: pin.Model) -> CompiledModel:
         jmodel = model.joints[i]
         type_name = jmodel.shortname()
         if type_name not in SUPPORTED_JOINTS:
-            raise WristdynError(
-                f"joint {i} '{model.names[i]}' has type {type_name}, which wristdyn.fast does not support "
-                f"(supported: {', '.join(sorted(SUPPORTED_JOINTS))})"
+            raise ModelError(
+                f"joint {i} '{model.names[i]}' type",
+                type_name,
+                f"a type wristdyn.fast supports: {', '.join(sorted(SUPPORTED_JOINTS))}",
             )
         code, fixed = SUPPORTED_JOINTS[type_name]
         expected_nq = 2 if code == JOINT_REVOLUTE_UNBOUNDED else 1
         if jmodel.nq != expected_nq or jmodel.nv != 1:
-            raise WristdynError(f"joint {i} '{model.names[i]}' ({type_name}): nq = {jmodel.nq}, nv = {jmodel.nv}")
+            raise ModelError(
+                f"joint {i} '{model.names[i]}' ({type_name}) (nq, nv)", (jmodel.nq, jmodel.nv), f"({expected_nq}, 1)"
+            )
         parent[i] = int(model.parents[i])
         if not 0 <= parent[i] < i:
-            raise WristdynError(f"joint {i} '{model.names[i]}': parent {parent[i]} is not an earlier joint")
+            raise ModelError(
+                f"joint {i} '{model.names[i]}' parent", int(parent[i]), f"an earlier joint, in [0, {i - 1}]"
+            )
         kind[i] = code
         idx_q[i] = int(jmodel.idx_q)
         idx_v[i] = int(jmodel.idx_v)
@@ -244,7 +249,7 @@ def compile_model(model: pin.Model) -> CompiledModel:
         inertia[i, 1:4] = np.asarray(body.lever, dtype=float)
         inertia[i, 4:] = (sym[0, 0], sym[0, 1], sym[1, 1], sym[0, 2], sym[1, 2], sym[2, 2])
     if sorted(idx_v[1:].tolist()) != list(range(model.nv)):
-        raise WristdynError(f"velocity indices {idx_v[1:].tolist()} do not cover 0..{model.nv - 1} once each")
+        raise ModelError("velocity indices", idx_v[1:].tolist(), f"0..{model.nv - 1}, each once")
     nf = int(model.nframes)
     frame_parent = np.array([int(model.frames[k].parentJoint) for k in range(nf)], dtype=np.int64)
     frame_placement = np.array([_placement_row(model.frames[k].placement) for k in range(nf)]).reshape(
@@ -870,7 +875,7 @@ class FastDynamics:
             model: The Pinocchio model (joints from :data:`SUPPORTED_JOINTS`).
 
         Raises:
-            WristdynError: If a joint type is not supported.
+            ModelError: If a joint type is not supported.
         """
         self.compiled = compile_model(model)
         self.data = create_data(self.compiled)
@@ -911,14 +916,14 @@ class FastDynamics:
             The frame id (the first frame of that name, as ``model.getFrameId``).
 
         Raises:
-            WristdynError: If there is no such frame.
+            UnknownNameError: If there is no such frame.
         """
         if isinstance(frame, str):
             if frame not in self._frame_ids:
-                raise WristdynError(f"no frame named {frame!r} in the model")
+                raise UnknownNameError("frame", frame, "the model has no frame of that name")
             return self._frame_ids[frame]
         if not 0 <= int(frame) < self.compiled.nframes:
-            raise WristdynError(f"frame id {frame} is outside [0, {self.compiled.nframes - 1}]")
+            raise UnknownNameError("frame", frame, f"frame ids are 0..{self.compiled.nframes - 1}")
         return int(frame)
 
     def mass_matrix(self, q: np.ndarray) -> np.ndarray:

@@ -36,7 +36,7 @@ except ImportError as exc:  # pragma: no cover - depends on the environment
     ) from exc
 
 from .analysis import VALVE_BANDWIDTH_RULE, natural_frequencies
-from .errors import InputShapeError, ParameterError, WristdynError
+from .errors import InputShapeError, ParameterError, UsageError, WristdynError
 from .hydraulics.system import HydraulicParameters, default_hydraulics
 from .hydraulics.valve import ServoValve
 from .model import Wrist
@@ -92,9 +92,7 @@ def _new_figure(width: float, height: float) -> Figure:
 def _check_path(path: str | Path) -> Path:
     out = Path(path)
     if out.suffix.lower().lstrip(".") not in SAVE_FORMATS:
-        raise ParameterError(
-            "path", str(path), f"a file name ending in one of {', '.join('.' + f for f in SAVE_FORMATS)}"
-        )
+        raise UsageError("path", str(path), f"a file name ending in one of {', '.join('.' + f for f in SAVE_FORMATS)}")
     return out
 
 
@@ -141,7 +139,7 @@ def _check_series(result: SimResult, names: Sequence[str]) -> int:
 def _require_keys(mapping: dict[str, np.ndarray], keys: Sequence[str], name: str) -> None:
     missing = [k for k in keys if k not in mapping]
     if missing:
-        raise ParameterError(name, sorted(mapping), f"a dict with the keys {', '.join(keys)} (missing {missing})")
+        raise UsageError(name, sorted(mapping), f"a dict with the keys {', '.join(keys)} (missing {missing})")
 
 
 def _reference_pressures(result: SimResult, hydraulics: HydraulicParameters | None) -> dict[str, float]:
@@ -186,11 +184,11 @@ def plot_tracking(
         The figure (3 × 2 axes).
 
     Raises:
-        ParameterError: On an unknown error_unit or file suffix.
+        UsageError: On an unknown error_unit or file suffix.
         InputShapeError: If the record's arrays disagree in shape.
     """
     if error_unit not in ("mrad", "deg"):
-        raise ParameterError("error_unit", error_unit, "'mrad' or 'deg'")
+        raise UsageError("error_unit", error_unit, "'mrad' or 'deg'")
     _check_series(result, ("q", "q_ref"))
     t = result.t
     error = result.tracking_error
@@ -256,7 +254,7 @@ def plot_actuators(
 
     Raises:
         InputShapeError: If the record's arrays disagree in shape.
-        ParameterError: On an unknown file suffix.
+        UsageError: On an unknown file suffix.
     """
     _check_series(result, ("s", "spool", "command", "actuator_force"))
     t = result.t
@@ -326,7 +324,7 @@ def plot_pressures(
         The figure (2 × 2 axes: supply, pitch, swing, roll).
 
     Raises:
-        ParameterError: If a pressure channel is missing, or on an unknown file suffix.
+        UsageError: If a pressure channel is missing, or on an unknown file suffix.
         InputShapeError: If the record's arrays disagree in shape.
     """
     nodes = ("supply", *(f"{node}_{port}" for _, node in _PRESSURE_NODES for port in ("a", "b")))
@@ -404,7 +402,7 @@ def plot_flows(result: SimResult, *, path: str | Path | None = None, dpi: float 
         The figure (2 × 2 axes: supply, pitch, swing, roll).
 
     Raises:
-        ParameterError: If a flow channel is missing, or on an unknown file suffix.
+        UsageError: If a flow channel is missing, or on an unknown file suffix.
         InputShapeError: If the record's arrays disagree in shape.
     """
     keys = ("pump", "relief", *(f"{node}_{port}" for _, node in _PRESSURE_NODES for port in ("a", "b")))
@@ -451,7 +449,7 @@ def energy_terms(result: SimResult) -> dict[str, np.ndarray]:
         Energy key (as in ``result.energy``) → (N,) [J]; ``"pump_energy"`` first.
 
     Raises:
-        ParameterError: If an energy channel is missing.
+        UsageError: If an energy channel is missing.
     """
     _require_keys(result.energy, ("pump_energy", *(k for k, *_ in _ENERGY_TERMS)), "result.energy")
     e = result.energy
@@ -483,7 +481,7 @@ def plot_power(result: SimResult, *, path: str | Path | None = None, dpi: float 
         The figure (two axes).
 
     Raises:
-        ParameterError: If an energy channel is missing, or on an unknown file suffix.
+        UsageError: If an energy channel is missing, or on an unknown file suffix.
         InputShapeError: If the record's arrays disagree in shape.
     """
     terms = energy_terms(result)
@@ -601,7 +599,8 @@ def plot_workspace(
         The figure (one 3-D and three 2-D axes).
 
     Raises:
-        ParameterError: If n < 2, or on an unknown file suffix.
+        ParameterError: If n < 2.
+        UsageError: On an unknown file suffix.
     """
     _, _, points = workspace_grid(wrist, n)
     p = 1e3 * points
@@ -758,7 +757,8 @@ def plot_linkage_curves(
         The figure (three axes: angle, moment arm, natural frequency).
 
     Raises:
-        ParameterError: If n < 2, or on an unknown file suffix.
+        ParameterError: If n < 2.
+        UsageError: On an unknown file suffix.
     """
     hyd = hydraulics if hydraulics is not None else default_hydraulics()
     curves = linkage_curves(wrist, hyd, payload, n, roll)
@@ -849,11 +849,11 @@ def save_report_plots(
         The paths written, figure by figure, formats in the given order.
 
     Raises:
-        ParameterError: On an unknown or empty format list.
+        UsageError: On an unknown or empty format list.
     """
     fmts = [f.lower().lstrip(".") for f in formats] if not isinstance(formats, str) else [formats.lower().lstrip(".")]
     if not fmts or any(f not in SAVE_FORMATS for f in fmts):
-        raise ParameterError("formats", list(formats), f"a non-empty selection of {', '.join(SAVE_FORMATS)}")
+        raise UsageError("formats", list(formats), f"a non-empty selection of {', '.join(SAVE_FORMATS)}")
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     mass = float(payload if payload is not None else result.info.get("payload", 0.0))

@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from .errors import ParameterError
+from .errors import UsageError
 from .state import PRESSURE_NAMES
 
 
@@ -300,14 +300,14 @@ class SimResult:
             The record.
 
         Raises:
-            ParameterError: Naming the file, line or column: unreadable file, missing
+            UsageError: Naming the file, line or column: unreadable file, missing
                 column, wrong column count, a cell that is not a number, bad metadata.
         """
         p = Path(path)
         try:
             text = p.read_text()
         except OSError as exc:
-            raise ParameterError("path", str(p), f"a readable CSV file ({exc})") from exc
+            raise UsageError("path", str(p), f"a readable CSV file ({exc})") from exc
         lines = text.splitlines()
         scalars: dict[str, Any] = {}
         n_comment = 0
@@ -321,26 +321,26 @@ class SimResult:
             try:
                 scalars[key] = json.loads(value)
             except json.JSONDecodeError as exc:
-                raise ParameterError(f"{key} (line {n_comment})", value.strip(), f"JSON ({exc.msg})") from None
+                raise UsageError(f"{key} (line {n_comment})", value.strip(), f"JSON ({exc.msg})") from None
         rows = list(csv.reader(lines[n_comment:]))
         if not rows or not rows[0]:
-            raise ParameterError("path", str(p), "a CSV file written by SimResult.to_csv (header and data rows)")
+            raise UsageError("path", str(p), "a CSV file written by SimResult.to_csv (header and data rows)")
         header = rows[0]
         data = np.empty((len(rows) - 1, len(header)))
         for i, row in enumerate(rows[1:]):
             line_no = n_comment + i + 2
             if len(row) != len(header):
-                raise ParameterError(f"line {line_no}", len(row), f"{len(header)} columns, as the header")
+                raise UsageError(f"line {line_no}", len(row), f"{len(header)} columns, as the header")
             for j, cell in enumerate(row):
                 try:
                     data[i, j] = float(cell)
                 except ValueError:
-                    raise ParameterError(f"{header[j]} (line {line_no})", cell, "a number") from None
+                    raise UsageError(f"{header[j]} (line {line_no})", cell, "a number") from None
         col = {name: data[:, j] for j, name in enumerate(header)}
 
         def need(name: str) -> np.ndarray:
             if name not in col:
-                raise ParameterError(f"column {name}", None, f"present in {p} (as SimResult.to_csv writes it)")
+                raise UsageError(f"column {name}", None, f"present in {p} (as SimResult.to_csv writes it)")
             return col[name].copy()
 
         def stack(names: list[str]) -> np.ndarray:

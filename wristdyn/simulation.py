@@ -36,6 +36,7 @@ from .errors import (
     ArgumentTypeError,
     ParameterError,
     SimulationError,
+    UsageError,
     WristdynError,
     boolean,
     choice,
@@ -338,9 +339,7 @@ def _as_load(value: ArrayLike | Callable[[float], Any] | None, name: str, sizes:
     if callable(value):
         probe = np.asarray(value(0.0), dtype=float)
         if probe.shape not in {(n,) for n in sizes}:
-            raise ParameterError(
-                name, probe.shape, f"a callable returning shape {' or '.join(f'({n},)' for n in sizes)}"
-            )
+            raise UsageError(name, probe.shape, f"a callable returning shape {' or '.join(f'({n},)' for n in sizes)}")
         return value
     arr = np.asarray(value, dtype=float)
     if arr.shape not in {(n,) for n in sizes} or not np.all(np.isfinite(arr)):
@@ -471,18 +470,18 @@ def timing(
     if not (math.isfinite(control_rate) and control_rate > 0.0):
         raise ParameterError("controller.sample_rate", control_rate, "finite and > 0 [Hz]")
     if integrator not in ("dopri5", "rk4"):
-        raise ParameterError("integrator", integrator, '"dopri5" or "rk4"')
+        raise UsageError("integrator", integrator, '"dopri5" or "rk4"')
     if step is not None and not (math.isfinite(step) and step > 0.0):
         raise ParameterError("step", step, "finite and > 0 [s]")
     t_control, t_sample = 1.0 / control_rate, 1.0 / sample_rate
     ratio = t_sample / t_control
     if abs(ratio - round(ratio)) > 1e-9 and abs(1.0 / ratio - round(1.0 / ratio)) > 1e-9:
-        raise ParameterError("sample_rate", sample_rate, f"an integer multiple or divisor of {control_rate} Hz")
+        raise UsageError("sample_rate", sample_rate, f"an integer multiple or divisor of {control_rate} Hz")
     base = min(t_control, t_sample)
     if integrator == "rk4":
         if step is None:
             if plant is None:
-                raise ParameterError("step", None, "a step [s] or the plant (RK4's default step)")
+                raise UsageError("step", None, "a step [s] or the plant (RK4's default step)")
             step = stability_step(plant)
         n_sub = max(1, math.ceil(base / step - 1e-9))
         h0 = base / n_sub
@@ -622,7 +621,7 @@ def simulate(
         except WristdynError:
             raise
         except Exception as exc:
-            raise ParameterError(name, function, f"{valid}; calling it at t = 0 raised {exc!r}") from exc
+            raise UsageError(name, function, f"{valid}; calling it at t = 0 raised {exc!r}") from exc
 
     def vector(name: str, value: Any, sizes: tuple[int, ...], valid: str) -> None:
         """Check a finite real vector of one of the sizes (ParameterError naming the argument)."""
@@ -646,7 +645,7 @@ def simulate(
         function("base_motion", base_motion, "a callable t -> (world_T_base (4, 4), v (6,), a (6,)), or None")
         motion = probe("base_motion", base_motion, "a callable t -> (world_T_base, v, a)")
         if not (isinstance(motion, tuple | list) and len(motion) == 3):
-            raise ParameterError("base_motion", motion, "a callable returning (world_T_base (4, 4), v (6,), a (6,))")
+            raise UsageError("base_motion", motion, "a callable returning (world_T_base (4, 4), v (6,), a (6,))")
         pose = real_array("base_motion world_T_base", motion[0], "a (4, 4) rigid transform")
         rot = pose[:3, :3] if pose.shape == (4, 4) else np.zeros((3, 3))
         if not (
@@ -700,7 +699,7 @@ def simulate(
     except WristdynError:
         raise
     except Exception as exc:  # a user callable that fails when sampled
-        raise ParameterError("reference", reference, f"a reference that can be sampled; it raised {exc!r}") from exc
+        raise UsageError("reference", reference, f"a reference that can be sampled; it raised {exc!r}") from exc
     plant_wrist = wrist.with_payload(payload) if payload > 0.0 else wrist
     plant = Plant(
         plant_wrist,
@@ -777,7 +776,7 @@ def simulate(
                 hold_loads=engine == "compiled",
             )
         if engine == "compiled" and driver_reason:
-            raise ParameterError("engine", "compiled", f"a supported configuration ({driver_reason})")
+            raise UsageError("engine", "compiled", f"a supported configuration ({driver_reason})")
         if reason is not None and driver_reason is None:
             from .driver import ENGINE_NAME, run_driver
 
