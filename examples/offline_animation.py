@@ -15,7 +15,7 @@ from _common import QUICK, output_dir
 
 import wristdyn
 from wristdyn.trajectory import Waypoints
-from wristdyn.visualization import export_html
+from wristdyn.viz import export_html
 
 PAYLOAD = 5.0  # [kg]
 

@@ -13,8 +13,8 @@ import numpy as np
 from _common import QUICK, output_dir
 
 import wristdyn
-from wristdyn.plotting import plot_pressures, plot_tracking
 from wristdyn.trajectory import MinimumJerk
+from wristdyn.viz import plot_pressures, plot_tracking
 
 PAYLOAD = 10.0  # [kg] at the tool point P (the demo's)
 

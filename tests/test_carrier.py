@@ -1,4 +1,4 @@
-"""The wrist on a carrier arm (wristdyn.carrier, wristdyn.carrier_view) and the URDF checker over example-robot-data.
+"""The wrist on a carrier arm (wristdyn.carrier, wristdyn.viz.mounted) and the URDF checker over example-robot-data.
 
 Regenerate the pinned checker verdicts with
 ``python -m wristdyn.carrier --verdicts > tests/data/erd_checker_verdicts.json``.
@@ -454,8 +454,7 @@ def _colour_counts(png: Path) -> dict[str, int]:
 @pytest.fixture(scope="module")
 def ur5_html(wrist: wristdyn.Wrist, tmp_path_factory: pytest.TempPathFactory) -> Path:
     """An offline replay of the wrist on a UR5 (meshes); chambers A at supply, B at tank pressure."""
-    from wristdyn.carrier_view import export_mounted_html
-    from wristdyn.visualization import default_pressure_range
+    from wristdyn.viz import default_pressure_range, export_mounted_html
 
     mw = mount(wrist, "ur5")
     low, high = default_pressure_range()
@@ -488,7 +487,7 @@ def test_mounted_html_is_offline_with_arm_and_wrist(ur5_html: Path) -> None:
 
 def test_mounted_screenshot_shows_arm_wrist_and_pressure(ur5_html: Path, tmp_path: Path) -> None:
     """A headless screenshot shows the UR5's dark housings, the wrist's orange motor and red pressurised chambers."""
-    from wristdyn.visualization import BrowserNotFoundError, find_chromium, render_png
+    from wristdyn.viz import BrowserNotFoundError, find_chromium, render_png
 
     try:
         find_chromium()
@@ -501,7 +500,7 @@ def test_mounted_screenshot_shows_arm_wrist_and_pressure(ur5_html: Path, tmp_pat
 
 def test_live_mounted_viewer_draws_and_close_stops_its_server(wrist: wristdyn.Wrist) -> None:
     """A live MountedViewer serves the scene, displays and replays, and close() ends the meshcat server it started."""
-    from wristdyn.carrier_view import MountedViewer
+    from wristdyn.viz import MountedViewer
 
     mw = mount(wrist, "panda")
     with MountedViewer(mw) as viewer:

@@ -160,7 +160,7 @@ def test_simulate_command_bad_file_exits_2(tmp_path, capsys):
 def test_demo_writes_every_output(tmp_path):
     """The main job writes the summary, CSV, every PNG plot and the offline HTML animation."""
     from wristdyn.demo import run_demo
-    from wristdyn.plotting import REPORT_FILES
+    from wristdyn.viz.plots import REPORT_FILES
 
     outputs = run_demo(tmp_path / "demo", duration=0.3, progress=False)
     names = {p.name for p in outputs.files}

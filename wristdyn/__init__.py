@@ -15,7 +15,6 @@ from __future__ import annotations
 from . import hydraulics, trajectory
 from .analysis import modal_analysis, natural_frequencies
 from .carrier import MountedWrist, mount
-from .carrier_view import MountedViewer, export_mounted_html
 from .control import AngleSensors, Controller, PIDController
 from .errors import (
     ArgumentTypeError,
@@ -39,6 +38,7 @@ from .model import Wrist, load
 from .paper import compare_with_paper
 from .simulation import SimResult, simulate
 from .urdf_check import Finding, check_urdf
+from .viz import MountedViewer, export_mounted_html
 
 __version__ = "0.1.0"
 

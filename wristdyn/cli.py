@@ -157,7 +157,7 @@ def _stop_on_signals() -> Iterator[None]:
 
 
 def _cmd_view(args: argparse.Namespace) -> int:
-    from .visualization import WristViewer
+    from .viz import WristViewer
 
     stopped = "finished"
     with _stop_on_signals():

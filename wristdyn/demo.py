@@ -149,11 +149,11 @@ def write_outputs(
     files = [out / "summary.txt", result.to_csv(out / "simulation.csv")]
     (out / "summary.txt").write_text(summary + "\n")
     if plots:
-        from .plotting import save_report_plots
+        from .viz.plots import save_report_plots
 
         files += save_report_plots(result, wrist, out, hydraulics=hydraulics)
     if html:
-        from .visualization import export_html
+        from .viz import export_html
 
         shown = wrist.with_payload(payload) if payload > 0.0 else wrist
         files.append(export_html(result, out / "animation.html", wrist=shown))

@@ -7,9 +7,9 @@ the same bridge with two changes: the web page listens on ``--host`` only (ZMQ s
 on 127.0.0.1: only the local Python process talks to it), and it stops by itself
 when the process that started it (``--parent``) is gone.
 
-Run by :class:`wristdyn.visualization.WristViewer`; by hand::
+Started by the live viewers (:func:`wristdyn.viz.server._start_server`); by hand::
 
-    python -m wristdyn._viewer_server --host 127.0.0.1
+    python -m wristdyn.viz.bridge --host 127.0.0.1
 
 It prints ``zmq_url=...`` and ``web_url=...`` (one line each), then serves until
 terminated.

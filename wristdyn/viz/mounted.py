@@ -2,18 +2,18 @@
 
 The scene is the combined visual model of a :class:`~wristdyn.carrier.MountedWrist`
 (the arm's meshes and the wrist's primitive link visuals, from
-:func:`pinocchio.appendModel`), plus what :mod:`wristdyn.visualization` draws for the
+:func:`pinocchio.appendModel`), plus what :mod:`wristdyn.viz.scene` draws for the
 standalone wrist, reused unchanged: the pitch and swing cylinders between their
-pivots (:func:`~wristdyn.visualization.cylinder_drawings`, chambers coloured by
-pressure with :func:`~wristdyn.visualization.pressure_color`), the tool triad and the
+pivots (:func:`~wristdyn.viz.drawing.cylinder_drawings`, chambers coloured by
+pressure with :func:`~wristdyn.viz.drawing.pressure_color`), the tool triad and the
 tool-point path. The cylinders are placed in Σ0 by the standalone wrist's kinematics
 and carried to the world by the pose of Σ0 at the arm's configuration.
 
 Scene axes are the world's (the arm's root frame, z up, as meshcat's), shifted so
 that the motion's bounding box is centred at the origin, where meshcat's camera
-looks. The offline page is written exactly as :func:`wristdyn.visualization.export_html`
-writes its own (objects first, animation last, no URL, no network); render it with
-:func:`wristdyn.visualization.render_png`.
+looks. The offline page is written by the same writer as
+:func:`wristdyn.viz.export_html`'s (objects first, animation last, no URL, no
+network); render it with :func:`wristdyn.viz.render_png`.
 """
 
 from __future__ import annotations
@@ -27,25 +27,27 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from .carrier import MountedWrist
-from .errors import InputShapeError, NonFiniteError, ParameterError
-from .visualization import (
+from ..carrier import MountedWrist
+from ..errors import InputShapeError, NonFiniteError, ParameterError
+from .drawing import _check_range, _Kinematics
+from .html import _timeline, _write_page
+from .scene import (
     _CAMERA_DIRECTION,
     _CAMERA_FOV,
-    DEFAULT_HOST,
     _chamber_pressure_rows,
-    _check_range,
+    _check_rates,
     _Frame,
-    _Kinematics,
-    _LiveViewer,
+    _interp,
     _load_scene,
-    _RecordingWindow,
     _require_meshcat,
     _require_pinocchio_meshcat,
+    _sample,
     _scene_frame,
     _set_tool_path,
-    _write_animation_page,
+    _tool_path_stride,
 )
+from .server import DEFAULT_HOST
+from .viewer import _LiveViewer
 
 __all__ = ["MountedViewer", "export_mounted_html"]
 
@@ -211,10 +213,6 @@ def _trajectory(
     return t, qa, qw, _chamber_pressure_rows(pressures, t, "pressures")
 
 
-def _interp(t: np.ndarray, rows: np.ndarray, tk: float) -> np.ndarray:
-    return np.array([np.interp(tk, t, rows[:, j]) for j in range(rows.shape[1])])
-
-
 # --- offline HTML -----------------------------------------------------------------------------
 def export_mounted_html(
     mounted: MountedWrist,
@@ -261,46 +259,17 @@ def export_mounted_html(
         InputShapeError, NonFiniteError, ParameterError: On bad trajectories or rates.
         ImportError: If meshcat or pinocchio.visualize is missing.
     """
-    meshcat = _require_meshcat()
-
-    if not (math.isfinite(fps) and fps > 0.0):
-        raise ParameterError("fps", fps, "finite and > 0 [Hz]")
-    if not (math.isfinite(speed) and speed > 0.0):
-        raise ParameterError("speed", speed, "finite and > 0")
+    _require_meshcat()
+    _check_rates(speed, fps)
     t, qa, qw, chamber = _trajectory(mounted, times, q_arm_traj, q_wrist_traj, pressures)
     scene = _MountedScene(mounted, pressure_range=pressure_range)
-    span = float(t[-1] - t[0]) / speed
-    frames = list(np.arange(0.0, span * fps + 1e-9, 1.0))
-    if span * fps - frames[-1] > 1e-6:
-        frames.append(span * fps)
-    samples = []
-    for frame_number in frames:
-        tk = float(t[0]) + frame_number / fps * speed
-        samples.append(
-            (_interp(t, qa, tk), _interp(t, qw, tk), {k: float(np.interp(tk, t, v)) for k, v in chamber.items()})
-        )
+    timeline = _timeline(t, fps, speed)
+    samples = [(_interp(t, qa, tk), *_sample(t, qw, chamber, tk)) for tk in timeline.times]
     scene.set_layout(np.array([s[0] for s in samples]), np.array([s[1] for s in samples]))
-    window = _RecordingWindow()
-    vis = meshcat.Visualizer(window=window)
-    scene.load(vis)
-    if show_tool_path:
-        stride = max(1, len(t) // 2000)
-        scene.set_tool_path(vis, scene.tool_positions(qa[::stride], qw[::stride]))
     states = [scene.frame(a, w, p) for a, w, p in samples]
-    return _write_animation_page(
-        vis,
-        window,
-        states,
-        frames,
-        fps=fps,
-        loop=loop,
-        pressure_range=scene.pressure_range,
-        title=title,
-        legend=legend,
-        t0=float(t[0]),
-        speed=speed,
-        path=path,
-    )
+    stride = _tool_path_stride(len(t))
+    tool_path = scene.tool_positions(qa[::stride], qw[::stride]) if show_tool_path else None
+    return _write_page(path, scene, states, timeline, tool_path=tool_path, loop=loop, legend=legend, title=title)
 
 
 # --- the live viewer ----------------------------------------------------------------------------
@@ -386,15 +355,13 @@ class MountedViewer(_LiveViewer):
             fps: Frames sent per second of wall time [Hz].
             show_tool_path: Draw the tool point's path first.
         """
-        self._check_rates(speed, fps)
+        _check_rates(speed, fps)
         t, qa, qw, chamber = _trajectory(self.mounted, times, q_arm_traj, q_wrist_traj, pressures)
         if show_tool_path:
-            stride = max(1, len(t) // 2000)
+            stride = _tool_path_stride(len(t))
             self._scene.set_tool_path(self._vis, self._scene.tool_positions(qa[::stride], qw[::stride]))
 
         def show(tk: float) -> None:
-            self.display(
-                _interp(t, qa, tk), _interp(t, qw, tk), {k: float(np.interp(tk, t, v)) for k, v in chamber.items()}
-            )
+            self.display(_interp(t, qa, tk), *_sample(t, qw, chamber, tk))
 
         self._pace(float(t[0]), float(t[-1]), speed, fps, show)

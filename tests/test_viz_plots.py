@@ -1,4 +1,4 @@
-"""Figures of a run and of the design curves (wristdyn.plotting)."""
+"""Figures of a run and of the design curves (wristdyn.viz.plots, wristdyn.viz.design_plots, wristdyn.viz.figure)."""
 
 from __future__ import annotations
 
@@ -22,12 +22,12 @@ from matplotlib.image import imread
 from matplotlib.lines import Line2D
 
 import wristdyn
-from wristdyn import plotting
 from wristdyn.errors import InputShapeError, ParameterError
 from wristdyn.hydraulics import ServoValve, default_hydraulics
 from wristdyn.paper import tool_position
 from wristdyn.simulation import SimResult
 from wristdyn.trajectory import MinimumJerk
+from wristdyn.viz import design_plots, figure, plots
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 UNIT = re.compile(r"\[[^\]]+\]|\([^)]+\)")
@@ -130,13 +130,13 @@ def xdata(fig: Figure, gid: str) -> np.ndarray:
 
 
 BUILDERS: dict[str, Callable[..., Figure]] = {
-    "tracking": lambda r, w, h: plotting.plot_tracking(r),
-    "actuators": lambda r, w, h: plotting.plot_actuators(r, w),
-    "pressures": lambda r, w, h: plotting.plot_pressures(r, h),
-    "flows": lambda r, w, h: plotting.plot_flows(r),
-    "power": lambda r, w, h: plotting.plot_power(r),
-    "workspace": lambda r, w, h: plotting.plot_workspace(w, n=9),
-    "linkage": lambda r, w, h: plotting.plot_linkage_curves(w, h, payload=2.0, n=9),
+    "tracking": lambda r, w, h: plots.plot_tracking(r),
+    "actuators": lambda r, w, h: plots.plot_actuators(r, w),
+    "pressures": lambda r, w, h: plots.plot_pressures(r, h),
+    "flows": lambda r, w, h: plots.plot_flows(r),
+    "power": lambda r, w, h: plots.plot_power(r),
+    "workspace": lambda r, w, h: design_plots.plot_workspace(w, n=9),
+    "linkage": lambda r, w, h: design_plots.plot_linkage_curves(w, h, payload=2.0, n=9),
 }
 
 
@@ -150,7 +150,7 @@ def figures(result, wrist, hydraulics) -> dict[str, Figure]:
 def report(tmp_path_factory, wrist, hydraulics) -> tuple[Path, list[Path]]:
     """save_report_plots of the synthetic record into a fresh folder (PNG)."""
     out = tmp_path_factory.mktemp("report") / "plots"
-    return out, plotting.save_report_plots(synthetic_result(), wrist, out, hydraulics=hydraulics)
+    return out, plots.save_report_plots(synthetic_result(), wrist, out, hydraulics=hydraulics)
 
 
 # --- every figure ---------------------------------------------------------------------
@@ -201,24 +201,24 @@ def test_axis_colours_are_the_same_in_every_figure(figures):
     for axis, places in gids.items():
         for fig_name, gid in places:
             colour = lines_by_gid(figures[fig_name])[gid].get_color()
-            assert to_rgba(colour) == to_rgba(plotting.AXIS_COLOURS[axis]), (fig_name, gid)
-    assert len({to_rgba(c) for c in plotting.AXIS_COLOURS.values()}) == 3
+            assert to_rgba(colour) == to_rgba(figure.AXIS_COLOURS[axis]), (fig_name, gid)
+    assert len({to_rgba(c) for c in figure.AXIS_COLOURS.values()}) == 3
 
 
 # --- data ------------------------------------------------------------------------------
 def test_tracking_lines_equal_the_record(result, figures):
     """Angles and references are the record in degrees; the error is q_ref − q in mrad (or deg)."""
     fig = figures["tracking"]
-    for i, name in enumerate(plotting.AXIS_NAMES):
+    for i, name in enumerate(figure.AXIS_NAMES):
         np.testing.assert_array_equal(xdata(fig, f"q_{name}"), result.t)
         np.testing.assert_allclose(ydata(fig, f"q_{name}"), np.degrees(result.q[:, i]), rtol=1e-14)
         np.testing.assert_allclose(ydata(fig, f"q_ref_{name}"), np.degrees(result.q_ref[:, i]), rtol=1e-14)
         np.testing.assert_allclose(ydata(fig, f"error_{name}"), 1e3 * (result.q_ref[:, i] - result.q[:, i]))
-    in_deg = plotting.plot_tracking(result, error_unit="deg")
+    in_deg = plots.plot_tracking(result, error_unit="deg")
     np.testing.assert_allclose(ydata(in_deg, "error_roll"), np.degrees(result.q_ref[:, 2] - result.q[:, 2]))
     assert "[deg]" in lines_by_gid(in_deg)["error_roll"].axes.get_ylabel()
     with pytest.raises(ParameterError):
-        plotting.plot_tracking(result, error_unit="rad")
+        plots.plot_tracking(result, error_unit="rad")
 
 
 def test_actuator_lines_equal_the_record(result, wrist, figures):
@@ -227,7 +227,7 @@ def test_actuator_lines_equal_the_record(result, wrist, figures):
     np.testing.assert_allclose(ydata(fig, "stroke_pitch"), 1e3 * result.s[:, 0])
     np.testing.assert_allclose(ydata(fig, "stroke_swing"), 1e3 * result.s[:, 1])
     np.testing.assert_allclose(ydata(fig, "stroke_roll"), np.degrees(result.s[:, 2]))
-    for i, name in enumerate(plotting.AXIS_NAMES):
+    for i, name in enumerate(figure.AXIS_NAMES):
         np.testing.assert_array_equal(ydata(fig, f"command_{name}"), result.command[:, i])
         np.testing.assert_array_equal(ydata(fig, f"spool_{name}"), result.spool[:, i])
     np.testing.assert_allclose(ydata(fig, "force_pitch"), 1e-3 * result.actuator_force[:, 0])
@@ -259,10 +259,10 @@ def test_pressure_lines_equal_the_record_with_reference_lines(result, hydraulics
     lines = lines_by_gid(fig)
     assert lines["ref_relief_supply"].axes is lines["p_supply"].axes
     assert lines["ref_tank_swing"].axes is lines["p_swing_a"].axes
-    bare = plotting.plot_pressures(result)
+    bare = plots.plot_pressures(result)
     assert not [g for g in lines_by_gid(bare) if g.startswith("ref_")]
     assert "reference lines omitted" in bare.get_suptitle()
-    from_info = plotting.plot_pressures(replace(result, info={"tank_pressure": 0.5e6, "supply_pressure": 14e6}))
+    from_info = plots.plot_pressures(replace(result, info={"tank_pressure": 0.5e6, "supply_pressure": 14e6}))
     levels = {g: float(ln.get_ydata()[0]) for g, ln in lines_by_gid(from_info).items() if g.startswith("ref_")}
     assert levels["ref_tank_roll"] == pytest.approx(0.5) and levels["ref_supply_pitch"] == pytest.approx(14.0)
     assert "ref_relief_supply" not in levels
@@ -281,7 +281,7 @@ def test_power_terms_and_bars_equal_the_energy_balance(result, figures):
     """The stack's terms and the bars are energy_balance()'s entries; the top of the stack is their sum."""
     balance = result.energy_balance()
     assert balance["residual"] == pytest.approx(RESIDUAL)
-    terms = plotting.energy_terms(result)
+    terms = plots.energy_terms(result)
     expected = {
         "throttling_loss": balance["throttling_loss"],
         "compression_energy": balance["compression_energy"],
@@ -301,7 +301,7 @@ def test_power_terms_and_bars_equal_the_energy_balance(result, figures):
     np.testing.assert_array_equal(ydata(fig, "energy_pump"), result.energy["pump_energy"])
     bar_axes = next(ax for ax in fig.axes if ax.get_xscale() == "symlog")
     widths = [patch.get_width() for patch in bar_axes.patches]
-    order = [k for k, *_ in plotting._ENERGY_TERMS]
+    order = [k for k, *_ in plots._ENERGY_TERMS]
     np.testing.assert_allclose(widths, [balance["pump"], *(terms[k][-1] for k in order), balance["residual"]])
     assert f"residual {balance['residual']:.3g} J" in fig.get_suptitle()
 
@@ -309,7 +309,7 @@ def test_power_terms_and_bars_equal_the_energy_balance(result, figures):
 def test_power_plot_has_no_negative_zero(result):
     """Zero external work is shown as 0 J, not −0 J."""
     energy = dict(result.energy, external_work=np.zeros_like(result.t))
-    fig = plotting.plot_power(replace(result, energy=energy))
+    fig = plots.plot_power(replace(result, energy=energy))
     texts = [t.get_text() for ax in fig.axes for t in ax.texts]
     assert "0 J" in texts and "-0 J" not in texts
 
@@ -317,7 +317,7 @@ def test_power_plot_has_no_negative_zero(result):
 # --- design figures ----------------------------------------------------------------------
 def test_workspace_is_the_tool_point_over_the_joint_limits(wrist, figures):
     """The grid is wrist.tool_position (= eq. 2) over the limits; the boundary line runs along the limits in mm."""
-    a, b, points = plotting.workspace_grid(wrist, 9)
+    a, b, points = design_plots.workspace_grid(wrist, 9)
     g = wrist.geometry
     assert a.min() == g.alpha_min and a.max() == g.alpha_max and b.min() == g.beta_min and b.max() == g.beta_max
     np.testing.assert_allclose(points, tool_position(g.l0, a, b), atol=1e-12)
@@ -332,7 +332,7 @@ def test_workspace_is_the_tool_point_over_the_joint_limits(wrist, figures):
     np.testing.assert_allclose(z_line.get_ydata(), expected[:, 2], atol=1e-9)
     assert len(boundary.get_xdata()) == 4 * 9 - 3  # closed: the start repeated at the end
     with pytest.raises(ParameterError):
-        plotting.plot_workspace(wrist, n=1)
+        design_plots.plot_workspace(wrist, n=1)
 
 
 def test_linkage_moment_arm_line_equals_the_linkage(wrist, hydraulics, figures):
@@ -357,11 +357,11 @@ def test_linkage_moment_arm_line_equals_the_linkage(wrist, hydraulics, figures):
 def test_linkage_curves_draw_one_bandwidth_line_per_distinct_valve(wrist):
     """Two servo valves of different bandwidth give two bandwidth lines; equal ones share one."""
     hyd = replace(default_hydraulics(), swing_valve=ServoValve(bandwidth=90.0))
-    fig = plotting.plot_linkage_curves(wrist, hyd, n=3)
+    fig = design_plots.plot_linkage_curves(wrist, hyd, n=3)
     lines = lines_by_gid(fig)
     assert float(lines["valve_bandwidth_pitch"].get_ydata()[0]) == pytest.approx(60.0)
     assert float(lines["valve_bandwidth_swing"].get_ydata()[0]) == pytest.approx(90.0)
-    same = lines_by_gid(plotting.plot_linkage_curves(wrist, n=3))
+    same = lines_by_gid(design_plots.plot_linkage_curves(wrist, n=3))
     assert "valve_bandwidth_pitch" in same and "valve_bandwidth_swing" not in same
     assert "pitch, swing" in same["valve_bandwidth_pitch"].get_label()
 
@@ -396,61 +396,75 @@ def test_report_pngs_are_not_blank_and_sized_for_100_dpi(report):
 def test_single_figure_saves_pdf_and_refuses_unknown_suffixes(result, wrist, tmp_path):
     """A .pdf path gives a PDF file; an unknown suffix or format raises ParameterError before writing."""
     target = tmp_path / "sub" / "power.pdf"
-    fig = plotting.plot_power(result, path=target)
+    fig = plots.plot_power(result, path=target)
     assert isinstance(fig, Figure)
     assert target.read_bytes()[:5] == b"%PDF-"
     with pytest.raises(ParameterError):
-        plotting.plot_flows(result, path=tmp_path / "flows.txt")
+        plots.plot_flows(result, path=tmp_path / "flows.txt")
     with pytest.raises(ParameterError):
-        plotting.save_report_plots(result, None, tmp_path / "bad", formats=("png", "bmp"))
+        plots.save_report_plots(result, None, tmp_path / "bad", formats=("png", "bmp"))
     with pytest.raises(ParameterError):
-        plotting.save_report_plots(result, None, tmp_path / "bad", formats=())
+        plots.save_report_plots(result, None, tmp_path / "bad", formats=())
     assert not (tmp_path / "flows.txt").exists() and not (tmp_path / "bad").exists()
 
 
 def test_inconsistent_record_raises_input_shape_error(result):
     """A record whose arrays disagree with t raises InputShapeError, a missing channel ParameterError."""
     with pytest.raises(InputShapeError):
-        plotting.plot_tracking(replace(result, q=result.q[:-1]))
+        plots.plot_tracking(replace(result, q=result.q[:-1]))
     with pytest.raises(InputShapeError):
-        plotting.plot_actuators(replace(result, spool=result.spool[:, :2]))
+        plots.plot_actuators(replace(result, spool=result.spool[:, :2]))
     with pytest.raises(InputShapeError):
-        plotting.plot_flows(replace(result, flows=dict(result.flows, pump=result.flows["pump"][:-2])))
+        plots.plot_flows(replace(result, flows=dict(result.flows, pump=result.flows["pump"][:-2])))
     with pytest.raises(ParameterError):
-        plotting.plot_pressures(replace(result, pressures={"supply": result.pressures["supply"]}))
+        plots.plot_pressures(replace(result, pressures={"supply": result.pressures["supply"]}))
 
 
 def test_figures_of_a_real_simulation(wrist, hydraulics):
     """A 0.05 s simulation plots with every channel equal to its record."""
     traj = MinimumJerk(np.zeros(3), np.radians([2.0, -1.0, 4.0]), 0.0, 0.05)
     run = wristdyn.simulate(wrist, traj, 0.05, payload=1.0)
-    tracking = plotting.plot_tracking(run)
+    tracking = plots.plot_tracking(run)
     np.testing.assert_allclose(ydata(tracking, "q_pitch"), np.degrees(run.q[:, 0]), rtol=1e-14)
-    pressures = plotting.plot_pressures(run, hydraulics)
+    pressures = plots.plot_pressures(run, hydraulics)
     np.testing.assert_allclose(ydata(pressures, "p_swing_b"), run.pressures["swing_b"] / 1e6)
-    flows = plotting.plot_flows(run)
+    flows = plots.plot_flows(run)
     np.testing.assert_allclose(ydata(flows, "flow_pump"), 6e4 * run.flows["pump"])
-    power = plotting.plot_power(run)
+    power = plots.plot_power(run)
     assert ydata(power, "energy_accounted")[-1] == pytest.approx(run.energy_balance()["accounted"], rel=1e-12)
     assert math.isfinite(run.energy_balance()["relative_residual"])
-    actuators = plotting.plot_actuators(run)
+    actuators = plots.plot_actuators(run)
     np.testing.assert_array_equal(ydata(actuators, "spool_roll"), run.spool[:, 2])
 
 
 # --- import ----------------------------------------------------------------------------------
-def test_missing_matplotlib_gives_an_install_hint(monkeypatch):
-    """Without matplotlib, importing wristdyn.plotting raises ImportError naming the pip install."""
+FIGURE_MODULES = ("wristdyn.viz.plots", "wristdyn.viz.design_plots", "wristdyn.viz.figure")
+
+
+@pytest.mark.parametrize("module", FIGURE_MODULES)
+def test_missing_matplotlib_gives_an_install_hint(monkeypatch, module):
+    """Without matplotlib, importing any figure module of wristdyn.viz raises ImportError naming the pip install."""
     for name in ("matplotlib", "matplotlib.axes", "matplotlib.figure", "mpl_toolkits", "mpl_toolkits.mplot3d",
                  "mpl_toolkits.mplot3d.axes3d"):  # fmt: skip
         monkeypatch.setitem(sys.modules, name, None)
-    monkeypatch.delitem(sys.modules, "wristdyn.plotting")
+    for name in FIGURE_MODULES:
+        monkeypatch.delitem(sys.modules, name)
     with pytest.raises(ImportError, match=r"pip install .*wristdyn\[plot\]"):
-        importlib.import_module("wristdyn.plotting")
+        importlib.import_module(module)
 
 
 def test_plotting_does_not_use_pyplot():
-    """The module imports no pyplot and selects no backend: its figures carry no global state."""
-    tree = ast.parse(Path(plotting.__file__).read_text())
+    """The figure modules import no pyplot and select no backend: their figures carry no global state."""
+    imported = set()
+    for module in (plots, design_plots, figure):
+        imported |= _imports_without_backend(Path(module.__file__).read_text())
+    assert "matplotlib.figure.Figure" in imported
+    assert not [m for m in imported if "pyplot" in m], imported
+
+
+def _imports_without_backend(source: str) -> set[str]:
+    """The modules and names a source imports; fails if it selects a matplotlib backend."""
+    tree = ast.parse(source)
     imported = set()
     for node in ast.walk(tree):
         if isinstance(node, ast.Import):
@@ -460,8 +474,7 @@ def test_plotting_does_not_use_pyplot():
             imported.update(f"{node.module}.{alias.name}" for alias in node.names)
         elif isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute):
             assert node.func.attr not in ("use", "switch_backend"), "the module selects a backend"
-    assert "matplotlib.figure.Figure" in imported
-    assert not [m for m in imported if "pyplot" in m], imported
+    return imported
 
 
 def test_axes_type_is_matplotlib_axes(figures):

@@ -1,4 +1,4 @@
-"""Visual inspection (wristdyn.visualization): offline HTML replays, headless screenshots, the live viewer."""
+"""Visual inspection (wristdyn.viz): offline HTML replays, headless screenshots, the live viewer."""
 
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 import wristdyn
-from wristdyn.visualization import (
+from wristdyn.viz import (
     CHAMBER_KEYS,
     PRESSURE_COLOR_STOPS,
     BrowserNotFoundError,
