@@ -10,6 +10,8 @@ import base64
 import json
 import math
 import re
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -583,3 +585,17 @@ def test_base_motion_with_tool_force_is_refused():
             f_tool=[0.0, 0.0, 1.0],
             base_motion=lambda t: (eye, np.zeros(6), np.zeros(6)),
         )
+
+
+def test_python_m_carrier_lists_the_arms() -> None:
+    """`python -m wristdyn.carrier --arms` (the package __main__) lists each installed arm with its URDF and flange."""
+    arms = available_arms()
+    if not arms:
+        pytest.skip("example-robot-data is not installed")
+    proc = subprocess.run(
+        [sys.executable, "-m", "wristdyn.carrier", "--arms"], capture_output=True, text=True, timeout=300, check=False
+    )
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    lines = proc.stdout.splitlines()
+    assert [line.split(":")[0] for line in lines] == arms
+    assert "ur5: ur_description/urdf/ur5_robot.urdf at tool0 (" in proc.stdout

@@ -6,6 +6,7 @@ import ast
 import importlib
 import math
 import re
+import subprocess
 import sys
 from collections.abc import Callable
 from dataclasses import replace
@@ -451,6 +452,24 @@ def test_missing_matplotlib_gives_an_install_hint(monkeypatch, module):
         monkeypatch.delitem(sys.modules, name)
     with pytest.raises(ImportError, match=r"pip install .*wristdyn\[plot\]"):
         importlib.import_module(module)
+
+
+def test_figures_load_matplotlib_on_first_use():
+    """`import wristdyn.viz` loads no matplotlib; its figure names are the plots modules' functions, loaded on use."""
+    code = (
+        "import sys, wristdyn.viz as viz\n"
+        "before = 'matplotlib' in sys.modules\n"
+        "from wristdyn.viz import design_plots, plots\n"
+        "same = viz.plot_tracking is plots.plot_tracking and viz.plot_workspace is design_plots.plot_workspace\n"
+        "try:\n"
+        "    viz.no_such_figure\n"
+        "except AttributeError:\n"
+        "    missing = True\n"
+        "print(before, 'matplotlib' in sys.modules, same, missing)\n"
+    )
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300, check=False)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert proc.stdout.split() == ["False", "True", "True", "True"]
 
 
 def test_plotting_does_not_use_pyplot():
