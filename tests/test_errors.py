@@ -23,6 +23,7 @@ import pytest
 
 import wristdyn
 from wristdyn import _cache, carrier, cli, codegen, compiled, control, errors, simulation, trajectory
+from wristdyn.carrier import arms
 from wristdyn.closed_chain import cylinder_inertia_effect
 from wristdyn.errors import (
     ArgumentTypeError,
@@ -375,19 +376,19 @@ def test_cli_bench_outside_a_checkout_is_a_missing_dependency(monkeypatch: pytes
 @pytest.fixture
 def fresh_erd() -> Any:
     """example_robot_data_dir's cache emptied before and after the test (its result depends on the environment)."""
-    carrier.example_robot_data_dir.cache_clear()
+    arms.example_robot_data_dir.cache_clear()
     yield
-    carrier.example_robot_data_dir.cache_clear()
+    arms.example_robot_data_dir.cache_clear()
 
 
 @pytest.mark.usefixtures("fresh_erd")
 def test_example_robot_data_folder_without_robots(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
     """A configured example-robot-data folder without robots/ is a MissingDependencyError carrying the folder."""
-    monkeypatch.setenv(carrier.ERD_ENV, str(tmp_path))
+    monkeypatch.setenv(arms.ERD_ENV, str(tmp_path))
     with pytest.raises(MissingDependencyError) as info:
-        carrier.example_robot_data_dir()
+        arms.example_robot_data_dir()
     assert info.value.value == str(tmp_path) and str(tmp_path) in str(info.value)
-    assert info.value.hint == carrier.ERD_INSTALL_HINT
+    assert info.value.hint == arms.ERD_INSTALL_HINT
 
 
 @pytest.mark.usefixtures("fresh_erd")
@@ -397,17 +398,17 @@ def test_example_robot_data_not_installed(monkeypatch: pytest.MonkeyPatch) -> No
     def missing(name: str) -> Any:
         raise importlib.metadata.PackageNotFoundError(name)
 
-    monkeypatch.delenv(carrier.ERD_ENV, raising=False)
-    monkeypatch.setattr(carrier.importlib.metadata, "distribution", missing)
+    monkeypatch.delenv(arms.ERD_ENV, raising=False)
+    monkeypatch.setattr(arms.importlib.metadata, "distribution", missing)
     monkeypatch.setattr(sys, "path", [])
     with pytest.raises(MissingDependencyError, match="example-robot-data is not installed") as info:
-        carrier.example_robot_data_dir()
-    assert info.value.dependency == carrier.ERD_DISTRIBUTION
+        arms.example_robot_data_dir()
+    assert info.value.dependency == arms.ERD_DISTRIBUTION
 
 
 def test_arm_file_missing_from_example_robot_data(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
     """An arm whose URDF is absent from the installed data raises MissingDependencyError naming the file."""
-    monkeypatch.setattr(carrier, "example_robot_data_dir", lambda: tmp_path)
+    monkeypatch.setattr(arms, "example_robot_data_dir", lambda: tmp_path)
     with pytest.raises(MissingDependencyError) as info:
         carrier.load_arm("ur5", geometry=False)
     assert info.value.value == str(tmp_path / carrier.ARMS["ur5"].urdf)
