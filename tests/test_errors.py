@@ -22,7 +22,7 @@ import numpy as np
 import pytest
 
 import wristdyn
-from wristdyn import _cache, carrier, cli, codegen, compiled, control, errors, simulation, trajectory
+from wristdyn import _cache, carrier, cli, codegen, compiled, control, errors, result, simulation, trajectory
 from wristdyn.carrier import arms
 from wristdyn.closed_chain import cylinder_inertia_effect
 from wristdyn.errors import (
@@ -248,7 +248,7 @@ SITES: list[tuple[str, Callable[[Any, Any, Path], Any], type[Exception], str]] =
         UsageError,
         "reference",
     ),
-    ("simulation:from_csv", lambda w, b, p: simulation.SimResult.from_csv(p / "none.csv"), UsageError, "none.csv"),
+    ("simulation:from_csv", lambda w, b, p: result.SimResult.from_csv(p / "none.csv"), UsageError, "none.csv"),
     (
         "plant:f_tool with base_motion",
         lambda w, b, p: _simulate(

@@ -26,7 +26,7 @@ import wristdyn
 from wristdyn.errors import InputShapeError, ParameterError, UsageError
 from wristdyn.hydraulics import ServoValve, default_hydraulics
 from wristdyn.paper import tool_position
-from wristdyn.simulation import SimResult
+from wristdyn.result import SimResult
 from wristdyn.trajectory import MinimumJerk
 from wristdyn.viz import design_plots, figure, plots
 

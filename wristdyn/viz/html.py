@@ -229,7 +229,7 @@ def export_html(
     replay it.
 
     Args:
-        result: A :class:`~wristdyn.simulation.SimResult` (or any :class:`~wristdyn.viz.scene.MotionRecord`).
+        result: A :class:`~wristdyn.result.SimResult` (or any :class:`~wristdyn.viz.scene.MotionRecord`).
         path: Output file (``.html``); its folder must exist.
         wrist: The wrist simulated (default :func:`wristdyn.load`).
         fps: Animation frames per second [Hz], > 0.

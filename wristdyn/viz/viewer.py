@@ -290,7 +290,7 @@ class WristViewer(_LiveViewer):
         """Replay a simulation in the live viewer, in real time scaled by speed.
 
         Args:
-            result: A :class:`~wristdyn.simulation.SimResult` (or any :class:`MotionRecord`).
+            result: A :class:`~wristdyn.result.SimResult` (or any :class:`MotionRecord`).
             speed: Playback rate [-]: 1 real time, 0.1 ten times slower.
             fps: Frames sent per second of wall time [Hz].
             show_tool_path: Draw the whole run's tool-point path first.
