@@ -104,3 +104,11 @@ def cached_njit(name: str = "", **options: Any) -> Callable[[Callable[..., Any]]
             return njit(cache=True, **options)(function)
 
     return decorate
+
+
+def python_function(function: Any) -> Any:
+    """The pure-Python function behind a numba dispatcher (``py_func``); the function itself if it is one.
+
+    Under ``NUMBA_DISABLE_JIT=1`` numba's decorators return the plain function, which has no ``py_func``.
+    """
+    return getattr(function, "py_func", function)

@@ -85,7 +85,7 @@ from numba.typed import List as TypedList
 from . import _kernels as _kernels_module
 from . import fast, plant
 from . import state as _state_module
-from ._cache import cached_njit, numba_cache_directory, numba_cache_in
+from ._cache import cached_njit, numba_cache_directory, numba_cache_in, python_function
 from ._kernels import linkage_unchecked
 from .control import DEFAULT_GAINS, AngleSensors, PIDController, PIDGains
 from .errors import ParameterError, SimulationError, WristdynError
@@ -2022,7 +2022,7 @@ def _driver_types() -> tuple[Any, Any, Any]:
     ip = np.zeros(I_COLUMN + 3, dtype=np.int64)
     ip[I_NQ] = ip[I_NV] = 3
     model = _empty_model()
-    work, data = _make_work.py_func(ip), _make_data.py_func(model)
+    work, data = python_function(_make_work)(ip), python_function(_make_data)(model)
     state = DriverState(f1, f1, f1, f1, f1, f1, i1, f2, f1, f1, f1, f1, work, data)
     run = DriverRun(f1, i1, f1, f1, i1, f1, f1)
     records = DriverRecords(i1, f2, f2, f2, i1, f1, f1)
@@ -2056,7 +2056,7 @@ _ENTRY_SPECS: dict[str, tuple[Callable[..., Any], Any, bool]] = {
     ),
     "sensors": (_sensor_entry, types.void(_F1, _F1, _F2, _F1, _F2, _I1), False),
     "equilibrium": (_equilibrium_entry, _EQUILIBRIUM_SIGNATURE, False),
-    "run": (_run_core.py_func, _RUN_SIGNATURE, False),
+    "run": (python_function(_run_core), _RUN_SIGNATURE, False),
     "batch": (_batch_rows, _BATCH_SIGNATURE, True),
 }
 """Compiled entry points: Python function, explicit signature, nogil (callable from threads)."""
