@@ -29,6 +29,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
+from ._cache import python_function
 from ._kernels import LINKAGE_FIELDS, actuator_terms_source
 from .errors import GeometryError
 from .geometry import signed_angle
@@ -325,7 +326,7 @@ class CylinderBodiesModel:
         from .fast import _load_generated
 
         gen = self.generated_kernel()
-        module, _ = _load_generated(actuator_terms_source(gen.dynamics.py_func.__module__), None)
+        module, _ = _load_generated(actuator_terms_source(python_function(gen.dynamics).__module__), None)
         self._terms = module.actuator_terms
         return self._terms
 
