@@ -41,9 +41,11 @@ lint: $(STAMP)
 typecheck: $(STAMP)
 	$(BIN)/mypy
 
-# The element laws as plain Python (numba's JIT off): the same code is its own pure-Python reference.
+# The compiled code as plain Python (numba's JIT off): the same source is its own pure-Python reference.
+# The tests marked `nojit` (pyproject): the element laws, the circuit (rhs, equilibrium) and the short runs
+# of the compiled engine and the driver, against the Python engine; tests/test_nojit.py's pure-Python side.
 nojit: $(STAMP)
-	NUMBA_DISABLE_JIT=1 $(BIN)/python -m pytest -q -p no:cacheprovider tests/test_laws.py tests/test_hydraulics.py
+	NUMBA_DISABLE_JIT=1 $(BIN)/python -m pytest -q -p no:cacheprovider -m nojit
 
 pytest: $(STAMP)
 	$(BIN)/python -m pytest -q

@@ -30,6 +30,13 @@ from wristdyn.simulation import SimResult, equilibrium_state, simulate
 from wristdyn.state import IX_PS, IX_U, IX_UD, N_CORE, N_STATE
 from wristdyn.trajectory import Hold, ReferenceSample, Sine
 
+pytestmark = pytest.mark.nojit  # also run as plain Python by `make nojit` (NUMBA_DISABLE_JIT=1)
+
+REQUIRES_JIT = pytest.mark.skipif(
+    bool(numba.config.DISABLE_JIT), reason="NUMBA_DISABLE_JIT=1: inspects numba's compiled dispatchers or times them"
+)
+"""Tests of the machine code itself (dispatchers, caches, compiled signatures, speed): meaningless without the jit."""
+
 SEED = 20240611
 RHS_RTOL = 1e-10
 """Per-component relative tolerance of the compiled rhs against Plant.rhs."""
@@ -250,6 +257,7 @@ def test_compiled_supply_limit_is_exact_to_one_newton(supply_limit: Any, side: s
     assert p[1] * a_a - p[2] * a_b - 101325.0 * a_r == pytest.approx(load, abs=1e-3)
 
 
+@REQUIRES_JIT
 def test_cache_dependencies_cover_every_compiled_callee() -> None:
     """Every numba function of another wristdyn module that compiled.py reaches is a CACHE_DEPENDENCIES source.
 
@@ -276,6 +284,7 @@ def test_cache_dependencies_cover_every_compiled_callee() -> None:
     assert {Path(laws.__file__).resolve(), Path(_kernels.__file__).resolve()} <= seen
 
 
+@REQUIRES_JIT
 def test_cache_key_follows_the_dependency_sources(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     """Editing a source compiled code links in, or a plant or state constant it compiles in, changes the cache key.
 
@@ -602,6 +611,7 @@ def test_batch_rows_equal_single_runs(wrist: wristdyn.Wrist) -> None:
         np.testing.assert_allclose(batch.max_error[r], np.max(np.abs(out["q_ref"] - out["q"]), axis=0), rtol=0.0)
 
 
+@REQUIRES_JIT
 def test_report_real_time_factor_and_batch_throughput(wrist: wristdyn.Wrist) -> None:
     """Report the real-time factor of a 10 s maneuver and a batch's throughput; both runs must track.
 
@@ -636,6 +646,7 @@ def test_report_real_time_factor_and_batch_throughput(wrist: wristdyn.Wrist) -> 
     assert np.all(batch.max_error < np.radians([1.0, 1.0, 3.0]))
 
 
+@REQUIRES_JIT
 def test_kernels_are_compiled_for_their_function_types() -> None:
     """warmup(wrist=) leaves the wrist's generated kernels compiled for the function types the entries take.
 

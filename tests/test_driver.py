@@ -17,6 +17,8 @@ from wristdyn.errors import ParameterError, SimulationError
 from wristdyn.simulation import SimResult, simulate
 from wristdyn.trajectory import Hold, ReferenceSample, Sine
 
+pytestmark = pytest.mark.nojit  # also run as plain Python by `make nojit` (NUMBA_DISABLE_JIT=1)
+
 Q_ATOL = 1e-7
 """Joint-angle agreement [rad] of a driver run with the Python engine's and the compiled engine's."""
 COMMAND_ATOL = 1e-6

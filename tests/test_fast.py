@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 
+import numba
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -20,6 +21,13 @@ import wristdyn
 from wristdyn import fast
 from wristdyn.cylinder_bodies import CylinderBodiesModel
 from wristdyn.errors import InputShapeError, WristdynError
+
+pytestmark = pytest.mark.nojit  # also run as plain Python by `make nojit` (NUMBA_DISABLE_JIT=1)
+
+REQUIRES_JIT = pytest.mark.skipif(
+    bool(numba.config.DISABLE_JIT), reason="NUMBA_DISABLE_JIT=1: calls compiled code from compiled code or times it"
+)
+"""Tests of the machine code itself: meaningless without the jit."""
 
 N_STATES = 20
 """Random states per model and property."""
@@ -500,6 +508,7 @@ def test_generated_dynamics_on_closed_chain_states(
         assert _rel(gen.actuator_frame_jacobian(y, big_s) - j_ref, j_ref, floor=1.0) <= JACOBIAN_RTOL
 
 
+@REQUIRES_JIT
 def test_generated_kernels_are_callable_from_one_cached_compiled_caller(
     states: dict[str, list[State]], models: dict[str, pin.Model], generated: dict[str, fast.GeneratedDynamics]
 ) -> None:
@@ -598,6 +607,7 @@ def test_compiled_loop_allocates_nothing(
     assert counts[0] == counts[1]
 
 
+@REQUIRES_JIT
 def test_benchmark_reports_timings(models: dict[str, pin.Model], capsys: pytest.CaptureFixture[str]) -> None:
     """benchmark() times every case; per-call times are printed and only bounded by 1 ms (compiled, not interpreted)."""
     wrist = wristdyn.load().with_payload(7.0)

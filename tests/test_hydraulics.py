@@ -31,6 +31,8 @@ from wristdyn.hydraulics import (
 )
 from wristdyn.hydraulics.orifice import TURBULENT_MATCH_RATIO, smooth_ramp_derivative, smooth_unit_saturation
 
+pytestmark = pytest.mark.nojit  # also run as plain Python by `make nojit` (NUMBA_DISABLE_JIT=1)
+
 N = 40
 """Random draws per property test."""
 

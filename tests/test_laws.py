@@ -33,6 +33,8 @@ from wristdyn.hydraulics import (
     laws,
 )
 
+pytestmark = pytest.mark.nojit  # also run as plain Python by `make nojit` (NUMBA_DISABLE_JIT=1)
+
 N = 30
 """Random draws per property test."""
 
