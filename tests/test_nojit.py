@@ -96,9 +96,7 @@ def run_path(wrist: wristdyn.Wrist, path: str, engine: str = "compiled") -> SimR
     """One path's 0.2 s run (``engine="python"``: the same configuration on the Python engine)."""
     controller = Proportional() if path == "driver" else None
     sensors = AngleSensors(seed=SEED)
-    return simulate(
-        wrist, maneuver(), DURATION, payload=PAYLOAD, controller=controller, sensors=sensors, engine=engine
-    )
+    return simulate(wrist, maneuver(), DURATION, payload=PAYLOAD, controller=controller, sensors=sensors, engine=engine)
 
 
 def write_runs(directory: Path) -> None:
