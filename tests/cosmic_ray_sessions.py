@@ -14,6 +14,7 @@ A mutant is *killed* when the session's tests fail (or time out), *survived* whe
 
 from __future__ import annotations
 
+import ast
 import os
 import shlex
 import subprocess
@@ -34,20 +35,55 @@ def _settings() -> dict[str, Any]:
     return settings
 
 
+def function_lines(module: Path, names: list[str]) -> list[str]:
+    """Line ranges ``"first-last"`` of the bodies of the named functions of a module, docstrings left out.
+
+    Args:
+        module: The source file.
+        names: Function (or method) names, each defined once in the file.
+
+    Raises:
+        SystemExit: If a name is not defined in the file, or more than once.
+    """
+    found: dict[str, list[str]] = {}
+    for node in ast.walk(ast.parse(module.read_text(), str(module))):
+        if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef):
+            body = node.body
+            if len(body) > 1 and isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant):
+                body = body[1:]  # the docstring
+            found.setdefault(node.name, []).append(f"{body[0].lineno}-{node.end_lineno}")
+    wrong = [name for name in names if len(found.get(name, [])) != 1]
+    if wrong:
+        raise SystemExit(f"{module}: {wrong} not defined exactly once")
+    return [found[name][0] for name in names]
+
+
+def _lines(session: dict[str, Any]) -> list[str]:
+    """A session's line ranges: its ``lines``, and the bodies of its ``functions`` (:func:`function_lines`)."""
+    named = function_lines(ROOT / session["module"], session["functions"]) if "functions" in session else []
+    return [*session.get("lines", []), *named]
+
+
 def _config(settings: dict[str, Any], session: dict[str, Any]) -> str:
-    """The cosmic-ray configuration (TOML text) of one session."""
+    """The cosmic-ray configuration (TOML text) of one session.
+
+    With ``nojit = true`` the session's tests run with ``NUMBA_DISABLE_JIT=1``: a mutant of a module that
+    compiled code links in (the laws) would otherwise recompile the laws and the compiled engine for every
+    mutant; as plain Python the same source runs at once (``make nojit`` checks it runs the same).
+    """
     import toml  # type: ignore[import-untyped]  # installed with cosmic-ray
 
     tests = session.get("tests", settings["hydraulics-tests"])
+    prefix = "env NUMBA_DISABLE_JIT=1 " if session.get("nojit", False) else ""
     config = {
         "module-path": session["module"],
         "timeout": 300.0,
         "excluded-modules": [],
-        "test-command": f"{PYTEST} {tests}",
+        "test-command": f"{prefix}{PYTEST} {tests}",
         "distributor": {"name": "local"},
         "filters": {
             "operators-filter": {"exclude-operators": settings["exclude-operators"]},
-            "line-filter": {"lines": {session["module"]: session["lines"]}},
+            "line-filter": {"lines": {session["module"]: _lines(session)}},
         },
     }
     return str(toml.dumps({"cosmic-ray": config}))
