@@ -24,6 +24,7 @@ from typing import overload
 
 import numpy as np
 
+from ._cache import python_function
 from ._kernels import linkage_unchecked as _compiled_linkage_unchecked
 from .errors import (
     GeometryError,
@@ -37,8 +38,7 @@ from .errors import (
 )
 from .geometry import WristGeometry
 
-# The pure-Python function numba compiles (the function itself under NUMBA_DISABLE_JIT=1).
-_linkage_unchecked = getattr(_compiled_linkage_unchecked, "py_func", _compiled_linkage_unchecked)
+_linkage_unchecked = python_function(_compiled_linkage_unchecked)  # the pure-Python function numba compiles
 
 DEAD_POINT_SIN = 0.1
 """Linkages with |sin| of the crank or transmission angle below this anywhere on the stroke are refused."""
