@@ -43,7 +43,7 @@ typecheck: $(STAMP)
 
 # The element laws as plain Python (numba's JIT off): the same code is its own pure-Python reference.
 nojit: $(STAMP)
-	NUMBA_DISABLE_JIT=1 $(BIN)/python -m pytest -q -p no:cacheprovider tests/test_laws.py tests/test_hydraulics.py
+	NUMBA_DISABLE_JIT=1 $(BIN)/python -m pytest -q -p no:cacheprovider tests/test_laws.py tests/test_hydraulics.py tests/test_circuit.py
 
 pytest: $(STAMP)
 	$(BIN)/python -m pytest -q

@@ -20,7 +20,7 @@ import wristdyn
 from wristdyn import _kernels, compiled, fast, state
 from wristdyn.control import DEFAULT_GAINS, AngleSensors, PIDController, PIDGains, SensorParameters
 from wristdyn.errors import ParameterError, SimulationError
-from wristdyn.hydraulics import default_hydraulics, laws
+from wristdyn.hydraulics import circuit, default_hydraulics, equilibrium, laws, layout
 from wristdyn.hydraulics.fluid import Fluid
 from wristdyn.hydraulics.supply import Accumulator
 from wristdyn.hydraulics.system import HydraulicParameters
@@ -40,7 +40,7 @@ EXACT = 1e-12
 FEEDFORWARD_ATOL = 1e-12
 """Feedforward openings [-]: M_s and b_s come from the generated kernels, not Pinocchio's calls (≈1e-14 apart)."""
 EQUILIBRIUM_ATOL = 1e-9
-"""Equilibrium states (ln-pressures, spool positions): scipy's root vs the compiled Newton solve."""
+"""Equilibrium states (ln-pressures, spool positions) of one solver fed by the two mechanics' required forces."""
 BALANCE_TOLERANCE = 1e-3
 """Relative residual of the energy and oil-volume balances of a 0.3 s run."""
 Q_MANEUVER = np.radians([10.0, -5.0, 0.0])
@@ -281,11 +281,11 @@ def test_cache_key_follows_the_dependency_sources(tmp_path: Path, monkeypatch: p
 
     numba keys a cache on the decorated function's own file; compiled.py's cache directory carries
     compiled.cache_key() instead, so stale machine code is never loaded after _kernels.py, fast.py,
-    hydraulics/laws.py or state.py change. Every cached function of compiled.py (inner helpers and entry points)
-    lives there, and the process-wide numba setting is left as it was.
+    hydraulics/laws.py, layout.py, circuit.py, equilibrium.py or state.py change. Every cached function of
+    compiled.py (inner helpers and entry points) lives there, and the process-wide numba setting is left as it was.
     """
     copies = []
-    for module in (_kernels, fast, laws, state):
+    for module in (_kernels, fast, laws, layout, circuit, equilibrium, state):
         assert module.__file__ is not None
         copy = tmp_path / Path(module.__file__).name
         copy.write_bytes(Path(module.__file__).read_bytes())
@@ -310,7 +310,7 @@ def test_cache_key_follows_the_dependency_sources(tmp_path: Path, monkeypatch: p
     assert compiled.cache_key(copies) == key
     directory = compiled.cache_directory()
     assert directory.name == f"wristdyn-compiled-{key}"
-    for function in (compiled._rate_factor, compiled._rhs, compiled.entry("rhs")):
+    for function in (compiled._check_state, compiled._rhs, compiled.entry("rhs")):
         assert Path(function._cache.cache_path).is_relative_to(directory), function
     assert os.environ.get("NUMBA_CACHE_DIR", "") == numba.config.CACHE_DIR
     # The generated actuator-terms module (which compiles _kernels' functions in) is named after its text,
@@ -330,19 +330,44 @@ def test_packing_follows_the_plant(wrist: wristdyn.Wrist) -> None:
     assert cplant.params.shape == (compiled.N_PLANT_PARAMETERS,)
 
 
-@pytest.mark.parametrize("name", ["default", "payload", "force", "solenoid", "accumulator", "lossless"])
-def test_compiled_equilibrium_matches_equilibrium_state(wrist: wristdyn.Wrist, name: str) -> None:
-    """The compiled Newton solve finds equilibrium_state's equilibrium."""
+REST_LN_PRESSURE_RATE = 1e-8
+"""|dz/dt| [1/s] of a solved pressure node at a found equilibrium (the solver's residual is ~1e-14 of 1e-6 m^3/s)."""
+REST_ACCELERATION = 1e-9
+"""|s̈| [m/s^2, rad/s^2] at a found equilibrium."""
+
+
+@pytest.mark.parametrize("name", list(CONFIGS))
+def test_equilibrium_of_both_mechanics_is_at_rest(wrist: wristdyn.Wrist, name: str) -> None:
+    """One equilibrium solver, two mechanics: the required forces agree and each engine's start is at rest.
+
+    The kernels' b_s − F_ext equals Pinocchio's to 1e-10 of its size; at the state each engine's
+    equilibrium returns, its own rhs has the supply's and every servo-valve axis's pressure rates, every
+    spool rate and every acceleration ≈ 0, the actuator forces (hydraulic − friction + stop) balance the
+    required forces, and the two states agree. (A solenoid-valve axis sits at u = 0 with symmetric
+    pressures, which its valve's null leakage then moves: its chamber rates are not zero.)
+    """
     plant, cplant = _plants(wrist, name)
     s0 = wrist.actuator_from_joint(np.radians([14.0, -9.0, 20.0]))
+    _, b_s, f_ext, _ = plant.mechanics(0.0, s0, np.zeros(3))
+    required = b_s - f_ext
+    scale = float(np.max(np.abs(required)))
+    assert scale > 1.0  # gravity loads the cylinders
+    assert np.max(np.abs(cplant.required_forces(s0) - required)) <= 1e-10 * scale
+    solved = [IX_PS]
+    for i, valve in enumerate(plant.hydraulics.valves):
+        if not isinstance(valve, SolenoidValve):
+            solved += [IX_PS + 1 + 2 * i, IX_PS + 2 + 2 * i]
     x_ref, u_ref = equilibrium_state(plant, s0)
     x, u = compiled.compiled_equilibrium(cplant, s0)
-    if name == "lossless":
-        # No leakage path: the pump delivers nothing for any p_S above its compensator
-        # setting, so the equilibria form a continuum; check that x is one (at rest).
-        rates = plant.rhs(0.0, x, u)
-        assert np.max(np.abs(rates[IX_PS : IX_PS + 7])) < 1e-9 and np.max(np.abs(rates[3:6])) < 1e-9
-        x, x_ref = np.delete(x, range(IX_PS, IX_PS + 7)), np.delete(x_ref, range(IX_PS, IX_PS + 7))
+    for engine, start, command in ((plant, x_ref, u_ref), (cplant, x, u)):
+        assert np.array_equal(start[IX_U:IX_UD], command) and np.array_equal(start[0:3], s0)
+        record: dict[str, float] = {}
+        rates = engine.rhs(0.0, start, command, record)
+        assert np.max(np.abs(rates[solved])) < REST_LN_PRESSURE_RATE, rates[IX_PS:IX_U]
+        assert np.max(np.abs(rates[IX_U:N_CORE])) < REST_LN_PRESSURE_RATE, rates[IX_U:N_CORE]
+        assert np.max(np.abs(rates[3:6])) < REST_ACCELERATION, rates[3:6]
+        forces = np.array([record["pitch_force"], record["swing_force"], record["roll_torque"]])
+        np.testing.assert_allclose(forces, required, rtol=1e-9, atol=1e-9 * scale)
     np.testing.assert_allclose(x, x_ref, rtol=0.0, atol=EQUILIBRIUM_ATOL)
     np.testing.assert_allclose(u, u_ref, rtol=0.0, atol=EQUILIBRIUM_ATOL)
 

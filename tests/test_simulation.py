@@ -14,6 +14,7 @@ from wristdyn.control import AngleSensors
 from wristdyn.errors import JointLimitError, ParameterError, SimulationError
 from wristdyn.hydraulics import default_hydraulics
 from wristdyn.simulation import SimResult, equilibrium_state, simulate
+from wristdyn.state import PRESSURE_NAMES
 from wristdyn.trajectory import Hold, MinimumJerk
 
 Q_HOLD = np.radians([14.0, -9.0, 20.0])
@@ -426,22 +427,18 @@ def test_equilibrium_holds_the_load_at_time_zero(wrist):
 
 
 def test_equilibrium_refuses_a_solver_success_that_does_not_solve(wrist, monkeypatch):
-    """A root finder reporting success 10 Pa off the solution (residual ≈ 1e-2, > 1e-6) is caught by the check."""
-    import scipy.optimize
-
+    """A solve stopped before it converged (its start, residual ≫ 1e-6) is caught by the final check."""
     import wristdyn.simulation as simulation
+    from wristdyn.hydraulics import equilibrium
     from wristdyn.plant import Plant
 
     plant = Plant(wrist, default_hydraulics())
     s0 = wrist.actuator_from_joint(Q_HOLD)
 
-    def off_by_ten_pascal(fun, x0, **kwargs):
-        sol = scipy.optimize.root(fun, x0, **kwargs)
-        sol.x = sol.x + 1e-6  # the pressure unknowns are scaled by 1e7 Pa
-        sol.success = True
-        return sol
-
     equilibrium_state(plant, s0)  # the genuine solve passes its own check
-    monkeypatch.setattr(simulation, "root", off_by_ten_pascal)
-    with pytest.raises(SimulationError, match="no static equilibrium found"):
+    # The solver as plain Python reads its iteration limit at run time: with none it returns its start.
+    monkeypatch.setattr(simulation, "solve_equilibrium", equilibrium.solve_equilibrium.py_func)
+    monkeypatch.setattr(equilibrium, "MAX_ITERATIONS", 0)
+    with pytest.raises(SimulationError, match="no static equilibrium found") as caught:
         equilibrium_state(plant, s0)
+    assert set(caught.value.state) == set(PRESSURE_NAMES)

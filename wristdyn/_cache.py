@@ -10,7 +10,7 @@ from __future__ import annotations
 import contextlib
 import os
 import tempfile
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -104,3 +104,21 @@ def cached_njit(name: str = "", **options: Any) -> Callable[[Callable[..., Any]]
             return njit(cache=True, **options)(function)
 
     return decorate
+
+
+def sources_key(sources: Sequence[Path]) -> str:
+    """16 hexadecimal digits of a SHA-256 of source files (names and bytes): a cache folder name's key.
+
+    numba keys a function's disk cache on its own file only; a folder named after the sources its machine
+    code also holds (the laws it links in, the layouts it freezes) is compiled afresh when any of them changes.
+
+    Args:
+        sources: The files.
+    """
+    import hashlib
+
+    digest = hashlib.sha256()
+    for path in sources:
+        digest.update(Path(path).name.encode())
+        digest.update(Path(path).read_bytes())
+    return digest.hexdigest()[:16]

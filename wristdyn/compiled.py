@@ -22,7 +22,7 @@ same order:
 * The integrator is ``simulation._dopri_interval`` (same tableau, error norm, step
   control, restart each control period, FSAL within it), with two exact savings:
   the rhs depends on the command only through the spool equations
-  (:func:`_spool_rates`), so the restart stage is the previous interval's last stage
+  (:func:`~wristdyn.hydraulics.circuit.spool_rates`), so the restart stage is the previous interval's last stage
   with those entries recomputed, and the outputs a record needs (forces, flows, M_s
   for the kinetic energy) are those of that stage: the same numbers as fresh
   evaluations, seven rhs calls per control period become six, records cost none.
@@ -89,7 +89,13 @@ from ._cache import cached_njit, numba_cache_directory, numba_cache_in
 from ._kernels import linkage_unchecked
 from .control import DEFAULT_GAINS, AngleSensors, PIDController, PIDGains
 from .errors import ParameterError, SimulationError, WristdynError
+from .hydraulics import circuit as _circuit_module
+from .hydraulics import equilibrium as _equilibrium_module
 from .hydraulics import laws
+from .hydraulics import layout as _layout_module
+from .hydraulics.circuit import circuit, spool_rates, stored_volume
+from .hydraulics.equilibrium import EQ_FAILED, EQ_INFEASIBLE, EQ_OK, solve_equilibrium
+from .hydraulics.layout import L_P_V, circuit_length, pack_wrist_circuit
 from .hydraulics.system import HydraulicParameters
 from .linkage import TriangleLinkage
 from .plant import PENETRATION_MARGIN
@@ -104,7 +110,6 @@ from .state import (
     CAVITATION_BAND,
     ENERGY_NAMES,
     FLOW_NAMES,
-    IX_P,
     IX_PS,
     IX_U,
     IX_UD,
@@ -117,12 +122,9 @@ from .state import (
     O_ACCEL,
     O_FORCE,
     O_MOTOR,
-    O_NET_SUPPLY,
     O_RELIEF_FLOW,
     O_STOP_ENERGY,
     O_SUPPLY_FLOW,
-    O_TANK,
-    O_VALVE_SUPPLY,
     OUTPUT_NAMES,
     PRESSURE_NAMES,
     QUADRATURES,
@@ -135,66 +137,15 @@ if TYPE_CHECKING:
     from .plant import Plant
 
 # --- layouts of the packed arrays ---------------------------------------------------------
-# Plant parameters (float64), global block.
-G_P_V = 0  # vapour pressure [Pa]
-G_CAV_WIDTH = 1  # cavitation width [Pa]
-G_P_ATM = 2  # ambient pressure [Pa]
-# 3: free
-G_AIR = 4  # air fraction [-]
-G_BULK = 5  # oil bulk modulus [Pa]
-G_AIR_N = 6  # polytropic index of the air [-]
-G_P_TANK = 7  # tank pressure [Pa]
-G_MAX_FLOW = 8  # pump flow [m^3/s]
-G_COMP_P = 9  # compensator pressure [Pa]
-G_COMP_BAND = 10  # compensator band [Pa]
-# 11: free
-G_P_ROUND = 12  # pressure rounding [Pa]
-G_RELIEF_P = 13  # relief cracking pressure [Pa]
-G_RELIEF_K = 14  # relief conductance [m^3/(s.Pa)]
-G_LINE_V = 15  # supply line volume [m^3]
-G_LINE_WALL = 16  # line wall modulus [Pa]
-G_LINE_BETA = 17  # series modulus of oil and line wall [Pa]
-G_HAS_ACC = 18  # 1 with an accumulator
-G_ACC_V0 = 19  # accumulator gas volume [m^3]
-G_ACC_P0 = 20  # precharge pressure [Pa]
-G_ACC_N = 21  # gas polytropic index [-]
-G_M_DISP = 22  # motor displacement [m^3/rad]
-G_M_KINT = 23  # motor internal leakage [m^3/(s.Pa)]
-G_M_KEXT = 24  # motor external leakage [m^3/(s.Pa)]
-G_M_VA = 25  # motor chamber A volume [m^3]
-G_M_VB = 26  # motor chamber B volume [m^3]
-G_M_WALL = 27  # motor wall modulus [Pa]
-G_M_BETA = 28  # series modulus of oil and motor wall [Pa]
-G_M_COULOMB = 29  # motor Coulomb friction [N.m]
-G_M_VISC = 30  # motor viscous friction [N.m.s/rad]
-G_M_SMOOTH = 31  # motor friction smoothing [rad/s]
-G_DAMPING = 32  # joint damping (3) [N.m.s/rad]
-G_F_TOOL_SIZE = 35  # 0 (none), 3 (force) or 6 (wrench)
-G_F_TOOL = 36  # the load at P (6) [N], [N.m]
-G_PAYLOAD = 42  # point mass at P [kg] (added through the unit-payload kernel)
-G_CAV_THRESHOLD = 43  # p_v + CAVITATION_BAND·width [Pa]
-G_VALVE = 44  # three valve blocks of N_VALVE_FIELDS
-V_KIND, V_K, V_G, V_DP_T, V_LAP, V_ROUND, V_OMEGA, V_ZETA, V_LIMIT, V_SWITCHING_TIME, V_THRESHOLD = range(11)
-N_VALVE_FIELDS = 11
-G_CYLINDER = G_VALVE + 3 * N_VALVE_FIELDS  # two cylinder (and linkage) blocks of N_CYLINDER_FIELDS
+# Plant parameters (float64): the mechanics' global block, the two linkage blocks, then the circuit's row
+# (wristdyn.hydraulics.layout, read at offset G_CIRCUIT).
+G_DAMPING = 0  # joint damping (3) [N.m.s/rad]
+G_F_TOOL_SIZE = 3  # 0 (none), 3 (force) or 6 (wrench)
+G_F_TOOL = 4  # the load at P (6) [N], [N.m]
+G_PAYLOAD = 10  # point mass at P [kg] (added through the unit-payload kernel)
+G_CAV_THRESHOLD = 11  # p_v + CAVITATION_BAND·width [Pa]
+G_CYLINDER = 12  # two cylinder linkage blocks of N_CYLINDER_FIELDS
 (
-    C_AREA_A,
-    C_AREA_B,
-    C_ROD_AREA,
-    C_V0A,
-    C_V0B,
-    C_K_INT,
-    C_K_EXT,
-    C_BETA,
-    C_WALL,
-    C_COULOMB,
-    C_STATIC,
-    C_P_FRICTION,
-    C_STRIBECK,
-    C_SMOOTHING,
-    C_VISCOUS,
-    C_STOP_K,
-    C_STOP_LAMBDA,
     C_STROKE,
     C_LOW,
     C_HIGH,
@@ -208,10 +159,12 @@ G_CYLINDER = G_VALVE + 3 * N_VALVE_FIELDS  # two cylinder (and linkage) blocks o
     C_CHI0,
     C_DDCC,
     C_TWO_DC,
-) = range(30)
-N_CYLINDER_FIELDS = 30
-N_PLANT_PARAMETERS = G_CYLINDER + 2 * N_CYLINDER_FIELDS
-"""Length of a packed plant parameter row."""
+) = range(13)
+N_CYLINDER_FIELDS = 13
+G_CIRCUIT = G_CYLINDER + 2 * N_CYLINDER_FIELDS
+"""Offset of the circuit's packed row (:func:`wristdyn.hydraulics.layout.pack_wrist_circuit`)."""
+N_PLANT_PARAMETERS = G_CIRCUIT + circuit_length(3)
+"""Length of a packed plant row."""
 
 # Plant integers (int64): augmented-model indices.
 I_NQ, I_NV, I_TOOL_FRAME, I_BARREL_Q, I_BARREL_V, I_ROD_V, I_COLUMN = 0, 1, 2, 3, 5, 7, 9
@@ -288,6 +241,9 @@ CACHE_DEPENDENCIES: tuple[Path, ...] = (
     Path(_kernels_module.__file__),
     Path(fast.__file__),
     Path(laws.__file__),
+    Path(_layout_module.__file__),
+    Path(_circuit_module.__file__),
+    Path(_equilibrium_module.__file__),
     Path(_state_module.__file__),
 )
 """Sources whose compiled functions or frozen constants this module's compiled code uses (the state schema's
@@ -361,20 +317,6 @@ def _stroke_of_angle(p: np.ndarray, o: int, angle: float) -> float:
     phi = p[o + C_PHI0] + a - p[o + C_ANGLE_MIN]
     out = math.sqrt(p[o + C_DDCC] - p[o + C_TWO_DC] * math.cos(phi)) - p[o + C_L]
     return min(max(out, 0.0), p[o + C_STROKE])
-
-
-@_flat
-def _rate_factor(p: np.ndarray, pressure: float, series: float, wall: float) -> float:
-    """laws.rate_factor with the fluid of the packed row (Plant.rhs's dz/dt = factor·Q/V)."""
-    return laws.rate_factor(
-        pressure, p[G_P_V], p[G_CAV_WIDTH], series, wall, p[G_BULK], p[G_AIR], p[G_AIR_N], p[G_P_ATM]
-    )
-
-
-@_flat
-def _chamber_volumes(p: np.ndarray, co: int, x: float) -> tuple[float, float]:
-    """laws.chamber_volumes of the cylinder block at co."""
-    return laws.chamber_volumes(x, p[co + C_STROKE], p[co + C_AREA_A], p[co + C_AREA_B], p[co + C_V0A], p[co + C_V0B])
 
 
 # --- mechanics ------------------------------------------------------------------------------
@@ -558,22 +500,6 @@ def _solve3(m: np.ndarray, b0: float, b1: float, b2: float) -> tuple[float, floa
 
 # --- the right-hand side ----------------------------------------------------------------------
 @_flat
-def _spool_rates(p: np.ndarray, x: np.ndarray, cmd: np.ndarray, dx: np.ndarray) -> None:
-    """The spool entries of Plant.rhs: the only entries of dx/dt that depend on the command."""
-    for i in range(3):
-        vo = G_VALVE + i * N_VALVE_FIELDS
-        u, ud = x[IX_U + i], x[IX_UD + i]
-        if p[vo + V_KIND] == 0.0:
-            dx[IX_U + i] = ud
-            dx[IX_UD + i] = laws.servo_spool_acceleration(
-                u, ud, cmd[i], p[vo + V_OMEGA], p[vo + V_ZETA], p[vo + V_LIMIT]
-            )
-        else:
-            dx[IX_U + i] = laws.solenoid_spool_rate(u, cmd[i], p[vo + V_THRESHOLD], p[vo + V_SWITCHING_TIME])
-            dx[IX_UD + i] = 0.0
-
-
-@_flat
 def _rhs(
     dyn: Callable[..., None],
     dynp: Callable[..., None],
@@ -590,119 +516,14 @@ def _rhs(
 ) -> None:
     """Plant.rhs into dx (N_STATE,); with record, the algebraic outputs into out (OUTPUT_NAMES).
 
-    One flat function (scalar locals, only small scalar helpers): nested calls that
-    pass arrays cost more than the arithmetic here. The command enters only through
-    :func:`_spool_rates`, so the integrator may refresh just those entries when only
-    the command changed.
+    The circuit (:func:`~wristdyn.hydraulics.circuit.circuit`) writes the hydraulic
+    entries and the actuator forces; this adds the mechanics. Flat (scalar locals, no
+    array-passing helpers but the kernels). The command enters only through
+    :func:`~wristdyn.hydraulics.circuit.spool_rates`, so the integrator may refresh
+    just those entries when only the command changed.
     """
-    p_v = p[G_P_V]
-    ps = p_v + math.exp(min(x[IX_PS], MAX_LOG_PRESSURE))
-    p_atm, p_t = p[G_P_ATM], p[G_P_TANK]
-    _spool_rates(p, x, cmd, dx)
-    f_0 = f_1 = f_2 = 0.0
-    q_supply = 0.0
-    to_tank = 0.0
-    throttle = leak = friction_loss = stop_loss = compression = 0.0
-    ext_leak_vol = compression_vol = 0.0
-    stop_energy = 0.0
-    for i in range(3):
-        vo = G_VALVE + i * N_VALVE_FIELDS
-        u = x[IX_U + i]
-        pa = p_v + math.exp(min(x[IX_P + 2 * i], MAX_LOG_PRESSURE))
-        pb = p_v + math.exp(min(x[IX_P + 2 * i + 1], MAX_LOG_PRESSURE))
-        f_pa, f_at, f_pb, f_bt = laws.land_flows(
-            u, ps, p_t, pa, pb, p[vo + V_K], p[vo + V_G], p[vo + V_DP_T], p[vo + V_LAP], p[vo + V_ROUND]
-        )
-        q_supply += f_pa + f_pb
-        to_tank += f_at + f_bt
-        throttle += (ps - pa) * f_pa + (pa - p_t) * f_at + (ps - pb) * f_pb + (pb - p_t) * f_bt
-        if i < 2:
-            co = G_CYLINDER + i * N_CYLINDER_FIELDS
-            area_a, area_b = p[co + C_AREA_A], p[co + C_AREA_B]
-            xi, vi = x[i], x[3 + i]
-            va, vb = _chamber_volumes(p, co, xi)
-            q_int = p[co + C_K_INT] * (pa - pb)
-            q_ext = p[co + C_K_EXT] * (pb - p_atm)
-            net_a = f_pa - f_at - q_int - area_a * vi
-            net_b = f_pb - f_bt + q_int - q_ext + area_b * vi
-            beta_w, wall = p[co + C_BETA], p[co + C_WALL]
-            dx[IX_P + 2 * i] = _rate_factor(p, pa, beta_w, wall) / va * net_a
-            dx[IX_P + 2 * i + 1] = _rate_factor(p, pb, beta_w, wall) / vb * net_b
-            f_hyd = pa * area_a - pb * area_b - p_atm * p[co + C_ROD_AREA]
-            f_fric = laws.cylinder_friction(
-                vi,
-                pa,
-                pb,
-                area_a,
-                area_b,
-                p[co + C_COULOMB],
-                p[co + C_STATIC],
-                p[co + C_STRIBECK],
-                p[co + C_VISCOUS],
-                p[co + C_SMOOTHING],
-                p[co + C_P_FRICTION],
-            )
-            f_stop, e_stop, p_stop = laws.end_stop(xi, vi, p[co + C_STROKE], p[co + C_STOP_K], p[co + C_STOP_LAMBDA])
-            force = f_hyd - f_fric + f_stop
-            if i == 0:
-                f_0 = force
-            else:
-                f_1 = force
-            leak += (pa - pb) * q_int + (pb - p_atm) * q_ext
-            friction_loss += f_fric * vi
-            stop_loss += p_stop
-            stop_energy += e_stop
-            ext_leak_vol += q_ext
-            compression += (pa - p_atm) * net_a + (pb - p_atm) * net_b
-            compression_vol += net_a + net_b
-            if record:
-                o = N_CYLINDER_OUTPUTS * i
-                out[o] = net_a
-                out[o + 1] = net_b
-                out[o + 2] = f_hyd
-                out[o + 3] = f_fric
-                out[o + 4] = f_stop
-                out[o + 5] = f_pa - f_at
-                out[o + 6] = f_pb - f_bt
-        else:
-            omega = x[5]
-            disp = p[G_M_DISP]
-            q_disp = disp * omega
-            q_int = p[G_M_KINT] * (pa - pb)
-            q_ea = p[G_M_KEXT] * (pa - p_atm)
-            q_eb = p[G_M_KEXT] * (pb - p_atm)
-            net_a = f_pa - f_at - q_int - q_ea - q_disp
-            net_b = f_pb - f_bt + q_int - q_eb + q_disp
-            beta_m, wall = p[G_M_BETA], p[G_M_WALL]
-            dx[IX_P + 4] = _rate_factor(p, pa, beta_m, wall) / p[G_M_VA] * net_a
-            dx[IX_P + 5] = _rate_factor(p, pb, beta_m, wall) / p[G_M_VB] * net_b
-            t_hyd = disp * (pa - pb)
-            t_fric = laws.motor_friction(omega, p[G_M_COULOMB], p[G_M_VISC], p[G_M_SMOOTH])
-            f_2 = t_hyd - t_fric
-            leak += (pa - pb) * q_int + (pa - p_atm) * q_ea + (pb - p_atm) * q_eb
-            friction_loss += t_fric * omega
-            ext_leak_vol += q_ea + q_eb
-            compression += (pa - p_atm) * net_a + (pb - p_atm) * net_b
-            compression_vol += net_a + net_b
-            if record:
-                out[O_MOTOR] = net_a
-                out[O_MOTOR + 1] = net_b
-                out[O_MOTOR + 2] = t_hyd
-                out[O_MOTOR + 3] = t_fric
-                out[O_MOTOR + 4] = f_pa - f_at
-                out[O_MOTOR + 5] = f_pb - f_bt
-    q_pump = laws.pump_flow(ps, p[G_MAX_FLOW], p[G_COMP_P], p[G_COMP_BAND], p[G_P_ROUND])
-    q_relief = laws.relief_flow(ps, p[G_RELIEF_P], p[G_RELIEF_K], p[G_P_ROUND])
-    factor = _rate_factor(p, ps, p[G_LINE_BETA], p[G_LINE_WALL])
-    acc = 0.0
-    if p[G_HAS_ACC] != 0.0:
-        acc = laws.accumulator_compliance(ps, p[G_ACC_V0], p[G_ACC_P0], p[G_ACC_N])
-    net_s = q_pump - q_relief - q_supply
-    dzs = net_s / (p[G_LINE_V] / factor + (ps - p_v) * acc)
-    dx[IX_PS] = dzs
-    line_flow = p[G_LINE_V] * dzs / factor
-    compression += (ps - p_atm) * line_flow
-    compression_vol += line_flow
+    circuit(p, G_CIRCUIT, x, cmd, dx, out, record)
+    f_0, f_1, f_2 = out[O_FORCE], out[O_FORCE + 1], out[O_FORCE + 2]
     # Mechanics (Plant.mechanics), in place.
     y, big_s, second, a_bias, sd, m_s, b_s = wk.y, wk.big_s, wk.second, wk.a_bias, wk.sd, wk.m_s, wk.b_s
     sd0, sd1, sd2 = x[3], x[4], x[5]
@@ -727,31 +548,9 @@ def _rhs(
     dx[3], dx[4], dx[5] = sdd0, sdd1, sdd2
     damping_power = p[G_DAMPING] * (qd0 * qd0) + p[G_DAMPING + 1] * (qd1 * qd1) + p[G_DAMPING + 2] * (qd2 * qd2)
     ext_power = sd0 * e0 + sd1 * e1 + sd2 * e2 + damping_power
-    q0 = N_CORE
-    dx[q0 + 0] = (ps - p_atm) * q_pump
-    dx[q0 + 1] = (ps - p_t) * q_relief
-    dx[q0 + 2] = throttle
-    dx[q0 + 3] = (p_t - p_atm) * (to_tank + q_relief)
-    dx[q0 + 4] = leak
-    dx[q0 + 5] = friction_loss + damping_power
-    dx[q0 + 6] = stop_loss
-    dx[q0 + 7] = compression
-    dx[q0 + 8] = ext_power
-    dx[q0 + 9] = q_pump
-    dx[q0 + 10] = q_relief
-    dx[q0 + 11] = to_tank
-    dx[q0 + 12] = ext_leak_vol
-    dx[q0 + 13] = compression_vol
+    dx[N_CORE + 5] += damping_power  # the circuit wrote the actuators' friction loss
+    dx[N_CORE + 8] = ext_power
     if record:
-        out[O_NET_SUPPLY] = net_s
-        out[O_SUPPLY_FLOW] = q_pump
-        out[O_RELIEF_FLOW] = q_relief
-        out[O_VALVE_SUPPLY] = q_supply
-        out[O_TANK] = to_tank
-        out[O_STOP_ENERGY] = stop_energy
-        out[O_FORCE] = f_0
-        out[O_FORCE + 1] = f_1
-        out[O_FORCE + 2] = f_2
         out[O_ACCEL] = sdd0
         out[O_ACCEL + 1] = sdd1
         out[O_ACCEL + 2] = sdd2
@@ -823,7 +622,7 @@ def _dopri_interval(
         _rhs(dyn, dynp, jac, p, ip, t, x, cmd, kbuf[0], out, True, wk)
         stats[ST_RHS] += 1
     else:
-        _spool_rates(p, x, cmd, kbuf[0])
+        spool_rates(p, G_CIRCUIT, x, cmd, kbuf[0])
     end = t1 - 1e-15 * max(1.0, abs(t1))
     while t < end:
         h = min(h, h_max, t1 - t)
@@ -1161,116 +960,9 @@ def _record(
         potential -= payload * (g[0] * tool[0, 3] + g[1] * tool[1, 3] + g[2] * tool[2, 3])
     aux[A_ENERGY + 1] = potential
     aux[A_ENERGY + 2] = out[O_STOP_ENERGY]
-    ps = p[G_P_V] + math.exp(min(x[IX_PS], MAX_LOG_PRESSURE))
-    total = 0.0
-    for i in range(2):
-        va, vb = _chamber_volumes(p, G_CYLINDER + i * N_CYLINDER_FIELDS, x[i])
-        total += va + vb
-    aux[A_ENERGY + 3] = 0.0
-    if p[G_HAS_ACC] != 0.0:
-        v0, p0, n = p[G_ACC_V0], p[G_ACC_P0], p[G_ACC_N]
-        aux[A_ENERGY + 3] = laws.accumulator_gas_energy(ps, v0, p0, n, p[G_P_ATM])
-        total += laws.accumulator_oil_volume(ps, v0, p0, n)
+    total, gas = stored_volume(p, G_CIRCUIT, x)
+    aux[A_ENERGY + 3] = gas
     aux[A_GEOMETRIC] = total
-
-
-@_flat
-def _solve_linear(a: np.ndarray, b: np.ndarray, n: int) -> bool:
-    """Solve a[:n, :n]·x = b[:n] in place (Gaussian elimination, partial pivoting); False if singular."""
-    for c in range(n):
-        best = c
-        for r in range(c + 1, n):
-            if abs(a[r, c]) > abs(a[best, c]):
-                best = r
-        if a[best, c] == 0.0 or not math.isfinite(a[best, c]):
-            return False
-        if best != c:
-            for k in range(n):
-                a[c, k], a[best, k] = a[best, k], a[c, k]
-            b[c], b[best] = b[best], b[c]
-        for r in range(c + 1, n):
-            f = a[r, c] / a[c, c]
-            for k in range(c, n):
-                a[r, k] -= f * a[c, k]
-            b[r] -= f * b[c]
-    for c in range(n - 1, -1, -1):
-        total = b[c]
-        for k in range(c + 1, n):
-            total -= a[c, k] * b[k]
-        b[c] = total / a[c, c]
-    return True
-
-
-_SCALE_P = 1e7
-_SCALE_Q = 1e-6
-
-
-@_flat
-def _equilibrium_fill(
-    p: np.ndarray,
-    s0: np.ndarray,
-    z: np.ndarray,
-    active: np.ndarray,
-    required: np.ndarray,
-    areas: np.ndarray,
-    x: np.ndarray,
-) -> None:
-    """equilibrium_state's fill(unpack(z)) into x."""
-    p_t, p_atm, p_v = p[G_P_TANK], p[G_P_ATM], p[G_P_V]
-    for n in range(x.shape[0]):
-        x[n] = 0.0
-    x[0], x[1], x[2] = s0[0], s0[1], s0[2]
-    p_s = z[0] * _SCALE_P
-    floor = p_v + 1.0
-    x[IX_PS] = math.log(max(p_s, floor) - p_v)
-    j = 0
-    for i in range(3):
-        if active[i]:
-            p_a, p_b, u = z[1 + 3 * j] * _SCALE_P, z[2 + 3 * j] * _SCALE_P, z[3 + 3 * j]
-            j += 1
-        else:
-            a_a, a_b, a_r = areas[i, 0], areas[i, 1], areas[i, 2]
-            p_mid = 0.5 * (p_s + p_t)
-            p_a = (required[i] + p_atm * a_r + 2.0 * p_mid * a_b) / (a_a + a_b)
-            p_b = 2.0 * p_mid - p_a
-            u = 0.0
-        x[IX_P + 2 * i] = math.log(max(p_a, floor) - p_v)
-        x[IX_P + 2 * i + 1] = math.log(max(p_b, floor) - p_v)
-        x[IX_U + i] = u
-
-
-@_flat
-def _equilibrium_residual(
-    dyn: Callable[..., None],
-    dynp: Callable[..., None],
-    jac: Callable[..., None],
-    p: np.ndarray,
-    ip: np.ndarray,
-    s0: np.ndarray,
-    z: np.ndarray,
-    active: np.ndarray,
-    required: np.ndarray,
-    areas: np.ndarray,
-    x: np.ndarray,
-    dx: np.ndarray,
-    out: np.ndarray,
-    res: np.ndarray,
-    wk: _Work,
-) -> None:
-    """equilibrium_state's residual(z) into res."""
-    _equilibrium_fill(p, s0, z, active, required, areas, x)
-    _rhs(dyn, dynp, jac, p, ip, 0.0, x, x[IX_U:IX_UD], dx, out, True, wk)
-    res[0] = out[O_NET_SUPPLY] / _SCALE_Q
-    j = 0
-    for i in range(3):
-        if active[i]:
-            o = O_MOTOR if i == 2 else N_CYLINDER_OUTPUTS * i
-            res[1 + 3 * j] = out[o] / _SCALE_Q
-            res[2 + 3 * j] = out[o + 1] / _SCALE_Q
-            p_a, p_b = z[1 + 3 * j] * _SCALE_P, z[2 + 3 * j] * _SCALE_P
-            force = p_a * areas[i, 0] - p_b * areas[i, 1] - p[G_P_ATM] * areas[i, 2]
-            res[3 + 3 * j] = (force - required[i]) / (_SCALE_P * areas[i, 0])
-            j += 1
 
 
 @_jit
@@ -1286,140 +978,20 @@ def _equilibrium(
     info: np.ndarray,
     wk: _Work,
 ) -> int:
-    """equilibrium_state(plant, s0) with a damped Newton solve; info = (value, lowest, highest) on failure."""
-    n_state = x_out.shape[0]
-    dx = np.zeros(n_state)
-    out = np.zeros(N_OUTPUTS)
+    """equilibrium_state(plant, s0): the required forces from the kernels, then the circuit's solver.
+
+    info = (value, lowest, highest) for an infeasible load, (residual, 0, 0) if none was found.
+    """
     required = np.empty(3)
     _required_forces(dyn, dynp, jac, p, ip, s0, wk, required)
-    p_t, p_atm, p_comp = p[G_P_TANK], p[G_P_ATM], p[G_COMP_P]
-    areas = np.empty((3, 3))
-    active = np.zeros(3, dtype=np.bool_)
-    for i in range(3):
-        vo = G_VALVE + i * N_VALVE_FIELDS
-        if i < 2:
-            co = G_CYLINDER + i * N_CYLINDER_FIELDS
-            areas[i, 0], areas[i, 1], areas[i, 2] = p[co + C_AREA_A], p[co + C_AREA_B], p[co + C_ROD_AREA]
-            paths = p[vo + V_G] + p[co + C_K_INT] + p[co + C_K_EXT]
-        else:
-            areas[i, 0], areas[i, 1], areas[i, 2] = p[G_M_DISP], p[G_M_DISP], 0.0
-            paths = p[vo + V_G] + p[G_M_KINT] + p[G_M_KEXT]
-        active[i] = p[vo + V_KIND] == 0.0 and paths > 0.0
-    for i in range(3):
-        a_a, a_b, a_r = areas[i, 0], areas[i, 1], areas[i, 2]
-        most = p_comp * a_a - p_t * a_b - p_atm * a_r
-        least = p_t * a_a - p_comp * a_b - p_atm * a_r
-        if not least < required[i] < most:
-            info[0], info[1], info[2] = required[i], least, most
-            return ERR_EQ_INFEASIBLE + i
-    p_s_guess = p_comp - 0.5 * p[G_COMP_BAND]
-    n = 1
-    for i in range(3):
-        if active[i]:
-            n += 3
-    z = np.zeros(n)
-    z[0] = p_s_guess / _SCALE_P
-    j = 0
-    for i in range(3):
-        if active[i]:
-            a_a, a_b, a_r = areas[i, 0], areas[i, 1], areas[i, 2]
-            p_mid = 0.5 * (p_s_guess + p_t)
-            p_a = (required[i] + p_atm * a_r + 2.0 * p_mid * a_b) / (a_a + a_b)
-            z[1 + 3 * j] = p_a / _SCALE_P
-            z[2 + 3 * j] = (2.0 * p_mid - p_a) / _SCALE_P
-            z[3 + 3 * j] = math.copysign(3e-3, required[i] - (p_mid * (a_a - a_b) - p_atm * a_r))
-            j += 1
-    res = np.zeros(n)
-    trial = np.zeros(n)
-    res_trial = np.zeros(n)
-    res_plus = np.zeros(n)
-    res_minus = np.zeros(n)
-    jmat = np.zeros((n, n))
-    jsave = np.zeros((n, n))
-    step = np.zeros(n)
-    _equilibrium_residual(dyn, dynp, jac, p, ip, s0, z, active, required, areas, x_out, dx, out, res, wk)
-    norm = np.max(np.abs(res))
-    stalled = 0
-    fresh = False  # jsave is a finite-difference Jacobian at the current z (not a Broyden update)
-    have_jacobian = False
-    for _ in range(200):
-        if norm < 1e-14 or stalled >= 3:
-            break
-        if not have_jacobian:
-            # Central differences once; then Broyden's rank-one updates, one residual per iteration.
-            for c in range(n):
-                hc = 1e-7 * max(abs(z[c]), 1e-3)
-                for m in range(n):
-                    trial[m] = z[m]
-                trial[c] = z[c] + hc
-                _equilibrium_residual(
-                    dyn, dynp, jac, p, ip, s0, trial, active, required, areas, x_out, dx, out, res_plus, wk
-                )
-                trial[c] = z[c] - hc
-                _equilibrium_residual(
-                    dyn, dynp, jac, p, ip, s0, trial, active, required, areas, x_out, dx, out, res_minus, wk
-                )
-                for m in range(n):
-                    jsave[m, c] = (res_plus[m] - res_minus[m]) / (2.0 * hc)
-            have_jacobian = True
-            fresh = True
-        for m in range(n):
-            step[m] = -res[m]
-            for c in range(n):
-                jmat[m, c] = jsave[m, c]
-        if not _solve_linear(jmat, step, n):
-            if fresh:
-                break
-            have_jacobian = False
-            continue
-        lam = 1.0
-        improved = False
-        for _ in range(30):
-            for m in range(n):
-                trial[m] = z[m] + lam * step[m]
-            _equilibrium_residual(
-                dyn, dynp, jac, p, ip, s0, trial, active, required, areas, x_out, dx, out, res_trial, wk
-            )
-            norm_trial = np.max(np.abs(res_trial))
-            if norm_trial < norm:
-                improved = True
-                break
-            lam *= 0.5
-        if not improved:
-            if fresh:
-                stalled += 1
-            have_jacobian = False  # the updated Jacobian may be to blame: recompute it
-            continue
-        stalled = 0 if norm_trial < 0.5 * norm else stalled + 1
-        # Broyden: J += (Δres − J·Δz)·Δzᵀ / (Δzᵀ·Δz), with Δz = lam·step.
-        dz2 = 0.0
-        for m in range(n):
-            dz2 += (lam * step[m]) ** 2
-        largest = 0.0
-        if dz2 > 0.0:
-            for m in range(n):
-                predicted = 0.0
-                for c in range(n):
-                    predicted += jsave[m, c] * lam * step[c]
-                miss = (res_trial[m] - res[m] - predicted) / dz2
-                for c in range(n):
-                    jsave[m, c] += miss * lam * step[c]
-        for m in range(n):
-            largest = max(largest, abs(trial[m] - z[m]) / max(1.0, abs(z[m])))
-            z[m] = trial[m]
-            res[m] = res_trial[m]
-        norm = norm_trial
-        fresh = False
-        if largest < 1e-15:
-            break  # the step no longer changes z: converged to round-off
-    _equilibrium_residual(dyn, dynp, jac, p, ip, s0, z, active, required, areas, x_out, dx, out, res, wk)
+    code = solve_equilibrium(p, G_CIRCUIT, s0, required, x_out, info)
     for i in range(3):
         u_out[i] = x_out[IX_U + i]
-    norm = np.max(np.abs(res))
-    info[0] = norm
-    if not norm <= 1e-6:
+    if code == EQ_OK:
+        return OK
+    if code == EQ_FAILED:
         return ERR_EQ_FAILED
-    return OK
+    return ERR_EQ_INFEASIBLE + code - EQ_INFEASIBLE
 
 
 @_flat
@@ -1430,7 +1002,7 @@ def _cavitation(p: np.ndarray, x: np.ndarray, stats: np.ndarray, fstats: np.ndar
     """
     threshold = p[G_CAV_THRESHOLD]
     for m in range(7):
-        pressure = p[G_P_V] + math.exp(min(x[IX_PS + m], MAX_LOG_PRESSURE))
+        pressure = p[G_CIRCUIT + L_P_V] + math.exp(min(x[IX_PS + m], MAX_LOG_PRESSURE))
         fstats[FS_P_MIN + m] = min(fstats[FS_P_MIN + m], pressure)
         below = pressure < threshold
         if below and cavitating[m] == 0:
@@ -1897,6 +1469,21 @@ def _equilibrium_entry(
     return _equilibrium(dyn, dynp, jac, p, ip, s0, x_out, u_out, info, wk)
 
 
+def _required_forces_entry(
+    dyn: Callable[..., None],
+    dynp: Callable[..., None],
+    jac: Callable[..., None],
+    cm: fast.CompiledModel,
+    p: np.ndarray,
+    ip: np.ndarray,
+    s0: np.ndarray,
+    out: np.ndarray,
+) -> None:
+    """The forces the actuators must give at rest at s0, b_s − F_ext, into out (3,) (tests)."""
+    wk = _make_work(ip)
+    _required_forces(dyn, dynp, jac, p, ip, s0, wk, out)
+
+
 _RUN_SIGNATURE = types.void(
     _DYN,
     _DYN,
@@ -2056,6 +1643,7 @@ _ENTRY_SPECS: dict[str, tuple[Callable[..., Any], Any, bool]] = {
     ),
     "sensors": (_sensor_entry, types.void(_F1, _F1, _F2, _F1, _F2, _I1), False),
     "equilibrium": (_equilibrium_entry, _EQUILIBRIUM_SIGNATURE, False),
+    "required_forces": (_required_forces_entry, types.void(_DYN, _DYN, _JAC, _MODEL, _F1, _I1, _F1, _F1), False),
     "run": (_run_core.py_func, _RUN_SIGNATURE, False),
     "batch": (_batch_rows, _BATCH_SIGNATURE, True),
 }
@@ -2254,8 +1842,9 @@ def _load_vector(f_tool: Any) -> np.ndarray | None:
 def pack_plant(wrist: Wrist, hydraulics: HydraulicParameters, f_tool: Any = None, payload: float = 0.0) -> np.ndarray:
     """Every constant of ``Plant(wrist.with_payload(payload), hydraulics, f_tool)`` as one float64 row.
 
-    The layout is given by the ``G_*``, ``V_*`` and ``C_*`` offsets of this module
-    (:data:`N_PLANT_PARAMETERS` values); the formulas are Plant.__init__'s.
+    The layout is given by the ``G_*`` and ``C_*`` offsets of this module (the mechanics) and, from
+    :data:`G_CIRCUIT`, the circuit's row of :func:`wristdyn.hydraulics.layout.pack_wrist_circuit` (the one
+    ``Plant.circuit`` holds); :data:`N_PLANT_PARAMETERS` values.
 
     Args:
         wrist: The wrist without payload (its linkages, cylinder bodies and joint damping).
@@ -2270,87 +1859,26 @@ def pack_plant(wrist: Wrist, hydraulics: HydraulicParameters, f_tool: Any = None
         ParameterError: If the wrist has no cylinder bodies, f_tool is not a constant
             (3,) or (6,) vector, or the payload is negative.
     """
-    from .plant import _valve_constants
-
     cb = wrist.cylinder_bodies
     if cb is None:
         raise ParameterError("wrist", "no cylinder bodies", "a wrist whose URDF gives the cylinders' own bodies")
     if not (math.isfinite(payload) and payload >= 0.0):
         raise ParameterError("payload", payload, "finite and >= 0 [kg]")
     load = _load_vector(f_tool)
-    h = hydraulics
-    fl, sup, mot = h.fluid, h.supply, h.roll_motor
+    fl = hydraulics.fluid
     p = np.zeros(N_PLANT_PARAMETERS)
-    p[G_P_V] = fl.vapour_pressure
-    p[G_CAV_WIDTH] = fl.cavitation_width
-    p[G_P_ATM] = fl.atmospheric_pressure
-    p[G_AIR] = fl.air_fraction
-    p[G_BULK] = fl.bulk_modulus
-    p[G_AIR_N] = fl.polytropic_index
-    p[G_P_TANK] = sup.tank_pressure
-    p[G_MAX_FLOW] = sup.max_flow
-    p[G_COMP_P] = sup.compensator_pressure
-    p[G_COMP_BAND] = sup.compensator_band
-    p[G_P_ROUND] = sup.pressure_rounding
-    p[G_RELIEF_P] = sup.relief_pressure
-    p[G_RELIEF_K] = sup.relief_conductance
-    p[G_LINE_V] = sup.line_volume
-    p[G_LINE_WALL] = sup.line_wall_bulk_modulus
-    p[G_LINE_BETA] = laws.series_bulk_modulus(float(fl.bulk_modulus), float(sup.line_wall_bulk_modulus))
-    if sup.accumulator is not None:
-        p[G_HAS_ACC] = 1.0
-        p[G_ACC_V0] = sup.accumulator.gas_volume
-        p[G_ACC_P0] = sup.accumulator.precharge_pressure
-        p[G_ACC_N] = sup.accumulator.polytropic_index
-    p[G_M_DISP] = mot.displacement
-    p[G_M_KINT] = mot.internal_leakage
-    p[G_M_KEXT] = mot.external_leakage
-    p[G_M_VA] = mot.chamber_volume_a
-    p[G_M_VB] = mot.chamber_volume_b
-    p[G_M_WALL] = mot.wall_bulk_modulus
-    p[G_M_BETA] = laws.series_bulk_modulus(float(fl.bulk_modulus), float(mot.wall_bulk_modulus))
-    p[G_M_COULOMB] = mot.coulomb_friction
-    p[G_M_VISC] = mot.viscous_friction
-    p[G_M_SMOOTH] = mot.friction_smoothing
     p[G_DAMPING : G_DAMPING + 3] = wrist.joint_damping
     if load is not None:
         p[G_F_TOOL_SIZE] = float(load.size)
         p[G_F_TOOL : G_F_TOOL + load.size] = load
     p[G_PAYLOAD] = payload
     p[G_CAV_THRESHOLD] = fl.vapour_pressure + CAVITATION_BAND * fl.cavitation_width
-    for i, valve in enumerate(h.valves):
-        vc = _valve_constants(valve)
-        o = G_VALVE + i * N_VALVE_FIELDS
-        valve_row = (
-            vc.kind, vc.k, vc.g, vc.dp_t, vc.lap, vc.rounding, vc.omega, vc.zeta, vc.limit, vc.switching_time,
-            vc.threshold,
-        )  # fmt: skip
-        p[o : o + N_VALVE_FIELDS] = valve_row
-    for i, (lk, cyl, joint) in enumerate(
-        zip((wrist.linkage.pitch, wrist.linkage.swing), h.cylinders, cb.joints, strict=True)
-    ):
+    linkages = (wrist.linkage.pitch, wrist.linkage.swing)
+    for i, (lk, cyl, joint) in enumerate(zip(linkages, hydraulics.cylinders, cb.joints, strict=True)):
         o = G_CYLINDER + i * N_CYLINDER_FIELDS
-        stroke = lk.stroke_max
         lo, hi = _stroke_limits(lk, cyl)
         values = (
-            cyl.area_a,
-            cyl.area_b,
-            cyl.rod_area,
-            cyl.dead_volume_a + cyl.hose_volume_a,
-            cyl.dead_volume_b + cyl.hose_volume_b,
-            cyl.internal_leakage,
-            cyl.external_leakage,
-            laws.series_bulk_modulus(float(fl.bulk_modulus), float(cyl.wall_bulk_modulus)),
-            cyl.wall_bulk_modulus,
-            cyl.coulomb_friction,
-            cyl.static_friction,
-            cyl.pressure_friction,
-            cyl.stribeck_velocity,
-            cyl.friction_smoothing,
-            cyl.viscous_friction,
-            cyl.stop_stiffness,
-            cyl.stop_damping,
-            stroke,
+            lk.stroke_max,
             lo,
             hi,
             lk.d,
@@ -2365,6 +1893,7 @@ def pack_plant(wrist: Wrist, hydraulics: HydraulicParameters, f_tool: Any = None
             2.0 * lk.d * lk.c,
         )
         p[o : o + N_CYLINDER_FIELDS] = values
+    p[G_CIRCUIT:] = pack_wrist_circuit(hydraulics, [lk.stroke_max for lk in linkages])
     return p
 
 
@@ -2531,6 +2060,18 @@ class CompiledPlant:
         if record is not None:
             record.update(zip(OUTPUT_NAMES, out.tolist(), strict=True))
         return dx
+
+    def required_forces(self, s0: np.ndarray) -> np.ndarray:
+        """The forces / torque the actuators must give at rest at s0, b_s − F_ext from the kernels [N, N, N.m].
+
+        What the mechanics contributes to the equilibrium (:func:`compiled_equilibrium`).
+
+        Args:
+            s0: Actuator coordinates [m, m, rad].
+        """
+        out = np.zeros(3)
+        entry("required_forces")(*self._args(), self.params, self.ints, np.ascontiguousarray(s0, dtype=float), out)
+        return out
 
     def controller_parameters(self, controller: PIDController | None, sensors: AngleSensors | None) -> np.ndarray:
         """Pack a PIDController (and sensors) for this plant (:func:`pack_controller`).

@@ -28,17 +28,16 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
 
 from .errors import ParameterError
-from .hydraulics import laws
+from .hydraulics.circuit import circuit, stored_volume
+from .hydraulics.layout import pack_wrist_circuit
 from .hydraulics.system import HydraulicParameters
-from .hydraulics.valve import ServoValve, SolenoidValve
 from .model import Wrist
-from .state import IX_P, IX_PS, IX_U, IX_UD, MAX_LOG_PRESSURE, N_CORE, N_STATE
+from .state import IX_PS, IX_U, MAX_LOG_PRESSURE, N_CORE, N_OUTPUTS, N_STATE, O_ACCEL, O_FORCE, OUTPUT_NAMES
 
 PENETRATION_MARGIN = 5e-3
 """How far [m] past an end stop a stroke may go before the run is declared diverged."""
@@ -57,41 +56,6 @@ def _on_free_flyer(model: pin.Model, world_gravity: np.ndarray | None) -> pin.Mo
     g = np.array([0.0, 0.0, -9.80665]) if world_gravity is None else np.asarray(world_gravity, dtype=float)
     full.gravity = pin.Motion(g, np.zeros(3))
     return full
-
-
-@dataclass(frozen=True)
-class _ValveConstants:
-    """A valve's parameters of the :mod:`~wristdyn.hydraulics.laws` valve functions, as floats."""
-
-    kind: int  # 0 servo, 1 solenoid
-    k: float  # conductance [m^3/(s.Pa^0.5)]
-    g: float  # leakage conductance [m^3/(s.Pa)]
-    dp_t: float  # transition pressure [Pa]
-    lap: float
-    rounding: float
-    omega: float  # servo: spool natural frequency [rad/s]
-    zeta: float  # servo: damping [-]
-    limit: float  # servo: command limit [-] (1 for a solenoid valve)
-    switching_time: float  # solenoid: full-stroke time [s] (0 for a servo valve)
-    threshold: float  # solenoid: switching threshold [-]
-
-    @property
-    def land_parameters(self) -> tuple[float, float, float, float, float]:
-        """(K, G, Δp_t, lap, rounding): the parameters of :func:`~wristdyn.hydraulics.laws.land_flows` after p_b."""
-        return self.k, self.g, self.dp_t, self.lap, self.rounding
-
-
-def _valve_constants(valve: ServoValve | SolenoidValve) -> _ValveConstants:
-    lands = (
-        valve.conductance,
-        valve.leakage_conductance,
-        float(valve.transition_pressure),
-        float(valve.lap),
-        float(valve.opening_rounding),
-    )
-    if isinstance(valve, ServoValve):
-        return _ValveConstants(0, *lands, valve.omega, float(valve.damping), float(valve.command_limit), 0.0, 0.0)
-    return _ValveConstants(1, *lands, 0.0, 0.0, 1.0, float(valve.switching_time), float(valve.threshold))
 
 
 def _solve3(m: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -177,34 +141,12 @@ class Plant:
         self.fluid = h.fluid
         self.p_atm = h.fluid.atmospheric_pressure
         self.p_tank = h.supply.tank_pressure
-        self.valves = tuple(_valve_constants(v) for v in h.valves)
         self.cylinders = h.cylinders
         self.motor = h.roll_motor
         self.supply = h.supply
         self._floor = (float(h.fluid.vapour_pressure), float(h.fluid.cavitation_width))
-        self._cyl = tuple(
-            (
-                c.area_a,
-                c.area_b,
-                c.rod_area,
-                float(c.dead_volume_a + c.hose_volume_a),
-                float(c.dead_volume_b + c.hose_volume_b),
-                float(c.internal_leakage),
-                float(c.external_leakage),
-                self._rate_parameters(c.wall_bulk_modulus),
-                c.friction_parameters,
-                (float(c.stop_stiffness), float(c.stop_damping)),
-            )
-            for c in h.cylinders
-        )
-        mot = h.roll_motor
-        self._motor_rate = self._rate_parameters(mot.wall_bulk_modulus)
-        self._motor_friction = (float(mot.coulomb_friction), float(mot.viscous_friction), float(mot.friction_smoothing))
-        sup = h.supply
-        self._line_rate = self._rate_parameters(sup.line_wall_bulk_modulus)
-        self._pump = sup.pump_parameters
-        self._relief = (float(sup.relief_pressure), float(sup.relief_conductance), float(sup.pressure_rounding))
-        self._gas = sup.accumulator.gas_parameters if sup.accumulator is not None else None
+        self.circuit = pack_wrist_circuit(h, self.strokes)
+        """The circuit's packed row (:func:`~wristdyn.hydraulics.layout.pack_wrist_circuit`)."""
         n = self.model.nv
         self._lower = np.tril_indices(n, -1)
         self.stroke_limits = []
@@ -226,15 +168,6 @@ class Plant:
     def pressure_state(self, p: np.ndarray | float) -> np.ndarray:
         """State values z = ln(p − p_v) of absolute pressures p [Pa] (p > p_v)."""
         return np.log(np.asarray(p, dtype=float) - self._floor[0])
-
-    def _rate_parameters(self, wall: float) -> tuple[float, ...]:
-        """The parameters of :func:`~wristdyn.hydraulics.laws.rate_factor` after p, for a container wall [Pa].
-
-        dz/dt = rate_factor(p, …)·Q/V for z = ln(p − p_v).
-        """
-        fl = self.fluid
-        series = laws.series_bulk_modulus(float(fl.bulk_modulus), float(wall))
-        return (*self._floor, series, float(wall), *fl.bulk_parameters)
 
     # --- mechanics -----------------------------------------------------------------
     def _wrist_coordinates(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -334,105 +267,14 @@ class Plant:
         Returns:
             dx/dt (N_STATE,).
         """
-        xs = x.tolist()
-        p_v = self._floor[0]
-        for n in range(IX_PS, IX_U):
-            xs[n] = p_v + math.exp(min(xs[n], MAX_LOG_PRESSURE))
-        ps = xs[IX_PS]
-        p_atm, p_t = self.p_atm, self.p_tank
         dx = np.zeros(N_STATE)
-        forces = [0.0, 0.0, 0.0]
-        q_supply = 0.0
-        to_tank = 0.0
-        throttle = leak = friction_loss = stop_loss = compression = 0.0
-        ext_leak_vol = compression_vol = 0.0
-        stop_energy = 0.0
-        cmd = command.tolist()
-        for i in range(3):
-            vc = self.valves[i]
-            u, ud = xs[IX_U + i], xs[IX_UD + i]
-            if vc.kind == 0:
-                dx[IX_U + i] = ud
-                dx[IX_UD + i] = laws.servo_spool_acceleration(u, ud, cmd[i], vc.omega, vc.zeta, vc.limit)
-            else:
-                dx[IX_U + i] = laws.solenoid_spool_rate(u, cmd[i], vc.threshold, vc.switching_time)
-            pa, pb = xs[IX_P + 2 * i], xs[IX_P + 2 * i + 1]
-            f_pa, f_at, f_pb, f_bt = laws.land_flows(u, ps, p_t, pa, pb, *vc.land_parameters)
-            q_supply += f_pa + f_pb
-            to_tank += f_at + f_bt
-            throttle += (ps - pa) * f_pa + (pa - p_t) * f_at + (ps - pb) * f_pb + (pb - p_t) * f_bt
-            if i < 2:
-                area_a, area_b, rod_area, v0a, v0b, k_int, k_ext, rate, friction, (k_stop, lam_stop) = self._cyl[i]
-                xi, vi = xs[i], xs[3 + i]
-                stroke = self.strokes[i]
-                va, vb = laws.chamber_volumes(xi, stroke, area_a, area_b, v0a, v0b)
-                q_int = k_int * (pa - pb)
-                q_ext = k_ext * (pb - p_atm)
-                net_a = f_pa - f_at - q_int - area_a * vi
-                net_b = f_pb - f_bt + q_int - q_ext + area_b * vi
-                dx[IX_P + 2 * i] = laws.rate_factor(pa, *rate) / va * net_a
-                dx[IX_P + 2 * i + 1] = laws.rate_factor(pb, *rate) / vb * net_b
-                f_hyd = pa * area_a - pb * area_b - p_atm * rod_area
-                f_fric = laws.cylinder_friction(vi, pa, pb, *friction)
-                f_stop, e_stop, p_stop = laws.end_stop(xi, vi, stroke, k_stop, lam_stop)
-                forces[i] = f_hyd - f_fric + f_stop
-                leak += (pa - pb) * q_int + (pb - p_atm) * q_ext
-                friction_loss += f_fric * vi
-                stop_loss += p_stop
-                stop_energy += e_stop
-                ext_leak_vol += q_ext
-                compression += (pa - p_atm) * net_a + (pb - p_atm) * net_b
-                compression_vol += net_a + net_b
-                if record is not None:
-                    name = ("pitch", "swing")[i]
-                    record[f"net_flow_{name}_a"] = net_a
-                    record[f"net_flow_{name}_b"] = net_b
-                    record[f"{name}_hydraulic_force"] = f_hyd
-                    record[f"{name}_friction"] = f_fric
-                    record[f"{name}_stop_force"] = f_stop
-                    record[f"{name}_flow_a"] = f_pa - f_at
-                    record[f"{name}_flow_b"] = f_pb - f_bt
-            else:
-                mot = self.motor
-                omega = xs[5]
-                q_disp = mot.displacement * omega
-                q_int = mot.internal_leakage * (pa - pb)
-                q_ea = mot.external_leakage * (pa - p_atm)
-                q_eb = mot.external_leakage * (pb - p_atm)
-                net_a = f_pa - f_at - q_int - q_ea - q_disp
-                net_b = f_pb - f_bt + q_int - q_eb + q_disp
-                dx[IX_P + 4] = laws.rate_factor(pa, *self._motor_rate) / mot.chamber_volume_a * net_a
-                dx[IX_P + 5] = laws.rate_factor(pb, *self._motor_rate) / mot.chamber_volume_b * net_b
-                t_hyd = mot.displacement * (pa - pb)
-                t_fric = laws.motor_friction(omega, *self._motor_friction)
-                forces[2] = t_hyd - t_fric
-                leak += (pa - pb) * q_int + (pa - p_atm) * q_ea + (pb - p_atm) * q_eb
-                friction_loss += t_fric * omega
-                ext_leak_vol += q_ea + q_eb
-                compression += (pa - p_atm) * net_a + (pb - p_atm) * net_b
-                compression_vol += net_a + net_b
-                if record is not None:
-                    record["net_flow_motor_a"] = net_a
-                    record["net_flow_motor_b"] = net_b
-                    record["roll_hydraulic_torque"] = t_hyd
-                    record["roll_friction"] = t_fric
-                    record["roll_flow_a"] = f_pa - f_at
-                    record["roll_flow_b"] = f_pb - f_bt
-        sup = self.supply
-        q_pump = laws.pump_flow(ps, *self._pump)
-        q_relief = laws.relief_flow(ps, *self._relief)
-        factor = laws.rate_factor(ps, *self._line_rate)
-        acc = laws.accumulator_compliance(ps, *self._gas) if self._gas is not None else 0.0
-        net_s = q_pump - q_relief - q_supply
-        dzs = net_s / (sup.line_volume / factor + (ps - p_v) * acc)
-        dx[IX_PS] = dzs
-        line_flow = sup.line_volume * dzs / factor  # V·ṗ/β of the line
-        compression += (ps - p_atm) * line_flow
-        compression_vol += line_flow
+        out = np.zeros(N_OUTPUTS)
+        xc = np.ascontiguousarray(x, dtype=float)
+        circuit(self.circuit, 0, xc, np.ascontiguousarray(command, dtype=float), dx, out, record is not None)
         # Mechanics.
-        s, sd = x[0:3], x[3:6]
+        s, sd = xc[0:3], xc[3:6]
         m_s, b_s, f_ext, qd = self.mechanics(t, s, sd)
-        sdd = _solve3(m_s, np.asarray(forces) + f_ext - b_s)
+        sdd = _solve3(m_s, out[O_FORCE : O_FORCE + 3] + f_ext - b_s)
         dx[0:3] = sd
         dx[3:6] = sdd
         damping_power = float(self.damping @ (qd * qd))
@@ -440,35 +282,11 @@ class Plant:
         if self._base_terms is not None:  # the carrier's work on the wrist: v_b · (b_b + M_bw·S·s̈)
             v_b, b_b, m_bw_s = self._base_terms
             ext_power += float(v_b @ (b_b + m_bw_s @ sdd))
-        q0 = N_CORE
-        dx[q0 + 0] = (ps - p_atm) * q_pump
-        dx[q0 + 1] = (ps - p_t) * q_relief
-        dx[q0 + 2] = throttle
-        dx[q0 + 3] = (p_t - p_atm) * (to_tank + q_relief)
-        dx[q0 + 4] = leak
-        dx[q0 + 5] = friction_loss + damping_power
-        dx[q0 + 6] = stop_loss
-        dx[q0 + 7] = compression
-        dx[q0 + 8] = ext_power
-        dx[q0 + 9] = q_pump
-        dx[q0 + 10] = q_relief
-        dx[q0 + 11] = to_tank
-        dx[q0 + 12] = ext_leak_vol
-        dx[q0 + 13] = compression_vol
+        dx[N_CORE + 5] += damping_power  # the circuit wrote the actuators' friction loss
+        dx[N_CORE + 8] = ext_power
         if record is not None:
-            record.update(
-                net_flow_supply=net_s,
-                supply_flow=q_pump,
-                relief_flow=q_relief,
-                valve_supply_flow=q_supply,
-                tank_flow=to_tank,
-                stop_spring_energy=stop_energy,
-                pitch_force=forces[0],
-                swing_force=forces[1],
-                roll_torque=forces[2],
-            )
-            for j in range(3):
-                record[f"acceleration_{j}"] = float(sdd[j])
+            out[O_ACCEL : O_ACCEL + 3] = sdd
+            record.update(zip(OUTPUT_NAMES, out.tolist(), strict=True))
         return dx
 
     # --- state functions for the balances -------------------------------------------
@@ -484,14 +302,7 @@ class Plant:
 
     def geometric_volume(self, x: np.ndarray) -> float:
         """Σ chamber volumes at the current strokes, plus accumulator oil [m^3] (for the volume balance)."""
-        total = 0.0
-        for i, cyl in enumerate(self.cylinders):
-            va, vb = cyl.chamber_volumes(float(x[i]), self.strokes[i])
-            total += va + vb
-        acc = self.supply.accumulator
-        if acc is not None:
-            total += acc.oil_volume(float(self.pressures(x)[0]))
-        return total
+        return float(stored_volume(self.circuit, 0, np.ascontiguousarray(x, dtype=float))[0])
 
     def check_stroke_state(self, x: np.ndarray) -> str | None:
         """A message if a stroke left its extended range or a value is not finite, else None."""

@@ -32,7 +32,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from scipy.optimize import root
 
 from .control import AngleSensors, Controller, PIDController
 from .errors import (
@@ -48,10 +47,11 @@ from .errors import (
 )
 from .health import run_warnings
 from .hydraulics import laws
+from .hydraulics.equilibrium import EQ_FAILED, EQ_INFEASIBLE, EQ_OK, solve_equilibrium
 from .hydraulics.system import HydraulicParameters, default_hydraulics
-from .hydraulics.valve import ServoValve
+from .hydraulics.valve import ServoValve, Valve
 from .model import ArrayLike, Wrist
-from .plant import Plant, _ValveConstants
+from .plant import Plant
 from .state import (
     CAVITATION_BAND,
     IX_PS,
@@ -453,9 +453,9 @@ _CSV_FORCES = ("force_pitch_N", "force_swing_N", "torque_roll_Nm")
 """Column names of the CSV record (:meth:`SimResult.to_csv`)."""
 
 
-def _null_slope(vc: _ValveConstants) -> float:
+def _null_slope(valve: Valve) -> float:
     """dQ/dΔp of a fully open land at Δp = 0, K/√Δp_t [m^3/(s.Pa)]."""
-    return float(laws.orifice_flow_derivative(0.0, vc.k, vc.dp_t))
+    return float(laws.orifice_flow_derivative(0.0, valve.conductance, float(valve.transition_pressure)))
 
 
 def stability_step(plant: Plant) -> float:
@@ -467,30 +467,27 @@ def stability_step(plant: Plant) -> float:
     fluid = plant.fluid
     beta = laws.series_bulk_modulus(float(fluid.bulk_modulus), float(max(c.wall_bulk_modulus for c in plant.cylinders)))
     rates = []
+    valves = plant.hydraulics.valves
     for i, cyl in enumerate(plant.cylinders):
-        vc = plant.valves[i]
-        slope = 2.0 * _null_slope(vc) + 2.0 * vc.g + cyl.internal_leakage + cyl.external_leakage
+        vc = valves[i]
+        slope = 2.0 * _null_slope(vc) + 2.0 * vc.leakage_conductance + cyl.internal_leakage + cyl.external_leakage
         v_min = min(cyl.dead_volume_a + cyl.hose_volume_a, cyl.dead_volume_b + cyl.hose_volume_b)
         rates.append(beta / v_min * slope)
-    mot, vc = plant.motor, plant.valves[2]
+    mot, vc = plant.motor, valves[2]
     rates.append(
         beta
         / min(mot.chamber_volume_a, mot.chamber_volume_b)
-        * (2.0 * _null_slope(vc) + 2.0 * vc.g + mot.internal_leakage + mot.external_leakage)
+        * (2.0 * _null_slope(vc) + 2.0 * vc.leakage_conductance + mot.internal_leakage + mot.external_leakage)
     )
     sup = plant.supply
     beta_s = laws.series_bulk_modulus(float(fluid.bulk_modulus), float(sup.line_wall_bulk_modulus))
     rates.append(
         beta_s
         / sup.line_volume
-        * (
-            sup.max_flow / sup.compensator_band
-            + sup.relief_conductance
-            + sum(2.0 * _null_slope(v) for v in plant.valves)
-        )
+        * (sup.max_flow / sup.compensator_band + sup.relief_conductance + sum(2.0 * _null_slope(v) for v in valves))
     )
-    for v in plant.valves:
-        rates.append(v.omega if v.kind == 0 else laws.SOLENOID_FOLLOW_GAIN / v.switching_time)
+    for v in valves:
+        rates.append(v.omega if isinstance(v, ServoValve) else laws.SOLENOID_FOLLOW_GAIN / v.switching_time)
     # Mechanical modes: hydraulic and end-stop stiffness over the lightest actuator inertia.
     s_mid = np.array([0.5 * plant.strokes[0], 0.5 * plant.strokes[1], 0.0])
     m_s, *_ = plant.mechanics(0.0, s_mid, np.zeros(3))
@@ -513,11 +510,13 @@ def _required_forces(plant: Plant, s0: np.ndarray) -> np.ndarray:
 def equilibrium_state(plant: Plant, s0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """A state at rest at s0 whose pressures hold the static load exactly.
 
-    Unknowns are the supply pressure and, per axis, both chamber pressures and the
-    spool position; equations are zero net flow into every node and the force
-    (torque) balance G_s − F_ext. An axis without any leakage path (lossless
-    parameters, or a solenoid valve in its centre position) has a continuum of
-    equilibria at u = 0; there the chamber pressures are taken symmetric about the
+    The load is b_s − F_ext at rest from Pinocchio (:meth:`Plant.mechanics`); the
+    circuit's equilibrium is :func:`wristdyn.hydraulics.equilibrium.solve_equilibrium`
+    (the compiled engine's too). Unknowns are the supply pressure and, per axis, both
+    chamber pressures and the spool position; equations are zero net flow into every
+    node and the force (torque) balance G_s − F_ext. An axis without any leakage path
+    (lossless parameters, or a solenoid valve in its centre position) has a continuum
+    of equilibria at u = 0; there the chamber pressures are taken symmetric about the
     mean of supply and tank pressure.
 
     Args:
@@ -528,104 +527,28 @@ def equilibrium_state(plant: Plant, s0: np.ndarray) -> tuple[np.ndarray, np.ndar
         (x0 (N_STATE,), equilibrium spool commands (3,)).
 
     Raises:
-        SimulationError: If the supply cannot hold the static load.
+        SimulationError: If the supply cannot hold the static load, or no equilibrium is found.
     """
-    required = _required_forces(plant, s0)
+    required = np.ascontiguousarray(_required_forces(plant, s0), dtype=float)
     x = np.zeros(N_STATE)
-    x[0:3] = s0
-    p_t, p_atm = plant.p_tank, plant.p_atm
-    sup = plant.supply
-    areas = [(c.area_a, c.area_b, c.rod_area) for c in plant.cylinders]
-    areas.append((plant.motor.displacement, plant.motor.displacement, 0.0))
-    p_s_guess = sup.compensator_pressure - 0.5 * sup.compensator_band
-    leaky = []
-    for i in range(3):
-        vc = plant.valves[i]
-        if i < 2:
-            c = plant.cylinders[i]
-            paths = vc.g + c.internal_leakage + c.external_leakage
-        else:
-            paths = vc.g + plant.motor.internal_leakage + plant.motor.external_leakage
-        leaky.append(vc.kind == 0 and paths > 0.0)
-
-    def symmetric(i: int, p_s: float) -> tuple[float, float]:
-        a_a, a_b, a_r = areas[i]
-        p_mid = 0.5 * (p_s + p_t)
-        p_a = (required[i] + p_atm * a_r + 2.0 * p_mid * a_b) / (a_a + a_b)
-        return p_a, 2.0 * p_mid - p_a
-
-    for i, (a_a, a_b, a_r) in enumerate(areas):
-        most = sup.compensator_pressure * a_a - p_t * a_b - p_atm * a_r
-        least = p_t * a_a - sup.compensator_pressure * a_b - p_atm * a_r
-        if not least < required[i] < most:
-            raise SimulationError(
-                f"the supply cannot hold the static load on {('pitch', 'swing', 'roll')[i]}: it needs "
-                f"{required[i]:.1f} {'N' if i < 2 else 'N.m'}, the circuit can give [{least:.1f}, {most:.1f}]",
-                0.0,
-                {"required": float(required[i]), "lowest": least, "highest": most},
-            )
-    scale_p, scale_q = 1e7, 1e-6
-    active = [i for i in range(3) if leaky[i]]
-
-    def unpack(z: np.ndarray) -> tuple[float, dict[int, tuple[float, float, float]]]:
-        p_s = z[0] * scale_p
-        out = {}
-        for j, i in enumerate(active):
-            out[i] = (z[1 + 3 * j] * scale_p, z[2 + 3 * j] * scale_p, z[3 + 3 * j])
-        return p_s, out
-
-    def fill(p_s: float, axes: dict[int, tuple[float, float, float]]) -> np.ndarray:
-        xx = x.copy()
-        p = [p_s]
-        for i in range(3):
-            if i in axes:
-                p_a, p_b, u = axes[i]
-            else:
-                p_a, p_b = symmetric(i, p_s)
-                u = 0.0
-            p += [p_a, p_b]
-            xx[IX_U + i] = u
-        floor = plant.fluid.vapour_pressure + 1.0
-        xx[IX_PS:IX_U] = plant.pressure_state(np.maximum(p, floor))
-        return xx
-
-    node = ("pitch", "swing", "motor")
-
-    def residual(z: np.ndarray) -> np.ndarray:
-        p_s, axes = unpack(z)
-        xx = fill(p_s, axes)
-        out: dict[str, float] = {}
-        plant.rhs(0.0, xx, xx[IX_U:IX_UD], out)
-        res = [out["net_flow_supply"] / scale_q]
-        for i in active:
-            a_a, a_b, a_r = areas[i]
-            res.append(out[f"net_flow_{node[i]}_a"] / scale_q)
-            res.append(out[f"net_flow_{node[i]}_b"] / scale_q)
-            p_a, p_b, _ = axes[i]
-            force = p_a * a_a - p_b * a_b - p_atm * a_r
-            res.append((force - required[i]) / (scale_p * a_a))
-        return np.array(res)
-
-    z0 = [p_s_guess / scale_p]
-    for i in active:
-        p_a, p_b = symmetric(i, p_s_guess)
-        a_a, a_b, a_r = areas[i]
-        p_mid = 0.5 * (p_s_guess + p_t)
-        # The land law has zero slope at u = 0: start on the side the load needs.
-        u0 = math.copysign(3e-3, required[i] - (p_mid * (a_a - a_b) - p_atm * a_r))
-        z0 += [p_a / scale_p, p_b / scale_p, u0]
-    sol = root(residual, np.array(z0), method="hybr", options={"xtol": 1e-13})
-    if not sol.success:
-        sol = root(residual, np.array(z0), method="lm", options={"xtol": 1e-14, "ftol": 1e-14})
-    p_s, axes = unpack(sol.x)
-    xx = fill(p_s, axes)
-    if not sol.success or np.max(np.abs(residual(sol.x))) > 1e-6:
+    info = np.zeros(3)
+    code = solve_equilibrium(plant.circuit, 0, np.ascontiguousarray(s0, dtype=float), required, x, info)
+    if code >= EQ_INFEASIBLE:
+        i = code - EQ_INFEASIBLE
         raise SimulationError(
-            f"no static equilibrium found at s0 ({sol.message})",
+            f"the supply cannot hold the static load on {('pitch', 'swing', 'roll')[i]}: it needs "
+            f"{info[0]:.1f} {'N' if i < 2 else 'N.m'}, the circuit can give [{info[1]:.1f}, {info[2]:.1f}]",
             0.0,
-            dict(zip(PRESSURE_NAMES, plant.pressures(xx), strict=True)),
+            {"required": float(info[0]), "lowest": float(info[1]), "highest": float(info[2])},
         )
-    return xx, xx[IX_U:IX_UD].copy()
+    if code == EQ_FAILED:
+        raise SimulationError(
+            f"no static equilibrium found at s0 (residual {info[0]:.3g})",
+            0.0,
+            dict(zip(PRESSURE_NAMES, plant.pressures(x), strict=True)),
+        )
+    assert code == EQ_OK
+    return x, x[IX_U:IX_UD].copy()
 
 
 def _check_state(plant: Plant, x: np.ndarray, t: float) -> None:

@@ -28,7 +28,9 @@ sample of the compiled engine by the ``A_*`` offsets, :data:`FLOW_NAMES` and
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -71,16 +73,57 @@ QUADRATURES = (
 ENERGY_SCALE = 1.0  # [J]
 VOLUME_SCALE = 1e-6  # [m^3]
 
-# --- state indices (derived from the blocks) ------------------------------------------------------------------------
-IX_PS = len(STROKE_NAMES) + len(RATE_NAMES)
+
+# --- state indices of a circuit of n actuators ----------------------------------------------------------------------
+class StateOffsets(NamedTuple):
+    """Where each block of the state of a circuit of n actuators starts.
+
+    s[0:n], ṡ[n:2n], z_S at 2n, the chambers' z at 2n+1 … 4n (A then B per actuator),
+    u at 4n+1 …, u̇ at 5n+1 …, the quadratures from 6n+1.
+
+    Attributes:
+        n: Number of actuators.
+        rate: First actuator rate ṡ.
+        supply: The supply pressure state z_S.
+        chamber: First chamber pressure state (actuator i's A at chamber + 2i, B at chamber + 2i + 1).
+        spool: First spool position u.
+        spool_rate: First spool velocity u̇.
+        quadrature: First quadrature (= the length of the core state).
+        length: Length of the whole state.
+    """
+
+    n: int
+    rate: int
+    supply: int
+    chamber: int
+    spool: int
+    spool_rate: int
+    quadrature: int
+    length: int
+
+
+def state_offsets(n: int) -> StateOffsets:
+    """The state layout of a circuit of n actuators (n = 3 gives the wrist's ``IX_*`` constants).
+
+    Args:
+        n: Number of actuators, >= 1.
+    """
+    if n < 1:
+        raise OutOfRangeError("number of actuators", n, 1, math.inf)
+    core = 6 * n + 1
+    return StateOffsets(n, n, 2 * n, 2 * n + 1, 4 * n + 1, 5 * n + 1, core, core + len(QUADRATURES))
+
+
+_WRIST = state_offsets(len(STROKE_NAMES))
+IX_PS = _WRIST.supply
 """Index of the supply pressure state."""
-IX_P = IX_PS + 1
+IX_P = _WRIST.chamber
 """Index of the first of the six chamber pressure states."""
-IX_U = IX_PS + len(PRESSURE_NAMES)
+IX_U = _WRIST.spool
 """Index of the first spool position."""
-IX_UD = IX_U + len(SPOOL_NAMES)
+IX_UD = _WRIST.spool_rate
 """Index of the first spool velocity."""
-N_CORE = IX_UD + len(SPOOL_RATE_NAMES)
+N_CORE = _WRIST.quadrature
 """Length of the core (non-quadrature) state."""
 STATE_NAMES = (*STROKE_NAMES, *RATE_NAMES, *PRESSURE_NAMES, *SPOOL_NAMES)
 """Names of the first 16 state entries (as errors report them)."""
@@ -109,7 +152,7 @@ STATE_SCALES = np.array(
     ]
 )
 """Scale of each state; absolute tolerance = tolerance × scale."""
-if not (len(STATE_SCALES) == len(STATE_UNITS) == N_STATE):  # pragma: no cover - a layout edit gone wrong
+if not (len(STATE_SCALES) == len(STATE_UNITS) == N_STATE == _WRIST.length):  # pragma: no cover - a bad edit
     raise AssertionError(f"state schema: {len(STATE_SCALES)} scales, {len(STATE_UNITS)} units, {N_STATE} names")
 
 # --- limits of the state ---------------------------------------------------------------------------------------------
@@ -137,16 +180,22 @@ MOTOR_OUTPUT_NAMES = (
     "roll_flow_a",
     "roll_flow_b",
 )
-OUTPUT_NAMES = (
-    *(field.format("pitch") for field in CYLINDER_OUTPUT_FIELDS),
-    *(field.format("swing") for field in CYLINDER_OUTPUT_FIELDS),
-    *MOTOR_OUTPUT_NAMES,
+SUPPLY_OUTPUT_NAMES = (
     "net_flow_supply",
     "supply_flow",
     "relief_flow",
     "valve_supply_flow",
     "tank_flow",
     "stop_spring_energy",
+)
+"""The circuit-wide outputs after the actuators' blocks, in order."""
+
+
+OUTPUT_NAMES = (
+    *(field.format("pitch") for field in CYLINDER_OUTPUT_FIELDS),
+    *(field.format("swing") for field in CYLINDER_OUTPUT_FIELDS),
+    *MOTOR_OUTPUT_NAMES,
+    *SUPPLY_OUTPUT_NAMES,
     "pitch_force",
     "swing_force",
     "roll_torque",
@@ -157,6 +206,48 @@ OUTPUT_NAMES = (
 """The algebraic outputs of the rhs, in order: the keys of ``Plant.rhs``'s record."""
 N_CYLINDER_OUTPUTS = len(CYLINDER_OUTPUT_FIELDS)
 """Outputs per cylinder; cylinder i's start at i × this."""
+N_MOTOR_OUTPUTS = len(MOTOR_OUTPUT_NAMES)
+"""Outputs per motor."""
+
+
+class OutputOffsets(NamedTuple):
+    """Where the algebraic outputs of a circuit start (actuator blocks, supply outputs, forces, accelerations).
+
+    Each actuator has a block: a cylinder's :data:`CYLINDER_OUTPUT_FIELDS`, a motor's
+    :data:`MOTOR_OUTPUT_NAMES` fields (the same without the stop force); then the
+    :data:`SUPPLY_OUTPUT_NAMES`, then the n actuator forces / torques, then the n accelerations s̈.
+
+    Attributes:
+        actuators: Start of each actuator's block.
+        supply: Start of the supply outputs.
+        force: Start of the forces.
+        acceleration: Start of the accelerations.
+        length: Number of outputs.
+    """
+
+    actuators: tuple[int, ...]
+    supply: int
+    force: int
+    acceleration: int
+    length: int
+
+
+def output_offsets(motor: Sequence[bool]) -> OutputOffsets:
+    """The output layout of a circuit whose actuator i is a motor where ``motor[i]`` (else a cylinder).
+
+    Args:
+        motor: Per actuator, in circuit order: True for a motor, False for a cylinder.
+    """
+    starts = []
+    o = 0
+    for is_motor in motor:
+        starts.append(o)
+        o += N_MOTOR_OUTPUTS if is_motor else N_CYLINDER_OUTPUTS
+    n = len(starts)
+    force = o + len(SUPPLY_OUTPUT_NAMES)
+    return OutputOffsets(tuple(starts), o, force, force + n, force + 2 * n)
+
+
 O_MOTOR = OUTPUT_NAMES.index("net_flow_motor_a")
 O_NET_SUPPLY = OUTPUT_NAMES.index("net_flow_supply")
 O_SUPPLY_FLOW = OUTPUT_NAMES.index("supply_flow")
@@ -167,6 +258,14 @@ O_STOP_ENERGY = OUTPUT_NAMES.index("stop_spring_energy")
 O_FORCE = OUTPUT_NAMES.index("pitch_force")
 O_ACCEL = OUTPUT_NAMES.index("acceleration_0")
 N_OUTPUTS = len(OUTPUT_NAMES)
+_WRIST_OUTPUTS = output_offsets((False, False, True))
+if (_WRIST_OUTPUTS.actuators[2], _WRIST_OUTPUTS.supply, _WRIST_OUTPUTS.force, _WRIST_OUTPUTS.acceleration) != (
+    O_MOTOR,
+    O_NET_SUPPLY,
+    O_FORCE,
+    O_ACCEL,
+) or _WRIST_OUTPUTS.length != N_OUTPUTS:  # pragma: no cover - a layout edit gone wrong
+    raise AssertionError(f"output schema: {_WRIST_OUTPUTS} does not match OUTPUT_NAMES")
 
 # --- recorded algebraic channels per sample (compiled engine) -------------------------------------------------------
 FLOW_NAMES = ("pump", "relief", "pitch_a", "pitch_b", "swing_a", "swing_b", "motor_a", "motor_b")
