@@ -7,9 +7,11 @@ runs the whole loop — sensors, PID with feedforward, Dormand–Prince 5(4) (or
 per control period, records — in one ``@njit`` call, with the same formulas in the
 same order:
 
-* :func:`_rhs` is ``Plant.rhs`` line by line (the 14 quadratures included); both
-  call the same element laws, the scalar ``@njit`` functions of
-  :mod:`wristdyn.hydraulics.laws`, with the parameters read from the packed row.
+* :func:`_rhs` is ``Plant.rhs``: both call the same circuit function
+  (:func:`wristdyn.hydraulics.circuit.circuit`: valves, flows, chamber rates, forces
+  and the loss integrands, on the packed row of :mod:`wristdyn.hydraulics.layout`) and
+  add only the mechanics; the equilibrium is the one solver of
+  :mod:`wristdyn.hydraulics.equilibrium`, fed the kernels' required forces.
 * The rigid-body terms come from :func:`wristdyn.fast.generate_actuator_dynamics`:
   kernels generated from the wrist's augmented Pinocchio model (cylinder bodies
   included) and checked against Pinocchio in ``tests/test_fast.py``. A payload is

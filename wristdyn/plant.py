@@ -1,6 +1,8 @@
 """The coupled hydraulic-mechanical plant: state layout and right-hand side.
 
-The state layout (names, indices, units, tolerance scales) is :mod:`wristdyn.state`'s.
+The state layout (names, indices, units, tolerance scales) is :mod:`wristdyn.state`'s. The
+circuit's node equations are :func:`wristdyn.hydraulics.circuit.circuit` on the packed row
+``Plant.circuit`` (the compiled engine's too); this module adds the mechanics from Pinocchio.
 
 Pressures are integrated as z = ln(p − p_v), p_v the fluid's vapour pressure: a
 pressure can then never cross the vapour floor, and the floor — where the effective
