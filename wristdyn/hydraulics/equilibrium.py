@@ -287,7 +287,12 @@ def solve_equilibrium(
                 stalled += 1
             have_jacobian = False  # the updated Jacobian may be to blame: recompute it
             continue
-        stalled = 0 if norm_trial < 0.5 * norm else stalled + 1
+        if norm_trial < 0.5 * norm:
+            stalled = 0
+        else:  # slow: with a Broyden Jacobian, refresh it; with a fresh one, count towards giving up
+            if fresh:
+                stalled += 1
+            have_jacobian = False
         # Broyden: J += (Δres − J·Δz)·Δzᵀ / (Δzᵀ·Δz), with Δz = lam·step.
         dz2 = 0.0
         for m in range(n):
