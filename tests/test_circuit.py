@@ -140,7 +140,8 @@ def test_a_circuit_that_is_not_the_wrist(order: tuple[str, ...]) -> None:
 
     Circuits packed from other lists (one cylinder; two motors and a cylinder; …): each actuator's
     pressure rates, spool rates, force and outputs equal those of the wrist's actuator of its kind
-    (pitch, roll). Nothing in the circuit assumes three axes: the number and kinds come from the row.
+    (pitch, roll), and its valve supply and tank flows and loss integrands are the sums of its actuators'
+    alone. Nothing in the circuit assumes three axes: the number and kinds come from the row.
     """
     rng = np.random.default_rng(SEED + len(order))
     h = default_hydraulics()
@@ -173,9 +174,21 @@ def test_a_circuit_that_is_not_the_wrist(order: tuple[str, ...]) -> None:
     force = start + 6
     for i, kind in enumerate(order):
         assert out[force + i] == out_w[state.O_FORCE + twin[kind]]
-    # The supply node sees this circuit's valves only: its valve supply flow differs from the wrist's (3 valves).
-    if n != 3:
-        assert out[start + 3] != out_w[state.O_VALVE_SUPPLY]
+    # The circuit-wide sums are the sums over its actuators, each evaluated as a circuit of its own.
+    q0 = 6 * n + 1
+    summed = [0.0] * 8
+    magnitude = [0.0] * 8
+    for i, kind in enumerate(order):
+        x1, _ = _state(h.fluid.vapour_pressure, 1.45e7, [axes[twin[kind]]])
+        dx1, out1 = _evaluate(pack_circuit(h.fluid, h.supply, [actuators[i]]), x1, cmd[i : i + 1])
+        size1 = 7 if kind == "cylinder" else 6
+        terms = [out1[size1 + 3], out1[size1 + 4], *(dx1[7 + k] for k in (2, 4, 5, 6, 11, 12))]
+        for k, term in enumerate(terms):
+            summed[k] += term
+            magnitude[k] += abs(term)
+    got = [out[start + 3], out[start + 4], *(dx[q0 + k] for k in (2, 4, 5, 6, 11, 12))]
+    for k, (value, total, size) in enumerate(zip(got, summed, magnitude, strict=True)):
+        assert abs(value - total) <= 1e-12 * size, (k, value, total)
 
 
 def test_one_actuator_equilibrium_is_at_rest() -> None:
