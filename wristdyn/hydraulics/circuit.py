@@ -90,6 +90,9 @@ from .layout import (
 CACHE_DEPENDENCIES = (Path(laws.__file__), Path(_layout_module.__file__), Path(_state_module.__file__))
 """Sources whose functions or constants this module's machine code holds besides its own file."""
 _flat = cached_njit(f"wristdyn-circuit-{sources_key(CACHE_DEPENDENCIES)}", _nrt=False)
+_inlined = cached_njit(f"wristdyn-circuit-{sources_key(CACHE_DEPENDENCIES)}", _nrt=False, inline="always")
+"""The same, inlined into compiled callers by numba (the compiled rhs then sees the circuit's offset as a constant:
+about 3 % of an rhs evaluation)."""
 """Allocation-free functions, without numba's reference counting, cached on disk."""
 
 
@@ -167,7 +170,7 @@ def spool_rates(p: np.ndarray, c: int, x: np.ndarray, cmd: np.ndarray, dx: np.nd
             dx[iud + i] = 0.0
 
 
-@_flat
+@_inlined
 def circuit(
     p: np.ndarray, c: int, x: np.ndarray, cmd: np.ndarray, dx: np.ndarray, out: np.ndarray, record: bool
 ) -> None:
