@@ -91,8 +91,8 @@ CACHE_DEPENDENCIES = (Path(laws.__file__), Path(_layout_module.__file__), Path(_
 """Sources whose functions or constants this module's machine code holds besides its own file."""
 _flat = cached_njit(f"wristdyn-circuit-{sources_key(CACHE_DEPENDENCIES)}", _nrt=False)
 _inlined = cached_njit(f"wristdyn-circuit-{sources_key(CACHE_DEPENDENCIES)}", _nrt=False, inline="always")
-"""The same, inlined into compiled callers by numba (the compiled rhs then sees the circuit's offset as a constant:
-about 3 % of an rhs evaluation)."""
+"""The same, inlined into compiled callers by numba (the rhs, the spool rates, the rate factor: the compiled rhs
+then costs what it did before the circuit was shared, 440 ns against 437-444 ns; as calls 463 ns)."""
 """Allocation-free functions, without numba's reference counting, cached on disk."""
 
 
@@ -108,7 +108,7 @@ def pressure(p: np.ndarray, c: int, z: float) -> float:
     return p[c + L_P_V] + math.exp(min(z, MAX_LOG_PRESSURE))
 
 
-@_flat
+@_inlined
 def rate_factor(p: np.ndarray, c: int, pressure: float, series: float, wall: float) -> float:
     """laws.rate_factor with the row's fluid: dz/dt = factor·Q/V for a container of this wall [1/Pa·Pa].
 
@@ -146,7 +146,7 @@ def chamber_volumes(p: np.ndarray, a: int, s: float) -> tuple[float, float]:
     return p[a + A_V0A], p[a + A_V0B]
 
 
-@_flat
+@_inlined
 def spool_rates(p: np.ndarray, c: int, x: np.ndarray, cmd: np.ndarray, dx: np.ndarray) -> None:
     """The spool entries of dx/dt: the only ones that depend on the command.
 
