@@ -90,10 +90,10 @@ from .layout import (
 CACHE_DEPENDENCIES = (Path(laws.__file__), Path(_layout_module.__file__), Path(_state_module.__file__))
 """Sources whose functions or constants this module's machine code holds besides its own file."""
 _flat = cached_njit(f"wristdyn-circuit-{sources_key(CACHE_DEPENDENCIES)}", _nrt=False)
+"""Allocation-free functions, without numba's reference counting, cached on disk."""
 _inlined = cached_njit(f"wristdyn-circuit-{sources_key(CACHE_DEPENDENCIES)}", _nrt=False, inline="always")
 """The same, inlined into compiled callers by numba (the rhs, the spool rates, the rate factor: the compiled rhs
 then costs what it did before the circuit was shared, 440 ns against 437-444 ns; as calls 463 ns)."""
-"""Allocation-free functions, without numba's reference counting, cached on disk."""
 
 
 @_flat
