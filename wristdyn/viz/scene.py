@@ -22,6 +22,7 @@ functions that use them (:func:`_require_meshcat`, :func:`_require_pinocchio_mes
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any, Protocol
@@ -119,8 +120,13 @@ def _rigid_and_scale(m: np.ndarray, scale: np.ndarray) -> _Pose:
 
 def _require_meshcat() -> Any:
     try:
-        import meshcat
-        import meshcat.geometry
+        with warnings.catch_warnings():
+            # meshcat 0.3.2 imports pyzmq's deprecated zmq.eventloop.ioloop when it loads its server module
+            # (its code, not ours: it says nothing to a wristdyn user).
+            warnings.filterwarnings("ignore", "zmq.eventloop.ioloop is deprecated", DeprecationWarning)
+            import meshcat
+            import meshcat.geometry
+            import meshcat.servers.zmqserver
     except ImportError as exc:  # pragma: no cover - exercised only without meshcat
         raise ImportError(f"wristdyn.viz needs meshcat: {MESHCAT_INSTALL_HINT}") from exc
     return meshcat
