@@ -11,7 +11,7 @@ import pytest
 
 import wristdyn
 from wristdyn import compiled
-from wristdyn.control import AngleSensors, PIDController
+from wristdyn.control import AngleSensors, PIDController, SensorParameters
 from wristdyn.driver import ENGINE_NAME
 from wristdyn.errors import ParameterError, SimulationError
 from wristdyn.simulation import SimResult, simulate
@@ -250,67 +250,130 @@ def test_built_in_sensors_with_a_custom_controller_are_measured_compiled(wrist: 
 
 
 def test_what_stays_on_the_python_engine(wrist: wristdyn.Wrist) -> None:
-    """The driver takes custom controllers and sensors; callable loads and a moving base stay on the Python engine."""
+    """The driver takes custom controllers, sensors and callable loads; a moving base stays on the Python engine."""
     controller = Proportional()
     assert "custom controller" in str(compiled.unsupported_reason(wrist, controller=controller))
     sensors = BiasedSensors((0.0, 0.0, 0.0))
     assert compiled.unsupported_reason(wrist, controller=controller, sensors=sensors, driver=True) is None
-    assert "callable" in str(compiled.unsupported_reason(wrist, f_tool=lambda t: np.ones(3), driver=True))
-    assert "disturbance" in str(compiled.unsupported_reason(wrist, disturbance=lambda t: np.zeros(3), driver=True))
+    assert "callable" in str(compiled.unsupported_reason(wrist, f_tool=lambda t: np.ones(3)))
+    assert "disturbance" in str(compiled.unsupported_reason(wrist, disturbance=lambda t: np.zeros(3)))
+    assert compiled.unsupported_reason(wrist, f_tool=lambda t: np.ones(3), driver=True) is None
+    assert compiled.unsupported_reason(wrist, disturbance=lambda t: np.zeros(3), driver=True) is None
+    assert compiled.unsupported_reason(wrist, disturbance=np.ones(3)) is None  # a constant is packed
     assert "moving base" in str(compiled.unsupported_reason(wrist, base_motion=lambda t: None, driver=True))
     load = simulate(wrist, Hold(np.zeros(3)), 0.005, controller=controller, f_tool=lambda t: np.zeros(3))
-    assert load.info["engine"] == "python"
-    assert compiled.unsupported_reason(wrist, f_tool=lambda t: np.ones(3), driver=True, hold_loads=True) is None
-    with pytest.raises(ParameterError, match="disturbance"):
-        simulate(
-            wrist, Hold(np.zeros(3)), 0.005, controller=controller, disturbance=lambda t: np.zeros(3), engine="compiled"
-        )
+    assert load.info["engine"] == ENGINE_NAME and load.info["sampled_loads"] == ["f_tool"]
+    with pytest.raises(ParameterError, match="moving base"):
+        simulate(wrist, Hold(np.zeros(3)), 0.005, controller=controller, base_motion=_still_base, engine="compiled")
 
 
-class Stamped(Proportional):
-    """The P controller, remembering the time of its latest update (a load can then be held at it)."""
-
-    def __init__(self) -> None:
-        super().__init__()
-        self.t_last = 0.0
-
-    def update(self, t: float, q_measured: np.ndarray, reference: ReferenceSample) -> np.ndarray:
-        """P; stamps t."""
-        self.t_last = t
-        return super().update(t, q_measured, reference)
+def _still_base(t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """A base at rest at the origin."""
+    return np.eye(4), np.zeros(6), np.zeros(6)
 
 
-def _wrench(t: float) -> np.ndarray:
-    """A load at P that changes within every control period: 40..120 N and 2..6 N.m swinging at 7 Hz."""
-    s = math.sin(2.0 * math.pi * 7.0 * t)
-    return np.array([40.0 + 80.0 * s, -30.0, 60.0 * s, 2.0, -1.5 + 4.0 * s, 3.0])
+CONTROL_PERIOD = 1e-3
+"""The control period T of the runs below [s] (1 kHz)."""
 
 
-def test_callable_f_tool_is_held_per_control_period_with_engine_compiled(wrist: wristdyn.Wrist) -> None:
-    """engine="compiled" holds a callable f_tool per control period: the Python engine's run of that held load.
+def _linear_wrench(t: float) -> np.ndarray:
+    """A wrench at P linear in t [N, N.m]."""
+    return np.array([40.0 + 300.0 * t, -30.0 + 100.0 * t, 20.0, 1.0 - 10.0 * t, 2.0, -3.0 + 20.0 * t])
 
-    The Python reference holds the same values by reading the controller's latest update
-    time in its f_tool; q agrees to 1e-7 rad. "auto" keeps the exact (Python) run.
+
+def _linear_torques(t: float) -> np.ndarray:
+    """Joint torques linear in t [N.m]."""
+    return np.array([5.0 - 40.0 * t, 2.0 + 30.0 * t, 0.5 - 3.0 * t])
+
+
+@pytest.mark.parametrize(
+    "loads",
+    [
+        {"f_tool": _linear_wrench},
+        {"disturbance": _linear_torques},
+        {"f_tool": _linear_wrench, "disturbance": _linear_torques},
+    ],
+    ids=["f_tool", "disturbance", "both"],
+)
+def test_loads_linear_in_t_are_the_python_engines_run(wrist: wristdyn.Wrist, loads: dict[str, Any]) -> None:
+    """Loads linear in t, interpolated linearly per period by the driver ("auto"): the Python engine's run.
+
+    Linear interpolation of a linear function is exact, so the rhs is the Python
+    engine's to round-off: q to 1e-9 rad, the same steps, the balances closed; the
+    built-in PID runs on the driver ("compiled-driver"), the sampled loads named.
     """
     duration = 0.2
-    driver = simulate(wrist, MANEUVER, duration, controller=Proportional(), f_tool=_wrench, engine="compiled")
-    assert driver.info["engine"] == ENGINE_NAME and driver.info["held_loads"] == ["f_tool"]
-    stamped = Stamped()
-    held = simulate(
-        wrist,
-        MANEUVER,
-        duration,
-        controller=stamped,
-        f_tool=lambda t: _wrench(stamped.t_last),
-        engine="python",
-    )
-    _assert_same_run(driver, held)
-    assert abs(driver.energy_balance()["external_work"]) > 1e-3  # the load did work, and it is booked
-    exact = simulate(wrist, MANEUVER, duration, controller=Proportional(), f_tool=_wrench)
-    assert exact.info["engine"] == "python" and "held_loads" not in exact.info
-    # Holding is an approximation: the exact run differs, by far less than the tracking error.
-    gap = float(np.max(np.abs(exact.q - driver.q)))
-    assert 0.0 < gap < 0.1 * float(np.max(np.abs(exact.tracking_error)))
+    driver = simulate(wrist, MANEUVER, duration, payload=PAYLOAD, **loads)
+    assert driver.info["engine"] == ENGINE_NAME and driver.info["sampled_loads"] == list(loads)
+    python = simulate(wrist, MANEUVER, duration, payload=PAYLOAD, engine="python", **loads)
+    np.testing.assert_allclose(driver.q, python.q, rtol=0.0, atol=1e-9)
+    _assert_same_run(driver, python)
+    assert abs(driver.energy_balance()["external_work"]) > 0.1  # the loads did work [J], and it is booked
+
+
+@pytest.mark.parametrize("name", ["f_tool", "disturbance"])
+def test_a_5_hz_sine_load_agrees_to_second_order_in_the_period(wrist: wristdyn.Wrist, name: str) -> None:
+    """A 5 Hz sine load: the interpolated run is the exact (Python) run to the bound of linear interpolation.
+
+    Linear interpolation of f = A·sin(ωt) over a period T errs by at most (ωT)²/8·|A|,
+    with mean (ωT)²/12·f (the chord under the arc: −T²/12·f''). The error acts as a load
+    of relative size ≈ (ωT)²/12 with f's own time course, so each axis's deviation from
+    the exact run is that fraction of the load's own effect Δq (exact run minus a run
+    without the load): between (ωT)²/24·Δq and (ωT)²/8·Δq (1.2e-4 at 5 Hz and 1 kHz).
+    Ideal sensors, so that no quantised reading flips.
+    """
+    omega = 2.0 * math.pi * 5.0
+    amplitudes = {"f_tool": [150.0, -80.0, 120.0, 4.0, -6.0, 3.0], "disturbance": [20.0, 40.0, 1.0]}  # [N, N.m]
+    amplitude = np.array(amplitudes[name])
+
+    def load(t: float) -> np.ndarray:
+        return amplitude * math.sin(omega * t)
+
+    duration = 0.3
+    common: dict[str, Any] = {"payload": PAYLOAD}
+    driver = simulate(wrist, MANEUVER, duration, sensors=_ideal(), **common, **{name: load})
+    assert driver.info["engine"] == ENGINE_NAME and driver.info["sampled_loads"] == [name]
+    exact = simulate(wrist, MANEUVER, duration, sensors=_ideal(), engine="python", **common, **{name: load})
+    unloaded = simulate(wrist, MANEUVER, duration, sensors=_ideal(), engine="python", **common)
+    effect = np.max(np.abs(exact.q - unloaded.q), axis=0)
+    gap = np.max(np.abs(driver.q - exact.q), axis=0)
+    bound = (omega * CONTROL_PERIOD) ** 2
+    assert np.all(effect > 1e-5), effect  # the load moves every axis measurably [rad]
+    assert np.all(gap <= bound / 8.0 * effect + 1e-9), (gap, bound / 8.0 * effect)
+    assert np.all(gap >= bound / 24.0 * effect), (gap, bound / 24.0 * effect)
+
+
+def _ideal() -> AngleSensors:
+    """Sensors without quantisation or noise: a tiny change of q cannot flip a reading into a different command."""
+    return AngleSensors((SensorParameters(resolution=0.0, noise_std=0.0),) * 3)
+
+
+def test_interpolated_loads_close_the_energy_balance(wrist: wristdyn.Wrist) -> None:
+    """Sine and step loads interpolated per period: the external work of the interpolated loads closes the balance.
+
+    The external-work quadrature integrates the same interpolated load as the rhs, so
+    the energy and oil-volume balances close as tightly as without loads (1e-6 relative
+    at tolerance 1e-6), with a load that did work; a load step at 50.5 ms is seen
+    within one period (the run 1 ms after it differs from a run without the step).
+    """
+
+    def wrench(t: float) -> np.ndarray:
+        s = math.sin(2.0 * math.pi * 7.0 * t)
+        return np.array([40.0 + 80.0 * s, -30.0, 60.0 * s, 2.0, -1.5 + 4.0 * s, 3.0])
+
+    def torques(t: float) -> np.ndarray:
+        return np.array([10.0, -5.0, 0.5]) * (1.0 if t >= 0.0505 else 0.0)
+
+    duration = 0.2
+    run = simulate(wrist, MANEUVER, duration, controller=Proportional(), f_tool=wrench, disturbance=torques)
+    assert run.info["sampled_loads"] == ["f_tool", "disturbance"]
+    for balance in (run.energy_balance(), run.volume_balance()):
+        assert abs(balance["relative_residual"]) < BALANCE_TOLERANCE, balance
+    assert abs(run.energy_balance()["external_work"]) > 1e-3  # [J]
+    without = simulate(wrist, MANEUVER, duration, controller=Proportional(), f_tool=wrench)
+    k_step = 50  # records at 1 kHz: index = time in ms; the step falls inside the period [50, 51] ms
+    assert np.array_equal(run.q[: k_step + 1], without.q[: k_step + 1])
+    assert np.all(np.abs(run.q[k_step + 1] - without.q[k_step + 1]) > 0.0)  # seen by the end of that period
 
 
 def test_a_held_f_tool_returning_nan_raises_naming_it_and_the_time(wrist: wristdyn.Wrist) -> None:

@@ -210,7 +210,15 @@ G_CYLINDER = G_VALVE + 3 * N_VALVE_FIELDS  # two cylinder (and linkage) blocks o
     C_TWO_DC,
 ) = range(30)
 N_CYLINDER_FIELDS = 30
-N_PLANT_PARAMETERS = G_CYLINDER + 2 * N_CYLINDER_FIELDS
+# Time-only loads, linear in t within a control period: value(t) = start + (t − G_LOAD_T0)·slope
+# (start at G_F_TOOL and G_DISTURBANCE; the driver packs both per period from samples at its ends).
+G_LOADS = G_CYLINDER + 2 * N_CYLINDER_FIELDS
+G_LOAD_T0 = G_LOADS  # time of the start values [s]
+G_F_TOOL_SLOPE = G_LOADS + 1  # d(f_tool)/dt (6) [N/s], [N.m/s]
+G_HAS_DISTURBANCE = G_LOADS + 7  # 1 with a disturbance
+G_DISTURBANCE = G_LOADS + 8  # joint torques d (3) [N.m] (Plant.mechanics: F_ext += S[:3]ᵀ·d)
+G_DISTURBANCE_SLOPE = G_LOADS + 11  # dd/dt (3) [N.m/s]
+N_PLANT_PARAMETERS = G_LOADS + 14
 """Length of a packed plant parameter row."""
 
 # Plant integers (int64): augmented-model indices.
@@ -493,26 +501,36 @@ def _actuator_terms(
 
 @_flat
 def _external(
-    jac: Callable[..., None], p: np.ndarray, wk: _Work, qd0: float, qd1: float, qd2: float
+    jac: Callable[..., None], p: np.ndarray, wk: _Work, t: float, qd0: float, qd1: float, qd2: float
 ) -> tuple[float, float, float]:
-    """Plant.mechanics's F_ext: −Dᵀ·B·q̇ plus (J·S)ᵀ·f_tool, at the configuration in wk."""
+    """Plant.mechanics's F_ext: Sᵀ·(−B·q̇ + d(t)) plus (J·S)ᵀ·f_tool(t), at the configuration in wk.
+
+    d(t) and f_tool(t) are the packed loads, linear in t from G_LOAD_T0 (constant when
+    their slopes are 0): start + (t − t0)·slope.
+    """
     big_s = wk.big_s
-    f0 = big_s[0, 0] * (-p[G_DAMPING] * qd0)
-    f1 = big_s[1, 1] * (-p[G_DAMPING + 1] * qd1)
-    f2 = big_s[2, 2] * (-p[G_DAMPING + 2] * qd2)
+    tau0, tau1, tau2 = -p[G_DAMPING] * qd0, -p[G_DAMPING + 1] * qd1, -p[G_DAMPING + 2] * qd2
+    dt = t - p[G_LOAD_T0]
+    if p[G_HAS_DISTURBANCE] != 0.0:
+        tau0 += p[G_DISTURBANCE] + dt * p[G_DISTURBANCE_SLOPE]
+        tau1 += p[G_DISTURBANCE + 1] + dt * p[G_DISTURBANCE_SLOPE + 1]
+        tau2 += p[G_DISTURBANCE + 2] + dt * p[G_DISTURBANCE_SLOPE + 2]
+    f0 = big_s[0, 0] * tau0
+    f1 = big_s[1, 1] * tau1
+    f2 = big_s[2, 2] * tau2
     size = int(p[G_F_TOOL_SIZE])
     if size > 0:
         j_s = wk.j_s
         jac(wk.y, big_s, j_s)
-        t0 = t1 = t2 = 0.0
+        g0 = g1 = g2 = 0.0
         for r in range(size):
-            w = p[G_F_TOOL + r]
-            t0 += j_s[r, 0] * w
-            t1 += j_s[r, 1] * w
-            t2 += j_s[r, 2] * w
-        f0 += t0
-        f1 += t1
-        f2 += t2
+            w = p[G_F_TOOL + r] + dt * p[G_F_TOOL_SLOPE + r]
+            g0 += j_s[r, 0] * w
+            g1 += j_s[r, 1] * w
+            g2 += j_s[r, 2] * w
+        f0 += g0
+        f1 += g1
+        f2 += g2
     return f0, f1, f2
 
 
@@ -531,7 +549,7 @@ def _required_forces(
     for r in range(3):
         wk.sd[r] = 0.0
     _actuator_terms(dyn, dynp, p, ip, s[0], s[1], s[2], p[G_PAYLOAD], wk)
-    f0, f1, f2 = _external(jac, p, wk, 0.0, 0.0, 0.0)
+    f0, f1, f2 = _external(jac, p, wk, p[G_LOAD_T0], 0.0, 0.0, 0.0)
     out[0] = wk.b_s[0] - f0
     out[1] = wk.b_s[1] - f1
     out[2] = wk.b_s[2] - f2
@@ -721,7 +739,7 @@ def _rhs(
             for c2 in range(3):
                 m_s[r, c2] += payload * m_p[r, c2]
     qd0, qd1, qd2 = big_s[0, 0] * sd0, big_s[1, 1] * sd1, sd2
-    e0, e1, e2 = _external(jac, p, wk, qd0, qd1, qd2)
+    e0, e1, e2 = _external(jac, p, wk, t, qd0, qd1, qd2)
     sdd0, sdd1, sdd2 = _solve3(m_s, f_0 + e0 - b_s[0], f_1 + e1 - b_s[1], f_2 + e2 - b_s[2])
     dx[0], dx[1], dx[2] = sd0, sd1, sd2
     dx[3], dx[4], dx[5] = sdd0, sdd1, sdd2
@@ -2240,19 +2258,25 @@ def _stroke_limits(linkage: TriangleLinkage, cylinder: Any) -> tuple[float, floa
     return -margin, stroke + margin
 
 
-def _load_vector(f_tool: Any) -> np.ndarray | None:
-    if f_tool is None:
+def _load_vector(value: Any, name: str = "f_tool", sizes: tuple[int, ...] = (3, 6)) -> np.ndarray | None:
+    """A constant load as a float vector of one of the sizes, or None (ParameterError for a callable or a bad shape)."""
+    if value is None:
         return None
-    if callable(f_tool):
-        raise ParameterError("f_tool", "a callable", "a constant (3,) force or (6,) wrench for the compiled engine")
-    arr = np.asarray(f_tool, dtype=float)
-    if arr.shape not in {(3,), (6,)} or not np.all(np.isfinite(arr)):
-        raise ParameterError("f_tool", arr.tolist(), "finite, shape (3,) or (6,)")
+    shapes = " or ".join(f"({n},)" for n in sizes)
+    if callable(value):
+        raise ParameterError(
+            name, "a callable", f"a constant {shapes} vector in the packed row; the driver samples a callable"
+        )
+    arr = np.asarray(value, dtype=float)
+    if arr.shape not in {(n,) for n in sizes} or not np.all(np.isfinite(arr)):
+        raise ParameterError(name, arr.tolist(), f"finite, shape {shapes}")
     return arr
 
 
-def pack_plant(wrist: Wrist, hydraulics: HydraulicParameters, f_tool: Any = None, payload: float = 0.0) -> np.ndarray:
-    """Every constant of ``Plant(wrist.with_payload(payload), hydraulics, f_tool)`` as one float64 row.
+def pack_plant(
+    wrist: Wrist, hydraulics: HydraulicParameters, f_tool: Any = None, payload: float = 0.0, disturbance: Any = None
+) -> np.ndarray:
+    """Every constant of ``Plant(wrist.with_payload(payload), hydraulics, f_tool, disturbance)`` as one float64 row.
 
     The layout is given by the ``G_*``, ``V_*`` and ``C_*`` offsets of this module
     (:data:`N_PLANT_PARAMETERS` values); the formulas are Plant.__init__'s.
@@ -2262,13 +2286,16 @@ def pack_plant(wrist: Wrist, hydraulics: HydraulicParameters, f_tool: Any = None
         hydraulics: The circuit.
         f_tool: Constant force (3,) [N] or wrench (6,) [N, N.m] at P in Σ0 axes, or None.
         payload: Point mass at the tool point P [kg], >= 0.
+        disturbance: Constant joint torques d (3,) [N.m], or None. (The driver makes f_tool
+            and d linear in t per control period by writing their start values and slopes,
+            the ``G_LOAD_T0``, ``G_F_TOOL_SLOPE`` and ``G_DISTURBANCE_SLOPE`` fields.)
 
     Returns:
         The packed row (N_PLANT_PARAMETERS,).
 
     Raises:
         ParameterError: If the wrist has no cylinder bodies, f_tool is not a constant
-            (3,) or (6,) vector, or the payload is negative.
+            (3,) or (6,) vector, disturbance not a constant (3,) vector, or the payload is negative.
     """
     from .plant import _valve_constants
 
@@ -2278,6 +2305,7 @@ def pack_plant(wrist: Wrist, hydraulics: HydraulicParameters, f_tool: Any = None
     if not (math.isfinite(payload) and payload >= 0.0):
         raise ParameterError("payload", payload, "finite and >= 0 [kg]")
     load = _load_vector(f_tool)
+    torques = _load_vector(disturbance, "disturbance", (3,))
     h = hydraulics
     fl, sup, mot = h.fluid, h.supply, h.roll_motor
     p = np.zeros(N_PLANT_PARAMETERS)
@@ -2316,6 +2344,9 @@ def pack_plant(wrist: Wrist, hydraulics: HydraulicParameters, f_tool: Any = None
     if load is not None:
         p[G_F_TOOL_SIZE] = float(load.size)
         p[G_F_TOOL : G_F_TOOL + load.size] = load
+    if torques is not None:
+        p[G_HAS_DISTURBANCE] = 1.0
+        p[G_DISTURBANCE : G_DISTURBANCE + 3] = torques
     p[G_PAYLOAD] = payload
     p[G_CAV_THRESHOLD] = fl.vapour_pressure + CAVITATION_BAND * fl.cavitation_width
     for i, valve in enumerate(h.valves):
@@ -2450,20 +2481,28 @@ class CompiledPlant:
         plant: The Python plant it was packed from (the reference).
         unloaded: The wrist whose generated kernels are used (without payload).
         payload: The point mass at P that the plant carries beyond ``unloaded`` [kg].
-        f_tool: The constant load at P (3,) or (6,), or None.
+        f_tool: The constant load at P (3,) or (6,) (its value at t = 0), or None.
+        disturbance: The constant joint torques (3,) [N.m] (the value at t = 0), or None.
         params: The packed plant row (:func:`pack_plant`).
         ints: The augmented model's indices (``I_*`` offsets).
     """
 
     def __init__(
-        self, plant: Plant, *, f_tool: Any = None, unloaded: Wrist | None = None, payload: float | None = None
+        self,
+        plant: Plant,
+        *,
+        f_tool: Any = None,
+        unloaded: Wrist | None = None,
+        payload: float | None = None,
+        disturbance: Any = None,
     ) -> None:
         """Pack a plant.
 
         Args:
-            plant: The plant (its wrist must have cylinder bodies; no disturbance).
+            plant: The plant (its wrist must have cylinder bodies).
             f_tool: The constant value of ``plant.f_tool``: force (3,) [N] or wrench
-                (6,) at P, Σ0 axes. Required when the plant has an f_tool.
+                (6,) at P, Σ0 axes (for a time-varying one, its value at t = 0: the driver
+                writes each period's start and slope). Required when the plant has an f_tool.
             unloaded: The wrist without payload, if ``plant.wrist`` is
                 ``unloaded.with_payload(m)``: the payload m is then found and added as data
                 through a unit-payload kernel, so every payload shares the kernels of
@@ -2472,25 +2511,26 @@ class CompiledPlant:
             payload: The payload [kg] that ``plant.wrist`` carries beyond ``unloaded``
                 (simulate()'s ``payload``). It is checked against the models and used as
                 given (the models' mass difference carries round-off); None: inferred.
+            disturbance: The value of ``plant.disturbance`` at t = 0, joint torques (3,)
+                [N.m], as f_tool. Required when the plant has a disturbance.
 
         Raises:
             ParameterError: If the configuration cannot be compiled (see
-                :func:`unsupported_reason`), ``f_tool`` does not match ``plant.f_tool`` or
-                ``plant.wrist`` is not ``unloaded`` plus a point mass at P.
+                :func:`unsupported_reason`), ``f_tool`` or ``disturbance`` does not match the
+                plant's at t = 0, or ``plant.wrist`` is not ``unloaded`` plus a point mass at P.
         """
-        if plant.disturbance is not None:
-            raise ParameterError("disturbance", "a callable", "None for the compiled engine")
         if getattr(plant, "base_motion", None) is not None:
             raise ParameterError("base_motion", "a callable", "None for the compiled engine (a fixed base)")
         load = _load_vector(f_tool)
-        if (plant.f_tool is None) != (load is None):
-            raise ParameterError(
-                "f_tool", None if load is None else load.tolist(), "the constant value of plant.f_tool"
-            )
-        if load is not None and plant.f_tool is not None:
-            probe = np.asarray(plant.f_tool(0.0), dtype=float)
-            if probe.shape != load.shape or not np.array_equal(probe, load):
-                raise ParameterError("f_tool", load.tolist(), f"plant.f_tool's value {probe.tolist()}")
+        torques = _load_vector(disturbance, "disturbance", (3,))
+        for name, given, function in (("f_tool", load, plant.f_tool), ("disturbance", torques, plant.disturbance)):
+            if (function is None) != (given is None):
+                value = None if given is None else given.tolist()
+                raise ParameterError(name, value, f"the value of plant.{name} at t = 0")
+            if given is not None and function is not None:
+                probe = np.asarray(function(0.0), dtype=float)
+                if probe.shape != given.shape or not np.array_equal(probe, given):
+                    raise ParameterError(name, given.tolist(), f"plant.{name}'s value {probe.tolist()} at t = 0")
         base = unloaded if unloaded is not None else plant.wrist
         found = _payload_between(plant.wrist, base)
         if found is None:
@@ -2503,8 +2543,9 @@ class CompiledPlant:
         self.unloaded = base
         self.payload: float = found
         self.f_tool = load
+        self.disturbance = torques
         self.kernels = _kernels(base)
-        self.params = pack_plant(base, plant.hydraulics, load, found)
+        self.params = pack_plant(base, plant.hydraulics, load, found, torques)
         self.ints = self.kernels.ints
 
     def _args(self) -> tuple[Any, ...]:
@@ -2652,20 +2693,20 @@ def unsupported_reason(
     payload: float = 0.0,
     base_motion: Any = None,
     driver: bool = False,
-    hold_loads: bool = False,
 ) -> str | None:
     """Why the compiled engine cannot run a simulate() configuration, or None if it can.
 
     With ``driver``: why :mod:`wristdyn.driver` (any controller and sensors called from
     Python once per control sample, the plant compiled between samples) cannot run it.
-    Both refuse a callable f_tool (the driver accepts one with ``hold_loads``: sampled
-    at each control instant and held through the period), a disturbance, a moving base
-    and a wrist without cylinder bodies (these run on the Python engine).
+    The fully compiled loop takes constant loads only; the driver also takes a callable
+    f_tool and a callable disturbance: functions of time only, sampled at
+    both ends of each control period and interpolated linearly inside it. Both refuse a
+    moving base and a wrist without cylinder bodies (these run on the Python engine).
 
     Args:
         wrist: The wrist passed to simulate() (without payload).
-        f_tool: simulate()'s f_tool: None or a constant (3,)/(6,) is supported, a callable is not.
-        disturbance: simulate()'s disturbance: only None is supported.
+        f_tool: simulate()'s f_tool: None or a constant (3,)/(6,) (a callable: driver only).
+        disturbance: simulate()'s disturbance: None or a constant (3,) (a callable: driver only).
         controller: The controller (None: the default PIDController); only
             :class:`~wristdyn.control.PIDController` itself is compiled, and its
             feedforward model must be the wrist, with or without a payload at P.
@@ -2675,7 +2716,6 @@ def unsupported_reason(
         payload: The payload at P [kg].
         base_motion: simulate()'s base_motion: only None (a fixed base) is compiled.
         driver: Ask for the driver instead (the controller and sensors are then not checked).
-        hold_loads: With driver, accept a callable f_tool (held once per control period).
 
     Returns:
         A one-line reason, or None.
@@ -2687,10 +2727,10 @@ def unsupported_reason(
         fast.compile_model(cb.model)
     except WristdynError as exc:
         return f"the augmented model cannot be compiled: {exc}"
-    if callable(f_tool) and not (driver and hold_loads):
-        return "f_tool is a callable (only a constant force or wrench is compiled)"
-    if disturbance is not None:
-        return "a disturbance callable is not compiled"
+    if callable(f_tool) and not driver:
+        return "f_tool is a callable (sampled per control period by the driver; the compiled loop takes a constant)"
+    if callable(disturbance) and not driver:
+        return "a disturbance callable (sampled per control period by the driver; the compiled loop takes a constant)"
     if base_motion is not None:
         return "a moving base (base_motion) is not compiled"
     if integrator not in ("dopri5", "rk4"):

@@ -25,12 +25,22 @@ re-validated). The compiled call takes three NamedTuples (:class:`~wristdyn.comp
 built once per run, so a sample costs a dispatch of seven arguments and no allocation
 besides what the controller and sensors allocate themselves.
 
-What this driver does not run (simulate() keeps them on the Python engine): a
-``disturbance``, a moving base (``base_motion``) and a wrist without cylinder bodies
-(see :func:`wristdyn.compiled.unsupported_reason` with ``driver=True``). A callable
-``f_tool`` runs here only when asked for (``simulate(engine="compiled")``): it is
-sampled at each control instant and held through the period (zero-order hold), not
-evaluated at every integration stage as the Python engine does.
+Loads that are functions of time only, a callable ``f_tool`` (force (3,) or wrench (6,)
+at P) and a callable ``disturbance`` (joint torques (3,)), are sampled here once per
+control instant, t_k and t_{k+1} being both ends of a period, and are **interpolated
+linearly** inside it: the compiled rhs sees ``f(t_k) + (t − t_k)·(f(t_{k+1}) − f(t_k))/(t_{k+1} − t_k)``
+at every integration stage (the start value and the slope are written into the packed
+row, ``G_F_TOOL``/``G_F_TOOL_SLOPE``, ``G_DISTURBANCE``/``G_DISTURBANCE_SLOPE`` from
+``G_LOAD_T0``). A load linear in t is thus exact; for a smooth one the error is at most
+T²/8·max|f''| (T the control period: 1.2e-4 of the amplitude of a 5 Hz sine at 1 kHz),
+second order; a step in the load is seen within one period (as a ramp over it). The
+external-work quadrature integrates the same interpolated load, so the energy balance
+closes. Each callable is called once per control instant (f(t_{k+1}) serves as the next
+period's start). What is held through a period, as in both engines: the valve command.
+
+What this driver does not run (simulate() keeps them on the Python engine): a moving
+base (``base_motion``) and a wrist without cylinder bodies (see
+:func:`wristdyn.compiled.unsupported_reason` with ``driver=True``).
 """
 
 from __future__ import annotations
@@ -38,7 +48,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -77,15 +87,62 @@ def _reference_samples(ref: np.ndarray) -> Callable[[int], ReferenceSample]:
 _NO_STATE: dict[str, float] = {}
 
 
-def _held_load(f_tool: Callable[[float], Any], t: float, size: int) -> np.ndarray:
-    """f_tool(t) as a finite float vector of the packed size, or SimulationError naming f_tool and t."""
+class SampledLoads(NamedTuple):
+    """The time-only loads a driver run samples per control period (None: the packed constant, or none)."""
+
+    f_tool: Callable[[float], Any] | None = None
+    """t ↦ force (3,) [N] or wrench (6,) [N, N.m] at P, Σ0 axes."""
+    disturbance: Callable[[float], Any] | None = None
+    """t ↦ joint torques d (3,) [N.m]."""
+
+
+def _sampled_load(name: str, function: Callable[[float], Any], t: float, size: int) -> np.ndarray:
+    """function(t) as a finite float vector of the packed size, or SimulationError naming the load and t."""
     try:
-        load = np.asarray(f_tool(t), dtype=float)
+        load = np.asarray(function(t), dtype=float)
     except (TypeError, ValueError) as exc:
-        raise SimulationError(f"f_tool returned a value that is not numeric ({exc})", t, {}) from None
+        raise SimulationError(f"{name} returned a value that is not numeric ({exc})", t, {}) from None
     if load.shape != (size,) or not np.all(np.isfinite(load)):
-        raise SimulationError(f"f_tool returned {load.tolist()}, expected {size} finite numbers", t, {})
+        raise SimulationError(f"{name} returned {load.tolist()}, expected {size} finite numbers", t, {})
     return load
+
+
+class _Interpolated:
+    """The sampled loads of a run: writes each period's start value and slope into the packed row."""
+
+    def __init__(self, params: np.ndarray, loads: SampledLoads) -> None:
+        """Check that the row has a block for each load and sample each at t = 0.
+
+        Raises:
+            ParameterError: If a load is given but the row was packed without it.
+        """
+        self.params = params
+        self.slots: list[tuple[str, Callable[[float], Any], int, int, int]] = []
+        if loads.f_tool is not None:
+            size = int(params[compiled.G_F_TOOL_SIZE])
+            if size == 0:
+                raise ParameterError("f_tool", loads.f_tool, "None, or a callable with cplant packed with f_tool(0)")
+            self.slots.append(("f_tool", loads.f_tool, compiled.G_F_TOOL, compiled.G_F_TOOL_SLOPE, size))
+        if loads.disturbance is not None:
+            if params[compiled.G_HAS_DISTURBANCE] == 0.0:
+                raise ParameterError(
+                    "disturbance", loads.disturbance, "None, or a callable with cplant packed with disturbance(0)"
+                )
+            self.slots.append(
+                ("disturbance", loads.disturbance, compiled.G_DISTURBANCE, compiled.G_DISTURBANCE_SLOPE, 3)
+            )
+        self.ends = [_sampled_load(name, fn, 0.0, size) for name, fn, _, _, size in self.slots]
+
+    def period(self, t0: float, t1: float) -> None:
+        """Pack the period [t0, t1] [s]: start f(t0) (the previous end), slope (f(t1) − f(t0))/(t1 − t0)."""
+        p = self.params
+        for n, (name, function, start, slope, size) in enumerate(self.slots):
+            first = self.ends[n]
+            last = _sampled_load(name, function, t1, size)
+            p[start : start + size] = first
+            p[slope : slope + size] = (last - first) / (t1 - t0)
+            self.ends[n] = last
+        p[compiled.G_LOAD_T0] = t0
 
 
 def run_driver(
@@ -102,7 +159,7 @@ def run_driver(
     integrator: str = "dopri5",
     tolerance: float = 1e-6,
     step: float | None = None,
-    f_tool: Callable[[float], Any] | None = None,
+    loads: SampledLoads | None = None,
 ) -> dict[str, Any]:
     """One closed-loop run with a Python controller (and sensors), the plant compiled between samples.
 
@@ -126,10 +183,10 @@ def run_driver(
         integrator: ``"dopri5"`` or ``"rk4"``.
         tolerance: dopri5 relative tolerance.
         step: dopri5 largest step or RK4 step [s].
-        f_tool: A callable load at P, t ↦ force (3,) [N] or wrench (6,) [N, N.m], Σ0 axes:
-            sampled at each control instant t_k and held (zero-order) from t_k to the next
-            instant, in the rhs and in the external-work balance alike. cplant must be
-            packed with its value at t = 0 (same size). None: cplant's constant load.
+        loads: Callable time-only loads (f_tool at P, disturbance), sampled at each control
+            instant and interpolated linearly through the period, in the rhs and in the
+            external-work balance alike (see the module docstring). cplant must be packed
+            with each one's value at t = 0. None (or None fields): cplant's constant loads.
 
     Returns:
         The fields of :func:`~wristdyn.compiled.run_compiled` (``wall_time`` and
@@ -139,8 +196,8 @@ def run_driver(
     Raises:
         ParameterError: On invalid arguments.
         SimulationError: If the run diverges, the controller returns a command that is
-            not numeric, not (3,) or not finite (naming it and the sample time), or
-            f_tool returns a non-finite value or one of another size.
+            not numeric, not (3,) or not finite (naming it and the sample time), or a
+            sampled load returns a non-finite value or one of another size (naming it and t).
     """
     wall0 = time.perf_counter()
     grid = timing(
@@ -166,7 +223,8 @@ def run_driver(
     ref = compiled._reference_rows(reference, grid)
     irun, frun, atol = compiled._run_settings(grid, integrator, tolerance, open_loop=False)
     n_rec = grid.n_records
-    run = compiled.DriverRun(cplant.params, cplant.ints, kp, noise, irun, frun, atol)
+    params = cplant.params.copy()  # the compiled calls read this row; each period's sampled loads are written into it
+    run = compiled.DriverRun(params, cplant.ints, kp, noise, irun, frun, atol)
     rec = compiled.DriverRecords(
         np.zeros(n_rec, dtype=np.int64),
         np.zeros((n_rec, N_STATE)),
@@ -188,10 +246,7 @@ def run_driver(
     update, measure = controller.update, sensor_set.measure
     base, n_base, per_control = grid.base, grid.n_base, grid.per_control
     n_clipped = 0
-    params = cplant.params  # the compiled calls read this array: a held f_tool is written into it
-    n_load = int(params[compiled.G_F_TOOL_SIZE])
-    if f_tool is not None and n_load == 0:
-        raise ParameterError("f_tool", f_tool, "None, or a callable with cplant packed with its value at t = 0")
+    sampled = _Interpolated(params, loads if loads is not None else SampledLoads())
     if code == compiled.OK:
         if n_base == 0:  # no control instant: only the record of the start
             code = period(context)
@@ -207,9 +262,9 @@ def run_driver(
                 raise
             n_clipped += clipped
             cmd[:] = command
-            if f_tool is not None:
-                params[compiled.G_F_TOOL : compiled.G_F_TOOL + n_load] = _held_load(f_tool, tk, n_load)
-                flags[compiled.D_VALID] = 0  # the last stage saw the previous load: evaluate afresh
+            if sampled.slots:
+                sampled.period(tk, min(kk + per_control, n_base) * base)
+                flags[compiled.D_VALID] = 0  # the last stage saw the previous period's loads: evaluate afresh
             code = period(context)
             if code != compiled.OK:
                 break
@@ -228,4 +283,4 @@ def run_driver(
     return out
 
 
-__all__ = ["ENGINE_NAME", "run_driver"]
+__all__ = ["ENGINE_NAME", "SampledLoads", "run_driver"]

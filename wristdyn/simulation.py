@@ -942,15 +942,17 @@ def simulate(
         progress: Show a progress bar on stderr (default: for runs over 2 s on a TTY).
         engine: ``"python"`` (the reference, any configuration), ``"compiled"``
             (:mod:`wristdyn.compiled`: the same model and loop in numba, 100× faster, for
-            the built-in PID controller and sensors; any other controller or sensors run
-            on :mod:`wristdyn.driver`, called from Python once per control sample with the
+            the built-in PID controller and sensors with constant loads; any other
+            controller or sensors, or a callable f_tool or disturbance, run on
+            :mod:`wristdyn.driver`, called from Python once per control sample with the
             plant compiled in between, ``info["engine"] == "compiled-driver"``; both need
-            a constant or no tool force, no disturbance or base motion and a wrist with
-            cylinder bodies) or ``"auto"`` (compiled where supported, else python). With
-            ``"compiled"`` and a callable f_tool the driver samples it at each control
-            instant and holds that value through the period (zero-order hold,
-            ``info["held_loads"] == ["f_tool"]``); ``"auto"`` leaves such a run on the
-            Python engine, which evaluates f_tool at every integration stage.
+            a fixed base and a wrist with cylinder bodies) or ``"auto"`` (compiled where
+            supported, else python). On the driver a callable f_tool or disturbance is
+            sampled at both ends of each control period and interpolated linearly inside
+            it (``info["sampled_loads"]`` names them): exact for a load linear in t, an
+            error of at most T²/8·max|f''| otherwise (T the control period), a step seen
+            within one period; the Python engine evaluates them at every integration stage.
+            valve_commands with a callable load run on the Python engine.
 
     Returns:
         The sampled result, its ``warnings`` filled by :func:`wristdyn.health.run_warnings`.
@@ -1146,17 +1148,24 @@ def simulate(
                 integrator=integrator,
                 payload=payload,
                 driver=True,
-                hold_loads=engine == "compiled",
             )
         if engine == "compiled" and driver_reason:
             raise ParameterError("engine", "compiled", f"a supported configuration ({driver_reason})")
         if reason is not None and driver_reason is None:
-            from .driver import ENGINE_NAME, run_driver
+            from .driver import ENGINE_NAME, SampledLoads, run_driver
 
             wall0 = _time.perf_counter()
-            held: Callable[[float], Any] | None = f_tool if callable(f_tool) else None
-            load = np.asarray(held(0.0), dtype=float) if held is not None else f_tool
-            cplant = _compiled.CompiledPlant(plant, f_tool=load, unloaded=wrist, payload=payload)
+            loads = SampledLoads(f_tool if callable(f_tool) else None, disturbance if callable(disturbance) else None)
+            at_start = {
+                name: None if fn is None else np.asarray(fn(0.0), dtype=float) for name, fn in loads._asdict().items()
+            }
+            cplant = _compiled.CompiledPlant(
+                plant,
+                f_tool=f_tool if loads.f_tool is None else at_start["f_tool"],
+                disturbance=disturbance if loads.disturbance is None else at_start["disturbance"],
+                unloaded=wrist,
+                payload=payload,
+            )
             out = run_driver(
                 cplant,
                 x,
@@ -1170,9 +1179,10 @@ def simulate(
                 integrator=integrator,
                 tolerance=tolerance,
                 step=step,
-                f_tool=held,
+                loads=loads,
             )
-            extra: dict[str, Any] = {"held_loads": ["f_tool"]} if held is not None else {}
+            sampled = [name for name, value in loads._asdict().items() if value is not None]
+            extra: dict[str, Any] = {"sampled_loads": sampled} if sampled else {}
             return _compiled_result(out, wall0, {**info, **extra}, ENGINE_NAME, out.pop("clipped_commands"))
         if reason is None:
             assert ctl is None or isinstance(ctl, PIDController)  # unsupported_reason refuses any other
@@ -1184,7 +1194,9 @@ def simulate(
                 for r, tk in enumerate(grid.control_times.tolist()):
                     open_loop_rows[r], clipped = _checked_command(valve_commands(tk), source, tk, {})
                     n_clipped += clipped
-            cplant = _compiled.CompiledPlant(plant, f_tool=f_tool, unloaded=wrist, payload=payload)
+            cplant = _compiled.CompiledPlant(
+                plant, f_tool=f_tool, disturbance=disturbance, unloaded=wrist, payload=payload
+            )
             out = _compiled.run_compiled(
                 cplant,
                 x,
