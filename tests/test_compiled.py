@@ -19,7 +19,7 @@ import pytest
 import wristdyn
 from wristdyn import _kernels, compiled, fast, state
 from wristdyn.control import DEFAULT_GAINS, AngleSensors, PIDController, PIDGains, SensorParameters
-from wristdyn.errors import ParameterError, SimulationError
+from wristdyn.errors import ArgumentTypeError, ParameterError, SimulationError
 from wristdyn.hydraulics import default_hydraulics, laws
 from wristdyn.hydraulics.fluid import Fluid
 from wristdyn.hydraulics.supply import Accumulator
@@ -654,3 +654,62 @@ def test_kernels_are_compiled_for_their_function_types() -> None:
         (kernels.frame_jacobian, compiled._JAC),
     ):
         assert tuple(kernel_type.signature.args) in [tuple(s) for s in kernel.signatures], kernel
+
+
+def test_a_wrist_without_cylinder_bodies_runs_compiled_as_the_python_engine(wrist: wristdyn.Wrist) -> None:
+    """Massless cylinders (no barrel/rod bodies): the compiled run on the wrist's own tree is the Python engine's.
+
+    PID + feedforward, 5 kg payload, a constant tool force, 0.3 s: q to rtol 1e-10
+    (atol 1e-12 rad where an angle crosses zero), the same steps, the balances closed.
+    """
+    bare = wrist.without_cylinder_bodies()
+    assert bare.cylinder_bodies is None and compiled.unsupported_reason(bare) is None
+    payload, duration, force = 5.0, 0.3, np.array([30.0, -20.0, 40.0])
+    result = _python_engine(wrist=bare, reference=MANEUVER, duration=duration, payload=payload, f_tool=force)
+    loaded = bare.with_payload(payload)
+    plant = Plant(loaded, default_hydraulics(), lambda t: force)
+    cplant = compiled.CompiledPlant(plant, f_tool=force, unloaded=bare, payload=payload)
+    q_start = MANEUVER.sample(0.0).q
+    x0, u_eq = equilibrium_state(plant, bare.actuator_from_joint(q_start))
+    controller = PIDController(loaded, plant.hydraulics, feedforward=True)
+    out = compiled.run_compiled(
+        cplant, x0, u_eq, q_start, MANEUVER, duration, controller=controller, sensors=AngleSensors()
+    )
+    _assert_same_run(result, out)
+    np.testing.assert_allclose(out["q"], result.q, rtol=1e-10, atol=1e-12)
+    np.testing.assert_allclose(out["command"], result.command, rtol=0.0, atol=1e-6)
+
+
+def test_simulate_cylinder_inertia_false_runs_compiled(wrist: wristdyn.Wrist) -> None:
+    """simulate(cylinder_inertia=False) runs compiled, equals the Python engine's run of it, and differs from True.
+
+    The cylinders' bodies carry mass, so leaving them out changes the motion measurably
+    (> 1e-6 rad over 0.2 s of a fast maneuver); both engines agree on each model.
+    """
+    duration = 0.2
+    light = simulate(wrist, MANEUVER, duration, payload=5.0, cylinder_inertia=False)
+    assert light.info["engine"] == "compiled"
+    reference = _python_engine(wrist=wrist, reference=MANEUVER, duration=duration, payload=5.0, cylinder_inertia=False)
+    np.testing.assert_allclose(light.q, reference.q, rtol=1e-10, atol=1e-12)
+    full = simulate(wrist, MANEUVER, duration, payload=5.0)
+    assert float(np.max(np.abs(full.q - light.q))) > 1e-6
+    with pytest.raises(ArgumentTypeError, match="cylinder_inertia"):
+        simulate(wrist, MANEUVER, duration, cylinder_inertia=1)
+
+
+@pytest.mark.parametrize("n", [1, 2, 3, 4, 6])
+def test_cholesky_solve_of_any_size(n: int) -> None:
+    """_solve_spd solves an n×n symmetric positive-definite system (numpy's solution to 1e-12), and is _solve3 at n = 3.
+
+    Seeded random SPD matrices A = B·Bᵀ + n·I.
+    """
+    rng = np.random.default_rng(1000 + n)
+    for _ in range(5):
+        b_mat = rng.normal(size=(n, n))
+        a = b_mat @ b_mat.T + n * np.eye(n)
+        rhs = rng.normal(size=n)
+        x = rhs.copy()
+        compiled._solve_spd(a, x, n, np.zeros((n, n)))
+        np.testing.assert_allclose(x, np.linalg.solve(a, rhs), rtol=1e-12, atol=1e-12 * float(np.abs(rhs).max()))
+        if n == 3:
+            assert tuple(x) == compiled._solve3(a, rhs[0], rhs[1], rhs[2])

@@ -89,6 +89,7 @@ from ._cache import cached_njit, numba_cache_directory, numba_cache_in
 from ._kernels import linkage_unchecked
 from .control import DEFAULT_GAINS, AngleSensors, PIDController, PIDGains
 from .errors import ParameterError, SimulationError, WristdynError
+from .geometry import JOINT_NAMES
 from .hydraulics import laws
 from .hydraulics.system import HydraulicParameters
 from .linkage import TriangleLinkage
@@ -221,8 +222,16 @@ G_DISTURBANCE_SLOPE = G_LOADS + 11  # dd/dt (3) [N.m/s]
 N_PLANT_PARAMETERS = G_LOADS + 14
 """Length of a packed plant parameter row."""
 
-# Plant integers (int64): augmented-model indices.
-I_NQ, I_NV, I_TOOL_FRAME, I_BARREL_Q, I_BARREL_V, I_ROD_V, I_COLUMN = 0, 1, 2, 3, 5, 7, 9
+# Plant integers (int64): the mechanical model's indices. After the header, one block of N_ACTUATOR_INTS per
+# actuator (the joint it drives, how, and its cylinder body's joints), then the column of S of each velocity (nv).
+I_NQ, I_NV, I_TOOL_FRAME, I_N_ACTUATORS, I_ACTUATOR = 0, 1, 2, 3, 4
+AC_KIND, AC_Q, AC_V, AC_LINKAGE, AC_BARREL_Q, AC_BARREL_V, AC_ROD_V = range(7)
+"""Actuator block: its kind, the q and v index of its joint, its linkage block (the cylinder block in the float
+row, −1 for none), and its cylinder body's barrel q, barrel v and rod v indices (−1: no cylinder body)."""
+N_ACTUATOR_INTS = 7
+KIND_LINKAGE = 0  # a cylinder through a triangle linkage: q = angle(s), q̇ = ratio(s)·ṡ
+KIND_CONTINUOUS = 1  # a motor on a continuous joint: s is the angle, y = (cos s, sin s), q̇ = ṡ
+
 
 # Controller and sensor parameters (float64).
 K_KP, K_KI, K_KD, K_OMEGA_D, K_LIMIT = 0, 3, 6, 9, 12
@@ -385,6 +394,12 @@ def _chamber_volumes(p: np.ndarray, co: int, x: float) -> tuple[float, float]:
     return laws.chamber_volumes(x, p[co + C_STROKE], p[co + C_AREA_A], p[co + C_AREA_B], p[co + C_V0A], p[co + C_V0B])
 
 
+@_flat
+def _column_offset(ip: np.ndarray) -> int:
+    """Where the columns of S (one per velocity) start in the int row."""
+    return I_ACTUATOR + ip[I_N_ACTUATORS] * N_ACTUATOR_INTS
+
+
 # --- mechanics ------------------------------------------------------------------------------
 class _Work(NamedTuple):
     """Per-run work buffers of the rigid-body terms (allocated once per run inside the compiled code)."""
@@ -399,26 +414,39 @@ class _Work(NamedTuple):
     j_s: np.ndarray
     m_p: np.ndarray
     b_p: np.ndarray
+    s: np.ndarray
+    qd: np.ndarray
+    f_ext: np.ndarray
+    rhs: np.ndarray
+    chol: np.ndarray
 
 
 @_jit
 def _make_work(ip: np.ndarray) -> _Work:
-    nq, nv = ip[I_NQ], ip[I_NV]
-    big_s = np.zeros((nv, 3))
-    big_s[2, 2] = 1.0
-    for k in range(2):
-        big_s[ip[I_ROD_V + k], k] = 1.0
+    nq, nv, n = ip[I_NQ], ip[I_NV], ip[I_N_ACTUATORS]
+    big_s = np.zeros((nv, n))
+    for k in range(n):
+        b = I_ACTUATOR + k * N_ACTUATOR_INTS
+        if ip[b + AC_KIND] == KIND_CONTINUOUS:
+            big_s[ip[b + AC_V], k] = 1.0
+        if ip[b + AC_ROD_V] >= 0:
+            big_s[ip[b + AC_ROD_V], k] = 1.0
     return _Work(
         np.zeros(nq),
         big_s,
         np.zeros(nv),
         np.zeros(nv),
-        np.zeros(3),
-        np.zeros((3, 3)),
-        np.zeros(3),
-        np.zeros((6, 3)),
-        np.zeros((3, 3)),
-        np.zeros(3),
+        np.zeros(n),
+        np.zeros((n, n)),
+        np.zeros(n),
+        np.zeros((6, n)),
+        np.zeros((n, n)),
+        np.zeros(n),
+        np.zeros(n),
+        np.zeros(n),
+        np.zeros(n),
+        np.zeros(n),
+        np.zeros((n, n)),
     )
 
 
@@ -451,24 +479,36 @@ def _make_data(cm: fast.CompiledModel) -> fast.CompiledData:
 
 @_flat
 def _coordinates(
-    p: np.ndarray, ip: np.ndarray, s0: float, s1: float, s2: float, y: np.ndarray, big_s: np.ndarray, second: np.ndarray
+    p: np.ndarray, ip: np.ndarray, s: np.ndarray, y: np.ndarray, big_s: np.ndarray, second: np.ndarray
 ) -> None:
-    """CylinderBodiesModel.coordinates_unchecked at s = (s0, s1, s2) into y, big_s, second."""
-    for k in range(2):
-        co = G_CYLINDER + k * N_CYLINDER_FIELDS
-        x = s0 if k == 0 else s1
-        angle, ratio, ratio_d, chi, dchi, ddchi = _linkage(p, co, x)
-        y[k] = angle
-        big_s[k, k] = ratio
-        second[k] = ratio_d
-        sign = p[co + C_SIGN]
-        iq, iv = ip[I_BARREL_Q + k], ip[I_BARREL_V + k]
-        y[iq] = sign * (chi - p[co + C_CHI0])
-        y[iq + 1] = x
-        big_s[iv, k] = sign * dchi
-        second[iv] = sign * ddchi
-    y[2] = math.cos(s2)
-    y[3] = math.sin(s2)
+    """The model's configuration y, S and Ṡ's coefficients at actuator coordinates s[:n] (n = ip[I_N_ACTUATORS]).
+
+    CylinderBodiesModel.coordinates_unchecked (Plant._wrist_coordinates without cylinder
+    bodies): per actuator, the joint it drives through its linkage (angle, ratio, ratio')
+    or directly (a continuous joint: cos s, sin s), and its cylinder body's barrel angle
+    and rod stroke when the model has them.
+    """
+    for k in range(ip[I_N_ACTUATORS]):
+        b = I_ACTUATOR + k * N_ACTUATOR_INTS
+        x = s[k]
+        iq, iv = ip[b + AC_Q], ip[b + AC_V]
+        if ip[b + AC_KIND] == KIND_LINKAGE:
+            co = G_CYLINDER + ip[b + AC_LINKAGE] * N_CYLINDER_FIELDS
+            angle, ratio, ratio_d, chi, dchi, ddchi = _linkage(p, co, x)
+            y[iq] = angle
+            big_s[iv, k] = ratio
+            second[iv] = ratio_d
+            bq = ip[b + AC_BARREL_Q]
+            if bq >= 0:
+                bv = ip[b + AC_BARREL_V]
+                sign = p[co + C_SIGN]
+                y[bq] = sign * (chi - p[co + C_CHI0])
+                y[bq + 1] = x
+                big_s[bv, k] = sign * dchi
+                second[bv] = sign * ddchi
+        else:
+            y[iq] = math.cos(x)
+            y[iq + 1] = math.sin(x)
 
 
 @_flat
@@ -477,61 +517,66 @@ def _actuator_terms(
     dynp: Callable[..., None],
     p: np.ndarray,
     ip: np.ndarray,
-    s0: float,
-    s1: float,
-    s2: float,
+    s: np.ndarray,
     payload: float,
     wk: _Work,
 ) -> None:
     """M_s and b_s (payload included) at (s, wk.sd) into wk.m_s, wk.b_s; wk.y, wk.big_s at s (not the hot path)."""
     y, big_s, second, a_bias, sd, m_s, b_s = wk.y, wk.big_s, wk.second, wk.a_bias, wk.sd, wk.m_s, wk.b_s
-    _coordinates(p, ip, s0, s1, s2, y, big_s, second)
+    _coordinates(p, ip, s, y, big_s, second)
+    col = _column_offset(ip)
     for i in range(ip[I_NV]):
-        c = sd[ip[I_COLUMN + i]]
+        c = sd[ip[col + i]]
         a_bias[i] = second[i] * c * c
     dyn(y, big_s, a_bias, sd, m_s, b_s)
     if payload != 0.0:
-        m_p, b_p = wk.m_p, wk.b_p
-        dynp(y, big_s, a_bias, sd, m_p, b_p)
-        for r in range(3):
-            b_s[r] += payload * b_p[r]
-            for c2 in range(3):
-                m_s[r, c2] += payload * m_p[r, c2]
+        _add_payload(dyn_payload=dynp, payload=payload, wk=wk, n=ip[I_N_ACTUATORS])
 
 
 @_flat
-def _external(
-    jac: Callable[..., None], p: np.ndarray, wk: _Work, t: float, qd0: float, qd1: float, qd2: float
-) -> tuple[float, float, float]:
-    """Plant.mechanics's F_ext: Sᵀ·(−B·q̇ + d(t)) plus (J·S)ᵀ·f_tool(t), at the configuration in wk.
+def _add_payload(dyn_payload: Callable[..., None], payload: float, wk: _Work, n: int) -> None:
+    """M_s += m·M_s1, b_s += m·b_s1: the unit-payload kernel at wk's configuration, scaled by the payload [kg]."""
+    m_s, b_s, m_p, b_p = wk.m_s, wk.b_s, wk.m_p, wk.b_p
+    dyn_payload(wk.y, wk.big_s, wk.a_bias, wk.sd, m_p, b_p)
+    for r in range(n):
+        b_s[r] += payload * b_p[r]
+        for c2 in range(n):
+            m_s[r, c2] += payload * m_p[r, c2]
 
-    d(t) and f_tool(t) are the packed loads, linear in t from G_LOAD_T0 (constant when
-    their slopes are 0): start + (t − t0)·slope.
+
+@_flat
+def _external(jac: Callable[..., None], p: np.ndarray, ip: np.ndarray, wk: _Work, t: float) -> float:
+    """Plant.mechanics's F_ext = Sᵀ·(−B·q̇ + d(t)) + (J·S)ᵀ·f_tool(t) into wk.f_ext, q̇ into wk.qd; the damping power.
+
+    At the configuration in wk, with ṡ = wk.sd. Each actuator drives one joint (S's
+    joint rows have one entry per column), so q̇ and d are per actuator. d(t) and
+    f_tool(t) are the packed loads, linear in t from G_LOAD_T0 (constant when their
+    slopes are 0): start + (t − t0)·slope. Returns B·q̇·q̇ summed [W].
     """
-    big_s = wk.big_s
-    tau0, tau1, tau2 = -p[G_DAMPING] * qd0, -p[G_DAMPING + 1] * qd1, -p[G_DAMPING + 2] * qd2
+    big_s, sd, qd, f_ext = wk.big_s, wk.sd, wk.qd, wk.f_ext
+    n = ip[I_N_ACTUATORS]
     dt = t - p[G_LOAD_T0]
-    if p[G_HAS_DISTURBANCE] != 0.0:
-        tau0 += p[G_DISTURBANCE] + dt * p[G_DISTURBANCE_SLOPE]
-        tau1 += p[G_DISTURBANCE + 1] + dt * p[G_DISTURBANCE_SLOPE + 1]
-        tau2 += p[G_DISTURBANCE + 2] + dt * p[G_DISTURBANCE_SLOPE + 2]
-    f0 = big_s[0, 0] * tau0
-    f1 = big_s[1, 1] * tau1
-    f2 = big_s[2, 2] * tau2
+    disturbed = p[G_HAS_DISTURBANCE] != 0.0
+    damping_power = 0.0
+    for k in range(n):
+        ratio = big_s[ip[I_ACTUATOR + k * N_ACTUATOR_INTS + AC_V], k]
+        v = ratio * sd[k]
+        qd[k] = v
+        tau = -p[G_DAMPING + k] * v
+        damping_power += p[G_DAMPING + k] * (v * v)
+        if disturbed:
+            tau += p[G_DISTURBANCE + k] + dt * p[G_DISTURBANCE_SLOPE + k]
+        f_ext[k] = ratio * tau
     size = int(p[G_F_TOOL_SIZE])
     if size > 0:
         j_s = wk.j_s
         jac(wk.y, big_s, j_s)
-        g0 = g1 = g2 = 0.0
-        for r in range(size):
-            w = p[G_F_TOOL + r] + dt * p[G_F_TOOL_SLOPE + r]
-            g0 += j_s[r, 0] * w
-            g1 += j_s[r, 1] * w
-            g2 += j_s[r, 2] * w
-        f0 += g0
-        f1 += g1
-        f2 += g2
-    return f0, f1, f2
+        for k in range(n):
+            g = 0.0
+            for r in range(size):
+                g += j_s[r, k] * (p[G_F_TOOL + r] + dt * p[G_F_TOOL_SLOPE + r])
+            f_ext[k] += g
+    return damping_power
 
 
 @_flat
@@ -545,14 +590,14 @@ def _required_forces(
     wk: _Work,
     out: np.ndarray,
 ) -> None:
-    """simulation._required_forces: b_s − F_ext at rest at s, into out (3,)."""
-    for r in range(3):
+    """simulation._required_forces: b_s − F_ext at rest at s, into out (n,)."""
+    n = ip[I_N_ACTUATORS]
+    for r in range(n):
         wk.sd[r] = 0.0
-    _actuator_terms(dyn, dynp, p, ip, s[0], s[1], s[2], p[G_PAYLOAD], wk)
-    f0, f1, f2 = _external(jac, p, wk, p[G_LOAD_T0], 0.0, 0.0, 0.0)
-    out[0] = wk.b_s[0] - f0
-    out[1] = wk.b_s[1] - f1
-    out[2] = wk.b_s[2] - f2
+    _actuator_terms(dyn, dynp, p, ip, s, p[G_PAYLOAD], wk)
+    _external(jac, p, ip, wk, p[G_LOAD_T0])
+    for r in range(n):
+        out[r] = wk.b_s[r] - wk.f_ext[r]
 
 
 @_flat
@@ -572,6 +617,35 @@ def _solve3(m: np.ndarray, b0: float, b1: float, b2: float) -> tuple[float, floa
     x1 = (y1 - l21 * x2) / l11
     x0 = (y0 - l10 * x1 - l20 * x2) / l00
     return x0, x1, x2
+
+
+@_flat
+def _solve_spd(m: np.ndarray, b: np.ndarray, n: int, low: np.ndarray) -> None:
+    """Solve m[:n, :n]·x = b[:n] in place for a symmetric positive-definite m (Cholesky, factor into low).
+
+    For n = 3 the numbers are :func:`_solve3`'s (the same operations in the same order).
+    """
+    for j in range(n):
+        acc = m[j, j]
+        for c in range(j):
+            acc -= low[j, c] * low[j, c]
+        ljj = math.sqrt(acc)
+        low[j, j] = ljj
+        for r in range(j + 1, n):
+            acc = m[j, r]
+            for c in range(j):
+                acc -= low[r, c] * low[j, c]
+            low[r, j] = acc / ljj
+    for r in range(n):
+        acc = b[r]
+        for c in range(r):
+            acc -= low[r, c] * b[c]
+        b[r] = acc / low[r, r]
+    for r in range(n - 1, -1, -1):
+        acc = b[r]
+        for c in range(r + 1, n):
+            acc -= low[c, r] * b[c]
+        b[r] = acc / low[r, r]
 
 
 # --- the right-hand side ----------------------------------------------------------------------
@@ -721,30 +795,35 @@ def _rhs(
     line_flow = p[G_LINE_V] * dzs / factor
     compression += (ps - p_atm) * line_flow
     compression_vol += line_flow
-    # Mechanics (Plant.mechanics), in place.
+    # Mechanics (Plant.mechanics), in place, for the n actuators of the int row (the circuit drives three).
     y, big_s, second, a_bias, sd, m_s, b_s = wk.y, wk.big_s, wk.second, wk.a_bias, wk.sd, wk.m_s, wk.b_s
-    sd0, sd1, sd2 = x[3], x[4], x[5]
-    _coordinates(p, ip, x[0], x[1], x[2], y, big_s, second)
-    sd[0], sd[1], sd[2] = sd0, sd1, sd2
+    n = ip[I_N_ACTUATORS]
+    for k in range(n):
+        sd[k] = x[n + k]
+    _coordinates(p, ip, x, y, big_s, second)
+    col = _column_offset(ip)
     for i in range(ip[I_NV]):
-        c = sd[ip[I_COLUMN + i]]
+        c = sd[ip[col + i]]
         a_bias[i] = second[i] * c * c
     dyn(y, big_s, a_bias, sd, m_s, b_s)
     payload = p[G_PAYLOAD]
     if payload != 0.0:
-        m_p, b_p = wk.m_p, wk.b_p
-        dynp(y, big_s, a_bias, sd, m_p, b_p)
-        for r in range(3):
-            b_s[r] += payload * b_p[r]
-            for c2 in range(3):
-                m_s[r, c2] += payload * m_p[r, c2]
-    qd0, qd1, qd2 = big_s[0, 0] * sd0, big_s[1, 1] * sd1, sd2
-    e0, e1, e2 = _external(jac, p, wk, t, qd0, qd1, qd2)
-    sdd0, sdd1, sdd2 = _solve3(m_s, f_0 + e0 - b_s[0], f_1 + e1 - b_s[1], f_2 + e2 - b_s[2])
-    dx[0], dx[1], dx[2] = sd0, sd1, sd2
-    dx[3], dx[4], dx[5] = sdd0, sdd1, sdd2
-    damping_power = p[G_DAMPING] * (qd0 * qd0) + p[G_DAMPING + 1] * (qd1 * qd1) + p[G_DAMPING + 2] * (qd2 * qd2)
-    ext_power = sd0 * e0 + sd1 * e1 + sd2 * e2 + damping_power
+        _add_payload(dynp, payload, wk, n)
+    damping_power = _external(jac, p, ip, wk, t)
+    f_ext, sdd = wk.f_ext, wk.rhs
+    sdd[0], sdd[1], sdd[2] = f_0, f_1, f_2
+    for k in range(n):
+        sdd[k] = sdd[k] + f_ext[k] - b_s[k]
+    if n == 3:
+        sdd[0], sdd[1], sdd[2] = _solve3(m_s, sdd[0], sdd[1], sdd[2])
+    else:
+        _solve_spd(m_s, sdd, n, wk.chol)
+    ext_power = 0.0
+    for k in range(n):
+        dx[k] = sd[k]
+        dx[n + k] = sdd[k]
+        ext_power += sd[k] * f_ext[k]
+    ext_power += damping_power
     q0 = N_CORE
     dx[q0 + 0] = (ps - p_atm) * q_pump
     dx[q0 + 1] = (ps - p_t) * q_relief
@@ -770,9 +849,8 @@ def _rhs(
         out[O_FORCE] = f_0
         out[O_FORCE + 1] = f_1
         out[O_FORCE + 2] = f_2
-        out[O_ACCEL] = sdd0
-        out[O_ACCEL + 1] = sdd1
-        out[O_ACCEL + 2] = sdd2
+        for k in range(n):
+            out[O_ACCEL + k] = sdd[k]
 
 
 @_flat
@@ -792,14 +870,18 @@ def _check_state(p: np.ndarray, x: np.ndarray) -> int:
 
 
 @_flat
-def _joint_state(p: np.ndarray, x: np.ndarray, q: np.ndarray, qd: np.ndarray) -> None:
-    """simulate()'s joint_state: joint angles and rates of a state."""
-    for i in range(2):
-        angle, ratio, _, _, _, _ = _linkage(p, G_CYLINDER + i * N_CYLINDER_FIELDS, x[i])
-        q[i] = angle
-        qd[i] = ratio * x[3 + i]
-    q[2] = x[2]
-    qd[2] = x[5]
+def _joint_state(p: np.ndarray, ip: np.ndarray, x: np.ndarray, q: np.ndarray, qd: np.ndarray) -> None:
+    """simulate()'s joint_state: the angle and rate of each actuator's joint at a state."""
+    n = ip[I_N_ACTUATORS]
+    for k in range(n):
+        b = I_ACTUATOR + k * N_ACTUATOR_INTS
+        if ip[b + AC_KIND] == KIND_LINKAGE:
+            angle, ratio, _, _, _, _ = _linkage(p, G_CYLINDER + ip[b + AC_LINKAGE] * N_CYLINDER_FIELDS, x[k])
+            q[k] = angle
+            qd[k] = ratio * x[n + k]
+        else:
+            q[k] = x[k]
+            qd[k] = x[n + k]
 
 
 # --- integrators --------------------------------------------------------------------------------
@@ -1036,37 +1118,35 @@ def _feedforward(
     u_ff: np.ndarray,
 ) -> None:
     """PIDController.feedforward_command of a reference row (q, q̇, q̈) into u_ff."""
-    sd = wk.sd
-    s0 = s1 = s2 = 0.0
-    d0 = d1 = 0.0
-    sdd0 = sdd1 = sdd2 = 0.0
-    for i in range(3):
+    sd, s, ratio, sdd = wk.sd, wk.s, wk.qd, wk.rhs
+    n = ip[I_N_ACTUATORS]
+    for i in range(n):
         q_ref = ref[i]
         q = min(max(q_ref, kp[K_LOWER + i]), kp[K_UPPER + i])
         moving = q == q_ref
         qd = ref[3 + i] if moving else 0.0
         qdd = ref[6 + i] if moving else 0.0
-        if i < 2:
-            co = G_CYLINDER + i * N_CYLINDER_FIELDS
-            s = _stroke_of_angle(p, co, q)
-            _, d, dd, _, _, _ = _linkage(p, co, s)
+        b = I_ACTUATOR + i * N_ACTUATOR_INTS
+        if ip[b + AC_KIND] == KIND_LINKAGE:
+            co = G_CYLINDER + ip[b + AC_LINKAGE] * N_CYLINDER_FIELDS
+            si = _stroke_of_angle(p, co, q)
+            _, d, dd, _, _, _ = _linkage(p, co, si)
         else:
-            s, d, dd = q, 1.0, 0.0
+            si, d, dd = q, 1.0, 0.0
         v = qd / d
+        s[i] = si
         sd[i] = v
-        a = (qdd - dd * v * v) / d
-        if i == 0:
-            s0, d0, sdd0 = s, d, a
-        elif i == 1:
-            s1, d1, sdd1 = s, d, a
-        else:
-            s2, sdd2 = s, a
-    _actuator_terms(dyn, dynp, p, ip, s0, s1, s2, kp[K_FF_PAYLOAD], wk)
+        ratio[i] = d
+        sdd[i] = (qdd - dd * v * v) / d
+    _actuator_terms(dyn, dynp, p, ip, s, kp[K_FF_PAYLOAD], wk)
     m_s, b_s = wk.m_s, wk.b_s
-    for i in range(3):
+    for i in range(n):
         v = sd[i]
-        d = d0 if i == 0 else (d1 if i == 1 else 1.0)
-        force = m_s[i, 0] * sdd0 + m_s[i, 1] * sdd1 + m_s[i, 2] * sdd2 + b_s[i] + d * kp[K_FF_DAMPING + i] * d * v
+        d = ratio[i]
+        force = 0.0
+        for c in range(n):
+            force += m_s[i, c] * sdd[c]
+        force = force + b_s[i] + d * kp[K_FF_DAMPING + i] * d * v
         u_ff[i] = _feedforward_command(kp, i, force, v)
 
 
@@ -1148,12 +1228,8 @@ def _record(
     for i in range(3):
         rec_cmd[j, i] = cmd[i]
     aux = rec_aux[j]
-    for i in range(2):
-        angle, ratio, _, _, _, _ = _linkage(p, G_CYLINDER + i * N_CYLINDER_FIELDS, x[i])
-        aux[A_Q + i] = angle
-        aux[A_QD + i] = ratio * x[3 + i]
-    aux[A_Q + 2] = x[2]
-    aux[A_QD + 2] = x[5]
+    n = ip[I_N_ACTUATORS]
+    _joint_state(p, ip, x, aux[A_Q : A_Q + n], aux[A_QD : A_QD + n])
     for i in range(3):
         aux[A_FORCE + i] = out[O_FORCE + i]
     aux[A_FLOW] = out[O_SUPPLY_FLOW]
@@ -1166,9 +1242,11 @@ def _record(
     # Stored energies: ½·ṡᵀ·M_s·ṡ (M_s of this rhs call), V from the model's kinematics.
     m_s = wk.m_s
     kinetic = 0.0
-    for c in range(3):
-        row = x[3] * m_s[0, c] + x[4] * m_s[1, c] + x[5] * m_s[2, c]
-        kinetic += row * x[3 + c]
+    for c in range(n):
+        row = 0.0
+        for r in range(n):
+            row += x[n + r] * m_s[r, c]
+        kinetic += row * x[n + c]
     aux[A_ENERGY] = 0.5 * kinetic
     fast.forward_kinematics(cm, data, wk.y)
     potential = fast.potential_energy_from_kinematics(cm, data)
@@ -1542,7 +1620,7 @@ def _begin(run: DriverRun, rec: DriverRecords, st: DriverState, q_start: np.ndar
 @_flat
 def _sense(run: DriverRun, rec: DriverRecords, st: DriverState, t: float) -> int:
     """The joint state at a control instant into st.q, st.qd, and (compiled sensors) its measurement into st.q_meas."""
-    _joint_state(run.p, st.x, st.q, st.qd)
+    _joint_state(run.p, run.ip, st.x, st.q, st.qd)
     if st.flags[D_SENSORS] != 0:
         code = _measure(run.kp, st.ss, t, st.q, run.noise, rec.stats, st.q_meas)
         if code != OK:
@@ -2037,8 +2115,10 @@ def _batch_rows(
 def _driver_types() -> tuple[Any, Any, Any]:
     """Numba types of DriverRun, DriverRecords and DriverState (the same for every model and run)."""
     f1, f2, i1 = np.zeros(0), np.zeros((0, 0)), np.zeros(0, np.int64)
-    ip = np.zeros(I_COLUMN + 3, dtype=np.int64)
-    ip[I_NQ] = ip[I_NV] = 3
+    ip = np.zeros(I_ACTUATOR + 3 * N_ACTUATOR_INTS + 3, dtype=np.int64)
+    ip[I_NQ] = ip[I_NV] = ip[I_N_ACTUATORS] = 3
+    for k in range(3):
+        ip[I_ACTUATOR + k * N_ACTUATOR_INTS + AC_ROD_V] = -1
     model = _empty_model()
     work, data = _make_work.py_func(ip), _make_data.py_func(model)
     state = DriverState(f1, f1, f1, f1, f1, f1, i1, f2, f1, f1, f1, f1, work, data)
@@ -2158,15 +2238,46 @@ def _unit_payload_model(model: pin.Model, tool_frame: int) -> pin.Model:
     return unit
 
 
+def _mechanical_model(wrist: Wrist) -> pin.Model:
+    """The tree the mechanics runs on: the augmented one with the cylinders' bodies, else the wrist's own."""
+    cb = wrist.cylinder_bodies
+    return cb.model if cb is not None else wrist.model
+
+
+def _actuator_ints(wrist: Wrist, model: pin.Model) -> tuple[list[int], np.ndarray]:
+    """The actuator blocks of the int row (N_ACTUATOR_INTS each) and the column of S of each velocity.
+
+    The wrist's actuators: the pitch and swing cylinders through their linkages (linkage
+    blocks 0 and 1; with cylinder bodies, their barrel and rod joints) and the roll motor
+    on its continuous joint.
+    """
+    cb = wrist.cylinder_bodies
+    bodies = {joint.name: joint for joint in cb.joints} if cb is not None else {}
+    blocks: list[int] = []
+    for k, name in enumerate(JOINT_NAMES):
+        joint = model.joints[model.getJointId(name)]
+        kind = KIND_LINKAGE if k < 2 else KIND_CONTINUOUS
+        if kind == KIND_CONTINUOUS and joint.nq != 2:  # pragma: no cover - the URDF check enforces it
+            raise WristdynError(f"the {name} joint is not continuous (nq = {joint.nq})")
+        barrel_q = barrel_v = rod_v = -1
+        body = bodies.get(name)
+        if body is not None:
+            barrel, rod = model.joints[body.barrel_joint], model.joints[body.rod_joint]
+            barrel_q, barrel_v, rod_v = int(barrel.idx_q), int(barrel.idx_v), int(rod.idx_v)
+            if int(rod.idx_q) != barrel_q + 1:
+                raise WristdynError(f"{name} cylinder: the rod's configuration does not follow the barrel's")
+        linkage = k if kind == KIND_LINKAGE else -1
+        blocks += [kind, int(joint.idx_q), int(joint.idx_v), linkage, barrel_q, barrel_v, rod_v]
+    col = np.asarray(cb.column_of_velocity, dtype=np.int64) if cb is not None else np.arange(model.nv, dtype=np.int64)
+    return blocks, col
+
+
 def _kernels(wrist: Wrist) -> _Kernels:
-    """Generate (or reuse) the kernels of a wrist's augmented model, treated as the unloaded wrist."""
+    """Generate (or reuse) the kernels of a wrist's mechanical model (augmented if it has cylinder bodies), unloaded."""
     seen = _BY_WRIST.get(id(wrist))
     if seen is not None and seen[0] is wrist:
         return seen[1]
-    cb = wrist.cylinder_bodies
-    if cb is None:
-        raise ParameterError("wrist", "no cylinder bodies", "a wrist whose URDF gives the cylinders' own bodies")
-    model = cb.model
+    model = _mechanical_model(wrist)
     cm = fast.compile_model(model)
     key = _model_key(cm)
     found = _KERNELS.get(key)
@@ -2174,24 +2285,23 @@ def _kernels(wrist: Wrist) -> _Kernels:
         _remember(wrist, found)
         return found
     nv = model.nv
-    col = np.asarray(cb.column_of_velocity, dtype=np.int64)
-    pattern = np.zeros((nv, 3), dtype=bool)
+    blocks, col = _actuator_ints(wrist, model)
+    n = len(JOINT_NAMES)
+    pattern = np.zeros((nv, n), dtype=bool)
     pattern[np.arange(nv), col] = True
-    barrel_q, barrel_v, rod_v = [], [], []
-    for joint in cb.joints:
-        barrel_q.append(int(model.joints[joint.barrel_joint].idx_q))
-        barrel_v.append(int(model.joints[joint.barrel_joint].idx_v))
-        rod_v.append(int(model.joints[joint.rod_joint].idx_v))
-        if int(model.joints[joint.rod_joint].idx_q) != barrel_q[-1] + 1:
-            raise WristdynError(f"{joint.name} cylinder: the rod's configuration does not follow the barrel's")
     bias = np.zeros(nv, dtype=bool)
-    bias[[0, 1, *barrel_v]] = True
+    for k in range(n):
+        b = k * N_ACTUATOR_INTS
+        if blocks[b + AC_KIND] == KIND_LINKAGE:
+            bias[blocks[b + AC_V]] = True
+            if blocks[b + AC_BARREL_V] >= 0:
+                bias[blocks[b + AC_BARREL_V]] = True
     tool_frame = int(model.getFrameId("tool"))
     gen = fast.generate_actuator_dynamics(model, pattern, bias, frame=tool_frame)
     unit = fast.generate_actuator_dynamics(_unit_payload_model(model, tool_frame), pattern, bias)
     if gen.frame_jacobian is None:  # pragma: no cover - asked for above
         raise WristdynError("no frame Jacobian kernel was generated")
-    ints = np.array([model.nq, nv, tool_frame, *barrel_q, *barrel_v, *rod_v, *col.tolist()], dtype=np.int64)
+    ints = np.array([model.nq, nv, tool_frame, n, *blocks, *col.tolist()], dtype=np.int64)
     kernels = _Kernels(gen.dynamics, unit.dynamics, gen.frame_jacobian, cm, ints)
     # Compile (or load from the cache) each kernel for the function type the entry points take it as,
     # here rather than inside the first run's call, where numba would do it while converting it.
@@ -2218,10 +2328,9 @@ def _payload_between(loaded: Wrist, unloaded: Wrist) -> float | None:
     """The point mass at the tool point that turns ``unloaded`` into ``loaded`` (None if that is not what differs)."""
     if loaded is unloaded:
         return 0.0
-    lcb, ucb = loaded.cylinder_bodies, unloaded.cylinder_bodies
-    if lcb is None or ucb is None or loaded.linkage != unloaded.linkage:
+    if (loaded.cylinder_bodies is None) != (unloaded.cylinder_bodies is None) or loaded.linkage != unloaded.linkage:
         return None
-    lm, um = lcb.model, ucb.model
+    lm, um = _mechanical_model(loaded), _mechanical_model(unloaded)
     if lm.njoints != um.njoints or lm.nframes != um.nframes:
         return None
     a, b = fast.compile_model(lm), _kernels(unloaded).model
@@ -2294,14 +2403,11 @@ def pack_plant(
         The packed row (N_PLANT_PARAMETERS,).
 
     Raises:
-        ParameterError: If the wrist has no cylinder bodies, f_tool is not a constant
-            (3,) or (6,) vector, disturbance not a constant (3,) vector, or the payload is negative.
+        ParameterError: If f_tool is not a constant (3,) or (6,) vector, disturbance not a
+            constant (3,) vector, or the payload is negative.
     """
     from .plant import _valve_constants
 
-    cb = wrist.cylinder_bodies
-    if cb is None:
-        raise ParameterError("wrist", "no cylinder bodies", "a wrist whose URDF gives the cylinders' own bodies")
     if not (math.isfinite(payload) and payload >= 0.0):
         raise ParameterError("payload", payload, "finite and >= 0 [kg]")
     load = _load_vector(f_tool)
@@ -2357,8 +2463,10 @@ def pack_plant(
             vc.threshold,
         )  # fmt: skip
         p[o : o + N_VALVE_FIELDS] = valve_row
+    cb = wrist.cylinder_bodies
+    bodies = cb.joints if cb is not None else (None, None)  # the cylinder body's sign and angle offset, if any
     for i, (lk, cyl, joint) in enumerate(
-        zip((wrist.linkage.pitch, wrist.linkage.swing), h.cylinders, cb.joints, strict=True)
+        zip((wrist.linkage.pitch, wrist.linkage.swing), h.cylinders, bodies, strict=True)
     ):
         o = G_CYLINDER + i * N_CYLINDER_FIELDS
         stroke = lk.stroke_max
@@ -2390,8 +2498,8 @@ def pack_plant(
             lk.angle_min,
             lk.angle_max,
             lk.phi0,
-            joint.sign,
-            float(joint.linkage.base_angle_derivatives(0.0)[0]),
+            joint.sign if joint is not None else 0.0,
+            float(joint.linkage.base_angle_derivatives(0.0)[0]) if joint is not None else 0.0,
             lk.d**2 + lk.c**2,
             2.0 * lk.d * lk.c,
         )
@@ -2499,7 +2607,7 @@ class CompiledPlant:
         """Pack a plant.
 
         Args:
-            plant: The plant (its wrist must have cylinder bodies).
+            plant: The plant (its wrist with or without cylinder bodies).
             f_tool: The constant value of ``plant.f_tool``: force (3,) [N] or wrench
                 (6,) at P, Σ0 axes (for a time-varying one, its value at t = 0: the driver
                 writes each period's start and slope). Required when the plant has an f_tool.
@@ -2701,7 +2809,7 @@ def unsupported_reason(
     The fully compiled loop takes constant loads only; the driver also takes a callable
     f_tool and a callable disturbance: functions of time only, sampled at
     both ends of each control period and interpolated linearly inside it. Both refuse a
-    moving base and a wrist without cylinder bodies (these run on the Python engine).
+    moving base (it runs on the Python engine); a wrist without cylinder bodies runs on its own tree.
 
     Args:
         wrist: The wrist passed to simulate() (without payload).
@@ -2720,13 +2828,10 @@ def unsupported_reason(
     Returns:
         A one-line reason, or None.
     """
-    cb = wrist.cylinder_bodies
-    if cb is None:
-        return "the wrist has no cylinder bodies (the compiled engine needs the augmented model)"
     try:
-        fast.compile_model(cb.model)
+        fast.compile_model(_mechanical_model(wrist))
     except WristdynError as exc:
-        return f"the augmented model cannot be compiled: {exc}"
+        return f"the mechanical model cannot be compiled: {exc}"
     if callable(f_tool) and not driver:
         return "f_tool is a callable (sampled per control period by the driver; the compiled loop takes a constant)"
     if callable(disturbance) and not driver:
@@ -2745,8 +2850,8 @@ def unsupported_reason(
         if type(controller) is not PIDController:
             return f"a custom controller ({type(controller).__name__}) is not compiled"
         if controller.feedforward:
-            if controller.wrist is None or controller.wrist.cylinder_bodies is None:
-                return "the controller's feedforward model has no cylinder bodies"
+            if controller.wrist is None:
+                return "the controller's feedforward has no model"
             if controller.wrist is not wrist and _payload_between(controller.wrist, wrist) is None:
                 return "the controller's feedforward model is not the simulated wrist (with or without payload)"
     return None
@@ -3136,7 +3241,7 @@ def run_batch(
     among threads (the kernel releases the GIL).
 
     Args:
-        wrist: The wrist without payload (cylinder bodies required).
+        wrist: The wrist without payload (with or without cylinder bodies).
         reference: A trajectory shared by all rows (or its samples, see :func:`run_compiled`).
         duration: Simulated time [s].
         n: Number of runs (default: the length of the per-row arguments, else 1).

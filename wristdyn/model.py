@@ -704,6 +704,21 @@ class Wrist:
             warnings=self.warnings,
         )
 
+    def without_cylinder_bodies(self) -> Wrist:
+        """A copy of the wrist whose cylinders are massless links (their barrels' and rods' bodies left out).
+
+        The same tree, linkages, damping and limits; ``cylinder_bodies`` is None, so the
+        dynamics are ``actuator_dynamics(..., cylinder_inertia=False)``'s.
+        """
+        return Wrist(
+            self.model,
+            urdf_path=self.urdf_path,
+            cylinders=None,
+            joint_damping=self.joint_damping,
+            strict_limits=self.strict_limits,
+            warnings=self.warnings,
+        )
+
     @property
     def cylinder_bodies(self) -> CylinderBodiesModel | None:
         """The augmented tree with the cylinders' own bodies (None if the URDF has none)."""

@@ -909,6 +909,7 @@ def simulate(
     step: float | None = None,
     progress: bool | None = None,
     engine: str = "auto",
+    cylinder_inertia: bool = True,
 ) -> SimResult:
     """Simulate the hydraulic wrist in closed loop (or open loop with valve_commands).
 
@@ -953,6 +954,10 @@ def simulate(
             error of at most T²/8·max|f''| otherwise (T the control period), a step seen
             within one period; the Python engine evaluates them at every integration stage.
             valve_commands with a callable load run on the Python engine.
+        cylinder_inertia: Include the cylinders' barrel and rod bodies (the augmented
+            model, when the URDF gives them); False: the cylinders are massless links
+            (:meth:`~wristdyn.Wrist.without_cylinder_bodies`), as
+            ``Wrist.actuator_dynamics(cylinder_inertia=False)``. Both engines run either.
 
     Returns:
         The sampled result, its ``warnings`` filled by :func:`wristdyn.health.run_warnings`.
@@ -985,6 +990,8 @@ def simulate(
     engine = choice("engine", engine, ("auto", "python", "compiled"))
     if progress is not None:
         progress = boolean("progress", progress)
+    if not boolean("cylinder_inertia", cylinder_inertia):
+        wrist = wrist.without_cylinder_bodies()
     world_gravity = real_array("world_gravity", world_gravity, "shape (3,) [m/s^2]")
     if world_gravity.shape != (3,) or not np.all(np.isfinite(world_gravity)):
         raise ParameterError("world_gravity", world_gravity.tolist(), "three finite numbers [m/s^2]")
