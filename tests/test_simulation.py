@@ -445,3 +445,134 @@ def test_equilibrium_refuses_a_solver_success_that_does_not_solve(wrist, monkeyp
     monkeypatch.setattr(simulation, "root", off_by_ten_pascal)
     with pytest.raises(SimulationError, match="no static equilibrium found"):
         equilibrium_state(plant, s0)
+
+
+HELD_MANEUVER = MinimumJerk(np.radians([14.0, -9.0, 20.0]), np.radians([4.0, 3.0, 80.0]), duration=0.15)
+"""A move on every axis, roll by 60°: a held roll's valve opens fully against its lock."""
+
+
+def test_a_held_axis_stays_at_q0_while_its_chambers_pressurise(wrist):
+    """Roll held while the reference turns it 60°: γ stays exactly at q0, the motor's chambers pressurise.
+
+    The PID opens the roll valve against the lock (a pressure difference of > 1 MPa builds
+    up), pitch and swing track; the compiled engine's run is the Python engine's (1e-9 rad),
+    and the energy balance closes (a held axis does no work).
+    """
+    duration = 0.2
+    runs = {
+        e: simulate(wrist, HELD_MANEUVER, duration, payload=5.0, held_axes=["roll"], engine=e)
+        for e in ("compiled", "python")
+    }
+    held, python = runs["compiled"], runs["python"]
+    assert held.info["engine"] == "compiled"
+    q0 = HELD_MANEUVER.sample(0.0).q
+    assert np.all(held.q[:, 2] == q0[2]) and np.all(python.q[:, 2] == q0[2])
+    assert np.all(held.qd[:, 2] == 0.0)
+    dp = held.pressures["motor_a"] - held.pressures["motor_b"]
+    assert float(np.max(np.abs(dp - dp[0]))) > 1e6  # [Pa]
+    np.testing.assert_allclose(held.q, python.q, rtol=0.0, atol=1e-9)
+    assert float(np.max(np.abs(held.q[:, 0] - q0[0]))) > 1e-3  # pitch moved [rad]
+    _balances_close(held, 1e-6)
+
+
+def test_held_axis_accelerations_are_the_locked_joint_reduced_models(wrist):
+    """The free axes' s̈ with roll held equal the accelerations of Pinocchio's model with the roll joint locked.
+
+    pin.buildReducedModel locks the roll joint at γ; its M_r q̈ + b_r(q, q̇) = τ with
+    τ_j = F_j / r_j − B_j·q̇_j (r_j = dq_j/ds_j, F_j the cylinder forces) gives q̈, and
+    s̈_j = (q̈_j − r'_j·ṡ_j²) / r_j. Both engines' rhs (body-less wrist, seeded states) match
+    it to 1e-9 relative, with s̈ = ṡ = 0 for the roll.
+    """
+    import pinocchio as pin
+
+    from wristdyn import compiled
+    from wristdyn.plant import Plant
+    from wristdyn.state import IX_P
+
+    bare = wrist.without_cylinder_bodies()
+    plant = Plant(bare, default_hydraulics(), held_axes=(2,))
+    cplant = compiled.CompiledPlant(plant)
+    model = bare.model
+    roll = model.getJointId("roll")
+    rng = np.random.default_rng(20261216)
+    linkages = (bare.linkage.pitch, bare.linkage.swing)
+    for _ in range(4):
+        s = np.array([rng.uniform(0.3, 0.7) * lk.stroke_max for lk in linkages] + [rng.uniform(-1.5, 1.5)])
+        x, u = equilibrium_state(plant, s)
+        x[3:5] = rng.uniform(-0.05, 0.05, 2)  # free axes moving [m/s]
+        x[IX_P : IX_P + 6] += rng.uniform(-0.05, 0.05, 6)  # chamber pressures off balance (log state)
+        record: dict[str, float] = {}
+        dx = plant.rhs(0.0, x, u, record)
+        dx_compiled = cplant.rhs(0.0, x, u)
+        terms = [lk.unchecked(float(s[j]))[:3] for j, lk in enumerate(linkages)]
+        q = np.array([terms[0][0], terms[1][0]])
+        r = np.array([terms[0][1], terms[1][1]])
+        r_d = np.array([terms[0][2], terms[1][2]])
+        qd = r * x[3:5]
+        full = np.array([q[0], q[1], math.cos(s[2]), math.sin(s[2])])
+        reduced = pin.buildReducedModel(model, [roll], full)
+        data = reduced.createData()
+        m_r = pin.crba(reduced, data, q)
+        m_r = np.triu(m_r) + np.triu(m_r, 1).T
+        b_r = pin.rnea(reduced, data, q, qd, np.zeros(2))
+        forces = np.array([record["pitch_force"], record["swing_force"]])
+        tau = forces / r - bare.joint_damping[:2] * qd
+        qdd = np.linalg.solve(m_r, tau - b_r)
+        sdd = (qdd - r_d * x[3:5] ** 2) / r
+        for rates in (dx, dx_compiled):
+            np.testing.assert_allclose(rates[3:5], sdd, rtol=1e-9, atol=1e-12 * float(np.max(np.abs(sdd))))
+            assert rates[5] == 0.0 and rates[2] == 0.0
+
+
+def test_initial_pressures_equal_to_the_equilibriums_reproduce_the_default_run_bitwise(wrist):
+    """initial_pressures = a default run's first pressures, initial_spool its first spools: that run, bitwise."""
+    default = simulate(wrist, HELD_MANEUVER, 0.1, payload=5.0)
+    again = simulate(
+        wrist,
+        HELD_MANEUVER,
+        0.1,
+        payload=5.0,
+        initial_pressures={name: p[0] for name, p in default.pressures.items()},
+        initial_spool=default.spool[0],
+    )
+    assert np.array_equal(again.q, default.q) and np.array_equal(again.command, default.command)
+    for name in default.pressures:
+        assert np.array_equal(again.pressures[name], default.pressures[name])
+
+
+def test_initial_pressures_away_from_equilibrium_close_the_balances_on_both_engines(wrist):
+    """Pitch A at 4 MPa, the supply at 15 MPa, spools at 0: the run starts there, both engines agree, balances close.
+
+    The energy stored in the compressed oil differs from the equilibrium's; the
+    compression term books it, so the energy balance closes to 1e-6 (relative) as usual.
+    """
+    start = {"pitch_a": 4e6, "supply": 1.5e7}
+    runs = {
+        e: simulate(wrist, HELD_MANEUVER, 0.2, payload=5.0, initial_pressures=start, engine=e)
+        for e in ("compiled", "python")
+    }
+    run = runs["compiled"]
+    assert run.pressures["pitch_a"][0] == pytest.approx(4e6, rel=1e-12)
+    assert run.pressures["supply"][0] == pytest.approx(1.5e7, rel=1e-12)
+    assert np.all(run.spool[0] == 0.0)
+    np.testing.assert_allclose(run.q, runs["python"].q, rtol=0.0, atol=1e-9)
+    _balances_close(run, 1e-6)
+
+
+@pytest.mark.parametrize(
+    ("options", "text"),
+    [
+        ({"held_axes": [3]}, "held_axes"),
+        ({"held_axes": ["yaw"]}, "held_axes"),
+        ({"held_axes": [0, "pitch"]}, "held_axes"),
+        ({"held_axes": "roll"}, "held_axes"),
+        ({"initial_pressures": {"tank": 1e6}}, "initial_pressures"),
+        ({"initial_pressures": {"supply": -1.0}}, "initial_pressures"),
+        ({"initial_pressures": [1e6]}, "initial_pressures"),
+        ({"initial_spool": [0.0, 2.0, 0.0]}, "initial_spool"),
+    ],
+)
+def test_invalid_starting_state_and_held_axes_raise_naming_them(wrist, options, text):
+    """Bad held_axes, initial_pressures or initial_spool: ParameterError naming the argument, before any work."""
+    with pytest.raises(ParameterError, match=text):
+        simulate(wrist, Hold(Q_HOLD), 0.01, **options)

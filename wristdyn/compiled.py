@@ -219,7 +219,9 @@ G_F_TOOL_SLOPE = G_LOADS + 1  # d(f_tool)/dt (6) [N/s], [N.m/s]
 G_HAS_DISTURBANCE = G_LOADS + 7  # 1 with a disturbance
 G_DISTURBANCE = G_LOADS + 8  # joint torques d (3) [N.m] (Plant.mechanics: F_ext += S[:3]ᵀ·d)
 G_DISTURBANCE_SLOPE = G_LOADS + 11  # dd/dt (3) [N.m/s]
-N_PLANT_PARAMETERS = G_LOADS + 14
+G_HAS_HELD = G_LOADS + 14  # 1 with held axes
+G_HELD = G_LOADS + 15  # 1 for each held axis (3): ṡ = s̈ = 0, the free block of M_s solved
+N_PLANT_PARAMETERS = G_LOADS + 18
 """Length of a packed plant parameter row."""
 
 # Plant integers (int64): the mechanical model's indices. After the header, one block of N_ACTUATOR_INTS per
@@ -814,6 +816,14 @@ def _rhs(
     sdd[0], sdd[1], sdd[2] = f_0, f_1, f_2
     for k in range(n):
         sdd[k] = sdd[k] + f_ext[k] - b_s[k]
+    if p[G_HAS_HELD] != 0.0:  # plant.held_block, in place (ṡ of a held axis is 0: ½ṡᵀM_sṡ is unchanged)
+        for k in range(n):
+            if p[G_HELD + k] != 0.0:
+                for c in range(n):
+                    m_s[k, c] = 0.0
+                    m_s[c, k] = 0.0
+                m_s[k, k] = 1.0
+                sdd[k] = 0.0
     if n == 3:
         sdd[0], sdd[1], sdd[2] = _solve3(m_s, sdd[0], sdd[1], sdd[2])
     else:
@@ -2383,7 +2393,12 @@ def _load_vector(value: Any, name: str = "f_tool", sizes: tuple[int, ...] = (3, 
 
 
 def pack_plant(
-    wrist: Wrist, hydraulics: HydraulicParameters, f_tool: Any = None, payload: float = 0.0, disturbance: Any = None
+    wrist: Wrist,
+    hydraulics: HydraulicParameters,
+    f_tool: Any = None,
+    payload: float = 0.0,
+    disturbance: Any = None,
+    held_axes: Sequence[int] = (),
 ) -> np.ndarray:
     """Every constant of ``Plant(wrist.with_payload(payload), hydraulics, f_tool, disturbance)`` as one float64 row.
 
@@ -2398,6 +2413,7 @@ def pack_plant(
         disturbance: Constant joint torques d (3,) [N.m], or None. (The driver makes f_tool
             and d linear in t per control period by writing their start values and slopes,
             the ``G_LOAD_T0``, ``G_F_TOOL_SLOPE`` and ``G_DISTURBANCE_SLOPE`` fields.)
+        held_axes: Axes held fixed (``Plant.held_axes``).
 
     Returns:
         The packed row (N_PLANT_PARAMETERS,).
@@ -2453,6 +2469,9 @@ def pack_plant(
     if torques is not None:
         p[G_HAS_DISTURBANCE] = 1.0
         p[G_DISTURBANCE : G_DISTURBANCE + 3] = torques
+    for axis in held_axes:
+        p[G_HAS_HELD] = 1.0
+        p[G_HELD + int(axis)] = 1.0
     p[G_PAYLOAD] = payload
     p[G_CAV_THRESHOLD] = fl.vapour_pressure + CAVITATION_BAND * fl.cavitation_width
     for i, valve in enumerate(h.valves):
@@ -2653,7 +2672,7 @@ class CompiledPlant:
         self.f_tool = load
         self.disturbance = torques
         self.kernels = _kernels(base)
-        self.params = pack_plant(base, plant.hydraulics, load, found, torques)
+        self.params = pack_plant(base, plant.hydraulics, load, found, torques, plant.held_axes)
         self.ints = self.kernels.ints
 
     def _args(self) -> tuple[Any, ...]:

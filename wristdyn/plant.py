@@ -113,6 +113,27 @@ def _solve3(m: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.array([x0, x1, x2])
 
 
+def held_block(m_s: np.ndarray, net: np.ndarray, held: tuple[int, ...]) -> tuple[np.ndarray, np.ndarray]:
+    """The system M·s̈ = net with the held axes locked: their rows and columns unit, their right side 0.
+
+    Its solution is s̈_h = 0 and the free block's M_ff·s̈_f = net_f (the held coordinates'
+    inertia coupling removed), with the same Cholesky as the free system.
+
+    Args:
+        m_s: Actuator-space mass matrix (3, 3).
+        net: Forces less bias (3,) [N, N.m].
+        held: The held axes.
+    """
+    m = m_s.copy()
+    r = net.copy()
+    for a in held:
+        m[a, :] = 0.0
+        m[:, a] = 0.0
+        m[a, a] = 1.0
+        r[a] = 0.0
+    return m, r
+
+
 class Plant:
     """The wrist (with payload) coupled to its hydraulic circuit.
 
@@ -130,6 +151,7 @@ class Plant:
         disturbance: LoadFunction | None = None,
         base_motion: BaseMotionFunction | None = None,
         world_gravity: np.ndarray | None = None,
+        held_axes: tuple[int, ...] = (),
     ) -> None:
         """Precompute constants.
 
@@ -143,12 +165,24 @@ class Plant:
                 its origin (Pinocchio's LOCAL, as :meth:`wristdyn.MountedWrist.base_motion`
                 gives): the wrist rides on a moving carrier.
             world_gravity: Gravity in the world frame [m/s^2] when ``base_motion`` is given.
+            held_axes: Axes (0 pitch, 1 swing, 2 roll) held fixed: ṡ and s̈ of each are 0 (it
+                must start at rest), the others move with the free block of M_s (the held
+                coordinates' inertia coupling removed); its hydraulics still run and its
+                actuator force is what the lock reacts.
+
+        Raises:
+            ParameterError: If held_axes is not distinct axes among 0, 1, 2, or f_tool is
+                given with base_motion.
         """
         self.wrist = wrist
         self.hydraulics = hydraulics
         self.f_tool = f_tool
         self.disturbance = disturbance
         self.base_motion = base_motion
+        held = tuple(int(a) for a in held_axes)
+        if len(set(held)) != len(held) or not all(0 <= a < 3 for a in held):
+            raise ParameterError("held_axes", list(held_axes), "distinct axes among 0, 1, 2")
+        self.held_axes = tuple(sorted(held))
         self._base_terms: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
         cb = wrist.cylinder_bodies
         if cb is not None:
@@ -432,7 +466,10 @@ class Plant:
         # Mechanics.
         s, sd = x[0:3], x[3:6]
         m_s, b_s, f_ext, qd = self.mechanics(t, s, sd)
-        sdd = _solve3(m_s, np.asarray(forces) + f_ext - b_s)
+        net = np.asarray(forces) + f_ext - b_s
+        if self.held_axes:
+            m_s, net = held_block(m_s, net, self.held_axes)
+        sdd = _solve3(m_s, net)
         dx[0:3] = sd
         dx[3:6] = sdd
         damping_power = float(self.damping @ (qd * qd))

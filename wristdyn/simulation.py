@@ -26,7 +26,7 @@ import inspect
 import json
 import math
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -720,6 +720,66 @@ def _as_load(value: ArrayLike | Callable[[float], Any] | None, name: str, sizes:
     return lambda t: arr
 
 
+def _held_axes(value: Any) -> tuple[int, ...]:
+    """simulate()'s held_axes as sorted axis indices (ParameterError for anything but distinct axes)."""
+    valid = "distinct axes among 0, 1, 2 (or 'pitch', 'swing', 'roll')"
+    if isinstance(value, str) or not isinstance(value, Sequence | np.ndarray):
+        raise ParameterError("held_axes", value, f"a sequence of {valid}")
+    names = {"pitch": 0, "swing": 1, "roll": 2}
+    axes = []
+    for item in list(value):
+        if isinstance(item, str) and item in names:
+            axes.append(names[item])
+        elif isinstance(item, int | np.integer) and not isinstance(item, bool) and 0 <= int(item) < 3:
+            axes.append(int(item))
+        else:
+            raise ParameterError("held_axes", list(value), valid)
+    if len(set(axes)) != len(axes):
+        raise ParameterError("held_axes", list(value), valid)
+    return tuple(sorted(axes))
+
+
+def _initial_pressures(value: Any, vapour_pressure: float) -> dict[str, float] | None:
+    """simulate()'s initial_pressures checked: names of PRESSURE_NAMES, finite in (p_v, 1 GPa] [Pa]."""
+    if value is None:
+        return None
+    if not isinstance(value, Mapping):
+        raise ParameterError("initial_pressures", value, f"a mapping of {', '.join(PRESSURE_NAMES)} to pressures [Pa]")
+    out = {}
+    for name, pressure in value.items():
+        if name not in PRESSURE_NAMES:
+            raise ParameterError("initial_pressures", name, f"names among {', '.join(PRESSURE_NAMES)}")
+        out[name] = real_number(
+            f"initial_pressures[{name!r}]",
+            pressure,
+            f"finite, > the vapour pressure {vapour_pressure:g} Pa and <= 1e9 [Pa]",
+            lower=vapour_pressure,
+            upper=1e9,
+            lower_open=True,
+        )
+    return out
+
+
+def _initial_state(
+    plant: Plant, x_eq: np.ndarray, pressures: Mapping[str, float] | None, spool: np.ndarray | None
+) -> tuple[np.ndarray, np.ndarray]:
+    """The equilibrium state x_eq with the given pressures [Pa] and spools [-] (0 if None); (x, spool) (at rest).
+
+    A pressure equal to the equilibrium's (``plant.pressures(x_eq)``, as a run reports it)
+    keeps x_eq's state value exactly.
+    """
+    x = np.array(x_eq, dtype=float)
+    at_equilibrium = plant.pressures(x_eq)
+    for name, value in (pressures or {}).items():
+        n = PRESSURE_NAMES.index(name)
+        if value != at_equilibrium[n]:
+            x[IX_PS + n] = float(plant.pressure_state(value))
+    u = np.zeros(3) if spool is None else np.array(spool, dtype=float)
+    x[IX_U:IX_UD] = u
+    x[IX_UD:N_CORE] = 0.0
+    return x, u.copy()
+
+
 def _command_source(controller: Any, valve_commands: Callable[[float], Any] | None) -> str:
     """How warnings and errors name the source of the valve commands."""
     if valve_commands is not None:
@@ -910,6 +970,9 @@ def simulate(
     progress: bool | None = None,
     engine: str = "auto",
     cylinder_inertia: bool = True,
+    initial_pressures: Mapping[str, float] | None = None,
+    initial_spool: ArrayLike | None = None,
+    held_axes: Sequence[int | str] = (),
 ) -> SimResult:
     """Simulate the hydraulic wrist in closed loop (or open loop with valve_commands).
 
@@ -958,6 +1021,16 @@ def simulate(
             model, when the URDF gives them); False: the cylinders are massless links
             (:meth:`~wristdyn.Wrist.without_cylinder_bodies`), as
             ``Wrist.actuator_dynamics(cylinder_inertia=False)``. Both engines run either.
+        initial_pressures: Starting absolute pressures [Pa] by :data:`~wristdyn.state.PRESSURE_NAMES`
+            name (``"supply"``, ``"pitch_a"``, …) instead of the equilibrium's (a name not
+            given keeps its equilibrium value, as does a value equal to it); the spools then
+            start at 0 unless ``initial_spool`` is given.
+        initial_spool: Starting spool positions (3,) [-] in [−1, 1] instead of the
+            equilibrium openings (at rest); also the command held before the first update.
+        held_axes: Axes held fixed at q0, by index (0 pitch, 1 swing, 2 roll) or name:
+            ṡ = s̈ = 0 for each, the others move with the free block of M_s (the held
+            coordinates' inertia coupling removed); the held axis's hydraulics still run,
+            and its recorded actuator force is the force its lock reacts.
 
     Returns:
         The sampled result, its ``warnings`` filled by :func:`wristdyn.health.run_warnings`.
@@ -992,6 +1065,7 @@ def simulate(
         progress = boolean("progress", progress)
     if not boolean("cylinder_inertia", cylinder_inertia):
         wrist = wrist.without_cylinder_bodies()
+    held = _held_axes(held_axes)
     world_gravity = real_array("world_gravity", world_gravity, "shape (3,) [m/s^2]")
     if world_gravity.shape != (3,) or not np.all(np.isfinite(world_gravity)):
         raise ParameterError("world_gravity", world_gravity.tolist(), "three finite numbers [m/s^2]")
@@ -1073,6 +1147,11 @@ def simulate(
     hyd = hydraulics if hydraulics is not None else default_hydraulics()
     if not isinstance(hyd, HydraulicParameters):
         raise ArgumentTypeError("hydraulics", hyd, "HydraulicParameters or None")
+    start_pressures = _initial_pressures(initial_pressures, float(hyd.fluid.vapour_pressure))
+    if initial_spool is not None:
+        initial_spool = real_array("initial_spool", initial_spool, "(3,) spool positions in [-1, 1]")
+        if initial_spool.shape != (3,) or not np.all(np.abs(initial_spool) <= 1.0):
+            raise ParameterError("initial_spool", initial_spool.tolist(), "(3,) finite spool positions in [-1, 1]")
     if q0 is not None:
         q0 = wrist.check_configuration(q0, strict=True, name="q0")
     trajectory = as_trajectory(reference)
@@ -1090,6 +1169,7 @@ def simulate(
         _as_load(disturbance, "disturbance", (3,)),
         base_motion=base_motion,
         world_gravity=np.asarray(world_gravity, dtype=float),
+        held_axes=held,
     )
     ctrl = controller if controller is not None else PIDController(plant_wrist, hyd, feedforward=True)
     control_rate = float(getattr(ctrl, "sample_rate", 1000.0)) if valve_commands is None else 1000.0
@@ -1102,6 +1182,8 @@ def simulate(
     q_start = np.asarray(trajectory.sample(0.0).q if q0 is None else q0, dtype=float)
     s0 = wrist.actuator_from_joint(wrist.check_configuration(q_start, strict=True))
     x, u_eq = equilibrium_state(plant, s0)
+    if start_pressures is not None or initial_spool is not None:
+        x, u_eq = _initial_state(plant, x, start_pressures, initial_spool)
     sensor_set = sensors if sensors is not None else AngleSensors()
     sensor_set.reset()
     q_meas0 = sensor_set.measure(0.0, q_start)
