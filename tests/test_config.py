@@ -173,3 +173,28 @@ def test_docstring_example_runs_healthy(tmp_path, capsys):
     target = np.radians([20.0, -15.0, 60.0])  # the example's q1_deg
     final = np.array([rows[f"{axis}_rad"][-1] for axis in ("alpha", "beta", "gamma")])
     assert np.all(np.abs(final - target) < math.radians(1.0)), np.degrees(final)
+
+
+def test_starting_state_and_model_options_are_read_and_checked(tmp_path):
+    """cylinder_inertia, held_axes and initial_pressures_MPa are read (MPa → Pa); bad values name key, value, range."""
+    path = _write(
+        tmp_path / "setup.toml",
+        "[simulation]\ncylinder_inertia = false\nheld_axes = ['roll']\n"
+        "initial_pressures_MPa = { supply = 15.0, pitch_a = 4 }\n",
+    )
+    setup = load_setup(path)
+    assert setup.cylinder_inertia is False and setup.held_axes == ("roll",)
+    assert setup.initial_pressures == {"supply": 15e6, "pitch_a": 4e6}
+    default = load_setup(_write(tmp_path / "default.toml", "[simulation]\nduration = 1.0\n"))
+    assert default.cylinder_inertia is True and default.held_axes == () and default.initial_pressures is None
+    cases = [
+        ("cylinder_inertia = 1", "simulation.cylinder_inertia", "true or false"),
+        ("held_axes = ['yaw']", "simulation.held_axes", "pitch, swing, roll"),
+        ("held_axes = ['roll', 'roll']", "simulation.held_axes", "distinct"),
+        ("initial_pressures_MPa = { tank = 1.0 }", "simulation.initial_pressures_MPa.tank", "supply, pitch_a"),
+        ("initial_pressures_MPa = { supply = -1.0 }", "simulation.initial_pressures_MPa.supply", "(0, 1000] MPa"),
+        ("initial_pressures_MPa = { supply = 2000.0 }", "simulation.initial_pressures_MPa.supply", "(0, 1000] MPa"),
+    ]
+    for line, key, valid in cases:
+        err = _error(tmp_path, f"[simulation]\n{line}\n")
+        assert err.key == key and valid in str(err), (line, str(err))

@@ -108,6 +108,9 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         sample_rate=setup.sample_rate,
         step=setup.step,
         progress=not args.quiet,
+        cylinder_inertia=setup.cylinder_inertia,
+        held_axes=setup.held_axes,
+        initial_pressures=setup.initial_pressures,
     )
     summary = f"wristdyn simulate {setup.source}\n{result.summary()}"
     print(summary)

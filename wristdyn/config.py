@@ -9,6 +9,11 @@ ends in ``_deg`` (degrees) or ``_MPa`` (megapascal, absolute)::
     payload = 10.0          # [kg] at the tool point
     f_tool = [0, 0, 50]     # [N] (3) or wrench [N, N.m] (6) at P, Σ0 axes
     step = 5e-5             # [s] integration step (default: from the stability bound)
+    cylinder_inertia = true # include the cylinders' barrel and rod bodies (false: massless cylinders)
+    held_axes = []          # axes held fixed at q0: any of "pitch", "swing", "roll"
+    # initial_pressures_MPa = { supply = 15.0, pitch_a = 4.0 }  # start pressures [MPa, absolute] by name
+                            # (supply, pitch_a, ..., motor_b), in (0, 1000]; the others stay at the
+                            # equilibrium's, the spools start at 0 (default: the equilibrium state)
 
     [reference]
     type = "minimum_jerk"   # hold | step | minimum_jerk | sine | waypoints
@@ -61,7 +66,18 @@ else:  # pragma: no cover - exercised on Python 3.10 only
     import tomli as tomllib
 
 TABLES = ("simulation", "reference", "controller", "hydraulics", "wrist")
-SIMULATION_KEYS = ("duration", "sample_rate", "payload", "f_tool", "step", "out")
+SIMULATION_KEYS = (
+    "duration",
+    "sample_rate",
+    "payload",
+    "f_tool",
+    "step",
+    "out",
+    "cylinder_inertia",
+    "held_axes",
+    "initial_pressures_MPa",
+)
+AXIS_NAMES = ("pitch", "swing", "roll")
 REFERENCE_TYPES = ("hold", "step", "minimum_jerk", "sine", "waypoints")
 CONTROLLER_KEYS = ("feedforward", "kp", "ki", "kd", "output_limit", "derivative_filter", "sample_rate")
 GAIN_KEYS = ("kp", "ki", "kd", "output_limit", "derivative_filter")
@@ -91,6 +107,8 @@ class SimulationSetup:
     Attributes:
         duration: [s]. sample_rate: [Hz]. payload: [kg]. f_tool: force/wrench or None.
         step: Integration step [s] or None. out: Output folder or None.
+        cylinder_inertia: Include the cylinders' bodies. held_axes: Axes held fixed (names).
+        initial_pressures: Start pressures [Pa] by ``state.PRESSURE_NAMES`` name, or None.
         reference: The trajectory object.
         hydraulics: Circuit parameters.
         controller: Keyword arguments for :class:`~wristdyn.control.PIDController`.
@@ -112,6 +130,9 @@ class SimulationSetup:
     gravity: tuple[float, float, float]
     source: Path | None = None
     positions: tuple[AngleEntry, ...] = ()
+    cylinder_inertia: bool = True
+    held_axes: tuple[str, ...] = ()
+    initial_pressures: dict[str, float] | None = None
 
 
 def _did_you_mean(name: str, allowed: tuple[str, ...] | list[str], fmt: str = "{}") -> str:
@@ -154,6 +175,32 @@ def _number(section: str, key: str, value: Any, *, positive: bool = False, minim
     if minimum is not None and value < minimum:
         raise ConfigError(None, f"{section}.{key}", value, f">= {minimum:g}")
     return float(value)
+
+
+def _start_options(sim: dict[str, Any]) -> dict[str, Any]:
+    """The [simulation] table's cylinder_inertia, held_axes and initial_pressures_MPa (as Pa), checked."""
+    from .state import PRESSURE_NAMES
+
+    inertia = sim.get("cylinder_inertia", True)
+    if not isinstance(inertia, bool):
+        raise ConfigError(None, "simulation.cylinder_inertia", inertia, "true or false")
+    held = sim.get("held_axes", [])
+    if not (
+        isinstance(held, list) and all(a in AXIS_NAMES for a in held) and len(set(held)) == len(held)
+    ):  # unhashable entries cannot pass the membership test
+        raise ConfigError(None, "simulation.held_axes", held, f"a list of distinct axes among {', '.join(AXIS_NAMES)}")
+    pressures = None
+    if "initial_pressures_MPa" in sim:
+        raw = _table("simulation.initial_pressures_MPa", sim["initial_pressures_MPa"])
+        pressures = {}
+        for name, value in raw.items():
+            key = f"simulation.initial_pressures_MPa.{name}"
+            if name not in PRESSURE_NAMES:
+                raise ConfigError(None, key, value, f"a pressure named among {', '.join(PRESSURE_NAMES)}")
+            if isinstance(value, bool) or not isinstance(value, int | float) or not 0.0 < value <= 1000.0:
+                raise ConfigError(None, key, value, "in (0, 1000] MPa (absolute)")
+            pressures[name] = float(value) * 1e6
+    return {"cylinder_inertia": inertia, "held_axes": tuple(held), "initial_pressures": pressures}
 
 
 def _finite_array(raw: Any) -> np.ndarray | None:
@@ -423,6 +470,7 @@ def _parse(path: Path) -> SimulationSetup:
         gravity=(float(gravity[0]), float(gravity[1]), float(gravity[2])),
         source=path,
         positions=tuple(positions),
+        **_start_options(sim),
     )
 
 
