@@ -22,36 +22,34 @@ energy and oil-volume balances close.
 from __future__ import annotations
 
 import csv
+import dataclasses
 import inspect
 import json
 import math
 import sys
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from scipy.optimize import root
 
-from .control import AngleSensors, Controller, PIDController
+from .control import AngleSensors, PIDController
 from .errors import (
     ArgumentTypeError,
     ParameterError,
     SimulationError,
     WristdynError,
-    boolean,
-    choice,
-    function,
-    real_array,
     real_number,
 )
 from .health import run_warnings
 from .hydraulics import laws
-from .hydraulics.system import HydraulicParameters, default_hydraulics
+from .hydraulics.system import default_hydraulics
 from .hydraulics.valve import ServoValve
 from .model import ArrayLike, Wrist
 from .plant import Plant, _ValveConstants
+from .sim_options import SimulationOptions, SimulationOverrides
 from .state import (
     CAVITATION_BAND,
     IX_PS,
@@ -65,6 +63,9 @@ from .state import (
     STATE_SCALES,
 )
 from .trajectory import as_trajectory
+
+if TYPE_CHECKING:
+    from typing_extensions import Unpack
 
 DOPRI_C = (0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0, 1.0)
 DOPRI_A = (
@@ -720,46 +721,6 @@ def _as_load(value: ArrayLike | Callable[[float], Any] | None, name: str, sizes:
     return lambda t: arr
 
 
-def _held_axes(value: Any) -> tuple[int, ...]:
-    """simulate()'s held_axes as sorted axis indices (ParameterError for anything but distinct axes)."""
-    valid = "distinct axes among 0, 1, 2 (or 'pitch', 'swing', 'roll')"
-    if isinstance(value, str) or not isinstance(value, Sequence | np.ndarray):
-        raise ParameterError("held_axes", value, f"a sequence of {valid}")
-    names = {"pitch": 0, "swing": 1, "roll": 2}
-    axes = []
-    for item in list(value):
-        if isinstance(item, str) and item in names:
-            axes.append(names[item])
-        elif isinstance(item, int | np.integer) and not isinstance(item, bool) and 0 <= int(item) < 3:
-            axes.append(int(item))
-        else:
-            raise ParameterError("held_axes", list(value), valid)
-    if len(set(axes)) != len(axes):
-        raise ParameterError("held_axes", list(value), valid)
-    return tuple(sorted(axes))
-
-
-def _initial_pressures(value: Any, vapour_pressure: float) -> dict[str, float] | None:
-    """simulate()'s initial_pressures checked: names of PRESSURE_NAMES, finite in (p_v, 1 GPa] [Pa]."""
-    if value is None:
-        return None
-    if not isinstance(value, Mapping):
-        raise ParameterError("initial_pressures", value, f"a mapping of {', '.join(PRESSURE_NAMES)} to pressures [Pa]")
-    out = {}
-    for name, pressure in value.items():
-        if name not in PRESSURE_NAMES:
-            raise ParameterError("initial_pressures", name, f"names among {', '.join(PRESSURE_NAMES)}")
-        out[name] = real_number(
-            f"initial_pressures[{name!r}]",
-            pressure,
-            f"finite, > the vapour pressure {vapour_pressure:g} Pa and <= 1e9 [Pa]",
-            lower=vapour_pressure,
-            upper=1e9,
-            lower_open=True,
-        )
-    return out
-
-
 def _initial_state(
     plant: Plant, x_eq: np.ndarray, pressures: Mapping[str, float] | None, spool: np.ndarray | None
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -952,27 +913,8 @@ def simulate(
     wrist: Wrist,
     reference: Any,
     duration: float,
-    *,
-    hydraulics: HydraulicParameters | None = None,
-    controller: Controller | None = None,
-    sensors: AngleSensors | None = None,
-    payload: float = 0.0,
-    f_tool: ArrayLike | Callable[[float], Any] | None = None,
-    disturbance: Callable[[float], Any] | None = None,
-    q0: ArrayLike | None = None,
-    valve_commands: Callable[[float], Any] | None = None,
-    base_motion: Callable[[float], Any] | None = None,
-    world_gravity: ArrayLike = (0.0, 0.0, -9.80665),
-    sample_rate: float = 1000.0,
-    integrator: str = "dopri5",
-    tolerance: float = 1e-6,
-    step: float | None = None,
-    progress: bool | None = None,
-    engine: str = "auto",
-    cylinder_inertia: bool = True,
-    initial_pressures: Mapping[str, float] | None = None,
-    initial_spool: ArrayLike | None = None,
-    held_axes: Sequence[int | str] = (),
+    options: SimulationOptions | None = None,
+    **overrides: Unpack[SimulationOverrides],
 ) -> SimResult:
     """Simulate the hydraulic wrist in closed loop (or open loop with valve_commands).
 
@@ -980,6 +922,8 @@ def simulate(
         wrist: The wrist (``wristdyn.load()``).
         reference: A :mod:`wristdyn.trajectory` object or a callable t ↦ q_ref (3,) [rad].
         duration: Simulated time [s], > 0.
+        options: The run options below as one :class:`~wristdyn.sim_options.SimulationOptions`
+            (None: the defaults); keyword arguments override its fields. Each option:
         hydraulics: Circuit parameters (default :func:`~wristdyn.hydraulics.default_hydraulics`).
         controller: Anything with the :class:`~wristdyn.control.Controller` protocol
             (default: :class:`~wristdyn.control.PIDController` with feedforward).
@@ -1044,114 +988,58 @@ def simulate(
             controller or valve_commands returns a non-finite or non-(3,) command
             (naming it and the sample time).
     """
-    import time as _time
-
-    # --- argument checks: every argument's type and value, before any work --------------------
     if not isinstance(wrist, Wrist):
         raise ArgumentTypeError("wrist", wrist, "a Wrist (wristdyn.load())")
     duration = real_number("duration", duration, "finite and > 0 [s]", lower=0.0, lower_open=True)
-    payload = real_number("payload", payload, "finite and >= 0 [kg]", lower=0.0)
-    sample_rate = real_number("sample_rate", sample_rate, "finite and > 0 [Hz]", lower=0.0, lower_open=True)
-    tolerance = real_number(
-        "tolerance", tolerance, "in (0, 0.1)", lower=0.0, upper=0.1, lower_open=True, upper_open=True
-    )
-    if duration * sample_rate > 1e9:  # the record (~60 float64 channels per sample) would not fit in memory
-        raise ParameterError("duration", duration, f"<= {1e9 / sample_rate:.6g} s at sample_rate {sample_rate:g} Hz")
-    if step is not None:
-        step = real_number("step", step, "finite and > 0 [s], or None", lower=0.0, lower_open=True)
-    integrator = choice("integrator", integrator, ("dopri5", "rk4"))
-    engine = choice("engine", engine, ("auto", "python", "compiled"))
-    if progress is not None:
-        progress = boolean("progress", progress)
-    if not boolean("cylinder_inertia", cylinder_inertia):
-        wrist = wrist.without_cylinder_bodies()
-    held = _held_axes(held_axes)
-    world_gravity = real_array("world_gravity", world_gravity, "shape (3,) [m/s^2]")
-    if world_gravity.shape != (3,) or not np.all(np.isfinite(world_gravity)):
-        raise ParameterError("world_gravity", world_gravity.tolist(), "three finite numbers [m/s^2]")
-
-    def probe(name: str, function: Callable[[float], Any], valid: str) -> Any:
-        """function(0.0), a failure of the call reported as a ParameterError naming the argument."""
-        try:
-            return function(0.0)
-        except WristdynError:
-            raise
-        except Exception as exc:
-            raise ParameterError(name, function, f"{valid}; calling it at t = 0 raised {exc!r}") from exc
-
-    def vector(name: str, value: Any, sizes: tuple[int, ...], valid: str) -> None:
-        """Check a finite real vector of one of the sizes (ParameterError naming the argument)."""
-        arr = real_array(name, value, valid)
-        if arr.shape not in {(n,) for n in sizes} or not np.all(np.isfinite(arr)):
-            raise ParameterError(name, arr.tolist(), valid)
-
-    for name, load, sizes, what in (
-        ("f_tool", f_tool, (3, 6), "a (3,) force [N] or (6,) wrench [N, N.m]"),
-        ("disturbance", disturbance, (3,), "(3,) joint torques [N.m]"),
-    ):
-        if callable(load):
-            vector(name, probe(name, load, f"a callable t -> {what}"), sizes, f"a callable returning finite {what}")
-        elif load is not None:
-            vector(name, load, sizes, f"finite {what}, a callable t -> value, or None")
-    if valve_commands is not None:
-        function("valve_commands", valve_commands, "a callable t -> (3,) spool commands in [-1, 1], or None")
-        commands = probe("valve_commands", valve_commands, "a callable t -> (3,) commands")
-        vector("valve_commands", commands, (3,), "a callable returning (3,) finite commands")
-    if base_motion is not None:
-        function("base_motion", base_motion, "a callable t -> (world_T_base (4, 4), v (6,), a (6,)), or None")
-        motion = probe("base_motion", base_motion, "a callable t -> (world_T_base, v, a)")
-        if not (isinstance(motion, tuple | list) and len(motion) == 3):
-            raise ParameterError("base_motion", motion, "a callable returning (world_T_base (4, 4), v (6,), a (6,))")
-        pose = real_array("base_motion world_T_base", motion[0], "a (4, 4) rigid transform")
-        rot = pose[:3, :3] if pose.shape == (4, 4) else np.zeros((3, 3))
-        if not (
-            pose.shape == (4, 4)
-            and np.all(np.isfinite(pose))
-            and np.allclose(rot.T @ rot, np.eye(3), atol=1e-9)
-            and np.linalg.det(rot) > 0.0
-        ):
-            raise ParameterError("base_motion world_T_base", pose.tolist(), "a finite (4, 4) rigid transform")
-        vector("base_motion velocity", motion[1], (6,), "a finite (6,) spatial velocity [m/s, rad/s]")
-        vector("base_motion acceleration", motion[2], (6,), "a finite (6,) spatial acceleration [m/s^2, rad/s^2]")
-
-    def protocol(name: str, obj: Any, valid: str, members: dict[str, tuple[str, ...]]) -> None:
-        """Check that obj has callable members accepting the given positional arguments (without calling them)."""
-        for member, arguments in members.items():
-            method = getattr(obj, member, None)
-            if not callable(method):
-                raise ArgumentTypeError(name, obj, f"{valid}; {member}() is missing")
-            try:
-                signature = inspect.signature(method)
-            except (TypeError, ValueError):  # no signature to inspect (a builtin): the call will tell
-                continue
-            try:
-                signature.bind(*arguments)
-            except TypeError:
-                raise ArgumentTypeError(
-                    name, obj, f"{valid}; {member}{signature} cannot be called as {member}({', '.join(arguments)})"
-                ) from None
-
-    if controller is not None:
-        controller_members = {"reset": ("t", "q_measured"), "update": ("t", "q_measured", "reference")}
-        protocol("controller", controller, "a Controller (sample_rate, reset(), update())", controller_members)
-        real_number(
-            "controller.sample_rate",
-            getattr(controller, "sample_rate", None),
-            "finite and > 0 [Hz]",
-            lower=0.0,
-            lower_open=True,
+    opts = SimulationOptions.merged(options, overrides)
+    if duration * opts.sample_rate > 1e9:  # the record (~60 float64 channels per sample) would not fit in memory
+        raise ParameterError(
+            "duration", duration, f"<= {1e9 / opts.sample_rate:.6g} s at sample_rate {opts.sample_rate:g} Hz"
         )
-    if sensors is not None:
-        sensor_members: dict[str, tuple[str, ...]] = {"reset": (), "measure": ("t", "q")}
-        protocol("sensors", sensors, "AngleSensors (reset(), measure())", sensor_members)
+    return _run(wrist, reference, duration, opts)
+
+
+simulate.__signature__ = inspect.Signature(  # type: ignore[attr-defined]
+    [inspect.Parameter(name, inspect.Parameter.POSITIONAL_OR_KEYWORD) for name in ("wrist", "reference", "duration")]
+    + [inspect.Parameter("options", inspect.Parameter.POSITIONAL_OR_KEYWORD, default=None)]
+    + [
+        inspect.Parameter(f.name, inspect.Parameter.KEYWORD_ONLY, default=f.default)
+        for f in dataclasses.fields(SimulationOptions)
+    ],
+    return_annotation="SimResult",
+)
+"""simulate()'s signature as documented: the options as keyword arguments (help() and introspection show them)."""
+
+
+def _run(wrist: Wrist, reference: Any, duration: float, opts: SimulationOptions) -> SimResult:
+    """simulate() with checked options: plant, start state, then the compiled engine, the driver or the Python loop."""
+    import time as _time
+
+    hydraulics = opts.hydraulics
+    controller = opts.controller
+    sensors = opts.sensors
+    payload = opts.payload
+    f_tool = opts.f_tool
+    disturbance = opts.disturbance
+    q0 = opts.q0
+    valve_commands = opts.valve_commands
+    base_motion = opts.base_motion
+    world_gravity = opts.world_gravity
+    sample_rate = opts.sample_rate
+    integrator = opts.integrator
+    tolerance = opts.tolerance
+    step = opts.step
+    progress = opts.progress
+    engine = opts.engine
+    cylinder_inertia = opts.cylinder_inertia
+    initial_pressures = opts.initial_pressures
+    initial_spool = opts.initial_spool
+    held_axes = opts.held_axes
+    if not cylinder_inertia:
+        wrist = wrist.without_cylinder_bodies()
+    held = held_axes
+    start_pressures = initial_pressures
     hyd = hydraulics if hydraulics is not None else default_hydraulics()
-    if not isinstance(hyd, HydraulicParameters):
-        raise ArgumentTypeError("hydraulics", hyd, "HydraulicParameters or None")
-    start_pressures = _initial_pressures(initial_pressures, float(hyd.fluid.vapour_pressure))
-    if initial_spool is not None:
-        initial_spool = real_array("initial_spool", initial_spool, "(3,) spool positions in [-1, 1]")
-        if initial_spool.shape != (3,) or not np.all(np.abs(initial_spool) <= 1.0):
-            raise ParameterError("initial_spool", initial_spool.tolist(), "(3,) finite spool positions in [-1, 1]")
     if q0 is not None:
         q0 = wrist.check_configuration(q0, strict=True, name="q0")
     trajectory = as_trajectory(reference)
