@@ -403,6 +403,10 @@ def _column_offset(ip: np.ndarray) -> int:
 
 
 # --- mechanics ------------------------------------------------------------------------------
+W_S, W_QD, W_F_EXT, W_RHS, W_CHOLESKY = 0, 1, 2, 3, 4
+"""Rows of :class:`_Work`'s ``vec``: actuator coordinates, joint rates, F_ext, the right side (then s̈)."""
+
+
 class _Work(NamedTuple):
     """Per-run work buffers of the rigid-body terms (allocated once per run inside the compiled code)."""
 
@@ -416,11 +420,9 @@ class _Work(NamedTuple):
     j_s: np.ndarray
     m_p: np.ndarray
     b_p: np.ndarray
-    s: np.ndarray
-    qd: np.ndarray
-    f_ext: np.ndarray
-    rhs: np.ndarray
-    chol: np.ndarray
+    vec: np.ndarray
+    """(W_CHOLESKY + n, n): rows W_S, W_QD, W_F_EXT, W_RHS (n each), then an n×n Cholesky factor. One array,
+    not five: a NamedTuple of arrays is passed field by field to every non-inlined call, so each costs."""
 
 
 @_jit
@@ -444,11 +446,7 @@ def _make_work(ip: np.ndarray) -> _Work:
         np.zeros((6, n)),
         np.zeros((n, n)),
         np.zeros(n),
-        np.zeros(n),
-        np.zeros(n),
-        np.zeros(n),
-        np.zeros(n),
-        np.zeros((n, n)),
+        np.zeros((W_CHOLESKY + n, n)),
     )
 
 
@@ -548,14 +546,14 @@ def _add_payload(dyn_payload: Callable[..., None], payload: float, wk: _Work, n:
 
 @_flat
 def _external(jac: Callable[..., None], p: np.ndarray, ip: np.ndarray, wk: _Work, t: float) -> float:
-    """Plant.mechanics's F_ext = Sᵀ·(−B·q̇ + d(t)) + (J·S)ᵀ·f_tool(t) into wk.f_ext, q̇ into wk.qd; the damping power.
+    """Plant.mechanics's F_ext = Sᵀ·(−B·q̇ + d(t)) + (J·S)ᵀ·f_tool(t) and q̇ into wk.vec's rows; the damping power.
 
     At the configuration in wk, with ṡ = wk.sd. Each actuator drives one joint (S's
     joint rows have one entry per column), so q̇ and d are per actuator. d(t) and
     f_tool(t) are the packed loads, linear in t from G_LOAD_T0 (constant when their
     slopes are 0): start + (t − t0)·slope. Returns B·q̇·q̇ summed [W].
     """
-    big_s, sd, qd, f_ext = wk.big_s, wk.sd, wk.qd, wk.f_ext
+    big_s, sd, vec = wk.big_s, wk.sd, wk.vec
     n = ip[I_N_ACTUATORS]
     dt = t - p[G_LOAD_T0]
     disturbed = p[G_HAS_DISTURBANCE] != 0.0
@@ -563,12 +561,12 @@ def _external(jac: Callable[..., None], p: np.ndarray, ip: np.ndarray, wk: _Work
     for k in range(n):
         ratio = big_s[ip[I_ACTUATOR + k * N_ACTUATOR_INTS + AC_V], k]
         v = ratio * sd[k]
-        qd[k] = v
+        vec[W_QD, k] = v
         tau = -p[G_DAMPING + k] * v
         damping_power += p[G_DAMPING + k] * (v * v)
         if disturbed:
             tau += p[G_DISTURBANCE + k] + dt * p[G_DISTURBANCE_SLOPE + k]
-        f_ext[k] = ratio * tau
+        vec[W_F_EXT, k] = ratio * tau
     size = int(p[G_F_TOOL_SIZE])
     if size > 0:
         j_s = wk.j_s
@@ -577,7 +575,7 @@ def _external(jac: Callable[..., None], p: np.ndarray, ip: np.ndarray, wk: _Work
             g = 0.0
             for r in range(size):
                 g += j_s[r, k] * (p[G_F_TOOL + r] + dt * p[G_F_TOOL_SLOPE + r])
-            f_ext[k] += g
+            vec[W_F_EXT, k] += g
     return damping_power
 
 
@@ -599,7 +597,7 @@ def _required_forces(
     _actuator_terms(dyn, dynp, p, ip, s, p[G_PAYLOAD], wk)
     _external(jac, p, ip, wk, p[G_LOAD_T0])
     for r in range(n):
-        out[r] = wk.b_s[r] - wk.f_ext[r]
+        out[r] = wk.b_s[r] - wk.vec[W_F_EXT, r]
 
 
 @_flat
@@ -812,10 +810,10 @@ def _rhs(
     if payload != 0.0:
         _add_payload(dynp, payload, wk, n)
     damping_power = _external(jac, p, ip, wk, t)
-    f_ext, sdd = wk.f_ext, wk.rhs
-    sdd[0], sdd[1], sdd[2] = f_0, f_1, f_2
+    vec = wk.vec
+    vec[W_RHS, 0], vec[W_RHS, 1], vec[W_RHS, 2] = f_0, f_1, f_2
     for k in range(n):
-        sdd[k] = sdd[k] + f_ext[k] - b_s[k]
+        vec[W_RHS, k] = vec[W_RHS, k] + vec[W_F_EXT, k] - b_s[k]
     if p[G_HAS_HELD] != 0.0:  # plant.held_block, in place (ṡ of a held axis is 0: ½ṡᵀM_sṡ is unchanged)
         for k in range(n):
             if p[G_HELD + k] != 0.0:
@@ -823,16 +821,16 @@ def _rhs(
                     m_s[k, c] = 0.0
                     m_s[c, k] = 0.0
                 m_s[k, k] = 1.0
-                sdd[k] = 0.0
+                vec[W_RHS, k] = 0.0
     if n == 3:
-        sdd[0], sdd[1], sdd[2] = _solve3(m_s, sdd[0], sdd[1], sdd[2])
+        vec[W_RHS, 0], vec[W_RHS, 1], vec[W_RHS, 2] = _solve3(m_s, vec[W_RHS, 0], vec[W_RHS, 1], vec[W_RHS, 2])
     else:
-        _solve_spd(m_s, sdd, n, wk.chol)
+        _solve_spd(m_s, vec[W_RHS], n, vec[W_CHOLESKY:])
     ext_power = 0.0
     for k in range(n):
         dx[k] = sd[k]
-        dx[n + k] = sdd[k]
-        ext_power += sd[k] * f_ext[k]
+        dx[n + k] = vec[W_RHS, k]
+        ext_power += sd[k] * vec[W_F_EXT, k]
     ext_power += damping_power
     q0 = N_CORE
     dx[q0 + 0] = (ps - p_atm) * q_pump
@@ -860,7 +858,7 @@ def _rhs(
         out[O_FORCE + 1] = f_1
         out[O_FORCE + 2] = f_2
         for k in range(n):
-            out[O_ACCEL + k] = sdd[k]
+            out[O_ACCEL + k] = vec[W_RHS, k]
 
 
 @_flat
@@ -1128,7 +1126,8 @@ def _feedforward(
     u_ff: np.ndarray,
 ) -> None:
     """PIDController.feedforward_command of a reference row (q, q̇, q̈) into u_ff."""
-    sd, s, ratio, sdd = wk.sd, wk.s, wk.qd, wk.rhs
+    sd, vec = wk.sd, wk.vec
+    s, ratio, sdd = vec[W_S], vec[W_QD], vec[W_RHS]
     n = ip[I_N_ACTUATORS]
     for i in range(n):
         q_ref = ref[i]
