@@ -545,15 +545,25 @@ def _add_payload(dyn_payload: Callable[..., None], payload: float, wk: _Work, n:
 
 
 @_flat
-def _external(jac: Callable[..., None], p: np.ndarray, ip: np.ndarray, wk: _Work, t: float) -> float:
-    """Plant.mechanics's F_ext = Sᵀ·(−B·q̇ + d(t)) + (J·S)ᵀ·f_tool(t) and q̇ into wk.vec's rows; the damping power.
+def _external(
+    jac: Callable[..., None],
+    p: np.ndarray,
+    ip: np.ndarray,
+    y: np.ndarray,
+    big_s: np.ndarray,
+    sd: np.ndarray,
+    j_s: np.ndarray,
+    vec: np.ndarray,
+    t: float,
+) -> float:
+    """Plant.mechanics's F_ext = Sᵀ·(−B·q̇ + d(t)) + (J·S)ᵀ·f_tool(t) and q̇ into vec's rows; the damping power.
 
-    At the configuration in wk, with ṡ = wk.sd. Each actuator drives one joint (S's
+    At the configuration (y, big_s) with ṡ = sd, a _Work's arrays passed one by one (a
+    NamedTuple argument costs every field of it). Each actuator drives one joint (S's
     joint rows have one entry per column), so q̇ and d are per actuator. d(t) and
     f_tool(t) are the packed loads, linear in t from G_LOAD_T0 (constant when their
     slopes are 0): start + (t − t0)·slope. Returns B·q̇·q̇ summed [W].
     """
-    big_s, sd, vec = wk.big_s, wk.sd, wk.vec
     n = ip[I_N_ACTUATORS]
     dt = t - p[G_LOAD_T0]
     disturbed = p[G_HAS_DISTURBANCE] != 0.0
@@ -569,8 +579,7 @@ def _external(jac: Callable[..., None], p: np.ndarray, ip: np.ndarray, wk: _Work
         vec[W_F_EXT, k] = ratio * tau
     size = int(p[G_F_TOOL_SIZE])
     if size > 0:
-        j_s = wk.j_s
-        jac(wk.y, big_s, j_s)
+        jac(y, big_s, j_s)
         for k in range(n):
             g = 0.0
             for r in range(size):
@@ -595,7 +604,7 @@ def _required_forces(
     for r in range(n):
         wk.sd[r] = 0.0
     _actuator_terms(dyn, dynp, p, ip, s, p[G_PAYLOAD], wk)
-    _external(jac, p, ip, wk, p[G_LOAD_T0])
+    _external(jac, p, ip, wk.y, wk.big_s, wk.sd, wk.j_s, wk.vec, p[G_LOAD_T0])
     for r in range(n):
         out[r] = wk.b_s[r] - wk.vec[W_F_EXT, r]
 
@@ -807,9 +816,14 @@ def _rhs(
         a_bias[i] = second[i] * c * c
     dyn(y, big_s, a_bias, sd, m_s, b_s)
     payload = p[G_PAYLOAD]
-    if payload != 0.0:
-        _add_payload(dynp, payload, wk, n)
-    damping_power = _external(jac, p, ip, wk, t)
+    if payload != 0.0:  # _add_payload written out: a call that passes wk costs more than this loop
+        m_p, b_p = wk.m_p, wk.b_p
+        dynp(y, big_s, a_bias, sd, m_p, b_p)
+        for r in range(n):
+            b_s[r] += payload * b_p[r]
+            for c2 in range(n):
+                m_s[r, c2] += payload * m_p[r, c2]
+    damping_power = _external(jac, p, ip, y, big_s, sd, wk.j_s, wk.vec, t)
     vec = wk.vec
     vec[W_RHS, 0], vec[W_RHS, 1], vec[W_RHS, 2] = f_0, f_1, f_2
     for k in range(n):

@@ -38,9 +38,10 @@ external-work quadrature integrates the same interpolated load, so the energy ba
 closes. Each callable is called once per control instant (f(t_{k+1}) serves as the next
 period's start). What is held through a period, as in both engines: the valve command.
 
-What this driver does not run (simulate() keeps them on the Python engine): a moving
-base (``base_motion``) and a wrist without cylinder bodies (see
-:func:`wristdyn.compiled.unsupported_reason` with ``driver=True``).
+What this driver does not run (simulate() keeps it on the Python engine): a moving base
+(``base_motion``; see :func:`wristdyn.compiled.unsupported_reason` with ``driver=True``).
+A wrist without cylinder bodies, held axes and a starting state away from the
+equilibrium run here as in the compiled loop (they are in the packed row and in x0).
 """
 
 from __future__ import annotations

@@ -954,7 +954,7 @@ def simulate(
             controller or sensors, or a callable f_tool or disturbance, run on
             :mod:`wristdyn.driver`, called from Python once per control sample with the
             plant compiled in between, ``info["engine"] == "compiled-driver"``; both need
-            a fixed base and a wrist with cylinder bodies) or ``"auto"`` (compiled where
+            a fixed base, and run a wrist with or without cylinder bodies) or ``"auto"`` (compiled where
             supported, else python). On the driver a callable f_tool or disturbance is
             sampled at both ends of each control period and interpolated linearly inside
             it (``info["sampled_loads"]`` names them): exact for a load linear in t, an
