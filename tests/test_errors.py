@@ -176,9 +176,7 @@ SITES: list[tuple[str, Callable[[Any, Any, Path], Any], type[Exception], str]] =
         ModelError,
         "cylinder_inertia = True",
     ),
-    ("compiled:_kernels", lambda w, b, p: compiled._kernels(b), ModelError, "wrist = 'no cylinder bodies'"),
     ("compiled:_load_vector", lambda w, b, p: compiled._load_vector(lambda t: np.zeros(3)), UsageError, "f_tool"),
-    ("compiled:pack_plant", lambda w, b, p: compiled.pack_plant(b, default_hydraulics()), ModelError, "wrist"),
     (
         "compiled:disturbance",
         lambda w, b, p: compiled.CompiledPlant(Plant(w, default_hydraulics(), disturbance=lambda t: np.zeros(3))),

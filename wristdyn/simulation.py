@@ -21,36 +21,34 @@ energy and oil-volume balances close.
 
 from __future__ import annotations
 
+import dataclasses
 import inspect
 import math
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .control import AngleSensors, Controller, PIDController
+from .control import AngleSensors, PIDController
 from .errors import (
     ArgumentTypeError,
     ParameterError,
     SimulationError,
     UsageError,
     WristdynError,
-    boolean,
-    choice,
-    function,
-    real_array,
     real_number,
 )
 from .health import run_warnings
 from .hydraulics import laws
 from .hydraulics.equilibrium import EQ_FAILED, EQ_INFEASIBLE, EQ_OK, solve_equilibrium
-from .hydraulics.system import HydraulicParameters, default_hydraulics
+from .hydraulics.system import default_hydraulics
 from .hydraulics.valve import ServoValve, Valve
 from .model import ArrayLike, Wrist
 from .plant import Plant
 from .result import SimResult
+from .sim_options import SimulationOptions, SimulationOverrides
 from .state import (
     CAVITATION_BAND,
     IX_PS,
@@ -64,6 +62,9 @@ from .state import (
     STATE_SCALES,
 )
 from .trajectory import as_trajectory
+
+if TYPE_CHECKING:
+    from typing_extensions import Unpack
 
 DOPRI_C = (0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0, 1.0)
 DOPRI_A = (
@@ -270,6 +271,26 @@ def _as_load(value: ArrayLike | Callable[[float], Any] | None, name: str, sizes:
     return lambda t: arr
 
 
+def _initial_state(
+    plant: Plant, x_eq: np.ndarray, pressures: Mapping[str, float] | None, spool: np.ndarray | None
+) -> tuple[np.ndarray, np.ndarray]:
+    """The equilibrium state x_eq with the given pressures [Pa] and spools [-] (0 if None); (x, spool) (at rest).
+
+    A pressure equal to the equilibrium's (``plant.pressures(x_eq)``, as a run reports it)
+    keeps x_eq's state value exactly.
+    """
+    x = np.array(x_eq, dtype=float)
+    at_equilibrium = plant.pressures(x_eq)
+    for name, value in (pressures or {}).items():
+        n = PRESSURE_NAMES.index(name)
+        if value != at_equilibrium[n]:
+            x[IX_PS + n] = float(plant.pressure_state(value))
+    u = np.zeros(3) if spool is None else np.array(spool, dtype=float)
+    x[IX_U:IX_UD] = u
+    x[IX_UD:N_CORE] = 0.0
+    return x, u.copy()
+
+
 def _command_source(controller: Any, valve_commands: Callable[[float], Any] | None) -> str:
     """How warnings and errors name the source of the valve commands."""
     if valve_commands is not None:
@@ -442,23 +463,8 @@ def simulate(
     wrist: Wrist,
     reference: Any,
     duration: float,
-    *,
-    hydraulics: HydraulicParameters | None = None,
-    controller: Controller | None = None,
-    sensors: AngleSensors | None = None,
-    payload: float = 0.0,
-    f_tool: ArrayLike | Callable[[float], Any] | None = None,
-    disturbance: Callable[[float], Any] | None = None,
-    q0: ArrayLike | None = None,
-    valve_commands: Callable[[float], Any] | None = None,
-    base_motion: Callable[[float], Any] | None = None,
-    world_gravity: ArrayLike = (0.0, 0.0, -9.80665),
-    sample_rate: float = 1000.0,
-    integrator: str = "dopri5",
-    tolerance: float = 1e-6,
-    step: float | None = None,
-    progress: bool | None = None,
-    engine: str = "auto",
+    options: SimulationOptions | None = None,
+    **overrides: Unpack[SimulationOverrides],
 ) -> SimResult:
     """Simulate the hydraulic wrist in closed loop (or open loop with valve_commands).
 
@@ -466,6 +472,8 @@ def simulate(
         wrist: The wrist (``wristdyn.load()``).
         reference: A :mod:`wristdyn.trajectory` object or a callable t ↦ q_ref (3,) [rad].
         duration: Simulated time [s], > 0.
+        options: The run options below as one :class:`~wristdyn.sim_options.SimulationOptions`
+            (None: the defaults); keyword arguments override its fields. Each option:
         hydraulics: Circuit parameters (default :func:`~wristdyn.hydraulics.default_hydraulics`).
         controller: Anything with the :class:`~wristdyn.control.Controller` protocol
             (default: :class:`~wristdyn.control.PIDController` with feedforward).
@@ -492,15 +500,31 @@ def simulate(
         progress: Show a progress bar on stderr (default: for runs over 2 s on a TTY).
         engine: ``"python"`` (the reference, any configuration), ``"compiled"``
             (:mod:`wristdyn.compiled`: the same model and loop in numba, 100× faster, for
-            the built-in PID controller and sensors; any other controller or sensors run
-            on :mod:`wristdyn.driver`, called from Python once per control sample with the
+            the built-in PID controller and sensors with constant loads; any other
+            controller or sensors, or a callable f_tool or disturbance, run on
+            :mod:`wristdyn.driver`, called from Python once per control sample with the
             plant compiled in between, ``info["engine"] == "compiled-driver"``; both need
-            a constant or no tool force, no disturbance or base motion and a wrist with
-            cylinder bodies) or ``"auto"`` (compiled where supported, else python). With
-            ``"compiled"`` and a callable f_tool the driver samples it at each control
-            instant and holds that value through the period (zero-order hold,
-            ``info["held_loads"] == ["f_tool"]``); ``"auto"`` leaves such a run on the
-            Python engine, which evaluates f_tool at every integration stage.
+            a fixed base, and run a wrist with or without cylinder bodies) or ``"auto"`` (compiled where
+            supported, else python). On the driver a callable f_tool or disturbance is
+            sampled at both ends of each control period and interpolated linearly inside
+            it (``info["sampled_loads"]`` names them): exact for a load linear in t, an
+            error of at most T²/8·max|f''| otherwise (T the control period), a step seen
+            within one period; the Python engine evaluates them at every integration stage.
+            valve_commands with a callable load run on the Python engine.
+        cylinder_inertia: Include the cylinders' barrel and rod bodies (the augmented
+            model, when the URDF gives them); False: the cylinders are massless links
+            (:meth:`~wristdyn.Wrist.without_cylinder_bodies`), as
+            ``Wrist.actuator_dynamics(cylinder_inertia=False)``. Both engines run either.
+        initial_pressures: Starting absolute pressures [Pa] by :data:`~wristdyn.state.PRESSURE_NAMES`
+            name (``"supply"``, ``"pitch_a"``, …) instead of the equilibrium's (a name not
+            given keeps its equilibrium value, as does a value equal to it); the spools then
+            start at 0 unless ``initial_spool`` is given.
+        initial_spool: Starting spool positions (3,) [-] in [−1, 1] instead of the
+            equilibrium openings (at rest); also the command held before the first update.
+        held_axes: Axes held fixed at q0, by index (0 pitch, 1 swing, 2 roll) or name:
+            ṡ = s̈ = 0 for each, the others move with the free block of M_s (the held
+            coordinates' inertia coupling removed); the held axis's hydraulics still run,
+            and its recorded actuator force is the force its lock reacts.
 
     Returns:
         The sampled result, its ``warnings`` filled by :func:`wristdyn.health.run_warnings`.
@@ -514,106 +538,58 @@ def simulate(
             controller or valve_commands returns a non-finite or non-(3,) command
             (naming it and the sample time).
     """
-    import time as _time
-
-    # --- argument checks: every argument's type and value, before any work --------------------
     if not isinstance(wrist, Wrist):
         raise ArgumentTypeError("wrist", wrist, "a Wrist (wristdyn.load())")
     duration = real_number("duration", duration, "finite and > 0 [s]", lower=0.0, lower_open=True)
-    payload = real_number("payload", payload, "finite and >= 0 [kg]", lower=0.0)
-    sample_rate = real_number("sample_rate", sample_rate, "finite and > 0 [Hz]", lower=0.0, lower_open=True)
-    tolerance = real_number(
-        "tolerance", tolerance, "in (0, 0.1)", lower=0.0, upper=0.1, lower_open=True, upper_open=True
-    )
-    if duration * sample_rate > 1e9:  # the record (~60 float64 channels per sample) would not fit in memory
-        raise ParameterError("duration", duration, f"<= {1e9 / sample_rate:.6g} s at sample_rate {sample_rate:g} Hz")
-    if step is not None:
-        step = real_number("step", step, "finite and > 0 [s], or None", lower=0.0, lower_open=True)
-    integrator = choice("integrator", integrator, ("dopri5", "rk4"))
-    engine = choice("engine", engine, ("auto", "python", "compiled"))
-    if progress is not None:
-        progress = boolean("progress", progress)
-    world_gravity = real_array("world_gravity", world_gravity, "shape (3,) [m/s^2]")
-    if world_gravity.shape != (3,) or not np.all(np.isfinite(world_gravity)):
-        raise ParameterError("world_gravity", world_gravity.tolist(), "three finite numbers [m/s^2]")
-
-    def probe(name: str, function: Callable[[float], Any], valid: str) -> Any:
-        """function(0.0), a failure of the call reported as a ParameterError naming the argument."""
-        try:
-            return function(0.0)
-        except WristdynError:
-            raise
-        except Exception as exc:
-            raise UsageError(name, function, f"{valid}; calling it at t = 0 raised {exc!r}") from exc
-
-    def vector(name: str, value: Any, sizes: tuple[int, ...], valid: str) -> None:
-        """Check a finite real vector of one of the sizes (ParameterError naming the argument)."""
-        arr = real_array(name, value, valid)
-        if arr.shape not in {(n,) for n in sizes} or not np.all(np.isfinite(arr)):
-            raise ParameterError(name, arr.tolist(), valid)
-
-    for name, load, sizes, what in (
-        ("f_tool", f_tool, (3, 6), "a (3,) force [N] or (6,) wrench [N, N.m]"),
-        ("disturbance", disturbance, (3,), "(3,) joint torques [N.m]"),
-    ):
-        if callable(load):
-            vector(name, probe(name, load, f"a callable t -> {what}"), sizes, f"a callable returning finite {what}")
-        elif load is not None:
-            vector(name, load, sizes, f"finite {what}, a callable t -> value, or None")
-    if valve_commands is not None:
-        function("valve_commands", valve_commands, "a callable t -> (3,) spool commands in [-1, 1], or None")
-        commands = probe("valve_commands", valve_commands, "a callable t -> (3,) commands")
-        vector("valve_commands", commands, (3,), "a callable returning (3,) finite commands")
-    if base_motion is not None:
-        function("base_motion", base_motion, "a callable t -> (world_T_base (4, 4), v (6,), a (6,)), or None")
-        motion = probe("base_motion", base_motion, "a callable t -> (world_T_base, v, a)")
-        if not (isinstance(motion, tuple | list) and len(motion) == 3):
-            raise UsageError("base_motion", motion, "a callable returning (world_T_base (4, 4), v (6,), a (6,))")
-        pose = real_array("base_motion world_T_base", motion[0], "a (4, 4) rigid transform")
-        rot = pose[:3, :3] if pose.shape == (4, 4) else np.zeros((3, 3))
-        if not (
-            pose.shape == (4, 4)
-            and np.all(np.isfinite(pose))
-            and np.allclose(rot.T @ rot, np.eye(3), atol=1e-9)
-            and np.linalg.det(rot) > 0.0
-        ):
-            raise ParameterError("base_motion world_T_base", pose.tolist(), "a finite (4, 4) rigid transform")
-        vector("base_motion velocity", motion[1], (6,), "a finite (6,) spatial velocity [m/s, rad/s]")
-        vector("base_motion acceleration", motion[2], (6,), "a finite (6,) spatial acceleration [m/s^2, rad/s^2]")
-
-    def protocol(name: str, obj: Any, valid: str, members: dict[str, tuple[str, ...]]) -> None:
-        """Check that obj has callable members accepting the given positional arguments (without calling them)."""
-        for member, arguments in members.items():
-            method = getattr(obj, member, None)
-            if not callable(method):
-                raise ArgumentTypeError(name, obj, f"{valid}; {member}() is missing")
-            try:
-                signature = inspect.signature(method)
-            except (TypeError, ValueError):  # no signature to inspect (a builtin): the call will tell
-                continue
-            try:
-                signature.bind(*arguments)
-            except TypeError:
-                raise ArgumentTypeError(
-                    name, obj, f"{valid}; {member}{signature} cannot be called as {member}({', '.join(arguments)})"
-                ) from None
-
-    if controller is not None:
-        controller_members = {"reset": ("t", "q_measured"), "update": ("t", "q_measured", "reference")}
-        protocol("controller", controller, "a Controller (sample_rate, reset(), update())", controller_members)
-        real_number(
-            "controller.sample_rate",
-            getattr(controller, "sample_rate", None),
-            "finite and > 0 [Hz]",
-            lower=0.0,
-            lower_open=True,
+    opts = SimulationOptions.merged(options, overrides)
+    if duration * opts.sample_rate > 1e9:  # the record (~60 float64 channels per sample) would not fit in memory
+        raise ParameterError(
+            "duration", duration, f"<= {1e9 / opts.sample_rate:.6g} s at sample_rate {opts.sample_rate:g} Hz"
         )
-    if sensors is not None:
-        sensor_members: dict[str, tuple[str, ...]] = {"reset": (), "measure": ("t", "q")}
-        protocol("sensors", sensors, "AngleSensors (reset(), measure())", sensor_members)
+    return _run(wrist, reference, duration, opts)
+
+
+simulate.__signature__ = inspect.Signature(  # type: ignore[attr-defined]
+    [inspect.Parameter(name, inspect.Parameter.POSITIONAL_OR_KEYWORD) for name in ("wrist", "reference", "duration")]
+    + [inspect.Parameter("options", inspect.Parameter.POSITIONAL_OR_KEYWORD, default=None)]
+    + [
+        inspect.Parameter(f.name, inspect.Parameter.KEYWORD_ONLY, default=f.default)
+        for f in dataclasses.fields(SimulationOptions)
+    ],
+    return_annotation="SimResult",
+)
+"""simulate()'s signature as documented: the options as keyword arguments (help() and introspection show them)."""
+
+
+def _run(wrist: Wrist, reference: Any, duration: float, opts: SimulationOptions) -> SimResult:
+    """simulate() with checked options: plant, start state, then the compiled engine, the driver or the Python loop."""
+    import time as _time
+
+    hydraulics = opts.hydraulics
+    controller = opts.controller
+    sensors = opts.sensors
+    payload = opts.payload
+    f_tool = opts.f_tool
+    disturbance = opts.disturbance
+    q0 = opts.q0
+    valve_commands = opts.valve_commands
+    base_motion = opts.base_motion
+    world_gravity = opts.world_gravity
+    sample_rate = opts.sample_rate
+    integrator = opts.integrator
+    tolerance = opts.tolerance
+    step = opts.step
+    progress = opts.progress
+    engine = opts.engine
+    cylinder_inertia = opts.cylinder_inertia
+    initial_pressures = opts.initial_pressures
+    initial_spool = opts.initial_spool
+    held_axes = opts.held_axes
+    if not cylinder_inertia:
+        wrist = wrist.without_cylinder_bodies()
+    held = held_axes
+    start_pressures = initial_pressures
     hyd = hydraulics if hydraulics is not None else default_hydraulics()
-    if not isinstance(hyd, HydraulicParameters):
-        raise ArgumentTypeError("hydraulics", hyd, "HydraulicParameters or None")
     if q0 is not None:
         q0 = wrist.check_configuration(q0, strict=True, name="q0")
     trajectory = as_trajectory(reference)
@@ -631,6 +607,7 @@ def simulate(
         _as_load(disturbance, "disturbance", (3,)),
         base_motion=base_motion,
         world_gravity=np.asarray(world_gravity, dtype=float),
+        held_axes=held,
     )
     ctrl = controller if controller is not None else PIDController(plant_wrist, hyd, feedforward=True)
     control_rate = float(getattr(ctrl, "sample_rate", 1000.0)) if valve_commands is None else 1000.0
@@ -643,6 +620,8 @@ def simulate(
     q_start = np.asarray(trajectory.sample(0.0).q if q0 is None else q0, dtype=float)
     s0 = wrist.actuator_from_joint(wrist.check_configuration(q_start, strict=True))
     x, u_eq = equilibrium_state(plant, s0)
+    if start_pressures is not None or initial_spool is not None:
+        x, u_eq = _initial_state(plant, x, start_pressures, initial_spool)
     sensor_set = sensors if sensors is not None else AngleSensors()
     sensor_set.reset()
     q_meas0 = sensor_set.measure(0.0, q_start)
@@ -696,17 +675,24 @@ def simulate(
                 integrator=integrator,
                 payload=payload,
                 driver=True,
-                hold_loads=engine == "compiled",
             )
         if engine == "compiled" and driver_reason:
             raise UsageError("engine", "compiled", f"a supported configuration ({driver_reason})")
         if reason is not None and driver_reason is None:
-            from .driver import ENGINE_NAME, run_driver
+            from .driver import ENGINE_NAME, SampledLoads, run_driver
 
             wall0 = _time.perf_counter()
-            held: Callable[[float], Any] | None = f_tool if callable(f_tool) else None
-            load = np.asarray(held(0.0), dtype=float) if held is not None else f_tool
-            cplant = _compiled.CompiledPlant(plant, f_tool=load, unloaded=wrist, payload=payload)
+            loads = SampledLoads(f_tool if callable(f_tool) else None, disturbance if callable(disturbance) else None)
+            at_start = {
+                name: None if fn is None else np.asarray(fn(0.0), dtype=float) for name, fn in loads._asdict().items()
+            }
+            cplant = _compiled.CompiledPlant(
+                plant,
+                f_tool=f_tool if loads.f_tool is None else at_start["f_tool"],
+                disturbance=disturbance if loads.disturbance is None else at_start["disturbance"],
+                unloaded=wrist,
+                payload=payload,
+            )
             out = run_driver(
                 cplant,
                 x,
@@ -720,9 +706,10 @@ def simulate(
                 integrator=integrator,
                 tolerance=tolerance,
                 step=step,
-                f_tool=held,
+                loads=loads,
             )
-            extra: dict[str, Any] = {"held_loads": ["f_tool"]} if held is not None else {}
+            sampled = [name for name, value in loads._asdict().items() if value is not None]
+            extra: dict[str, Any] = {"sampled_loads": sampled} if sampled else {}
             return _compiled_result(out, wall0, {**info, **extra}, ENGINE_NAME, out.pop("clipped_commands"))
         if reason is None:
             assert ctl is None or isinstance(ctl, PIDController)  # unsupported_reason refuses any other
@@ -734,7 +721,9 @@ def simulate(
                 for r, tk in enumerate(grid.control_times.tolist()):
                     open_loop_rows[r], clipped = _checked_command(valve_commands(tk), source, tk, {})
                     n_clipped += clipped
-            cplant = _compiled.CompiledPlant(plant, f_tool=f_tool, unloaded=wrist, payload=payload)
+            cplant = _compiled.CompiledPlant(
+                plant, f_tool=f_tool, disturbance=disturbance, unloaded=wrist, payload=payload
+            )
             out = _compiled.run_compiled(
                 cplant,
                 x,
