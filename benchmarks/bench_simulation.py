@@ -5,7 +5,7 @@ at 1 kHz control, times ``wristdyn.simulate`` (each available engine) and the sa
 plant integrated by ``scipy.integrate.solve_ivp(method="LSODA")`` restarted every
 control period — the naive approach — in the same run, and measures each one's largest
 joint-angle error against a tight-tolerance reference; and a plain Python P controller
-on the compiled driver (wristdyn.driver) against the Python engine and the built-in PID
+on the compiled driver (wristdyn.sim.driver) against the Python engine and the built-in PID
 compiled. Also reports the peak resident memory and how the result grows with duration.
 
 Usage: python benchmarks/bench_simulation.py [--quick]
@@ -27,11 +27,11 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _timing import Row, peak_rss_mb, write_results
 
 import wristdyn
-from wristdyn.control import AngleSensors, PIDController
-from wristdyn.demo import DEMO_PAYLOAD, default_maneuver
+from wristdyn.cli.demo import DEMO_PAYLOAD, default_maneuver
+from wristdyn.control.controller import AngleSensors, PIDController
 from wristdyn.hydraulics import default_hydraulics
-from wristdyn.plant import Plant
-from wristdyn.simulation import equilibrium_state
+from wristdyn.sim.plant import Plant
+from wristdyn.sim.simulation import equilibrium_state
 from wristdyn.trajectory import ReferenceSample, Sine
 
 
@@ -199,7 +199,7 @@ def main(argv: list[str] | None = None) -> list[Row]:
         (f"3-axis tracking, {long_duration:g} s", tracking_maneuver(long_duration), long_duration),
     ]
     engines = ["python"]
-    if importlib.util.find_spec("wristdyn.compiled") is not None:
+    if importlib.util.find_spec("wristdyn.sim.compiled") is not None:
         engines.append("compiled")
     rows: list[Row] = []
     memory: dict[str, float] = {}

@@ -51,7 +51,7 @@ def maneuver() -> Any:
 
 def _child(kind: str, duration: float, n: int) -> dict[str, float]:
     """Run one memory case in this (fresh) process and report its sizes [MB]."""
-    from wristdyn import compiled
+    from wristdyn.sim import compiled
 
     compiled.warmup()
     wrist = wristdyn.load()
@@ -92,7 +92,7 @@ def main(argv: list[str] | None = None) -> list[Row]:
         kind, duration, n = args.child
         print(json.dumps(_child(kind, float(duration), int(n))))
         return []
-    from wristdyn import compiled
+    from wristdyn.sim import compiled
 
     n, duration, long_duration = (20, 0.05, 0.2) if args.quick else (1000, 0.2, 10.0)
     compiled.warmup()

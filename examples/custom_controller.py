@@ -4,7 +4,7 @@ Run ``python examples/custom_controller.py``. Any object with ``sample_rate``,
 ``reset(t, q_measured)`` and ``update(t, q_measured, reference)`` (returning the three
 spool commands in [-1, 1]) can close the loop; no base class is needed. ``simulate``
 calls it from Python once per control sample and runs the plant compiled in between
-(``info["engine"] == "compiled-driver"``, :mod:`wristdyn.driver`).
+(``info["engine"] == "compiled-driver"``, :mod:`wristdyn.sim.driver`).
 A valve-driven axis integrates its command (q̇ ≈ c·u), so during the move a P loop lags
 by about q̇_ref / (c·kp) and, once the reference stops, P alone pulls the error back
 down; a small offset can stay, since a P loop needs an error to hold any non-zero command.

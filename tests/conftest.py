@@ -10,11 +10,11 @@ from typing import TYPE_CHECKING
 import numpy as np
 import pytest
 
-import wristdyn.model
-from wristdyn.description import DEFAULT_URDF_PATH
+import wristdyn.model.wrist
+from wristdyn.design.description import DEFAULT_URDF_PATH
 
 if TYPE_CHECKING:
-    from wristdyn.plant import Plant
+    from wristdyn.sim.plant import Plant
 
 SEED = 20240611
 """Seed of every random sample in the suite."""
@@ -30,7 +30,7 @@ def _nonzero_uniform(rng: np.random.Generator, low: float, high: float, size: in
     return rng.uniform(low, high, size) * rng.choice((-1.0, 1.0), size)
 
 
-def draw_sample(rng: np.random.Generator, wrist: wristdyn.model.Wrist, *, margin: float = 0.02) -> Sample:
+def draw_sample(rng: np.random.Generator, wrist: wristdyn.Wrist, *, margin: float = 0.02) -> Sample:
     """Draw (q, qd, qdd) strictly inside the limits with no special-case zeros.
 
     α and β are uniform inside [lower + margin, upper − margin] and at least
@@ -63,9 +63,9 @@ def draw_sample(rng: np.random.Generator, wrist: wristdyn.model.Wrist, *, margin
 
 
 @pytest.fixture(scope="session")
-def wrist() -> wristdyn.model.Wrist:
+def wrist() -> wristdyn.Wrist:
     """The shipped wrist (default gravity, no damping, URDF armature)."""
-    return wristdyn.model.load()
+    return wristdyn.model.wrist.load()
 
 
 @pytest.fixture
@@ -75,10 +75,10 @@ def rng() -> np.random.Generator:
 
 
 @pytest.fixture
-def samples(rng: np.random.Generator, wrist: wristdyn.model.Wrist) -> Callable[..., list[Sample]]:
+def samples(rng: np.random.Generator, wrist: wristdyn.Wrist) -> Callable[..., list[Sample]]:
     """Factory: ``samples(n=N_SAMPLES, w=wrist)`` gives n seeded (q, qd, qdd) draws."""
 
-    def make(n: int = N_SAMPLES, w: wristdyn.model.Wrist | None = None) -> list[Sample]:
+    def make(n: int = N_SAMPLES, w: wristdyn.Wrist | None = None) -> list[Sample]:
         return [draw_sample(rng, w if w is not None else wrist) for _ in range(n)]
 
     return make
@@ -121,9 +121,7 @@ def edit_once() -> Callable[[str, str, str], str]:
 ActuatorSample = tuple[np.ndarray, np.ndarray, np.ndarray]
 
 
-def draw_actuator_sample(
-    rng: np.random.Generator, wrist: wristdyn.model.Wrist, *, margin: float = 0.03
-) -> ActuatorSample:
+def draw_actuator_sample(rng: np.random.Generator, wrist: wristdyn.Wrist, *, margin: float = 0.03) -> ActuatorSample:
     """Draw (s, ṡ, s̈) in actuator space strictly inside the strokes, with no special-case zeros.
 
     Strokes x1, x2 are uniform in [margin·S, (1 − margin)·S] and rejected if their
@@ -158,10 +156,10 @@ def draw_actuator_sample(
 
 
 @pytest.fixture
-def actuator_samples(rng: np.random.Generator, wrist: wristdyn.model.Wrist) -> Callable[..., list[ActuatorSample]]:
+def actuator_samples(rng: np.random.Generator, wrist: wristdyn.Wrist) -> Callable[..., list[ActuatorSample]]:
     """Factory: ``actuator_samples(n=N_SAMPLES, w=wrist)`` gives n seeded (s, ṡ, s̈) draws."""
 
-    def make(n: int = N_SAMPLES, w: wristdyn.model.Wrist | None = None) -> list[ActuatorSample]:
+    def make(n: int = N_SAMPLES, w: wristdyn.Wrist | None = None) -> list[ActuatorSample]:
         return [draw_actuator_sample(rng, w if w is not None else wrist) for _ in range(n)]
 
     return make
@@ -178,7 +176,7 @@ ATMOSPHERE = 101325.0
 
 
 @pytest.fixture
-def supply_limit(wrist: wristdyn.model.Wrist) -> Callable[[str, float], SupplyLimitCase]:
+def supply_limit(wrist: wristdyn.Wrist) -> Callable[[str, float], SupplyLimitCase]:
     """Factory ``supply_limit(side, margin)``: a circuit whose supply can hold the pitch load to within margin [N].
 
     side "most": the pitch load (+120.8 N at q = (14°, −9°, 20°)) must be pushed; the compensator
@@ -193,7 +191,7 @@ def supply_limit(wrist: wristdyn.model.Wrist) -> Callable[[str, float], SupplyLi
     from dataclasses import replace
 
     from wristdyn.hydraulics import default_hydraulics
-    from wristdyn.plant import Plant
+    from wristdyn.sim.plant import Plant
 
     a_a, a_b, a_r = PITCH_AREAS
 

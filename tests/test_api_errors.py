@@ -25,7 +25,7 @@ from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
 import wristdyn
-from wristdyn.analysis import hydraulic_stiffness
+from wristdyn.analysis.modal import hydraulic_stiffness
 from wristdyn.errors import (
     ArgumentTypeError,
     InputShapeError,

@@ -13,10 +13,10 @@ import wristdyn
 _PROBE = """
 import json, sys
 from numba.core.registry import CPUDispatcher
-import wristdyn.compiled, wristdyn.fast, wristdyn._kernels
+import wristdyn.sim.compiled, wristdyn.model.compiled_dynamics, wristdyn.linkage.compiled_linkage
 from wristdyn.hydraulics import laws
 paths = {}
-for module in (wristdyn.compiled, wristdyn.fast, wristdyn._kernels, laws):
+for module in (wristdyn.sim.compiled, wristdyn.model.compiled_dynamics, wristdyn.linkage.compiled_linkage, laws):
     for name, value in vars(module).items():
         cache = getattr(value, "_cache", None)
         own = isinstance(value, CPUDispatcher) and value.__module__ == module.__name__

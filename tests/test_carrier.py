@@ -30,8 +30,8 @@ from wristdyn.carrier import (
     load_arm,
     mount,
 )
+from wristdyn.design.urdf_check import check_urdf
 from wristdyn.errors import InputShapeError, UnknownNameError, UsageError, WristdynError
-from wristdyn.urdf_check import check_urdf
 
 VERDICTS = Path(__file__).parent / "data" / "erd_checker_verdicts.json"
 N_ARM_SAMPLES = 8

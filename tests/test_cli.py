@@ -1,4 +1,4 @@
-"""The `wristdyn` command line and the TOML/YAML set-up files (wristdyn.cli, wristdyn.config)."""
+"""The `wristdyn` command line and the TOML/YAML set-up files (wristdyn.cli.commands, wristdyn.cli.config)."""
 
 from __future__ import annotations
 
@@ -10,8 +10,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from wristdyn import cli
-from wristdyn.config import load_setup
+from wristdyn.cli import commands as cli
+from wristdyn.cli.config import load_setup
 from wristdyn.errors import ParameterError
 from wristdyn.trajectory import MinimumJerk
 
@@ -159,7 +159,7 @@ def test_simulate_command_bad_file_exits_2(tmp_path, capsys):
 
 def test_demo_writes_every_output(tmp_path):
     """The main job writes the summary, CSV, every PNG plot and the offline HTML animation."""
-    from wristdyn.demo import run_demo
+    from wristdyn.cli.demo import run_demo
     from wristdyn.viz.plots import REPORT_FILES
 
     outputs = run_demo(tmp_path / "demo", duration=0.3, progress=False)
@@ -191,17 +191,17 @@ def test_simulate_writes_to_wristdyn_out_by_default(tmp_path, monkeypatch, capsy
 
 
 def test_demo_and_simulate_share_one_writer(tmp_path, monkeypatch):
-    """`demo` and `simulate` both write through wristdyn.demo.write_outputs (one writer, not a copy)."""
-    import wristdyn.demo
+    """`demo` and `simulate` both write through wristdyn.cli.demo.write_outputs (one writer, not a copy)."""
+    import wristdyn.cli.demo
 
     calls: list[str] = []
-    real = wristdyn.demo.write_outputs
+    real = wristdyn.cli.demo.write_outputs
 
     def recording(out_dir, *args, **kwargs):
         calls.append(Path(out_dir).name)
         return real(out_dir, *args, **kwargs)
 
-    monkeypatch.setattr(wristdyn.demo, "write_outputs", recording)
+    monkeypatch.setattr(wristdyn.cli.demo, "write_outputs", recording)
     path = _write(tmp_path / "run.toml", _SHORT_RUN)
     assert cli.main(["simulate", str(path), "--out", str(tmp_path / "sim"), "--no-plots", "--no-html", "--quiet"]) == 0
     assert cli.main(["demo", "--out", str(tmp_path / "dem"), "--duration", "0.05", "--no-plots", "--no-html"]) == 0
@@ -223,9 +223,9 @@ def _unhealthy(monkeypatch, module, name="simulate"):
 @pytest.mark.parametrize("strict", [False, True])
 def test_simulate_strict_exits_3_on_warnings(tmp_path, monkeypatch, capsys, strict):
     """A run with warnings prints them under WARNING; exit 0 without --strict, 3 with it."""
-    import wristdyn.simulation
+    import wristdyn.sim.simulation
 
-    _unhealthy(monkeypatch, wristdyn.simulation)
+    _unhealthy(monkeypatch, wristdyn.sim.simulation)
     path = _write(tmp_path / "run.toml", _SHORT_RUN)
     argv = ["simulate", str(path), "--out", str(tmp_path / "o"), "--no-plots", "--no-html", "--quiet"]
     assert cli.main(argv + (["--strict"] if strict else [])) == (3 if strict else 0)
@@ -236,9 +236,9 @@ def test_simulate_strict_exits_3_on_warnings(tmp_path, monkeypatch, capsys, stri
 
 def test_demo_strict_exits_3_on_warnings(tmp_path, monkeypatch, capsys):
     """`demo --strict` exits 3 when the run has warnings, and the summary.txt it writes lists them."""
-    import wristdyn.demo
+    import wristdyn.cli.demo
 
-    _unhealthy(monkeypatch, wristdyn.demo)
+    _unhealthy(monkeypatch, wristdyn.cli.demo)
     out = tmp_path / "d"
     argv = ["demo", "--out", str(out), "--duration", "0.05", "--no-plots", "--no-html", "--quiet", "--strict"]
     assert cli.main(argv) == 3
@@ -308,7 +308,7 @@ def _snapshot(folder: Path) -> dict[str, tuple[int, int]]:
 
 def test_source_checkout_decision():
     """This checkout is a source checkout; a package folder whose parent has no pyproject.toml is not."""
-    from wristdyn import description
+    from wristdyn.design import description
 
     assert description.source_checkout() is True
     assert (description.SOURCE_ROOT / "pyproject.toml").is_file()
@@ -316,7 +316,7 @@ def test_source_checkout_decision():
 
 def test_source_checkout_false_without_pyproject(monkeypatch, tmp_path):
     """With the package's parent lacking the project's pyproject.toml (site-packages), it is an installed copy."""
-    from wristdyn import description
+    from wristdyn.design import description
 
     monkeypatch.setattr(description, "SOURCE_ROOT", tmp_path)
     assert description.source_checkout() is False
@@ -327,7 +327,7 @@ def test_source_checkout_false_without_pyproject(monkeypatch, tmp_path):
 @pytest.fixture
 def installed(monkeypatch, tmp_path):
     """Act as an installed copy (source_checkout() False), with the user cache in tmp_path/cache."""
-    from wristdyn import description
+    from wristdyn.design import description
 
     monkeypatch.setattr(description, "source_checkout", lambda: False)
     monkeypatch.setenv("WRISTDYN_GENERATED_DIR", str(tmp_path / "cache"))
@@ -348,7 +348,7 @@ def test_checkout_bench_finds_the_scripts():
 
 def test_installed_urdf_check_checks_the_cached_copy(installed, capsys):
     """`urdf --check` in an installed copy checks the user-cache URDF load() uses: missing ok, fresh ok, stale 1."""
-    from wristdyn import description
+    from wristdyn.design import description
 
     assert cli.main(["urdf", "--check"]) == 0
     assert "not generated yet" in capsys.readouterr().out
@@ -362,7 +362,7 @@ def test_installed_urdf_check_checks_the_cached_copy(installed, capsys):
 
 def test_installed_urdf_writes_only_to_an_explicit_path_outside(installed, tmp_path, capsys):
     """In an installed copy `urdf` refuses without --out and inside the package folder; writes --out elsewhere."""
-    from wristdyn import description
+    from wristdyn.design import description
 
     package = REPO / "wristdyn"
     before, before_urdf = _snapshot(package), _snapshot(REPO / "urdf")

@@ -6,9 +6,9 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-import wristdyn.model
-from wristdyn.closed_chain import ClosedChainWrist, CylinderInertiaEffect, cylinder_inertia_effect
+import wristdyn.model.wrist
 from wristdyn.errors import InputShapeError, ModelError, ParameterError
+from wristdyn.model.closed_chain import ClosedChainWrist, CylinderInertiaEffect, cylinder_inertia_effect
 
 N = 20
 """Random samples per property test."""
@@ -22,7 +22,7 @@ def _signed(rng: np.random.Generator, low: float, high: float, size: int) -> np.
     return rng.uniform(low, high, size) * rng.choice((-1.0, 1.0), size)
 
 
-def draw_state(rng: np.random.Generator, wrist: wristdyn.model.Wrist) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def draw_state(rng: np.random.Generator, wrist: wristdyn.Wrist) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Draw (s, ṡ, F) inside the stroke ranges with no special-case zeros."""
     s = np.array(
         [
@@ -37,26 +37,26 @@ def draw_state(rng: np.random.Generator, wrist: wristdyn.model.Wrist) -> tuple[n
 
 
 @pytest.fixture(scope="module")
-def chain(wrist: wristdyn.model.Wrist) -> ClosedChainWrist:
+def chain(wrist: wristdyn.Wrist) -> ClosedChainWrist:
     """The shipped wrist closed at its rod pivots."""
     return ClosedChainWrist(wrist)
 
 
 @pytest.fixture(scope="module")
-def weightless() -> wristdyn.model.Wrist:
+def weightless() -> wristdyn.Wrist:
     """The shipped wrist with gravity off."""
-    return wristdyn.model.load(gravity=(0.0, 0.0, 0.0))
+    return wristdyn.model.wrist.load(gravity=(0.0, 0.0, 0.0))
 
 
 @pytest.fixture(scope="module")
-def weightless_chain(weightless: wristdyn.model.Wrist) -> ClosedChainWrist:
+def weightless_chain(weightless: wristdyn.Wrist) -> ClosedChainWrist:
     """The weightless wrist closed at its rod pivots."""
     return ClosedChainWrist(weightless)
 
 
 # --- loop closure ------------------------------------------------------------------------
 def test_loop_residual_zero_on_closed_form_map(
-    chain: ClosedChainWrist, wrist: wristdyn.model.Wrist, rng: np.random.Generator
+    chain: ClosedChainWrist, wrist: wristdyn.Wrist, rng: np.random.Generator
 ) -> None:
     """Both loops close (≤ 1e-12 m) at y = coordinates(s); moving α or β alone opens only its own loop."""
     pitch_v, swing_v = chain.wrist_v[0], chain.wrist_v[1]
@@ -76,7 +76,7 @@ def test_loop_residual_zero_on_closed_form_map(
 
 
 def test_constraint_jacobian_is_relative_point_jacobian_with_zero_normal_rows(
-    chain: ClosedChainWrist, wrist: wristdyn.model.Wrist, rng: np.random.Generator
+    chain: ClosedChainWrist, wrist: wristdyn.Wrist, rng: np.random.Generator
 ) -> None:
     """The loop Jacobian equals the rod end's minus the pivot's point Jacobian (rod axes); normal rows vanish."""
     model = chain.model
@@ -100,7 +100,7 @@ def test_constraint_jacobian_is_relative_point_jacobian_with_zero_normal_rows(
 
 # --- dynamics ------------------------------------------------------------------------------
 def test_reduced_model_matches_closed_chain(
-    chain: ClosedChainWrist, wrist: wristdyn.model.Wrist, rng: np.random.Generator
+    chain: ClosedChainWrist, wrist: wristdyn.Wrist, rng: np.random.Generator
 ) -> None:
     """wrist.actuator_acceleration(cylinder_inertia=True) equals the closed chain's s̈ to 1e-6; False differs."""
     worst, worst_without = 0.0, 0.0
@@ -119,7 +119,7 @@ def test_reduced_model_matches_closed_chain(
 
 def test_reduced_model_matches_closed_chain_with_damping_and_tool_load(rng: np.random.Generator) -> None:
     """With joint damping and a tool wrench, the reduced and the closed-chain s̈ still agree to 1e-6."""
-    damped = wristdyn.model.load(joint_damping=(3.0, 2.0, 0.05))
+    damped = wristdyn.model.wrist.load(joint_damping=(3.0, 2.0, 0.05))
     damped_chain = ClosedChainWrist(damped)
     for _ in range(5):
         s, sd, forces = draw_state(rng, damped)
@@ -130,7 +130,7 @@ def test_reduced_model_matches_closed_chain_with_damping_and_tool_load(rng: np.r
 
 
 def test_constrained_accelerations_follow_analytic_map(
-    chain: ClosedChainWrist, wrist: wristdyn.model.Wrist, rng: np.random.Generator
+    chain: ClosedChainWrist, wrist: wristdyn.Wrist, rng: np.random.Generator
 ) -> None:
     """The full constrained ÿ equals S·s̈ + Ṡ·ṡ (S from coordinates, Ṡ from velocity_map_derivative) to 1e-6."""
     bodies = chain.bodies
@@ -147,7 +147,7 @@ def test_constrained_accelerations_follow_analytic_map(
 
 @pytest.mark.parametrize("k", [0, 1], ids=["pitch", "swing"])
 def test_constraint_forces_reproduce_moment_arms(
-    k: int, weightless: wristdyn.model.Wrist, weightless_chain: ClosedChainWrist, rng: np.random.Generator
+    k: int, weightless: wristdyn.Wrist, weightless_chain: ClosedChainWrist, rng: np.random.Generator
 ) -> None:
     """At rest without gravity, F on a rod is held by τ = −F·moment_arm and the loop force is F along the axis."""
     chain = weightless_chain
@@ -181,7 +181,7 @@ def test_constraint_forces_reproduce_moment_arms(
         assert abs(chain.forward_dynamics(y, v, tau)[0][chain.wrist_v[k]]) > 1e-4
 
 
-def test_simulated_motion_reproduces_angle_of_stroke(chain: ClosedChainWrist, wrist: wristdyn.model.Wrist) -> None:
+def test_simulated_motion_reproduces_angle_of_stroke(chain: ClosedChainWrist, wrist: wristdyn.Wrist) -> None:
     """Over 0.2 s under constant forces, α(t) = pitch.angle(x1(t)), β(t) = swing.angle(x2(t)), loops stay closed."""
     s0 = np.array([0.5 * wrist.linkage.pitch.stroke_max, 0.5 * wrist.linkage.swing.stroke_max, 0.3])
     _, _, hold = wrist.actuator_dynamics(s0, np.zeros(3))
@@ -233,7 +233,7 @@ def test_baumgarte_pulls_a_perturbed_state_back(weightless_chain: ClosedChainWri
 
 
 # --- the cylinders' own inertia ------------------------------------------------------------
-def test_cylinder_inertia_effect_is_positive_on_pitch(wrist: wristdyn.model.Wrist) -> None:
+def test_cylinder_inertia_effect_is_positive_on_pitch(wrist: wristdyn.Wrist) -> None:
     """The cylinders' bodies add to M_s[0,0] everywhere and change the pitch holding force G_s[0]; roll is untouched."""
     effect = cylinder_inertia_effect(wrist, n=11)
     assert isinstance(effect, CylinderInertiaEffect)
@@ -262,9 +262,9 @@ def test_cylinder_inertia_effect_is_positive_on_pitch(wrist: wristdyn.model.Wris
 
 
 # --- errors --------------------------------------------------------------------------------
-def test_invalid_inputs_are_refused(chain: ClosedChainWrist, wrist: wristdyn.model.Wrist) -> None:
+def test_invalid_inputs_are_refused(chain: ClosedChainWrist, wrist: wristdyn.Wrist) -> None:
     """A wrist without cylinder bodies, bad solver settings, shapes and time steps raise wristdyn errors."""
-    bare = wristdyn.model.Wrist(wrist.model)
+    bare = wristdyn.Wrist(wrist.model)
     with pytest.raises(ModelError, match=r"wrist\.cylinder_bodies"):
         ClosedChainWrist(bare)
     with pytest.raises(ModelError, match=r"wrist\.cylinder_bodies"):

@@ -1,4 +1,4 @@
-"""The compiled simulation engine (wristdyn.compiled) against the Python reference engine."""
+"""The compiled simulation engine (wristdyn.sim.compiled) against the Python reference engine."""
 
 from __future__ import annotations
 
@@ -17,17 +17,20 @@ import numpy as np
 import pytest
 
 import wristdyn
-from wristdyn import _kernels, compiled, fast, state
-from wristdyn.control import DEFAULT_GAINS, AngleSensors, PIDController, PIDGains, SensorParameters
+from wristdyn import state
+from wristdyn.control.controller import DEFAULT_GAINS, AngleSensors, PIDController, PIDGains, SensorParameters
 from wristdyn.errors import ArgumentTypeError, SimulationError, UsageError
 from wristdyn.hydraulics import circuit, default_hydraulics, equilibrium, laws, layout
 from wristdyn.hydraulics.fluid import Fluid
 from wristdyn.hydraulics.supply import Accumulator
 from wristdyn.hydraulics.system import HydraulicParameters
 from wristdyn.hydraulics.valve import SolenoidValve
-from wristdyn.plant import Plant
-from wristdyn.result import SimResult
-from wristdyn.simulation import equilibrium_state, simulate
+from wristdyn.linkage import compiled_linkage as _kernels
+from wristdyn.model import compiled_dynamics as fast
+from wristdyn.sim import compiled
+from wristdyn.sim.plant import Plant
+from wristdyn.sim.result import SimResult
+from wristdyn.sim.simulation import equilibrium_state, simulate
 from wristdyn.state import IX_PS, IX_U, IX_UD, N_CORE, N_STATE
 from wristdyn.trajectory import Hold, ReferenceSample, Sine
 
@@ -314,7 +317,7 @@ def test_cache_key_follows_the_dependency_sources(tmp_path: Path, monkeypatch: p
     monkeypatch.setattr(wristdyn.state, "STATE_SCALES", state.STATE_SCALES * (1 + 1e-12))
     assert compiled.cache_key(copies) != key
     monkeypatch.undo()
-    monkeypatch.setattr(wristdyn.plant, "PENETRATION_MARGIN", 6e-3)
+    monkeypatch.setattr(wristdyn.sim.plant, "PENETRATION_MARGIN", 6e-3)
     assert compiled.cache_key(copies) != key
     monkeypatch.undo()
     assert compiled.cache_key(copies) == key

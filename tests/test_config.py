@@ -1,4 +1,4 @@
-"""Set-up files (wristdyn.config): errors that name the file, key, value as written and range; the schema example."""
+"""Set-up files (cli.config): errors that name the file, key, value as written and range; the schema example."""
 
 from __future__ import annotations
 
@@ -9,9 +9,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import wristdyn.config
-from wristdyn import cli
-from wristdyn.config import load_setup
+import wristdyn.cli.config
+from wristdyn.cli import commands as cli
+from wristdyn.cli.config import load_setup
 from wristdyn.errors import ConfigError, ParameterError
 
 
@@ -45,7 +45,7 @@ def test_joint_limit_error_in_degrees_with_the_key(tmp_path):
     path = _write(tmp_path / "setup.toml", "[reference]\ntype = 'minimum_jerk'\nq1_deg = [50, 0, 0]\n")
     setup = load_setup(path)
     with pytest.raises(ConfigError) as exc:
-        wristdyn.config.check_limits(setup, wristdyn.load())
+        wristdyn.cli.config.check_limits(setup, wristdyn.load())
     text = str(exc.value)
     assert exc.value.key == "reference.q1_deg"
     assert "reference.q1_deg = [50, 0, 0]" in text
@@ -57,7 +57,7 @@ def test_joint_limit_error_in_radians_for_a_radian_key(tmp_path):
     """q1 = [0, 0.9, 0] [rad] beyond the ±30° = ±π/6 swing limit is reported in radians, naming reference.q1."""
     path = _write(tmp_path / "setup.toml", "[reference]\ntype = 'step'\nq1 = [0, 0.9, 0]\n")
     with pytest.raises(ConfigError, match=r"reference\.q1 = \[0, 0\.9, 0\].*beta in \[-0\.523599, 0\.523599\] rad"):
-        wristdyn.config.check_limits(load_setup(path), wristdyn.load())
+        wristdyn.cli.config.check_limits(load_setup(path), wristdyn.load())
 
 
 def test_sine_reference_leaving_the_limits_names_the_reference(tmp_path):
@@ -66,7 +66,7 @@ def test_sine_reference_leaving_the_limits_names_the_reference(tmp_path):
         tmp_path / "s.toml", "[reference]\ntype = 'sine'\ncenter_deg = [20, 0, 0]\namplitude_deg = [30, 0, 0]\n"
     )
     with pytest.raises(ConfigError, match=r"reaches alpha = 50 deg: must be within \[-35, 35\] deg"):
-        wristdyn.config.check_limits(load_setup(path), wristdyn.load())
+        wristdyn.cli.config.check_limits(load_setup(path), wristdyn.load())
 
 
 def test_unknown_table_is_named_with_a_suggestion(tmp_path):
@@ -126,17 +126,17 @@ def test_controller_values_are_checked_with_their_key(tmp_path):
     """A negative gain names controller.kp on building the controller; a string gain is refused on reading."""
     path = _write(tmp_path / "c.toml", "[controller]\nkp = [1, -2, 3]\n")
     with pytest.raises(ConfigError, match=r"controller\.kp = \[1, -2, 3\] is invalid: must be finite and >= 0"):
-        wristdyn.config.build_controller(load_setup(path), wristdyn.load())
+        wristdyn.cli.config.build_controller(load_setup(path), wristdyn.load())
     assert _error(tmp_path, "[controller]\nki = 'high'\n").key == "controller.ki"
     assert _error(tmp_path, "[controller]\nfeedforward = 1\n").key == "controller.feedforward"
 
 
 def test_controller_gains_override_defaults_per_axis(tmp_path):
     """The file's kp replaces the default per axis; the other gains stay at DEFAULT_GAINS."""
-    from wristdyn.control import DEFAULT_GAINS
+    from wristdyn.control.controller import DEFAULT_GAINS
 
     path = _write(tmp_path / "c.toml", "[controller]\nkp = [1.5, 2.5, 0.125]\nfeedforward = false\n")
-    ctrl = wristdyn.config.build_controller(load_setup(path), wristdyn.load())
+    ctrl = wristdyn.cli.config.build_controller(load_setup(path), wristdyn.load())
     assert [g.kp for g in ctrl.gains] == [1.5, 2.5, 0.125]
     assert [g.ki for g in ctrl.gains] == [g.ki for g in DEFAULT_GAINS]
 
@@ -148,8 +148,8 @@ def test_unreadable_file_names_it(tmp_path):
 
 
 def _docstring_example() -> str:
-    """The TOML example of wristdyn.config's docstring, dedented."""
-    doc = wristdyn.config.__doc__ or ""
+    """The TOML example of wristdyn.cli.config's docstring, dedented."""
+    doc = wristdyn.cli.config.__doc__ or ""
     block = doc.split("::", 1)[1].split("\nUnknown tables", 1)[0]
     lines = [line[4:] if line.startswith("    ") else line for line in block.splitlines()]
     return "\n".join(lines).strip() + "\n"

@@ -1,4 +1,4 @@
-"""Properties of the angle sensors and joint controllers (wristdyn.control)."""
+"""Properties of the angle sensors and joint controllers (wristdyn.control.controller)."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from wristdyn.control import (
+from wristdyn.control.controller import (
     DEFAULT_GAINS,
     IDEAL_SENSOR,
     PITCH_SENSOR,

@@ -1,4 +1,4 @@
-"""The design parameters and the generated URDF (wristdyn.description)."""
+"""The design parameters and the generated URDF (wristdyn.design.description)."""
 
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ import pinocchio as pin
 import pytest
 
 import wristdyn
-from wristdyn.description import (
+from wristdyn.design.description import (
     DEFAULT_URDF_PATH,
     STEEL_DENSITY,
     Solid,
@@ -43,9 +43,9 @@ def test_committed_urdf_is_up_to_date(design):
 
 
 def test_description_check_cli_exit_code(tmp_path):
-    """`python -m wristdyn.description --check` exits 0 on the committed file and 1 on a stale one."""
+    """`python -m wristdyn.design.description --check` exits 0 on the committed file and 1 on a stale one."""
     ok = subprocess.run(
-        [sys.executable, "-m", "wristdyn.description", "--check"], capture_output=True, text=True, check=False
+        [sys.executable, "-m", "wristdyn.design.description", "--check"], capture_output=True, text=True, check=False
     )
     assert ok.returncode == 0, ok.stderr
     stale = tmp_path / "stale.urdf"
@@ -221,7 +221,7 @@ def test_invalid_design_raises_parameter_error(design, changes):
 
 def test_installed_copy_without_urdf_folder_generates_the_same_urdf(monkeypatch, tmp_path):
     """Without the committed urdf/ (a non-editable install), load() uses the same text generated into the cache."""
-    from wristdyn import description
+    from wristdyn.design import description
 
     committed_path = description.DEFAULT_URDF_PATH
     committed = committed_path.read_text()

@@ -1,4 +1,4 @@
-"""The compiled driver (wristdyn.driver): a Python controller and sensors, the plant compiled between samples."""
+"""The compiled driver (wristdyn.sim.driver): a Python controller and sensors, the plant compiled between samples."""
 
 from __future__ import annotations
 
@@ -10,12 +10,12 @@ import numpy as np
 import pytest
 
 import wristdyn
-from wristdyn import compiled
-from wristdyn.control import AngleSensors, PIDController, SensorParameters
-from wristdyn.driver import ENGINE_NAME
+from wristdyn.control.controller import AngleSensors, PIDController, SensorParameters
 from wristdyn.errors import SimulationError, UsageError
-from wristdyn.result import SimResult
-from wristdyn.simulation import simulate
+from wristdyn.sim import compiled
+from wristdyn.sim.driver import ENGINE_NAME
+from wristdyn.sim.result import SimResult
+from wristdyn.sim.simulation import simulate
 from wristdyn.trajectory import Hold, ReferenceSample, Sine
 
 pytestmark = pytest.mark.nojit  # also run as plain Python by `make nojit` (NUMBA_DISABLE_JIT=1)

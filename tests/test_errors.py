@@ -22,9 +22,10 @@ import numpy as np
 import pytest
 
 import wristdyn
-from wristdyn import _cache, carrier, cli, codegen, compiled, control, errors, result, simulation, trajectory
+from wristdyn import _cache, carrier, errors, trajectory
 from wristdyn.carrier import arms
-from wristdyn.closed_chain import cylinder_inertia_effect
+from wristdyn.cli import commands as cli
+from wristdyn.control import controller as control
 from wristdyn.errors import (
     ArgumentTypeError,
     CacheError,
@@ -39,8 +40,11 @@ from wristdyn.errors import (
     WristdynError,
 )
 from wristdyn.hydraulics import default_hydraulics
-from wristdyn.paper import paper_parameters
-from wristdyn.plant import Plant
+from wristdyn.model import codegen
+from wristdyn.model.closed_chain import cylinder_inertia_effect
+from wristdyn.model.paper import paper_parameters
+from wristdyn.sim import compiled, result, simulation
+from wristdyn.sim.plant import Plant
 from wristdyn.trajectory import Hold
 
 SOURCE = Path(wristdyn.__file__).parent
@@ -435,7 +439,7 @@ def test_unstable_pose_error_from_modal_analysis(monkeypatch: pytest.MonkeyPatch
     The hydraulic stiffness is replaced by a negative one (a pose made unstable on purpose): the smallest generalised
     eigenvalue of K v = λ M v is then negative.
     """
-    from wristdyn import analysis
+    from wristdyn.analysis import modal as analysis
 
     monkeypatch.setattr(analysis, "hydraulic_stiffness", lambda *a, **k: -np.ones(3))
     q = [0.1, -0.2, 0.3]

@@ -1,4 +1,4 @@
-"""The compiled rigid-body kernels (wristdyn.fast) against Pinocchio, on seeded random states.
+"""The compiled rigid-body kernels (wristdyn.model.compiled_dynamics) against Pinocchio, on seeded random states.
 
 Models: the wrist (RX, RY, RUBZ), its augmented tree with the cylinders' bodies
 (adds RZ, PX), the augmented tree with a 7 kg payload, and a branching sample model
@@ -18,9 +18,10 @@ import pytest
 from numba import njit, types
 
 import wristdyn
-from wristdyn import codegen, fast
-from wristdyn.cylinder_bodies import CylinderBodiesModel
 from wristdyn.errors import InputShapeError, ModelError, UnknownNameError, UsageError
+from wristdyn.linkage.cylinder_bodies import CylinderBodiesModel
+from wristdyn.model import codegen
+from wristdyn.model import compiled_dynamics as fast
 
 pytestmark = pytest.mark.nojit  # also run as plain Python by `make nojit` (NUMBA_DISABLE_JIT=1)
 

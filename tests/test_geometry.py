@@ -1,4 +1,4 @@
-"""The paper's symbols measured on the model, and the structural checks (wristdyn.geometry)."""
+"""The paper's symbols measured on the model, and the structural checks (wristdyn.design.geometry)."""
 
 from __future__ import annotations
 
@@ -8,11 +8,11 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-import wristdyn.description
-import wristdyn.model
-from wristdyn.description import default_design, format_number
+import wristdyn.design.description
+import wristdyn.model.wrist
+from wristdyn.design.description import default_design, format_number
+from wristdyn.design.geometry import geometry_from_model, signed_angle
 from wristdyn.errors import GeometryError
-from wristdyn.geometry import geometry_from_model, signed_angle
 
 
 @pytest.fixture(scope="module")
@@ -163,7 +163,7 @@ BROKEN = {
 
 def test_crank_pivot_helper_reproduces_design():
     """_crank_pivot(90°) reproduces the shipped O3 (so the dead-point case is a one-parameter change)."""
-    assert O3_XYZ in wristdyn.description.urdf_text(default_design())
+    assert O3_XYZ in wristdyn.design.description.urdf_text(default_design())
     np.testing.assert_allclose([float(v) for v in _crank_pivot(90.0).split()], [0.125, 0.042, 0.056], atol=1e-15)
 
 
@@ -178,7 +178,7 @@ def test_structural_errors_raise_geometry_error(case, urdf_text, edit_once, tmp_
     path = tmp_path / f"{case}.urdf"
     path.write_text(text)
     with pytest.raises(GeometryError):
-        wristdyn.model.load(path)
+        wristdyn.model.wrist.load(path)
 
 
 def test_crank_at_edge_of_range_is_accepted(urdf_text, edit_once, tmp_path):
@@ -186,5 +186,5 @@ def test_crank_at_edge_of_range_is_accepted(urdf_text, edit_once, tmp_path):
     text = edit_once(urdf_text, O3_XYZ, f'xyz="{_crank_pivot(120.0)}"')
     path = tmp_path / "crank120.urdf"
     path.write_text(text)
-    g = wristdyn.model.load(path).geometry
+    g = wristdyn.model.wrist.load(path).geometry
     assert g.l1 == pytest.approx(_law_of_cosines(0.2, 0.07, math.radians(120.0 - 35.0)), abs=1e-11)

@@ -1,4 +1,4 @@
-"""Run health (wristdyn.health): thresholds on synthetic records, and the unhealthy runs users met."""
+"""Run health (wristdyn.sim.health): thresholds on synthetic records, and the unhealthy runs users met."""
 
 from __future__ import annotations
 
@@ -11,14 +11,14 @@ import numpy as np
 import pytest
 
 import wristdyn
-from wristdyn.control import PIDController, PIDGains
-from wristdyn.demo import DEMO_PAYLOAD, default_maneuver
-from wristdyn.description import default_design, urdf_text
+from wristdyn.cli.demo import DEMO_PAYLOAD, default_maneuver
+from wristdyn.control.controller import PIDController, PIDGains
+from wristdyn.design.description import default_design, urdf_text
 from wristdyn.errors import ArgumentTypeError, ParameterError, SimulationError
-from wristdyn.health import DEFAULT_THRESHOLDS, HealthThresholds, dominant_oscillation, run_warnings
 from wristdyn.hydraulics import default_hydraulics
-from wristdyn.result import SimResult
-from wristdyn.simulation import simulate
+from wristdyn.sim.health import DEFAULT_THRESHOLDS, HealthThresholds, dominant_oscillation, run_warnings
+from wristdyn.sim.result import SimResult
+from wristdyn.sim.simulation import simulate
 from wristdyn.state import PRESSURE_NAMES
 from wristdyn.trajectory import Hold, MinimumJerk
 

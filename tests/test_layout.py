@@ -20,8 +20,8 @@ PACKAGE = Path(__file__).resolve().parent.parent / "wristdyn"
 ROOT = "wristdyn"
 MAX_LINES = 1000
 
-KNOWN_OVERSIZE = {"wristdyn/compiled.py", "wristdyn/fast.py"}  # issue 12: being split
-KNOWN_CYCLES = {frozenset({"wristdyn.compiled", "wristdyn.driver", "wristdyn.simulation"})}  # issue 12: being split
+KNOWN_OVERSIZE = {"wristdyn/sim/compiled.py", "wristdyn/model/compiled_dynamics.py"}  # issue 12: being split
+KNOWN_CYCLES = {frozenset({"wristdyn.sim.compiled", "wristdyn.sim.driver", "wristdyn.sim.simulation"})}  # issue 12
 
 
 def _module_name(path: Path) -> str:
@@ -162,7 +162,7 @@ def test_import_graph_resolves_relative_and_lazy_imports() -> None:
     """The graph has edges known from the source: a package's relative import, a submodule import, a lazy one."""
     graph = import_graph()
     assert "wristdyn.viz.scene" in graph["wristdyn.viz.html"]  # from .scene import ...
-    assert "wristdyn.model" in graph["wristdyn.viz.drawing"]  # from ..model import Wrist
-    assert "wristdyn.fast" in graph["wristdyn.compiled"]  # from . import fast, plant
-    assert "wristdyn.compiled" in graph["wristdyn.simulation"]  # a lazy import inside a function
-    assert "wristdyn.simulation" not in graph["wristdyn.health"]  # only under TYPE_CHECKING
+    assert "wristdyn.model.wrist" in graph["wristdyn.viz.drawing"]  # from ..model import Wrist
+    assert "wristdyn.model.compiled_dynamics" in graph["wristdyn.sim.compiled"]  # from . import fast, plant
+    assert "wristdyn.sim.compiled" in graph["wristdyn.sim.simulation"]  # a lazy import inside a function
+    assert "wristdyn.sim.simulation" not in graph["wristdyn.sim.health"]  # only under TYPE_CHECKING

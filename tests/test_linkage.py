@@ -1,4 +1,4 @@
-"""Cylinder linkages and the wrist's actuator space (wristdyn.linkage, cylinder_bodies, Wrist actuator methods)."""
+"""Cylinder linkages and the wrist's actuator space (linkage.triangle, linkage.cylinder_bodies, Wrist methods)."""
 
 from __future__ import annotations
 
@@ -8,8 +8,8 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-import wristdyn.model
-from wristdyn.description import default_design, format_number
+import wristdyn.model.wrist
+from wristdyn.design.description import default_design, format_number
 from wristdyn.errors import (
     GeometryError,
     InputShapeError,
@@ -18,7 +18,7 @@ from wristdyn.errors import (
     NonFiniteError,
     StrokeRangeError,
 )
-from wristdyn.linkage import TriangleLinkage
+from wristdyn.linkage.triangle import TriangleLinkage
 
 EYE3 = np.eye(3)
 DAMPING = (0.5, 0.3, 0.01)
@@ -32,12 +32,12 @@ O6_SHIPPED = 'xyz="0.06 -0.1 0.08"'
 
 # --- helpers -------------------------------------------------------------------------
 @pytest.fixture(scope="module")
-def damped() -> wristdyn.model.Wrist:
+def damped() -> wristdyn.Wrist:
     """The shipped wrist with viscous joint damping (0.5, 0.3, 0.01) N.m.s/rad."""
-    return wristdyn.model.load(joint_damping=DAMPING)
+    return wristdyn.model.wrist.load(joint_damping=DAMPING)
 
 
-def link(wrist: wristdyn.model.Wrist, name: str) -> TriangleLinkage:
+def link(wrist: wristdyn.Wrist, name: str) -> TriangleLinkage:
     """wrist.linkage.pitch or wrist.linkage.swing by name."""
     return getattr(wrist.linkage, name)
 
@@ -63,7 +63,7 @@ def fd(fun, x: float, h: float = 1e-6):
     return (fun(x + h) - fun(x - h)) / (2.0 * h)
 
 
-def joint_state(wrist: wristdyn.model.Wrist, s, sd, sdd):
+def joint_state(wrist: wristdyn.Wrist, s, sd, sdd):
     """(q, q̇, q̈) consistent with (s, ṡ, s̈)."""
     return (
         wrist.joint_from_actuator(s),
@@ -72,14 +72,14 @@ def joint_state(wrist: wristdyn.model.Wrist, s, sd, sdd):
     )
 
 
-def augmented_state(wrist: wristdyn.model.Wrist, s: np.ndarray, sd: np.ndarray | None = None):
+def augmented_state(wrist: wristdyn.Wrist, s: np.ndarray, sd: np.ndarray | None = None):
     """Copies of (y, S) of the augmented tree at s, and v = S·ṡ if ṡ is given."""
     y, big_s, _ = wrist.cylinder_bodies.coordinates(np.asarray(s, dtype=float))
     y, big_s = y.copy(), big_s.copy()
     return y, big_s, (None if sd is None else big_s @ sd)
 
 
-def potential(wrist: wristdyn.model.Wrist, s: np.ndarray, cylinder_inertia: bool) -> float:
+def potential(wrist: wristdyn.Wrist, s: np.ndarray, cylinder_inertia: bool) -> float:
     """Potential energy [J] at s: of the augmented tree (with cylinders) or of the URDF tree."""
     if cylinder_inertia:
         cb = wrist.cylinder_bodies
@@ -480,7 +480,7 @@ def test_urdf_with_crank_near_dead_point_raises_geometry_error(
     path_ = tmp_path / f"{which}_{angle_deg:g}.urdf"
     path_.write_text(edit_once(urdf_text, old, new))
     with pytest.raises(GeometryError) as exc:
-        wristdyn.model.load(path_)
+        wristdyn.model.wrist.load(path_)
     assert needle in str(exc.value), str(exc.value)
 
 
@@ -490,7 +490,7 @@ def test_urdf_with_moved_crank_loads_with_new_linkage(urdf_text, edit_once, tmp_
     old, new = (O3_SHIPPED, _pitch_crank(angle_deg)) if which == "pitch" else (O6_SHIPPED, _swing_crank(angle_deg))
     path_ = tmp_path / f"{which}.urdf"
     path_.write_text(edit_once(urdf_text, old, new))
-    w = wristdyn.model.load(path_)
+    w = wristdyn.model.wrist.load(path_)
     lk = link(w, which)
     lower = math.degrees(lk.angle_min)
     assert lk.l == pytest.approx(_length_for(lk.d, lk.c, angle_deg + lower), abs=1e-11)
@@ -809,7 +809,7 @@ def test_cylinder_inertia_adds_positive_semidefinite_mass(wrist, actuator_sample
         np.testing.assert_allclose(delta[2], 0.0, atol=1e-12)
 
 
-def _cylinder_state(wrist: wristdyn.model.Wrist, name: str, s: np.ndarray):
+def _cylinder_state(wrist: wristdyn.Wrist, name: str, s: np.ndarray):
     """Axis unit vector, barrel and rod centres of mass of a cylinder, all from the wrist's pivot frames."""
     q = wrist.joint_from_actuator(s)
     cyl = wrist.cylinders[name]
@@ -818,7 +818,7 @@ def _cylinder_state(wrist: wristdyn.model.Wrist, name: str, s: np.ndarray):
     return u, a + cyl.barrel_com * u, b - cyl.rod_com * u
 
 
-def _cylinder_energies(wrist: wristdyn.model.Wrist, s: np.ndarray, sd: np.ndarray, h: float = 1e-7):
+def _cylinder_energies(wrist: wristdyn.Wrist, s: np.ndarray, sd: np.ndarray, h: float = 1e-7):
     """Kinetic and potential energy of the barrels and rods, computed from the wrist's pivot frames only."""
     g = wrist.gravity_vector
     q, qd = wrist.joint_from_actuator(s), wrist.joint_velocity_from_actuator(s, sd)
@@ -885,7 +885,7 @@ def test_cylinder_bodies_property(wrist, urdf_text, edit_once, tmp_path):
     end = urdf_text.index("  </wristdyn>")
     path_ = tmp_path / "no_cylinders.urdf"
     path_.write_text(edit_once(urdf_text, urdf_text[start:end], ""))
-    bare = wristdyn.model.load(path_)
+    bare = wristdyn.model.wrist.load(path_)
     assert bare.cylinder_bodies is None
     s, sd = np.array([0.03, 0.04, 0.5]), np.array([0.02, -0.03, 0.4])
     with pytest.raises(ModelError, match="cylinder_inertia = True"):
@@ -1123,7 +1123,7 @@ def test_compiled_actuator_dynamics_equals_reference(wrist, rng):
 
 def test_compiled_coordinates_equal_python_reference(wrist, rng):
     """The compiled augmented_coordinates equals coordinates_unchecked (y, S, second) and fills v = S·ṡ."""
-    from wristdyn._kernels import augmented_coordinates
+    from wristdyn.linkage.compiled_linkage import augmented_coordinates
 
     cb = wrist.cylinder_bodies
     for _ in range(10):

@@ -1,4 +1,4 @@
-"""Properties of the wrist's rigid-body model (wristdyn.model)."""
+"""Properties of the wrist's rigid-body model (wristdyn.model.wrist)."""
 
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ import yourdfpy
 from scipy.optimize import minimize
 
 import wristdyn.errors
-import wristdyn.model
+import wristdyn.model.wrist
 from wristdyn.errors import (
     InputShapeError,
     JointLimitError,
@@ -29,9 +29,9 @@ ALL_FRAMES = ("floor_plate", "O1", "O2", "O3", "O4", "O5", "O6", "tool")
 
 
 @pytest.fixture(scope="module")
-def damped() -> wristdyn.model.Wrist:
+def damped() -> wristdyn.Wrist:
     """The shipped wrist with viscous joint damping."""
-    return wristdyn.model.load(joint_damping=DAMPING)
+    return wristdyn.model.wrist.load(joint_damping=DAMPING)
 
 
 def fd_jacobian(fun, q: np.ndarray, h: float = 1e-6) -> np.ndarray:
@@ -40,7 +40,7 @@ def fd_jacobian(fun, q: np.ndarray, h: float = 1e-6) -> np.ndarray:
     return np.stack(cols, axis=-1)
 
 
-def fd_angular(wrist: wristdyn.model.Wrist, q: np.ndarray, h: float = 1e-6) -> np.ndarray:
+def fd_angular(wrist: wristdyn.Wrist, q: np.ndarray, h: float = 1e-6) -> np.ndarray:
     """Angular-velocity Jacobian (3, 3) of the tool in Σ0 from the log map of rotation differences."""
     cols = []
     for e in EYE:
@@ -139,7 +139,7 @@ def test_mass_matrix_symmetric_positive_definite(wrist, samples):
 
 def test_mass_matrix_includes_roll_armature(wrist, samples):
     """M includes the URDF roll armature 2.5e-4 kg.m² on [2, 2] and nowhere else."""
-    no_arm = wristdyn.model.load(armature=(0.0, 0.0, 0.0))
+    no_arm = wristdyn.model.wrist.load(armature=(0.0, 0.0, 0.0))
     np.testing.assert_array_equal(wrist.model.armature, [0.0, 0.0, 2.5e-4])
     np.testing.assert_array_equal(no_arm.model.armature, [0.0, 0.0, 0.0])
     expected = np.zeros((3, 3))
@@ -150,7 +150,7 @@ def test_mass_matrix_includes_roll_armature(wrist, samples):
 
 def test_kinetic_energy_is_links_plus_armature(wrist, samples):
     """T equals Pinocchio's kinetic energy of the links (no armature) plus ½·I_a·γ̇² of the roll armature."""
-    no_arm = wristdyn.model.load(armature=(0.0, 0.0, 0.0))
+    no_arm = wristdyn.model.wrist.load(armature=(0.0, 0.0, 0.0))
     data = no_arm.model.createData()
     for q, qd, _ in samples():
         links = pin.computeKineticEnergy(no_arm.model, data, no_arm.pinocchio_configuration(q), qd)
@@ -223,7 +223,7 @@ def test_damping_changes_dynamics_by_d_qd(wrist, damped, samples):
 
 def test_scalar_damping_broadcasts():
     """A scalar joint_damping applies the same damping to all three joints."""
-    w = wristdyn.model.load(joint_damping=1.5)
+    w = wristdyn.model.wrist.load(joint_damping=1.5)
     np.testing.assert_array_equal(w.joint_damping, [1.5, 1.5, 1.5])
 
 
@@ -317,7 +317,7 @@ def test_tool_load_matches_pinocchio_fext(wrist, samples):
 def test_default_gravity_is_plus_z0(wrist):
     """Default gravity is +9.80665 m/s² along +z0 (ERRATA E10: the wrist hangs down)."""
     np.testing.assert_array_equal(wrist.gravity_vector, G0)
-    assert wristdyn.model.STANDARD_GRAVITY == 9.80665
+    assert wristdyn.model.wrist.STANDARD_GRAVITY == 9.80665
 
 
 def test_gravity_is_gradient_of_potential_energy(wrist, samples):
@@ -331,8 +331,8 @@ def test_rotated_gravity(samples):
     """load(gravity=R·g0) changes G, and G = −J_comᵀ·m·g = ∂V/∂q for the rotated gravity."""
     rot = pin.exp3(np.array([0.7, -0.4, 1.1]))
     g = rot @ G0
-    wg = wristdyn.model.load(gravity=g)
-    w0 = wristdyn.model.load()
+    wg = wristdyn.model.wrist.load(gravity=g)
+    w0 = wristdyn.model.wrist.load()
     np.testing.assert_allclose(wg.gravity_vector, g, rtol=0, atol=1e-15)
     data = wg.model.createData()
     for q, _, _ in samples(w=wg):
@@ -344,7 +344,7 @@ def test_rotated_gravity(samples):
         grad = fd_jacobian(lambda x: np.array([wg.potential_energy(x)]), q)[0]
         np.testing.assert_allclose(gq, grad, rtol=0, atol=1e-7)
     # Zero gravity: G vanishes identically.
-    wz = wristdyn.model.load(gravity=(0.0, 0.0, 0.0))
+    wz = wristdyn.model.wrist.load(gravity=(0.0, 0.0, 0.0))
     for q, _, _ in samples(5, w=wz):
         np.testing.assert_allclose(wz.gravity(q), np.zeros(3), rtol=0, atol=1e-14)
 
@@ -378,7 +378,7 @@ def test_q_zero_is_near_the_stable_equilibrium(wrist, samples):
         ]
     )
     assert np.linalg.eigvalsh(0.5 * (hess + hess.T)).min() > 1.0  # [N.m/rad]
-    hanging_up = wristdyn.model.load(gravity=-G0)
+    hanging_up = wristdyn.model.wrist.load(gravity=-G0)
     checked = 0
     for q, _, _ in samples(40):
         if max(abs(q[0]), abs(q[1])) > 0.1:
@@ -466,9 +466,9 @@ def test_large_finite_inputs_are_accepted(wrist):
     """Finiteness is checked per entry: rates whose sum overflows (3 × 1e308) are finite and accepted."""
     q = np.array([0.1, 0.2, 0.3])
     big = np.array([1e308, 1e308, 1e308])
-    assert wristdyn.model._vector("qd", big, 3) is big
-    assert wristdyn.model._vector("qd", [1e308, 1e308, 1e308], 3).tolist() == big.tolist()
-    assert wristdyn.model._vector3("qd", big) is big
+    assert wristdyn.model.wrist._vector("qd", big, 3) is big
+    assert wristdyn.model.wrist._vector("qd", [1e308, 1e308, 1e308], 3).tolist() == big.tolist()
+    assert wristdyn.model.wrist._vector3("qd", big) is big
     assert wrist.check_configuration(q) is q
 
 
@@ -498,7 +498,7 @@ def test_dynamics_results_are_fresh_arrays(wrist):
 
 def test_strict_limits_refuse_out_of_range_angles():
     """strict_limits=True refuses α ∉ [−35°, 35°] and β ∉ [−30°, 30°] with a filled JointLimitError."""
-    strict = wristdyn.model.load(strict_limits=True)
+    strict = wristdyn.model.wrist.load(strict_limits=True)
     lo, hi = math.radians(-35.0), math.radians(35.0)
     for alpha in (math.radians(35.5), math.radians(-36.0), 1.0):
         with pytest.raises(JointLimitError) as exc:
@@ -523,7 +523,7 @@ def test_strict_limits_refuse_out_of_range_angles():
 
 def test_strict_limits_accept_the_design_limits_exactly():
     """strict_limits=True accepts α = ±35° and β = ±30° exactly (the closed design range)."""
-    strict = wristdyn.model.load(strict_limits=True)
+    strict = wristdyn.model.wrist.load(strict_limits=True)
     for alpha, beta in ((-35.0, -30.0), (35.0, 30.0)):
         strict.tool_position([math.radians(alpha), math.radians(beta), 0.0])
 
@@ -537,7 +537,7 @@ def test_check_configuration_strict_flag(wrist):
     assert exc.value.upper == pytest.approx(math.radians(35.0), abs=1e-11)
     np.testing.assert_array_equal(wrist.check_configuration(q), q)
     assert wrist.tool_position(q).shape == (3,)
-    strict = wristdyn.model.load(strict_limits=True)
+    strict = wristdyn.model.wrist.load(strict_limits=True)
     np.testing.assert_array_equal(strict.check_configuration(q, strict=False), q)
 
 
@@ -556,22 +556,22 @@ def test_check_configuration_strict_flag(wrist):
 def test_bad_parameters_raise_parameter_error(kwargs):
     """Non-physical gravity, armature or damping in load() raise ParameterError."""
     with pytest.raises(ParameterError) as exc:
-        wristdyn.model.load(**kwargs)
+        wristdyn.model.wrist.load(**kwargs)
     assert exc.value.field in kwargs
 
 
 def test_wrong_armature_or_gravity_shape_raises_input_shape_error():
     """An armature or gravity of the wrong shape raises InputShapeError (a WristdynError)."""
     with pytest.raises(InputShapeError):
-        wristdyn.model.load(armature=(0.0, 2.5e-4))
+        wristdyn.model.wrist.load(armature=(0.0, 2.5e-4))
     with pytest.raises(InputShapeError):
-        wristdyn.model.load(gravity=(0.0, 9.81))
+        wristdyn.model.wrist.load(gravity=(0.0, 9.81))
 
 
 def test_wrong_damping_shape_raises_wristdyn_error():
     """A joint_damping of the wrong shape raises InputShapeError, not a bare numpy error."""
     with pytest.raises(InputShapeError):
-        wristdyn.model.load(joint_damping=(1.0, 2.0))
+        wristdyn.model.wrist.load(joint_damping=(1.0, 2.0))
 
 
 def test_all_errors_derive_from_wristdyn_error():

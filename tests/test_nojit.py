@@ -25,7 +25,7 @@ marker ``nojit``): ``make nojit`` runs it in a process with the jit disabled, wh
 the engine's functions are plain Python and that its run is the Python engine's (plant.py) run.
 
 Run as a script (``python tests/test_nojit.py DIRECTORY``) it writes both paths' results as CSV
-(:meth:`~wristdyn.simulation.SimResult.to_csv`, bit-exact) into DIRECTORY: the subprocess side.
+(:meth:`~wristdyn.sim.simulation.SimResult.to_csv`, bit-exact) into DIRECTORY: the subprocess side.
 """
 
 from __future__ import annotations
@@ -41,9 +41,9 @@ import numpy as np
 import pytest
 
 import wristdyn
-from wristdyn import compiled
-from wristdyn.control import AngleSensors
-from wristdyn.simulation import SimResult, simulate
+from wristdyn.control.controller import AngleSensors
+from wristdyn.sim import compiled
+from wristdyn.sim.simulation import SimResult, simulate
 from wristdyn.trajectory import ReferenceSample, Sine
 
 SEED = 20240611

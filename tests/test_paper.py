@@ -1,4 +1,4 @@
-"""Tests of the paper's closed-form model (wristdyn.paper) against the Pinocchio layer."""
+"""Tests of the paper's closed-form model (wristdyn.model.paper) against the Pinocchio layer."""
 
 from __future__ import annotations
 
@@ -8,9 +8,9 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from wristdyn import paper
 from wristdyn.errors import ModelError, ParameterError
-from wristdyn.model import Wrist, load
+from wristdyn.model import paper
+from wristdyn.model.wrist import Wrist, load
 
 
 def _paper_equivalent(wrist: Wrist) -> Wrist:

@@ -12,8 +12,8 @@ import pytest
 
 import wristdyn
 from wristdyn.errors import UsageError
-from wristdyn.result import SimResult
-from wristdyn.simulation import simulate
+from wristdyn.sim.result import SimResult
+from wristdyn.sim.simulation import simulate
 from wristdyn.trajectory import Hold, MinimumJerk, Table
 
 ARRAYS = ("t", "q", "qd", "q_ref", "s", "sd", "spool", "command", "actuator_force")

@@ -1,4 +1,4 @@
-"""simulate()'s options as data (wristdyn.sim_options.SimulationOptions): checked once, the same run either way."""
+"""simulate()'s options as data (wristdyn.sim.options.SimulationOptions): checked once, the same run either way."""
 
 from __future__ import annotations
 
@@ -10,8 +10,8 @@ import pytest
 
 import wristdyn
 from wristdyn.errors import ArgumentTypeError, ParameterError, UsageError
-from wristdyn.sim_options import OPTION_NAMES, SimulationOptions
-from wristdyn.simulation import simulate
+from wristdyn.sim.options import OPTION_NAMES, SimulationOptions
+from wristdyn.sim.simulation import simulate
 from wristdyn.trajectory import Hold
 
 Q_HOLD = np.radians([10.0, -5.0, 20.0])

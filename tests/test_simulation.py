@@ -1,4 +1,4 @@
-"""Closed-loop simulation of the hydraulic wrist (wristdyn.simulation, wristdyn.analysis)."""
+"""Closed-loop simulation of the hydraulic wrist (wristdyn.sim.simulation, wristdyn.analysis.modal)."""
 
 from __future__ import annotations
 
@@ -9,12 +9,12 @@ import numpy as np
 import pytest
 
 import wristdyn
-from wristdyn.analysis import modal_analysis, natural_frequencies
-from wristdyn.control import AngleSensors
+from wristdyn.analysis.modal import modal_analysis, natural_frequencies
+from wristdyn.control.controller import AngleSensors
 from wristdyn.errors import JointLimitError, ParameterError, SimulationError, UsageError
 from wristdyn.hydraulics import default_hydraulics
-from wristdyn.result import SimResult
-from wristdyn.simulation import equilibrium_state, simulate
+from wristdyn.sim.result import SimResult
+from wristdyn.sim.simulation import equilibrium_state, simulate
 from wristdyn.state import PRESSURE_NAMES
 from wristdyn.trajectory import Hold, MinimumJerk
 
@@ -390,7 +390,7 @@ def test_plant_mechanics_without_cylinder_bodies_is_the_models(urdf_text, edit_o
 
     Roll angles away from 0 and ±π/2 (the COM offsets make G_s depend on θm through cos θm and sin θm).
     """
-    from wristdyn.plant import Plant
+    from wristdyn.sim.plant import Plant
 
     start, end = urdf_text.index("    <cylinder "), urdf_text.index("  </wristdyn>")
     path = tmp_path / "no_cylinders.urdf"
@@ -413,7 +413,7 @@ def test_plant_mechanics_without_cylinder_bodies_is_the_models(urdf_text, edit_o
 
 def test_equilibrium_holds_the_load_at_time_zero(wrist):
     """equilibrium_state balances the tool load at t = 0: a load ramping from f0 gives f0's equilibrium."""
-    from wristdyn.plant import Plant
+    from wristdyn.sim.plant import Plant
 
     f0, rate = np.array([30.0, -20.0, 40.0]), np.array([200.0, 150.0, -300.0])
     s0 = wrist.actuator_from_joint(Q_HOLD)
@@ -429,9 +429,9 @@ def test_equilibrium_holds_the_load_at_time_zero(wrist):
 
 def test_equilibrium_refuses_a_solver_success_that_does_not_solve(wrist, monkeypatch):
     """A solve stopped before it converged (its start, residual ≫ 1e-6) is caught by the final check."""
-    import wristdyn.simulation as simulation
+    import wristdyn.sim.simulation as simulation
     from wristdyn.hydraulics import equilibrium
-    from wristdyn.plant import Plant
+    from wristdyn.sim.plant import Plant
 
     plant = Plant(wrist, default_hydraulics())
     s0 = wrist.actuator_from_joint(Q_HOLD)
@@ -483,8 +483,8 @@ def test_held_axis_accelerations_are_the_locked_joint_reduced_models(wrist):
     """
     import pinocchio as pin
 
-    from wristdyn import compiled
-    from wristdyn.plant import Plant
+    from wristdyn.sim import compiled
+    from wristdyn.sim.plant import Plant
     from wristdyn.state import IX_P
 
     bare = wrist.without_cylinder_bodies()

@@ -8,11 +8,12 @@ import numpy as np
 import pytest
 
 import wristdyn
-from wristdyn import compiled, state
+from wristdyn import state
 from wristdyn.errors import OutOfRangeError, UnknownNameError
 from wristdyn.hydraulics import default_hydraulics
-from wristdyn.plant import Plant
-from wristdyn.simulation import equilibrium_state
+from wristdyn.sim import compiled
+from wristdyn.sim.plant import Plant
+from wristdyn.sim.simulation import equilibrium_state
 
 SEED = 20261216
 
@@ -112,8 +113,8 @@ def test_engines_use_the_schema() -> None:
     assert compiled.OUTPUT_NAMES is state.OUTPUT_NAMES
     assert compiled.STATE_NAMES is state.STATE_NAMES
     assert compiled.N_AUX == state.N_AUX
-    assert wristdyn.simulation.STATE_SCALES is state.STATE_SCALES
-    assert wristdyn.health.PRESSURE_NAMES is state.PRESSURE_NAMES
+    assert wristdyn.sim.simulation.STATE_SCALES is state.STATE_SCALES
+    assert wristdyn.sim.health.PRESSURE_NAMES is state.PRESSURE_NAMES
     assert math.isclose(state.MAX_LOG_PRESSURE, math.log(1e9), rel_tol=1e-15)
 
 

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import wristdyn.paper
+import wristdyn.model.paper
 from wristdyn.errors import InputShapeError, JointLimitError, ParameterError, UsageError
 from wristdyn.trajectory import (
     FunctionTrajectory,
@@ -46,7 +46,7 @@ def _directions() -> tuple[np.ndarray, np.ndarray]:
     alphas = rng.uniform(-0.5, 0.5, 4)
     betas = rng.uniform(-0.45, 0.45, 4)
     lengths = rng.uniform(0.1, 5.0, 4)
-    dirs = wristdyn.paper.tool_position(1.0, alphas, betas) * lengths[:, None]
+    dirs = wristdyn.model.paper.tool_position(1.0, alphas, betas) * lengths[:, None]
     return np.array([0.0, 0.7, 1.5, 2.0]), dirs
 
 
@@ -174,7 +174,7 @@ def test_tool_directions_reproduce_the_directions(wrist):
     for t, d, g in zip(times, dirs, gammas, strict=True):
         q = traj.sample(t).q
         unit = d / np.linalg.norm(d)
-        p = wristdyn.paper.tool_position(1.0, q[0], q[1])
+        p = wristdyn.model.paper.tool_position(1.0, q[0], q[1])
         np.testing.assert_allclose(p, unit, rtol=0, atol=1e-12)
         p_model = wrist.tool_position(q)
         np.testing.assert_allclose(p_model / np.linalg.norm(p_model), unit, rtol=0, atol=1e-12)

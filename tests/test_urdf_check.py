@@ -1,14 +1,14 @@
-"""The URDF checker refuses what Pinocchio silently accepts (wristdyn.urdf_check)."""
+"""The URDF checker refuses what Pinocchio silently accepts (wristdyn.design.urdf_check)."""
 
 from __future__ import annotations
 
 import pinocchio as pin
 import pytest
 
-import wristdyn.model
-from wristdyn.description import composite_inertial, default_design
+import wristdyn.model.wrist
+from wristdyn.design.description import composite_inertial, default_design
+from wristdyn.design.urdf_check import Finding, check_urdf, check_urdf_text, validate_urdf_text
 from wristdyn.errors import URDFError, WristdynError
-from wristdyn.urdf_check import Finding, check_urdf, check_urdf_text, validate_urdf_text
 
 _DESIGN = default_design()
 _PITCH, _SWING, _ROLL = (
@@ -92,7 +92,7 @@ def test_shipped_urdf_is_clean(urdf_path, urdf_text):
     assert check_urdf_text(urdf_text, wrist=True) == []
     assert check_urdf_text(urdf_text) == []
     assert validate_urdf_text(urdf_text, wrist=True) == []
-    assert wristdyn.model.load(urdf_path).warnings == ()
+    assert wristdyn.model.wrist.load(urdf_path).warnings == ()
 
 
 @pytest.mark.parametrize("case", sorted(MALFORMED))
@@ -108,7 +108,7 @@ def test_malformed_urdf_is_refused(case, urdf_text, edit_once, tmp_path):
     path = tmp_path / f"{case}.urdf"
     path.write_text(text)
     with pytest.raises(URDFError) as exc:
-        wristdyn.model.load(path)
+        wristdyn.model.wrist.load(path)
     assert isinstance(exc.value, WristdynError)
     assert exc.value.source == str(path)
     assert exc.value.findings and all(f.severity == "error" for f in exc.value.findings)
@@ -148,7 +148,7 @@ def test_placeholder_mass_is_a_warning(urdf_text, edit_once, tmp_path):
     assert findings[0].field == "inertial/mass"
     path = tmp_path / "placeholder.urdf"
     path.write_text(text)
-    w = wristdyn.model.load(path)
+    w = wristdyn.model.wrist.load(path)
     assert [f.element for f in w.warnings] == ["link 'roll_link'"]
     assert w.total_mass == pytest.approx(_PITCH.mass + _SWING.mass + 1e-5, rel=1e-12)
 
@@ -159,7 +159,7 @@ def test_unreadable_file_is_an_error(tmp_path):
     findings = check_urdf(missing)
     assert len(findings) == 1 and findings[0].severity == "error"
     with pytest.raises(URDFError, match=r"nope\.urdf"):
-        wristdyn.model.load(missing)
+        wristdyn.model.wrist.load(missing)
 
 
 @pytest.mark.parametrize(

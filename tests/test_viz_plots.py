@@ -25,8 +25,8 @@ from matplotlib.lines import Line2D
 import wristdyn
 from wristdyn.errors import InputShapeError, ParameterError, UsageError
 from wristdyn.hydraulics import ServoValve, default_hydraulics
-from wristdyn.paper import tool_position
-from wristdyn.result import SimResult
+from wristdyn.model.paper import tool_position
+from wristdyn.sim.result import SimResult
 from wristdyn.trajectory import MinimumJerk
 from wristdyn.viz import design_plots, figure, plots
 

@@ -13,9 +13,11 @@ Example:
 from __future__ import annotations
 
 from . import hydraulics, trajectory
-from .analysis import modal_analysis, natural_frequencies
+from .analysis.modal import modal_analysis, natural_frequencies
 from .carrier import MountedWrist, mount
-from .control import AngleSensors, Controller, PIDController
+from .control.controller import AngleSensors, Controller, PIDController
+from .design.geometry import WristGeometry
+from .design.urdf_check import Finding, check_urdf
 from .errors import (
     ArgumentTypeError,
     BrowserNotFoundError,
@@ -39,14 +41,12 @@ from .errors import (
     ViewerError,
     WristdynError,
 )
-from .geometry import WristGeometry
-from .health import HealthThresholds, run_warnings
 from .hydraulics import HydraulicParameters, default_hydraulics
-from .model import Wrist, load
-from .paper import compare_with_paper
-from .result import SimResult
-from .simulation import simulate
-from .urdf_check import Finding, check_urdf
+from .model.paper import compare_with_paper
+from .model.wrist import Wrist, load
+from .sim.health import HealthThresholds, run_warnings
+from .sim.result import SimResult
+from .sim.simulation import simulate
 from .viz import MountedViewer, export_mounted_html
 
 __version__ = "0.1.0"

@@ -1,9 +1,9 @@
 """The simulation state's schema, in one place: names, indices, units and tolerance scales.
 
-Both engines (:mod:`wristdyn.plant` / :mod:`wristdyn.simulation` and the compiled
-:mod:`wristdyn.compiled`) read their layout from here. Everything is a module
+Both engines (:mod:`wristdyn.sim.plant` / :mod:`wristdyn.sim.simulation` and the compiled
+:mod:`wristdyn.sim.compiled`) read their layout from here. Everything is a module
 constant (ints, tuples of str, a float array), so numba freezes the values into
-compiled code; :mod:`wristdyn.compiled` hashes this file into its cache key.
+compiled code; :mod:`wristdyn.sim.compiled` hashes this file into its cache key.
 
 State x (all SI, absolute pressures):
 

@@ -32,10 +32,10 @@ import numpy as np
 from scipy.interpolate import CubicHermiteSpline, PchipInterpolator
 
 from .errors import ArgumentTypeError, InputShapeError, JointLimitError, ParameterError, UsageError, is_real, real_array
-from .paper import angles_from_tool_direction
+from .model.paper import angles_from_tool_direction
 
 if TYPE_CHECKING:
-    from .model import Wrist
+    from .model.wrist import Wrist
 
 ArrayLike = Sequence[float] | np.ndarray
 
@@ -570,7 +570,7 @@ class ToolDirections(Trajectory):
     """Minimum-jerk moves between tool-axis directions.
 
     Each direction d_k (a non-zero 3-vector in Σ0, any length) is converted by
-    :func:`wristdyn.paper.angles_from_tool_direction` (the inverse of eq. 2) into
+    :func:`wristdyn.model.paper.angles_from_tool_direction` (the inverse of eq. 2) into
     (α_k, β_k); the α sequence is unwrapped so that consecutive waypoints never
     differ by more than π. γ is a constant or one value per direction. The joint
     waypoints are then joined by :class:`Waypoints`. The tool axis points along d_k
@@ -684,7 +684,7 @@ class Table(Trajectory):
         The header names the time column ``t`` or ``t_s`` [s] and, per angle, one of
         ``alpha``/``alpha_rad`` [rad] or ``alpha_deg`` [deg] (likewise beta, gamma);
         other columns are ignored, so a record written by
-        :meth:`wristdyn.result.SimResult.to_csv` (``t_s, alpha_rad, ...``) reads
+        :meth:`wristdyn.sim.result.SimResult.to_csv` (``t_s, alpha_rad, ...``) reads
         as the motion it recorded. Blank lines and lines starting with ``#`` are
         skipped; names are case-insensitive.
 

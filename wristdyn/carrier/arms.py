@@ -35,8 +35,8 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
+from ..design.urdf_check import Finding, check_urdf, check_urdf_text
 from ..errors import ArgumentTypeError, MissingDependencyError, ModelError, UnknownNameError, URDFError, WristdynError
-from ..urdf_check import Finding, check_urdf, check_urdf_text
 
 __all__ = [
     "ARMS",
@@ -278,7 +278,7 @@ class LoadedArm:
         flange_pose: Pose of the mount face in the flange frame.
         home: Joint angles (nv,) [rad] of a viewing pose (zeros if unknown).
         source: The URDF file, if any.
-        findings: :func:`~wristdyn.urdf_check.check_urdf` findings of the URDF as loaded
+        findings: :func:`~wristdyn.design.urdf_check.check_urdf` findings of the URDF as loaded
             (after stripping); kept for information, never refused (Pinocchio accepts them).
     """
 

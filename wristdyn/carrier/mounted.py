@@ -21,7 +21,7 @@ Conventions:
   ``base`` link, as the wrist has; the SO-100 a ``wrist_roll`` joint): the tool
   frame is ``wristdyn_tool``, the pitch joint ``wristdyn_pitch``.
 * The wrist's configuration is three angles (α, β, γ) [rad] as for
-  :class:`~wristdyn.model.Wrist`. The arm's is either its joint angles (one value
+  :class:`~wristdyn.model.wrist.Wrist`. The arm's is either its joint angles (one value
   per degree of freedom, nv_arm, when every arm joint has one degree of freedom;
   continuous joints are converted to (cos, sin) inside) or its Pinocchio
   configuration vector (nq_arm).
@@ -38,6 +38,7 @@ from typing import Literal
 import numpy as np
 import pinocchio as pin
 
+from ..design.geometry import JOINT_NAMES
 from ..errors import (
     ArgumentTypeError,
     InputShapeError,
@@ -48,8 +49,7 @@ from ..errors import (
     choice,
     real_array,
 )
-from ..geometry import JOINT_NAMES
-from ..model import STANDARD_GRAVITY, Wrist, _vector
+from ..model.wrist import STANDARD_GRAVITY, Wrist, _vector
 from .arms import LoadedArm, _default_flange, load_arm
 
 __all__ = ["MountedWrist", "default_placement", "mount"]

@@ -13,8 +13,8 @@ there the chamber pressures are taken symmetric about the mean of supply and tan
 pressure. Damped Newton: one central-difference Jacobian, then Broyden's rank-one
 updates, a halving line search, a fresh Jacobian when the search fails.
 
-:func:`wristdyn.simulation.equilibrium_state` (required forces from Pinocchio) and
-:func:`wristdyn.compiled.compiled_equilibrium` (from the generated kernels) both call it.
+:func:`wristdyn.sim.simulation.equilibrium_state` (required forces from Pinocchio) and
+:func:`wristdyn.sim.compiled.compiled_equilibrium` (from the generated kernels) both call it.
 """
 
 from __future__ import annotations

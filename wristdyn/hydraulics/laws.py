@@ -3,9 +3,9 @@
 Every function here takes floats and returns a float or a tuple of floats: no arrays,
 no dataclasses, no allocation. They are decorated with ``njit(cache=True)``, so
 
-* the compiled engine (:mod:`wristdyn.compiled`) calls them from its ``@njit`` code,
+* the compiled engine (:mod:`wristdyn.sim.compiled`) calls them from its ``@njit`` code,
   where numba links and inlines them like its own code;
-* the Python engine (:class:`wristdyn.plant.Plant`) and the element dataclasses of
+* the Python engine (:class:`wristdyn.sim.plant.Plant`) and the element dataclasses of
   :mod:`wristdyn.hydraulics` (which keep validation, units, defaults and sources and
   pass their fields here) call the same compiled functions from Python;
 * with ``NUMBA_DISABLE_JIT=1`` they run as the plain Python they are written in.

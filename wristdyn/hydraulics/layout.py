@@ -1,8 +1,8 @@
 """The circuit's constants as one packed float64 row: one layout, one packing function.
 
 Both engines read the hydraulic constants from this row: the Python
-:class:`~wristdyn.plant.Plant` holds it as ``Plant.circuit``, the compiled engine
-keeps it at the end of its packed plant row (:func:`wristdyn.compiled.pack_plant`);
+:class:`~wristdyn.sim.plant.Plant` holds it as ``Plant.circuit``, the compiled engine
+keeps it at the end of its packed plant row (:func:`wristdyn.sim.compiled.pack_plant`);
 the circuit right-hand side (:mod:`wristdyn.hydraulics.circuit`) and the equilibrium
 (:mod:`wristdyn.hydraulics.equilibrium`) read it at an offset ``c``.
 

@@ -16,11 +16,11 @@ from typing import cast
 
 import numpy as np
 
-from ..analysis import VALVE_BANDWIDTH_RULE, natural_frequencies
+from ..analysis.modal import VALVE_BANDWIDTH_RULE, natural_frequencies
 from ..errors import ParameterError, WristdynError
 from ..hydraulics.system import HydraulicParameters, default_hydraulics
 from ..hydraulics.valve import ServoValve
-from ..model import Wrist
+from ..model.wrist import Wrist
 from .figure import (
     AXIS_COLOURS,
     AXIS_NAMES,
@@ -181,7 +181,7 @@ def linkage_curves(
 
     One stroke is swept over [0, S] while the other is held at mid-stroke and
     the roll angle at ``roll``. The natural frequency is that of the swept axis
-    (:func:`~wristdyn.analysis.natural_frequencies`), NaN where the pose is
+    (:func:`~wristdyn.analysis.modal.natural_frequencies`), NaN where the pose is
     statically unstable.
 
     Args:
@@ -235,7 +235,7 @@ def plot_linkage_curves(
 
     Both linkages on each axes (see :func:`linkage_curves` for the sweeps). The
     frequency plot shows each servo valve's bandwidth and the design limit
-    bandwidth / 3 (:data:`~wristdyn.analysis.VALVE_BANDWIDTH_RULE`) as reference lines.
+    bandwidth / 3 (:data:`~wristdyn.analysis.modal.VALVE_BANDWIDTH_RULE`) as reference lines.
 
     Args:
         wrist: The wrist.

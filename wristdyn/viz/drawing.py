@@ -22,9 +22,9 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
+from ..design.geometry import CYLINDER_PIVOTS
 from ..errors import GeometryError, ParameterError, UsageError
-from ..geometry import CYLINDER_PIVOTS
-from ..model import Wrist
+from ..model.wrist import Wrist
 
 __all__ = [
     "CHAMBER_KEYS",

@@ -42,7 +42,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from ..errors import ViewerError
-from ..model import Wrist
+from ..model.wrist import Wrist
 from .drawing import PRESSURE_COLOR_STOPS
 from .scene import (
     MotionRecord,
@@ -229,7 +229,7 @@ def export_html(
     replay it.
 
     Args:
-        result: A :class:`~wristdyn.result.SimResult` (or any :class:`~wristdyn.viz.scene.MotionRecord`).
+        result: A :class:`~wristdyn.sim.result.SimResult` (or any :class:`~wristdyn.viz.scene.MotionRecord`).
         path: Output file (``.html``); its folder must exist.
         wrist: The wrist simulated (default :func:`wristdyn.load`).
         fps: Animation frames per second [Hz], > 0.
@@ -251,7 +251,7 @@ def export_html(
     _check_rates(speed, fps)
     t, q, pressures = _record_arrays(result)
     if wrist is None:
-        from ..model import load
+        from ..model.wrist import load
 
         wrist = load()
     scene = _Scene(wrist, pressure_range=pressure_range)

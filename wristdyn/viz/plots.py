@@ -1,7 +1,7 @@
 """Figures of a simulation run (needs matplotlib), one call each or all at once.
 
 :func:`plot_tracking`, :func:`plot_actuators`, :func:`plot_pressures`,
-:func:`plot_flows`, :func:`plot_power` draw a :class:`~wristdyn.result.SimResult`;
+:func:`plot_flows`, :func:`plot_power` draw a :class:`~wristdyn.sim.result.SimResult`;
 :func:`save_report_plots` writes those and the design figures
 (:mod:`wristdyn.viz.design_plots`) into one folder. Conventions (colours, ``gid`` of
 each line, saving) are :mod:`wristdyn.viz.figure`'s.
@@ -22,8 +22,8 @@ import numpy as np
 
 from ..errors import InputShapeError, UsageError
 from ..hydraulics.system import HydraulicParameters
-from ..model import Wrist
-from ..result import SimResult
+from ..model.wrist import Wrist
+from ..sim.result import SimResult
 from .design_plots import plot_linkage_curves, plot_workspace
 from .figure import (
     AXIS_COLOURS,

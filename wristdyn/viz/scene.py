@@ -12,7 +12,7 @@ along +z0, so the scene's root node ``/meshcat/wristdyn`` rotates Σ0 to put gra
 downwards (and centres the wrist at the origin): the wrist hangs from its base.
 
 What a replay reads from a run is a :class:`MotionRecord` (a
-:class:`~wristdyn.result.SimResult` is one), validated once by
+:class:`~wristdyn.sim.result.SimResult` is one), validated once by
 :func:`_record_arrays` and sampled by :func:`_sample`.
 
 Optional dependencies: ``meshcat`` and ``pinocchio.visualize`` are imported inside the
@@ -31,7 +31,7 @@ import numpy as np
 import pinocchio as pin
 
 from ..errors import InputShapeError, ModelError, NonFiniteError, ParameterError, UsageError, ViewerError
-from ..model import Wrist
+from ..model.wrist import Wrist
 from .drawing import (
     BACKGROUND,
     CHAMBER_KEYS,
@@ -68,7 +68,7 @@ _TRIAD_AXES = (  # tool-frame axes: name, colour, rotation of three.js's cylinde
 
 # --- inputs ----------------------------------------------------------------------
 class MotionRecord(Protocol):
-    """What the replays read from a simulation result (:class:`~wristdyn.result.SimResult` has it).
+    """What the replays read from a simulation result (:class:`~wristdyn.sim.result.SimResult` has it).
 
     Attributes:
         t: Sample times (N,) [s], increasing.

@@ -22,7 +22,7 @@ from typing import Any, TypeVar
 import numpy as np
 
 from ..errors import ParameterError, ViewerError
-from ..model import Wrist
+from ..model.wrist import Wrist
 from .scene import (
     MotionRecord,
     _check_rates,
@@ -257,7 +257,7 @@ class WristViewer(_LiveViewer):
         meshcat = _require_meshcat()
         _require_pinocchio_meshcat()
         if wrist is None:
-            from ..model import load
+            from ..model.wrist import load
 
             wrist = load()
         self.wrist = wrist
@@ -290,7 +290,7 @@ class WristViewer(_LiveViewer):
         """Replay a simulation in the live viewer, in real time scaled by speed.
 
         Args:
-            result: A :class:`~wristdyn.result.SimResult` (or any :class:`MotionRecord`).
+            result: A :class:`~wristdyn.sim.result.SimResult` (or any :class:`MotionRecord`).
             speed: Playback rate [-]: 1 real time, 0.1 ten times slower.
             fps: Frames sent per second of wall time [Hz].
             show_tool_path: Draw the whole run's tool-point path first.

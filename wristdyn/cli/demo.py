@@ -8,12 +8,12 @@ from pathlib import Path
 
 import numpy as np
 
-from .analysis import modal_analysis
-from .hydraulics.system import HydraulicParameters, default_hydraulics
-from .model import Wrist, load
-from .result import SimResult
-from .simulation import simulate
-from .trajectory import Waypoints
+from ..analysis.modal import modal_analysis
+from ..hydraulics.system import HydraulicParameters, default_hydraulics
+from ..model.wrist import Wrist, load
+from ..sim.result import SimResult
+from ..sim.simulation import simulate
+from ..trajectory import Waypoints
 
 DEMO_PAYLOAD = 10.0
 """Payload of the demo [kg]: a small gripper with a held part."""
@@ -95,7 +95,7 @@ def run_demo(
     maneuver = default_maneuver()
     t_end = float(maneuver.times[-1]) if duration is None else duration
     out = Path(out_dir)
-    from . import compiled
+    from ..sim import compiled
 
     # Compile (first run in a checkout) or load the engine first, so the wall time below is the simulation's.
     ready = sum(compiled.warmup(("run",), wrist=wrist).values())
@@ -150,11 +150,11 @@ def write_outputs(
     files = [out / "summary.txt", result.to_csv(out / "simulation.csv")]
     (out / "summary.txt").write_text(summary + "\n")
     if plots:
-        from .viz.plots import save_report_plots
+        from ..viz.plots import save_report_plots
 
         files += save_report_plots(result, wrist, out, hydraulics=hydraulics)
     if html:
-        from .viz import export_html
+        from ..viz import export_html
 
         shown = wrist.with_payload(payload) if payload > 0.0 else wrist
         files.append(export_html(result, out / "animation.html", wrist=shown))

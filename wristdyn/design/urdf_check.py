@@ -18,7 +18,7 @@ from typing import Literal
 
 import numpy as np
 
-from .errors import URDFError
+from ..errors import URDFError
 from .geometry import JOINT_NAMES, REQUIRED_FRAMES
 
 _JOINT_TYPES = {"revolute", "continuous", "prismatic", "fixed", "floating", "planar"}

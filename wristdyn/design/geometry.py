@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from .errors import GeometryError
+from ..errors import GeometryError
 
 REQUIRED_FRAMES = ("floor_plate", "O1", "O2", "O3", "O4", "O5", "O6", "tool")
 

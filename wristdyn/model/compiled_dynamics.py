@@ -23,11 +23,11 @@ buffers (Pinocchio's Model/Data split), write into those buffers, and allocate
 nothing: they are meant to be called from other ``@njit`` code (the simulator's
 compiled integrator). :class:`FastDynamics` wraps them for Python callers.
 
-:func:`wristdyn.codegen.generate_actuator_dynamics` goes one step further for the
+:func:`wristdyn.model.codegen.generate_actuator_dynamics` goes one step further for the
 simulator's inner loop: it traces the same algorithms once on one model, folds the
 model's constants in, and writes straight-line ``@njit`` kernels for M_s, b_s and the
 tool Jacobian times S (about 6× faster than the generic kernels, see
-:func:`wristdyn.codegen.benchmark`).
+:func:`wristdyn.model.codegen.benchmark`).
 
 The test suite (``tests/test_fast.py``) checks every kernel, generic and
 generated, against Pinocchio on seeded random states of the wrist, its augmented
@@ -36,7 +36,7 @@ supported joint type.
 
 Example:
     >>> import numpy as np, wristdyn
-    >>> from wristdyn.fast import FastDynamics
+    >>> from wristdyn.model.compiled_dynamics import FastDynamics
     >>> fd = FastDynamics(wristdyn.load().model)
     >>> fd.mass_matrix(np.array([0.1, 0.2, 1.0, 0.0])).shape
     (3, 3)
@@ -53,8 +53,8 @@ import numba
 import numpy as np
 import pinocchio as pin
 
-from ._cache import cached_njit
-from .errors import InputShapeError, ModelError, UnknownNameError
+from .._cache import cached_njit
+from ..errors import InputShapeError, ModelError, UnknownNameError
 
 JOINT_UNIVERSE = 0
 """Kind code of the universe (joint 0, never moves)."""
@@ -223,7 +223,7 @@ def compile_model(model: pin.Model) -> CompiledModel:
             raise ModelError(
                 f"joint {i} '{model.names[i]}' type",
                 type_name,
-                f"a type wristdyn.fast supports: {', '.join(sorted(SUPPORTED_JOINTS))}",
+                f"a type wristdyn.model.compiled_dynamics supports: {', '.join(sorted(SUPPORTED_JOINTS))}",
             )
         code, fixed = SUPPORTED_JOINTS[type_name]
         expected_nq = 2 if code == JOINT_REVOLUTE_UNBOUNDED else 1

@@ -6,8 +6,8 @@ import math
 
 import numpy as np
 
-from .model import Wrist
-from .paper import compare_with_paper
+from ..model.paper import compare_with_paper
+from ..model.wrist import Wrist
 
 REPORT_POSES_DEG = ((0.0, 0.0, 0.0), (20.0, -15.0, 45.0), (-35.0, 30.0, 90.0), (35.0, -30.0, -120.0))
 """Poses (α, β, γ) [deg] shown in the report: neutral, mid-range and two corners."""

@@ -1,16 +1,16 @@
 """A user's Python controller at compiled speed: Python is called once per control sample, the plant runs compiled.
 
 simulate()'s Python engine calls ``Plant.rhs`` from Python six times per Dormand–Prince
-step; the compiled engine (:mod:`wristdyn.compiled`) runs the whole loop in numba but
-only for the built-in :class:`~wristdyn.control.PIDController` and
-:class:`~wristdyn.control.AngleSensors`. This driver sits in between. At every control
+step; the compiled engine (:mod:`wristdyn.sim.compiled`) runs the whole loop in numba but
+only for the built-in :class:`~wristdyn.control.controller.PIDController` and
+:class:`~wristdyn.control.controller.AngleSensors`. This driver sits in between. At every control
 instant t_k it does in Python what simulate()'s loop does::
 
     q_meas = sensors.measure(t_k, q(t_k))            # compiled when sensors is AngleSensors itself
     u      = controller.update(t_k, q_meas, reference sample at t_k)
     u      = checked and clipped to [-1, 1]          # simulation._checked_command, counted
 
-and then one compiled call (:func:`wristdyn.compiled._driver_period`) advances the
+and then one compiled call (:func:`wristdyn.sim.compiled._driver_period`) advances the
 plant over the period under the held command ``u`` with the compiled engine's
 integrator and records (``_dopri_interval``/``_rk4_interval``, ``_record``), and reads
 the joint state (and, with AngleSensors, its measurement) at the next instant. The
@@ -18,10 +18,10 @@ integration restarts at each base interval exactly as in both engines, so the ru
 the Python engine's run to the integrator's round-off.
 
 The reference is sampled once beforehand at the base instants (as
-:func:`wristdyn.compiled.run_compiled` does); the controller gets a
+:func:`wristdyn.sim.compiled.run_compiled` does); the controller gets a
 :class:`~wristdyn.trajectory.ReferenceSample` of those rows (read-only views, not
-re-validated). The compiled call takes three NamedTuples (:class:`~wristdyn.compiled.DriverRun`,
-:class:`~wristdyn.compiled.DriverRecords`, :class:`~wristdyn.compiled.DriverState`)
+re-validated). The compiled call takes three NamedTuples (:class:`~wristdyn.sim.compiled.DriverRun`,
+:class:`~wristdyn.sim.compiled.DriverRecords`, :class:`~wristdyn.sim.compiled.DriverState`)
 built once per run, so a sample costs a dispatch of seven arguments and no allocation
 besides what the controller and sensors allocate themselves.
 
@@ -39,7 +39,7 @@ closes. Each callable is called once per control instant (f(t_{k+1}) serves as t
 period's start). What is held through a period, as in both engines: the valve command.
 
 What this driver does not run (simulate() keeps it on the Python engine): a moving base
-(``base_motion``; see :func:`wristdyn.compiled.unsupported_reason` with ``driver=True``).
+(``base_motion``; see :func:`wristdyn.sim.compiled.unsupported_reason` with ``driver=True``).
 A wrist without cylinder bodies, held axes and a starting state away from the
 equilibrium run here as in the compiled loop (they are in the packed row and in x0).
 """
@@ -53,13 +53,13 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from ..control.controller import DEFAULT_GAINS, AngleSensors, Controller
+from ..errors import InputShapeError, ParameterError, SimulationError
+from ..state import N_AUX, N_STATE
+from ..trajectory import ReferenceSample
 from . import compiled
 from .compiled import CompiledPlant
-from .control import DEFAULT_GAINS, AngleSensors, Controller
-from .errors import InputShapeError, ParameterError, SimulationError
 from .simulation import _checked_command, _command_source, timing
-from .state import N_AUX, N_STATE
-from .trajectory import ReferenceSample
 
 ENGINE_NAME = "compiled-driver"
 """``SimResult.info["engine"]`` of a run of this driver."""
@@ -166,7 +166,7 @@ def run_driver(
 
     The controller and the sensors must be reset already, as simulate() leaves them
     (``sensors.reset()``, ``controller.reset(0, sensors.measure(0, q_start), ...)``);
-    the first ``update`` is at t = 0. With :class:`~wristdyn.control.AngleSensors`
+    the first ``update`` is at t = 0. With :class:`~wristdyn.control.controller.AngleSensors`
     itself the measurements are made in compiled code with the same pre-drawn noise
     (the object is not called again); any other sensors object is called from Python.
 
@@ -176,9 +176,9 @@ def run_driver(
         u_eq: Command held before the first update (3,) [-] (the equilibrium openings).
         q_start: Initial joint angles (3,) [rad] (the reset measurement of AngleSensors).
         reference: A trajectory (sampled at the base instants) or its samples, as
-            :func:`~wristdyn.compiled.run_compiled` takes it.
+            :func:`~wristdyn.sim.compiled.run_compiled` takes it.
         duration: Simulated time [s].
-        controller: Any :class:`~wristdyn.control.Controller`.
+        controller: Any :class:`~wristdyn.control.controller.Controller`.
         sensors: The sensors (None: AngleSensors()).
         sample_rate: Record rate [Hz].
         integrator: ``"dopri5"`` or ``"rk4"``.
@@ -190,7 +190,7 @@ def run_driver(
             with each one's value at t = 0. None (or None fields): cplant's constant loads.
 
     Returns:
-        The fields of :func:`~wristdyn.compiled.run_compiled` (``wall_time`` and
+        The fields of :func:`~wristdyn.sim.compiled.run_compiled` (``wall_time`` and
         ``stats`` included) plus ``clipped_commands``: the number of samples whose
         command had to be clipped to [−1, 1].
 

@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, Any, TypedDict
 
 import numpy as np
 
-from .errors import (
+from ..errors import (
     ArgumentTypeError,
     ParameterError,
     UsageError,
@@ -25,11 +25,11 @@ from .errors import (
     real_array,
     real_number,
 )
-from .hydraulics.system import HydraulicParameters, default_hydraulics
-from .state import PRESSURE_NAMES
+from ..hydraulics.system import HydraulicParameters, default_hydraulics
+from ..state import PRESSURE_NAMES
 
 if TYPE_CHECKING:
-    from .control import Controller
+    from ..control.controller import Controller
 
 
 class SimulationOverrides(TypedDict, total=False):
@@ -59,13 +59,13 @@ class SimulationOverrides(TypedDict, total=False):
 
 @dataclasses.dataclass(frozen=True, eq=False)
 class SimulationOptions:
-    """The run options of :func:`~wristdyn.simulation.simulate` (its keyword arguments), checked on construction.
+    """The run options of :func:`~wristdyn.sim.simulation.simulate` (its keyword arguments), checked on construction.
 
     Every field is documented with simulate()'s argument of the same name.
 
     Attributes:
         hydraulics: Circuit parameters (default :func:`~wristdyn.hydraulics.default_hydraulics`).
-        controller: A :class:`~wristdyn.control.Controller` (default: PIDController with feedforward).
+        controller: A :class:`~wristdyn.control.controller.Controller` (default: PIDController with feedforward).
         sensors: Angle sensors (default: the documented encoders, seed 0).
         payload: Mass at the tool point P [kg], >= 0.
         f_tool: Force (3,) [N] or wrench (6,) at P in Σ0 axes, constant or t ↦ value.

@@ -22,13 +22,13 @@ from pathlib import Path
 from types import FrameType
 from typing import TYPE_CHECKING
 
-from .errors import MissingDependencyError, UsageError, WristdynError
-from .model import load
+from ..design.urdf_check import check_urdf
+from ..errors import MissingDependencyError, UsageError, WristdynError
+from ..model.wrist import load
 from .report import model_report
-from .urdf_check import check_urdf
 
 if TYPE_CHECKING:
-    from .result import SimResult
+    from ..sim.result import SimResult
 
 EXIT_OK = 0
 EXIT_CHECK_FAILED = 1
@@ -89,9 +89,9 @@ def _cmd_demo(args: argparse.Namespace) -> int:
 
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
+    from ..sim.simulation import simulate
     from .config import build_controller, check_limits, load_setup
     from .demo import write_outputs
-    from .simulation import simulate
 
     setup = load_setup(args.config)
     wrist = load(setup.urdf, gravity=setup.gravity)
@@ -160,7 +160,7 @@ def _stop_on_signals() -> Iterator[None]:
 
 
 def _cmd_view(args: argparse.Namespace) -> int:
-    from .viz import WristViewer
+    from ..viz import WristViewer
 
     stopped = "finished"
     with _stop_on_signals():
@@ -202,7 +202,7 @@ def _cmd_check(args: argparse.Namespace) -> int:
 
 def benchmarks_directory() -> Path | None:
     """The benchmark scripts' folder of a source checkout (None in an installed copy: they are not packaged)."""
-    from .description import SOURCE_ROOT, source_checkout
+    from ..design.description import SOURCE_ROOT, source_checkout
 
     folder = SOURCE_ROOT / "benchmarks"
     return folder if source_checkout() and (folder / "run_all.py").is_file() else None
@@ -221,7 +221,7 @@ def _cmd_bench(args: argparse.Namespace) -> int:
 
 
 def _cmd_urdf(args: argparse.Namespace) -> int:
-    from . import description
+    from ..design import description
 
     return description.main([*(["--check"] if args.check else []), *(["--out", args.out] if args.out else [])])
 
@@ -258,7 +258,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="simulate a set-up from a TOML or YAML file; writes the same outputs as demo",
         epilog=EXIT_CODES_HELP,
     )
-    simulate.add_argument("config", help="TOML or YAML file (see wristdyn/config.py for the schema)")
+    simulate.add_argument("config", help="TOML or YAML file (see wristdyn/cli/config.py for the schema)")
     simulate.add_argument(
         "--out", default=None, help=f"output folder (default: the file's simulation.out, else {DEFAULT_OUT})"
     )
@@ -292,7 +292,7 @@ def build_parser() -> argparse.ArgumentParser:
     bench.set_defaults(func=_cmd_bench)
     urdf = sub.add_parser(
         "urdf",
-        help="regenerate urdf/hydraulic_wrist.urdf from wristdyn/description.py (checkout), or write it to --out",
+        help="regenerate urdf/hydraulic_wrist.urdf from the design (in a checkout), or write it to --out",
     )
     urdf.add_argument(
         "--check",
@@ -305,7 +305,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _version() -> str:
-    from . import __version__
+    from .. import __version__
 
     return __version__
 

@@ -16,7 +16,7 @@ Pinocchio's own terms projected::
 
     M_s = Sᵀ·M_y·S,   C_s = Sᵀ·(M_y·Ṡ + C_y·S),   G_s = Sᵀ·G_y
 
-Since Ṁ_y − 2·C_y is skew-symmetric, so is Ṁ_s − 2·C_s. :mod:`wristdyn.closed_chain`
+Since Ṁ_y − 2·C_y is skew-symmetric, so is Ṁ_s − 2·C_s. :mod:`wristdyn.model.closed_chain`
 closes the same tree with Pinocchio loop constraints to verify this map.
 """
 
@@ -29,11 +29,11 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from ._cache import python_function
-from ._kernels import LINKAGE_FIELDS, actuator_terms_source
-from .errors import GeometryError
-from .geometry import signed_angle
-from .linkage import Linkages, TriangleLinkage
+from .._cache import python_function
+from ..design.geometry import signed_angle
+from ..errors import GeometryError
+from .compiled_linkage import LINKAGE_FIELDS, actuator_terms_source
+from .triangle import Linkages, TriangleLinkage
 
 CYLINDER_NAMES = ("pitch", "swing")
 
@@ -296,7 +296,7 @@ class CylinderBodiesModel:
 
         M_s and G_s equal :meth:`dynamics`'s; C_s is the Christoffel factorisation of
         the same equations (C_s·ṡ equal, Ṁ_s − 2·C_s skew), see
-        :func:`wristdyn._kernels.actuator_terms`. Inputs are trusted (validate first).
+        :func:`wristdyn.linkage.compiled_linkage.actuator_terms`. Inputs are trusted (validate first).
 
         Args:
             s: Actuator coordinates (3,) float64, strokes in range [m, m, rad].
@@ -323,7 +323,7 @@ class CylinderBodiesModel:
         return m_s.copy(), c_s.copy(), g_s.copy()
 
     def _load_terms(self) -> Any:
-        from .codegen import _load_generated
+        from ..model.codegen import _load_generated
 
         gen = self.generated_kernel()
         module, _ = _load_generated(actuator_terms_source(python_function(gen.dynamics).__module__), None)
@@ -331,12 +331,12 @@ class CylinderBodiesModel:
         return self._terms
 
     def generated_kernel(self) -> Any:
-        """The M_s, b_s kernel generated from this model (:func:`wristdyn.codegen.generate_actuator_dynamics`).
+        """The M_s, b_s kernel generated from this model (:func:`wristdyn.model.codegen.generate_actuator_dynamics`).
 
         Generated and compiled on first use (a few seconds), then loaded from the disk cache.
         """
         if self._generated is None:
-            from .codegen import generate_actuator_dynamics
+            from ..model.codegen import generate_actuator_dynamics
 
             pattern = np.zeros((self.model.nv, 3), dtype=bool)
             pattern[np.arange(self.model.nv), self.column_of_velocity] = True

@@ -25,12 +25,12 @@ from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 
 import numpy as np
 
-from .errors import ArgumentTypeError, OutOfRangeError, ParameterError, UsageError
-from .trajectory import ReferenceSample, _vec3
+from ..errors import ArgumentTypeError, OutOfRangeError, ParameterError, UsageError
+from ..trajectory import ReferenceSample, _vec3
 
 if TYPE_CHECKING:
-    from .hydraulics.system import HydraulicParameters
-    from .model import Wrist
+    from ..hydraulics.system import HydraulicParameters
+    from ..model.wrist import Wrist
 
 AXIS_NAMES = ("alpha", "beta", "gamma")
 """Joint axis names in the order of q and of the commands."""
@@ -350,7 +350,7 @@ class PIDController:
     - ki = 3·kp [1/(rad.s)] on every axis: the integral corner (3 rad/s) sits a
       decade or more below the crossover, costing < 10° of phase margin, and
       removes the steady error of friction, leakage and valve offsets.
-    - Checked on the full nonlinear plant (:mod:`wristdyn.simulation`, default
+    - Checked on the full nonlinear plant (:mod:`wristdyn.sim.simulation`, default
       circuit, 0.02 rad steps at α = 5°, β = −5°): 63 % rise in 16 ms (pitch),
       19 ms (swing), 33 ms (roll) with ≤ 5 % overshoot; the roll loop overshoots
       63 % at kp = 0.5 and diverges at 0.6 (gain margin ≈ 2.3), pitch overshoots

@@ -24,9 +24,9 @@ from typing import overload
 
 import numpy as np
 
-from ._cache import python_function
-from ._kernels import linkage_unchecked as _compiled_linkage_unchecked
-from .errors import (
+from .._cache import python_function
+from ..design.geometry import WristGeometry
+from ..errors import (
     GeometryError,
     InputShapeError,
     JointLimitError,
@@ -36,7 +36,7 @@ from .errors import (
     real_array,
     real_number,
 )
-from .geometry import WristGeometry
+from .compiled_linkage import linkage_unchecked as _compiled_linkage_unchecked
 
 _linkage_unchecked = python_function(_compiled_linkage_unchecked)  # the pure-Python function numba compiles
 

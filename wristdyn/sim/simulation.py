@@ -31,25 +31,14 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .control import AngleSensors, PIDController
-from .errors import (
-    ArgumentTypeError,
-    ParameterError,
-    SimulationError,
-    UsageError,
-    WristdynError,
-    real_number,
-)
-from .health import run_warnings
-from .hydraulics import laws
-from .hydraulics.equilibrium import EQ_FAILED, EQ_INFEASIBLE, EQ_OK, solve_equilibrium
-from .hydraulics.system import default_hydraulics
-from .hydraulics.valve import ServoValve, Valve
-from .model import ArrayLike, Wrist
-from .plant import Plant
-from .result import SimResult
-from .sim_options import SimulationOptions, SimulationOverrides
-from .state import (
+from ..control.controller import AngleSensors, PIDController
+from ..errors import ArgumentTypeError, ParameterError, SimulationError, UsageError, WristdynError, real_number
+from ..hydraulics import laws
+from ..hydraulics.equilibrium import EQ_FAILED, EQ_INFEASIBLE, EQ_OK, solve_equilibrium
+from ..hydraulics.system import default_hydraulics
+from ..hydraulics.valve import ServoValve, Valve
+from ..model.wrist import ArrayLike, Wrist
+from ..state import (
     CAVITATION_BAND,
     IX_PS,
     IX_U,
@@ -61,7 +50,11 @@ from .state import (
     STATE_NAMES,
     STATE_SCALES,
 )
-from .trajectory import as_trajectory
+from ..trajectory import as_trajectory
+from .health import run_warnings
+from .options import SimulationOptions, SimulationOverrides
+from .plant import Plant
+from .result import SimResult
 
 if TYPE_CHECKING:
     from typing_extensions import Unpack
@@ -472,11 +465,11 @@ def simulate(
         wrist: The wrist (``wristdyn.load()``).
         reference: A :mod:`wristdyn.trajectory` object or a callable t ↦ q_ref (3,) [rad].
         duration: Simulated time [s], > 0.
-        options: The run options below as one :class:`~wristdyn.sim_options.SimulationOptions`
+        options: The run options below as one :class:`~wristdyn.sim.options.SimulationOptions`
             (None: the defaults); keyword arguments override its fields. Each option:
         hydraulics: Circuit parameters (default :func:`~wristdyn.hydraulics.default_hydraulics`).
-        controller: Anything with the :class:`~wristdyn.control.Controller` protocol
-            (default: :class:`~wristdyn.control.PIDController` with feedforward).
+        controller: Anything with the :class:`~wristdyn.control.controller.Controller` protocol
+            (default: :class:`~wristdyn.control.controller.PIDController` with feedforward).
         sensors: Angle sensors (default: the documented encoders, seed 0).
         payload: Mass at the tool point P [kg].
         f_tool: Force (3,) [N] or wrench (6,) at P in Σ0 axes, constant or t ↦ value.
@@ -499,10 +492,10 @@ def simulate(
             to divide the control and sample periods); for ``"dopri5"`` the largest step.
         progress: Show a progress bar on stderr (default: for runs over 2 s on a TTY).
         engine: ``"python"`` (the reference, any configuration), ``"compiled"``
-            (:mod:`wristdyn.compiled`: the same model and loop in numba, 100× faster, for
+            (:mod:`wristdyn.sim.compiled`: the same model and loop in numba, 100× faster, for
             the built-in PID controller and sensors with constant loads; any other
             controller or sensors, or a callable f_tool or disturbance, run on
-            :mod:`wristdyn.driver`, called from Python once per control sample with the
+            :mod:`wristdyn.sim.driver`, called from Python once per control sample with the
             plant compiled in between, ``info["engine"] == "compiled-driver"``; both need
             a fixed base, and run a wrist with or without cylinder bodies) or ``"auto"`` (compiled where
             supported, else python). On the driver a callable f_tool or disturbance is
@@ -527,7 +520,7 @@ def simulate(
             and its recorded actuator force is the force its lock reacts.
 
     Returns:
-        The sampled result, its ``warnings`` filled by :func:`wristdyn.health.run_warnings`.
+        The sampled result, its ``warnings`` filled by :func:`wristdyn.sim.health.run_warnings`.
         Commands outside [−1, 1] (from the controller or valve_commands) are clipped
         and counted there.
 

@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 import scipy.linalg
 
-from .errors import (
+from ..errors import (
     ArgumentTypeError,
     InputShapeError,
     ParameterError,
@@ -30,9 +30,9 @@ from .errors import (
     real_array,
     real_number,
 )
-from .hydraulics.system import HydraulicParameters, default_hydraulics
-from .hydraulics.valve import ServoValve
-from .model import ArrayLike, Wrist
+from ..hydraulics.system import HydraulicParameters, default_hydraulics
+from ..hydraulics.valve import ServoValve
+from ..model.wrist import ArrayLike, Wrist
 
 VALVE_BANDWIDTH_RULE = 3.0
 """Design rule: valve bandwidth ≥ this × the load's hydraulic natural frequency."""

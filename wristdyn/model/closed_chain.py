@@ -1,6 +1,6 @@
 """The wrist as a true closed chain: Pinocchio loop constraints at the rod pivots.
 
-:mod:`wristdyn.cylinder_bodies` reduces the augmented tree (wrist + barrels + rods)
+:mod:`wristdyn.linkage.cylinder_bodies` reduces the augmented tree (wrist + barrels + rods)
 to actuator space with the closed-form map y(s). This module checks that map
 independently: it takes the same tree, cuts nothing, and closes each loop with a
 Pinocchio :class:`pinocchio.RigidConstraintModel` of type ``CONTACT_3D`` between
@@ -35,9 +35,9 @@ from dataclasses import dataclass, field
 import numpy as np
 import pinocchio as pin
 
-from .cylinder_bodies import CylinderBodiesModel
-from .errors import InputShapeError, ModelError, NonFiniteError, ParameterError
-from .model import Wrist
+from ..errors import InputShapeError, ModelError, NonFiniteError, ParameterError
+from ..linkage.cylinder_bodies import CylinderBodiesModel
+from .wrist import Wrist
 
 ArrayLike = Sequence[float] | np.ndarray
 

@@ -1,6 +1,6 @@
 """Compiled closed-loop simulation engine (numba, nopython): the same model as the Python one, fast.
 
-:class:`wristdyn.plant.Plant` and :func:`wristdyn.simulation.simulate` stay the
+:class:`wristdyn.sim.plant.Plant` and :func:`wristdyn.sim.simulation.simulate` stay the
 reference. This module packs every constant of a Plant into flat float64/int64
 arrays (:class:`CompiledPlant`, :func:`pack_plant`, :func:`pack_controller`) and
 runs the whole loop — sensors, PID with feedforward, Dormand–Prince 5(4) (or RK4)
@@ -12,7 +12,7 @@ same order:
   and the loss integrands, on the packed row of :mod:`wristdyn.hydraulics.layout`) and
   add only the mechanics; the equilibrium is the one solver of
   :mod:`wristdyn.hydraulics.equilibrium`, fed the kernels' required forces.
-* The rigid-body terms come from :func:`wristdyn.codegen.generate_actuator_dynamics`:
+* The rigid-body terms come from :func:`wristdyn.model.codegen.generate_actuator_dynamics`:
   kernels generated from the wrist's augmented Pinocchio model (cylinder bodies
   included) and checked against Pinocchio in ``tests/test_fast.py``. A payload is
   a point mass at the tool point P, and M_s, b_s and the potential energy are
@@ -28,8 +28,8 @@ same order:
   with those entries recomputed, and the outputs a record needs (forces, flows, M_s
   for the kinetic energy) are those of that stage: the same numbers as fresh
   evaluations, seven rhs calls per control period become six, records cost none.
-* Sensors and PID reproduce :class:`~wristdyn.control.AngleSensors` and
-  :class:`~wristdyn.control.PIDController` exactly; the sensors' Gaussian draws are
+* Sensors and PID reproduce :class:`~wristdyn.control.controller.AngleSensors` and
+  :class:`~wristdyn.control.controller.PIDController` exactly; the sensors' Gaussian draws are
   made beforehand by the same ``numpy.random.default_rng(seed)`` in the same order
   (:func:`sensor_noise`), so the noise sequence is bit-identical.
 * Failures come back as an error code and the state; Python raises the same
@@ -44,11 +44,11 @@ callee code in every caller, so each layer would add compile time.
 
 Entry points: :class:`CompiledPlant`, :func:`unsupported_reason` (None if the
 compiled engine can run a configuration), :func:`compiled_equilibrium`,
-:func:`run_compiled` (one run, a dict of the :class:`~wristdyn.result.SimResult`
+:func:`run_compiled` (one run, a dict of the :class:`~wristdyn.sim.result.SimResult`
 fields), :func:`run_batch` (N wrists of different parameters: rows shared among
 threads, one compiled kernel), :func:`measure_sequence` and
 :func:`controller_sequence` (the ported sensors and controller, for tests) and
-:func:`benchmark`. :mod:`wristdyn.driver` runs a Python controller on the same
+:func:`benchmark`. :mod:`wristdyn.sim.driver` runs a Python controller on the same
 per-period code (:func:`_advance`, which ``_run_core`` loops over) through the
 ``driver_*`` entries: one compiled call per control sample. Every ``@njit``
 function is cached on disk (``cache=True``); the entry points (:func:`entry`,
@@ -56,9 +56,9 @@ function is cached on disk (``cache=True``); the entry points (:func:`entry`,
 generated kernels as typed function arguments, so they compile once for every model.
 
 numba keys a function's disk cache on its own file only, but the machine code here
-also holds what it calls and reads from other modules (:mod:`wristdyn._kernels`'s
-linkage law, :mod:`wristdyn.fast`'s kinematics, the state layout of
-:mod:`wristdyn.plant`). So this module's cache lives in a directory named after
+also holds what it calls and reads from other modules (:mod:`wristdyn.linkage.compiled_linkage`'s
+linkage law, :mod:`wristdyn.model.compiled_dynamics`'s kinematics, the state layout of
+:mod:`wristdyn.sim.plant`). So this module's cache lives in a directory named after
 :func:`cache_key`, a hash of those sources and values (:func:`cache_directory`): a
 change to any of them compiles afresh instead of loading stale code.
 """
@@ -84,27 +84,25 @@ from numba import njit, types
 from numba.core.errors import NumbaExperimentalFeatureWarning
 from numba.typed import List as TypedList
 
-from . import _kernels as _kernels_module
-from . import fast, plant
-from . import state as _state_module
-from ._cache import cached_njit, numba_cache_directory, numba_cache_in, python_function
-from ._kernels import linkage_unchecked
-from .codegen import GENERATED_DYNAMICS_TYPE, GENERATED_FRAME_JACOBIAN_TYPE, generate_actuator_dynamics
-from .control import DEFAULT_GAINS, AngleSensors, PIDController, PIDGains
-from .errors import InputShapeError, ModelError, ParameterError, SimulationError, UsageError, WristdynError
-from .geometry import JOINT_NAMES
-from .hydraulics import circuit as _circuit_module
-from .hydraulics import equilibrium as _equilibrium_module
-from .hydraulics import laws
-from .hydraulics import layout as _layout_module
-from .hydraulics.circuit import circuit, spool_rates, stored_volume
-from .hydraulics.equilibrium import EQ_FAILED, EQ_INFEASIBLE, EQ_OK, solve_equilibrium
-from .hydraulics.layout import L_P_V, circuit_length, pack_wrist_circuit
-from .hydraulics.system import HydraulicParameters
-from .linkage import TriangleLinkage
-from .plant import PENETRATION_MARGIN
-from .simulation import Timing, timing
-from .state import (
+from .. import state as _state_module
+from .._cache import cached_njit, numba_cache_directory, numba_cache_in, python_function
+from ..control.controller import DEFAULT_GAINS, AngleSensors, PIDController, PIDGains
+from ..design.geometry import JOINT_NAMES
+from ..errors import InputShapeError, ModelError, ParameterError, SimulationError, UsageError, WristdynError
+from ..hydraulics import circuit as _circuit_module
+from ..hydraulics import equilibrium as _equilibrium_module
+from ..hydraulics import laws
+from ..hydraulics import layout as _layout_module
+from ..hydraulics.circuit import circuit, spool_rates, stored_volume
+from ..hydraulics.equilibrium import EQ_FAILED, EQ_INFEASIBLE, EQ_OK, solve_equilibrium
+from ..hydraulics.layout import L_P_V, circuit_length, pack_wrist_circuit
+from ..hydraulics.system import HydraulicParameters
+from ..linkage import compiled_linkage as _kernels_module
+from ..linkage.compiled_linkage import linkage_unchecked
+from ..linkage.triangle import TriangleLinkage
+from ..model import compiled_dynamics as fast
+from ..model.codegen import GENERATED_DYNAMICS_TYPE, GENERATED_FRAME_JACOBIAN_TYPE, generate_actuator_dynamics
+from ..state import (
     A_ENERGY,
     A_FLOW,
     A_FORCE,
@@ -135,9 +133,12 @@ from .state import (
     STATE_NAMES,
     STATE_SCALES,
 )
+from . import plant
+from .plant import PENETRATION_MARGIN
+from .simulation import Timing, timing
 
 if TYPE_CHECKING:
-    from .model import Wrist
+    from ..model.wrist import Wrist
     from .plant import Plant
 
 # --- layouts of the packed arrays ---------------------------------------------------------
@@ -257,7 +258,7 @@ DOPRI_A = np.array(
     ]
 )
 DOPRI_E = np.array([71 / 57600, 0.0, -71 / 16695, 71 / 1920, -17253 / 339200, 22 / 525, -1 / 40])
-"""Dormand–Prince 5(4) tableau, the same numbers as :mod:`wristdyn.simulation`'s."""
+"""Dormand–Prince 5(4) tableau, the same numbers as :mod:`wristdyn.sim.simulation`'s."""
 
 CACHE_DEPENDENCIES: tuple[Path, ...] = (
     Path(_kernels_module.__file__),
@@ -271,7 +272,7 @@ CACHE_DEPENDENCIES: tuple[Path, ...] = (
 """Sources whose compiled functions or frozen constants this module's compiled code uses (the state schema's
 constants are compiled in, the others' functions linked into its cache)."""
 _PLANT_CONSTANTS = ("PENETRATION_MARGIN",)
-"""Globals of :mod:`wristdyn.plant` that compiled code here reads (numba freezes their values)."""
+"""Globals of :mod:`wristdyn.sim.plant` that compiled code here reads (numba freezes their values)."""
 _STATE_CONSTANTS = tuple(sorted(name for name in vars(_state_module) if name.isupper()))
 """Every constant of :mod:`wristdyn.state` (the layout compiled code reads; numba freezes their values)."""
 
@@ -1132,7 +1133,7 @@ def _cavitation(p: np.ndarray, x: np.ndarray, stats: np.ndarray, fstats: np.ndar
         cavitating[m] = 1 if below else 0
 
 
-# --- one control period: shared by the compiled loop (_run_core) and the driver (wristdyn.driver) ----------
+# --- one control period: shared by the compiled loop (_run_core) and the driver (wristdyn.sim.driver) ----------
 D_NEXT, D_VALID, D_SENSORS, D_CAVITATING = 0, 1, 2, 3
 N_DRIVER_FLAGS = D_CAVITATING + 7
 """Layout of :class:`DriverState`'s ``flags``: the next base interval, whether kbuf[0], out and wk describe
@@ -1140,7 +1141,7 @@ x (the FSAL stage), 1 with the compiled AngleSensors, and the nodes below the ca
 
 
 class DriverRun(NamedTuple):
-    """The constant inputs of a run (of _run_core, or of the driver: :mod:`wristdyn.driver`)."""
+    """The constant inputs of a run (of _run_core, or of the driver: :mod:`wristdyn.sim.driver`)."""
 
     p: np.ndarray
     ip: np.ndarray
@@ -1390,7 +1391,7 @@ def _run_core(
         _advance(dyn, dynp, jac, cm, run, rec, st)
 
 
-# --- the driver's compiled calls (wristdyn.driver: a Python controller, the plant compiled between samples) ---
+# --- the driver's compiled calls (wristdyn.sim.driver: a Python controller, the plant compiled between samples) ---
 class DriverContext(NamedTuple):
     """Everything a driver run's compiled calls use (kept in a one-element typed List: see :func:`_driver_context`)."""
 
@@ -1493,7 +1494,7 @@ def _empty_model() -> fast.CompiledModel:
 
 
 def _model_type() -> Any:
-    """Numba type of a :class:`wristdyn.fast.CompiledModel` (the same for every model)."""
+    """Numba type of a :class:`wristdyn.model.compiled_dynamics.CompiledModel` (the same for every model)."""
     return numba.typeof(_empty_model())
 
 
@@ -1778,14 +1779,14 @@ _ENTRIES: dict[str, Any] = {}
 def entry(name: str) -> Any:
     """A compiled entry point, compiled (or loaded from numba's cache) on first use.
 
-    Compiling lazily keeps ``import wristdyn.compiled`` cheap; the explicit signatures
+    Compiling lazily keeps ``import wristdyn.sim.compiled`` cheap; the explicit signatures
     (generated kernels as typed function arguments) make one compilation serve every
     model, and ``cache=True`` keeps it on disk.
 
     Args:
         name: One of ``rhs``, ``feedforward``, ``controller``, ``sensors``,
             ``equilibrium``, ``run``, ``batch``, ``driver_context``, ``driver_start``,
-            ``driver_period`` (the last three: :mod:`wristdyn.driver`'s).
+            ``driver_period`` (the last three: :mod:`wristdyn.sim.driver`'s).
     """
     found = _ENTRIES.get(name)
     if found is None:
@@ -2147,7 +2148,7 @@ def sensor_noise(sensors: AngleSensors | None, n_measurements: int) -> np.ndarra
 
 
 class CompiledPlant:
-    """A :class:`~wristdyn.plant.Plant` packed for the compiled engine.
+    """A :class:`~wristdyn.sim.plant.Plant` packed for the compiled engine.
 
     Attributes:
         plant: The Python plant it was packed from (the reference).
@@ -2225,7 +2226,7 @@ class CompiledPlant:
         return k.dynamics, k.payload_dynamics, k.frame_jacobian, k.model
 
     def rhs(self, t: float, x: np.ndarray, command: np.ndarray, record: dict[str, float] | None = None) -> np.ndarray:
-        """dx/dt, as :meth:`Plant.rhs <wristdyn.plant.Plant.rhs>` (for tests and diagnostics: slow per call).
+        """dx/dt, as :meth:`Plant.rhs <wristdyn.sim.plant.Plant.rhs>` (for tests and diagnostics: slow per call).
 
         Args:
             t: Time [s].
@@ -2380,7 +2381,7 @@ def unsupported_reason(
 ) -> str | None:
     """Why the compiled engine cannot run a simulate() configuration, or None if it can.
 
-    With ``driver``: why :mod:`wristdyn.driver` (any controller and sensors called from
+    With ``driver``: why :mod:`wristdyn.sim.driver` (any controller and sensors called from
     Python once per control sample, the plant compiled between samples) cannot run it.
     The fully compiled loop takes constant loads only; the driver also takes a callable
     f_tool and a callable disturbance: functions of time only, sampled at
@@ -2392,9 +2393,9 @@ def unsupported_reason(
         f_tool: simulate()'s f_tool: None or a constant (3,)/(6,) (a callable: driver only).
         disturbance: simulate()'s disturbance: None or a constant (3,) (a callable: driver only).
         controller: The controller (None: the default PIDController); only
-            :class:`~wristdyn.control.PIDController` itself is compiled, and its
+            :class:`~wristdyn.control.controller.PIDController` itself is compiled, and its
             feedforward model must be the wrist, with or without a payload at P.
-        sensors: None or :class:`~wristdyn.control.AngleSensors` itself.
+        sensors: None or :class:`~wristdyn.control.controller.AngleSensors` itself.
         valve_commands: Open-loop commands: None, a callable or an (n, 3) array.
         integrator: ``"dopri5"`` or ``"rk4"``.
         payload: The payload at P [kg].
@@ -2434,7 +2435,7 @@ def unsupported_reason(
 
 
 def compiled_equilibrium(cplant: CompiledPlant, s0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`wristdyn.simulation.equilibrium_state`, compiled (a damped Newton solve of the same equations).
+    """:func:`wristdyn.sim.simulation.equilibrium_state`, compiled (a damped Newton solve of the same equations).
 
     Args:
         cplant: The compiled plant.
@@ -2495,7 +2496,7 @@ def sample_reference(reference: Any, times: np.ndarray) -> np.ndarray:
             accepts); ``sample_many(times) -> (q, qd, qdd)`` is used when it has one.
         times: Sample times (n,) [s].
     """
-    from .trajectory import as_trajectory
+    from ..trajectory import as_trajectory
 
     trajectory = as_trajectory(reference)
     many = getattr(trajectory, "sample_many", None)
@@ -2618,7 +2619,7 @@ def run_compiled(
         step: dopri5 largest step or RK4 step [s].
 
     Returns:
-        The :class:`~wristdyn.result.SimResult` fields ``t, q, qd, q_ref, s, sd,
+        The :class:`~wristdyn.sim.result.SimResult` fields ``t, q, qd, q_ref, s, sd,
         pressures, spool, command, actuator_force, flows, energy, volume,
         cavitation_events, min_pressure, step, control_period, wall_time`` plus
         ``stats`` = {steps, rejected, rhs}: ``SimResult(**fields, info=...)``.
@@ -2845,7 +2846,7 @@ def run_batch(
     Raises:
         ParameterError: On inconsistent arguments or a wrist the engine does not support.
     """
-    from .hydraulics.system import default_hydraulics
+    from ..hydraulics.system import default_hydraulics
     from .plant import Plant
 
     setup0 = time.perf_counter()
@@ -3024,10 +3025,10 @@ def benchmark(
     """
     import wristdyn
 
-    from .hydraulics.system import default_hydraulics
+    from ..hydraulics.system import default_hydraulics
+    from ..trajectory import Sine
     from .plant import Plant
     from .simulation import equilibrium_state, simulate
-    from .trajectory import Sine
 
     out: dict[str, Any] = {"load_or_compile": warmup()}
     wrist = wristdyn.load()
@@ -3102,7 +3103,7 @@ def benchmark(
 def _main() -> None:  # pragma: no cover - manual benchmark
     import json
 
-    from wristdyn import compiled  # not this __main__ module: its kernels would be a second, uncached copy
+    from wristdyn.sim import compiled
 
     print(json.dumps(compiled.benchmark(), indent=1, default=str))
 

@@ -24,8 +24,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import ModelError, ParameterError
-from .model import Wrist
+from ..errors import ModelError, ParameterError
+from .wrist import Wrist
 
 
 def rotation(alpha: float, beta: float) -> np.ndarray:

@@ -1,6 +1,6 @@
 """Is a run healthy? Short, specific warnings from a finished simulation record.
 
-:func:`run_warnings` looks at a :class:`~wristdyn.result.SimResult` once, after
+:func:`run_warnings` looks at a :class:`~wristdyn.sim.result.SimResult` once, after
 the run (vectorised numpy over the record; nothing in the integration loop), and
 returns one sentence per problem, each naming the axis or node, the value found and
 the threshold it crossed, e.g. ``"pitch: sustained oscillation 17.8 Hz, 0.79 deg
@@ -41,9 +41,9 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .errors import ArgumentTypeError, ParameterError
-from .hydraulics.fluid import Fluid
-from .state import CAVITATION_BAND, PRESSURE_NAMES
+from ..errors import ArgumentTypeError, ParameterError
+from ..hydraulics.fluid import Fluid
+from ..state import CAVITATION_BAND, PRESSURE_NAMES
 
 if TYPE_CHECKING:
     from .result import SimResult
@@ -72,7 +72,7 @@ class HealthThresholds:
     """Thresholds of :func:`run_warnings` (defaults chosen from the default wrist's runs).
 
     The reference runs behind the defaults (default wrist, 1 kHz record): the demo
-    (:func:`~wristdyn.demo.default_maneuver`, 10 kg) has at most 0.004 deg / 30 N /
+    (:func:`~wristdyn.cli.demo.default_maneuver`, 10 kg) has at most 0.004 deg / 30 N /
     0.002 N.m of ripple in its last 0.5 s, a final error of 0.09 deg, no saturation,
     cavitation, relief flow or end-stop contact; the unhealthy runs in the tests have
     limit cycles of 0.8 deg and 16 kN (l0 = 0.45 m, 25 kg) or 80 deg (kp = [20, 20, 10]

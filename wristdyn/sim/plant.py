@@ -34,12 +34,12 @@ from collections.abc import Callable
 import numpy as np
 import pinocchio as pin
 
-from .errors import UsageError
-from .hydraulics.circuit import circuit, stored_volume
-from .hydraulics.layout import pack_wrist_circuit
-from .hydraulics.system import HydraulicParameters
-from .model import Wrist
-from .state import IX_PS, IX_U, MAX_LOG_PRESSURE, N_CORE, N_OUTPUTS, N_STATE, O_ACCEL, O_FORCE, OUTPUT_NAMES
+from ..errors import UsageError
+from ..hydraulics.circuit import circuit, stored_volume
+from ..hydraulics.layout import pack_wrist_circuit
+from ..hydraulics.system import HydraulicParameters
+from ..model.wrist import Wrist
+from ..state import IX_PS, IX_U, MAX_LOG_PRESSURE, N_CORE, N_OUTPUTS, N_STATE, O_ACCEL, O_FORCE, OUTPUT_NAMES
 
 PENETRATION_MARGIN = 5e-3
 """How far [m] past an end stop a stroke may go before the run is declared diverged."""

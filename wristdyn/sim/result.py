@@ -1,7 +1,7 @@
 """The sampled record of a simulation: arrays, balances, summary, CSV round trip.
 
-:func:`wristdyn.simulation.simulate` and the compiled engines return a :class:`SimResult`;
-:func:`wristdyn.health.run_warnings` fills its ``warnings``.
+:func:`wristdyn.sim.simulation.simulate` and the compiled engines return a :class:`SimResult`;
+:func:`wristdyn.sim.health.run_warnings` fills its ``warnings``.
 """
 
 from __future__ import annotations
@@ -15,8 +15,8 @@ from typing import Any
 
 import numpy as np
 
-from .errors import UsageError
-from .state import PRESSURE_NAMES
+from ..errors import UsageError
+from ..state import PRESSURE_NAMES
 
 
 @dataclass
@@ -47,7 +47,7 @@ class SimResult:
         warnings: Short, specific sentences on what makes the run unhealthy
             (limit cycle, unsettled tracking, saturated valves, cavitation, relief
             flow, end-stop contact, large final error, clipped commands); empty for a
-            healthy run. simulate() fills them with :func:`wristdyn.health.run_warnings`.
+            healthy run. simulate() fills them with :func:`wristdyn.sim.health.run_warnings`.
     """
 
     t: np.ndarray
@@ -291,7 +291,7 @@ class SimResult:
         metadata=True)``; without them (the default file) they are not stored and come
         back as: step and control_period NaN, wall_time 0, cavitation_events,
         min_pressure and info empty, warnings empty (call
-        :func:`wristdyn.health.run_warnings` for the checks the arrays allow).
+        :func:`wristdyn.sim.health.run_warnings` for the checks the arrays allow).
 
         Args:
             path: A CSV file written by :meth:`to_csv`.

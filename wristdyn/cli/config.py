@@ -22,7 +22,7 @@ ends in ``_deg`` (degrees) or ``_MPa`` (megapascal, absolute)::
     t0 = 0.1                # [s]
     duration = 1.0          # [s]
 
-    [controller]            # default gains: wristdyn.control.DEFAULT_GAINS
+    [controller]            # default gains: wristdyn.control.controller.DEFAULT_GAINS
     feedforward = true
     kp = [6.0, 8.0, 0.2]    # [1/rad] per axis (pitch, swing, roll), or one number for all
     ki = [18.0, 24.0, 0.6]  # [1/(rad.s)] (and kd [s/rad], output_limit [-], derivative_filter [Hz])
@@ -53,12 +53,12 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .errors import ConfigError, JointLimitError, ParameterError, UsageError
-from .hydraulics.system import HydraulicParameters, default_hydraulics
+from ..errors import ConfigError, JointLimitError, ParameterError, UsageError
+from ..hydraulics.system import HydraulicParameters, default_hydraulics
 
 if TYPE_CHECKING:
-    from .control import PIDController, PIDGains
-    from .model import Wrist
+    from ..control.controller import PIDController, PIDGains
+    from ..model.wrist import Wrist
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -111,7 +111,7 @@ class SimulationSetup:
         initial_pressures: Start pressures [Pa] by ``state.PRESSURE_NAMES`` name, or None.
         reference: The trajectory object.
         hydraulics: Circuit parameters.
-        controller: Keyword arguments for :class:`~wristdyn.control.PIDController`.
+        controller: Keyword arguments for :class:`~wristdyn.control.controller.PIDController`.
         urdf: Wrist URDF path or None. gravity: Gravity in Σ0 [m/s^2].
         source: The file read (named in errors found later, e.g. by :func:`check_limits`).
         positions: The reference's joint-position entries as written.
@@ -179,7 +179,7 @@ def _number(section: str, key: str, value: Any, *, positive: bool = False, minim
 
 def _start_options(sim: dict[str, Any]) -> dict[str, Any]:
     """The [simulation] table's cylinder_inertia, held_axes and initial_pressures_MPa (as Pa), checked."""
-    from .state import PRESSURE_NAMES
+    from ..state import PRESSURE_NAMES
 
     inertia = sim.get("cylinder_inertia", True)
     if not isinstance(inertia, bool):
@@ -248,7 +248,7 @@ def _per_axis(section: str, key: str, raw: Any) -> np.ndarray:
 
 
 def _waypoints(data: dict[str, Any], record: list[AngleEntry]) -> Any:
-    from .trajectory import Waypoints
+    from ..trajectory import Waypoints
 
     if "times" not in data:
         raise ConfigError(None, "reference.times", None, "given: the waypoint times [s]")
@@ -282,7 +282,7 @@ def _waypoints(data: dict[str, Any], record: list[AngleEntry]) -> Any:
 
 
 def _reference(data: dict[str, Any], record: list[AngleEntry]) -> Any:
-    from . import trajectory as tr
+    from .. import trajectory as tr
 
     kind = data.get("type", "hold")
     if kind not in REFERENCE_TYPES:
@@ -540,7 +540,7 @@ def check_limits(setup: SimulationSetup, wrist: Wrist) -> None:
 
 
 def build_controller(setup: SimulationSetup, wrist: Wrist) -> PIDController:
-    """The PID controller of a set-up: its ``[controller]`` values over :data:`~wristdyn.control.DEFAULT_GAINS`.
+    """The PID controller of a set-up: its ``[controller]`` values over the default gains.
 
     Args:
         setup: A set-up from :func:`load_setup`.
@@ -549,7 +549,7 @@ def build_controller(setup: SimulationSetup, wrist: Wrist) -> PIDController:
     Raises:
         ConfigError: Naming the ``controller`` key of a gain the controller refuses.
     """
-    from .control import DEFAULT_GAINS, PIDController
+    from ..control.controller import DEFAULT_GAINS, PIDController
 
     ctrl = setup.controller
     feedforward = bool(ctrl.get("feedforward", True))

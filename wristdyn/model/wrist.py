@@ -24,9 +24,10 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from .cylinder_bodies import CylinderBodiesModel, CylinderInertia
-from .description import default_urdf_path
-from .errors import (
+from ..design.description import default_urdf_path
+from ..design.geometry import CYLINDER_PIVOTS, JOINT_NAMES, WristGeometry, geometry_from_model
+from ..design.urdf_check import Finding, validate_urdf_text
+from ..errors import (
     ArgumentTypeError,
     InputShapeError,
     JointLimitError,
@@ -39,9 +40,8 @@ from .errors import (
     real_array,
     real_number,
 )
-from .geometry import CYLINDER_PIVOTS, JOINT_NAMES, WristGeometry, geometry_from_model
-from .linkage import Linkages
-from .urdf_check import Finding, validate_urdf_text
+from ..linkage.cylinder_bodies import CylinderBodiesModel, CylinderInertia
+from ..linkage.triangle import Linkages
 
 STANDARD_GRAVITY = 9.80665
 """Standard acceleration of gravity [m/s^2]."""
@@ -749,7 +749,7 @@ def load(
 ) -> Wrist:
     """Load a wrist from its URDF (default: the shipped wrist).
 
-    The URDF is checked first (:func:`wristdyn.urdf_check.check_urdf`); any error
+    The URDF is checked first (:func:`wristdyn.design.urdf_check.check_urdf`); any error
     raises :class:`~wristdyn.errors.URDFError` naming the element and the value.
 
     Args:

@@ -1,0 +1,1 @@
+"""Analyses on the model: modal analysis and natural frequencies."""

@@ -1,0 +1,1 @@
+"""The command line, its set-up files, the demo and the text report."""

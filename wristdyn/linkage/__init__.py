@@ -1,0 +1,1 @@
+"""Joint space ↔ actuator space: the triangle linkages, the cylinders' own bodies, their compiled law."""

@@ -1,0 +1,1 @@
+"""Simulation: the state schema, the plant, the drivers (compiled loop, Python controller), health, results."""
