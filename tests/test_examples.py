@@ -57,7 +57,7 @@ def line_with(output: str, prefix: str) -> str:
 
 
 def test_every_example_is_tested_and_documented() -> None:
-    """examples/ holds the six promised scripts, each with a module docstring and under ~80 lines."""
+    """examples/ holds the seven promised scripts, each with a module docstring and under ~80 lines."""
     scripts = sorted(p.stem for p in EXAMPLES.glob("*.py") if not p.name.startswith("_"))
     assert scripts == sorted(EXPECTED), scripts
     for name in scripts:
@@ -157,6 +157,27 @@ def check_offline_animation(out: str, folder: Path) -> None:
     assert page.stat().st_size > 500_000  # meshcat's JavaScript is inline
 
 
+def check_loads_and_held_axes(out: str, folder: Path) -> None:
+    """A sampled tool force runs on the driver; a held roll stays exactly at q0; a 5 MPa start settles; books close.
+
+    The held axis's angle is compared exactly (a locked joint does not move by round-off either); the
+    roll valve, opened against the lock by a 30° turn of the reference, pressurises the motor by more
+    than 1 MPa; the first recorded chamber pressures are the 5 MPa asked for; each run's energy balance
+    closes to 1e-8 of its turnover (the interpolated force's work included).
+    """
+    assert line_with(out, "1 engine:").split()[0] == "compiled-driver"
+    assert line_with(out, "1 engine:").split()[-1] == "f_tool"
+    assert max(numbers(line_with(out, "1 peak |q - q0| [deg]:"))) < 0.1
+    assert line_with(out, "2 engine:").strip() == "compiled"
+    assert line_with(out, "2 roll stays at q0:").strip() == "True"
+    assert numbers(line_with(out, "2 motor pressure difference rose by [MPa]:"))[0] > 1.0
+    assert line_with(out, "3 engine:").strip() == "compiled"
+    assert numbers(line_with(out, "3 first pressures [MPa]:")) == [5.0, 5.0, 5.0, 5.0]
+    assert max(numbers(line_with(out, "3 final |q - q0| [deg]:"))) < 0.1
+    for case in "123":
+        assert abs(numbers(line_with(out, f"{case} energy balance relative residual:"))[0]) < 1e-8
+
+
 EXPECTED = {
     "quickstart": check_quickstart,
     "simulate_and_plot": check_simulate_and_plot,
@@ -164,6 +185,7 @@ EXPECTED = {
     "carrier_arm": check_carrier_arm,
     "batch_sweep": check_batch_sweep,
     "offline_animation": check_offline_animation,
+    "loads_and_held_axes": check_loads_and_held_axes,
 }
 
 
