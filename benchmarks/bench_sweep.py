@@ -51,9 +51,9 @@ def maneuver() -> Any:
 
 def _child(kind: str, duration: float, n: int) -> dict[str, float]:
     """Run one memory case in this (fresh) process and report its sizes [MB]."""
-    from wristdyn.sim import compiled
+    from wristdyn.sim import batch, entries
 
-    compiled.warmup()
+    entries.warmup()
     wrist = wristdyn.load()
     loaded_mb = peak_rss_mb()
     if kind == "baseline":
@@ -63,7 +63,7 @@ def _child(kind: str, duration: float, n: int) -> dict[str, float]:
         result_mb = result.nbytes / 1e6
         records = len(result.t)
     else:
-        batch = compiled.run_batch(
+        batch = batch.run_batch(
             wrist, maneuver(), duration, payload=np.linspace(0.0, MAX_PAYLOAD, n), keep_records=True
         )
         kept = (batch.t, batch.q, batch.states, batch.commands, batch.channels, batch.x0)
@@ -92,19 +92,19 @@ def main(argv: list[str] | None = None) -> list[Row]:
         kind, duration, n = args.child
         print(json.dumps(_child(kind, float(duration), int(n))))
         return []
-    from wristdyn.sim import compiled
+    from wristdyn.sim import batch, entries
 
     n, duration, long_duration = (20, 0.05, 0.2) if args.quick else (1000, 0.2, 10.0)
-    compiled.warmup()
+    entries.warmup()
     wrist = wristdyn.load()
     traj = maneuver()
     payloads = np.linspace(0.0, MAX_PAYLOAD, n)
     timings: dict[str, float] = {}
     batches = {}
     for label, parallel in (("threads", True), ("one thread", False)):
-        compiled.run_batch(wrist, traj, duration, payload=payloads[:2], parallel=parallel)  # warm
+        batch.run_batch(wrist, traj, duration, payload=payloads[:2], parallel=parallel)  # warm
         t0 = time.perf_counter()
-        batches[label] = compiled.run_batch(wrist, traj, duration, payload=payloads, parallel=parallel)
+        batches[label] = batch.run_batch(wrist, traj, duration, payload=payloads, parallel=parallel)
         timings[label] = time.perf_counter() - t0
     wristdyn.simulate(wrist, traj, duration, payload=1.0)  # warm
     finals = np.empty((n, 3))

@@ -1,4 +1,4 @@
-"""A payload sweep in one compiled kernel: ``wristdyn.sim.compiled.run_batch`` runs N wrists at once.
+"""A payload sweep in one compiled kernel: ``wristdyn.sim.batch.run_batch`` runs N wrists at once.
 
 Run ``python examples/batch_sweep.py``. Every row is the built-in PID + feedforward
 loop on the same three-axis move with its own payload at the tool point (each row's
@@ -15,7 +15,7 @@ import numpy as np
 from _common import QUICK
 
 import wristdyn
-from wristdyn.sim.compiled import run_batch
+from wristdyn.sim.batch import run_batch
 from wristdyn.trajectory import MinimumJerk
 
 

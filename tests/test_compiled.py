@@ -27,7 +27,9 @@ from wristdyn.hydraulics.system import HydraulicParameters
 from wristdyn.hydraulics.valve import SolenoidValve
 from wristdyn.linkage import compiled_linkage as _kernels
 from wristdyn.model import compiled_dynamics as fast
-from wristdyn.sim import compiled
+from wristdyn.sim import batch as batch_module
+from wristdyn.sim import compiled, compiled_plant, engine_cache, entries, integrators, loop, mechanics, packing, rhs
+from wristdyn.sim import kernels as kernels_module
 from wristdyn.sim.plant import Plant
 from wristdyn.sim.result import SimResult
 from wristdyn.sim.simulation import equilibrium_state, simulate
@@ -105,11 +107,11 @@ def wrist() -> wristdyn.Wrist:
     return wristdyn.load(joint_damping=[0.5, 0.3, 0.05])
 
 
-def _plants(wrist: wristdyn.Wrist, name: str) -> tuple[Plant, compiled.CompiledPlant]:
+def _plants(wrist: wristdyn.Wrist, name: str) -> tuple[Plant, compiled_plant.CompiledPlant]:
     payload, circuit, f_tool = CONFIGS[name]
     loaded = wrist.with_payload(payload) if payload > 0.0 else wrist
     plant = Plant(loaded, _hydraulics(circuit), None if f_tool is None else (lambda t, f=f_tool: f))
-    return plant, compiled.CompiledPlant(plant, f_tool=f_tool, unloaded=wrist, payload=payload)
+    return plant, compiled_plant.CompiledPlant(plant, f_tool=f_tool, unloaded=wrist, payload=payload)
 
 
 def _random_state(rng: np.random.Generator, plant: Plant) -> tuple[np.ndarray, np.ndarray]:
@@ -228,7 +230,7 @@ def test_land_flows_in_the_rhs_match_hand_calculation(wrist: wristdyn.Wrist, eng
     if engine == "python":
         plant.rhs(0.0, x, np.zeros(3), record)
     else:
-        compiled.CompiledPlant(plant).rhs(0.0, x, np.zeros(3), record)
+        compiled_plant.CompiledPlant(plant).rhs(0.0, x, np.zeros(3), record)
     o = (abs(u) - 0.5 * LAND_W) / (1.0 - 0.5 * LAND_W)
     pos, neg = (o, 0.0) if u > 0 else (0.0, o)
     p_to_a, a_to_t = _land(pos, p_s - p_a), _land(neg, p_a - p_t)
@@ -247,83 +249,99 @@ def test_compiled_supply_limit_is_exact_to_one_newton(supply_limit: Any, side: s
     """
     plant, s0, bound, load = supply_limit(side, 1.0)
     with pytest.raises(SimulationError, match="cannot hold the static load on pitch") as exc:
-        compiled.compiled_equilibrium(compiled.CompiledPlant(plant), s0)
+        compiled.compiled_equilibrium(compiled_plant.CompiledPlant(plant), s0)
     assert exc.value.state["required"] == pytest.approx(load, abs=1e-9)
     assert exc.value.state["highest" if side == "most" else "lowest"] == pytest.approx(bound, abs=1e-6)
     plant, s0, bound, load = supply_limit(side, -1.0)
     if side == "most":
         with pytest.raises(SimulationError, match="cannot hold the static load on swing"):
-            compiled.compiled_equilibrium(compiled.CompiledPlant(plant), s0)
+            compiled.compiled_equilibrium(compiled_plant.CompiledPlant(plant), s0)
         return
-    x, _ = compiled.compiled_equilibrium(compiled.CompiledPlant(plant), s0)
+    x, _ = compiled.compiled_equilibrium(compiled_plant.CompiledPlant(plant), s0)
     p = plant.pressures(x)
     a_a, a_b, a_r = math.pi * 0.040**2 / 4, math.pi * (0.040**2 - 0.022**2) / 4, math.pi * 0.022**2 / 4
     assert p[1] * a_a - p[2] * a_b - 101325.0 * a_r == pytest.approx(load, abs=1e-3)
 
 
+ENGINE_JIT_MODULES = (mechanics, rhs, integrators, loop, entries)
+"""The engine's modules with ``@njit`` code (each links the others' functions into its cache entries)."""
+
+
 @REQUIRES_JIT
 def test_cache_dependencies_cover_every_compiled_callee() -> None:
-    """Every numba function of another wristdyn module that compiled.py reaches is a CACHE_DEPENDENCIES source.
+    """Every numba function an engine module reaches, in another file of wristdyn, is a CACHE_DEPENDENCIES source.
 
     numba links a callee's machine code into its caller's cache entry but keys the entry on the
-    caller's file only; a callee module missing from the list would leave stale code cached.
+    caller's file only; a callee module missing from the list would leave stale code cached. The
+    engine is split over several modules that call each other, so each of them must be a source of
+    the key too (a change to mechanics.py must recompile loop.py's functions that link it).
     """
     from numba.core.registry import CPUDispatcher
 
     package = Path(wristdyn.__file__).resolve().parent
-    deps = {Path(p).resolve() for p in compiled.CACHE_DEPENDENCIES}
+    deps = {Path(p).resolve() for p in engine_cache.CACHE_DEPENDENCIES}
     seen = set()
-    for value in vars(compiled).values():
-        if isinstance(value, CPUDispatcher):
-            targets = [value]
-        elif isinstance(value, types.ModuleType) and value.__name__.startswith("wristdyn"):
-            targets = [v for v in vars(value).values() if isinstance(v, CPUDispatcher)]
-        else:
-            continue
-        for dispatcher in targets:
-            source = Path(inspect.getfile(dispatcher.py_func)).resolve()
-            if source.is_relative_to(package) and source != Path(compiled.__file__).resolve():
-                seen.add(source)
-                assert source in deps, f"{source.name} defines {dispatcher.__name__} but is not a cache dependency"
+    for module in ENGINE_JIT_MODULES:
+        own = Path(module.__file__).resolve()
+        for value in vars(module).values():
+            if isinstance(value, CPUDispatcher):
+                targets = [value]
+            elif isinstance(value, types.ModuleType) and value.__name__.startswith("wristdyn"):
+                targets = [v for v in vars(value).values() if isinstance(v, CPUDispatcher)]
+            else:
+                continue
+            for dispatcher in targets:
+                source = Path(inspect.getfile(dispatcher.py_func)).resolve()
+                if source.is_relative_to(package) and source != own:
+                    seen.add(source)
+                    assert source in deps, f"{source.name} defines {dispatcher.__name__} but is not a cache dependency"
     assert {Path(laws.__file__).resolve(), Path(_kernels.__file__).resolve()} <= seen
+    split = {Path(m.__file__).resolve() for m in (mechanics, rhs, integrators, loop)}
+    assert split <= seen  # the engine's modules do link each other
+    assert split | {Path(packing.__file__).resolve(), Path(entries.__file__).resolve()} <= deps
 
 
 @REQUIRES_JIT
 def test_cache_key_follows_the_dependency_sources(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     """Editing a source compiled code links in, or a plant or state constant it compiles in, changes the cache key.
 
-    numba keys a cache on the decorated function's own file; compiled.py's cache directory carries
-    compiled.cache_key() instead, so stale machine code is never loaded after _kernels.py, fast.py,
-    hydraulics/laws.py, layout.py, circuit.py, equilibrium.py or state.py change. Every cached function of
-    compiled.py (inner helpers and entry points) lives there, and the process-wide numba setting is left as it was.
+    numba keys a cache on the decorated function's own file; the engine's cache directory carries
+    engine_cache.cache_key() instead, so stale machine code is never loaded after _kernels.py, fast.py,
+    hydraulics/laws.py, layout.py, circuit.py, equilibrium.py, state.py or one of the engine's own modules
+    (packing.py, mechanics.py, rhs.py, integrators.py, loop.py, entries.py) change. Every cached function of
+    the engine's modules (inner helpers and entry points) lives there, and the process-wide numba setting is
+    left as it was.
     """
     copies = []
-    for module in (_kernels, fast, laws, layout, circuit, equilibrium, state):
+    modules = (_kernels, fast, laws, layout, circuit, equilibrium, state, packing, *ENGINE_JIT_MODULES)
+    for module in modules:
         assert module.__file__ is not None
         copy = tmp_path / Path(module.__file__).name
         copy.write_bytes(Path(module.__file__).read_bytes())
         copies.append(copy)
-    key = compiled.cache_key(copies)
-    assert key == compiled.cache_key() and len(key) == 16
+    assert len({c.name for c in copies}) == len(modules) == len(engine_cache.CACHE_DEPENDENCIES)
+    key = engine_cache.cache_key(copies)
+    assert key == engine_cache.cache_key() and len(key) == 16
     for copy in copies:
         original = copy.read_bytes()
         copy.write_bytes(original + b"\nEDITED = 1.0  # a one-line change\n")
-        assert compiled.cache_key(copies) != key, copy.name
+        assert engine_cache.cache_key(copies) != key, copy.name
         copy.write_bytes(original)
-        assert compiled.cache_key(copies) == key
+        assert engine_cache.cache_key(copies) == key
     monkeypatch.setattr(wristdyn.state, "MAX_LOG_PRESSURE", math.log(2e9))
-    assert compiled.cache_key(copies) != key
+    assert engine_cache.cache_key(copies) != key
     monkeypatch.undo()
     monkeypatch.setattr(wristdyn.state, "STATE_SCALES", state.STATE_SCALES * (1 + 1e-12))
-    assert compiled.cache_key(copies) != key
+    assert engine_cache.cache_key(copies) != key
     monkeypatch.undo()
     monkeypatch.setattr(wristdyn.sim.plant, "PENETRATION_MARGIN", 6e-3)
-    assert compiled.cache_key(copies) != key
+    assert engine_cache.cache_key(copies) != key
     monkeypatch.undo()
-    assert compiled.cache_key(copies) == key
-    directory = compiled.cache_directory()
+    assert engine_cache.cache_key(copies) == key
+    directory = engine_cache.cache_directory()
     assert directory.name == f"wristdyn-compiled-{key}"
-    for function in (compiled._check_state, compiled._rhs, compiled.entry("rhs")):
+    functions = (mechanics._make_work, rhs._check_state, rhs._rhs, integrators._rk4_interval, loop._run_core)
+    for function in (*functions, entries.entry("rhs")):
         assert Path(function._cache.cache_path).is_relative_to(directory), function
     assert os.environ.get("NUMBA_CACHE_DIR", "") == numba.config.CACHE_DIR
     # The generated actuator-terms module (which compiles _kernels' functions in) is named after its text,
@@ -336,11 +354,11 @@ def test_packing_follows_the_plant(wrist: wristdyn.Wrist) -> None:
     """Stroke limits, strokes and payload in the packed row are the Plant's own numbers."""
     plant, cplant = _plants(wrist, "payload")
     for i, (lo, hi) in enumerate(plant.stroke_limits):
-        o = compiled.G_CYLINDER + i * compiled.N_CYLINDER_FIELDS
-        assert (cplant.params[o + compiled.C_LOW], cplant.params[o + compiled.C_HIGH]) == (lo, hi)
-        assert cplant.params[o + compiled.C_STROKE] == plant.strokes[i]
+        o = packing.G_CYLINDER + i * packing.N_CYLINDER_FIELDS
+        assert (cplant.params[o + packing.C_LOW], cplant.params[o + packing.C_HIGH]) == (lo, hi)
+        assert cplant.params[o + packing.C_STROKE] == plant.strokes[i]
     assert cplant.payload == 10.0
-    assert cplant.params.shape == (compiled.N_PLANT_PARAMETERS,)
+    assert cplant.params.shape == (packing.N_PLANT_PARAMETERS,)
 
 
 REST_LN_PRESSURE_RATE = 1e-8
@@ -415,7 +433,7 @@ def test_closed_loop_run_matches_python_engine(wrist: wristdyn.Wrist) -> None:
     result = _python_engine(wrist=wrist, reference=MANEUVER, duration=duration, payload=payload)
     loaded = wrist.with_payload(payload)
     plant = Plant(loaded, default_hydraulics())
-    cplant = compiled.CompiledPlant(plant, unloaded=wrist, payload=payload)
+    cplant = compiled_plant.CompiledPlant(plant, unloaded=wrist, payload=payload)
     q_start = MANEUVER.sample(0.0).q
     x0, u_eq = equilibrium_state(plant, wrist.actuator_from_joint(q_start))
     controller = PIDController(loaded, plant.hydraulics, feedforward=True)
@@ -441,7 +459,7 @@ def test_record_rates_and_rk4_match_python_engine(
     q_start = MANEUVER.sample(0.0).q
     x0, u_eq = equilibrium_state(plant, wrist.actuator_from_joint(q_start))
     out = compiled.run_compiled(
-        compiled.CompiledPlant(plant),
+        compiled_plant.CompiledPlant(plant),
         x0,
         u_eq,
         q_start,
@@ -480,7 +498,7 @@ def test_open_loop_run_with_cavitation_matches_python_engine(wrist: wristdyn.Wri
     assert sum(result.cavitation_events.values()) >= 5
     loaded = wrist.with_payload(payload)
     plant = Plant(loaded, default_hydraulics())
-    cplant = compiled.CompiledPlant(plant, unloaded=wrist, payload=payload)
+    cplant = compiled_plant.CompiledPlant(plant, unloaded=wrist, payload=payload)
     x0, u_eq = equilibrium_state(plant, wrist.actuator_from_joint(Q_MANEUVER))
     out = compiled.run_compiled(
         cplant, x0, u_eq, Q_MANEUVER, Hold(Q_MANEUVER), duration, valve_commands=commands, tolerance=tolerance
@@ -509,7 +527,7 @@ def test_pid_matches_pid_controller_exactly(wrist: wristdyn.Wrist, feedforward: 
     """Gains, rate filter, conditional integration, saturation, bumpless start and feedforward as PIDController."""
     loaded = wrist.with_payload(4.0)
     plant = Plant(loaded, default_hydraulics())
-    cplant = compiled.CompiledPlant(plant, unloaded=wrist, payload=4.0)
+    cplant = compiled_plant.CompiledPlant(plant, unloaded=wrist, payload=4.0)
     gains = (DEFAULT_GAINS[0], PIDGains(kp=10.0, ki=0.0, kd=0.02, output_limit=0.6), DEFAULT_GAINS[2])
     controller = PIDController(loaded, plant.hydraulics, gains, feedforward=feedforward)
     rng = np.random.default_rng(SEED)
@@ -535,7 +553,7 @@ def test_feedforward_matches_pid_controller(wrist: wristdyn.Wrist) -> None:
     """The feedforward openings, incl. references beyond the limits, overrunning loads and saturation."""
     loaded = wrist.with_payload(12.0)
     plant = Plant(loaded, default_hydraulics())
-    cplant = compiled.CompiledPlant(plant, unloaded=wrist, payload=12.0)
+    cplant = compiled_plant.CompiledPlant(plant, unloaded=wrist, payload=12.0)
     controller = PIDController(loaded, plant.hydraulics, feedforward=True)
     rng = np.random.default_rng(SEED)
     lo, hi = wrist.lower_limits[:2], wrist.upper_limits[:2]
@@ -556,7 +574,7 @@ def test_run_failures_raise_the_python_engines_errors(wrist: wristdyn.Wrist) -> 
     hyd = default_hydraulics()
     weak = dataclasses.replace(hyd, pitch_cylinder=dataclasses.replace(hyd.pitch_cylinder, stop_stiffness=1e3))
     plant = Plant(wrist, weak)
-    cplant = compiled.CompiledPlant(plant)
+    cplant = compiled_plant.CompiledPlant(plant)
     with pytest.raises(SimulationError) as python_error:
         _python_engine(
             wrist=wrist, reference=Hold(Q_MANEUVER), duration=0.5, hydraulics=weak, valve_commands=lambda t: [1, 0, 0]
@@ -569,7 +587,7 @@ def test_run_failures_raise_the_python_engines_errors(wrist: wristdyn.Wrist) -> 
     assert compiled_error.value.state.keys() == python_error.value.state.keys()
     # A state beyond the model's range: the error codes come back as the Python engine's messages.
     plant = Plant(wrist, hyd)
-    cplant = compiled.CompiledPlant(plant)
+    cplant = compiled_plant.CompiledPlant(plant)
     x0, u_eq = equilibrium_state(plant, wrist.actuator_from_joint(Q_MANEUVER))
     for index, value, message in ((IX_PS, math.log(1e13), "exceeded 1 GPa"), (N_CORE + 3, math.nan, "non-finite")):
         bad = x0.copy()
@@ -587,7 +605,7 @@ def test_infeasible_equilibrium_and_unsupported_configurations(wrist: wristdyn.W
     with pytest.raises(SimulationError, match="cannot hold the static load"):
         equilibrium_state(plant, s0)
     with pytest.raises(SimulationError, match="cannot hold the static load"):
-        compiled.compiled_equilibrium(compiled.CompiledPlant(plant, unloaded=wrist, payload=5000.0), s0)
+        compiled.compiled_equilibrium(compiled_plant.CompiledPlant(plant, unloaded=wrist, payload=5000.0), s0)
     assert compiled.unsupported_reason(wrist, payload=10.0) is None
     assert compiled.unsupported_reason(wrist, f_tool=np.ones(3)) is None
     assert "callable" in str(compiled.unsupported_reason(wrist, f_tool=lambda t: np.ones(3)))
@@ -599,9 +617,11 @@ def test_infeasible_equilibrium_and_unsupported_configurations(wrist: wristdyn.W
 
     assert "custom controller" in str(compiled.unsupported_reason(wrist, controller=Custom(None)))
     with pytest.raises(UsageError, match="f_tool"):
-        compiled.CompiledPlant(Plant(wrist, default_hydraulics(), lambda t: np.ones(3)))  # no constant value given
+        compiled_plant.CompiledPlant(
+            Plant(wrist, default_hydraulics(), lambda t: np.ones(3))
+        )  # no constant value given
     with pytest.raises(UsageError, match=r"payload = 3\.0"):
-        compiled.CompiledPlant(Plant(wrist.with_payload(2.0), default_hydraulics()), unloaded=wrist, payload=3.0)
+        compiled_plant.CompiledPlant(Plant(wrist.with_payload(2.0), default_hydraulics()), unloaded=wrist, payload=3.0)
 
 
 def test_batch_rows_equal_single_runs(wrist: wristdyn.Wrist) -> None:
@@ -615,17 +635,17 @@ def test_batch_rows_equal_single_runs(wrist: wristdyn.Wrist) -> None:
     stiffer = tuple(dataclasses.replace(g, kp=1.5 * g.kp) for g in DEFAULT_GAINS)
     gains = [DEFAULT_GAINS, DEFAULT_GAINS, stiffer, DEFAULT_GAINS]
     duration = 0.2
-    batch = compiled.run_batch(
+    batch = batch_module.run_batch(
         wrist, MANEUVER, duration, hydraulics=circuits, payload=payloads, gains=gains, keep_records=True
     )
-    serial = compiled.run_batch(
+    serial = batch_module.run_batch(
         wrist, MANEUVER, duration, hydraulics=circuits, payload=payloads, gains=gains, parallel=False
     )
     assert np.all(batch.ok) and np.array_equal(batch.final_q, serial.final_q)
     assert batch.q is not None
     for r, (m, h, g) in enumerate(zip(payloads, circuits, gains, strict=True)):
         loaded = wrist.with_payload(m) if m > 0.0 else wrist
-        cplant = compiled.CompiledPlant(Plant(loaded, h), unloaded=wrist, payload=m)
+        cplant = compiled_plant.CompiledPlant(Plant(loaded, h), unloaded=wrist, payload=m)
         out = compiled.run_compiled(
             cplant,
             None,
@@ -651,7 +671,7 @@ def test_report_real_time_factor_and_batch_throughput(wrist: wristdyn.Wrist) -> 
     payload, duration = 10.0, 10.0
     loaded = wrist.with_payload(payload)
     plant = Plant(loaded, default_hydraulics())
-    cplant = compiled.CompiledPlant(plant, unloaded=wrist, payload=payload)
+    cplant = compiled_plant.CompiledPlant(plant, unloaded=wrist, payload=payload)
     q_start = MANEUVER.sample(0.0).q
     x0, u_eq = compiled.compiled_equilibrium(cplant, wrist.actuator_from_joint(q_start))
     controller = PIDController(loaded, plant.hydraulics, feedforward=True)
@@ -668,7 +688,7 @@ def test_report_real_time_factor_and_batch_throughput(wrist: wristdyn.Wrist) -> 
         np.testing.assert_allclose(out["q_ref"], expected_ref, rtol=0.0, atol=1e-12)
         assert np.all(np.max(np.abs(out["q_ref"] - out["q"]), axis=0) < np.radians([1.5, 1.0, 3.0]))
     start = time.perf_counter()
-    batch = compiled.run_batch(wrist, MANEUVER, 0.1, payload=np.linspace(0.0, 12.0, 64))
+    batch = batch_module.run_batch(wrist, MANEUVER, 0.1, payload=np.linspace(0.0, 12.0, 64))
     wall = time.perf_counter() - start
     print(f"batch of 64 x 0.1 s: {wall:.3f} s ({batch.wall_time / 64 * 1e3:.2f} ms per run in the kernel)")
     assert np.all(batch.ok)
@@ -684,14 +704,14 @@ def test_kernels_are_compiled_for_their_function_types() -> None:
     """
     fresh = wristdyn.load(armature=[0.0123, 0.0234, 0.0345])  # a model no other test generated kernels for
     assert fresh.cylinder_bodies is not None
-    assert compiled._model_key(fast.compile_model(fresh.cylinder_bodies.model)) not in compiled._KERNELS
-    times = compiled.warmup(("run",), wrist=fresh)
+    assert kernels_module._model_key(fast.compile_model(fresh.cylinder_bodies.model)) not in kernels_module._KERNELS
+    times = entries.warmup(("run",), wrist=fresh)
     assert set(times) == {"run", "kernels"}
-    kernels = compiled._kernels(fresh)
+    kernels = kernels_module._kernels(fresh)
     for kernel, kernel_type in (
-        (kernels.dynamics, compiled._DYN),
-        (kernels.payload_dynamics, compiled._DYN),
-        (kernels.frame_jacobian, compiled._JAC),
+        (kernels.dynamics, entries._DYN),
+        (kernels.payload_dynamics, entries._DYN),
+        (kernels.frame_jacobian, entries._JAC),
     ):
         assert tuple(kernel_type.signature.args) in [tuple(s) for s in kernel.signatures], kernel
 
@@ -708,7 +728,7 @@ def test_a_wrist_without_cylinder_bodies_runs_compiled_as_the_python_engine(wris
     result = _python_engine(wrist=bare, reference=MANEUVER, duration=duration, payload=payload, f_tool=force)
     loaded = bare.with_payload(payload)
     plant = Plant(loaded, default_hydraulics(), lambda t: force)
-    cplant = compiled.CompiledPlant(plant, f_tool=force, unloaded=bare, payload=payload)
+    cplant = compiled_plant.CompiledPlant(plant, f_tool=force, unloaded=bare, payload=payload)
     q_start = MANEUVER.sample(0.0).q
     x0, u_eq = equilibrium_state(plant, bare.actuator_from_joint(q_start))
     controller = PIDController(loaded, plant.hydraulics, feedforward=True)
@@ -749,7 +769,7 @@ def test_cholesky_solve_of_any_size(n: int) -> None:
         a = b_mat @ b_mat.T + n * np.eye(n)
         rhs = rng.normal(size=n)
         x = rhs.copy()
-        compiled._solve_spd(a, x, n, np.zeros((n, n)))
+        mechanics._solve_spd(a, x, n, np.zeros((n, n)))
         np.testing.assert_allclose(x, np.linalg.solve(a, rhs), rtol=1e-12, atol=1e-12 * float(np.abs(rhs).max()))
         if n == 3:
-            assert tuple(x) == compiled._solve3(a, rhs[0], rhs[1], rhs[2])
+            assert tuple(x) == mechanics._solve3(a, rhs[0], rhs[1], rhs[2])

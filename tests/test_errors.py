@@ -43,7 +43,8 @@ from wristdyn.hydraulics import default_hydraulics
 from wristdyn.model import codegen
 from wristdyn.model.closed_chain import cylinder_inertia_effect
 from wristdyn.model.paper import paper_parameters
-from wristdyn.sim import compiled, result, simulation
+from wristdyn.sim import batch, compiled_plant, packing, result, simulation
+from wristdyn.sim import timing as sim_timing
 from wristdyn.sim.plant import Plant
 from wristdyn.trajectory import Hold
 
@@ -180,22 +181,22 @@ SITES: list[tuple[str, Callable[[Any, Any, Path], Any], type[Exception], str]] =
         ModelError,
         "cylinder_inertia = True",
     ),
-    ("compiled:_load_vector", lambda w, b, p: compiled._load_vector(lambda t: np.zeros(3)), UsageError, "f_tool"),
+    ("compiled:_load_vector", lambda w, b, p: packing._load_vector(lambda t: np.zeros(3)), UsageError, "f_tool"),
     (
         "compiled:disturbance",
-        lambda w, b, p: compiled.CompiledPlant(Plant(w, default_hydraulics(), disturbance=lambda t: np.zeros(3))),
+        lambda w, b, p: compiled_plant.CompiledPlant(Plant(w, default_hydraulics(), disturbance=lambda t: np.zeros(3))),
         UsageError,
         "disturbance",
     ),
     (
         "compiled:f_tool missing",
-        lambda w, b, p: compiled.CompiledPlant(Plant(w, default_hydraulics(), f_tool=lambda t: np.ones(3))),
+        lambda w, b, p: compiled_plant.CompiledPlant(Plant(w, default_hydraulics(), f_tool=lambda t: np.ones(3))),
         UsageError,
         "f_tool = None",
     ),
     (
         "compiled:f_tool value",
-        lambda w, b, p: compiled.CompiledPlant(
+        lambda w, b, p: compiled_plant.CompiledPlant(
             Plant(w, default_hydraulics(), f_tool=lambda t: np.ones(3)), f_tool=[1.0, 1.0, 2.0]
         ),
         UsageError,
@@ -203,16 +204,16 @@ SITES: list[tuple[str, Callable[[Any, Any, Path], Any], type[Exception], str]] =
     ),
     (
         "compiled:payload",
-        lambda w, b, p: compiled.CompiledPlant(
+        lambda w, b, p: compiled_plant.CompiledPlant(
             Plant(w.with_payload(1.0), default_hydraulics()), unloaded=w, payload=2.0
         ),
         UsageError,
         "payload = 2.0",
     ),
-    ("compiled:_three_gains", lambda w, b, p: compiled._three_gains(_gains(), "gains"), UsageError, "gains"),
+    ("compiled:_three_gains", lambda w, b, p: batch._three_gains(_gains(), "gains"), UsageError, "gains"),
     (
         "compiled:_batch_count",
-        lambda w, b, p: compiled._batch_count(None, payload=2, seeds=3),
+        lambda w, b, p: batch._batch_count(None, payload=2, seeds=3),
         UsageError,
         "run_batch = {'payload': 2, 'seeds': 3}",
     ),
@@ -225,17 +226,17 @@ SITES: list[tuple[str, Callable[[Any, Any, Path], Any], type[Exception], str]] =
     ),
     (
         "simulation:timing integrator",
-        lambda w, b, p: simulation.timing(1.0, integrator="euler"),
+        lambda w, b, p: sim_timing.timing(1.0, integrator="euler"),
         UsageError,
         "integrator = 'euler'",
     ),
     (
         "simulation:timing rates",
-        lambda w, b, p: simulation.timing(1.0, sample_rate=300.0),
+        lambda w, b, p: sim_timing.timing(1.0, sample_rate=300.0),
         UsageError,
         "sample_rate = 300.0",
     ),
-    ("simulation:timing rk4 step", lambda w, b, p: simulation.timing(1.0, integrator="rk4"), UsageError, "step = None"),
+    ("simulation:timing rk4 step", lambda w, b, p: sim_timing.timing(1.0, integrator="rk4"), UsageError, "step = None"),
     (
         "simulation:_as_load",
         lambda w, b, p: simulation._as_load(lambda t: np.zeros(2), "f_tool", (3, 6)),

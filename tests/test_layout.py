@@ -20,8 +20,8 @@ PACKAGE = Path(__file__).resolve().parent.parent / "wristdyn"
 ROOT = "wristdyn"
 MAX_LINES = 1000
 
-KNOWN_OVERSIZE = {"wristdyn/sim/compiled.py", "wristdyn/model/compiled_dynamics.py"}  # issue 12: being split
-KNOWN_CYCLES = {frozenset({"wristdyn.sim.compiled", "wristdyn.sim.driver", "wristdyn.sim.simulation"})}  # issue 12
+KNOWN_OVERSIZE = {"wristdyn/model/compiled_dynamics.py"}  # issue 12: being split
+KNOWN_CYCLES: set[frozenset[str]] = set()
 
 
 def _module_name(path: Path) -> str:
@@ -163,6 +163,6 @@ def test_import_graph_resolves_relative_and_lazy_imports() -> None:
     graph = import_graph()
     assert "wristdyn.viz.scene" in graph["wristdyn.viz.html"]  # from .scene import ...
     assert "wristdyn.model.wrist" in graph["wristdyn.viz.drawing"]  # from ..model import Wrist
-    assert "wristdyn.model.compiled_dynamics" in graph["wristdyn.sim.compiled"]  # from . import fast, plant
+    assert "wristdyn.model.compiled_dynamics" in graph["wristdyn.sim.mechanics"]  # from ..model import compiled_dynamics
     assert "wristdyn.sim.compiled" in graph["wristdyn.sim.simulation"]  # a lazy import inside a function
     assert "wristdyn.sim.simulation" not in graph["wristdyn.sim.health"]  # only under TYPE_CHECKING

@@ -42,7 +42,7 @@ import pytest
 
 import wristdyn
 from wristdyn.control.controller import AngleSensors
-from wristdyn.sim import compiled
+from wristdyn.sim import entries, loop, rhs
 from wristdyn.sim.simulation import SimResult, simulate
 from wristdyn.trajectory import ReferenceSample, Sine
 
@@ -109,7 +109,7 @@ def write_runs(directory: Path) -> None:
 
 def _engine_functions_are_plain() -> bool:
     """True if the compiled engine's functions are plain Python functions (numba's jit disabled)."""
-    return all(type(f) is FunctionType for f in (compiled._run_core, compiled._rhs, compiled.entry("driver_period")))
+    return all(type(f) is FunctionType for f in (loop._run_core, rhs._rhs, entries.entry("driver_period")))
 
 
 def _assert_moving(result: SimResult) -> None:

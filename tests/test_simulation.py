@@ -483,13 +483,13 @@ def test_held_axis_accelerations_are_the_locked_joint_reduced_models(wrist):
     """
     import pinocchio as pin
 
-    from wristdyn.sim import compiled
+    from wristdyn.sim import compiled_plant
     from wristdyn.sim.plant import Plant
     from wristdyn.state import IX_P
 
     bare = wrist.without_cylinder_bodies()
     plant = Plant(bare, default_hydraulics(), held_axes=(2,))
-    cplant = compiled.CompiledPlant(plant)
+    cplant = compiled_plant.CompiledPlant(plant)
     model = bare.model
     roll = model.getJointId("roll")
     rng = np.random.default_rng(20261216)

@@ -11,7 +11,7 @@ import wristdyn
 from wristdyn import state
 from wristdyn.errors import OutOfRangeError, UnknownNameError
 from wristdyn.hydraulics import default_hydraulics
-from wristdyn.sim import compiled
+from wristdyn.sim import compiled, compiled_plant
 from wristdyn.sim.plant import Plant
 from wristdyn.sim.simulation import equilibrium_state
 
@@ -119,13 +119,13 @@ def test_engines_use_the_schema() -> None:
 
 
 @pytest.fixture(scope="module")
-def plants(wrist: wristdyn.Wrist) -> tuple[Plant, compiled.CompiledPlant]:
+def plants(wrist: wristdyn.Wrist) -> tuple[Plant, compiled_plant.CompiledPlant]:
     """The default wrist's plant on the default circuit, and its compiled packing."""
     plant = Plant(wrist, default_hydraulics())
-    return plant, compiled.CompiledPlant(plant)
+    return plant, compiled_plant.CompiledPlant(plant)
 
 
-def test_rhs_record_keys_are_the_output_names(plants: tuple[Plant, compiled.CompiledPlant]) -> None:
+def test_rhs_record_keys_are_the_output_names(plants: tuple[Plant, compiled_plant.CompiledPlant]) -> None:
     """Plant.rhs at the default wrist's equilibrium fills exactly the schema's output names."""
     plant, _ = plants
     x, u = equilibrium_state(plant, np.array([0.5 * (lo + hi) for lo, hi in plant.stroke_limits] + [0.0]))
@@ -137,7 +137,7 @@ def test_rhs_record_keys_are_the_output_names(plants: tuple[Plant, compiled.Comp
     assert all(math.isfinite(v) for v in record.values())
 
 
-def test_compiled_output_order_is_the_schemas(plants: tuple[Plant, compiled.CompiledPlant]) -> None:
+def test_compiled_output_order_is_the_schemas(plants: tuple[Plant, compiled_plant.CompiledPlant]) -> None:
     """Slot i of the compiled rhs's outputs holds the Plant's record value named OUTPUT_NAMES[i].
 
     Off equilibrium (seeded velocities, pressures and commands) the outputs differ from one another,

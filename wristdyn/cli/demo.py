@@ -95,10 +95,10 @@ def run_demo(
     maneuver = default_maneuver()
     t_end = float(maneuver.times[-1]) if duration is None else duration
     out = Path(out_dir)
-    from ..sim import compiled
+    from ..sim import entries
 
     # Compile (first run in a checkout) or load the engine first, so the wall time below is the simulation's.
-    ready = sum(compiled.warmup(("run",), wrist=wrist).values())
+    ready = sum(entries.warmup(("run",), wrist=wrist).values())
     result = simulate(wrist, maneuver, t_end, hydraulics=hyd, payload=payload, progress=progress)
     modes = modal_analysis(wrist, np.zeros(3), hyd, payload=payload)
     lines = [

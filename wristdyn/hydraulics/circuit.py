@@ -1,7 +1,7 @@
 """The circuit's node equations, written once: valves → flows → chamber rates → forces → loss integrands.
 
 :func:`circuit` is the hydraulic half of the right-hand side of both engines: the
-compiled one (:func:`wristdyn.sim.compiled._rhs`) calls it and adds the mechanics from the
+compiled one (:func:`wristdyn.sim.rhs._rhs`) calls it and adds the mechanics from the
 generated kernels; the Python one (:meth:`wristdyn.sim.plant.Plant.rhs`) calls the same
 compiled function once per evaluation and adds the mechanics from Pinocchio. The
 equilibrium (:mod:`wristdyn.hydraulics.equilibrium`) solves on it alone.

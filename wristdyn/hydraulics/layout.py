@@ -2,7 +2,7 @@
 
 Both engines read the hydraulic constants from this row: the Python
 :class:`~wristdyn.sim.plant.Plant` holds it as ``Plant.circuit``, the compiled engine
-keeps it at the end of its packed plant row (:func:`wristdyn.sim.compiled.pack_plant`);
+keeps it at the end of its packed plant row (:func:`wristdyn.sim.packing.pack_plant`);
 the circuit right-hand side (:mod:`wristdyn.hydraulics.circuit`) and the equilibrium
 (:mod:`wristdyn.hydraulics.equilibrium`) read it at an offset ``c``.
 

@@ -8,9 +8,9 @@ instant t_k it does in Python what simulate()'s loop does::
 
     q_meas = sensors.measure(t_k, q(t_k))            # compiled when sensors is AngleSensors itself
     u      = controller.update(t_k, q_meas, reference sample at t_k)
-    u      = checked and clipped to [-1, 1]          # simulation._checked_command, counted
+    u      = checked and clipped to [-1, 1]          # commands.checked_command, counted
 
-and then one compiled call (:func:`wristdyn.sim.compiled._driver_period`) advances the
+and then one compiled call (:func:`wristdyn.sim.entries._driver_period`) advances the
 plant over the period under the held command ``u`` with the compiled engine's
 integrator and records (``_dopri_interval``/``_rk4_interval``, ``_record``), and reads
 the joint state (and, with AngleSensors, its measurement) at the next instant. The
@@ -20,8 +20,8 @@ the Python engine's run to the integrator's round-off.
 The reference is sampled once beforehand at the base instants (as
 :func:`wristdyn.sim.compiled.run_compiled` does); the controller gets a
 :class:`~wristdyn.trajectory.ReferenceSample` of those rows (read-only views, not
-re-validated). The compiled call takes three NamedTuples (:class:`~wristdyn.sim.compiled.DriverRun`,
-:class:`~wristdyn.sim.compiled.DriverRecords`, :class:`~wristdyn.sim.compiled.DriverState`)
+re-validated). The compiled call takes three NamedTuples (:class:`~wristdyn.sim.loop.DriverRun`,
+:class:`~wristdyn.sim.loop.DriverRecords`, :class:`~wristdyn.sim.loop.DriverState`)
 built once per run, so a sample costs a dispatch of seven arguments and no allocation
 besides what the controller and sensors allocate themselves.
 
@@ -57,9 +57,10 @@ from ..control.controller import DEFAULT_GAINS, AngleSensors, Controller
 from ..errors import InputShapeError, ParameterError, SimulationError
 from ..state import N_AUX, N_STATE
 from ..trajectory import ReferenceSample
-from . import compiled
-from .compiled import CompiledPlant
-from .simulation import _checked_command, _command_source, timing
+from . import compiled, entries, loop, packing
+from .commands import checked_command, command_source
+from .compiled_plant import CompiledPlant
+from .timing import timing
 
 ENGINE_NAME = "compiled-driver"
 """``SimResult.info["engine"]`` of a run of this driver."""
@@ -120,18 +121,16 @@ class _Interpolated:
         self.params = params
         self.slots: list[tuple[str, Callable[[float], Any], int, int, int]] = []
         if loads.f_tool is not None:
-            size = int(params[compiled.G_F_TOOL_SIZE])
+            size = int(params[packing.G_F_TOOL_SIZE])
             if size == 0:
                 raise ParameterError("f_tool", loads.f_tool, "None, or a callable with cplant packed with f_tool(0)")
-            self.slots.append(("f_tool", loads.f_tool, compiled.G_F_TOOL, compiled.G_F_TOOL_SLOPE, size))
+            self.slots.append(("f_tool", loads.f_tool, packing.G_F_TOOL, packing.G_F_TOOL_SLOPE, size))
         if loads.disturbance is not None:
-            if params[compiled.G_HAS_DISTURBANCE] == 0.0:
+            if params[packing.G_HAS_DISTURBANCE] == 0.0:
                 raise ParameterError(
                     "disturbance", loads.disturbance, "None, or a callable with cplant packed with disturbance(0)"
                 )
-            self.slots.append(
-                ("disturbance", loads.disturbance, compiled.G_DISTURBANCE, compiled.G_DISTURBANCE_SLOPE, 3)
-            )
+            self.slots.append(("disturbance", loads.disturbance, packing.G_DISTURBANCE, packing.G_DISTURBANCE_SLOPE, 3))
         self.ends = [_sampled_load(name, fn, 0.0, size) for name, fn, _, _, size in self.slots]
 
     def period(self, t0: float, t1: float) -> None:
@@ -143,7 +142,7 @@ class _Interpolated:
             p[start : start + size] = first
             p[slope : slope + size] = (last - first) / (t1 - t0)
             self.ends[n] = last
-        p[compiled.G_LOAD_T0] = t0
+        p[packing.G_LOAD_T0] = t0
 
 
 def run_driver(
@@ -218,37 +217,37 @@ def run_driver(
         raise InputShapeError("x0", x_start.shape, f"({N_STATE},) with q_start and u_eq (3,)")
     sensor_set = sensors if sensors is not None else AngleSensors()
     compiled_sensors = type(sensor_set) is AngleSensors
-    kp = compiled.pack_controller(DEFAULT_GAINS, sensors=sensor_set if compiled_sensors else None)
+    kp = packing.pack_controller(DEFAULT_GAINS, sensors=sensor_set if compiled_sensors else None)
     n_measure = 1 + len(grid.control_times)
-    noise = compiled.sensor_noise(sensor_set, n_measure) if compiled_sensors else np.zeros(0)
+    noise = packing.sensor_noise(sensor_set, n_measure) if compiled_sensors else np.zeros(0)
     ref = compiled._reference_rows(reference, grid)
     irun, frun, atol = compiled._run_settings(grid, integrator, tolerance, open_loop=False)
     n_rec = grid.n_records
     params = cplant.params.copy()  # the compiled calls read this row; each period's sampled loads are written into it
-    run = compiled.DriverRun(params, cplant.ints, kp, noise, irun, frun, atol)
-    rec = compiled.DriverRecords(
+    run = loop.DriverRun(params, cplant.ints, kp, noise, irun, frun, atol)
+    rec = loop.DriverRecords(
         np.zeros(n_rec, dtype=np.int64),
         np.zeros((n_rec, N_STATE)),
         np.zeros((n_rec, 3)),
         np.zeros((n_rec, N_AUX)),
-        np.zeros(compiled.N_STATUS, dtype=np.int64),
-        np.zeros(compiled.N_FSTATUS),
+        np.zeros(packing.N_STATUS, dtype=np.int64),
+        np.zeros(packing.N_FSTATUS),
         np.zeros(N_STATE),
     )
     cmd, q_true, qd_true, q_compiled = np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3)
-    flags = np.zeros(compiled.N_DRIVER_FLAGS, dtype=np.int64)
-    context = compiled.entry("driver_context")(
+    flags = np.zeros(loop.N_DRIVER_FLAGS, dtype=np.int64)
+    context = entries.entry("driver_context")(
         *cplant._args(), run, rec, x_start, cmd, q_true, qd_true, q_compiled, flags
     )
-    code = compiled.entry("driver_start")(context, q_begin, u0, compiled_sensors)
-    period = compiled.entry("driver_period")
-    source = _command_source(controller, None)
+    code = entries.entry("driver_start")(context, q_begin, u0, compiled_sensors)
+    period = entries.entry("driver_period")
+    source = command_source(controller, None)
     sample = _reference_samples(ref)
     update, measure = controller.update, sensor_set.measure
     base, n_base, per_control = grid.base, grid.n_base, grid.per_control
     n_clipped = 0
     sampled = _Interpolated(params, loads if loads is not None else SampledLoads())
-    if code == compiled.OK:
+    if code == packing.OK:
         if n_base == 0:  # no control instant: only the record of the start
             code = period(context)
         for kk in range(0, n_base, per_control):
@@ -256,29 +255,29 @@ def run_driver(
             q_meas = q_compiled.copy() if compiled_sensors else measure(tk, q_true.copy())
             raw = update(tk, q_meas, sample(kk))
             try:
-                command, clipped = _checked_command(raw, source, tk, _NO_STATE)
+                command, clipped = checked_command(raw, source, tk, _NO_STATE)
             except SimulationError:  # again, with the measured angles in the error's state
                 axes = ("alpha_measured", "beta_measured", "gamma_measured")
-                _checked_command(raw, source, tk, dict(zip(axes, np.asarray(q_meas).tolist(), strict=True)))
+                checked_command(raw, source, tk, dict(zip(axes, np.asarray(q_meas).tolist(), strict=True)))
                 raise
             n_clipped += clipped
             cmd[:] = command
             if sampled.slots:
                 sampled.period(tk, min(kk + per_control, n_base) * base)
-                flags[compiled.D_VALID] = 0  # the last stage saw the previous period's loads: evaluate afresh
+                flags[loop.D_VALID] = 0  # the last stage saw the previous period's loads: evaluate afresh
             code = period(context)
-            if code != compiled.OK:
+            if code != packing.OK:
                 break
     stats, fstats = rec.stats, rec.fstats
     wall = time.perf_counter() - wall0
-    if code != compiled.OK:
-        raise compiled._run_error(cplant, code, float(fstats[compiled.FS_TIME]), rec.err_state, 0.0)
+    if code != packing.OK:
+        raise compiled._run_error(cplant, code, float(fstats[packing.FS_TIME]), rec.err_state, 0.0)
     out = compiled._results(cplant, grid, ref, rec.rec_k, rec.rec_x, rec.rec_cmd, rec.rec_aux, stats, fstats)
     out["wall_time"] = wall
     out["stats"] = {
-        "steps": int(stats[compiled.ST_STEPS]),
-        "rejected": int(stats[compiled.ST_REJECTED]),
-        "rhs": int(stats[compiled.ST_RHS]),
+        "steps": int(stats[packing.ST_STEPS]),
+        "rejected": int(stats[packing.ST_REJECTED]),
+        "rhs": int(stats[packing.ST_RHS]),
     }
     out["clipped_commands"] = n_clipped
     return out

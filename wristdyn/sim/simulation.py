@@ -13,7 +13,7 @@ straddles a command change. Two integrators:
   absolute tolerances are ``tolerance`` × a scale per state (0.1 mm, 10 mm/s, 10 %
   of pressure, …).
 * ``"rk4"``: classical RK4 with a fixed step (``step``, default from
-  :func:`stability_step`, a conservative bound on the fastest eigenvalue).
+  :func:`~wristdyn.sim.timing.stability_step`, a conservative bound on the fastest eigenvalue).
 
 Accuracy is measured by halving the tolerance or step (tests) and by how well the
 energy and oil-volume balances close.
@@ -26,17 +26,15 @@ import inspect
 import math
 import sys
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..control.controller import AngleSensors, PIDController
 from ..errors import ArgumentTypeError, ParameterError, SimulationError, UsageError, WristdynError, real_number
-from ..hydraulics import laws
 from ..hydraulics.equilibrium import EQ_FAILED, EQ_INFEASIBLE, EQ_OK, solve_equilibrium
 from ..hydraulics.system import default_hydraulics
-from ..hydraulics.valve import ServoValve, Valve
+from ..hydraulics.valve import ServoValve
 from ..model.wrist import ArrayLike, Wrist
 from ..state import (
     CAVITATION_BAND,
@@ -51,10 +49,12 @@ from ..state import (
     STATE_SCALES,
 )
 from ..trajectory import as_trajectory
+from .commands import checked_command, command_source
 from .health import run_warnings
 from .options import SimulationOptions, SimulationOverrides
 from .plant import Plant
 from .result import SimResult
+from .timing import timing
 
 if TYPE_CHECKING:
     from typing_extensions import Unpack
@@ -71,58 +71,6 @@ DOPRI_A = (
 )
 DOPRI_E = np.array([71 / 57600, 0.0, -71 / 16695, 71 / 1920, -17253 / 339200, 22 / 525, -1 / 40])
 """Dormand–Prince 5(4): nodes, stage coefficients (the last row is the 5th-order solution) and error weights."""
-
-STABILITY_FACTOR = 2.0
-"""|λ|·h bound used to choose the RK4 step (RK4 is stable to ≈ 2.8 on the real and imaginary axes)."""
-
-
-def _null_slope(valve: Valve) -> float:
-    """dQ/dΔp of a fully open land at Δp = 0, K/√Δp_t [m^3/(s.Pa)]."""
-    return float(laws.orifice_flow_derivative(0.0, valve.conductance, float(valve.transition_pressure)))
-
-
-def stability_step(plant: Plant) -> float:
-    """An RK4 step [s] small enough for the plant's fastest modes (an upper bound on |λ|).
-
-    Args:
-        plant: The plant.
-    """
-    fluid = plant.fluid
-    beta = laws.series_bulk_modulus(float(fluid.bulk_modulus), float(max(c.wall_bulk_modulus for c in plant.cylinders)))
-    rates = []
-    valves = plant.hydraulics.valves
-    for i, cyl in enumerate(plant.cylinders):
-        vc = valves[i]
-        slope = 2.0 * _null_slope(vc) + 2.0 * vc.leakage_conductance + cyl.internal_leakage + cyl.external_leakage
-        v_min = min(cyl.dead_volume_a + cyl.hose_volume_a, cyl.dead_volume_b + cyl.hose_volume_b)
-        rates.append(beta / v_min * slope)
-    mot, vc = plant.motor, valves[2]
-    rates.append(
-        beta
-        / min(mot.chamber_volume_a, mot.chamber_volume_b)
-        * (2.0 * _null_slope(vc) + 2.0 * vc.leakage_conductance + mot.internal_leakage + mot.external_leakage)
-    )
-    sup = plant.supply
-    beta_s = laws.series_bulk_modulus(float(fluid.bulk_modulus), float(sup.line_wall_bulk_modulus))
-    rates.append(
-        beta_s
-        / sup.line_volume
-        * (sup.max_flow / sup.compensator_band + sup.relief_conductance + sum(2.0 * _null_slope(v) for v in valves))
-    )
-    for v in valves:
-        rates.append(v.omega if isinstance(v, ServoValve) else laws.SOLENOID_FOLLOW_GAIN / v.switching_time)
-    # Mechanical modes: hydraulic and end-stop stiffness over the lightest actuator inertia.
-    s_mid = np.array([0.5 * plant.strokes[0], 0.5 * plant.strokes[1], 0.0])
-    m_s, *_ = plant.mechanics(0.0, s_mid, np.zeros(3))
-    for i, cyl in enumerate(plant.cylinders):
-        v_min = min(cyl.dead_volume_a + cyl.hose_volume_a, cyl.dead_volume_b + cyl.hose_volume_b)
-        k_h = beta * (cyl.area_a**2 + cyl.area_b**2) / v_min
-        rates.append(math.sqrt((k_h + cyl.stop_stiffness) / m_s[i, i]))
-        rates.append(cyl.viscous_friction / m_s[i, i])
-    k_m = beta * mot.displacement**2 * (1.0 / mot.chamber_volume_a + 1.0 / mot.chamber_volume_b)
-    rates.append(math.sqrt(k_m / m_s[2, 2]))
-    rates.append(mot.viscous_friction / m_s[2, 2])
-    return STABILITY_FACTOR / max(rates)
 
 
 def _required_forces(plant: Plant, s0: np.ndarray) -> np.ndarray:
@@ -284,44 +232,6 @@ def _initial_state(
     return x, u.copy()
 
 
-def _command_source(controller: Any, valve_commands: Callable[[float], Any] | None) -> str:
-    """How warnings and errors name the source of the valve commands."""
-    if valve_commands is not None:
-        name = getattr(valve_commands, "__name__", type(valve_commands).__name__)
-        return f"valve_commands {name}"
-    return f"controller {type(controller).__name__}"
-
-
-def _checked_command(raw: Any, source: str, t: float, state: dict[str, float]) -> tuple[np.ndarray, bool]:
-    """A sampled valve command (3,), clipped to [−1, 1], and whether it had to be clipped.
-
-    Args:
-        raw: What the controller (or valve_commands callable) returned.
-        source: Its name in messages (:func:`_command_source`).
-        t: The control sample time [s].
-        state: Named values shown with an error (the angles the source saw).
-
-    Raises:
-        SimulationError: If the command is not numeric, not of shape (3,) or not finite.
-    """
-    try:
-        command = np.asarray(raw, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise SimulationError(f"{source} returned a command that is not numeric: {raw!r} ({exc})", t, state) from None
-    if command.shape != (3,):
-        raise SimulationError(f"{source} returned a command of shape {command.shape}, expected (3,)", t, state)
-    c0, c1, c2 = command.tolist()  # scalar checks: a few times cheaper than numpy's on three numbers
-    if not (math.isfinite(c0) and math.isfinite(c1) and math.isfinite(c2)):
-        raise SimulationError(
-            f"{source} returned a non-finite command {command.tolist()}",
-            t,
-            {**state, **{f"command_{a}": float(c) for a, c in zip(("pitch", "swing", "roll"), command, strict=True)}},
-        )
-    if abs(c0) > 1.0 or abs(c1) > 1.0 or abs(c2) > 1.0:
-        return np.clip(command, -1.0, 1.0), True
-    return command, False
-
-
 class _Progress:
     def __init__(self, enabled: bool, total: int) -> None:
         self.enabled, self.total, self.shown = enabled, total, -1
@@ -339,98 +249,6 @@ class _Progress:
     def close(self) -> None:
         if self.enabled:
             sys.stderr.write("\n")
-
-
-@dataclass(frozen=True)
-class Timing:
-    """The time grid of a run (:func:`timing`).
-
-    Attributes:
-        base: The base interval min(control period, sample period) [s].
-        n_base: Number of base intervals.
-        per_control: Base intervals per control period.
-        per_sample: Base intervals per record sample.
-        n_records: Number of records.
-        control_period: [s].
-        h0: First step [s] (RK4: the fixed step).
-        h_max: Largest step [s].
-        n_sub: RK4 steps per base interval (0 for dopri5).
-    """
-
-    base: float
-    n_base: int
-    per_control: int
-    per_sample: int
-    n_records: int
-    control_period: float
-    h0: float
-    h_max: float
-    n_sub: int
-
-    @property
-    def times(self) -> np.ndarray:
-        """The base instants k·base, k = 0..n_base, where the reference arrays are sampled [s]."""
-        return np.arange(self.n_base + 1) * self.base
-
-    @property
-    def control_times(self) -> np.ndarray:
-        """The control instants [s] (where open-loop commands are sampled)."""
-        return np.arange(0, self.n_base, self.per_control) * self.base
-
-
-def timing(
-    duration: float,
-    *,
-    sample_rate: float = 1000.0,
-    control_rate: float = 1000.0,
-    integrator: str = "dopri5",
-    step: float | None = None,
-    plant: Plant | None = None,
-) -> Timing:
-    """The time grid of a run: simulate()'s, and the compiled engine's (one definition for both).
-
-    Args:
-        duration: Simulated time [s], > 0.
-        sample_rate: Record rate [Hz]: an integer multiple or divisor of control_rate.
-        control_rate: Controller rate [Hz].
-        integrator: ``"dopri5"`` or ``"rk4"``.
-        step: RK4 step or dopri5 largest step [s] (RK4 default: stability_step(plant)).
-        plant: The plant (for the RK4 default step).
-
-    Raises:
-        ParameterError: On invalid values.
-    """
-    if not (math.isfinite(duration) and duration > 0.0):
-        raise ParameterError("duration", duration, "finite and > 0 [s]")
-    if not (math.isfinite(sample_rate) and sample_rate > 0.0):
-        raise ParameterError("sample_rate", sample_rate, "finite and > 0 [Hz]")
-    if not (math.isfinite(control_rate) and control_rate > 0.0):
-        raise ParameterError("controller.sample_rate", control_rate, "finite and > 0 [Hz]")
-    if integrator not in ("dopri5", "rk4"):
-        raise UsageError("integrator", integrator, '"dopri5" or "rk4"')
-    if step is not None and not (math.isfinite(step) and step > 0.0):
-        raise ParameterError("step", step, "finite and > 0 [s]")
-    t_control, t_sample = 1.0 / control_rate, 1.0 / sample_rate
-    ratio = t_sample / t_control
-    if abs(ratio - round(ratio)) > 1e-9 and abs(1.0 / ratio - round(1.0 / ratio)) > 1e-9:
-        raise UsageError("sample_rate", sample_rate, f"an integer multiple or divisor of {control_rate} Hz")
-    base = min(t_control, t_sample)
-    if integrator == "rk4":
-        if step is None:
-            if plant is None:
-                raise UsageError("step", None, "a step [s] or the plant (RK4's default step)")
-            step = stability_step(plant)
-        n_sub = max(1, math.ceil(base / step - 1e-9))
-        h0 = base / n_sub
-        h_max = h0
-    else:
-        n_sub = 0
-        h0 = min(base, step) if step is not None else base
-        h_max = step or base
-    n_base = round(duration / base)
-    per_sample = max(1, round(t_sample / base))
-    per_control = max(1, round(t_control / base))
-    return Timing(base, n_base, per_control, per_sample, n_base // per_sample + 1, t_control, h0, h_max, n_sub)
 
 
 def _compiled_result(out: dict[str, Any], wall0: float, info: dict[str, Any], engine: str, clipped: int) -> SimResult:
@@ -488,7 +306,7 @@ def simulate(
             of the controller's rate.
         integrator: ``"dopri5"`` (adaptive, default) or ``"rk4"`` (fixed step).
         tolerance: Relative tolerance of ``"dopri5"`` (absolute: × each state's scale).
-        step: Fixed step of ``"rk4"`` [s] (default from :func:`stability_step`, rounded
+        step: Fixed step of ``"rk4"`` [s] (default from :func:`~wristdyn.sim.timing.stability_step`, rounded
             to divide the control and sample periods); for ``"dopri5"`` the largest step.
         progress: Show a progress bar on stderr (default: for runs over 2 s on a TTY).
         engine: ``"python"`` (the reference, any configuration), ``"compiled"``
@@ -624,7 +442,7 @@ def _run(wrist: Wrist, reference: Any, duration: float, opts: SimulationOptions)
             ctrl.reset(0.0, q_meas0, initial_command=u_eq)  # type: ignore[call-arg]
         else:
             ctrl.reset(0.0, q_meas0)
-    source = _command_source(ctrl, valve_commands)
+    source = command_source(ctrl, valve_commands)
     cav_threshold = plant.fluid.vapour_pressure + CAVITATION_BAND * plant.fluid.cavitation_width
     n_clipped = 0
     info = {
@@ -645,6 +463,7 @@ def _run(wrist: Wrist, reference: Any, duration: float, opts: SimulationOptions)
     }
     if engine != "python":
         from . import compiled as _compiled
+        from .compiled_plant import CompiledPlant
 
         ctl = None if valve_commands is not None else ctrl
         reason = _compiled.unsupported_reason(
@@ -679,7 +498,7 @@ def _run(wrist: Wrist, reference: Any, duration: float, opts: SimulationOptions)
             at_start = {
                 name: None if fn is None else np.asarray(fn(0.0), dtype=float) for name, fn in loads._asdict().items()
             }
-            cplant = _compiled.CompiledPlant(
+            cplant = CompiledPlant(
                 plant,
                 f_tool=f_tool if loads.f_tool is None else at_start["f_tool"],
                 disturbance=disturbance if loads.disturbance is None else at_start["disturbance"],
@@ -712,11 +531,9 @@ def _run(wrist: Wrist, reference: Any, duration: float, opts: SimulationOptions)
                 # Sampled and checked here, as the Python loop does: clipped and counted, or refused.
                 open_loop_rows = np.zeros((len(grid.control_times), 3))
                 for r, tk in enumerate(grid.control_times.tolist()):
-                    open_loop_rows[r], clipped = _checked_command(valve_commands(tk), source, tk, {})
+                    open_loop_rows[r], clipped = checked_command(valve_commands(tk), source, tk, {})
                     n_clipped += clipped
-            cplant = _compiled.CompiledPlant(
-                plant, f_tool=f_tool, disturbance=disturbance, unloaded=wrist, payload=payload
-            )
+            cplant = CompiledPlant(plant, f_tool=f_tool, disturbance=disturbance, unloaded=wrist, payload=payload)
             out = _compiled.run_compiled(
                 cplant,
                 x,
@@ -794,7 +611,7 @@ def _run(wrist: Wrist, reference: Any, duration: float, opts: SimulationOptions)
                 q_meas = sensor_set.measure(tk, q_now)
                 raw = ctrl.update(tk, q_meas, trajectory.sample(tk))
                 where = dict(zip(("alpha_measured", "beta_measured", "gamma_measured"), q_meas.tolist(), strict=True))
-            command, clipped = _checked_command(raw, source, tk, where)
+            command, clipped = checked_command(raw, source, tk, where)
             n_clipped += clipped
         if k % per_sample == 0:
             record(j_rec, tk, x)
