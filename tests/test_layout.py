@@ -1,6 +1,6 @@
-"""The layout of the wristdyn package (issue 12): no module over 1,000 lines, no import cycle among its modules.
+"""The layout of the wristdyn package (issue 12): no module over 1,000 lines, no import cycle, ≤ 10 parameters.
 
-Both checks read the source with :mod:`ast` (nothing is imported). Known offenders are listed
+The checks read the source with :mod:`ast` (nothing is imported). Known offenders are listed
 explicitly, so that the test fails for a new offender and for a listed one that is fixed (the
 lists only shrink).
 
@@ -22,6 +22,25 @@ MAX_LINES = 1000
 
 KNOWN_OVERSIZE = {"wristdyn/model/compiled_dynamics.py"}  # issue 12: being split
 KNOWN_CYCLES: set[frozenset[str]] = set()
+MAX_PARAMETERS = 10
+KNOWN_MANY_PARAMETERS = {  # issue 12: being reduced (NamedTuples of the arrays they pass on)
+    "wristdyn/hydraulics/laws.py:cylinder_friction",
+    "wristdyn/hydraulics/laws.py:feedforward_command",
+    "wristdyn/sim/batch.py:run_batch",
+    "wristdyn/sim/compiled.py:run_compiled",
+    "wristdyn/sim/driver.py:run_driver",
+    "wristdyn/sim/entries.py:_driver_context",
+    "wristdyn/sim/entries.py:_rhs_entry",
+    "wristdyn/sim/entries.py:_controller_entry",
+    "wristdyn/sim/entries.py:_batch_rows",
+    "wristdyn/sim/integrators.py:_dopri_interval",
+    "wristdyn/sim/integrators.py:_rk4_interval",
+    "wristdyn/sim/loop.py:_pid_update",
+    "wristdyn/sim/loop.py:_record",
+    "wristdyn/sim/loop.py:_run_core",
+    "wristdyn/sim/rhs.py:_rhs",
+    "wristdyn/viz/mounted.py:export_mounted_html",
+}
 
 
 def _module_name(path: Path) -> str:
@@ -152,6 +171,40 @@ def test_no_import_cycle() -> None:
     assert not fixed, f"no longer a cycle, remove from KNOWN_CYCLES: {fixed}"
 
 
+def parameter_counts(source: str) -> dict[str, int]:
+    """Function name → its number of parameters (positional, keyword-only, ``*args``, ``**kwargs``; ``self`` counts).
+
+    Nested functions and methods are listed under their own name (the last definition of a name wins).
+    """
+    counts: dict[str, int] = {}
+    for node in ast.walk(ast.parse(source)):
+        if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef):
+            a = node.args
+            counts[node.name] = (
+                len(a.posonlyargs) + len(a.args) + len(a.kwonlyargs) + (a.vararg is not None) + (a.kwarg is not None)
+            )
+    return counts
+
+
+def test_no_function_takes_more_than_ten_parameters() -> None:
+    """No function of wristdyn takes more than 10 parameters, but for the listed ones being reduced (which still do)."""
+    many: set[str] = set()
+    for path in _modules().values():
+        counts = parameter_counts(path.read_text(encoding="utf-8"))
+        rel = path.relative_to(PACKAGE.parent).as_posix()
+        many.update(f"{rel}:{name}" for name, n in counts.items() if n > MAX_PARAMETERS)
+    new = sorted(many - KNOWN_MANY_PARAMETERS)
+    fixed = sorted(KNOWN_MANY_PARAMETERS - many)
+    assert not new, f"functions with more than {MAX_PARAMETERS} parameters: {new}"
+    assert not fixed, f"no longer over {MAX_PARAMETERS} parameters, remove from KNOWN_MANY_PARAMETERS: {fixed}"
+
+
+def test_parameter_count_counts_every_kind() -> None:
+    """The counter counts positional-only, positional, *args, keyword-only and **kwargs, in nested defs too."""
+    source = "def f(a, /, b, *c, d, e=1, **g):\n    def h(x, y):\n        pass\nclass K:\n    def m(self, z): pass\n"
+    assert parameter_counts(source) == {"f": 6, "h": 2, "m": 2}
+
+
 def test_cycle_finder_finds_a_planted_cycle() -> None:
     """The cycle finder reports a three-module loop and a two-module loop, and not the acyclic part beside them."""
     graph = {"a": {"b"}, "b": {"c"}, "c": {"a", "d"}, "d": {"e"}, "e": {"d"}, "f": {"a"}, "g": set()}
@@ -163,6 +216,8 @@ def test_import_graph_resolves_relative_and_lazy_imports() -> None:
     graph = import_graph()
     assert "wristdyn.viz.scene" in graph["wristdyn.viz.html"]  # from .scene import ...
     assert "wristdyn.model.wrist" in graph["wristdyn.viz.drawing"]  # from ..model import Wrist
-    assert "wristdyn.model.compiled_dynamics" in graph["wristdyn.sim.mechanics"]  # from ..model import compiled_dynamics
+    assert (
+        "wristdyn.model.compiled_dynamics" in graph["wristdyn.sim.mechanics"]
+    )  # from ..model import compiled_dynamics
     assert "wristdyn.sim.compiled" in graph["wristdyn.sim.simulation"]  # a lazy import inside a function
     assert "wristdyn.sim.simulation" not in graph["wristdyn.sim.health"]  # only under TYPE_CHECKING
