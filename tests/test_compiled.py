@@ -28,7 +28,18 @@ from wristdyn.hydraulics.valve import SolenoidValve
 from wristdyn.linkage import compiled_linkage as _kernels
 from wristdyn.model import compiled_dynamics as fast
 from wristdyn.sim import batch as batch_module
-from wristdyn.sim import compiled, compiled_plant, engine_cache, entries, integrators, loop, mechanics, packing, rhs
+from wristdyn.sim import (
+    compiled,
+    compiled_plant,
+    engine_cache,
+    entries,
+    integrators,
+    loop,
+    mechanics,
+    packing,
+    rhs,
+    run_data,
+)
 from wristdyn.sim import kernels as kernels_module
 from wristdyn.sim.plant import Plant
 from wristdyn.sim.result import SimResult
@@ -308,18 +319,19 @@ def test_cache_key_follows_the_dependency_sources(tmp_path: Path, monkeypatch: p
     numba keys a cache on the decorated function's own file; the engine's cache directory carries
     engine_cache.cache_key() instead, so stale machine code is never loaded after _kernels.py, fast.py,
     hydraulics/laws.py, layout.py, circuit.py, equilibrium.py, state.py or one of the engine's own modules
-    (packing.py, mechanics.py, rhs.py, integrators.py, loop.py, entries.py) change. Every cached function of
-    the engine's modules (inner helpers and entry points) lives there, and the process-wide numba setting is
-    left as it was.
+    (packing.py, mechanics.py, run_data.py, rhs.py, integrators.py, loop.py, entries.py) change. Every cached
+    function of the engine's modules (inner helpers and entry points) lives there, and the process-wide numba
+    setting is left as it was.
     """
+    modules = (_kernels, fast, laws, layout, circuit, equilibrium, state, packing, run_data, *ENGINE_JIT_MODULES)
+    sources = [Path(source) for source in engine_cache.CACHE_DEPENDENCIES]
+    assert {s.resolve() for s in sources} == {Path(str(m.__file__)).resolve() for m in modules}
     copies = []
-    modules = (_kernels, fast, laws, layout, circuit, equilibrium, state, packing, *ENGINE_JIT_MODULES)
-    for module in modules:
-        assert module.__file__ is not None
-        copy = tmp_path / Path(module.__file__).name
-        copy.write_bytes(Path(module.__file__).read_bytes())
+    for source in sources:
+        copy = tmp_path / source.name
+        copy.write_bytes(source.read_bytes())
         copies.append(copy)
-    assert len({c.name for c in copies}) == len(modules) == len(engine_cache.CACHE_DEPENDENCIES)
+    assert len({c.name for c in copies}) == len(modules)
     key = engine_cache.cache_key(copies)
     assert key == engine_cache.cache_key() and len(key) == 16
     for copy in copies:

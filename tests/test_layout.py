@@ -33,12 +33,6 @@ KNOWN_MANY_PARAMETERS = {  # issue 12: being reduced (NamedTuples of the arrays 
     "wristdyn/sim/entries.py:_rhs_entry",
     "wristdyn/sim/entries.py:_controller_entry",
     "wristdyn/sim/entries.py:_batch_rows",
-    "wristdyn/sim/integrators.py:_dopri_interval",
-    "wristdyn/sim/integrators.py:_rk4_interval",
-    "wristdyn/sim/loop.py:_pid_update",
-    "wristdyn/sim/loop.py:_record",
-    "wristdyn/sim/loop.py:_run_core",
-    "wristdyn/sim/rhs.py:_rhs",
     "wristdyn/viz/mounted.py:export_mounted_html",
 }
 

@@ -22,11 +22,6 @@ from ..state import (
     N_AUX,
     N_STATE,
 )
-from .timing import timing
-
-if TYPE_CHECKING:
-    from ..model.wrist import Wrist
-
 from .compiled import _reference_rows, _run_settings
 from .entries import N_SUMMARY, entry
 from .kernels import _kernels
@@ -48,6 +43,10 @@ from .packing import (
     pack_plant,
     sensor_noise,
 )
+from .timing import timing
+
+if TYPE_CHECKING:
+    from ..model.wrist import Wrist
 
 
 # --- batches ------------------------------------------------------------------------------------------------

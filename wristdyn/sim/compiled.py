@@ -96,11 +96,6 @@ from ..state import (
     STATE_NAMES,
     STATE_SCALES,
 )
-from .timing import Timing, timing
-
-if TYPE_CHECKING:
-    from ..model.wrist import Wrist
-
 from .compiled_plant import CompiledPlant
 from .entries import entry
 from .kernels import _mechanical_model, _payload_between
@@ -141,6 +136,11 @@ from .packing import (
     pack_controller,
     sensor_noise,
 )
+from .run_data import DriverRecords, DriverRun, RunInputs
+from .timing import Timing, timing
+
+if TYPE_CHECKING:
+    from ..model.wrist import Wrist
 
 
 def measure_sequence(sensors: AngleSensors, times: Any, angles: Any) -> np.ndarray:
@@ -191,7 +191,7 @@ def controller_sequence(
     out, u_ff = np.zeros((len(ts), 3)), np.zeros((len(ts), 3))
     k = cplant.kernels
     entry("controller")(
-        k.dynamics, k.payload_dynamics, k.model, cplant.params, cplant.ints,
+        k.dynamics, k.payload_dynamics, k.frame_jacobian, cplant.params, cplant.ints,
         cplant.controller_parameters(controller, None), float(t_reset), np.array(q_reset, dtype=float),
         np.array(u0, dtype=float), ts, qs, refs, out, u_ff,
     )  # fmt: skip
@@ -503,9 +503,11 @@ def run_compiled(
     fstats = np.zeros(N_FSTATUS)
     err_state = np.zeros(N_STATE)
     entry("run")(
-        *cplant._args(), cplant.params, cplant.ints, kp, x_start, u0, q_begin, ref, cmds, noise, irun, frun, atol,
-        rec_k, rec_x, rec_cmd, rec_aux, stats, fstats, err_state,
-    )  # fmt: skip
+        *cplant._args(),
+        DriverRun(cplant.params, cplant.ints, kp, noise, irun, frun, atol),
+        DriverRecords(rec_k, rec_x, rec_cmd, rec_aux, stats, fstats, err_state),
+        RunInputs(x_start, u0, q_begin, ref, cmds),
+    )
     wall = time.perf_counter() - wall0
     code = int(stats[ST_CODE])
     if code != OK:

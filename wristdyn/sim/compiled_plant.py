@@ -14,14 +14,13 @@ from ..state import (
     N_STATE,
     OUTPUT_NAMES,
 )
+from .entries import entry
+from .kernels import _kernels, _payload_between
+from .packing import _load_vector, pack_controller, pack_plant
 
 if TYPE_CHECKING:
     from ..model.wrist import Wrist
     from .plant import Plant
-
-from .entries import entry
-from .kernels import _kernels, _payload_between
-from .packing import _load_vector, pack_controller, pack_plant
 
 
 class CompiledPlant:

@@ -20,8 +20,8 @@ the Python engine's run to the integrator's round-off.
 The reference is sampled once beforehand at the base instants (as
 :func:`wristdyn.sim.compiled.run_compiled` does); the controller gets a
 :class:`~wristdyn.trajectory.ReferenceSample` of those rows (read-only views, not
-re-validated). The compiled call takes three NamedTuples (:class:`~wristdyn.sim.loop.DriverRun`,
-:class:`~wristdyn.sim.loop.DriverRecords`, :class:`~wristdyn.sim.loop.DriverState`)
+re-validated). The compiled call takes three NamedTuples (:class:`~wristdyn.sim.run_data.DriverRun`,
+:class:`~wristdyn.sim.run_data.DriverRecords`, :class:`~wristdyn.sim.run_data.DriverState`)
 built once per run, so a sample costs a dispatch of seven arguments and no allocation
 besides what the controller and sensors allocate themselves.
 
@@ -57,7 +57,7 @@ from ..control.controller import DEFAULT_GAINS, AngleSensors, Controller
 from ..errors import InputShapeError, ParameterError, SimulationError
 from ..state import N_AUX, N_STATE
 from ..trajectory import ReferenceSample
-from . import compiled, entries, loop, packing
+from . import compiled, entries, packing, run_data
 from .commands import checked_command, command_source
 from .compiled_plant import CompiledPlant
 from .timing import timing
@@ -224,8 +224,8 @@ def run_driver(
     irun, frun, atol = compiled._run_settings(grid, integrator, tolerance, open_loop=False)
     n_rec = grid.n_records
     params = cplant.params.copy()  # the compiled calls read this row; each period's sampled loads are written into it
-    run = loop.DriverRun(params, cplant.ints, kp, noise, irun, frun, atol)
-    rec = loop.DriverRecords(
+    run = run_data.DriverRun(params, cplant.ints, kp, noise, irun, frun, atol)
+    rec = run_data.DriverRecords(
         np.zeros(n_rec, dtype=np.int64),
         np.zeros((n_rec, N_STATE)),
         np.zeros((n_rec, 3)),
@@ -235,7 +235,7 @@ def run_driver(
         np.zeros(N_STATE),
     )
     cmd, q_true, qd_true, q_compiled = np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3)
-    flags = np.zeros(loop.N_DRIVER_FLAGS, dtype=np.int64)
+    flags = np.zeros(run_data.N_DRIVER_FLAGS, dtype=np.int64)
     context = entries.entry("driver_context")(
         *cplant._args(), run, rec, x_start, cmd, q_true, qd_true, q_compiled, flags
     )
@@ -264,7 +264,7 @@ def run_driver(
             cmd[:] = command
             if sampled.slots:
                 sampled.period(tk, min(kk + per_control, n_base) * base)
-                flags[loop.D_VALID] = 0  # the last stage saw the previous period's loads: evaluate afresh
+                flags[run_data.D_VALID] = 0  # the last stage saw the previous period's loads: evaluate afresh
             code = period(context)
             if code != packing.OK:
                 break

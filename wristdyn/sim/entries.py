@@ -28,17 +28,9 @@ from ..state import (
     N_AUX,
     N_OUTPUTS,
 )
-
-if TYPE_CHECKING:
-    from ..model.wrist import Wrist
-
 from .engine_cache import cache_directory
 from .kernels import _kernels
 from .loop import (
-    D_SENSORS,
-    DriverRecords,
-    DriverRun,
-    DriverState,
     _advance,
     _begin,
     _equilibrium,
@@ -53,6 +45,10 @@ from .loop import (
 from .mechanics import _make_data, _make_work, _required_forces
 from .packing import AC_ROD_V, FS_INFO, I_ACTUATOR, I_N_ACTUATORS, I_NQ, I_NV, N_ACTUATOR_INTS, OK, ST_CODE, ST_RECORDS
 from .rhs import _rhs
+from .run_data import D_SENSORS, DriverRecords, DriverRun, DriverState, PlantData, RunInputs
+
+if TYPE_CHECKING:
+    from ..model.wrist import Wrist
 
 
 # --- the driver's compiled calls (wristdyn.sim.driver: a Python controller, the plant compiled between samples) ---
@@ -180,7 +176,7 @@ def _rhs_entry(
 ) -> None:
     """One rhs evaluation from Python (tests, diagnostics): dx and the outputs."""
     wk = _make_work(ip)
-    _rhs(dyn, dynp, jac, p, ip, t, x, cmd, dx, out, True, wk)
+    _rhs(PlantData(dyn, dynp, jac, p, ip), t, x, cmd, dx, out, True, wk)
 
 
 def _feedforward_entry(
@@ -205,7 +201,7 @@ def _feedforward_entry(
 def _controller_entry(
     dyn: Callable[..., None],
     dynp: Callable[..., None],
-    cm: fast.CompiledModel,
+    jac: Callable[..., None],
     p: np.ndarray,
     ip: np.ndarray,
     kp: np.ndarray,
@@ -221,9 +217,10 @@ def _controller_entry(
     """PIDController: reset(t_reset, q_reset, u0), then update(times[r], q_meas[r], refs[r]) into out[r] (tests)."""
     wk = _make_work(ip)
     cs = np.zeros(13)
+    pd = PlantData(dyn, dynp, jac, p, ip)
     _pid_reset(kp, cs, t_reset, q_reset, u0)
     for r in range(times.shape[0]):
-        _pid_update(dyn, dynp, p, ip, kp, cs, times[r], q_meas[r], refs[r], wk, u_ff[r], out[r])
+        _pid_update(pd, kp, cs, times[r], q_meas[r], refs[r], wk, u_ff[r], out[r])
 
 
 def _sensor_entry(
@@ -271,31 +268,31 @@ def _required_forces_entry(
     _required_forces(dyn, dynp, jac, p, ip, s0, wk, out)
 
 
-_RUN_SIGNATURE = types.void(
-    _DYN,
-    _DYN,
-    _JAC,
-    _MODEL,
-    _F1,
-    _I1,
-    _F1,
-    _F1,
-    _F1,
-    _F1,
-    _F2,
-    _F2,
-    _F1,
-    _I1,
-    _F1,
-    _F1,
-    _I1,
-    _F2,
-    _F2,
-    _F2,
-    _I1,
-    _F1,
-    _F1,
-)
+def _driver_types() -> tuple[Any, Any, Any]:
+    """Numba types of DriverRun, DriverRecords and DriverState (the same for every model and run)."""
+    f1, f2, i1 = np.zeros(0), np.zeros((0, 0)), np.zeros(0, np.int64)
+    ip = np.zeros(I_ACTUATOR + 3 * N_ACTUATOR_INTS + 3, dtype=np.int64)
+    ip[I_NQ] = ip[I_NV] = ip[I_N_ACTUATORS] = 3
+    for k in range(3):
+        ip[I_ACTUATOR + k * N_ACTUATOR_INTS + AC_ROD_V] = -1
+    model = _empty_model()
+    work, data = python_function(_make_work)(ip), python_function(_make_data)(model)
+    state = DriverState(f1, f1, f1, f1, f1, f1, i1, f2, f1, f1, f1, f1, work, data)
+    run = DriverRun(f1, i1, f1, f1, i1, f1, f1)
+    records = DriverRecords(i1, f2, f2, f2, i1, f1, f1)
+    with warnings.catch_warnings():
+        # The generated kernels travel as first-class function types, as in every entry's signature
+        # (numba calls the feature experimental; it is what lets one compilation serve every model).
+        warnings.simplefilter("ignore", NumbaExperimentalFeatureWarning)
+        kernel = types.Tuple([_DYN, _DYN, _JAC])
+        context = types.NamedTuple([*kernel.types, *numba.typeof((model, run, records, state)).types], DriverContext)
+        context_list = types.ListType(context)
+    return numba.typeof(run), numba.typeof(records), context_list
+
+
+_DRIVER_RUN, _DRIVER_RECORDS, _DRIVER_CONTEXT = _driver_types()
+_RUN_INPUTS = numba.typeof(RunInputs(np.zeros(0), np.zeros(0), np.zeros(0), np.zeros((0, 0)), np.zeros((0, 0))))
+_RUN_SIGNATURE = types.void(_DYN, _DYN, _JAC, _MODEL, _DRIVER_RUN, _DRIVER_RECORDS, _RUN_INPUTS)
 
 
 N_SUMMARY = 15
@@ -369,8 +366,8 @@ def _batch_rows(
             rx, rc, ra = rec_x[r], rec_cmd[r], rec_aux[r]
         row_noise = noise[r] if noise.shape[0] > 1 else noise[0]
         run(
-            dyn, dynp, jac, cm, p, ip, krows[r], x0, u0, q_start[r], ref, cmds, row_noise, irun, frun, atol,
-            rk, rx, rc, ra, stats[r], fstats[r], errs[r],
+            dyn, dynp, jac, cm, DriverRun(p, ip, krows[r], row_noise, irun, frun, atol),
+            DriverRecords(rk, rx, rc, ra, stats[r], fstats[r], errs[r]), RunInputs(x0, u0, q_start[r], ref, cmds),
         )  # fmt: skip
         m = stats[r, ST_RECORDS]
         for i in range(3):
@@ -390,31 +387,6 @@ def _batch_rows(
                 summary[r, 12 + i] = force
 
 
-def _driver_types() -> tuple[Any, Any, Any]:
-    """Numba types of DriverRun, DriverRecords and DriverState (the same for every model and run)."""
-    f1, f2, i1 = np.zeros(0), np.zeros((0, 0)), np.zeros(0, np.int64)
-    ip = np.zeros(I_ACTUATOR + 3 * N_ACTUATOR_INTS + 3, dtype=np.int64)
-    ip[I_NQ] = ip[I_NV] = ip[I_N_ACTUATORS] = 3
-    for k in range(3):
-        ip[I_ACTUATOR + k * N_ACTUATOR_INTS + AC_ROD_V] = -1
-    model = _empty_model()
-    work, data = python_function(_make_work)(ip), python_function(_make_data)(model)
-    state = DriverState(f1, f1, f1, f1, f1, f1, i1, f2, f1, f1, f1, f1, work, data)
-    run = DriverRun(f1, i1, f1, f1, i1, f1, f1)
-    records = DriverRecords(i1, f2, f2, f2, i1, f1, f1)
-    with warnings.catch_warnings():
-        # The generated kernels travel as first-class function types, as in every entry's signature
-        # (numba calls the feature experimental; it is what lets one compilation serve every model).
-        warnings.simplefilter("ignore", NumbaExperimentalFeatureWarning)
-        kernel = types.Tuple([_DYN, _DYN, _JAC])
-        context = types.NamedTuple([*kernel.types, *numba.typeof((model, run, records, state)).types], DriverContext)
-        context_list = types.ListType(context)
-    return numba.typeof(run), numba.typeof(records), context_list
-
-
-_DRIVER_RUN, _DRIVER_RECORDS, _DRIVER_CONTEXT = _driver_types()
-
-
 _ENTRY_SPECS: dict[str, tuple[Callable[..., Any], Any, bool]] = {
     "driver_context": (
         _driver_context,
@@ -427,7 +399,7 @@ _ENTRY_SPECS: dict[str, tuple[Callable[..., Any], Any, bool]] = {
     "feedforward": (_feedforward_entry, types.void(_DYN, _DYN, _MODEL, _F1, _I1, _F1, _F2, _F1), False),
     "controller": (
         _controller_entry,
-        types.void(_DYN, _DYN, _MODEL, _F1, _I1, _F1, types.float64, _F1, _F1, _F1, _F2, _F2, _F2, _F2),
+        types.void(_DYN, _DYN, _JAC, _F1, _I1, _F1, types.float64, _F1, _F1, _F1, _F2, _F2, _F2, _F2),
         False,
     ),
     "sensors": (_sensor_entry, types.void(_F1, _F1, _F2, _F1, _F2, _I1), False),
@@ -455,7 +427,9 @@ def entry(name: str) -> Any:
     found = _ENTRIES.get(name)
     if found is None:
         function, signature, nogil = _ENTRY_SPECS[name]
-        with numba_cache_in(cache_directory()):
+        with numba_cache_in(cache_directory()), warnings.catch_warnings():
+            # PlantData holds the generated kernels as first-class functions (numba: "experimental").
+            warnings.simplefilter("ignore", NumbaExperimentalFeatureWarning)
             found = njit(signature, cache=True, nogil=nogil)(function)
         _ENTRIES[name] = found
     return found

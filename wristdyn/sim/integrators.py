@@ -3,15 +3,15 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
 
 import numpy as np
 
 from ..hydraulics.circuit import spool_rates
 from .engine_cache import _flat
-from .mechanics import _copy, _Work
-from .packing import ERR_STEP_UNDERFLOW, G_CIRCUIT, OK, ST_REJECTED, ST_RHS, ST_STEPS
+from .mechanics import _copy
+from .packing import ERR_STEP_UNDERFLOW, G_CIRCUIT, OK, R_N_SUB, RF_H_MAX, RF_TOLERANCE, ST_REJECTED, ST_RHS, ST_STEPS
 from .rhs import _check_state, _rhs
+from .run_data import DriverRecords, DriverRun, DriverState, PlantData
 
 DOPRI_C = np.array([0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0, 1.0])
 DOPRI_A = np.array(
@@ -27,45 +27,58 @@ DOPRI_A = np.array(
 )
 DOPRI_E = np.array([71 / 57600, 0.0, -71 / 16695, 71 / 1920, -17253 / 339200, 22 / 525, -1 / 40])
 """Dormand–Prince 5(4) tableau, the same numbers as :mod:`wristdyn.sim.simulation`'s."""
+RK4_A = np.array([[0.0, 0.0, 0.0], [0.5, 0.0, 0.0], [0.0, 0.5, 0.0], [0.0, 0.0, 1.0]])
+"""Classical RK4's stage coefficients (its weights 1/6, 1/3, 1/3, 1/6 are applied in :func:`_rk4_interval`)."""
+
+
+# --- the parts both integrators share ------------------------------------------------------------------
+@_flat
+def _stage(x: np.ndarray, kbuf: np.ndarray, a: np.ndarray, i: int, h: float, xi: np.ndarray) -> None:
+    """Xi = x + Σ_j (h·a[i, j])·k_j over j < i, zero coefficients skipped: stage i's argument of a tableau a."""
+    n = x.shape[0]
+    for m in range(n):
+        xi[m] = x[m]
+    for j in range(i):
+        aij = a[i, j]
+        if aij != 0.0:
+            ha = h * aij
+            kj = kbuf[j]
+            for m in range(n):
+                xi[m] += ha * kj[m]
+
+
+@_flat
+def _accept(p: np.ndarray, x: np.ndarray, stats: np.ndarray, err_state: np.ndarray) -> int:
+    """A step taken to x: counted and checked (:func:`_check_state`); on failure x is copied into err_state."""
+    stats[ST_STEPS] += 1
+    code = _check_state(p, x)
+    if code != OK:
+        _copy(err_state, x)
+    return code
 
 
 # --- integrators --------------------------------------------------------------------------------
 @_flat
 def _dopri_interval(
-    dyn: Callable[..., None],
-    dynp: Callable[..., None],
-    jac: Callable[..., None],
-    p: np.ndarray,
-    ip: np.ndarray,
-    x: np.ndarray,
-    t0: float,
-    t1: float,
-    h: float,
-    cmd: np.ndarray,
-    rtol: float,
-    atol: np.ndarray,
-    h_max: float,
-    kbuf: np.ndarray,
-    xi: np.ndarray,
-    x_new: np.ndarray,
-    out: np.ndarray,
-    stats: np.ndarray,
-    err_state: np.ndarray,
-    wk: _Work,
-    fresh: bool,
+    pd: PlantData, run: DriverRun, rec: DriverRecords, st: DriverState, t0: float, t1: float, h: float, fresh: bool
 ) -> tuple[int, float, float]:
-    """simulation._dopri_interval: x advanced in place; (code, time, next step).
+    """simulation._dopri_interval from t0 to t1: st.x advanced in place under st.cmd; (code, time, next step).
 
-    With ``fresh``, k0 = f(x, cmd) is evaluated as in Python. Without, kbuf[0] must
-    hold f(x, previous command) (the FSAL stage of the previous interval, or a record's
-    evaluation) and only its command-dependent spool entries are recomputed: the same
-    numbers as a full evaluation, one rhs call fewer. Stage 6 writes the algebraic
-    outputs, so after a finished interval ``out`` and ``wk`` describe the final x.
+    The tolerances and the largest step are the run's (run.frun, run.atol), the stages st.kbuf,
+    the counters rec.stats. With ``fresh``, k0 = f(x, cmd) is evaluated as in Python. Without,
+    kbuf[0] must hold f(x, previous command) (the FSAL stage of the previous interval, or a
+    record's evaluation) and only its command-dependent spool entries are recomputed: the same
+    numbers as a full evaluation, one rhs call fewer. Stage 6 writes the algebraic outputs, so
+    after a finished interval ``st.out`` and ``st.wk`` describe the final x.
     """
+    p = pd.p
+    x, cmd, kbuf, xi, x_new, out, wk = st.x, st.cmd, st.kbuf, st.xi, st.x_new, st.out, st.wk
+    rtol, h_max, atol = run.frun[RF_TOLERANCE], run.frun[RF_H_MAX], run.atol
+    stats, err_state = rec.stats, rec.err_state
     n = x.shape[0]
     t = t0
     if fresh:
-        _rhs(dyn, dynp, jac, p, ip, t, x, cmd, kbuf[0], out, True, wk)
+        _rhs(pd, t, x, cmd, kbuf[0], out, True, wk)
         stats[ST_RHS] += 1
     else:
         spool_rates(p, G_CIRCUIT, x, cmd, kbuf[0])
@@ -74,19 +87,11 @@ def _dopri_interval(
         h = min(h, h_max, t1 - t)
         last = t + h >= end
         for i in range(1, 7):
-            for m in range(n):
-                xi[m] = x[m]
-            for j in range(i):
-                a = DOPRI_A[i, j]
-                if a != 0.0:
-                    ha = h * a
-                    kj = kbuf[j]
-                    for m in range(n):
-                        xi[m] += ha * kj[m]
+            _stage(x, kbuf, DOPRI_A, i, h, xi)
             if i == 6:
                 for m in range(n):
                     x_new[m] = xi[m]
-            _rhs(dyn, dynp, jac, p, ip, t + DOPRI_C[i] * h, xi, cmd, kbuf[i], out, i == 6, wk)
+            _rhs(pd, t + DOPRI_C[i] * h, xi, cmd, kbuf[i], out, i == 6, wk)
         stats[ST_RHS] += 6
         total = 0.0
         finite = True
@@ -109,10 +114,8 @@ def _dopri_interval(
             for m in range(n):
                 x[m] = x_new[m]
                 kbuf[0, m] = kbuf[6, m]
-            stats[ST_STEPS] += 1
-            code = _check_state(p, x)
+            code = _accept(p, x, stats, err_state)
             if code != OK:
-                _copy(err_state, x)
                 return code, t, h
             factor = 5.0 if err == 0.0 else min(5.0, max(0.2, 0.9 * err**-0.2))
         else:
@@ -131,44 +134,27 @@ def _dopri_interval(
 
 @_flat
 def _rk4_interval(
-    dyn: Callable[..., None],
-    dynp: Callable[..., None],
-    jac: Callable[..., None],
-    p: np.ndarray,
-    ip: np.ndarray,
-    x: np.ndarray,
-    tk: float,
-    h: float,
-    n_sub: int,
-    cmd: np.ndarray,
-    kbuf: np.ndarray,
-    xi: np.ndarray,
-    out: np.ndarray,
-    stats: np.ndarray,
-    err_state: np.ndarray,
-    wk: _Work,
+    pd: PlantData, run: DriverRun, rec: DriverRecords, st: DriverState, tk: float, h: float
 ) -> tuple[int, float]:
-    """simulate()'s fixed-step RK4 over one base interval: x advanced in place; (code, time)."""
+    """simulate()'s fixed-step RK4 over one base interval from tk: run.irun[R_N_SUB] steps of h; (code, time)."""
+    x, cmd, kbuf, xi, out, wk = st.x, st.cmd, st.kbuf, st.xi, st.out, st.wk
+    stats = rec.stats
     n = x.shape[0]
+    n_sub = run.irun[R_N_SUB]
     for sub in range(n_sub):
         t0 = tk + sub * h
-        _rhs(dyn, dynp, jac, p, ip, t0, x, cmd, kbuf[0], out, False, wk)
-        for m in range(n):
-            xi[m] = x[m] + 0.5 * h * kbuf[0, m]
-        _rhs(dyn, dynp, jac, p, ip, t0 + 0.5 * h, xi, cmd, kbuf[1], out, False, wk)
-        for m in range(n):
-            xi[m] = x[m] + 0.5 * h * kbuf[1, m]
-        _rhs(dyn, dynp, jac, p, ip, t0 + 0.5 * h, xi, cmd, kbuf[2], out, False, wk)
-        for m in range(n):
-            xi[m] = x[m] + h * kbuf[2, m]
-        _rhs(dyn, dynp, jac, p, ip, t0 + h, xi, cmd, kbuf[3], out, False, wk)
+        _rhs(pd, t0, x, cmd, kbuf[0], out, False, wk)
+        _stage(x, kbuf, RK4_A, 1, h, xi)
+        _rhs(pd, t0 + 0.5 * h, xi, cmd, kbuf[1], out, False, wk)
+        _stage(x, kbuf, RK4_A, 2, h, xi)
+        _rhs(pd, t0 + 0.5 * h, xi, cmd, kbuf[2], out, False, wk)
+        _stage(x, kbuf, RK4_A, 3, h, xi)
+        _rhs(pd, t0 + h, xi, cmd, kbuf[3], out, False, wk)
         sixth = h / 6.0
         for m in range(n):
             x[m] = x[m] + sixth * (kbuf[0, m] + 2.0 * kbuf[1, m] + 2.0 * kbuf[2, m] + kbuf[3, m])
-        stats[ST_STEPS] += 1
         stats[ST_RHS] += 4
-        code = _check_state(p, x)
+        code = _accept(pd.p, x, stats, rec.err_state)
         if code != OK:
-            _copy(err_state, x)
             return code, t0 + h
     return OK, tk + n_sub * h

@@ -14,11 +14,10 @@ from ..design.geometry import JOINT_NAMES
 from ..errors import ModelError
 from ..model import compiled_dynamics as fast
 from ..model.codegen import GENERATED_DYNAMICS_TYPE, GENERATED_FRAME_JACOBIAN_TYPE, generate_actuator_dynamics
+from .packing import AC_BARREL_V, AC_KIND, AC_V, KIND_CONTINUOUS, KIND_LINKAGE, N_ACTUATOR_INTS
 
 if TYPE_CHECKING:
     from ..model.wrist import Wrist
-
-from .packing import AC_BARREL_V, AC_KIND, AC_V, KIND_CONTINUOUS, KIND_LINKAGE, N_ACTUATOR_INTS
 
 
 # --- Python side: kernels, packing ------------------------------------------------------------

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from typing import NamedTuple
 
 import numpy as np
 
@@ -101,20 +100,29 @@ from .packing import (
     OK,
     R_INTEGRATOR,
     R_N_BASE,
-    R_N_SUB,
     R_OPEN_LOOP,
     R_PER_CONTROL,
     R_PER_SAMPLE,
     RF_BASE,
     RF_H0,
-    RF_H_MAX,
-    RF_TOLERANCE,
     ST_CAVITATION,
     ST_CODE,
     ST_NOISE,
     ST_RECORDS,
 )
 from .rhs import _joint_state, _rhs
+from .run_data import (
+    D_CAVITATING,
+    D_NEXT,
+    D_SENSORS,
+    D_VALID,
+    N_DRIVER_FLAGS,
+    DriverRecords,
+    DriverRun,
+    DriverState,
+    PlantData,
+    RunInputs,
+)
 
 
 # --- sensors and controller ------------------------------------------------------------------------
@@ -241,10 +249,7 @@ def _feedforward(
 
 @_flat
 def _pid_update(
-    dyn: Callable[..., None],
-    dynp: Callable[..., None],
-    p: np.ndarray,
-    ip: np.ndarray,
+    pd: PlantData,
     kp: np.ndarray,
     cs: np.ndarray,
     t: float,
@@ -257,7 +262,7 @@ def _pid_update(
     """PIDController.update(t, q, reference row) into out; u_ff receives the feedforward part."""
     dt = t - cs[0]
     if kp[K_FEEDFORWARD] != 0.0:
-        _feedforward(dyn, dynp, p, ip, kp, ref, wk, u_ff)
+        _feedforward(pd.dyn, pd.dynp, pd.p, pd.ip, kp, ref, wk, u_ff)
     else:
         for i in range(3):
             u_ff[i] = 0.0
@@ -282,35 +287,27 @@ def _pid_update(
 # --- records, equilibrium, the run ---------------------------------------------------------------------
 @_flat
 def _record(
-    dyn: Callable[..., None],
-    dynp: Callable[..., None],
-    jac: Callable[..., None],
+    pd: PlantData,
     cm: fast.CompiledModel,
-    p: np.ndarray,
-    ip: np.ndarray,
+    rec: DriverRecords,
+    st: DriverState,
     j: int,
     k: int,
     tk: float,
-    x: np.ndarray,
-    cmd: np.ndarray,
     dx: np.ndarray,
-    out: np.ndarray,
-    rec_k: np.ndarray,
-    rec_x: np.ndarray,
-    rec_cmd: np.ndarray,
-    rec_aux: np.ndarray,
-    wk: _Work,
-    data: fast.CompiledData,
     evaluate: bool,
 ) -> None:
-    """simulate()'s record(): the state, the command and the algebraic channels at sample j.
+    """simulate()'s record(): the state st.x, the command st.cmd and the algebraic channels at sample j (base k).
 
-    With ``evaluate``, rhs(x, cmd) is evaluated into dx (outputs into out, M_s and y into
-    wk); without, out and wk must already describe x (the last stage of the interval
+    With ``evaluate``, rhs(x, cmd) is evaluated into dx (outputs into st.out, M_s and y into
+    st.wk); without, st.out and st.wk must already describe x (the last stage of the interval
     that ended at x): the outputs do not depend on the command.
     """
+    p, ip = pd.p, pd.ip
+    x, cmd, out, wk, data = st.x, st.cmd, st.out, st.wk, st.data
+    rec_k, rec_x, rec_cmd, rec_aux = rec.rec_k, rec.rec_x, rec.rec_cmd, rec.rec_aux
     if evaluate:
-        _rhs(dyn, dynp, jac, p, ip, tk, x, cmd, dx, out, True, wk)
+        _rhs(pd, tk, x, cmd, dx, out, True, wk)
     rec_k[j] = k
     for m in range(x.shape[0]):
         rec_x[j, m] = x[m]
@@ -397,60 +394,6 @@ def _cavitation(p: np.ndarray, x: np.ndarray, stats: np.ndarray, fstats: np.ndar
 
 
 # --- one control period: shared by the compiled loop (_run_core) and the driver (wristdyn.sim.driver) ----------
-D_NEXT, D_VALID, D_SENSORS, D_CAVITATING = 0, 1, 2, 3
-N_DRIVER_FLAGS = D_CAVITATING + 7
-"""Layout of :class:`DriverState`'s ``flags``: the next base interval, whether kbuf[0], out and wk describe
-x (the FSAL stage), 1 with the compiled AngleSensors, and the nodes below the cavitation threshold (7)."""
-
-
-class DriverRun(NamedTuple):
-    """The constant inputs of a run (of _run_core, or of the driver: :mod:`wristdyn.sim.driver`)."""
-
-    p: np.ndarray
-    ip: np.ndarray
-    kp: np.ndarray
-    noise: np.ndarray
-    irun: np.ndarray
-    frun: np.ndarray
-    atol: np.ndarray
-
-
-class DriverRecords(NamedTuple):
-    """The outputs of a run: records (written period by period), status and the failing state."""
-
-    rec_k: np.ndarray
-    rec_x: np.ndarray
-    rec_cmd: np.ndarray
-    rec_aux: np.ndarray
-    stats: np.ndarray
-    fstats: np.ndarray
-    err_state: np.ndarray
-
-
-class DriverState(NamedTuple):
-    """What a run carries from one control period to the next (allocated once per run).
-
-    ``cmd`` is the held command (the controller writes it before each period); after a
-    period ``q`` and ``qd`` are the joint angles and rates at the next control instant
-    and, with the compiled sensors, ``q_meas`` their measurement there.
-    """
-
-    x: np.ndarray
-    cmd: np.ndarray
-    q: np.ndarray
-    qd: np.ndarray
-    q_meas: np.ndarray
-    ss: np.ndarray
-    flags: np.ndarray
-    kbuf: np.ndarray
-    xi: np.ndarray
-    x_new: np.ndarray
-    dx: np.ndarray
-    out: np.ndarray
-    wk: _Work
-    data: fast.CompiledData
-
-
 @_flat
 def _begin(run: DriverRun, rec: DriverRecords, st: DriverState, q_start: np.ndarray) -> int:
     """Start a run: status cleared, first step h0, and (with st.flags[D_SENSORS]) the sensors reset and read at q_start.
@@ -509,12 +452,13 @@ def _advance(
     state there (:func:`_sense`). Returns OK or the error code (also in
     rec.stats, with the time and step in rec.fstats and the state in rec.err_state).
     """
-    p, ip, irun, frun = run.p, run.ip, run.irun, run.frun
+    p, irun = run.p, run.irun
+    pd = PlantData(dyn, dynp, jac, p, run.ip)
     stats, fstats = rec.stats, rec.fstats
-    x, cmd, kbuf, flags = st.x, st.cmd, st.kbuf, st.flags
+    x, kbuf, flags = st.x, st.kbuf, st.flags
     n_base, per_control, per_sample = irun[R_N_BASE], irun[R_PER_CONTROL], irun[R_PER_SAMPLE]
     dopri = irun[R_INTEGRATOR] == 0
-    base, rtol, h_max = frun[RF_BASE], frun[RF_TOLERANCE], frun[RF_H_MAX]
+    base = run.frun[RF_BASE]
     h = fstats[FS_STEP]
     valid = flags[D_VALID] != 0
     j = stats[ST_RECORDS]
@@ -526,22 +470,14 @@ def _advance(
         tk = k * base
         if k % per_sample == 0 and j < n_rec:
             target = kbuf[0] if dopri else st.dx
-            _record(
-                dyn, dynp, jac, cm, p, ip, j, k, tk, x, cmd, target, st.out, rec.rec_k, rec.rec_x, rec.rec_cmd,
-                rec.rec_aux, st.wk, st.data, not valid,
-            )  # fmt: skip
+            _record(pd, cm, rec, st, j, k, tk, target, not valid)
             valid = dopri
             j += 1
         if dopri:
-            code, t_end, h = _dopri_interval(
-                dyn, dynp, jac, p, ip, x, tk, tk + base, h, cmd, rtol, run.atol, h_max, kbuf, st.xi, st.x_new,
-                st.out, stats, rec.err_state, st.wk, not valid,
-            )  # fmt: skip
+            code, t_end, h = _dopri_interval(pd, run, rec, st, tk, tk + base, h, not valid)
             valid = code == OK
         else:
-            code, t_end = _rk4_interval(
-                dyn, dynp, jac, p, ip, x, tk, h, irun[R_N_SUB], cmd, kbuf, st.xi, st.out, stats, rec.err_state, st.wk
-            )
+            code, t_end = _rk4_interval(pd, run, rec, st, tk, h)
         if code != OK:
             stats[ST_CODE] = code
             fstats[FS_TIME] = t_end
@@ -554,10 +490,7 @@ def _advance(
     fstats[FS_STEP] = h
     if k1 >= n_base:
         if j < n_rec:
-            _record(
-                dyn, dynp, jac, cm, p, ip, j, n_base, n_base * base, x, cmd, st.dx, st.out, rec.rec_k, rec.rec_x,
-                rec.rec_cmd, rec.rec_aux, st.wk, st.data, not valid,
-            )  # fmt: skip
+            _record(pd, cm, rec, st, j, n_base, n_base * base, st.dx, not valid)
             j += 1
         stats[ST_RECORDS] = j
         fstats[FS_TIME] = n_base * base
@@ -572,31 +505,18 @@ def _run_core(
     dynp: Callable[..., None],
     jac: Callable[..., None],
     cm: fast.CompiledModel,
-    p: np.ndarray,
-    ip: np.ndarray,
-    kp: np.ndarray,
-    x0: np.ndarray,
-    u0: np.ndarray,
-    q_start: np.ndarray,
-    ref: np.ndarray,
-    cmds: np.ndarray,
-    noise: np.ndarray,
-    irun: np.ndarray,
-    frun: np.ndarray,
-    atol: np.ndarray,
-    rec_k: np.ndarray,
-    rec_x: np.ndarray,
-    rec_cmd: np.ndarray,
-    rec_aux: np.ndarray,
-    stats: np.ndarray,
-    fstats: np.ndarray,
-    err_state: np.ndarray,
+    run: DriverRun,
+    rec: DriverRecords,
+    inputs: RunInputs,
 ) -> None:
     """The loop of simulate(): control updates (PID or open-loop rows), then one :func:`_advance` per period.
 
     Also the ``run`` entry point itself (compiled with its explicit signature): an
     entry that only called it would re-optimise all of its code once more.
     """
+    p, ip, kp, irun, frun = run.p, run.ip, run.kp, run.irun, run.frun
+    stats, fstats, err_state = rec.stats, rec.fstats, rec.err_state
+    x0, u0, q_start, ref, cmds = inputs.x0, inputs.u0, inputs.q_start, inputs.ref, inputs.cmds
     n_state = x0.shape[0]
     x = x0.copy()
     cmd = np.zeros(3)
@@ -616,8 +536,7 @@ def _run_core(
         _make_work(ip),
         _make_data(cm),
     )
-    run = DriverRun(p, ip, kp, noise, irun, frun, atol)
-    rec = DriverRecords(rec_k, rec_x, rec_cmd, rec_aux, stats, fstats, err_state)
+    pd = PlantData(dyn, dynp, jac, p, ip)
     n_base, per_control = irun[R_N_BASE], irun[R_PER_CONTROL]
     open_loop = irun[R_OPEN_LOOP] != 0
     base = frun[RF_BASE]
@@ -641,7 +560,7 @@ def _run_core(
             for i in range(3):
                 cmd[i] = cmds[row, i]
         else:
-            _pid_update(dyn, dynp, p, ip, kp, cs, tk, st.q_meas, ref[k], wk_ff, u_ff, cmd)
+            _pid_update(pd, kp, cs, tk, st.q_meas, ref[k], wk_ff, u_ff, cmd)
             if not (math.isfinite(cmd[0]) and math.isfinite(cmd[1]) and math.isfinite(cmd[2])):
                 stats[ST_CODE] = ERR_COMMAND
                 fstats[FS_TIME] = tk

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
 
 import numpy as np
 
@@ -50,16 +49,13 @@ from .packing import (
     N_CYLINDER_FIELDS,
     OK,
 )
+from .run_data import PlantData
 
 
 # --- the right-hand side ----------------------------------------------------------------------
 @_flat
 def _rhs(
-    dyn: Callable[..., None],
-    dynp: Callable[..., None],
-    jac: Callable[..., None],
-    p: np.ndarray,
-    ip: np.ndarray,
+    pd: PlantData,
     t: float,
     x: np.ndarray,
     cmd: np.ndarray,
@@ -76,6 +72,7 @@ def _rhs(
     :func:`~wristdyn.hydraulics.circuit.spool_rates`, so the integrator may refresh
     just those entries when only the command changed.
     """
+    dyn, dynp, jac, p, ip = pd.dyn, pd.dynp, pd.jac, pd.p, pd.ip
     circuit(p, G_CIRCUIT, x, cmd, dx, out, record)
     f_0, f_1, f_2 = out[O_FORCE], out[O_FORCE + 1], out[O_FORCE + 2]
     # Mechanics (Plant.mechanics), in place, for the n actuators of the int row (the circuit drives three).
