@@ -22,6 +22,7 @@ from wristdyn.errors import InputShapeError, ModelError, UnknownNameError, Usage
 from wristdyn.linkage.cylinder_bodies import CylinderBodiesModel
 from wristdyn.model import codegen
 from wristdyn.model import compiled_dynamics as fast
+from wristdyn.model.fast_dynamics import FastDynamics
 
 pytestmark = pytest.mark.nojit  # also run as plain Python by `make nojit` (NUMBA_DISABLE_JIT=1)
 
@@ -151,9 +152,9 @@ def models() -> dict[str, pin.Model]:
 
 
 @pytest.fixture(scope="module")
-def compiled(models: dict[str, pin.Model]) -> dict[str, fast.FastDynamics]:
+def compiled(models: dict[str, pin.Model]) -> dict[str, FastDynamics]:
     """One FastDynamics per model (kernels compiled or loaded from numba's cache on first use)."""
-    out = {name: fast.FastDynamics(m) for name, m in models.items()}
+    out = {name: FastDynamics(m) for name, m in models.items()}
     out["wrist"].warmup()
     return out
 
@@ -260,7 +261,7 @@ def test_unsupported_joint_type_is_refused(joint: pin.JointModel) -> None:
         codegen.generate_actuator_dynamics(model)
 
 
-def test_wrapper_rejects_bad_shapes_and_unknown_frames(compiled: dict[str, fast.FastDynamics]) -> None:
+def test_wrapper_rejects_bad_shapes_and_unknown_frames(compiled: dict[str, FastDynamics]) -> None:
     """FastDynamics raises InputShapeError for a wrong-sized q and UnknownNameError for an unknown frame."""
     fd = compiled["wrist"]
     with pytest.raises(InputShapeError):
@@ -278,7 +279,10 @@ def test_wrapper_rejects_bad_shapes_and_unknown_frames(compiled: dict[str, fast.
 
 @pytest.mark.parametrize("name", MODEL_NAMES)
 def test_crba_matches_pinocchio(
-    states: dict[str, list[State]], models: dict[str, pin.Model], compiled: dict[str, fast.FastDynamics], name: str
+    states: dict[str, list[State]],
+    models: dict[str, pin.Model],
+    compiled: dict[str, FastDynamics],
+    name: str,
 ) -> None:
     """The crba kernel equals pin.crba (symmetrized, armature included) to 1e-12 relative; it is symmetric."""
     model, fd = models[name], compiled[name]
@@ -292,7 +296,10 @@ def test_crba_matches_pinocchio(
 
 @pytest.mark.parametrize("name", MODEL_NAMES)
 def test_rnea_matches_pinocchio(
-    states: dict[str, list[State]], models: dict[str, pin.Model], compiled: dict[str, fast.FastDynamics], name: str
+    states: dict[str, list[State]],
+    models: dict[str, pin.Model],
+    compiled: dict[str, FastDynamics],
+    name: str,
 ) -> None:
     """The rnea kernel equals pin.rnea (gravity and armature included) to 1e-10 relative."""
     model, fd = models[name], compiled[name]
@@ -304,7 +311,10 @@ def test_rnea_matches_pinocchio(
 
 @pytest.mark.parametrize("name", MODEL_NAMES)
 def test_generalized_gravity_matches_pinocchio(
-    states: dict[str, list[State]], models: dict[str, pin.Model], compiled: dict[str, fast.FastDynamics], name: str
+    states: dict[str, list[State]],
+    models: dict[str, pin.Model],
+    compiled: dict[str, FastDynamics],
+    name: str,
 ) -> None:
     """rnea(q, 0, 0) equals pin.computeGeneralizedGravity to 1e-10 relative."""
     model, fd = models[name], compiled[name]
@@ -316,7 +326,7 @@ def test_generalized_gravity_matches_pinocchio(
 
 @pytest.mark.parametrize("name", MODEL_NAMES)
 def test_rnea_is_mass_matrix_times_acceleration_plus_bias(
-    compiled: dict[str, fast.FastDynamics], states: dict[str, list[State]], name: str
+    compiled: dict[str, FastDynamics], states: dict[str, list[State]], name: str
 ) -> None:
     """Within the kernels, rnea(q, v, a) − rnea(q, v, 0) = M(q)·a to 1e-10 relative (CRBA and RNEA agree)."""
     fd = compiled[name]
@@ -328,7 +338,10 @@ def test_rnea_is_mass_matrix_times_acceleration_plus_bias(
 
 @pytest.mark.parametrize("name", MODEL_NAMES)
 def test_frame_jacobian_matches_pinocchio(
-    states: dict[str, list[State]], models: dict[str, pin.Model], compiled: dict[str, fast.FastDynamics], name: str
+    states: dict[str, list[State]],
+    models: dict[str, pin.Model],
+    compiled: dict[str, FastDynamics],
+    name: str,
 ) -> None:
     """Every frame's Jacobian (tool included) equals pin.computeFrameJacobian(LOCAL_WORLD_ALIGNED) to 1e-12."""
     model, fd = models[name], compiled[name]
@@ -344,7 +357,10 @@ def test_frame_jacobian_matches_pinocchio(
 
 @pytest.mark.parametrize("name", MODEL_NAMES)
 def test_frame_placement_matches_pinocchio(
-    states: dict[str, list[State]], models: dict[str, pin.Model], compiled: dict[str, fast.FastDynamics], name: str
+    states: dict[str, list[State]],
+    models: dict[str, pin.Model],
+    compiled: dict[str, FastDynamics],
+    name: str,
 ) -> None:
     """The world placement of every frame equals Pinocchio's oMf to 1e-12 (forward kinematics, placement order)."""
     model, fd = models[name], compiled[name]
@@ -359,7 +375,10 @@ def test_frame_placement_matches_pinocchio(
 
 @pytest.mark.parametrize("name", MODEL_NAMES)
 def test_potential_energy_matches_pinocchio(
-    states: dict[str, list[State]], models: dict[str, pin.Model], compiled: dict[str, fast.FastDynamics], name: str
+    states: dict[str, list[State]],
+    models: dict[str, pin.Model],
+    compiled: dict[str, FastDynamics],
+    name: str,
 ) -> None:
     """potential_energy equals pin.computePotentialEnergy to 1e-12 relative."""
     model, fd = models[name], compiled[name]
@@ -371,7 +390,10 @@ def test_potential_energy_matches_pinocchio(
 
 @pytest.mark.parametrize("name", MODEL_NAMES)
 def test_kinetic_energy_is_half_v_m_v(
-    states: dict[str, list[State]], models: dict[str, pin.Model], compiled: dict[str, fast.FastDynamics], name: str
+    states: dict[str, list[State]],
+    models: dict[str, pin.Model],
+    compiled: dict[str, FastDynamics],
+    name: str,
 ) -> None:
     """kinetic_energy equals ½·vᵀ·M_pin·v (armature included) to 1e-12 relative."""
     model, fd = models[name], compiled[name]
@@ -391,7 +413,10 @@ def _pin_projection(
 
 @pytest.mark.parametrize("name", MODEL_NAMES)
 def test_actuator_space_dynamics_matches_pinocchio_projection(
-    states: dict[str, list[State]], models: dict[str, pin.Model], compiled: dict[str, fast.FastDynamics], name: str
+    states: dict[str, list[State]],
+    models: dict[str, pin.Model],
+    compiled: dict[str, FastDynamics],
+    name: str,
 ) -> None:
     """For dense random S (nv×3), Ṡ·ṡ and ṡ: M_s = Sᵀ·M_pin·S to 1e-12 and b_s = Sᵀ·pin.rnea(y, S·ṡ, Ṡ·ṡ) to 1e-10."""
     model, fd = models[name], compiled[name]
@@ -418,7 +443,7 @@ def test_actuator_space_dynamics_on_closed_chain_states(
     wrist = wristdyn.load().with_payload(payload) if payload else wristdyn.load()
     cb = wrist.cylinder_bodies
     assert cb is not None
-    fd = fast.FastDynamics(cb.model)
+    fd = FastDynamics(cb.model)
     col = cb.column_of_velocity
     for s, sd, _ in actuator_samples(w=wrist):
         y, big_s, second = cb.coordinates(s)
@@ -583,9 +608,7 @@ def test_kernels_leave_data_for_follow_up_calls(states: dict[str, list[State]], 
     assert energy == fast.potential_energy(cm, other, y)
 
 
-def test_compiled_loop_allocates_nothing(
-    states: dict[str, list[State]], compiled: dict[str, fast.FastDynamics]
-) -> None:
+def test_compiled_loop_allocates_nothing(states: dict[str, list[State]], compiled: dict[str, FastDynamics]) -> None:
     """actuator_space_dynamics 1000 times in compiled code allocates no more than once (numba NRT stats)."""
     from numba.core.runtime import _nrt_python as nrt
     from numba.core.runtime import rtsys

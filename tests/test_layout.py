@@ -20,7 +20,7 @@ PACKAGE = Path(__file__).resolve().parent.parent / "wristdyn"
 ROOT = "wristdyn"
 MAX_LINES = 1000
 
-KNOWN_OVERSIZE = {"wristdyn/model/compiled_dynamics.py"}  # issue 12: being split
+KNOWN_OVERSIZE: set[str] = set()
 KNOWN_CYCLES: set[frozenset[str]] = set()
 MAX_PARAMETERS = 10
 KNOWN_MANY_PARAMETERS = {  # issue 12: being reduced (NamedTuples of the arrays they pass on)

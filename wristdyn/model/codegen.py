@@ -32,14 +32,13 @@ from .compiled_dynamics import (
     JOINT_PRISMATIC,
     JOINT_REVOLUTE,
     CompiledModel,
-    FastDynamics,
     actuator_dynamics_loop,
     actuator_space_dynamics,
-    checked_vector,
     compile_model,
     crba,
     rnea,
 )
+from .fast_dynamics import FastDynamics, checked_vector
 
 # --- generated specialisation ----------------------------------------------------------
 # The same algorithms, traced once at generation time on one model: every constant of
