@@ -29,10 +29,6 @@ KNOWN_MANY_PARAMETERS = {  # issue 12: being reduced (NamedTuples of the arrays 
     "wristdyn/sim/batch.py:run_batch",
     "wristdyn/sim/compiled.py:run_compiled",
     "wristdyn/sim/driver.py:run_driver",
-    "wristdyn/sim/entries.py:_driver_context",
-    "wristdyn/sim/entries.py:_rhs_entry",
-    "wristdyn/sim/entries.py:_controller_entry",
-    "wristdyn/sim/entries.py:_batch_rows",
     "wristdyn/viz/mounted.py:export_mounted_html",
 }
 

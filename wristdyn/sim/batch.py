@@ -43,6 +43,7 @@ from .packing import (
     pack_plant,
     sensor_noise,
 )
+from .run_data import BatchInputs, BatchOutputs
 from .timing import timing
 
 if TYPE_CHECKING:
@@ -300,9 +301,10 @@ def run_batch(
         common = [np.array(v) for v in shared]
         if noise.shape[0] > 1:
             common[2] = np.array(noise[a:b])
+        inputs = BatchInputs(rows_in[0], np.array(kernels.ints), rows_in[1], rows_in[2], rows_in[3], *common)
         chunk_args = (
-            run, equilibrium, 0, b - a, kernels.dynamics, kernels.payload_dynamics, kernels.frame_jacobian, model,
-            rows_in[0], np.array(kernels.ints), rows_in[1], rows_in[2], rows_in[3], *common, keep_records, *rows_out,
+            run, equilibrium, (0, b - a), kernels.dynamics, kernels.payload_dynamics, kernels.frame_jacobian, model,
+            inputs, BatchOutputs(*rows_out), keep_records,
         )  # fmt: skip
         chunks.append((a, b, chunk_args, rows_out))
     setup = time.perf_counter() - setup0

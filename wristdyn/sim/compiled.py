@@ -192,8 +192,8 @@ def controller_sequence(
     k = cplant.kernels
     entry("controller")(
         k.dynamics, k.payload_dynamics, k.frame_jacobian, cplant.params, cplant.ints,
-        cplant.controller_parameters(controller, None), float(t_reset), np.array(q_reset, dtype=float),
-        np.array(u0, dtype=float), ts, qs, refs, out, u_ff,
+        cplant.controller_parameters(controller, None),
+        (float(t_reset), np.array(q_reset, dtype=float), np.array(u0, dtype=float)), (ts, qs, refs), out, u_ff,
     )  # fmt: skip
     return out, u_ff
 

@@ -117,7 +117,10 @@ class CompiledPlant:
         out = np.zeros(N_OUTPUTS)
         state = np.ascontiguousarray(x, dtype=float)
         cmd = np.ascontiguousarray(command, dtype=float)
-        entry("rhs")(*self._args(), self.params, self.ints, float(t), state, cmd, dx, out)
+        k = self.kernels
+        entry("rhs")(
+            k.dynamics, k.payload_dynamics, k.frame_jacobian, self.params, self.ints, float(t), state, cmd, dx, out
+        )
         if record is not None:
             record.update(zip(OUTPUT_NAMES, out.tolist(), strict=True))
         return dx

@@ -237,7 +237,7 @@ def run_driver(
     cmd, q_true, qd_true, q_compiled = np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3)
     flags = np.zeros(run_data.N_DRIVER_FLAGS, dtype=np.int64)
     context = entries.entry("driver_context")(
-        *cplant._args(), run, rec, x_start, cmd, q_true, qd_true, q_compiled, flags
+        *cplant._args(), run, rec, x_start, (cmd, q_true, qd_true, q_compiled, flags)
     )
     code = entries.entry("driver_start")(context, q_begin, u0, compiled_sensors)
     period = entries.entry("driver_period")

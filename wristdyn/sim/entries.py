@@ -45,7 +45,7 @@ from .loop import (
 from .mechanics import _make_data, _make_work, _required_forces
 from .packing import AC_ROD_V, FS_INFO, I_ACTUATOR, I_N_ACTUATORS, I_NQ, I_NV, N_ACTUATOR_INTS, OK, ST_CODE, ST_RECORDS
 from .rhs import _rhs
-from .run_data import D_SENSORS, DriverRecords, DriverRun, DriverState, PlantData, RunInputs
+from .run_data import D_SENSORS, BatchInputs, BatchOutputs, DriverRecords, DriverRun, DriverState, PlantData, RunInputs
 
 if TYPE_CHECKING:
     from ..model.wrist import Wrist
@@ -72,22 +72,19 @@ def _driver_context(
     run: DriverRun,
     rec: DriverRecords,
     x0: np.ndarray,
-    cmd: np.ndarray,
-    q: np.ndarray,
-    qd: np.ndarray,
-    q_meas: np.ndarray,
-    flags: np.ndarray,
+    shared: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray],
 ) -> Any:
     """A driver run's context, its work buffers allocated here, in a one-element numba typed List.
 
     A typed List crosses into compiled code as one pointer, where a NamedTuple of some
     sixty arrays costs about 100 us of unboxing per call and each generated kernel
     passed as a first-class function some 10 us (numba looks its address up in Python):
-    the per-sample calls take the list alone. cmd, q, qd, q_meas and flags
-    (N_DRIVER_FLAGS,) are the caller's arrays (shared: the Python side writes the
-    command into cmd, reads q and q_meas, and clears flags[D_VALID] when it changes
-    the plant row, e.g. a held load), x0 is copied.
+    the per-sample calls take the list alone. ``shared`` = (cmd, q, qd, q_meas, flags
+    (N_DRIVER_FLAGS,)) are the caller's arrays (the Python side writes the command into
+    cmd, reads q and q_meas, and clears flags[D_VALID] when it changes the plant row,
+    e.g. a held load), x0 is copied.
     """
+    cmd, q, qd, q_meas, flags = shared
     n = x0.shape[0]
     x = np.zeros(n)
     for m in range(n):
@@ -165,7 +162,6 @@ def _rhs_entry(
     dyn: Callable[..., None],
     dynp: Callable[..., None],
     jac: Callable[..., None],
-    cm: fast.CompiledModel,
     p: np.ndarray,
     ip: np.ndarray,
     t: float,
@@ -205,16 +201,17 @@ def _controller_entry(
     p: np.ndarray,
     ip: np.ndarray,
     kp: np.ndarray,
-    t_reset: float,
-    q_reset: np.ndarray,
-    u0: np.ndarray,
-    times: np.ndarray,
-    q_meas: np.ndarray,
-    refs: np.ndarray,
+    reset: tuple[float, np.ndarray, np.ndarray],
+    samples: tuple[np.ndarray, np.ndarray, np.ndarray],
     out: np.ndarray,
     u_ff: np.ndarray,
 ) -> None:
-    """PIDController: reset(t_reset, q_reset, u0), then update(times[r], q_meas[r], refs[r]) into out[r] (tests)."""
+    """PIDController: reset(*reset), then update(times[r], q_meas[r], refs[r]) into out[r] (tests).
+
+    ``reset`` = (t_reset, q_reset, u0), ``samples`` = (times, q_meas, refs).
+    """
+    t_reset, q_reset, u0 = reset
+    times, q_meas, refs = samples
     wk = _make_work(ip)
     cs = np.zeros(13)
     pd = PlantData(dyn, dynp, jac, p, ip)
@@ -299,50 +296,40 @@ N_SUMMARY = 15
 """Per-run summary columns of :func:`run_batch`: final q (3), max |e| (3), RMS e (3), final q̇ (3), peak |F| (3)."""
 
 _EQUILIBRIUM_SIGNATURE = types.int64(_DYN, _DYN, _JAC, _MODEL, _F1, _I1, _F1, _F1, _F1, _F1)
+_F2_, _I1_, _F1_ = np.zeros((0, 0)), np.zeros(0, np.int64), np.zeros(0)
+_BATCH_INPUTS = numba.typeof(BatchInputs(_F2_, _I1_, _F2_, _F2_, _F2_, _F2_, _F2_, _F2_, _I1_, _F1_, _F1_))
+_F3_, _I2_ = np.zeros((0, 0, 0)), np.zeros((0, 0), np.int64)
+_BATCH_OUTPUTS = numba.typeof(BatchOutputs(_I2_, _F3_, _F3_, _F3_, _I2_, _F2_, _F2_, _F2_, _F2_))
 _BATCH_SIGNATURE = types.void(
     types.FunctionType(_RUN_SIGNATURE),
     types.FunctionType(_EQUILIBRIUM_SIGNATURE),
-    types.int64, types.int64, _DYN, _DYN, _JAC, _MODEL, _F2, _I1, _F2, _F2, _F2, _F2, _F2, _F2, _I1, _F1, _F1,
-    types.boolean, _I2, _F3, _F3, _F3, _I2, _F2, _F2, _F2, _F2,
+    types.UniTuple(types.int64, 2), _DYN, _DYN, _JAC, _MODEL, _BATCH_INPUTS, _BATCH_OUTPUTS, types.boolean,
 )  # fmt: skip
 
 
 def _batch_rows(
     run: Callable[..., None],
     equilibrium: Callable[..., int],
-    start: int,
-    stop: int,
+    rows: tuple[int, int],
     dyn: Callable[..., None],
     dynp: Callable[..., None],
     jac: Callable[..., None],
     cm: fast.CompiledModel,
-    prows: np.ndarray,
-    ip: np.ndarray,
-    krows: np.ndarray,
-    s0: np.ndarray,
-    q_start: np.ndarray,
-    ref: np.ndarray,
-    cmds: np.ndarray,
-    noise: np.ndarray,
-    irun: np.ndarray,
-    frun: np.ndarray,
-    atol: np.ndarray,
+    inputs: BatchInputs,
+    outputs: BatchOutputs,
     keep: bool,
-    rec_k: np.ndarray,
-    rec_x: np.ndarray,
-    rec_cmd: np.ndarray,
-    rec_aux: np.ndarray,
-    stats: np.ndarray,
-    fstats: np.ndarray,
-    x0s: np.ndarray,
-    errs: np.ndarray,
-    summary: np.ndarray,
 ) -> None:
-    """Rows start..stop-1 of a batch: equilibrium, run and summary per row (compiled ``nogil``: threads share rows).
+    """Rows start..stop-1 (``rows``) of a batch: equilibrium, run and summary per row (compiled ``nogil``).
 
     ``run`` and ``equilibrium`` are the compiled entry points, passed as typed function
     pointers: called, not linked in, so their code is not optimised once more here.
+    With ``keep``, every row's records are kept in outputs (else each row reuses one set).
     """
+    start, stop = rows
+    prows, ip, krows, s0, q_start = inputs.prows, inputs.ip, inputs.krows, inputs.s0, inputs.q_start
+    ref, cmds, noise, irun, frun, atol = inputs.ref, inputs.cmds, inputs.noise, inputs.irun, inputs.frun, inputs.atol
+    rec_k, rec_x, rec_cmd, rec_aux = outputs.rec_k, outputs.rec_x, outputs.rec_cmd, outputs.rec_aux
+    stats, fstats, x0s, errs, summary = outputs.stats, outputs.fstats, outputs.x0s, outputs.errs, outputs.summary
     n_state = x0s.shape[1]
     n_rec = rec_k.shape[1]
     info = np.zeros(3)
@@ -390,16 +377,29 @@ def _batch_rows(
 _ENTRY_SPECS: dict[str, tuple[Callable[..., Any], Any, bool]] = {
     "driver_context": (
         _driver_context,
-        _DRIVER_CONTEXT(_DYN, _DYN, _JAC, _MODEL, _DRIVER_RUN, _DRIVER_RECORDS, _F1, _F1, _F1, _F1, _F1, _I1),
+        _DRIVER_CONTEXT(
+            _DYN, _DYN, _JAC, _MODEL, _DRIVER_RUN, _DRIVER_RECORDS, _F1, types.Tuple((_F1, _F1, _F1, _F1, _I1))
+        ),
         False,
     ),
     "driver_start": (_driver_start, types.int64(_DRIVER_CONTEXT, _F1, _F1, types.boolean), False),
     "driver_period": (_driver_period, types.int64(_DRIVER_CONTEXT), False),
-    "rhs": (_rhs_entry, types.void(_DYN, _DYN, _JAC, _MODEL, _F1, _I1, types.float64, _F1, _F1, _F1, _F1), False),
+    "rhs": (_rhs_entry, types.void(_DYN, _DYN, _JAC, _F1, _I1, types.float64, _F1, _F1, _F1, _F1), False),
     "feedforward": (_feedforward_entry, types.void(_DYN, _DYN, _MODEL, _F1, _I1, _F1, _F2, _F1), False),
     "controller": (
         _controller_entry,
-        types.void(_DYN, _DYN, _JAC, _F1, _I1, _F1, types.float64, _F1, _F1, _F1, _F2, _F2, _F2, _F2),
+        types.void(
+            _DYN,
+            _DYN,
+            _JAC,
+            _F1,
+            _I1,
+            _F1,
+            types.Tuple((types.float64, _F1, _F1)),
+            types.Tuple((_F1, _F2, _F2)),
+            _F2,
+            _F2,
+        ),
         False,
     ),
     "sensors": (_sensor_entry, types.void(_F1, _F1, _F2, _F1, _F2, _I1), False),

@@ -99,3 +99,41 @@ class DriverState(NamedTuple):
     out: np.ndarray
     wk: _Work
     data: fast.CompiledData
+
+
+class BatchInputs(NamedTuple):
+    """The inputs of a batch's rows (:func:`wristdyn.sim.entries._batch_rows`); row r of each 2-D array is run r's.
+
+    The packed plant rows (N, N_PLANT_PARAMETERS), the shared int row, the controller rows, the start strokes
+    s0 (N, 3), the angles q_start (N, 3) the sensors first read, and the shared reference rows, open-loop
+    commands, sensor noise (one row, or one per run), run settings and absolute tolerances.
+    """
+
+    prows: np.ndarray
+    ip: np.ndarray
+    krows: np.ndarray
+    s0: np.ndarray
+    q_start: np.ndarray
+    ref: np.ndarray
+    cmds: np.ndarray
+    noise: np.ndarray
+    irun: np.ndarray
+    frun: np.ndarray
+    atol: np.ndarray
+
+
+class BatchOutputs(NamedTuple):
+    """The outputs of a batch's rows: records, status, start states, failing states and the per-run summary.
+
+    The records are (N, n_rec, …), empty but rec_k unless kept; the summary is (N, N_SUMMARY).
+    """
+
+    rec_k: np.ndarray
+    rec_x: np.ndarray
+    rec_cmd: np.ndarray
+    rec_aux: np.ndarray
+    stats: np.ndarray
+    fstats: np.ndarray
+    x0s: np.ndarray
+    errs: np.ndarray
+    summary: np.ndarray
