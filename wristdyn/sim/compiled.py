@@ -1,8 +1,8 @@
 """Compiled closed-loop simulation engine (numba, nopython): the same model as the Python one, fast.
 
 :class:`wristdyn.sim.plant.Plant` and :func:`wristdyn.sim.simulation.simulate` stay the
-reference. This module packs every constant of a Plant into flat float64/int64
-arrays (:class:`CompiledPlant`, :func:`pack_plant`, :func:`pack_controller`) and
+reference. The compiled engine packs every constant of a Plant into flat float64/int64
+arrays (:class:`~wristdyn.sim.compiled_plant.CompiledPlant`, :mod:`wristdyn.sim.packing`) and
 runs the whole loop — sensors, PID with feedforward, Dormand–Prince 5(4) (or RK4)
 per control period, records — in one ``@njit`` call, with the same formulas in the
 same order:
@@ -42,26 +42,35 @@ here. The ``run`` entry point is ``_run_core`` itself, and the batch calls ``run
 and ``equilibrium`` through typed function pointers: numba re-optimises linked
 callee code in every caller, so each layer would add compile time.
 
-Entry points: :class:`CompiledPlant`, :func:`unsupported_reason` (None if the
-compiled engine can run a configuration), :func:`compiled_equilibrium`,
-:func:`run_compiled` (one run, a dict of the :class:`~wristdyn.sim.result.SimResult`
-fields), :func:`run_batch` (N wrists of different parameters: rows shared among
-threads, one compiled kernel), :func:`measure_sequence` and
-:func:`controller_sequence` (the ported sensors and controller, for tests) and
-:func:`benchmark`. :mod:`wristdyn.sim.driver` runs a Python controller on the same
-per-period code (:func:`_advance`, which ``_run_core`` loops over) through the
-``driver_*`` entries: one compiled call per control sample. Every ``@njit``
-function is cached on disk (``cache=True``); the entry points (:func:`entry`,
-:func:`warmup`) are compiled on first use, with explicit signatures that take the
+The engine's modules, one idea each: :mod:`~wristdyn.sim.packing` (the packed rows and their
+layouts), :mod:`~wristdyn.sim.mechanics` (coordinates, M_s, b_s, loads, solves),
+:mod:`~wristdyn.sim.rhs`, :mod:`~wristdyn.sim.integrators` (DOPRI5 and RK4, sharing the
+stage sum and the step acceptance), :mod:`~wristdyn.sim.loop` (sensors, PID, records, one
+control period, the run), :mod:`~wristdyn.sim.run_data` (the NamedTuples they pass),
+:mod:`~wristdyn.sim.entries` (typed entry points), :mod:`~wristdyn.sim.engine_cache` (their
+keyed cache), :mod:`~wristdyn.sim.kernels` and :mod:`~wristdyn.sim.compiled_plant` (the
+Python side of a plant), :mod:`~wristdyn.sim.batch` (:func:`~wristdyn.sim.batch.run_batch`:
+N wrists of different parameters, rows shared among threads, one compiled kernel) and
+:mod:`~wristdyn.sim.benchmark`.
+
+This module: :func:`unsupported_reason` (None if the compiled engine can run a
+configuration), :func:`compiled_equilibrium`, :func:`run_compiled` (one run, a dict of the
+:class:`~wristdyn.sim.result.SimResult` fields), :func:`measure_sequence` and
+:func:`controller_sequence` (the ported sensors and controller, for tests).
+:mod:`wristdyn.sim.driver` runs a Python controller on the same per-period code
+(:func:`~wristdyn.sim.loop._advance`, which ``_run_core`` loops over) through the
+``driver_*`` entries: one compiled call per control sample. Every ``@njit`` function is
+cached on disk (``cache=True``); the entry points (:func:`~wristdyn.sim.entries.entry`,
+:func:`~wristdyn.sim.entries.warmup`) are compiled on first use, with explicit signatures that take the
 generated kernels as typed function arguments, so they compile once for every model.
 
 numba keys a function's disk cache on its own file only, but the machine code here
 also holds what it calls and reads from other modules (:mod:`wristdyn.linkage.compiled_linkage`'s
 linkage law, :mod:`wristdyn.model.compiled_dynamics`'s kinematics, the state layout of
-:mod:`wristdyn.sim.plant`). So this module's cache lives in a directory named after
-:func:`cache_key`, a hash of those sources and values (:func:`cache_directory`): a
+:mod:`wristdyn.sim.plant`). So the engine's cache lives in a directory named after
+:func:`~wristdyn.sim.engine_cache.cache_key`, a hash of those sources and values and of
+every engine module's source (:func:`~wristdyn.sim.engine_cache.cache_directory`): a
 change to any of them compiles afresh instead of loading stale code.
-
 """
 
 from __future__ import annotations
