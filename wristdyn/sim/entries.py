@@ -26,7 +26,6 @@ from ..state import (
     A_Q,
     A_QD,
     N_AUX,
-    N_OUTPUTS,
 )
 from .engine_cache import cache_directory
 from .kernels import _kernels
@@ -35,6 +34,7 @@ from .loop import (
     _begin,
     _equilibrium,
     _feedforward,
+    _make_state,
     _measure,
     _pid_reset,
     _pid_update,
@@ -84,27 +84,11 @@ def _driver_context(
     cmd, reads q and q_meas, and clears flags[D_VALID] when it changes the plant row,
     e.g. a held load), x0 is copied.
     """
-    cmd, q, qd, q_meas, flags = shared
     n = x0.shape[0]
     x = np.zeros(n)
     for m in range(n):
         x[m] = x0[m]
-    st = DriverState(
-        x,
-        cmd,
-        q,
-        qd,
-        q_meas,
-        np.zeros(7),
-        flags,
-        np.zeros((7, n)),
-        np.zeros(n),
-        np.zeros(n),
-        np.zeros(n),
-        np.zeros(N_OUTPUTS),
-        _make_work(run.ip),
-        _make_data(cm),
-    )
+    st = _make_state(x, shared, run.ip, cm)
     context = TypedList()
     context.append(DriverContext(dyn, dynp, jac, cm, run, rec, st))
     return context

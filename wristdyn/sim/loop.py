@@ -394,6 +394,34 @@ def _cavitation(p: np.ndarray, x: np.ndarray, stats: np.ndarray, fstats: np.ndar
 
 
 # --- one control period: shared by the compiled loop (_run_core) and the driver (wristdyn.sim.driver) ----------
+@_jit
+def _make_state(
+    x: np.ndarray,
+    shared: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray],
+    ip: np.ndarray,
+    cm: fast.CompiledModel,
+) -> DriverState:
+    """A run's DriverState around the state x and ``shared`` = (cmd, q, qd, q_meas, flags), the rest allocated here."""
+    cmd, q, qd, q_meas, flags = shared
+    n = x.shape[0]
+    return DriverState(
+        x,
+        cmd,
+        q,
+        qd,
+        q_meas,
+        np.zeros(7),
+        flags,
+        np.zeros((7, n)),
+        np.zeros(n),
+        np.zeros(n),
+        np.zeros(n),
+        np.zeros(N_OUTPUTS),
+        _make_work(ip),
+        _make_data(cm),
+    )
+
+
 @_flat
 def _begin(run: DriverRun, rec: DriverRecords, st: DriverState, q_start: np.ndarray) -> int:
     """Start a run: status cleared, first step h0, and (with st.flags[D_SENSORS]) the sensors reset and read at q_start.
@@ -517,25 +545,9 @@ def _run_core(
     p, ip, kp, irun, frun = run.p, run.ip, run.kp, run.irun, run.frun
     stats, fstats, err_state = rec.stats, rec.fstats, rec.err_state
     x0, u0, q_start, ref, cmds = inputs.x0, inputs.u0, inputs.q_start, inputs.ref, inputs.cmds
-    n_state = x0.shape[0]
     x = x0.copy()
     cmd = np.zeros(3)
-    st = DriverState(
-        x,
-        cmd,
-        np.zeros(3),
-        np.zeros(3),
-        np.zeros(3),
-        np.zeros(7),
-        np.zeros(N_DRIVER_FLAGS, dtype=np.int64),
-        np.zeros((7, n_state)),
-        np.zeros(n_state),
-        np.zeros(n_state),
-        np.zeros(n_state),
-        np.zeros(N_OUTPUTS),
-        _make_work(ip),
-        _make_data(cm),
-    )
+    st = _make_state(x, (cmd, np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(N_DRIVER_FLAGS, dtype=np.int64)), ip, cm)
     pd = PlantData(dyn, dynp, jac, p, ip)
     n_base, per_control = irun[R_N_BASE], irun[R_PER_CONTROL]
     open_loop = irun[R_OPEN_LOOP] != 0
