@@ -44,6 +44,7 @@ from wristdyn.sim import kernels as kernels_module
 from wristdyn.sim.plant import Plant
 from wristdyn.sim.result import SimResult
 from wristdyn.sim.simulation import equilibrium_state, simulate
+from wristdyn.sim.timing import Integration
 from wristdyn.state import IX_PS, IX_U, IX_UD, N_CORE, N_STATE
 from wristdyn.trajectory import Hold, ReferenceSample, Sine
 
@@ -478,9 +479,7 @@ def test_record_rates_and_rk4_match_python_engine(
         MANEUVER,
         duration,
         controller=PIDController(wrist, plant.hydraulics, feedforward=True),
-        sample_rate=sample_rate,
-        integrator=integrator,
-        step=step,
+        integration=Integration(sample_rate=sample_rate, integrator=integrator, step=step),
     )
     _assert_same_run(result, out)
     np.testing.assert_allclose(out["energy"]["potential"], result.energy["potential"], rtol=1e-12)
@@ -513,7 +512,14 @@ def test_open_loop_run_with_cavitation_matches_python_engine(wrist: wristdyn.Wri
     cplant = compiled_plant.CompiledPlant(plant, unloaded=wrist, payload=payload)
     x0, u_eq = equilibrium_state(plant, wrist.actuator_from_joint(Q_MANEUVER))
     out = compiled.run_compiled(
-        cplant, x0, u_eq, Q_MANEUVER, Hold(Q_MANEUVER), duration, valve_commands=commands, tolerance=tolerance
+        cplant,
+        x0,
+        u_eq,
+        Q_MANEUVER,
+        Hold(Q_MANEUVER),
+        duration,
+        valve_commands=commands,
+        integration=Integration(tolerance=tolerance),
     )
     _assert_same_run(result, out, same_steps=False)
 
@@ -690,7 +696,14 @@ def test_report_real_time_factor_and_batch_throughput(wrist: wristdyn.Wrist) -> 
     reference = compiled.sample_reference(MANEUVER, compiled.timing(duration).times)
     for tolerance in (1e-5,):
         out = compiled.run_compiled(
-            cplant, x0, u_eq, q_start, reference, duration, controller=controller, tolerance=tolerance
+            cplant,
+            x0,
+            u_eq,
+            q_start,
+            reference,
+            duration,
+            controller=controller,
+            integration=Integration(tolerance=tolerance),
         )
         print(
             f"\n10 s maneuver, tolerance {tolerance:.0e}: {duration / out['wall_time']:.0f}x real time, {out['stats']}"

@@ -27,8 +27,6 @@ KNOWN_MANY_PARAMETERS = {  # issue 12: being reduced (NamedTuples of the arrays 
     "wristdyn/hydraulics/laws.py:cylinder_friction",
     "wristdyn/hydraulics/laws.py:feedforward_command",
     "wristdyn/sim/batch.py:run_batch",
-    "wristdyn/sim/compiled.py:run_compiled",
-    "wristdyn/sim/driver.py:run_driver",
     "wristdyn/viz/mounted.py:export_mounted_html",
 }
 

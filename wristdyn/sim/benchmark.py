@@ -14,7 +14,7 @@ from .batch import run_batch
 from .compiled import run_compiled, sample_reference
 from .compiled_plant import CompiledPlant
 from .entries import warmup
-from .timing import timing
+from .timing import Integration, timing
 
 
 def benchmark(
@@ -77,14 +77,22 @@ def benchmark(
     for label, sensors in (("sensors", AngleSensors()), ("ideal_sensors", AngleSensors.ideal())):
         exact = run_compiled(
             cplant, x0, u_eq, q_start, ref, duration, controller=controller, sensors=sensors,
-            tolerance=reference_tolerance,
+            integration=Integration(tolerance=reference_tolerance),
         )  # fmt: skip
         rows = {}
         for tol in tolerances:
             best = math.inf
             for _ in range(repeat):
                 run = run_compiled(
-                    cplant, x0, u_eq, q_start, ref, duration, controller=controller, sensors=sensors, tolerance=tol
+                    cplant,
+                    x0,
+                    u_eq,
+                    q_start,
+                    ref,
+                    duration,
+                    controller=controller,
+                    sensors=sensors,
+                    integration=Integration(tolerance=tol),
                 )
                 best = min(best, run["wall_time"])
             rows[tol] = {

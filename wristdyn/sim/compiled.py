@@ -146,7 +146,7 @@ from .packing import (
     sensor_noise,
 )
 from .run_data import DriverRecords, DriverRun, RunInputs
-from .timing import Timing, timing
+from .timing import DEFAULT_INTEGRATION, Integration, Timing, timing
 
 if TYPE_CHECKING:
     from ..model.wrist import Wrist
@@ -434,10 +434,7 @@ def run_compiled(
     controller: PIDController | None = None,
     sensors: AngleSensors | None = None,
     valve_commands: Any = None,
-    sample_rate: float = 1000.0,
-    integrator: str = "dopri5",
-    tolerance: float = 1e-6,
-    step: float | None = None,
+    integration: Integration = DEFAULT_INTEGRATION,
 ) -> dict[str, Any]:
     """One run of simulate()'s loop, compiled.
 
@@ -455,10 +452,7 @@ def run_compiled(
         sensors: Angle sensors (None: the default AngleSensors()); their seed is used from reset.
         valve_commands: Open loop: a callable t ↦ (3,) commands sampled at the control
             instants, or their (n_control, 3) array; the control rate is then 1 kHz.
-        sample_rate: Record rate [Hz].
-        integrator: ``"dopri5"`` or ``"rk4"``.
-        tolerance: dopri5 relative tolerance (absolute: × state.STATE_SCALES).
-        step: dopri5 largest step or RK4 step [s].
+        integration: The record rate, integrator, tolerance and step (:class:`~wristdyn.sim.timing.Integration`).
 
     Returns:
         The :class:`~wristdyn.sim.result.SimResult` fields ``t, q, qd, q_ref, s, sd,
@@ -471,6 +465,7 @@ def run_compiled(
         SimulationError: As the Python engine, if the run diverges.
     """
     wall0 = time.perf_counter()
+    sample_rate, integrator, tolerance, step = integration
     plant = cplant.plant
     open_loop = valve_commands is not None
     if not open_loop and controller is None:

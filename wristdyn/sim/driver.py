@@ -60,7 +60,7 @@ from ..trajectory import ReferenceSample
 from . import compiled, entries, packing, run_data
 from .commands import checked_command, command_source
 from .compiled_plant import CompiledPlant
-from .timing import timing
+from .timing import DEFAULT_INTEGRATION, Integration, timing
 
 ENGINE_NAME = "compiled-driver"
 """``SimResult.info["engine"]`` of a run of this driver."""
@@ -155,10 +155,7 @@ def run_driver(
     *,
     controller: Controller,
     sensors: Any = None,
-    sample_rate: float = 1000.0,
-    integrator: str = "dopri5",
-    tolerance: float = 1e-6,
-    step: float | None = None,
+    integration: Integration = DEFAULT_INTEGRATION,
     loads: SampledLoads | None = None,
 ) -> dict[str, Any]:
     """One closed-loop run with a Python controller (and sensors), the plant compiled between samples.
@@ -179,10 +176,7 @@ def run_driver(
         duration: Simulated time [s].
         controller: Any :class:`~wristdyn.control.controller.Controller`.
         sensors: The sensors (None: AngleSensors()).
-        sample_rate: Record rate [Hz].
-        integrator: ``"dopri5"`` or ``"rk4"``.
-        tolerance: dopri5 relative tolerance.
-        step: dopri5 largest step or RK4 step [s].
+        integration: The record rate, integrator, tolerance and step (:class:`~wristdyn.sim.timing.Integration`).
         loads: Callable time-only loads (f_tool at P, disturbance), sampled at each control
             instant and interpolated linearly through the period, in the rhs and in the
             external-work balance alike (see the module docstring). cplant must be packed
@@ -200,6 +194,7 @@ def run_driver(
             sampled load returns a non-finite value or one of another size (naming it and t).
     """
     wall0 = time.perf_counter()
+    sample_rate, integrator, tolerance, step = integration
     grid = timing(
         duration,
         sample_rate=sample_rate,

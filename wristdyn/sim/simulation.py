@@ -54,7 +54,7 @@ from .health import run_warnings
 from .options import SimulationOptions, SimulationOverrides
 from .plant import Plant
 from .result import SimResult
-from .timing import timing
+from .timing import Integration, timing
 
 if TYPE_CHECKING:
     from typing_extensions import Unpack
@@ -514,10 +514,7 @@ def _run(wrist: Wrist, reference: Any, duration: float, opts: SimulationOptions)
                 duration,
                 controller=ctrl,
                 sensors=sensor_set,
-                sample_rate=sample_rate,
-                integrator=integrator,
-                tolerance=tolerance,
-                step=step,
+                integration=Integration(sample_rate, integrator, tolerance, step),
                 loads=loads,
             )
             sampled = [name for name, value in loads._asdict().items() if value is not None]
@@ -544,10 +541,7 @@ def _run(wrist: Wrist, reference: Any, duration: float, opts: SimulationOptions)
                 controller=ctl,
                 sensors=sensor_set,
                 valve_commands=open_loop_rows,
-                sample_rate=sample_rate,
-                integrator=integrator,
-                tolerance=tolerance,
-                step=step,
+                integration=Integration(sample_rate, integrator, tolerance, step),
             )
             return _compiled_result(out, wall0, info, "compiled", n_clipped)
     # Record buffers.

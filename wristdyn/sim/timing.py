@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
@@ -69,6 +69,26 @@ def stability_step(plant: Plant) -> float:
     rates.append(math.sqrt(k_m / m_s[2, 2]))
     rates.append(mot.viscous_friction / m_s[2, 2])
     return STABILITY_FACTOR / max(rates)
+
+
+class Integration(NamedTuple):
+    """How a compiled run is integrated and recorded (:func:`~wristdyn.sim.compiled.run_compiled`, the driver).
+
+    Attributes:
+        sample_rate: Record rate [Hz].
+        integrator: ``"dopri5"`` or ``"rk4"``.
+        tolerance: dopri5 relative tolerance (absolute: × state.STATE_SCALES).
+        step: dopri5 largest step or RK4 step [s] (None: the defaults of :func:`timing`).
+    """
+
+    sample_rate: float = 1000.0
+    integrator: str = "dopri5"
+    tolerance: float = 1e-6
+    step: float | None = None
+
+
+DEFAULT_INTEGRATION = Integration()
+"""simulate()'s defaults: records at 1 kHz, dopri5 at a relative tolerance of 1e-6, the default steps."""
 
 
 @dataclass(frozen=True)
