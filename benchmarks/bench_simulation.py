@@ -203,6 +203,8 @@ def main(argv: list[str] | None = None) -> list[Row]:
         engines.append("compiled")
     rows: list[Row] = []
     memory: dict[str, float] = {}
+    for engine in engines:  # compile (or load from numba's cache) each engine's code before any row is timed
+        wristdyn.simulate(wrist, cases[0][1], 0.002, payload=DEMO_PAYLOAD, engine=engine)
     for label, reference, duration in cases:
         ref = wristdyn.simulate(
             wrist,
