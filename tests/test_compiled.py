@@ -34,6 +34,7 @@ from wristdyn.sim import (
     engine_cache,
     entries,
     integrators,
+    linear_algebra,
     loop,
     mechanics,
     packing,
@@ -319,12 +320,24 @@ def test_cache_key_follows_the_dependency_sources(tmp_path: Path, monkeypatch: p
 
     numba keys a cache on the decorated function's own file; the engine's cache directory carries
     engine_cache.cache_key() instead, so stale machine code is never loaded after _kernels.py, fast.py,
-    hydraulics/laws.py, layout.py, circuit.py, equilibrium.py, state.py or one of the engine's own modules
-    (packing.py, mechanics.py, run_data.py, rhs.py, integrators.py, loop.py, entries.py) change. Every cached
-    function of the engine's modules (inner helpers and entry points) lives there, and the process-wide numba
-    setting is left as it was.
+    hydraulics/laws.py, layout.py, circuit.py, equilibrium.py, state.py, sim/linear_algebra.py or one of the
+    engine's own modules (packing.py, mechanics.py, run_data.py, rhs.py, integrators.py, loop.py, entries.py)
+    change. Every cached function of the engine's modules (inner helpers and entry points) lives there, and the
+    process-wide numba setting is left as it was.
     """
-    modules = (_kernels, fast, laws, layout, circuit, equilibrium, state, packing, run_data, *ENGINE_JIT_MODULES)
+    modules = (
+        _kernels,
+        fast,
+        laws,
+        layout,
+        circuit,
+        equilibrium,
+        state,
+        linear_algebra,
+        packing,
+        run_data,
+        *ENGINE_JIT_MODULES,
+    )
     sources = [Path(source) for source in engine_cache.CACHE_DEPENDENCIES]
     assert {s.resolve() for s in sources} == {Path(str(m.__file__)).resolve() for m in modules}
     copies = []
@@ -784,7 +797,7 @@ def test_simulate_cylinder_inertia_false_runs_compiled(wrist: wristdyn.Wrist) ->
 
 @pytest.mark.parametrize("n", [1, 2, 3, 4, 6])
 def test_cholesky_solve_of_any_size(n: int) -> None:
-    """_solve_spd solves an n×n symmetric positive-definite system (numpy's solution to 1e-12), and is _solve3 at n = 3.
+    """solve_spd solves an n×n symmetric positive-definite system (numpy's solution to 1e-12), and is solve3 at n = 3.
 
     Seeded random SPD matrices A = B·Bᵀ + n·I.
     """
@@ -794,7 +807,7 @@ def test_cholesky_solve_of_any_size(n: int) -> None:
         a = b_mat @ b_mat.T + n * np.eye(n)
         rhs = rng.normal(size=n)
         x = rhs.copy()
-        mechanics._solve_spd(a, x, n, np.zeros((n, n)))
+        linear_algebra.solve_spd(a, x, n, np.zeros((n, n)))
         np.testing.assert_allclose(x, np.linalg.solve(a, rhs), rtol=1e-12, atol=1e-12 * float(np.abs(rhs).max()))
         if n == 3:
-            assert tuple(x) == mechanics._solve3(a, rhs[0], rhs[1], rhs[2])
+            assert tuple(x) == linear_algebra.solve3(a, rhs[0], rhs[1], rhs[2])

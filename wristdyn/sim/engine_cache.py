@@ -38,6 +38,7 @@ CACHE_DEPENDENCIES: tuple[Path, ...] = (
     Path(_circuit_module.__file__),
     Path(_equilibrium_module.__file__),
     Path(_state_module.__file__),
+    Path(__file__).with_name("linear_algebra.py"),
     *(Path(__file__).with_name(f"{name}.py") for name in ENGINE_MODULES),
 )
 """Sources whose compiled functions or frozen constants the engine's compiled code uses: the other modules'

@@ -40,6 +40,7 @@ from ..hydraulics.layout import pack_wrist_circuit
 from ..hydraulics.system import HydraulicParameters
 from ..model.wrist import Wrist
 from ..state import IX_PS, IX_U, MAX_LOG_PRESSURE, N_CORE, N_OUTPUTS, N_STATE, O_ACCEL, O_FORCE, OUTPUT_NAMES
+from .linear_algebra import solve3
 
 PENETRATION_MARGIN = 5e-3
 """How far [m] past an end stop a stroke may go before the run is declared diverged."""
@@ -58,25 +59,6 @@ def _on_free_flyer(model: pin.Model, world_gravity: np.ndarray | None) -> pin.Mo
     g = np.array([0.0, 0.0, -9.80665]) if world_gravity is None else np.asarray(world_gravity, dtype=float)
     full.gravity = pin.Motion(g, np.zeros(3))
     return full
-
-
-def _solve3(m: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Solve a symmetric positive-definite 3×3 system by Cholesky, in scalars (faster than LAPACK here)."""
-    (a00, a01, a02), (_, a11, a12), (_, _, a22) = m.tolist()
-    b0, b1, b2 = b.tolist()
-    l00 = math.sqrt(a00)
-    l10 = a01 / l00
-    l20 = a02 / l00
-    l11 = math.sqrt(a11 - l10 * l10)
-    l21 = (a12 - l20 * l10) / l11
-    l22 = math.sqrt(a22 - l20 * l20 - l21 * l21)
-    y0 = b0 / l00
-    y1 = (b1 - l10 * y0) / l11
-    y2 = (b2 - l20 * y0 - l21 * y1) / l22
-    x2 = y2 / l22
-    x1 = (y1 - l21 * x2) / l11
-    x0 = (y0 - l10 * x1 - l20 * x2) / l00
-    return np.array([x0, x1, x2])
 
 
 def held_block(m_s: np.ndarray, net: np.ndarray, held: tuple[int, ...]) -> tuple[np.ndarray, np.ndarray]:
@@ -313,7 +295,7 @@ class Plant:
         net = out[O_FORCE : O_FORCE + 3] + f_ext - b_s
         if self.held_axes:
             m_s, net = held_block(m_s, net, self.held_axes)
-        sdd = _solve3(m_s, net)
+        sdd = np.array(solve3(np.ascontiguousarray(m_s), *net.tolist()))
         dx[0:3] = sd
         dx[3:6] = sdd
         damping_power = float(self.damping @ (qd * qd))

@@ -16,6 +16,7 @@ from ..state import (
     O_FORCE,
 )
 from .engine_cache import _flat
+from .linear_algebra import solve3, solve_spd
 from .mechanics import (
     W_CHOLESKY,
     W_F_EXT,
@@ -24,8 +25,6 @@ from .mechanics import (
     _coordinates,
     _external,
     _linkage,
-    _solve3,
-    _solve_spd,
     _Work,
 )
 from .packing import (
@@ -108,9 +107,9 @@ def _rhs(
                 m_s[k, k] = 1.0
                 vec[W_RHS, k] = 0.0
     if n == 3:
-        vec[W_RHS, 0], vec[W_RHS, 1], vec[W_RHS, 2] = _solve3(m_s, vec[W_RHS, 0], vec[W_RHS, 1], vec[W_RHS, 2])
+        vec[W_RHS, 0], vec[W_RHS, 1], vec[W_RHS, 2] = solve3(m_s, vec[W_RHS, 0], vec[W_RHS, 1], vec[W_RHS, 2])
     else:
-        _solve_spd(m_s, vec[W_RHS], n, vec[W_CHOLESKY:])
+        solve_spd(m_s, vec[W_RHS], n, vec[W_CHOLESKY:])
     ext_power = 0.0
     for k in range(n):
         dx[k] = sd[k]
