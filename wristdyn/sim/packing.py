@@ -18,11 +18,10 @@ from ..control.controller import AngleSensors, PIDGains
 from ..errors import ParameterError, UsageError
 from ..hydraulics.layout import circuit_length, pack_wrist_circuit
 from ..hydraulics.system import HydraulicParameters
-from ..linkage.triangle import TriangleLinkage
 from ..state import (
     CAVITATION_BAND,
 )
-from .plant import PENETRATION_MARGIN
+from .plant import stroke_limits
 
 if TYPE_CHECKING:
     from ..model.wrist import Wrist
@@ -132,20 +131,6 @@ ERROR_MESSAGES = {
 """Error code → message (the Python engine's wording; :func:`run_compiled` adds the numbers)."""
 
 
-def _stroke_limits(linkage: TriangleLinkage, cylinder: Any) -> tuple[float, float]:
-    """Plant.stroke_limits of one cylinder."""
-    stroke = linkage.stroke_max
-    lo, hi = linkage.closure_range
-    margin = min(
-        PENETRATION_MARGIN,
-        0.5 * (0.0 - lo),
-        0.5 * (hi - stroke),
-        0.5 * (cylinder.dead_volume_a + cylinder.hose_volume_a) / cylinder.area_a,
-        0.5 * (cylinder.dead_volume_b + cylinder.hose_volume_b) / cylinder.area_b,
-    )
-    return -margin, stroke + margin
-
-
 def _load_vector(value: Any, name: str = "f_tool", sizes: tuple[int, ...] = (3, 6)) -> np.ndarray | None:
     """A constant load as a float vector of one of the sizes, or None (ParameterError for a callable or a bad shape)."""
     if value is None:
@@ -215,7 +200,7 @@ def pack_plant(
     linkages = (wrist.linkage.pitch, wrist.linkage.swing)
     for i, (lk, cyl, joint) in enumerate(zip(linkages, hydraulics.cylinders, bodies, strict=True)):
         o = G_CYLINDER + i * N_CYLINDER_FIELDS
-        lo, hi = _stroke_limits(lk, cyl)
+        lo, hi = stroke_limits(lk, cyl)
         values = (
             lk.stroke_max,
             lo,

@@ -36,8 +36,10 @@ import pinocchio as pin
 
 from ..errors import UsageError
 from ..hydraulics.circuit import circuit, stored_volume
+from ..hydraulics.cylinder import Cylinder
 from ..hydraulics.layout import pack_wrist_circuit
 from ..hydraulics.system import HydraulicParameters
+from ..linkage.triangle import TriangleLinkage
 from ..model.wrist import Wrist
 from ..state import IX_PS, IX_U, MAX_LOG_PRESSURE, N_CORE, N_OUTPUTS, N_STATE, O_ACCEL, O_FORCE, OUTPUT_NAMES
 from .linear_algebra import solve3
@@ -59,6 +61,28 @@ def _on_free_flyer(model: pin.Model, world_gravity: np.ndarray | None) -> pin.Mo
     g = np.array([0.0, 0.0, -9.80665]) if world_gravity is None else np.asarray(world_gravity, dtype=float)
     full.gravity = pin.Motion(g, np.zeros(3))
     return full
+
+
+def stroke_limits(linkage: TriangleLinkage, cylinder: Cylinder) -> tuple[float, float]:
+    """The extended stroke range [m] a cylinder's stroke may reach before a run is declared diverged.
+
+    Past the end stops by at most :data:`PENETRATION_MARGIN`, and by less where the linkage closes
+    (half the way to its closure range) or the dead volume of a chamber would be used up (half of it).
+
+    Args:
+        linkage: The cylinder's triangle linkage (its stroke and closure range [m]).
+        cylinder: The cylinder (its dead and hose volumes [m^3] and areas [m^2]).
+    """
+    stroke = linkage.stroke_max
+    lo, hi = linkage.closure_range
+    margin = min(
+        PENETRATION_MARGIN,
+        0.5 * (0.0 - lo),
+        0.5 * (hi - stroke),
+        0.5 * (cylinder.dead_volume_a + cylinder.hose_volume_a) / cylinder.area_a,
+        0.5 * (cylinder.dead_volume_b + cylinder.hose_volume_b) / cylinder.area_b,
+    )
+    return -margin, stroke + margin
 
 
 def held_block(m_s: np.ndarray, net: np.ndarray, held: tuple[int, ...]) -> tuple[np.ndarray, np.ndarray]:
@@ -167,17 +191,7 @@ class Plant:
         """The circuit's packed row (:func:`~wristdyn.hydraulics.layout.pack_wrist_circuit`)."""
         n = self.model.nv
         self._lower = np.tril_indices(n, -1)
-        self.stroke_limits = []
-        for lk, stroke, cyl in zip(self.linkages, self.strokes, self.cylinders, strict=True):
-            lo, hi = lk.closure_range
-            margin = min(
-                PENETRATION_MARGIN,
-                0.5 * (0.0 - lo),
-                0.5 * (hi - stroke),
-                0.5 * (cyl.dead_volume_a + cyl.hose_volume_a) / cyl.area_a,
-                0.5 * (cyl.dead_volume_b + cyl.hose_volume_b) / cyl.area_b,
-            )
-            self.stroke_limits.append((-margin, stroke + margin))
+        self.stroke_limits = [stroke_limits(lk, cyl) for lk, cyl in zip(self.linkages, self.cylinders, strict=True)]
 
     def pressures(self, x: np.ndarray) -> np.ndarray:
         """Absolute pressures (7,) [Pa] of a state: supply, pitch A/B, swing A/B, motor A/B."""
