@@ -13,7 +13,9 @@ from __future__ import annotations
 import dataclasses
 import math
 import os
+import typing
 from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 import pytest
@@ -299,7 +301,7 @@ def test_cylinder_friction_at_special_speeds(rng: np.random.Generator) -> None:
         v_s, v_eps = float(rng.uniform(5e-3, 2e-2)), float(rng.uniform(1e-4, 2e-3))
         k_p = float(rng.uniform(0.0, 0.05))
         p_a, p_b = (float(v) for v in rng.uniform(1e5, 2e7, 2))
-        params = (area_a, area_b, f_c, f_s, v_s, b, v_eps, k_p)
+        params = (area_a, area_b, laws.SealFriction(f_c, f_s, v_s, b, v_eps, k_p))
         loading = k_p * (p_a * area_a + p_b * area_b)
         v = float(rng.uniform(-0.3, 0.3))
         assert laws.cylinder_friction(-v, p_a, p_b, *params) == -laws.cylinder_friction(v, p_a, p_b, *params)
@@ -308,10 +310,12 @@ def test_cylinder_friction_at_special_speeds(rng: np.random.Generator) -> None:
         at_vs = (f_c + loading + (f_s - f_c) / math.e) * math.tanh(v_s / v_eps) + b * v_s
         assert laws.cylinder_friction(v_s, p_a, p_b, *params) == pytest.approx(at_vs, rel=1e-13)
         slope = central_difference(
-            lambda x, pb=p_b, pr=params: laws.cylinder_friction(20.0 * pr[4], x, pb, *pr), p_a, 1e3
+            lambda x, pb=p_b, pr=params, vs=v_s: laws.cylinder_friction(20.0 * vs, x, pb, *pr), p_a, 1e3
         )
         assert slope == pytest.approx(k_p * area_a, rel=1e-6, abs=1e-12)
-    assert laws.cylinder_friction(0.0, 1e7, 1e7, 1e-3, 5e-4, 100.0, 150.0, 0.01, 1e3, 1e-3, 0.01) == 0.0
+    assert (
+        laws.cylinder_friction(0.0, 1e7, 1e7, 1e-3, 5e-4, laws.SealFriction(100.0, 150.0, 0.01, 1e3, 1e-3, 0.01)) == 0.0
+    )
 
 
 def test_end_stop_by_hand() -> None:
@@ -401,13 +405,15 @@ def test_feedforward_command_replays_to_the_force(rng: np.random.Generator) -> N
     k = 20.0 / 60000.0 / math.sqrt(35e5)
     area_a, area_b, area_r = 1.2566e-3, 8.765e-4, 3.801e-4
     lap, w = 0.05, 1e-3
+    pressures = laws.FeedforwardPressures(p_s, p_t, p_atm, p_v)
+    actuator = laws.FeedforwardActuator(k, area_a, area_b, area_r, lap, w)
     counts = {"metered": 0, "overrunning": 0}
     for _ in range(2000):
         if min(counts.values()) >= 8:
             break
         v = float(rng.uniform(0.005, 0.3)) * float(rng.choice((-1.0, 1.0)))
         f = float(rng.uniform(-4e4, 4e4))
-        u = laws.feedforward_command(f, v, p_s, p_t, p_atm, p_v, k, area_a, area_b, area_r, lap, w)
+        u = laws.feedforward_command(f, v, pressures, actuator)
         if abs(u) >= 1.0:
             continue
         assert math.copysign(1.0, u) == math.copysign(1.0, v)
@@ -431,9 +437,9 @@ def test_feedforward_command_replays_to_the_force(rng: np.random.Generator) -> N
             counts["overrunning"] += 1
         assert opening == pytest.approx(expected, rel=1e-8)
     assert min(counts.values()) >= 8, counts
-    assert laws.feedforward_command(100.0, 0.0, p_s, p_t, p_atm, p_v, k, area_a, area_b, area_r, lap, w) == 0.0
+    assert laws.feedforward_command(100.0, 0.0, pressures, actuator) == 0.0
     stall = p_s * area_a - p_t * area_b - p_atm * area_r
-    assert laws.feedforward_command(stall, 0.01, p_s, p_t, p_atm, p_v, k, area_a, area_b, area_r, lap, w) == 1.0
+    assert laws.feedforward_command(stall, 0.01, pressures, actuator) == 1.0
 
 
 # --- the dataclasses call the laws --------------------------------------------------------------------
@@ -468,12 +474,14 @@ def test_actuator_methods_equal_the_laws(rng: np.random.Generator) -> None:
             p_b,
             cyl.area_a,
             cyl.area_b,
-            cyl.coulomb_friction,
-            cyl.static_friction,
-            cyl.stribeck_velocity,
-            cyl.viscous_friction,
-            cyl.friction_smoothing,
-            cyl.pressure_friction,
+            laws.SealFriction(
+                cyl.coulomb_friction,
+                cyl.static_friction,
+                cyl.stribeck_velocity,
+                cyl.viscous_friction,
+                cyl.friction_smoothing,
+                cyl.pressure_friction,
+            ),
         )
         assert cyl.friction(v, p_a, p_b) == friction
         assert cyl.stop_force(x, v, stroke) == laws.end_stop(x, v, stroke, cyl.stop_stiffness, cyl.stop_damping)
@@ -522,14 +530,13 @@ def test_feedforward_method_equals_the_law(rng: np.random.Generator) -> None:
             expected = laws.feedforward_command(
                 f,
                 v,
-                h.supply.compensator_pressure,
-                h.supply.tank_pressure,
-                h.fluid.atmospheric_pressure,
-                h.fluid.vapour_pressure,
-                valve.conductance,
-                *areas,
-                valve.lap,
-                valve.opening_rounding,
+                laws.FeedforwardPressures(
+                    h.supply.compensator_pressure,
+                    h.supply.tank_pressure,
+                    h.fluid.atmospheric_pressure,
+                    h.fluid.vapour_pressure,
+                ),
+                laws.FeedforwardActuator(valve.conductance, *areas, valve.lap, valve.opening_rounding),
             )
             assert h.feedforward_command(axis, f, v) == expected
 
@@ -537,14 +544,32 @@ def test_feedforward_method_equals_the_law(rng: np.random.Generator) -> None:
 LAWS = sorted(
     name
     for name, obj in vars(laws).items()
-    if not name.startswith("_") and callable(obj) and getattr(obj, "__module__", None) == laws.__name__
+    if not name.startswith("_")
+    and callable(obj)
+    and not isinstance(obj, type)  # the NamedTuples of constants some laws take
+    and getattr(obj, "__module__", None) == laws.__name__
 )
+
+
+def _random_arguments(law: Any, rng: np.random.Generator) -> tuple[Any, ...]:
+    """Random arguments in [0.1, 2] for a law: floats, and its NamedTuples of constants filled with them."""
+    hints = typing.get_type_hints(law.py_func)
+    names = law.py_func.__code__.co_varnames[: law.py_func.__code__.co_argcount]
+    args: list[Any] = []
+    for name in names:
+        hint = hints[name]
+        if hint is float:
+            args.append(float(rng.uniform(0.1, 2.0)))
+        else:
+            args.append(hint(*(float(v) for v in rng.uniform(0.1, 2.0, len(hint._fields)))))
+    return tuple(args)
 
 
 def test_the_laws_are_listed() -> None:
     """Every element law of the module is found by the listing the compile test uses."""
     assert len(LAWS) == 26
     assert {"land_flows", "rate_factor", "feedforward_command", "accumulator_gas_energy"} <= set(LAWS)
+    assert "SealFriction" not in LAWS
 
 
 @pytest.mark.skipif(JIT_DISABLED, reason="NUMBA_DISABLE_JIT=1: the laws are plain Python")
@@ -555,9 +580,8 @@ def test_every_law_compiles_in_nopython_mode_and_equals_its_python(name: str, rn
     Random arguments in [0.1, 2] may divide by zero (a lap beyond the travel): then both must raise.
     """
     law = getattr(laws, name)
-    n_args = law.py_func.__code__.co_argcount
     for _ in range(10):
-        args = tuple(float(v) for v in rng.uniform(0.1, 2.0, n_args))
+        args = _random_arguments(law, rng)
         try:
             python = law.py_func(*args)
         except ZeroDivisionError:
@@ -566,4 +590,8 @@ def test_every_law_compiles_in_nopython_mode_and_equals_its_python(name: str, rn
             continue
         compiled = law(*args)
         np.testing.assert_allclose(np.atleast_1d(compiled), np.atleast_1d(python), rtol=1e-14, atol=1e-300)
-    assert tuple(["float64"] * n_args) in {tuple(str(a) for a in sig) for sig in law.signatures}
+    expected = tuple("float64" if isinstance(a, float) else type(a).__name__ for a in args)
+    compiled_types = {
+        tuple("float64" if str(a) == "float64" else str(a).split("(")[0] for a in sig) for sig in law.signatures
+    }
+    assert expected in compiled_types, (expected, law.signatures)

@@ -231,12 +231,7 @@ def circuit(
             dx[ip + 2 * i] = rate_factor(p, c, pa, beta_w, wall) / va * net_a
             dx[ip + 2 * i + 1] = rate_factor(p, c, pb, beta_w, wall) / vb * net_b
             f_hyd = pa * area_a - pb * area_b - p_atm * p[a + A_ROD_AREA]
-            f_fric = laws.cylinder_friction(
-                vi,
-                pa,
-                pb,
-                area_a,
-                area_b,
+            seal = laws.SealFriction(
                 p[a + A_COULOMB],
                 p[a + A_STATIC],
                 p[a + A_STRIBECK],
@@ -244,6 +239,7 @@ def circuit(
                 p[a + A_SMOOTHING],
                 p[a + A_P_FRICTION],
             )
+            f_fric = laws.cylinder_friction(vi, pa, pb, area_a, area_b, seal)
             f_stop, e_stop, p_stop = laws.end_stop(si, vi, p[a + A_STROKE], p[a + A_STOP_K], p[a + A_STOP_LAMBDA])
             out[o_force + i] = f_hyd - f_fric + f_stop
             leak += (pa - pb) * q_int + (pb - p_atm) * q_ext

@@ -133,17 +133,12 @@ class Cylinder:
             p_a: Absolute pressure in chamber A [Pa].
             p_b: Absolute pressure in chamber B [Pa].
         """
-        return laws.cylinder_friction(float(v), float(p_a), float(p_b), *self.friction_parameters)
+        return laws.cylinder_friction(float(v), float(p_a), float(p_b), self.area_a, self.area_b, self.seal_friction)
 
     @property
-    def friction_parameters(self) -> tuple[float, float, float, float, float, float, float, float]:
-        """The parameters of :func:`.laws.cylinder_friction` after (v, p_a, p_b), as floats.
-
-        (A_A [m^2], A_B [m^2], F_c [N], F_s [N], v_s [m/s], b [N.s/m], v_ε [m/s], pressure_friction [-]).
-        """
-        return (
-            self.area_a,
-            self.area_b,
+    def seal_friction(self) -> laws.SealFriction:
+        """The constants of :func:`.laws.cylinder_friction` (F_c [N], F_s [N], v_s [m/s], b [N.s/m], v_ε [m/s], [-])."""
+        return laws.SealFriction(
             float(self.coulomb_friction),
             float(self.static_friction),
             float(self.stribeck_velocity),

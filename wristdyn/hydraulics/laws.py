@@ -1,7 +1,9 @@
 """Each hydraulic element law, written once, as a scalar numba function.
 
-Every function here takes floats and returns a float or a tuple of floats: no arrays,
-no dataclasses, no allocation. They are decorated with ``njit(cache=True)``, so
+Every function here takes floats (and, where a law has many constants, a NamedTuple of
+floats: :class:`SealFriction`, :class:`FeedforwardPressures`, :class:`FeedforwardActuator`)
+and returns a float or a tuple of floats: no arrays, no dataclasses, no allocation. They
+are decorated with ``njit(cache=True)``, so
 
 * the compiled engine (:mod:`wristdyn.sim.compiled`) calls them from its ``@njit`` code,
   where numba links and inlines them like its own code;
@@ -21,6 +23,7 @@ function that calls these laws must be invalidated when this file changes.
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 from .._cache import cached_njit
 
@@ -410,20 +413,28 @@ def chamber_volumes(
     return volume_a0 + area_a * x, volume_b0 + area_b * (stroke - x)
 
 
+class SealFriction(NamedTuple):
+    """The seal-friction constants of a cylinder (:func:`cylinder_friction`).
+
+    Attributes:
+        coulomb: Kinetic friction F_c [N].
+        static: Breakaway friction F_s [N].
+        stribeck_velocity: v_s [m/s], > 0.
+        viscous: b [N.s/m].
+        smoothing: v_ε of the tanh [m/s], > 0.
+        pressure_friction: Extra friction per newton of p_A·A_A + p_B·A_B [-].
+    """
+
+    coulomb: float
+    static: float
+    stribeck_velocity: float
+    viscous: float
+    smoothing: float
+    pressure_friction: float
+
+
 @_law
-def cylinder_friction(
-    v: float,
-    p_a: float,
-    p_b: float,
-    area_a: float,
-    area_b: float,
-    coulomb: float,
-    static: float,
-    stribeck_velocity: float,
-    viscous: float,
-    smoothing: float,
-    pressure_friction: float,
-) -> float:
+def cylinder_friction(v: float, p_a: float, p_b: float, area_a: float, area_b: float, seal: SealFriction) -> float:
     """Seal friction of a cylinder opposing the rod velocity [N] (positive for v > 0).
 
     Coulomb + Stribeck + viscous (Armstrong-Hélouvry; Jelali & Kroll §4.6) with a
@@ -437,19 +448,14 @@ def cylinder_friction(
         p_b: Pressure in chamber B [Pa].
         area_a: A_A [m^2].
         area_b: A_B [m^2].
-        coulomb: Kinetic friction F_c [N].
-        static: Breakaway friction F_s [N].
-        stribeck_velocity: v_s [m/s], > 0.
-        viscous: b [N.s/m].
-        smoothing: v_ε of the tanh [m/s], > 0.
-        pressure_friction: Extra friction per newton of p_A·A_A + p_B·A_B [-].
+        seal: The friction constants (F_c [N], F_s [N], v_s [m/s], b [N.s/m], v_ε [m/s], pressure_friction [-]).
     """
-    loading = pressure_friction * (p_a * area_a + p_b * area_b)
-    fc = coulomb + loading
-    fs = static + loading
-    r = v / stribeck_velocity
+    loading = seal.pressure_friction * (p_a * area_a + p_b * area_b)
+    fc = seal.coulomb + loading
+    fs = seal.static + loading
+    r = v / seal.stribeck_velocity
     stribeck = fc + (fs - fc) * math.exp(-(r * r))
-    return stribeck * math.tanh(v / smoothing) + viscous * v
+    return stribeck * math.tanh(v / seal.smoothing) + seal.viscous * v
 
 
 @_law
@@ -495,20 +501,45 @@ def motor_friction(omega: float, coulomb: float, viscous: float, smoothing: floa
     return coulomb * math.tanh(omega / smoothing) + viscous * omega
 
 
+class FeedforwardPressures(NamedTuple):
+    """The circuit pressures the feedforward inverse works between (:func:`feedforward_command`).
+
+    Attributes:
+        supply: Supply pressure p_S [Pa].
+        tank: Tank pressure p_T [Pa].
+        atmospheric: Ambient pressure p_atm [Pa].
+        vapour: Vapour pressure p_v [Pa].
+    """
+
+    supply: float
+    tank: float
+    atmospheric: float
+    vapour: float
+
+
+class FeedforwardActuator(NamedTuple):
+    """One valve and its actuator as the feedforward inverse sees them (:func:`feedforward_command`).
+
+    Attributes:
+        conductance: K of one fully open land [m^3/(s.Pa^0.5)].
+        area_a: A_A [m^2] (the motor's D_m [m^3/rad]).
+        area_b: A_B [m^2] (D_m [m^3/rad]).
+        rod_area: A_rod on which the ambient pressure pushes [m^2] (0 for the motor).
+        lap: Spool lap [-].
+        rounding: Edge rounding [-].
+    """
+
+    conductance: float
+    area_a: float
+    area_b: float
+    rod_area: float
+    lap: float
+    rounding: float
+
+
 @_law
 def feedforward_command(
-    force: float,
-    velocity: float,
-    p_supply: float,
-    p_tank: float,
-    atmospheric_pressure: float,
-    vapour_pressure: float,
-    conductance: float,
-    area_a: float,
-    area_b: float,
-    rod_area: float,
-    lap: float,
-    rounding: float,
+    force: float, velocity: float, pressures: FeedforwardPressures, actuator: FeedforwardActuator
 ) -> float:
     """Steady-state valve command that gives an actuator force at a speed [-] (in [−1, 1]).
 
@@ -525,20 +556,15 @@ def feedforward_command(
     Args:
         force: Required actuator force [N] (torque [N.m] for the motor).
         velocity: Actuator speed [m/s] ([rad/s]).
-        p_supply: Supply pressure [Pa].
-        p_tank: Tank pressure [Pa].
-        atmospheric_pressure: [Pa].
-        vapour_pressure: [Pa].
-        conductance: K of one fully open land [m^3/(s.Pa^0.5)].
-        area_a: A_A [m^2] (D_m [m^3/rad]).
-        area_b: A_B [m^2] (D_m [m^3/rad]).
-        rod_area: A_rod on which the ambient pressure pushes [m^2] (0).
-        lap: Spool lap [-].
-        rounding: Edge rounding [-].
+        pressures: p_S, p_T, p_atm, p_v [Pa].
+        actuator: The land conductance K [m^3/(s.Pa^0.5)], the areas A_A, A_B, A_rod [m^2]
+            (D_m, D_m [m^3/rad], 0 for the motor), the lap and edge rounding [-].
 
     Returns:
         Spool command [-]; ±1 where the force is unreachable, 0 at rest.
     """
+    p_supply, p_tank, atmospheric_pressure, vapour_pressure = pressures
+    conductance, area_a, area_b, rod_area, lap, rounding = actuator
     if velocity == 0.0:
         return 0.0
     k = conductance

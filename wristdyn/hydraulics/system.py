@@ -130,26 +130,33 @@ class HydraulicParameters:
         """
         if axis not in (0, 1, 2):
             raise UsageError("axis", axis, "0 (pitch), 1 (swing) or 2 (roll)")
-        valve = self.valves[axis]
         p_s = self.supply.compensator_pressure if supply_pressure is None else supply_pressure
         return laws.feedforward_command(
-            float(force),
-            float(velocity),
-            float(p_s),
-            *self.feedforward_parameters(axis),
-            float(valve.lap),
-            float(valve.opening_rounding),
+            float(force), float(velocity), self.feedforward_pressures(float(p_s)), self.feedforward_actuator(axis)
         )
 
-    def feedforward_parameters(self, axis: int) -> tuple[float, float, float, float, float, float, float]:
-        """An axis's parameters of :func:`.laws.feedforward_command` between p_supply and the lap, as floats.
+    def feedforward_pressures(self, supply_pressure: float | None = None) -> laws.FeedforwardPressures:
+        """The pressures :func:`.laws.feedforward_command` works between (p_S, p_T, p_atm, p_v) [Pa].
 
         Args:
-            axis: 0 pitch, 1 swing, 2 roll.
+            supply_pressure: Supply pressure [Pa]; default the compensator setting.
+        """
+        p_s = self.supply.compensator_pressure if supply_pressure is None else supply_pressure
+        return laws.FeedforwardPressures(
+            float(p_s),
+            float(self.supply.tank_pressure),
+            float(self.fluid.atmospheric_pressure),
+            float(self.fluid.vapour_pressure),
+        )
+
+    def feedforward_actuator(self, axis: int) -> laws.FeedforwardActuator:
+        """An axis's valve and actuator as :func:`.laws.feedforward_command` takes them.
+
+        Args:
+            axis: 0 pitch, 1 swing (A_A, A_B, A_rod [m^2]), 2 roll (D_m, D_m [m^3/rad] and 0).
 
         Returns:
-            (p_T [Pa], p_atm [Pa], p_v [Pa], K [m^3/(s.Pa^0.5)], A_A, A_B, A_rod [m^2]; for the
-            motor D_m, D_m [m^3/rad] and 0).
+            (K [m^3/(s.Pa^0.5)], A_A, A_B, A_rod, lap [-], edge rounding [-]).
         """
         if axis < 2:
             cyl = self.cylinders[axis]
@@ -157,14 +164,14 @@ class HydraulicParameters:
         else:
             d_m = float(self.roll_motor.displacement)
             a_a, a_b, a_r = d_m, d_m, 0.0
-        return (
-            float(self.supply.tank_pressure),
-            float(self.fluid.atmospheric_pressure),
-            float(self.fluid.vapour_pressure),
-            self.valves[axis].conductance,
-            a_a,
-            a_b,
-            a_r,
+        valve = self.valves[axis]
+        return laws.FeedforwardActuator(
+            float(valve.conductance),
+            float(a_a),
+            float(a_b),
+            float(a_r),
+            float(valve.lap),
+            float(valve.opening_rounding),
         )
 
 

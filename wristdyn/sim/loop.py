@@ -186,20 +186,11 @@ def _pid_reset(kp: np.ndarray, cs: np.ndarray, t: float, q: np.ndarray, u0: np.n
 def _feedforward_command(kp: np.ndarray, axis: int, force: float, velocity: float) -> float:
     """HydraulicParameters.feedforward_command(axis, force, velocity) with the controller's circuit."""
     fo = K_FF_AXIS + axis * N_FF_FIELDS
-    return laws.feedforward_command(
-        force,
-        velocity,
-        kp[K_FF_PS],
-        kp[K_FF_PT],
-        kp[K_FF_PATM],
-        kp[K_FF_PV],
-        kp[fo + F_K],
-        kp[fo + F_AA],
-        kp[fo + F_AB],
-        kp[fo + F_AR],
-        kp[fo + F_LAP],
-        kp[fo + F_ROUND],
+    pressures = laws.FeedforwardPressures(kp[K_FF_PS], kp[K_FF_PT], kp[K_FF_PATM], kp[K_FF_PV])
+    actuator = laws.FeedforwardActuator(
+        kp[fo + F_K], kp[fo + F_AA], kp[fo + F_AB], kp[fo + F_AR], kp[fo + F_LAP], kp[fo + F_ROUND]
     )
+    return laws.feedforward_command(force, velocity, pressures, actuator)
 
 
 @_flat

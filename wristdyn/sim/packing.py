@@ -262,10 +262,10 @@ def pack_controller(
         k[K_FF_PT] = hydraulics.supply.tank_pressure
         k[K_FF_PATM] = hydraulics.fluid.atmospheric_pressure
         k[K_FF_PV] = hydraulics.fluid.vapour_pressure
-        for i, valve in enumerate(hydraulics.valves):
+        for i in range(len(hydraulics.valves)):
             o = K_FF_AXIS + i * N_FF_FIELDS
-            *_, conductance, a_a, a_b, a_r = hydraulics.feedforward_parameters(i)
-            k[o : o + N_FF_FIELDS] = (conductance, valve.lap, valve.opening_rounding, a_a, a_b, a_r)
+            a = hydraulics.feedforward_actuator(i)
+            k[o : o + N_FF_FIELDS] = (a.conductance, a.lap, a.rounding, a.area_a, a.area_b, a.rod_area)
     channels = sensors.params if sensors is not None else None
     for i in range(3):
         if channels is None:
