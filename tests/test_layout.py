@@ -25,7 +25,6 @@ KNOWN_CYCLES: set[frozenset[str]] = set()
 MAX_PARAMETERS = 10
 KNOWN_MANY_PARAMETERS = {  # issue 12: being reduced (NamedTuples of the arrays they pass on)
     "wristdyn/sim/batch.py:run_batch",
-    "wristdyn/viz/mounted.py:export_mounted_html",
 }
 
 

@@ -16,6 +16,7 @@ from wristdyn.viz import (
     CHAMBER_KEYS,
     PRESSURE_COLOR_STOPS,
     BrowserNotFoundError,
+    PageOptions,
     WristViewer,
     cylinder_placements,
     default_pressure_range,
@@ -148,6 +149,19 @@ def test_html_has_no_external_urls(sim_html: Path) -> None:
     assert "connect-src 'none'" in text and "default-src 'none'" in text
     assert "MeshCat.Viewer" in text and "viewer.connect(" not in text.split("MeshCat.Viewer(", 1)[1]
     assert sim_html.stat().st_size > 500_000  # the viewer's JavaScript is inline
+
+
+def test_page_options_refuse_unknown_names_and_bad_rates() -> None:
+    """PageOptions.from_settings names an unknown keyword; fps and speed must be finite and > 0; defaults apply."""
+    from wristdyn.errors import ParameterError, UnknownNameError
+
+    with pytest.raises(UnknownNameError, match="page option 'frames'"):
+        PageOptions.from_settings({"frames": 10})
+    for bad in ({"fps": 0.0}, {"fps": float("nan")}, {"speed": -1.0}, {"speed": float("inf")}):
+        with pytest.raises(ParameterError, match=next(iter(bad))):
+            PageOptions.from_settings(bad)
+    options = PageOptions.from_settings({"fps": 12.0}, title="other")
+    assert (options.fps, options.speed, options.title, options.loop) == (12.0, 1.0, "other", True)
 
 
 def test_html_objects_before_animation(sim_html: Path) -> None:

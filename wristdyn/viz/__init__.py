@@ -32,7 +32,7 @@ from .drawing import (
     default_pressure_range,
     pressure_color,
 )
-from .html import export_html
+from .html import PageOptions, export_html
 from .mounted import MountedViewer, export_mounted_html
 from .render import find_chromium, render_png
 from .scene import MotionRecord
@@ -78,6 +78,7 @@ __all__ = [
     "CylinderPlacement",
     "MotionRecord",
     "MountedViewer",
+    "PageOptions",
     "RenderError",
     "ViewerError",
     "WristViewer",

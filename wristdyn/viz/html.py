@@ -35,13 +35,13 @@ import base64
 import math
 import os
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, fields, replace
 from pathlib import Path
-from typing import Any, Protocol
+from typing import Any, Protocol, TypedDict
 
 import numpy as np
 
-from ..errors import ViewerError
+from ..errors import UnknownNameError, ViewerError
 from ..model.wrist import Wrist
 from .drawing import PRESSURE_COLOR_STOPS
 from .scene import (
@@ -56,7 +56,7 @@ from .scene import (
     _tool_path_stride,
 )
 
-__all__ = ["export_html"]
+__all__ = ["PageOptions", "PageSettings", "export_html"]
 
 
 class _RecordingWindow:
@@ -207,6 +207,63 @@ def _timeline(t: np.ndarray, fps: float, speed: float) -> _Timeline:
     return _Timeline(fps, speed, t0, frames, [t0 + frame_number / fps * speed for frame_number in frames])
 
 
+class PageSettings(TypedDict, total=False):
+    """The keyword arguments that set a replay page's :class:`PageOptions`, for type checkers."""
+
+    fps: float
+    speed: float
+    loop: bool
+    pressure_range: tuple[float, float] | None
+    show_tool_path: bool
+    legend: bool
+    title: str
+
+
+@dataclass(frozen=True)
+class PageOptions:
+    """How an offline replay page plays and what it shows (:func:`export_html`, :func:`.export_mounted_html`).
+
+    Attributes:
+        fps: Animation frames per second [Hz], > 0.
+        speed: Playback rate [-]: 1 real time, 0.1 ten times slower; > 0.
+        loop: Repeat the animation forever (False: play once and go back to the start).
+        pressure_range: Colour-map range [Pa] (None: :func:`~wristdyn.viz.drawing.default_pressure_range`).
+        show_tool_path: Draw the tool point's path.
+        legend: Show the colour legend and the simulation time.
+        title: The page's title.
+    """
+
+    fps: float = 30.0
+    speed: float = 1.0
+    loop: bool = True
+    pressure_range: tuple[float, float] | None = None
+    show_tool_path: bool = True
+    legend: bool = True
+    title: str = "wristdyn replay"
+
+    def __post_init__(self) -> None:
+        """Refuse a frame rate or speed that is not finite and positive (ParameterError naming it)."""
+        _check_rates(self.speed, self.fps)
+
+    @classmethod
+    def from_settings(cls, settings: PageSettings | dict[str, Any], **defaults: Any) -> PageOptions:
+        """The options of keyword arguments, over these defaults.
+
+        Args:
+            settings: Field name → value (the keyword arguments of an export function).
+            **defaults: Defaults that differ from the class's (e.g. another ``title``).
+
+        Raises:
+            UnknownNameError: For a name that is not a field.
+            ParameterError: For a bad ``fps`` or ``speed``.
+        """
+        names = [f.name for f in fields(cls)]
+        for name in settings:
+            if name not in names:
+                raise UnknownNameError("page option", name, f"the options are {', '.join(names)}")
+        return replace(cls(**defaults), **settings)
+
+
 def export_html(
     result: MotionRecord,
     path: str | os.PathLike[str],
@@ -247,18 +304,18 @@ def export_html(
         ParameterError: On a bad record, rate or speed.
         ImportError: If meshcat or pinocchio.visualize is missing.
     """
+    page = PageOptions(fps, speed, loop, pressure_range, show_tool_path, legend, title)
     _require_meshcat()
-    _check_rates(speed, fps)
     t, q, pressures = _record_arrays(result)
     if wrist is None:
         from ..model.wrist import load
 
         wrist = load()
-    scene = _Scene(wrist, pressure_range=pressure_range)
-    timeline = _timeline(t, fps, speed)
+    scene = _Scene(wrist, pressure_range=page.pressure_range)
+    timeline = _timeline(t, page.fps, page.speed)
     states = [scene.frame(*_sample(t, q, pressures, tk)) for tk in timeline.times]
-    tool_path = scene.tool_positions(q[:: _tool_path_stride(len(q))]) if show_tool_path else None
-    return _write_page(path, scene, states, timeline, tool_path=tool_path, loop=loop, legend=legend, title=title)
+    tool_path = scene.tool_positions(q[:: _tool_path_stride(len(q))]) if page.show_tool_path else None
+    return _write_page(path, scene, states, timeline, tool_path, page)
 
 
 def _write_page(
@@ -266,11 +323,8 @@ def _write_page(
     scene: _PageScene,
     states: Sequence[_Frame],
     timeline: _Timeline,
-    *,
     tool_path: np.ndarray | None,
-    loop: bool,
-    legend: bool,
-    title: str,
+    page: PageOptions,
 ) -> Path:
     """Record a scene and one animation track per moving or recoloured node; write the page.
 
@@ -283,9 +337,7 @@ def _write_page(
         states: Its frame at each of the timeline's frames.
         timeline: When the frames are.
         tool_path: Tool-point path (N, 3) [m] in the scene root's axes (None: none).
-        loop: Repeat forever (False: play once).
-        legend: Show the pressure legend and the simulation time.
-        title: The page's title.
+        page: Looping, legend and title (the rates are in ``timeline``).
 
     Returns:
         The path written.
@@ -316,22 +368,22 @@ def _write_page(
             for node in recoloured:
                 color = [float(c) for c in state.colors[node]]
                 af[f"{node}/<object>"].set_property("material.color", "color", color)
-    vis.set_animation(animation, play=True, repetitions=math.inf if loop else 1)
+    vis.set_animation(animation, play=True, repetitions=math.inf if page.loop else 1)
 
     commands = [c for c in window.commands if c["type"] != "set_animation"]
     commands += [c for c in window.commands if c["type"] == "set_animation"]
     low, high = scene.pressure_range
-    page = _PAGE.format(
+    text = _PAGE.format(
         csp=_CSP,
-        title=_html_escape(title),
-        legend=_legend_html(low, high) if legend else "",
+        title=_html_escape(page.title),
+        legend=_legend_html(low, high) if page.legend else "",
         viewer_js=_viewer_javascript(),
         commands=",\n".join(f'    "{_pack(c)}"' for c in commands),
         t0=timeline.t0,
         speed=float(timeline.speed),
     )
     out = Path(path)
-    out.write_text(page, encoding="utf-8")
+    out.write_text(text, encoding="utf-8")
     return out
 
 

@@ -22,7 +22,7 @@ import math
 import os
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pinocchio as pin
@@ -30,7 +30,7 @@ import pinocchio as pin
 from ..carrier import MountedWrist
 from ..errors import InputShapeError, ModelError, NonFiniteError, ParameterError
 from .drawing import _check_range, _Kinematics
-from .html import _timeline, _write_page
+from .html import PageOptions, PageSettings, _timeline, _write_page
 from .scene import (
     _CAMERA_DIRECTION,
     _CAMERA_FOV,
@@ -48,6 +48,9 @@ from .scene import (
 )
 from .server import DEFAULT_HOST
 from .viewer import _LiveViewer
+
+if TYPE_CHECKING:
+    from typing_extensions import Unpack
 
 __all__ = ["MountedViewer", "export_mounted_html"]
 
@@ -222,13 +225,7 @@ def export_mounted_html(
     path: str | os.PathLike[str],
     *,
     pressures: Mapping[str, ArrayLike] | None = None,
-    fps: float = 30.0,
-    speed: float = 1.0,
-    loop: bool = True,
-    pressure_range: tuple[float, float] | None = None,
-    show_tool_path: bool = True,
-    legend: bool = True,
-    title: str = "wristdyn: wrist on a carrier arm",
+    **page: Unpack[PageSettings],
 ) -> Path:
     """Write one self-contained HTML file replaying the mounted wrist (no server, no network).
 
@@ -244,32 +241,30 @@ def export_mounted_html(
         path: Output ``.html`` file; its folder must exist.
         pressures: Optional absolute chamber pressures (N,) [Pa] by key
             (``pitch_a``, ``pitch_b``, ``swing_a``, ``swing_b``); missing: neutral grey.
-        fps: Animation frames per second [Hz], > 0.
-        speed: Playback rate [-]: 1 real time.
-        loop: Repeat forever (False: play once).
-        pressure_range: Colour-map range [Pa] (default: tank → pump compensator).
-        show_tool_path: Draw the tool point's path.
-        legend: Show the pressure legend and the time.
-        title: The page's title.
+        **page: The fields of :class:`~wristdyn.viz.html.PageOptions`: ``fps`` [Hz] (30),
+            ``speed`` [-] (1: real time), ``loop`` (True), ``pressure_range`` [Pa] (tank →
+            pump compensator), ``show_tool_path`` (True), ``legend`` (True), ``title``
+            ("wristdyn: wrist on a carrier arm").
 
     Returns:
         The path written.
 
     Raises:
         InputShapeError, NonFiniteError, ParameterError: On bad trajectories or rates.
+        UnknownNameError: For a keyword that is not a page option.
         ImportError: If meshcat or pinocchio.visualize is missing.
     """
+    options = PageOptions.from_settings(page, title="wristdyn: wrist on a carrier arm")
     _require_meshcat()
-    _check_rates(speed, fps)
     t, qa, qw, chamber = _trajectory(mounted, times, q_arm_traj, q_wrist_traj, pressures)
-    scene = _MountedScene(mounted, pressure_range=pressure_range)
-    timeline = _timeline(t, fps, speed)
+    scene = _MountedScene(mounted, pressure_range=options.pressure_range)
+    timeline = _timeline(t, options.fps, options.speed)
     samples = [(_interp(t, qa, tk), *_sample(t, qw, chamber, tk)) for tk in timeline.times]
     scene.set_layout(np.array([s[0] for s in samples]), np.array([s[1] for s in samples]))
     states = [scene.frame(a, w, p) for a, w, p in samples]
     stride = _tool_path_stride(len(t))
-    tool_path = scene.tool_positions(qa[::stride], qw[::stride]) if show_tool_path else None
-    return _write_page(path, scene, states, timeline, tool_path=tool_path, loop=loop, legend=legend, title=title)
+    tool_path = scene.tool_positions(qa[::stride], qw[::stride]) if options.show_tool_path else None
+    return _write_page(path, scene, states, timeline, tool_path, options)
 
 
 # --- the live viewer ----------------------------------------------------------------------------
