@@ -43,7 +43,7 @@ from wristdyn.hydraulics import default_hydraulics
 from wristdyn.model import codegen
 from wristdyn.model.closed_chain import cylinder_inertia_effect
 from wristdyn.model.paper import paper_parameters
-from wristdyn.sim import batch, compiled_plant, packing, result, simulation
+from wristdyn.sim import batch_options, compiled_plant, packing, result, simulation
 from wristdyn.sim import timing as sim_timing
 from wristdyn.sim.plant import Plant
 from wristdyn.trajectory import Hold
@@ -210,10 +210,15 @@ SITES: list[tuple[str, Callable[[Any, Any, Path], Any], type[Exception], str]] =
         UsageError,
         "payload = 2.0",
     ),
-    ("compiled:_three_gains", lambda w, b, p: batch._three_gains(_gains(), "gains"), UsageError, "gains"),
     (
-        "compiled:_batch_count",
-        lambda w, b, p: batch._batch_count(None, payload=2, seeds=3),
+        "batch:gains",
+        lambda w, b, p: batch_options.BatchOptions(gains=_gains()),
+        UsageError,
+        "gains",
+    ),
+    (
+        "batch:row_counts",
+        lambda w, b, p: batch_options.BatchOptions(payload=[1.0, 2.0], seeds=[1, 2, 3]),
         UsageError,
         "run_batch = {'payload': 2, 'seeds': 3}",
     ),

@@ -23,9 +23,7 @@ MAX_LINES = 1000
 KNOWN_OVERSIZE: set[str] = set()
 KNOWN_CYCLES: set[frozenset[str]] = set()
 MAX_PARAMETERS = 10
-KNOWN_MANY_PARAMETERS = {  # issue 12: being reduced (NamedTuples of the arrays they pass on)
-    "wristdyn/sim/batch.py:run_batch",
-}
+KNOWN_MANY_PARAMETERS: set[str] = set()  # issue 12 brought every function to <= 10 parameters
 
 
 def _module_name(path: Path) -> str:

@@ -3,25 +3,23 @@
 from __future__ import annotations
 
 import dataclasses
+import inspect
 import itertools
-import math
 import os
 import time
-from collections.abc import Sequence
 from concurrent.futures import ThreadPoolExecutor
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..control.controller import DEFAULT_GAINS, AngleSensors, PIDGains
-from ..errors import ParameterError, UsageError
-from ..hydraulics.system import HydraulicParameters
+from ..control.controller import AngleSensors
 from ..model import compiled_dynamics as fast
 from ..state import (
     A_Q,
     N_AUX,
     N_STATE,
 )
+from .batch_options import BatchOptions, BatchOverrides
 from .compiled import _reference_rows, _run_settings
 from .entries import N_SUMMARY, entry
 from .kernels import _kernels
@@ -47,6 +45,8 @@ from .run_data import BatchInputs, BatchOutputs
 from .timing import timing
 
 if TYPE_CHECKING:
+    from typing_extensions import Unpack
+
     from ..model.wrist import Wrist
 
 
@@ -116,46 +116,12 @@ def _copy_model(cm: fast.CompiledModel) -> fast.CompiledModel:
     return fast.CompiledModel(**fields)
 
 
-def _three_gains(value: Any, name: str) -> tuple[PIDGains, PIDGains, PIDGains]:
-    if isinstance(value, PIDGains):
-        return (value, value, value)
-    items = tuple(value)
-    if len(items) != 3 or not all(isinstance(g, PIDGains) for g in items):
-        raise UsageError(name, value, "a PIDGains or three (pitch, swing, roll)")
-    return (items[0], items[1], items[2])
-
-
-def _batch_count(n: int | None, **per_row: int | None) -> int:
-    lengths = {k: v for k, v in per_row.items() if v is not None}
-    if n is not None:
-        lengths["n"] = n
-    if len(set(lengths.values())) > 1:
-        raise UsageError("run_batch", lengths, "per-row arguments of one common length")
-    return next(iter(lengths.values())) if lengths else 1
-
-
 def run_batch(
     wrist: Wrist,
     reference: Any,
     duration: float,
-    *,
-    n: int | None = None,
-    hydraulics: HydraulicParameters | Sequence[HydraulicParameters] | None = None,
-    payload: float | Sequence[float] | np.ndarray = 0.0,
-    gains: Any = None,
-    feedforward: bool = True,
-    control_rate: float = 1000.0,
-    sensors: AngleSensors | None = None,
-    seeds: Sequence[int] | np.ndarray | None = None,
-    f_tool: Any = None,
-    q0: Any = None,
-    sample_rate: float = 1000.0,
-    integrator: str = "dopri5",
-    tolerance: float = 1e-6,
-    step: float | None = None,
-    keep_records: bool = False,
-    parallel: bool = True,
-    threads: int | None = None,
+    options: BatchOptions | None = None,
+    **overrides: Unpack[BatchOverrides],
 ) -> BatchResult:
     """N closed-loop runs of one wrist with different parameters, in one compiled kernel (rows over threads).
 
@@ -173,73 +139,43 @@ def run_batch(
         wrist: The wrist without payload (with or without cylinder bodies).
         reference: A trajectory shared by all rows (or its samples, see :func:`run_compiled`).
         duration: Simulated time [s].
-        n: Number of runs (default: the length of the per-row arguments, else 1).
-        hydraulics: One circuit for all rows or one per row (default :func:`default_hydraulics`).
-        payload: Payload at P [kg], one value or one per row.
-        gains: (pitch, swing, roll) gains (or one PIDGains) for all rows, or a list of
-            those, one per row (default: DEFAULT_GAINS).
-        feedforward: Add the model feedforward (each row's uses its own payload and circuit).
-        control_rate: Controller rate [Hz].
-        sensors: Sensor channels (default: AngleSensors()) and, unless ``seeds``, their seed.
-        seeds: Per-row sensor seeds (default: every row draws the same noise sequence).
-        f_tool: Constant force (3,) [N] or wrench (6,) at P for every row, or None.
-        q0: Initial joint angles (3,) or (N, 3) [rad] (default: the reference at t = 0).
-        sample_rate: Record rate [Hz] (also the rate of the error statistics).
-        integrator: ``"dopri5"`` or ``"rk4"``.
-        tolerance: dopri5 relative tolerance.
-        step: dopri5 largest step or RK4 step [s] (RK4 default: the first row's stability step).
-        keep_records: Keep every row's records (N × n_records × N_STATE floats).
-        parallel: Share the rows among threads (False: one after the other in this thread).
-        threads: Number of threads (default: the machine's CPU count).
+        options: The options as one :class:`~wristdyn.sim.batch_options.BatchOptions` (None: the
+            defaults); keyword arguments of the same names override its fields:
+            per row ``hydraulics``, ``payload`` [kg], ``gains``, ``seeds``, ``q0`` [rad] (one value for
+            every row, or one per row; ``n`` rows, default their common length), shared
+            ``feedforward``, ``control_rate`` [Hz], ``sensors``, ``f_tool`` [N] or [N, N.m],
+            ``sample_rate`` [Hz], ``integrator``, ``tolerance``, ``step`` [s], ``keep_records``,
+            ``parallel``, ``threads``. Each is documented in BatchOptions.
 
     Returns:
         The per-run arrays. A failed row has a non-zero status (no exception is raised).
 
     Raises:
         ParameterError: On inconsistent arguments or a wrist the engine does not support.
+        UsageError: On per-row options of different lengths or an unknown option (TypeError).
     """
-    from ..hydraulics.system import default_hydraulics
     from .plant import Plant
 
     setup0 = time.perf_counter()
-    hyd_rows = list(hydraulics) if hydraulics is not None and not isinstance(hydraulics, HydraulicParameters) else None
-    base_hyd = hydraulics if isinstance(hydraulics, HydraulicParameters) else default_hydraulics()
-    pay = np.atleast_1d(np.asarray(payload, dtype=float))
-    per_row_gains = isinstance(gains, list) and len(gains) > 0 and not isinstance(gains[0], PIDGains)
-    gain_rows = [_three_gains(g, "gains") for g in gains] if per_row_gains else None
-    shared_gains = _three_gains(gains, "gains") if gains is not None and not per_row_gains else DEFAULT_GAINS
-    seed_rows = None if seeds is None else [int(s) for s in np.asarray(seeds).ravel()]
-    q0_arr = None if q0 is None else np.asarray(q0, dtype=float)
-    count = _batch_count(
-        n,
-        hydraulics=None if hyd_rows is None else len(hyd_rows),
-        payload=pay.size if pay.size > 1 else None,
-        gains=None if gain_rows is None else len(gain_rows),
-        seeds=None if seed_rows is None else len(seed_rows),
-        q0=q0_arr.shape[0] if q0_arr is not None and q0_arr.ndim == 2 else None,
-    )
-    if not (math.isfinite(tolerance) and 0.0 < tolerance < 1e-1):
-        raise ParameterError("tolerance", tolerance, "in (0, 0.1)")
-    if np.any(pay < 0.0) or not np.all(np.isfinite(pay)):
-        raise ParameterError("payload", pay.tolist(), "finite and >= 0 [kg]")
+    opts = BatchOptions.merged(options, overrides)
+    rows = opts.rows()
+    count = rows.n
     kernels = _kernels(wrist)
     first_plant = None
-    if integrator == "rk4" and step is None:
-        first = hyd_rows[0] if hyd_rows is not None else base_hyd
-        first_plant = Plant(wrist.with_payload(float(pay[0])) if pay[0] > 0.0 else wrist, first)
+    if opts.integrator == "rk4" and opts.step is None:
+        first_plant = Plant(
+            wrist.with_payload(float(rows.payload[0])) if rows.payload[0] > 0.0 else wrist, rows.hydraulics[0]
+        )
     grid = timing(
         duration,
-        sample_rate=sample_rate,
-        control_rate=control_rate,
-        integrator=integrator,
-        step=step,
+        sample_rate=opts.sample_rate,
+        control_rate=opts.control_rate,
+        integrator=opts.integrator,
+        step=opts.step,
         plant=first_plant,
     )
     ref = _reference_rows(reference, grid)
-    if q0_arr is None:
-        q_start = np.tile(ref[0, 0:3], (count, 1))
-    else:
-        q_start = np.array(np.broadcast_to(q0_arr, (count, 3)), dtype=float)
+    q_start = np.tile(ref[0, 0:3], (count, 1)) if rows.q0 is None else rows.q0
     s0_rows = np.empty((count, 3))
     starts: dict[bytes, np.ndarray] = {}
     for r in range(count):
@@ -247,32 +183,33 @@ def run_batch(
         if key not in starts:
             starts[key] = wrist.actuator_from_joint(wrist.check_configuration(q_start[r], strict=True))
         s0_rows[r] = starts[key]
-    base_sensors = sensors if sensors is not None else AngleSensors()
+    base_sensors = opts.sensors if opts.sensors is not None else AngleSensors()
     prows = np.empty((count, N_PLANT_PARAMETERS))
     krows = np.empty((count, N_CONTROL_PARAMETERS))
     plant_rows: dict[tuple[int, float], np.ndarray] = {}
     for r in range(count):
-        h = hyd_rows[r] if hyd_rows is not None else base_hyd
-        m = float(pay[r] if pay.size > 1 else pay[0])
+        h, m = rows.hydraulics[r], float(rows.payload[r])
         if (id(h), m) not in plant_rows:
-            plant_rows[(id(h), m)] = pack_plant(wrist, h, f_tool, m)
+            plant_rows[(id(h), m)] = pack_plant(wrist, h, opts.f_tool, m)
         prows[r] = plant_rows[(id(h), m)]
         krows[r] = pack_controller(
-            gain_rows[r] if gain_rows is not None else shared_gains,
-            feedforward=feedforward,
+            rows.gains[r],
+            feedforward=opts.feedforward,
             hydraulics=h,
             wrist=wrist,
             payload=m,
             sensors=base_sensors,
         )
+    seed_rows = rows.seeds
     n_measure = 1 + len(grid.control_times)
     if seed_rows is not None:
         noise = np.array([sensor_noise(AngleSensors(base_sensors.params, s), n_measure) for s in seed_rows])
         noise = noise.reshape(count, -1)
     else:
         noise = sensor_noise(base_sensors, n_measure).reshape(1, -1)
-    irun, frun, atol = _run_settings(grid, integrator, tolerance, open_loop=False)
+    irun, frun, atol = _run_settings(grid, opts.integrator, opts.tolerance, open_loop=False)
     n_rec = grid.n_records
+    keep_records, threads = opts.keep_records, opts.threads
     kept = count if keep_records else 0
     rec_k = np.zeros((count, n_rec), dtype=np.int64)
     rec_x = np.zeros((kept, n_rec, N_STATE))
@@ -285,7 +222,7 @@ def run_batch(
     summary = np.zeros((count, N_SUMMARY))
     cmds = np.zeros((0, 3))
     kernel, run, equilibrium = entry("batch"), entry("run"), entry("equilibrium")
-    n_threads = max(1, min(count, threads if threads is not None else (os.cpu_count() or 1))) if parallel else 1
+    n_threads = max(1, min(count, threads if threads is not None else (os.cpu_count() or 1))) if opts.parallel else 1
     per_row_in = (prows, krows, s0_rows, q_start)
     per_row_out = (rec_k, rec_x, rec_cmd, rec_aux, stats, fstats, x0s, errs, summary)
     shared = (ref, cmds, noise, irun, frun, atol)
@@ -341,3 +278,15 @@ def run_batch(
         wall_time=wall,
         setup_time=setup,
     )
+
+
+run_batch.__signature__ = inspect.Signature(  # type: ignore[attr-defined]
+    [inspect.Parameter(name, inspect.Parameter.POSITIONAL_OR_KEYWORD) for name in ("wrist", "reference", "duration")]
+    + [inspect.Parameter("options", inspect.Parameter.POSITIONAL_OR_KEYWORD, default=None)]
+    + [
+        inspect.Parameter(f.name, inspect.Parameter.KEYWORD_ONLY, default=f.default)
+        for f in dataclasses.fields(BatchOptions)
+    ],
+    return_annotation="BatchResult",
+)
+"""run_batch()'s signature as documented: the options as keyword arguments (help() and introspection show them)."""
