@@ -26,7 +26,7 @@ DOPRI_A = np.array(
     ]
 )
 DOPRI_E = np.array([71 / 57600, 0.0, -71 / 16695, 71 / 1920, -17253 / 339200, 22 / 525, -1 / 40])
-"""Dormand–Prince 5(4) tableau, the same numbers as :mod:`wristdyn.sim.simulation`'s."""
+"""Dormand–Prince 5(4) tableau (the Python reference engine, :mod:`wristdyn.sim.simulation`, uses it too)."""
 RK4_A = np.array([[0.0, 0.0, 0.0], [0.5, 0.0, 0.0], [0.0, 0.5, 0.0], [0.0, 0.0, 1.0]])
 """Classical RK4's stage coefficients (its weights 1/6, 1/3, 1/3, 1/6 are applied in :func:`_rk4_interval`)."""
 
@@ -55,6 +55,49 @@ def _accept(p: np.ndarray, x: np.ndarray, stats: np.ndarray, err_state: np.ndarr
     if code != OK:
         _copy(err_state, x)
     return code
+
+
+@_flat
+def dopri_error(kbuf: np.ndarray, x: np.ndarray, x_new: np.ndarray, h: float, rtol: float, atol: np.ndarray) -> float:
+    """The RMS of DOPRI5's local error estimate, each entry over atol + rtol·max(|x|, |x_new|) (inf if not finite).
+
+    Args:
+        kbuf: The seven stages (7, n) of the step [state units/s].
+        x: State at the start of the step.
+        x_new: The 5th-order solution at its end.
+        h: Step [s].
+        rtol: Relative tolerance [-].
+        atol: Absolute tolerance per entry [state units].
+    """
+    n = x.shape[0]
+    total = 0.0
+    finite = True
+    for m in range(n):
+        e = h * (
+            DOPRI_E[0] * kbuf[0, m]
+            + DOPRI_E[2] * kbuf[2, m]
+            + DOPRI_E[3] * kbuf[3, m]
+            + DOPRI_E[4] * kbuf[4, m]
+            + DOPRI_E[5] * kbuf[5, m]
+            + DOPRI_E[6] * kbuf[6, m]
+        )
+        ratio = e / (atol[m] + rtol * max(abs(x[m]), abs(x_new[m])))
+        if not math.isfinite(ratio):
+            finite = False
+        total += ratio * ratio
+    return math.sqrt(total / n) if finite else math.inf
+
+
+@_flat
+def step_factor(err: float) -> float:
+    """The factor DOPRI5 scales its step by after a step of error ``err`` (accepted if err <= 1) [-].
+
+    0.9·err^(−1/5), within [0.2, 5] after an accepted step (5 for err = 0) and [0.1, 0.9·…] after a
+    rejected one (0.1 for a non-finite error).
+    """
+    if err <= 1.0:
+        return 5.0 if err == 0.0 else min(5.0, max(0.2, 0.9 * err**-0.2))
+    return max(0.1, 0.9 * err**-0.2) if math.isfinite(err) else 0.1
 
 
 # --- integrators --------------------------------------------------------------------------------
@@ -93,22 +136,7 @@ def _dopri_interval(
                     x_new[m] = xi[m]
             _rhs(pd, t + DOPRI_C[i] * h, xi, cmd, kbuf[i], out, i == 6, wk)
         stats[ST_RHS] += 6
-        total = 0.0
-        finite = True
-        for m in range(n):
-            e = h * (
-                DOPRI_E[0] * kbuf[0, m]
-                + DOPRI_E[2] * kbuf[2, m]
-                + DOPRI_E[3] * kbuf[3, m]
-                + DOPRI_E[4] * kbuf[4, m]
-                + DOPRI_E[5] * kbuf[5, m]
-                + DOPRI_E[6] * kbuf[6, m]
-            )
-            ratio = e / (atol[m] + rtol * max(abs(x[m]), abs(x_new[m])))
-            if not math.isfinite(ratio):
-                finite = False
-            total += ratio * ratio
-        err = math.sqrt(total / n) if finite else math.inf
+        err = dopri_error(kbuf, x, x_new, h, rtol, atol)
         if err <= 1.0:
             t = t1 if last else t + h
             for m in range(n):
@@ -117,10 +145,9 @@ def _dopri_interval(
             code = _accept(p, x, stats, err_state)
             if code != OK:
                 return code, t, h
-            factor = 5.0 if err == 0.0 else min(5.0, max(0.2, 0.9 * err**-0.2))
         else:
             stats[ST_REJECTED] += 1
-            factor = max(0.1, 0.9 * err**-0.2) if math.isfinite(err) else 0.1
+        factor = step_factor(err)
         h *= factor
         if h < 1e-12:
             code = _check_state(p, x_new)

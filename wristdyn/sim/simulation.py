@@ -51,6 +51,7 @@ from ..state import (
 from ..trajectory import as_trajectory
 from .commands import checked_command, command_source
 from .health import run_warnings
+from .integrators import DOPRI_A, DOPRI_C, _stage, dopri_error, step_factor
 from .options import SimulationOptions, SimulationOverrides
 from .plant import Plant
 from .result import SimResult
@@ -58,19 +59,6 @@ from .timing import Integration, timing
 
 if TYPE_CHECKING:
     from typing_extensions import Unpack
-
-DOPRI_C = (0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0, 1.0)
-DOPRI_A = (
-    (),
-    (1 / 5,),
-    (3 / 40, 9 / 40),
-    (44 / 45, -56 / 15, 32 / 9),
-    (19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729),
-    (9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656),
-    (35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84),
-)
-DOPRI_E = np.array([71 / 57600, 0.0, -71 / 16695, 71 / 1920, -17253 / 339200, 22 / 525, -1 / 40])
-"""Dormand–Prince 5(4): nodes, stage coefficients (the last row is the 5th-order solution) and error weights."""
 
 
 def _required_forces(plant: Plant, s0: np.ndarray) -> np.ndarray:
@@ -151,42 +139,29 @@ def _dopri_interval(
         (state at t1, the step to try next).
     """
     t = t0
-    k = [np.empty(0)] * 7
-    k[0] = plant.rhs(t, x, command)
+    kbuf = np.empty((7, len(x)))
+    kbuf[0] = plant.rhs(t, x, command)
     stats["rhs"] += 1
     while t < t1 - 1e-15 * max(1.0, abs(t1)):
         h = min(h, h_max, t1 - t)
         last = t + h >= t1 - 1e-15 * max(1.0, abs(t1))
         for i in range(1, 7):
-            xi = x.copy()
-            for j, a in enumerate(DOPRI_A[i]):
-                if a != 0.0:
-                    xi += (h * a) * k[j]
+            xi = np.empty_like(x)
+            _stage(x, kbuf, DOPRI_A, i, h, xi)  # the compiled engine's stage sum
             if i == 6:
                 x_new = xi
-            k[i] = plant.rhs(t + DOPRI_C[i] * h, xi, command)
+            kbuf[i] = plant.rhs(t + DOPRI_C[i] * h, xi, command)
         stats["rhs"] += 6
-        err_vec = h * (
-            DOPRI_E[0] * k[0]
-            + DOPRI_E[2] * k[2]
-            + DOPRI_E[3] * k[3]
-            + DOPRI_E[4] * k[4]
-            + DOPRI_E[5] * k[5]
-            + DOPRI_E[6] * k[6]
-        )
-        scale = atol + rtol * np.maximum(np.abs(x), np.abs(x_new))
-        ratio = err_vec / scale
-        err = math.sqrt(float(ratio @ ratio) / len(ratio)) if np.all(np.isfinite(ratio)) else math.inf
+        err = dopri_error(kbuf, x, x_new, h, rtol, atol)
         if err <= 1.0:
             t = t1 if last else t + h
             x = x_new
-            k[0] = k[6]
+            kbuf[0] = kbuf[6]
             stats["steps"] += 1
             _check_state(plant, x, t)
-            factor = 5.0 if err == 0.0 else min(5.0, max(0.2, 0.9 * err**-0.2))
         else:
             stats["rejected"] += 1
-            factor = max(0.1, 0.9 * err**-0.2) if math.isfinite(err) else 0.1
+        factor = step_factor(err)
         h *= factor
         if h < 1e-12:
             _check_state(plant, x_new, t + h)
