@@ -26,17 +26,25 @@ import numpy as np
 import pinocchio as pin
 from numba import njit
 
-from .._cache import generated_directory, write_if_changed
+from .._cache import generated_directory, python_function, write_if_changed
 from ..errors import CacheError, InputShapeError, ModelError, UnknownNameError, UsageError
 from .compiled_dynamics import (
     JOINT_PRISMATIC,
     JOINT_REVOLUTE,
+    RO_COUPLING,
+    RO_FORCE,
+    ROOT_ACCELERATION,
+    ROOT_INPUTS,
+    ROOT_SLOTS,
+    ROOT_VELOCITY,
     CompiledModel,
     actuator_dynamics_loop,
     actuator_space_dynamics,
     compile_model,
     crba,
     rnea,
+    root_output_length,
+    root_tail_length,
 )
 from .fast_dynamics import FastDynamics, checked_vector
 
@@ -238,13 +246,42 @@ def _trace_kinematics(tr: _Tracer, cm: CompiledModel) -> tuple[list[_Mat], list[
     return rotations, translations
 
 
-def _trace_rnea(cm: CompiledModel, rot: list[_Mat], trans: list[_Vec], qd: _Vec, qdd: _Vec) -> _Vec:
-    """τ = rnea(q, qd, qdd) (gravity and armature included), as :func:`rnea_from_kinematics`."""
+class _Root:
+    """A moving root's traced motion (inputs) and what the tree does to it (outputs of the trace)."""
+
+    def __init__(self, velocity: _Vec, acceleration: _Vec) -> None:
+        self.velocity = velocity
+        self.acceleration = acceleration
+        self.force: _Vec = [0.0] * 6
+        self.kinetic: _Value = 0.0
+        self.columns: list[_Vec] = []
+
+
+def _trace_rnea(
+    cm: CompiledModel, rot: list[_Mat], trans: list[_Vec], qd: _Vec, qdd: _Vec, root: _Root | None = None
+) -> _Vec:
+    """τ = rnea(q, qd, qdd) (gravity and armature included), as :func:`rnea_from_kinematics`.
+
+    With ``root``, the root moves: its velocity and acceleration (gravity folded in) are the
+    traced inputs instead of 0 and −g, its own body (the universe's inertia) takes part, and
+    ``root.force`` receives the spatial force the root exerts on the tree, ``root.kinetic``
+    the kinetic energy of every body (armature included).
+    """
     zero: _Vec = [0.0, 0.0, 0.0]
     gravity: _Vec = [-float(x) for x in cm.gravity]
     vel: list[tuple[_Vec, _Vec]] = [(zero, zero)]
     acc: list[tuple[_Vec, _Vec]] = [(gravity[:3], gravity[3:])]
     frc: list[tuple[_Vec, _Vec]] = [(zero, zero)]
+    kinetic: _Value = 0.0
+    if root is not None:
+        v0, a0 = root.velocity, root.acceleration
+        vel, acc = [(v0[:3], v0[3:])], [(a0[:3], a0[3:])]
+        m, h, inertia = _body_inertia(cm, 0)
+        l_lin, l_ang = _inertia_times(m, h, inertia, v0[:3], v0[3:])
+        f_lin, f_ang = _inertia_times(m, h, inertia, a0[:3], a0[3:])
+        w, v = v0[3:], v0[:3]
+        frc = [(_vadd(f_lin, _vcross(w, l_lin)), _vadd(f_ang, _vcross(w, l_ang), _vcross(v, l_lin)))]
+        kinetic = _dot(v, l_lin) + _dot(w, l_ang)
     for i in range(1, cm.njoints):
         par, vi = int(cm.parent[i]), int(cm.idx_v[i])
         r, t = rot[i], trans[i]
@@ -265,6 +302,9 @@ def _trace_rnea(cm: CompiledModel, rot: list[_Mat], trans: list[_Vec], qd: _Vec,
         l_lin, l_ang = _inertia_times(m, h, inertia, v, w)
         f_lin, f_ang = _inertia_times(m, h, inertia, a, b)
         frc.append((_vadd(f_lin, _vcross(w, l_lin)), _vadd(f_ang, _vcross(w, l_ang), _vcross(v, l_lin))))
+        if root is not None:
+            armature = float(cm.armature[vi])
+            kinetic = kinetic + _dot(v, l_lin) + _dot(w, l_ang) + (qd[vi] * qd[vi]) * armature
     tau: _Vec = [0.0] * cm.nv
     for i in range(cm.njoints - 1, 0, -1):
         vi = int(cm.idx_v[i])
@@ -272,17 +312,25 @@ def _trace_rnea(cm: CompiledModel, rot: list[_Mat], trans: list[_Vec], qd: _Vec,
         s_lin, s_ang = _motion_subspace(cm, i)
         tau[vi] = _dot(s_lin, f_lin) + _dot(s_ang, f_ang) + float(cm.armature[vi]) * qdd[vi]
         par = int(cm.parent[i])
-        if par > 0:
+        if par > 0 or root is not None:
             g = _mv(rot[i], f_lin)
             frc[par] = (_vadd(frc[par][0], g), _vadd(frc[par][1], _mv(rot[i], f_ang), _vcross(trans[i], g)))
+    if root is not None:
+        root.force = [*frc[0][0], *frc[0][1]]
+        root.kinetic = kinetic * 0.5
     return tau
 
 
-def _trace_crba(cm: CompiledModel, rot: list[_Mat], trans: list[_Vec]) -> _Mat:
-    """M(q) by composite rigid bodies in the joint frames (Pinocchio's local convention)."""
+def _trace_crba(cm: CompiledModel, rot: list[_Mat], trans: list[_Vec], root: _Root | None = None) -> _Mat:
+    """M(q) by composite rigid bodies in the joint frames (Pinocchio's local convention).
+
+    With ``root``, ``root.columns[v]`` receives column v of the root's rows of the floating
+    base's mass matrix, M_bw (6 per velocity, in the root's axes about its origin).
+    """
     composite: list[tuple[_Value, _Vec, _Mat]] = [(0.0, [0.0] * 3, [[0.0] * 3 for _ in range(3)])]
     composite += [_body_inertia(cm, i) for i in range(1, cm.njoints)]
     out: _Mat = [[0.0] * cm.nv for _ in range(cm.nv)]
+    columns: list[_Vec] = [[0.0] * 6 for _ in range(cm.nv)]
     for i in range(cm.njoints - 1, 0, -1):
         m, h, inertia = composite[i]
         f_lin, f_ang = _inertia_times(m, h, inertia, *_motion_subspace(cm, i))
@@ -293,10 +341,13 @@ def _trace_crba(cm: CompiledModel, rot: list[_Mat], trans: list[_Vec]) -> _Mat:
             value = _dot(s_lin, f_lin) + _dot(s_ang, f_ang)
             out[vi][int(cm.idx_v[j])] = value
             out[int(cm.idx_v[j])][vi] = value
-            if cm.parent[j] == 0:
+            if cm.parent[j] == 0 and root is None:
                 break
             g = _mv(rot[j], f_lin)
             f_lin, f_ang = g, _vadd(_mv(rot[j], f_ang), _vcross(trans[j], g))
+            if cm.parent[j] == 0:
+                columns[vi] = [*f_lin, *f_ang]
+                break
             j = int(cm.parent[j])
         par = int(cm.parent[i])
         if par > 0:
@@ -322,6 +373,8 @@ def _trace_crba(cm: CompiledModel, rot: list[_Mat], trans: list[_Vec]) -> _Mat:
             composite[par] = (pm + m, _vadd(ph, hp, _vscale(t, m)), shifted)
     for k in range(cm.nv):
         out[k][k] = out[k][k] + float(cm.armature[k])
+    if root is not None:
+        root.columns = columns
     return out
 
 
@@ -366,10 +419,29 @@ def _project(big_s: _Mat, mat: _Mat, vec: _Vec, nu: int) -> tuple[_Mat, _Vec]:
     return m_s, b_s
 
 
+def _root_outputs(root: _Root, big_s: _Mat, offset: int, nu: int) -> list[str]:
+    """Lines storing a moving root's outputs (force, M_bw·S, kinetic energy) into y from ``offset``."""
+    nv = len(big_s)
+    out = [f"    y[{offset + RO_FORCE + r}] = {_text(root.force[r])}" for r in range(6)]
+    for r in range(6):
+        for c in range(nu):
+            value = _dot([root.columns[i][r] for i in range(nv)], [big_s[i][c] for i in range(nv)])
+            out.append(f"    y[{offset + RO_COUPLING + r * nu + c}] = {_text(value)}")
+    out.append(f"    y[{offset + RO_COUPLING + 6 * nu}] = {_text(root.kinetic)}")
+    return out
+
+
 def _generated_source(
-    cm: CompiledModel, velocity_pattern: np.ndarray, bias_pattern: np.ndarray, frame: int | None
+    cm: CompiledModel,
+    velocity_pattern: np.ndarray,
+    bias_pattern: np.ndarray,
+    frame: int | None,
+    root_slot: int | None = None,
 ) -> tuple[str, int]:
-    """Source of the generated module and its operation count (one function, two with a frame)."""
+    """Source of the generated module and its operation count (one function, two with a frame).
+
+    With ``root_slot`` (0 or 1) the dynamics kernel is the moving-root variant writing that output slot.
+    """
     nv, nu = velocity_pattern.shape
     functions = []
     operations = 0
@@ -386,12 +458,25 @@ def _generated_source(
             sd = [tr.emit(f"sd[{c}]", 0) for c in range(nu)]
             a_bias: _Vec = [tr.emit(f"a_bias[{i}]", 0) if bias_pattern[i] else 0.0 for i in range(nv)]
             qd = [_dot(big_s[i], sd) for i in range(nv)]
-            tau = _trace_rnea(cm, rot, trans, qd, a_bias)
-            m_s, b_s = _project(big_s, _trace_crba(cm, rot, trans), tau, nu)
+            root = None
+            if root_slot is not None:
+                v0 = [tr.emit(f"y[{cm.nq + ROOT_VELOCITY + r}]", 0) for r in range(6)]
+                a0 = [tr.emit(f"y[{cm.nq + ROOT_ACCELERATION + r}]", 0) for r in range(6)]
+                root = _Root(v0, a0)
+            tau = _trace_rnea(cm, rot, trans, qd, a_bias, root)
+            m_s, b_s = _project(big_s, _trace_crba(cm, rot, trans, root), tau, nu)
             out += [f"    m_s[{p}, {c}] = {_text(m_s[p][c])}" for p in range(nu) for c in range(nu)]
             out += [f"    b_s[{p}] = {_text(b_s[p])}" for p in range(nu)]
             signature = "dynamics(y, big_s, a_bias, sd, m_s, b_s)"
             doc = "M_s = Sᵀ·M(y)·S and b_s = Sᵀ·rnea(y, S·ṡ, Ṡ·ṡ) into m_s (nu, nu) and b_s (nu,)."
+            if root is not None:
+                offset = cm.nq + ROOT_INPUTS + root_slot * python_function(root_output_length)(nu)
+                out += _root_outputs(root, big_s, offset, nu)
+                doc += (
+                    f"\n\n    Moving root: v0 = y[{cm.nq + ROOT_VELOCITY}:+6], "
+                    f"a0 - g = y[{cm.nq + ROOT_ACCELERATION}:+6] in;\n    root force, M_bw.S and "
+                    f"kinetic energy out from y[{offset}] (compiled_dynamics.ROOT_*)."
+                )
         else:
             assert frame is not None
             jac = _trace_frame_jacobian(cm, rot, trans, frame)
@@ -407,7 +492,8 @@ def _generated_source(
     header = (
         '"""Generated by wristdyn.model.codegen.generate_actuator_dynamics from a Pinocchio model: do not edit.\n\n'
         f"nq = {cm.nq}, nv = {nv}, nu = {nu}, frame = {frame}, {operations} arithmetic operations.\n"
-        '"""\n\nimport math\n\nfrom numba import njit\n'
+        + ("" if root_slot is None else f"Moving root, output slot {root_slot}.\n")
+        + '"""\n\nimport math\n\nfrom numba import njit\n'
     )
     return header + "\n\n" + "\n\n".join(functions), operations
 
@@ -454,6 +540,8 @@ class GeneratedDynamics:
         operations: Arithmetic operations left after constant folding (both kernels).
         source_path: The generated module.
         nq: Configuration size.
+        root_slot: None for a fixed root; for the moving-root variant, the output slot its
+            ``dynamics`` writes (see :meth:`moving_root_dynamics` and ``compiled_dynamics.ROOT_*``).
     """
 
     dynamics: Callable[..., None]
@@ -464,6 +552,7 @@ class GeneratedDynamics:
     operations: int
     source_path: Path
     nq: int
+    root_slot: int | None = None
 
     def _check_s(self, big_s: np.ndarray) -> np.ndarray:
         s_map = np.ascontiguousarray(big_s, dtype=np.float64)
@@ -500,6 +589,52 @@ class GeneratedDynamics:
         self.dynamics(checked_vector("y", y, self.nq), s_map, bias, checked_vector("sd", sd, nu), m_s, b_s)
         return m_s, b_s
 
+    def moving_root_dynamics(
+        self, y: np.ndarray, big_s: np.ndarray, a_bias: np.ndarray, sd: np.ndarray, root: tuple[np.ndarray, np.ndarray]
+    ) -> dict[str, Any]:
+        """The moving-root variant's outputs, inputs checked (for Python callers and tests).
+
+        Args:
+            y: Configuration (nq,) of the tree (without the root).
+            big_s: Velocity map S (nv, nu), zero outside ``velocity_pattern``.
+            a_bias: Bias acceleration Ṡ·ṡ (nv,), zero outside ``bias_pattern``.
+            sd: Actuator rates ṡ (nu,) [m/s], [rad/s].
+            root: (v0, a0 − g): the root's spatial velocity (6,) [m/s, rad/s] and spatial acceleration with
+                gravity folded in (6,) [m/s^2, rad/s^2], in its own axes about its origin (Pinocchio LOCAL),
+                linear parts first.
+
+        Returns:
+            ``m_s`` (nu, nu) and ``b_s`` (nu,) (the root's motion included), ``root_force`` (6,) [N, N.m] the
+            spatial force the root exerts on the tree at s̈ = 0 (its axes, about its origin), ``coupling``
+            (6, nu) M_bw·S (the root force per unit s̈), ``kinetic`` the kinetic energy in the world [J].
+
+        Raises:
+            UsageError: If the kernel is the fixed-root one, or S, Ṡ·ṡ have non-zeros outside the patterns.
+            InputShapeError: If a shape is wrong.
+        """
+        if self.root_slot is None:
+            raise UsageError("root", "given", "a kernel generated with moving_root=True")
+        nv, nu = self.velocity_pattern.shape
+        s_map = self._check_s(big_s)
+        bias = checked_vector("a_bias", a_bias, nv)
+        if np.any(bias[~self.bias_pattern] != 0.0):
+            raise UsageError("a_bias", bias.tolist(), "zero outside the bias pattern the kernel was generated for")
+        tail = python_function(root_tail_length)(nu)
+        full = np.zeros(self.nq + tail)
+        full[: self.nq] = checked_vector("y", y, self.nq)
+        full[self.nq + ROOT_VELOCITY : self.nq + ROOT_VELOCITY + 6] = checked_vector("v0", root[0], 6)
+        full[self.nq + ROOT_ACCELERATION : self.nq + ROOT_ACCELERATION + 6] = checked_vector("a0", root[1], 6)
+        m_s, b_s = np.zeros((nu, nu)), np.zeros(nu)
+        self.dynamics(full, s_map, bias, checked_vector("sd", sd, nu), m_s, b_s)
+        o = self.nq + ROOT_INPUTS + self.root_slot * python_function(root_output_length)(nu)
+        return {
+            "m_s": m_s,
+            "b_s": b_s,
+            "root_force": full[o + RO_FORCE : o + RO_FORCE + 6].copy(),
+            "coupling": full[o + RO_COUPLING : o + RO_COUPLING + 6 * nu].reshape(6, nu).copy(),
+            "kinetic": float(full[o + RO_COUPLING + 6 * nu]),
+        }
+
     def actuator_frame_jacobian(self, y: np.ndarray, big_s: np.ndarray) -> np.ndarray:
         """J·S for the frame the kernels were generated for (for Python callers).
 
@@ -529,6 +664,8 @@ def generate_actuator_dynamics(
     nu: int = 3,
     frame: str | int | None = None,
     directory: str | Path | None = None,
+    moving_root: bool = False,
+    root_slot: int = 0,
 ) -> GeneratedDynamics:
     """Generate, write and import constant-folded kernels for one model (about 6× faster than the generic ones).
 
@@ -548,6 +685,15 @@ def generate_actuator_dynamics(
         frame: Frame (name or id) for the J·S kernel; None for none.
         directory: Where to write the module (default: ``$WRISTDYN_GENERATED_DIR``, else
             ``$XDG_CACHE_HOME/wristdyn/generated`` (``~/.cache/...``), else the temp directory).
+        moving_root: Generate the moving-root variant of ``dynamics``: the root's spatial
+            velocity v0 and acceleration a0 − g (gravity folded in, in the root's axes:
+            ``model.gravity`` is not used) are inputs read from y past the configuration, the
+            root's own body (``model.inertias[0]``) moves with it, and the kernel also writes
+            the spatial force the root exerts on the tree at s̈ = 0, M_bw·S and the kinetic
+            energy in the world (layout: ``compiled_dynamics.ROOT_*``; y then holds
+            ``nq + root_tail_length(nu)`` entries). The function type is the fixed-root one's.
+        root_slot: The output slot (0 … ROOT_SLOTS − 1) the moving-root variant writes, so that
+            two kernels (the tree and a unit payload) can share one y.
 
     Returns:
         The kernels; they compile on first call (seconds) or load from numba's cache.
@@ -556,7 +702,10 @@ def generate_actuator_dynamics(
         ModelError: If a joint type is unsupported.
         UnknownNameError: If the frame is unknown.
         InputShapeError: If a pattern has the wrong shape.
+        UsageError: If root_slot is not a slot.
     """
+    if moving_root and not 0 <= int(root_slot) < ROOT_SLOTS:
+        raise UsageError("root_slot", root_slot, f"an output slot in 0..{ROOT_SLOTS - 1}")
     cm = compile_model(model)
     pattern = np.ones((cm.nv, nu), dtype=bool) if velocity_pattern is None else np.asarray(velocity_pattern, bool)
     if pattern.ndim != 2 or pattern.shape[0] != cm.nv:
@@ -574,7 +723,8 @@ def generate_actuator_dynamics(
             fid = int(frame)
         else:
             raise UnknownNameError("frame", frame, f"frame ids are 0..{cm.nframes - 1}")
-    source, operations = _generated_source(cm, pattern, bias, fid)
+    slot = int(root_slot) if moving_root else None
+    source, operations = _generated_source(cm, pattern, bias, fid, slot)
     module, path = _load_generated(source, directory)
     return GeneratedDynamics(
         dynamics=module.dynamics,
@@ -585,6 +735,7 @@ def generate_actuator_dynamics(
         operations=operations,
         source_path=path,
         nq=cm.nq,
+        root_slot=slot,
     )
 
 

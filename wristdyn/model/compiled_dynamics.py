@@ -84,12 +84,31 @@ PLACEMENT_COLUMNS = 12
 INERTIA_COLUMNS = 10
 """Inertia rows: mass [kg], lever (3) [m], inertia (xx, xy, yy, xz, yz, zz) [kg.m^2] (Pinocchio's order)."""
 
+# A moving root (the tree on a prescribed carrier): the generated moving-root kernels keep the fixed-base
+# kernels' function type, so their extra inputs and outputs travel in y past the configuration (nq entries):
+# y[nq + ROOT_VELOCITY : +6] the root's spatial velocity v0 and y[nq + ROOT_ACCELERATION : +6] its spatial
+# acceleration with gravity folded in, a0 − g (both in the root's axes about its origin, linear first), then one
+# output slot per kernel (slot 0: the tree, slot 1: the unit payload) of root_output_length(nu) entries:
+# RO_FORCE (6) the spatial force the root must exert on the tree with s̈ = 0, RO_COUPLING (6·nu, row-major)
+# M_bw·S (the root rows of M times S: the force per unit s̈), then RO_KINETIC the kinetic energy in the world.
+ROOT_VELOCITY = 0
+"""Offset past nq of the root's spatial velocity v0 (6) [m/s, rad/s]."""
+ROOT_ACCELERATION = 6
+"""Offset past nq of the root's spatial acceleration with gravity folded in, a0 − g (6) [m/s^2, rad/s^2]."""
+ROOT_INPUTS = 12
+"""Offset past nq of the first output slot."""
+RO_FORCE, RO_COUPLING = 0, 6
+"""Offsets in an output slot: the root force f_bias (6) [N, N.m], then M_bw·S (6, nu) row-major."""
+ROOT_SLOTS = 2
+"""Output slots after the inputs: the tree's (0) and the unit payload's (1)."""
+
 
 class CompiledModel(NamedTuple):
     """A Pinocchio model as flat arrays (read-only input of the kernels).
 
     Joint arrays have one row per Pinocchio joint, row 0 being the universe (never
-    moved, its inertia ignored, as in Pinocchio). A placement row is a rotation
+    moved; its inertia, the bodies fixed to the root, is ignored on a fixed base, as in
+    Pinocchio, and moves with a moving root). A placement row is a rotation
     (row-major, columns 0–8) and a translation (columns 9–11) [m], see
     :data:`PLACEMENT_COLUMNS`; an inertia row is ``pin.Inertia``'s mass [kg],
     lever [m] and rotational inertia about the centre of mass in the order
@@ -169,6 +188,18 @@ class CompiledData(NamedTuple):
     row_work: np.ndarray
 
 
+@cached_njit()
+def root_output_length(nu: int) -> int:
+    """Entries of one moving-root output slot for nu actuator coordinates: f (6), M_bw·S (6·nu), kinetic energy."""
+    return RO_COUPLING + 6 * nu + 1
+
+
+@cached_njit()
+def root_tail_length(nu: int) -> int:
+    """Entries past nq that a moving-root kernel's y holds: the root motion, then :data:`ROOT_SLOTS` output slots."""
+    return ROOT_INPUTS + ROOT_SLOTS * root_output_length(nu)
+
+
 def _joint_axis(model: pin.Model, jid: int, kind: int, fixed: tuple[float, float, float] | None) -> np.ndarray:
     """Axis of a one-DOF joint, read from its (constant) motion subspace and checked against its type."""
     jmodel = model.joints[jid]
@@ -187,6 +218,13 @@ def _joint_axis(model: pin.Model, jid: int, kind: int, fixed: tuple[float, float
 def _placement_row(placement: pin.SE3) -> np.ndarray:
     rotation = np.asarray(placement.rotation, dtype=float)
     return np.concatenate([rotation.reshape(9), np.asarray(placement.translation, dtype=float)])
+
+
+def _inertia_row(body: pin.Inertia) -> np.ndarray:
+    """A ``pin.Inertia`` as an inertia row (:data:`INERTIA_COLUMNS`)."""
+    sym = np.asarray(body.inertia, dtype=float)
+    lever = np.asarray(body.lever, dtype=float)
+    return np.array([float(body.mass), *lever, sym[0, 0], sym[0, 1], sym[1, 1], sym[0, 2], sym[1, 2], sym[2, 2]])
 
 
 def compile_model(model: pin.Model) -> CompiledModel:
@@ -213,6 +251,7 @@ def compile_model(model: pin.Model) -> CompiledModel:
     placement = np.zeros((nj, PLACEMENT_COLUMNS))
     placement[0] = _placement_row(pin.SE3.Identity())
     inertia = np.zeros((nj, INERTIA_COLUMNS))
+    inertia[0] = _inertia_row(model.inertias[0])
     for i in range(1, nj):
         jmodel = model.joints[i]
         type_name = jmodel.shortname()
@@ -240,11 +279,7 @@ def compile_model(model: pin.Model) -> CompiledModel:
         nv_joint[i] = int(jmodel.nv)
         axis[i] = _joint_axis(model, i, code, fixed)
         placement[i] = _placement_row(model.jointPlacements[i])
-        body = model.inertias[i]
-        sym = np.asarray(body.inertia, dtype=float)
-        inertia[i, 0] = float(body.mass)
-        inertia[i, 1:4] = np.asarray(body.lever, dtype=float)
-        inertia[i, 4:] = (sym[0, 0], sym[0, 1], sym[1, 1], sym[0, 2], sym[1, 2], sym[2, 2])
+        inertia[i] = _inertia_row(model.inertias[i])
     if sorted(idx_v[1:].tolist()) != list(range(model.nv)):
         raise ModelError("velocity indices", idx_v[1:].tolist(), f"0..{model.nv - 1}, each once")
     nf = int(model.nframes)
@@ -726,6 +761,31 @@ def potential_energy_from_kinematics(cm: CompiledModel, data: CompiledData) -> f
 
 
 @_kernel
+def mass_moment_from_kinematics(cm: CompiledModel, data: CompiledData) -> tuple[float, float, float, float]:
+    """Total mass and first moment of mass of every body, the root's own included, at the last kinematics.
+
+    With a moving root (placement R0, p0 in the world) the world potential energy is
+    −m·(g·p0) − (R0ᵀ·g)·h, Pinocchio's :func:`pinocchio.computePotentialEnergy` of the tree on a free flyer.
+
+    Args:
+        cm: Compiled model.
+        data: Work buffers, after :func:`forward_kinematics`.
+
+    Returns:
+        (m [kg], h = Σ m_i·c_i (3) [kg.m] in the root's axes about its origin), row 0 (the universe) included.
+    """
+    om, body = data.world_placement, cm.inertia
+    mass = body[0, 0]
+    h0, h1, h2 = mass * body[0, 1], mass * body[0, 2], mass * body[0, 3]
+    for i in range(1, cm.njoints):
+        c0, c1, c2 = _transform_point(om, i, body[i, 1], body[i, 2], body[i, 3])
+        m = body[i, 0]
+        mass += m
+        h0, h1, h2 = h0 + m * c0, h1 + m * c1, h2 + m * c2
+    return mass, h0, h1, h2
+
+
+@_kernel
 def potential_energy(cm: CompiledModel, data: CompiledData, q: np.ndarray) -> float:
     """Gravitational potential energy at q, as :func:`pinocchio.computePotentialEnergy`.
 
@@ -833,6 +893,12 @@ __all__ = [
     "JOINT_REVOLUTE_UNBOUNDED",
     "JOINT_UNIVERSE",
     "PLACEMENT_COLUMNS",
+    "ROOT_ACCELERATION",
+    "ROOT_INPUTS",
+    "ROOT_SLOTS",
+    "ROOT_VELOCITY",
+    "RO_COUPLING",
+    "RO_FORCE",
     "SUPPORTED_JOINTS",
     "CompiledData",
     "CompiledModel",
@@ -845,8 +911,11 @@ __all__ = [
     "frame_jacobian_from_kinematics",
     "frame_jacobian_local_world_aligned",
     "frame_placement_from_kinematics",
+    "mass_moment_from_kinematics",
     "potential_energy",
     "potential_energy_from_kinematics",
     "rnea",
     "rnea_from_kinematics",
+    "root_output_length",
+    "root_tail_length",
 ]

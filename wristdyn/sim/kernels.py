@@ -46,9 +46,12 @@ def _model_key(cm: fast.CompiledModel) -> bytes:
 
 
 def _unit_payload_model(model: pin.Model, tool_frame: int) -> pin.Model:
-    """The same tree with every body, armature included, massless except a 1 kg point mass at the tool point."""
+    """The same tree with every body, armature included, massless except a 1 kg point mass at the tool point.
+
+    The root's own body (the universe's inertia, which only a moving root feels) is massless too.
+    """
     unit = pin.Model(model)
-    for i in range(1, unit.njoints):
+    for i in range(unit.njoints):
         unit.inertias[i] = pin.Inertia.Zero()
     unit.armature = np.zeros(unit.nv)
     tool = unit.frames[tool_frame]
@@ -90,6 +93,21 @@ def _actuator_ints(wrist: Wrist, model: pin.Model) -> tuple[list[int], np.ndarra
     return blocks, col
 
 
+def _patterns(blocks: list[int], col: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """The non-zeros of S (nv, n) and of Ṡ·ṡ (nv,) the kernels are generated for (each velocity in its column)."""
+    nv = len(col)
+    pattern = np.zeros((nv, n), dtype=bool)
+    pattern[np.arange(nv), col] = True
+    bias = np.zeros(nv, dtype=bool)
+    for k in range(n):
+        b = k * N_ACTUATOR_INTS
+        if blocks[b + AC_KIND] == KIND_LINKAGE:
+            bias[blocks[b + AC_V]] = True
+            if blocks[b + AC_BARREL_V] >= 0:
+                bias[blocks[b + AC_BARREL_V]] = True
+    return pattern, bias
+
+
 def _kernels(wrist: Wrist) -> _Kernels:
     """Generate (or reuse) the kernels of a wrist's mechanical model (augmented if it has cylinder bodies), unloaded."""
     seen = _BY_WRIST.get(id(wrist))
@@ -105,15 +123,7 @@ def _kernels(wrist: Wrist) -> _Kernels:
     nv = model.nv
     blocks, col = _actuator_ints(wrist, model)
     n = len(JOINT_NAMES)
-    pattern = np.zeros((nv, n), dtype=bool)
-    pattern[np.arange(nv), col] = True
-    bias = np.zeros(nv, dtype=bool)
-    for k in range(n):
-        b = k * N_ACTUATOR_INTS
-        if blocks[b + AC_KIND] == KIND_LINKAGE:
-            bias[blocks[b + AC_V]] = True
-            if blocks[b + AC_BARREL_V] >= 0:
-                bias[blocks[b + AC_BARREL_V]] = True
+    pattern, bias = _patterns(blocks, col, n)
     tool_frame = int(model.getFrameId("tool"))
     gen = generate_actuator_dynamics(model, pattern, bias, frame=tool_frame)
     unit = generate_actuator_dynamics(_unit_payload_model(model, tool_frame), pattern, bias)
@@ -133,6 +143,37 @@ def _kernels(wrist: Wrist) -> _Kernels:
             compile_for(kernel_type.signature)
     _KERNELS[key] = kernels
     _remember(wrist, kernels)
+    return kernels
+
+
+_MOVING_ROOT: dict[bytes, _Kernels] = {}
+
+
+def _moving_root_kernels(wrist: Wrist) -> _Kernels:
+    """The kernels of a wrist on a moving root: its :func:`_kernels` with the moving-root ``dynamics`` variants.
+
+    The tree's kernel writes output slot 0, the unit payload's slot 1 (``compiled_dynamics.ROOT_*``); the frame
+    Jacobian, the model and the int row are the fixed root's. Generated on first use of a wrist on a carrier.
+    """
+    fixed = _kernels(wrist)
+    key = _model_key(fixed.model)
+    found = _MOVING_ROOT.get(key)
+    if found is not None:
+        return found
+    model = _mechanical_model(wrist)
+    blocks, col = _actuator_ints(wrist, model)
+    pattern, bias = _patterns(blocks, col, len(JOINT_NAMES))
+    tool_frame = int(model.getFrameId("tool"))
+    gen = generate_actuator_dynamics(model, pattern, bias, moving_root=True, root_slot=0)
+    unit = generate_actuator_dynamics(
+        _unit_payload_model(model, tool_frame), pattern, bias, moving_root=True, root_slot=1
+    )
+    kernels = dataclasses.replace(fixed, dynamics=gen.dynamics, payload_dynamics=unit.dynamics)
+    for kernel in (kernels.dynamics, kernels.payload_dynamics):
+        compile_for = getattr(kernel, "compile", None)  # None under NUMBA_DISABLE_JIT=1
+        if compile_for is not None:
+            compile_for(GENERATED_DYNAMICS_TYPE.signature)
+    _MOVING_ROOT[key] = kernels
     return kernels
 
 
