@@ -227,8 +227,9 @@ def unsupported_reason(
     Python once per control sample, the plant compiled between samples) cannot run it.
     The fully compiled loop takes constant loads only; the driver also takes a callable
     f_tool and a callable disturbance: functions of time only, sampled at
-    both ends of each control period and interpolated linearly inside it. Both refuse a
-    moving base (it runs on the Python engine); a wrist without cylinder bodies runs on its own tree.
+    both ends of each control period and interpolated linearly inside it, and a moving base
+    (base_motion, sampled likewise: :mod:`wristdyn.sim.base_motion`); a wrist without cylinder
+    bodies runs on its own tree.
 
     Args:
         wrist: The wrist passed to simulate() (without payload).
@@ -241,7 +242,7 @@ def unsupported_reason(
         valve_commands: Open-loop commands: None, a callable or an (n, 3) array.
         integrator: ``"dopri5"`` or ``"rk4"``.
         payload: The payload at P [kg].
-        base_motion: simulate()'s base_motion: only None (a fixed base) is compiled.
+        base_motion: simulate()'s base_motion: None (a fixed base), or a callable (driver only).
         driver: Ask for the driver instead (the controller and sensors are then not checked).
 
     Returns:
@@ -255,8 +256,8 @@ def unsupported_reason(
         return "f_tool is a callable (sampled per control period by the driver; the compiled loop takes a constant)"
     if callable(disturbance) and not driver:
         return "a disturbance callable (sampled per control period by the driver; the compiled loop takes a constant)"
-    if base_motion is not None:
-        return "a moving base (base_motion) is not compiled"
+    if base_motion is not None and not driver:
+        return "a moving base (base_motion: sampled per control period by the driver; the compiled loop has none)"
     if integrator not in ("dopri5", "rk4"):
         return f"unknown integrator {integrator!r}"
     if not (math.isfinite(payload) and payload >= 0.0):
@@ -290,6 +291,7 @@ def compiled_equilibrium(cplant: CompiledPlant, s0: np.ndarray) -> tuple[np.ndar
     Raises:
         SimulationError: If the supply cannot hold the static load or no equilibrium is found.
     """
+    cplant._fixed_base_only("compiled_equilibrium")
     x0, u0, info = np.zeros(N_STATE), np.zeros(3), np.zeros(3)
     code = entry("equilibrium")(
         *cplant._args(), cplant.params, cplant.ints, np.ascontiguousarray(s0, dtype=float), x0, u0, info

@@ -14,8 +14,9 @@ from ..state import (
     N_STATE,
     OUTPUT_NAMES,
 )
+from .base_motion import SampledBase
 from .entries import entry
-from .kernels import _kernels, _payload_between
+from .kernels import _kernels, _moving_root_kernels, _payload_between
 from .packing import _load_vector, pack_controller, pack_plant
 
 if TYPE_CHECKING:
@@ -63,13 +64,14 @@ class CompiledPlant:
             disturbance: The value of ``plant.disturbance`` at t = 0, joint torques (3,)
                 [N.m], as f_tool. Required when the plant has a disturbance.
 
+        A plant on a moving base (``plant.base_motion``) is packed with the moving-root kernels and its
+        base at t = 0 (the driver writes each control period's, :mod:`wristdyn.sim.base_motion`).
+
         Raises:
             ParameterError: If the configuration cannot be compiled (see
                 :func:`unsupported_reason`), ``f_tool`` or ``disturbance`` does not match the
                 plant's at t = 0, or ``plant.wrist`` is not ``unloaded`` plus a point mass at P.
         """
-        if getattr(plant, "base_motion", None) is not None:
-            raise UsageError("base_motion", "a callable", "None for the compiled engine (a fixed base)")
         load = _load_vector(f_tool)
         torques = _load_vector(disturbance, "disturbance", (3,))
         for name, given, function in (("f_tool", load, plant.f_tool), ("disturbance", torques, plant.disturbance)):
@@ -93,9 +95,17 @@ class CompiledPlant:
         self.payload: float = found
         self.f_tool = load
         self.disturbance = torques
-        self.kernels = _kernels(base)
+        self.base_motion = getattr(plant, "base_motion", None)
+        """The plant's base motion (None: a fixed base); with one, the moving-root kernels (base_motion.py)."""
+        self.kernels = _kernels(base) if self.base_motion is None else _moving_root_kernels(base)
         self.params = pack_plant(base, plant.hydraulics, load, found, torques, plant.held_axes)
         self.ints = self.kernels.ints
+        if self.base_motion is not None:  # the base at t = 0, held (the driver packs each period's)
+            SampledBase(self.params, self.base_motion, plant.world_gravity)
+
+    def _fixed_base_only(self, what: str) -> None:
+        if self.base_motion is not None:
+            raise UsageError(what, "on a moving base", "a fixed base (on a moving base: the Python plant's)")
 
     def _args(self) -> tuple[Any, ...]:
         k = self.kernels
@@ -133,6 +143,7 @@ class CompiledPlant:
         Args:
             s0: Actuator coordinates [m, m, rad].
         """
+        self._fixed_base_only("required_forces")
         out = np.zeros(3)
         entry("required_forces")(*self._args(), self.params, self.ints, np.ascontiguousarray(s0, dtype=float), out)
         return out
@@ -181,6 +192,7 @@ class CompiledPlant:
         Returns:
             (n, 3) feedforward openings [-].
         """
+        self._fixed_base_only("feedforward")
         refs = np.ascontiguousarray(references, dtype=float).reshape(-1, 9)
         out = np.zeros(3 * len(refs))
         k = self.kernels

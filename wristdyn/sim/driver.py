@@ -38,8 +38,19 @@ external-work quadrature integrates the same interpolated load, so the energy ba
 closes. Each callable is called once per control instant (f(t_{k+1}) serves as the next
 period's start). What is held through a period, as in both engines: the valve command.
 
-What this driver does not run (simulate() keeps it on the Python engine): a moving base
-(``base_motion``; see :func:`wristdyn.sim.compiled.unsupported_reason` with ``driver=True``).
+A moving base (a plant with ``base_motion``, packed with the moving-root kernels) is sampled the
+same way: ``base_motion(t_k)`` is called once per control instant, and through the period Σ0's
+spatial velocity v0, its spatial acceleration with gravity folded in a0 − (R0ᵀ·g, 0), the gravity
+in Σ0's axes R0ᵀ·g and g·p0 (for the world potential energy) are **interpolated linearly** between
+the samples at both ends (``G_BASE`` block; :mod:`wristdyn.sim.base_motion`). The rhs books the
+carrier's power v0·(f_bias + M_bw·S·s̈) at the same interpolated motion, and the records' kinetic
+and potential energies are in the world (as ``Plant.stored_energies(x, t)``), exact at the control
+instants, so the energy balance closes; the run agrees with the Python engine (base_motion at every
+stage) to second order in the control period. A tool load in world axes is rotated into Σ0's at
+each sample and then interpolated (simulate()'s ``f_tool_frame="world"``).
+
+So, within a period: the valve command is held; f_tool, the disturbance and the base's
+v0, a0 − g, R0ᵀ·g and g·p0 are linear in t between their samples at t_k and t_{k+1}.
 A wrist without cylinder bodies, held axes and a starting state away from the
 equilibrium run here as in the compiled loop (they are in the packed row and in x0).
 """
@@ -58,6 +69,7 @@ from ..errors import InputShapeError, ParameterError, SimulationError
 from ..state import N_AUX, N_STATE
 from ..trajectory import ReferenceSample
 from . import compiled, entries, packing, run_data
+from .base_motion import SampledBase
 from .commands import checked_command, command_source
 from .compiled_plant import CompiledPlant
 from .timing import DEFAULT_INTEGRATION, Integration, timing
@@ -242,6 +254,8 @@ def run_driver(
     base, n_base, per_control = grid.base, grid.n_base, grid.per_control
     n_clipped = 0
     sampled = _Interpolated(params, loads if loads is not None else SampledLoads())
+    motion, gravity = cplant.base_motion, cplant.plant.world_gravity
+    carrier = None if motion is None else SampledBase(params, motion, gravity)  # the base's samples, one per instant
     if code == packing.OK:
         if n_base == 0:  # no control instant: only the record of the start
             code = period(context)
@@ -257,8 +271,12 @@ def run_driver(
                 raise
             n_clipped += clipped
             cmd[:] = command
-            if sampled.slots:
-                sampled.period(tk, min(kk + per_control, n_base) * base)
+            if sampled.slots or carrier is not None:
+                t_next = min(kk + per_control, n_base) * base
+                if sampled.slots:
+                    sampled.period(tk, t_next)
+                if carrier is not None:
+                    carrier.period(tk, t_next)
                 flags[run_data.D_VALID] = 0  # the last stage saw the previous period's loads: evaluate afresh
             code = period(context)
             if code != packing.OK:

@@ -28,7 +28,7 @@ from ..linkage import compiled_linkage as _kernels_module
 from ..model import compiled_dynamics as fast
 from . import plant
 
-ENGINE_MODULES = ("packing", "mechanics", "run_data", "rhs", "integrators", "loop", "entries")
+ENGINE_MODULES = ("packing", "mechanics", "base_motion", "run_data", "rhs", "integrators", "loop", "entries")
 """The modules of wristdyn.sim whose compiled code (or frozen constants) share this cache (read, not imported)."""
 CACHE_DEPENDENCIES: tuple[Path, ...] = (
     Path(_kernels_module.__file__),

@@ -34,6 +34,7 @@ from ..state import (
     O_STOP_ENERGY,
     O_SUPPLY_FLOW,
 )
+from .base_motion import _base_energies
 from .engine_cache import _flat, _jit
 from .integrators import _dopri_interval, _rk4_interval
 from .mechanics import (
@@ -69,6 +70,7 @@ from .packing import (
     G_CAV_THRESHOLD,
     G_CIRCUIT,
     G_CYLINDER,
+    G_HAS_BASE,
     G_PAYLOAD,
     I_ACTUATOR,
     I_N_ACTUATORS,
@@ -342,6 +344,8 @@ def _record(
         g = cm.gravity
         potential -= payload * (g[0] * tool[0, 3] + g[1] * tool[1, 3] + g[2] * tool[2, 3])
     aux[A_ENERGY + 1] = potential
+    if p[G_HAS_BASE] != 0.0:  # on a moving base: in the world (base_motion.py)
+        aux[A_ENERGY], aux[A_ENERGY + 1] = _base_energies(p, ip, cm, data, wk.y, tk)
     aux[A_ENERGY + 2] = out[O_STOP_ENERGY]
     total, gas = stored_volume(p, G_CIRCUIT, x)
     aux[A_ENERGY + 3] = gas

@@ -118,7 +118,7 @@ def _make_work(ip: np.ndarray) -> _Work:
         if ip[b + AC_ROD_V] >= 0:
             big_s[ip[b + AC_ROD_V], k] = 1.0
     return _Work(
-        np.zeros(nq),
+        np.zeros(nq + fast.root_tail_length(n)),  # past nq: a moving root's inputs and outputs (base_motion.py)
         big_s,
         np.zeros(nv),
         np.zeros(nv),

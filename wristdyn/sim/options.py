@@ -55,6 +55,7 @@ class SimulationOverrides(TypedDict, total=False):
     initial_pressures: Mapping[str, float] | None
     initial_spool: Any
     held_axes: Any
+    f_tool_frame: str
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -84,6 +85,7 @@ class SimulationOptions:
         initial_pressures: Start pressures [Pa] by PRESSURE_NAMES name.
         initial_spool: Start spool positions (3,) [-] in [−1, 1].
         held_axes: Axes held fixed (indices 0..2 or names).
+        f_tool_frame: Axes of f_tool: ``"base"`` (Σ0's, the default) or ``"world"`` (on a moving base).
     """
 
     hydraulics: HydraulicParameters | None = None
@@ -106,6 +108,7 @@ class SimulationOptions:
     initial_pressures: Mapping[str, float] | None = None
     initial_spool: Any = None
     held_axes: Any = ()
+    f_tool_frame: str = "base"
 
     def __post_init__(self) -> None:
         """Check every option (the same checks and messages as simulate()) and store the normalised values.
@@ -197,6 +200,7 @@ def _checked(values: dict[str, Any]) -> dict[str, Any]:
     initial_pressures = values["initial_pressures"]
     initial_spool = values["initial_spool"]
     held_axes = values["held_axes"]
+    f_tool_frame = choice("f_tool_frame", values["f_tool_frame"], ("base", "world"))
     payload = real_number("payload", payload, "finite and >= 0 [kg]", lower=0.0)
     sample_rate = real_number("sample_rate", sample_rate, "finite and > 0 [Hz]", lower=0.0, lower_open=True)
     tolerance = real_number(
@@ -317,6 +321,7 @@ def _checked(values: dict[str, Any]) -> dict[str, Any]:
         "initial_pressures": initial_pressures,
         "initial_spool": initial_spool,
         "held_axes": held_axes,
+        "f_tool_frame": f_tool_frame,
     }
 
 

@@ -62,7 +62,17 @@ G_DISTURBANCE = G_LOADS + 8  # joint torques d (3) [N.m] (Plant.mechanics: F_ext
 G_DISTURBANCE_SLOPE = G_LOADS + 11  # dd/dt (3) [N.m/s]
 G_HAS_HELD = G_LOADS + 14  # 1 with held axes
 G_HELD = G_LOADS + 15  # 1 for each held axis (3): ṡ = s̈ = 0, the free block of M_s solved
-G_CIRCUIT = G_LOADS + 18
+# A moving base (wristdyn.sim.base_motion): its motion linear in t within a control period from G_BASE_T0, the
+# driver packs each period's start values and slopes; G_HAS_BASE 0 on a fixed base (the block is then unread).
+G_BASE = G_LOADS + 18
+G_HAS_BASE = G_BASE  # 1 on a moving base (CompiledPlant then holds the moving-root kernels)
+G_BASE_T0 = G_BASE + 1  # time of the start values [s]
+G_BASE_VELOCITY = G_BASE + 2  # v0 (6) of Σ0 in its axes [m/s, rad/s], then its slope (6)
+G_BASE_ACCELERATION = G_BASE + 14  # a0 − (R0ᵀ·g, 0) (6) [m/s^2, rad/s^2], then its slope (6)
+G_BASE_GRAVITY = G_BASE + 26  # R0ᵀ·g (3) [m/s^2], then its slope (3)
+G_BASE_HEIGHT = G_BASE + 32  # g·p0 [m^2/s^2] (world gravity · Σ0's origin), then its slope
+N_BASE_FIELDS = 34
+G_CIRCUIT = G_BASE + N_BASE_FIELDS
 """Offset of the circuit's packed row (:func:`wristdyn.hydraulics.layout.pack_wrist_circuit`)."""
 N_PLANT_PARAMETERS = G_CIRCUIT + circuit_length(3)
 """Length of a packed plant row."""

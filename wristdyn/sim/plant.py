@@ -130,7 +130,9 @@ class Plant:
         Args:
             wrist: The wrist, with its payload already attached.
             hydraulics: Circuit parameters.
-            f_tool: t ↦ force (3,) [N] or wrench (6,) at P in Σ0 axes, acting on the wrist.
+            f_tool: t ↦ force (3,) [N] or wrench (6,) at P in Σ0 axes, acting on the wrist (on a
+                moving base too; :func:`wristdyn.sim.base_motion.tool_load_in_base_axes` turns a load
+                in world axes into one in Σ0's).
             disturbance: t ↦ joint torques d(t) (3,) [N.m] (eq. 19).
             base_motion: t ↦ (world_T_base (4, 4) [m], spatial velocity (6,) [m/s, rad/s],
                 spatial acceleration (6,) [m/s^2, rad/s^2]) of Σ0, both in Σ0's axes about
@@ -143,8 +145,7 @@ class Plant:
                 actuator force is what the lock reacts.
 
         Raises:
-            ParameterError: If held_axes is not distinct axes among 0, 1, 2, or f_tool is
-                given with base_motion.
+            ParameterError: If held_axes is not distinct axes among 0, 1, 2.
         """
         self.wrist = wrist
         self.hydraulics = hydraulics
@@ -169,12 +170,15 @@ class Plant:
             self._S = np.zeros((3, 3))
             self._S[2, 2] = 1.0
             self._second = np.zeros(3)
+        self._tree = self.model  # the tree on Σ0: its tool Jacobian maps a load in Σ0's axes
+        self.world_gravity = np.array([0.0, 0.0, -9.80665]) if world_gravity is None else np.array(world_gravity, float)
+        """Gravity in the world [m/s^2] (used with a base motion)."""
         if base_motion is not None:
-            if f_tool is not None:
-                raise UsageError("f_tool", "given with base_motion", "None (not supported on a moving base yet)")
-            self.model = _on_free_flyer(self.model, world_gravity)
+            self.model = _on_free_flyer(self.model, self.world_gravity)
         self._nb = 6 if base_motion is not None else 0
         self.data = self.model.createData()
+        self._tree_data = self._tree.createData()
+        self._tree_tool = self._tree.getFrameId("tool")
         self.tool_frame = self.model.getFrameId("tool")
         self.damping = wrist.joint_damping.copy()
         self.linkages = (wrist.linkage.pitch, wrist.linkage.swing)
@@ -228,6 +232,7 @@ class Plant:
             joint velocities q̇ (3,) [rad/s]).
         """
         y, big_s, second = self._coords(s)
+        y_tree = y
         col = self._col
         v = big_s @ sd
         a_bias = second * sd[col] * sd[col]
@@ -249,8 +254,9 @@ class Plant:
         f_ext = big_s[:3].T @ tau
         if self.f_tool is not None:
             w = np.asarray(self.f_tool(t), dtype=float)
+            tree = self._tree  # Σ0's axes, the tree's own columns (on a moving base too)
             jac = pin.computeFrameJacobian(
-                self.model, self.data, y, self.tool_frame, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+                tree, self._tree_data, y_tree, self._tree_tool, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
             )
             tau_y = jac[:3].T @ w if w.shape == (3,) else jac.T @ w
             f_ext = f_ext + big_s.T @ tau_y

@@ -15,6 +15,7 @@ from ..state import (
     O_ACCEL,
     O_FORCE,
 )
+from .base_motion import _base_inputs, _carrier_power
 from .engine_cache import _flat
 from .linear_algebra import solve3, solve_spd
 from .mechanics import (
@@ -37,11 +38,13 @@ from .packing import (
     ERR_STROKE_PITCH,
     G_CIRCUIT,
     G_CYLINDER,
+    G_HAS_BASE,
     G_HAS_HELD,
     G_HELD,
     G_PAYLOAD,
     I_ACTUATOR,
     I_N_ACTUATORS,
+    I_NQ,
     I_NV,
     KIND_LINKAGE,
     N_ACTUATOR_INTS,
@@ -84,6 +87,9 @@ def _rhs(
     for i in range(ip[I_NV]):
         c = sd[ip[col + i]]
         a_bias[i] = second[i] * c * c
+    moving = p[G_HAS_BASE] != 0.0
+    if moving:  # the moving-root kernels read the interpolated base motion from y's tail
+        _base_inputs(p, ip[I_NQ], y, t)
     dyn(y, big_s, a_bias, sd, m_s, b_s)
     payload = p[G_PAYLOAD]
     if payload != 0.0:  # _add_payload written out: a call that passes wk costs more than this loop
@@ -116,6 +122,8 @@ def _rhs(
         dx[n + k] = vec[W_RHS, k]
         ext_power += sd[k] * vec[W_F_EXT, k]
     ext_power += damping_power
+    if moving:  # the carrier's work on the wrist: v0 · (f_bias + M_bw·S·s̈)
+        ext_power += _carrier_power(p, ip, y, vec, W_RHS)
     dx[N_CORE + 5] += damping_power  # the circuit wrote the actuators' friction loss
     dx[N_CORE + 8] = ext_power
     if record:

@@ -290,7 +290,8 @@ def simulate(
             (default: :class:`~wristdyn.control.controller.PIDController` with feedforward).
         sensors: Angle sensors (default: the documented encoders, seed 0).
         payload: Mass at the tool point P [kg].
-        f_tool: Force (3,) [N] or wrench (6,) at P in Σ0 axes, constant or t ↦ value.
+        f_tool: Force (3,) [N] or wrench (6,) at P in Σ0 axes, constant or t ↦ value (on a
+            moving base too: in world axes with ``f_tool_frame="world"``).
         disturbance: t ↦ joint torques d(t) (3,) [N.m] (eq. 19).
         q0: Initial joint angles [rad] (default: the reference at t = 0).
         valve_commands: t ↦ spool commands (3,) in [−1, 1], sampled at the controller
@@ -300,7 +301,12 @@ def simulate(
             carrier, e.g. ``lambda t: mounted.base_motion(q_a(t), qd_a(t), qdd_a(t))``
             with a :class:`~wristdyn.MountedWrist`. Gravity is then ``world_gravity``, the
             carrier's work on the wrist is booked as external work, and energies are in
-            the world frame.
+            the world frame. engine="auto" runs it on the driver: base_motion is called
+            once per control sample and, between samples, Σ0's velocity v0, its
+            acceleration with gravity folded in a0 − (R0ᵀ·g, 0), the gravity in Σ0's axes
+            R0ᵀ·g and g·p0 are interpolated linearly (exact at the control instants; the
+            run agrees with engine="python", which calls base_motion at every integration
+            stage, to second order in the control period; :mod:`wristdyn.sim.base_motion`).
         world_gravity: Gravity in the world frame with ``base_motion`` [m/s^2].
         sample_rate: Rate of the returned record [Hz]; an integer multiple or divisor
             of the controller's rate.
@@ -314,8 +320,8 @@ def simulate(
             the built-in PID controller and sensors with constant loads; any other
             controller or sensors, or a callable f_tool or disturbance, run on
             :mod:`wristdyn.sim.driver`, called from Python once per control sample with the
-            plant compiled in between, ``info["engine"] == "compiled-driver"``; both need
-            a fixed base, and run a wrist with or without cylinder bodies) or ``"auto"`` (compiled where
+            plant compiled in between, ``info["engine"] == "compiled-driver"``, also the
+            engine of a moving base; both run a wrist with or without cylinder bodies) or ``"auto"`` (compiled where
             supported, else python). On the driver a callable f_tool or disturbance is
             sampled at both ends of each control period and interpolated linearly inside
             it (``info["sampled_loads"]`` names them): exact for a load linear in t, an
@@ -336,6 +342,10 @@ def simulate(
             ṡ = s̈ = 0 for each, the others move with the free block of M_s (the held
             coordinates' inertia coupling removed); the held axis's hydraulics still run,
             and its recorded actuator force is the force its lock reacts.
+        f_tool_frame: The axes f_tool is given in: ``"base"`` (Σ0's, the default, decision 6) or
+            ``"world"`` (turned into Σ0's through base_motion's orientation R0(t): R0ᵀ·f, a wrench
+            part by part, still at P; on the driver the rotated load is what is sampled and
+            interpolated). On a fixed base Σ0 is the world frame: both are the same.
 
     Returns:
         The sampled result, its ``warnings`` filled by :func:`wristdyn.sim.health.run_warnings`.
@@ -396,6 +406,12 @@ def _run(wrist: Wrist, reference: Any, duration: float, opts: SimulationOptions)
     initial_pressures = opts.initial_pressures
     initial_spool = opts.initial_spool
     held_axes = opts.held_axes
+    if base_motion is not None:  # one call per t, shared by the plant and a tool load in world axes
+        from .base_motion import memoised, tool_load_in_base_axes
+
+        base_motion = memoised(base_motion)
+        if f_tool is not None and opts.f_tool_frame == "world":
+            f_tool = tool_load_in_base_axes(f_tool, base_motion)
     if not cylinder_inertia:
         wrist = wrist.without_cylinder_bodies()
     held = held_axes
