@@ -31,7 +31,7 @@ from wristdyn.carrier import (
     mount,
 )
 from wristdyn.design.urdf_check import check_urdf
-from wristdyn.errors import InputShapeError, UnknownNameError, UsageError, WristdynError
+from wristdyn.errors import InputShapeError, UnknownNameError, WristdynError
 
 VERDICTS = Path(__file__).parent / "data" / "erd_checker_verdicts.json"
 N_ARM_SAMPLES = 8
@@ -536,7 +536,10 @@ def _arm_sine(mounted_arm: str, amplitude: np.ndarray, frequency: float):
 
 
 def test_simulation_on_a_moving_arm_closes_its_power_balance():
-    """The hydraulic wrist on a moving UR5 (1 Hz, all six joints) holds its pose; pump + carrier work balance."""
+    """The hydraulic wrist on a moving UR5 (1 Hz, all six joints) holds its pose; pump + carrier work balance.
+
+    engine="auto" runs it on the compiled driver (base_motion sampled once per control period).
+    """
     wrist = wristdyn.load()
     mounted = mount(wrist, "ur5", geometry=False)
     _, arm = _arm_sine("ur5", np.array([0.3, 0.2, -0.25, 0.2, 0.3, 0.4]), 1.0)
@@ -544,11 +547,56 @@ def test_simulation_on_a_moving_arm_closes_its_power_balance():
     result = wristdyn.simulate(
         wrist, wristdyn.trajectory.Hold(q0), 0.15, payload=5.0, base_motion=lambda t: mounted.base_motion(*arm(t))
     )
+    assert result.info["engine"] == "compiled-driver"
     balance = result.energy_balance()
     assert abs(balance["relative_residual"]) < 1e-3, balance
     assert abs(balance["external_work"]) > 1e-4  # the carrier does work on the wrist
     assert abs(result.volume_balance()["relative_residual"]) < 1e-3
     assert np.abs(result.tracking_error).max() < math.radians(0.5)
+
+
+def _ideal_sensors() -> wristdyn.AngleSensors:
+    """Sensors without quantisation, noise or hold: a tiny change of q cannot flip a reading into another command."""
+    from wristdyn.control.controller import IDEAL_SENSOR
+
+    return wristdyn.AngleSensors((IDEAL_SENSOR,) * 3)
+
+
+def test_moving_base_driver_agrees_with_the_python_engine_to_second_order():
+    """The compiled driver on the moving UR5 is the Python engine's run to O(T²): the gap falls ≈4× per doubled rate.
+
+    The driver interpolates the carrier's v0, a0 − g, R0ᵀ·g and g·p0 linearly through each control
+    period (exact at the instants); the Python engine calls base_motion at every stage. With the
+    same PID (feedforward) and ideal sensors at 1 kHz and 2 kHz, the largest |Δq| between the two
+    engines falls by 4 (within [3, 5]) when T halves, and the stored energies (in the world) agree.
+    """
+    wrist = wristdyn.load()
+    mounted = mount(wrist, "ur5", geometry=False)
+    _, arm = _arm_sine("ur5", np.array([0.3, 0.2, -0.25, 0.2, 0.3, 0.4]), 3.0)
+    q0 = np.radians([10.0, -5.0, 20.0])
+    hyd = wristdyn.default_hydraulics()
+    gaps = []
+    for rate in (1000.0, 2000.0):
+        runs = {}
+        for engine in ("auto", "python"):
+            controller = wristdyn.PIDController(wrist.with_payload(5.0), hyd, feedforward=True, sample_rate=rate)
+            runs[engine] = wristdyn.simulate(
+                wrist,
+                wristdyn.trajectory.Hold(q0),
+                0.1,
+                payload=5.0,
+                controller=controller,
+                sensors=_ideal_sensors(),
+                base_motion=lambda t: mounted.base_motion(*arm(t)),
+                engine=engine,
+            )
+        driver, exact = runs["auto"], runs["python"]
+        assert driver.info["engine"] == "compiled-driver" and exact.info["engine"] == "python"
+        for name in ("kinetic", "potential"):  # in the world, as Plant.stored_energies
+            np.testing.assert_allclose(driver.energy[name], exact.energy[name], rtol=1e-5, atol=1e-6)
+        gaps.append(float(np.max(np.abs(driver.q - exact.q))))
+    assert gaps[0] > 1e-12, gaps  # the interpolation shows above round-off
+    assert 3.0 <= gaps[0] / gaps[1] <= 5.0, gaps
 
 
 def test_static_carrier_equals_rotated_gravity():
@@ -565,24 +613,51 @@ def test_static_carrier_equals_rotated_gravity():
         payload=5.0,
         base_motion=lambda t: (world_t_base, np.zeros(6), np.zeros(6)),
     )
+    assert moving.info["engine"] == "compiled-driver"
     rotated = wristdyn.load(gravity=world_t_base[:3, :3].T @ np.array([0.0, 0.0, -9.80665]))
     fixed = wristdyn.simulate(rotated, wristdyn.trajectory.Hold(q0), 0.05, payload=5.0)
     np.testing.assert_allclose(moving.q, fixed.q, atol=1e-12)
     np.testing.assert_allclose(moving.pressures["pitch_a"], fixed.pressures["pitch_a"], rtol=1e-12)
 
 
-def test_base_motion_with_tool_force_is_refused():
-    """A tool force together with a moving base is refused with a UsageError naming f_tool (not supported yet)."""
+@pytest.mark.parametrize("engine", ["auto", "python"])
+def test_static_carrier_with_a_tool_force_equals_the_fixed_wrist(engine: str):
+    """Decision 6: f_tool with base_motion is the force in Σ0's axes, or in the world's with f_tool_frame="world".
+
+    A carrier at rest with a tool wrench (Σ0 axes) runs as the fixed wrist with rotated gravity and the same
+    wrench (1e-12 rad), on both engines; the same wrench given in world axes (R0·f) with
+    f_tool_frame="world" is the same run. (Replaces the test that refused f_tool with base_motion.)
+    """
     wrist = wristdyn.load()
-    eye = np.eye(4)
-    with pytest.raises(UsageError, match="f_tool"):
-        wristdyn.simulate(
-            wrist,
-            wristdyn.trajectory.Hold(np.zeros(3)),
-            0.01,
-            f_tool=[0.0, 0.0, 1.0],
-            base_motion=lambda t: (eye, np.zeros(6), np.zeros(6)),
-        )
+    mounted = mount(wrist, "ur5", geometry=False)
+    home, _ = _arm_sine("ur5", np.zeros(6), 1.0)
+    world_t_base = mounted.world_T_base(home)
+    r0 = world_t_base[:3, :3]
+    q0 = np.radians([10.0, -5.0, 20.0])
+    wrench = np.array([120.0, -60.0, 90.0, 3.0, -2.0, 4.0])  # [N, N.m] at P, Σ0 axes
+
+    def load(t: float) -> np.ndarray:
+        return wrench * (1.0 + 2.0 * t)
+
+    def in_world(t: float) -> np.ndarray:
+        return np.concatenate([r0 @ load(t)[:3], r0 @ load(t)[3:]])
+
+    common = {"payload": 2.0, "engine": engine}
+    static = {"base_motion": lambda t: (world_t_base, np.zeros(6), np.zeros(6))}
+    duration = 0.04
+    on_carrier = wristdyn.simulate(wrist, wristdyn.trajectory.Hold(q0), duration, f_tool=load, **static, **common)
+    in_world_axes = wristdyn.simulate(
+        wrist, wristdyn.trajectory.Hold(q0), duration, f_tool=in_world, f_tool_frame="world", **static, **common
+    )
+    rotated = wristdyn.load(gravity=r0.T @ np.array([0.0, 0.0, -9.80665]))
+    fixed = wristdyn.simulate(rotated, wristdyn.trajectory.Hold(q0), duration, f_tool=load, **common)
+    assert on_carrier.info["engine"] == fixed.info["engine"]
+    free = wristdyn.simulate(rotated, wristdyn.trajectory.Hold(q0), duration, payload=2.0, engine=engine)
+    assert np.max(np.abs(fixed.q - free.q)) > 1e-6  # the wrench moves the wrist measurably [rad]
+    np.testing.assert_allclose(on_carrier.q, fixed.q, rtol=0.0, atol=1e-12)
+    np.testing.assert_allclose(in_world_axes.q, fixed.q, rtol=0.0, atol=1e-12)
+    np.testing.assert_allclose(on_carrier.pressures["swing_a"], fixed.pressures["swing_a"], rtol=1e-12)
+    assert abs(on_carrier.energy_balance()["relative_residual"]) < 1e-6
 
 
 def test_python_m_carrier_lists_the_arms() -> None:

@@ -27,8 +27,8 @@ from wristdyn.hydraulics.system import HydraulicParameters
 from wristdyn.hydraulics.valve import SolenoidValve
 from wristdyn.linkage import compiled_linkage as _kernels
 from wristdyn.model import compiled_dynamics as fast
-from wristdyn.sim import batch as batch_module
 from wristdyn.sim import (
+    base_motion,
     compiled,
     compiled_plant,
     engine_cache,
@@ -41,6 +41,7 @@ from wristdyn.sim import (
     rhs,
     run_data,
 )
+from wristdyn.sim import batch as batch_module
 from wristdyn.sim import kernels as kernels_module
 from wristdyn.sim.plant import Plant
 from wristdyn.sim.result import SimResult
@@ -276,7 +277,7 @@ def test_compiled_supply_limit_is_exact_to_one_newton(supply_limit: Any, side: s
     assert p[1] * a_a - p[2] * a_b - 101325.0 * a_r == pytest.approx(load, abs=1e-3)
 
 
-ENGINE_JIT_MODULES = (mechanics, rhs, integrators, loop, entries)
+ENGINE_JIT_MODULES = (mechanics, base_motion, rhs, integrators, loop, entries)
 """The engine's modules with ``@njit`` code (each links the others' functions into its cache entries)."""
 
 
@@ -321,7 +322,8 @@ def test_cache_key_follows_the_dependency_sources(tmp_path: Path, monkeypatch: p
     numba keys a cache on the decorated function's own file; the engine's cache directory carries
     engine_cache.cache_key() instead, so stale machine code is never loaded after _kernels.py, fast.py,
     hydraulics/laws.py, layout.py, circuit.py, equilibrium.py, state.py, sim/linear_algebra.py or one of the
-    engine's own modules (packing.py, mechanics.py, run_data.py, rhs.py, integrators.py, loop.py, entries.py)
+    engine's own modules (packing.py, mechanics.py, base_motion.py, run_data.py, rhs.py, integrators.py, loop.py,
+    entries.py)
     change. Every cached function of the engine's modules (inner helpers and entry points) lives there, and the
     process-wide numba setting is left as it was.
     """

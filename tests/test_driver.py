@@ -11,7 +11,7 @@ import pytest
 
 import wristdyn
 from wristdyn.control.controller import AngleSensors, PIDController, SensorParameters
-from wristdyn.errors import SimulationError, UsageError
+from wristdyn.errors import SimulationError
 from wristdyn.sim import compiled
 from wristdyn.sim.driver import ENGINE_NAME
 from wristdyn.sim.result import SimResult
@@ -253,7 +253,7 @@ def test_built_in_sensors_with_a_custom_controller_are_measured_compiled(wrist: 
 
 
 def test_what_stays_on_the_python_engine(wrist: wristdyn.Wrist) -> None:
-    """The driver takes custom controllers, sensors and callable loads; a moving base stays on the Python engine."""
+    """The driver takes custom controllers, sensors, callable loads and a moving base; the compiled loop takes none."""
     controller = Proportional()
     assert "custom controller" in str(compiled.unsupported_reason(wrist, controller=controller))
     sensors = BiasedSensors((0.0, 0.0, 0.0))
@@ -263,11 +263,14 @@ def test_what_stays_on_the_python_engine(wrist: wristdyn.Wrist) -> None:
     assert compiled.unsupported_reason(wrist, f_tool=lambda t: np.ones(3), driver=True) is None
     assert compiled.unsupported_reason(wrist, disturbance=lambda t: np.zeros(3), driver=True) is None
     assert compiled.unsupported_reason(wrist, disturbance=np.ones(3)) is None  # a constant is packed
-    assert "moving base" in str(compiled.unsupported_reason(wrist, base_motion=lambda t: None, driver=True))
+    assert compiled.unsupported_reason(wrist, base_motion=_still_base, driver=True) is None
+    assert "moving base" in str(compiled.unsupported_reason(wrist, base_motion=_still_base))
     load = simulate(wrist, Hold(np.zeros(3)), 0.005, controller=controller, f_tool=lambda t: np.zeros(3))
     assert load.info["engine"] == ENGINE_NAME and load.info["sampled_loads"] == ["f_tool"]
-    with pytest.raises(UsageError, match="moving base"):
-        simulate(wrist, Hold(np.zeros(3)), 0.005, controller=controller, base_motion=_still_base, engine="compiled")
+    moving = simulate(
+        wrist, Hold(np.zeros(3)), 0.005, controller=controller, base_motion=_still_base, engine="compiled"
+    )
+    assert moving.info["engine"] == ENGINE_NAME  # a moving base runs on the driver (base_motion sampled per period)
 
 
 def _still_base(t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

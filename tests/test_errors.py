@@ -252,13 +252,11 @@ SITES: list[tuple[str, Callable[[Any, Any, Path], Any], type[Exception], str]] =
         "reference",
     ),
     ("simulation:from_csv", lambda w, b, p: result.SimResult.from_csv(p / "none.csv"), UsageError, "none.csv"),
-    (
-        "plant:f_tool with base_motion",
-        lambda w, b, p: _simulate(
-            w, f_tool=[0.0, 0.0, 1.0], base_motion=lambda t: (np.eye(4), np.zeros(6), np.zeros(6))
-        ),
+    (  # f_tool with base_motion is allowed now (decision 6); its axes are an option
+        "options:f_tool_frame",
+        lambda w, b, p: _simulate(w, f_tool=[0.0, 0.0, 1.0], f_tool_frame="flange"),
         UsageError,
-        "f_tool",
+        "f_tool_frame = 'flange'",
     ),
     (
         "closed_chain:cylinder_inertia_effect",

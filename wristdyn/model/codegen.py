@@ -460,8 +460,8 @@ def _generated_source(
             qd = [_dot(big_s[i], sd) for i in range(nv)]
             root = None
             if root_slot is not None:
-                v0 = [tr.emit(f"y[{cm.nq + ROOT_VELOCITY + r}]", 0) for r in range(6)]
-                a0 = [tr.emit(f"y[{cm.nq + ROOT_ACCELERATION + r}]", 0) for r in range(6)]
+                v0: _Vec = [tr.emit(f"y[{cm.nq + ROOT_VELOCITY + r}]", 0) for r in range(6)]
+                a0: _Vec = [tr.emit(f"y[{cm.nq + ROOT_ACCELERATION + r}]", 0) for r in range(6)]
                 root = _Root(v0, a0)
             tau = _trace_rnea(cm, rot, trans, qd, a_bias, root)
             m_s, b_s = _project(big_s, _trace_crba(cm, rot, trans, root), tau, nu)
