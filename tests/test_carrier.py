@@ -31,7 +31,7 @@ from wristdyn.carrier import (
     mount,
 )
 from wristdyn.design.urdf_check import check_urdf
-from wristdyn.errors import InputShapeError, UnknownNameError, WristdynError
+from wristdyn.errors import InputShapeError, UnknownNameError, UsageError, WristdynError
 
 VERDICTS = Path(__file__).parent / "data" / "erd_checker_verdicts.json"
 N_ARM_SAMPLES = 8
@@ -597,6 +597,45 @@ def test_moving_base_driver_agrees_with_the_python_engine_to_second_order():
         gaps.append(float(np.max(np.abs(driver.q - exact.q))))
     assert gaps[0] > 1e-12, gaps  # the interpolation shows above round-off
     assert 3.0 <= gaps[0] / gaps[1] <= 5.0, gaps
+
+
+def test_compiled_rhs_on_a_moving_base_is_the_python_plants():
+    """At the instant the base block is packed, the compiled rhs (moving-root kernels) is Plant.rhs on a free flyer.
+
+    dx — strokes, rates, accelerations, pressures and the external-power quadrature that holds the carrier's
+    power v0·(f_bias + M_bw·S·s̈) — agrees to 1e-12 relative on the moving UR5, with a payload, a tool wrench and
+    the wrist moving; the carrier's power is a large share of the external power. The Python plant's
+    equilibrium, not the compiled one, serves a moving base (the compiled one refuses it).
+    """
+    from wristdyn.sim.compiled import compiled_equilibrium
+    from wristdyn.sim.compiled_plant import CompiledPlant
+    from wristdyn.sim.plant import Plant
+    from wristdyn.sim.simulation import equilibrium_state
+    from wristdyn.state import N_CORE
+
+    wrist = wristdyn.load()
+    mounted = mount(wrist, "ur5", geometry=False)
+    _, arm = _arm_sine("ur5", np.array([0.3, 0.2, -0.25, 0.2, 0.3, 0.4]), 1.0)
+    t = 0.13
+    pose, v0, a0 = mounted.base_motion(*arm(t))
+    motion = lambda _t: (pose, v0, a0)  # noqa: E731 - the base at t, for every t
+    wrench = np.array([40.0, -25.0, 60.0, 1.5, -2.0, 0.5])
+    hyd = wristdyn.default_hydraulics()
+    plant = Plant(wrist.with_payload(3.0), hyd, lambda _t: wrench, base_motion=motion)
+    cplant = CompiledPlant(plant, f_tool=wrench, unloaded=wrist, payload=3.0)
+    x, u = equilibrium_state(plant, wrist.actuator_from_joint(np.radians([10.0, -5.0, 20.0])))
+    x = x.copy()
+    x[3:6] = [0.02, -0.03, 0.4]  # moving strokes and roll [m/s, rad/s]
+    for command in (u, u + 0.05):
+        expected = plant.rhs(0.0, x, command)
+        got = cplant.rhs(0.0, x, command)
+        scale = np.maximum(np.abs(expected), 1e-6 * np.max(np.abs(expected)))
+        np.testing.assert_array_less(np.abs(got - expected) / scale, 1e-12)
+    _, _, f_ext, qd = plant.mechanics(0.0, x[0:3], x[3:6])
+    carrier = expected[N_CORE + 8] - float(x[3:6] @ f_ext) - float(plant.damping @ (qd * qd))
+    assert abs(carrier) > 0.1 * abs(expected[N_CORE + 8]) and abs(carrier) > 1.0  # [W]
+    with pytest.raises(UsageError, match="moving base"):
+        compiled_equilibrium(cplant, x[0:3])
 
 
 def test_static_carrier_equals_rotated_gravity():
