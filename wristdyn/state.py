@@ -44,7 +44,7 @@ RATE_NAMES = ("x1_dot", "x2_dot", "theta_m_dot")
 RATE_UNITS = ("m/s", "m/s", "rad/s")
 RATE_SCALES = (1e-2, 1e-2, 1e-1)
 PRESSURE_NAMES = ("supply", "pitch_a", "pitch_b", "swing_a", "swing_b", "motor_a", "motor_b")
-"""Pressure node names, in state order from :data:`IX_PS`."""
+"""Pressure node names, in state order from :data:`IX_PS` (:func:`pressure_names` of the wrist's actuators)."""
 PRESSURE_UNIT = "ln(Pa)"  # z = ln(p − p_v), p − p_v in [Pa]
 PRESSURE_SCALE = 0.1  # 10 % of pressure
 SPOOL_NAMES = ("u_pitch", "u_swing", "u_roll")
@@ -154,6 +154,35 @@ STATE_SCALES = np.array(
 """Scale of each state; absolute tolerance = tolerance × scale."""
 if not (len(STATE_SCALES) == len(STATE_UNITS) == N_STATE == _WRIST.length):  # pragma: no cover - a bad edit
     raise AssertionError(f"state schema: {len(STATE_SCALES)} scales, {len(STATE_UNITS)} units, {N_STATE} names")
+
+
+def state_scales(motor: Sequence[bool]) -> np.ndarray:
+    """The absolute-tolerance scale of each state of a circuit whose actuator i is a motor where ``motor[i]``.
+
+    A cylinder's stroke and rate take the wrist's cylinder scales (x1's), a motor's the roll motor's (θm's);
+    the pressures, spools and quadratures theirs. The wrist's (cylinder, cylinder, motor) is :data:`STATE_SCALES`.
+
+    Args:
+        motor: Per actuator, in circuit order: True for a motor, False for a cylinder.
+    """
+    kinds = [bool(m) for m in motor]
+    n = len(kinds)
+    stroke = [STROKE_SCALES[2] if m else STROKE_SCALES[0] for m in kinds]
+    rate = [RATE_SCALES[2] if m else RATE_SCALES[0] for m in kinds]
+    return np.array(
+        [
+            *stroke,
+            *rate,
+            *(PRESSURE_SCALE,) * (2 * n + 1),
+            *(SPOOL_SCALE,) * n,
+            *(SPOOL_RATE_SCALE,) * n,
+            *(VOLUME_SCALE if name.endswith("volume") else ENERGY_SCALE for name in QUADRATURES),
+        ]
+    )
+
+
+if not np.array_equal(state_scales((False, False, True)), STATE_SCALES):  # pragma: no cover - a bad edit
+    raise AssertionError("state_scales of the wrist's actuators is not STATE_SCALES")
 
 # --- limits of the state ---------------------------------------------------------------------------------------------
 CAVITATION_BAND = 3.0
@@ -268,18 +297,83 @@ if (_WRIST_OUTPUTS.actuators[2], _WRIST_OUTPUTS.supply, _WRIST_OUTPUTS.force, _W
     raise AssertionError(f"output schema: {_WRIST_OUTPUTS} does not match OUTPUT_NAMES")
 
 # --- recorded algebraic channels per sample (compiled engine) -------------------------------------------------------
-FLOW_NAMES = ("pump", "relief", "pitch_a", "pitch_b", "swing_a", "swing_b", "motor_a", "motor_b")
-"""The recorded flow channels [m^3/s], in order from :data:`A_FLOW`."""
+WRIST_ACTUATOR_NAMES = ("pitch", "swing", "motor")
+"""The wrist's actuators as the pressure and flow channels name them (chambers ``<name>_a``, ``<name>_b``)."""
+
+
+def pressure_names(actuators: Sequence[str]) -> tuple[str, ...]:
+    """The pressure nodes of a circuit, in state order: ``supply``, then ``<name>_a``, ``<name>_b`` per actuator.
+
+    Args:
+        actuators: The actuators' names, in circuit order.
+    """
+    return ("supply", *(f"{name}_{port}" for name in actuators for port in ("a", "b")))
+
+
+def flow_names(actuators: Sequence[str]) -> tuple[str, ...]:
+    """The recorded flow channels [m^3/s]: ``pump``, ``relief``, then the flows into ports A and B per actuator.
+
+    Args:
+        actuators: The actuators' names, in circuit order.
+    """
+    return ("pump", "relief", *pressure_names(actuators)[1:])
+
+
+if pressure_names(WRIST_ACTUATOR_NAMES) != PRESSURE_NAMES:  # pragma: no cover - a layout edit gone wrong
+    raise AssertionError("PRESSURE_NAMES is not pressure_names(WRIST_ACTUATOR_NAMES)")
+FLOW_NAMES = flow_names(WRIST_ACTUATOR_NAMES)
+"""The wrist's recorded flow channels [m^3/s], in order from :data:`A_FLOW`."""
 ENERGY_NAMES = ("kinetic", "potential", "end_stop_springs", "accumulator")
 """The recorded energy channels [J], in order from :data:`A_ENERGY`."""
-A_Q = 0  # joint angles (3) [rad]
-A_QD = A_Q + 3  # joint rates (3) [rad/s]
-A_FORCE = A_QD + 3  # actuator forces / torque (3) [N], [N.m]
-A_FLOW = A_FORCE + 3
-A_ENERGY = A_FLOW + len(FLOW_NAMES)
-A_GEOMETRIC = A_ENERGY + len(ENERGY_NAMES)  # geometric (swept) volume [m^3]
-N_AUX = A_GEOMETRIC + 1
-"""Number of recorded algebraic channels per sample."""
+
+
+class AuxOffsets(NamedTuple):
+    """Where the recorded algebraic channels of a run of n actuators start (per sample).
+
+    Attributes:
+        q: Joint angles (n) [rad].
+        qd: Joint rates (n) [rad/s].
+        force: Actuator forces / torques (n) [N], [N.m].
+        flow: The :func:`flow_names` channels (2 + 2n) [m^3/s].
+        energy: The :data:`ENERGY_NAMES` channels [J].
+        geometric: The geometric (swept) volume [m^3].
+        length: Number of channels.
+    """
+
+    q: int
+    qd: int
+    force: int
+    flow: int
+    energy: int
+    geometric: int
+    length: int
+
+
+def aux_offsets(n: int) -> AuxOffsets:
+    """The recorded channels' layout of a run of n actuators (n = 3 gives the wrist's ``A_*`` constants).
+
+    Args:
+        n: Number of actuators, >= 1.
+    """
+    if n < 1:
+        raise OutOfRangeError("number of actuators", n, 1, math.inf)
+    flow = 3 * n
+    energy = flow + 2 + 2 * n
+    geometric = energy + len(ENERGY_NAMES)
+    return AuxOffsets(0, n, 2 * n, flow, energy, geometric, geometric + 1)
+
+
+_WRIST_AUX = aux_offsets(len(STROKE_NAMES))
+A_Q = _WRIST_AUX.q  # joint angles (3) [rad]
+A_QD = _WRIST_AUX.qd  # joint rates (3) [rad/s]
+A_FORCE = _WRIST_AUX.force  # actuator forces / torque (3) [N], [N.m]
+A_FLOW = _WRIST_AUX.flow
+A_ENERGY = _WRIST_AUX.energy
+A_GEOMETRIC = _WRIST_AUX.geometric  # geometric (swept) volume [m^3]
+N_AUX = _WRIST_AUX.length
+"""Number of recorded algebraic channels per sample (the wrist's)."""
+if len(FLOW_NAMES) != A_ENERGY - A_FLOW:  # pragma: no cover - a layout edit gone wrong
+    raise AssertionError(f"aux schema: {A_ENERGY - A_FLOW} flow channels, {len(FLOW_NAMES)} names")
 
 
 @dataclass(frozen=True)

@@ -25,7 +25,7 @@ from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 
 import numpy as np
 
-from ..errors import ArgumentTypeError, OutOfRangeError, ParameterError, UsageError
+from ..errors import ArgumentTypeError, InputShapeError, OutOfRangeError, ParameterError, UsageError, real_array
 from ..trajectory import ReferenceSample, _vec3
 
 if TYPE_CHECKING:
@@ -53,6 +53,19 @@ def _check(owner: str, name: str, value: Any, ok: bool, valid: str) -> None:
     """Raise ParameterError("owner.name", value, valid) unless ok."""
     if not ok:
         raise ParameterError(f"{owner}.{name}", value, valid)
+
+
+def _vector(name: str, value: Any, n: int) -> np.ndarray:
+    """A finite float vector of shape (n,) (a read-only copy): :func:`~wristdyn.trajectory._vec3` for n = 3."""
+    if n == 3:
+        return _vec3(name, value)
+    arr = np.array(real_array(name, value, f"{n} finite numbers (shape ({n},))"), dtype=float)
+    if arr.shape != (n,):
+        raise InputShapeError(name, arr.shape, f"shape ({n},)")
+    if not np.all(np.isfinite(arr)):
+        raise ParameterError(name, arr.tolist(), "finite (no NaN or inf)")
+    arr.flags.writeable = False
+    return arr
 
 
 def _is_real(value: Any) -> bool:
@@ -128,49 +141,55 @@ class AngleSensors:
     not go back in time (call :meth:`reset` to start again).
 
     Attributes:
-        params: The (α, β, γ) channel parameters.
+        params: The channel parameters, one per joint (the wrist's: α, β, γ).
         seed: Seed of the noise generator.
     """
 
     def __init__(
         self,
-        params: tuple[SensorParameters, SensorParameters, SensorParameters] | None = None,
+        params: Sequence[SensorParameters] | None = None,
         seed: int = 0,
+        *,
+        channels: int = 3,
     ) -> None:
         """Set up the sensors.
 
         Args:
-            params: Parameters of the three channels; None for the defaults
+            params: Parameters of the channels, one per joint; None for the wrist's defaults
                 (:data:`PITCH_SENSOR`, :data:`SWING_SENSOR`, :data:`ROLL_SENSOR`).
             seed: Seed of the noise generator [-].
+            channels: The number of channels params must have (the wrist's three; a mechanism
+                of n actuators: n).
 
         Raises:
-            UsageError: If params is not three SensorParameters.
+            UsageError: If params is not a tuple of ``channels`` SensorParameters.
             ParameterError: If seed is not a non-negative integer.
         """
         chosen = (PITCH_SENSOR, SWING_SENSOR, ROLL_SENSOR) if params is None else params
         if not (
             isinstance(chosen, tuple | list)
-            and len(chosen) == 3
+            and len(chosen) == channels
             and all(isinstance(p, SensorParameters) for p in chosen)
         ):
-            raise UsageError("params", params, "a tuple of three SensorParameters (alpha, beta, gamma) or None")
+            names = " (alpha, beta, gamma) or None" if channels == 3 else ""
+            raise UsageError("params", params, f"a tuple of {channels} SensorParameters{names}")
         if not (isinstance(seed, int | np.integer) and not isinstance(seed, bool) and seed >= 0):
             raise ParameterError("seed", seed, "an integer >= 0")
-        self.params: tuple[SensorParameters, SensorParameters, SensorParameters] = (chosen[0], chosen[1], chosen[2])
+        self.params: tuple[SensorParameters, ...] = tuple(chosen)
         self.seed = int(seed)
         self.reset()
 
     @classmethod
-    def ideal(cls) -> AngleSensors:
-        """Perfect sensors: ``measure(t, q)`` returns q exactly (no quantisation, noise or hold)."""
-        return cls((IDEAL_SENSOR, IDEAL_SENSOR, IDEAL_SENSOR))
+    def ideal(cls, n: int = 3) -> AngleSensors:
+        """Perfect sensors of n channels: ``measure(t, q)`` returns q exactly (no quantisation, noise or hold)."""
+        return cls((IDEAL_SENSOR,) * n, channels=n)
 
     def reset(self) -> None:
         """Restart the noise stream and forget the held samples (the next call samples)."""
+        n = len(self.params)
         self._rng = np.random.default_rng(self.seed)
-        self._held = np.zeros(3)
-        self._next = [-math.inf, -math.inf, -math.inf]  # next sample index per channel (-inf: sample now)
+        self._held = np.zeros(n)
+        self._next = [-math.inf] * n  # next sample index per channel (-inf: sample now)
         self._t_last = -math.inf
 
     def _sample(self, i: int, value: float) -> float:
@@ -185,18 +204,18 @@ class AngleSensors:
 
         Args:
             t: Time [s], >= the previous call's time.
-            q: True joint angles (α, β, γ) [rad].
+            q: True joint angles (one per channel; the wrist's α, β, γ) [rad].
 
         Returns:
-            Measured angles (3,) [rad].
+            Measured angles (n,) [rad].
 
         Raises:
             ParameterError: If t or q is not finite.
-            InputShapeError: If q is not of shape (3,).
+            InputShapeError: If q is not of shape (n,).
             OutOfRangeError: If t is earlier than the previous call's time.
         """
         t = _finite_time(t)
-        arr = _vec3("q", q)
+        arr = _vector("q", q, len(self.params))
         if t < self._t_last:
             raise OutOfRangeError("t", t, self._t_last, math.inf, "s")
         self._t_last = t
@@ -390,8 +409,9 @@ class PIDController:
         Args:
             wrist: The wrist model (required for feedforward; may be None otherwise).
             hydraulics: Hydraulic parameters (required for feedforward).
-            gains: One PIDGains for all three axes, three (pitch, swing, roll), or
-                None for :data:`DEFAULT_GAINS`.
+            gains: One PIDGains for all three axes, one per axis (a wrist's three: pitch, swing,
+                roll; with wrist None, any n for a mechanism of n actuators), or None for
+                :data:`DEFAULT_GAINS`.
             sample_rate: Controller rate [Hz], > 0.
             feedforward: Add the model-based valve feedforward.
 
@@ -403,13 +423,15 @@ class PIDController:
         if not (_is_real(sample_rate) and math.isfinite(sample_rate) and sample_rate > 0.0):
             raise ParameterError("sample_rate", sample_rate, "finite and > 0 [Hz]")
         if gains is None:
-            chosen: tuple[PIDGains, PIDGains, PIDGains] = DEFAULT_GAINS
+            chosen: tuple[PIDGains, ...] = DEFAULT_GAINS
         elif isinstance(gains, PIDGains):
             chosen = (gains, gains, gains)
-        elif isinstance(gains, Sequence) and len(gains) == 3 and all(isinstance(g, PIDGains) for g in gains):
-            chosen = (gains[0], gains[1], gains[2])
+        elif isinstance(gains, Sequence) and len(gains) >= 1 and all(isinstance(g, PIDGains) for g in gains):
+            chosen = tuple(gains)
         else:
-            raise UsageError("gains", gains, "a PIDGains, three PIDGains (pitch, swing, roll) or None")
+            raise UsageError("gains", gains, "a PIDGains, one PIDGains per axis (pitch, swing, roll) or None")
+        if (wrist is not None or feedforward) and len(chosen) != 3:
+            raise UsageError("gains", gains, "three PIDGains (pitch, swing, roll) for a wrist")
         if not isinstance(feedforward, bool):
             raise ArgumentTypeError("feedforward", feedforward, "True or False")
         if feedforward and hydraulics is None:
@@ -426,13 +448,14 @@ class PIDController:
         self._kd = np.array([g.kd for g in chosen])
         self._omega_d = np.array([2.0 * math.pi * g.derivative_filter for g in chosen])
         self._limit = np.array([g.output_limit for g in chosen])
+        self._n = len(chosen)
         self._t_last: float | None = None
-        self._q_prev = np.zeros(3)
-        self._rate = np.zeros(3)
-        self._integral = np.zeros(3)
-        self._bias = np.zeros(3)
-        self._command = np.zeros(3)
-        self._u_ff = np.zeros(3)
+        self._q_prev = np.zeros(self._n)
+        self._rate = np.zeros(self._n)
+        self._integral = np.zeros(self._n)
+        self._bias = np.zeros(self._n)
+        self._command = np.zeros(self._n)
+        self._u_ff = np.zeros(self._n)
 
     @property
     def sample_rate(self) -> float:
@@ -440,8 +463,8 @@ class PIDController:
         return self._sample_rate
 
     @property
-    def gains(self) -> tuple[PIDGains, PIDGains, PIDGains]:
-        """Per-axis gains (pitch, swing, roll) (fixed at construction)."""
+    def gains(self) -> tuple[PIDGains, ...]:
+        """Per-axis gains (the wrist's: pitch, swing, roll) (fixed at construction)."""
         return self._gains
 
     @property
@@ -479,15 +502,16 @@ class PIDController:
         Raises:
             ParameterError: On non-finite or wrongly shaped inputs.
         """
+        n = self._n
         self._t_last = _finite_time(t)
-        self._q_prev = _vec3("q_measured", q_measured)
-        self._rate = np.zeros(3)
-        self._integral = np.zeros(3)
-        self._bias = np.zeros(3)
-        self._command = np.zeros(3)
-        self._u_ff = np.zeros(3)
+        self._q_prev = _vector("q_measured", q_measured, n)
+        self._rate = np.zeros(n)
+        self._integral = np.zeros(n)
+        self._bias = np.zeros(n)
+        self._command = np.zeros(n)
+        self._u_ff = np.zeros(n)
         if initial_command is not None:
-            u0 = np.clip(_vec3("initial_command", initial_command), -self._limit, self._limit)
+            u0 = np.clip(_vector("initial_command", initial_command, n), -self._limit, self._limit)
             has_i = self._ki > 0.0
             self._integral = np.where(has_i, u0 / np.where(has_i, self._ki, 1.0), 0.0)
             self._bias = np.where(has_i, 0.0, u0)
@@ -536,7 +560,7 @@ class PIDController:
             OutOfRangeError: If t is earlier than the previous update.
         """
         t = _finite_time(t)
-        q = _vec3("q_measured", q_measured)
+        q = _vector("q_measured", q_measured, self._n)
         if not isinstance(reference, ReferenceSample):
             raise ArgumentTypeError("reference", reference, "a ReferenceSample")
         if self._t_last is None:
@@ -549,7 +573,7 @@ class PIDController:
             a = np.exp(-self._omega_d * dt)
             self._rate = a * self._rate + (1.0 - a) * (q - self._q_prev) / dt
         error = reference.q - q
-        u_ff = self.feedforward_command(reference) if self.feedforward else np.zeros(3)
+        u_ff = self.feedforward_command(reference) if self.feedforward else np.zeros(self._n)
         u_pd = self._kp * error - self._kd * self._rate + u_ff + self._bias
         candidate = self._integral + error * dt
         u_candidate = u_pd + self._ki * candidate

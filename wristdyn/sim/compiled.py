@@ -85,25 +85,16 @@ from ..control.controller import DEFAULT_GAINS, AngleSensors, PIDController
 from ..errors import InputShapeError, ParameterError, SimulationError, UsageError, WristdynError
 from ..model import compiled_dynamics as fast
 from ..state import (
-    A_ENERGY,
-    A_FLOW,
-    A_FORCE,
-    A_GEOMETRIC,
-    A_Q,
-    A_QD,
     ENERGY_NAMES,
-    FLOW_NAMES,
-    IX_PS,
-    IX_U,
-    IX_UD,
+    MAX_LOG_PRESSURE,
     N_AUX,
-    N_CORE,
-    N_STATE,
     OUTPUT_NAMES,
-    PRESSURE_NAMES,
     QUADRATURES,
     STATE_NAMES,
     STATE_SCALES,
+    aux_offsets,
+    flow_names,
+    pressure_names,
 )
 from .compiled_plant import CompiledPlant
 from .entries import entry
@@ -114,17 +105,13 @@ from .packing import (
     ERR_NON_FINITE,
     ERR_PRESSURE,
     ERR_STEP_UNDERFLOW,
-    ERR_STROKE_PITCH,
-    ERR_STROKE_SWING,
-    ERROR_MESSAGES,
+    ERR_STROKE,
     FS_INFO,
     FS_P_MIN,
     FS_STEP,
     FS_TIME,
-    N_FSTATUS,
     N_RUN_FLOATS,
     N_RUN_INTS,
-    N_STATUS,
     OK,
     R_INTEGRATOR,
     R_N_BASE,
@@ -142,6 +129,9 @@ from .packing import (
     ST_REJECTED,
     ST_RHS,
     ST_STEPS,
+    error_message,
+    n_fstatus,
+    n_status,
     pack_controller,
     sensor_noise,
 )
@@ -157,17 +147,19 @@ def measure_sequence(sensors: AngleSensors, times: Any, angles: Any) -> np.ndarr
 
     Args:
         sensors: The sensors (channel parameters and seed).
-        times: Non-decreasing measurement times (n,) [s].
-        angles: True joint angles (n, 3) [rad].
+        times: Non-decreasing measurement times (m,) [s].
+        angles: True joint angles (m, channels) [rad].
 
     Returns:
-        Measured angles (n, 3) [rad], the same numbers as the Python sensors.
+        Measured angles (m, channels) [rad], the same numbers as the Python sensors.
     """
+    channels = len(sensors.params)
     ts = np.array(times, dtype=float).reshape(-1)
-    qs = np.array(angles, dtype=float).reshape(len(ts), 3)
-    kp = pack_controller(DEFAULT_GAINS, sensors=sensors)
-    out = np.zeros((len(ts), 3))
-    stats = np.zeros(N_STATUS, dtype=np.int64)
+    qs = np.array(angles, dtype=float).reshape(len(ts), channels)
+    gains = DEFAULT_GAINS if channels == 3 else (DEFAULT_GAINS[0],) * channels
+    kp = pack_controller(gains, sensors=sensors)
+    out = np.zeros((len(ts), channels))
+    stats = np.zeros(n_status(channels), dtype=np.int64)
     entry("sensors")(kp, ts, qs, sensor_noise(sensors, len(ts)), out, stats)
     return out
 
@@ -185,19 +177,20 @@ def controller_sequence(
     Args:
         cplant: The plant (its model serves the feedforward).
         controller: The controller (gains, feedforward model and circuit).
-        reset: (t [s], q_measured (3,) [rad], initial_command (3,) [-]).
-        times: Update times (n,) [s].
-        measured: Measured angles (n, 3) [rad].
-        references: Reference rows (n, 9): q [rad], q̇ [rad/s], q̈ [rad/s^2].
+        reset: (t [s], q_measured (n,) [rad], initial_command (n,) [-]).
+        times: Update times (m,) [s].
+        measured: Measured angles (m, n) [rad].
+        references: Reference rows (m, 3n): q [rad], q̇ [rad/s], q̈ [rad/s^2].
 
     Returns:
-        (commands (n, 3), feedforward parts (n, 3)) [-].
+        (commands (m, n), feedforward parts (m, n)) [-].
     """
+    n = cplant.n
     ts = np.array(times, dtype=float).reshape(-1)
-    qs = np.array(measured, dtype=float).reshape(len(ts), 3)
-    refs = np.array(references, dtype=float).reshape(len(ts), 9)
+    qs = np.array(measured, dtype=float).reshape(len(ts), n)
+    refs = np.array(references, dtype=float).reshape(len(ts), 3 * n)
     t_reset, q_reset, u0 = reset
-    out, u_ff = np.zeros((len(ts), 3)), np.zeros((len(ts), 3))
+    out, u_ff = np.zeros((len(ts), n)), np.zeros((len(ts), n))
     k = cplant.kernels
     entry("controller")(
         k.dynamics, k.payload_dynamics, k.frame_jacobian, cplant.params, cplant.ints,
@@ -284,27 +277,31 @@ def compiled_equilibrium(cplant: CompiledPlant, s0: np.ndarray) -> tuple[np.ndar
         s0: Actuator coordinates at rest [m, m, rad].
 
     Returns:
-        (x0 (N_STATE,), equilibrium spool commands (3,)), equal to equilibrium_state's
+        (x0 (state length,), equilibrium spool commands (n,)), equal to equilibrium_state's
         to the solvers' tolerance.
 
     Raises:
         SimulationError: If the supply cannot hold the static load or no equilibrium is found.
+        InputShapeError: If s0 is not (n,).
     """
-    x0, u0, info = np.zeros(N_STATE), np.zeros(3), np.zeros(3)
-    code = entry("equilibrium")(
-        *cplant._args(), cplant.params, cplant.ints, np.ascontiguousarray(s0, dtype=float), x0, u0, info
-    )
+    n = cplant.n
+    start = np.ascontiguousarray(s0, dtype=float)
+    if start.shape != (n,):
+        raise InputShapeError("s0", start.shape, f"({n},)")
+    x0, u0, info = np.zeros(cplant.state.length), np.zeros(n), np.zeros(3)
+    code = entry("equilibrium")(*cplant._args(), cplant.params, cplant.ints, start, x0, u0, info)
     if code != OK:
-        raise _equilibrium_error(code, info)
+        raise _equilibrium_error(cplant, code, info)
     return x0, u0
 
 
-def _equilibrium_error(code: int, info: np.ndarray) -> SimulationError:
-    if ERR_EQ_INFEASIBLE <= code < ERR_EQ_INFEASIBLE + 3:
+def _equilibrium_error(cplant: CompiledPlant, code: int, info: np.ndarray) -> SimulationError:
+    mechanism = cplant.mechanism
+    if ERR_EQ_INFEASIBLE <= code < ERR_EQ_INFEASIBLE + mechanism.n:
         i = code - ERR_EQ_INFEASIBLE
-        unit = "N" if i < 2 else "N.m"
+        unit = "N.m" if mechanism.motors[i] else "N"
         return SimulationError(
-            f"the supply cannot hold the static load on {('pitch', 'swing', 'roll')[i]}: it needs "
+            f"the supply cannot hold the static load on {mechanism.joint_names[i]}: it needs "
             f"{info[0]:.1f} {unit}, the circuit can give [{info[1]:.1f}, {info[2]:.1f}]",
             0.0,
             {"required": float(info[0]), "lowest": float(info[1]), "highest": float(info[2])},
@@ -314,20 +311,39 @@ def _equilibrium_error(code: int, info: np.ndarray) -> SimulationError:
     )
 
 
+def state_names(cplant: CompiledPlant) -> tuple[str, ...]:
+    """The names of the core states (strokes, rates, pressures, spools) of a plant, as errors report them.
+
+    The wrist's are :data:`~wristdyn.state.STATE_NAMES`; another mechanism's are its actuators' names
+    (``<name>``, ``<name>_dot``), :func:`~wristdyn.state.pressure_names` and ``u_<name>``.
+    """
+    if cplant.plant is not None:
+        return STATE_NAMES
+    names = cplant.mechanism.names
+    return (*names, *(f"{a}_dot" for a in names), *pressure_names(names), *(f"u_{a}" for a in names))
+
+
 def _run_error(cplant: CompiledPlant, code: int, t: float, state: np.ndarray, info: float) -> SimulationError:
     """The SimulationError the Python engine raises for an error code of the compiled one."""
-    plant = cplant.plant
+    mechanism, layout = cplant.mechanism, cplant.state
+    message = error_message(code, mechanism.names, mechanism.joint_names)
+    names = state_names(cplant)
     if code == ERR_STEP_UNDERFLOW:
-        return SimulationError(ERROR_MESSAGES[code], t, dict(zip(STATE_NAMES, state[:IX_UD].tolist(), strict=True)))
+        return SimulationError(message, t, dict(zip(names, state[: layout.spool_rate].tolist(), strict=True)))
     if code == ERR_COMMAND:
-        return SimulationError(ERROR_MESSAGES[code], t, {"command": float(np.nan_to_num(info))})
-    if code in (ERR_NON_FINITE, ERR_PRESSURE, ERR_STROKE_PITCH, ERR_STROKE_SWING):
-        problem = plant.check_stroke_state(state) or ERROR_MESSAGES[code]
-        shown = np.nan_to_num(state[:IX_UD], nan=math.nan).copy()
+        return SimulationError(message, t, {"command": float(np.nan_to_num(info))})
+    if code in (ERR_NON_FINITE, ERR_PRESSURE) or ERR_STROKE <= code < ERR_STROKE + mechanism.n:
+        problem = cplant.state_problem(state) or message
+        shown = np.nan_to_num(state[: layout.spool_rate], nan=math.nan).copy()
+        clipped = np.clip(np.nan_to_num(state, nan=0.0), -700.0, 700.0)
         with np.errstate(over="ignore", invalid="ignore"):
-            shown[IX_PS:IX_U] = plant.pressures(np.clip(np.nan_to_num(state, nan=0.0), -700.0, 700.0))
-        return SimulationError(problem, t, dict(zip(STATE_NAMES, shown.tolist(), strict=True)))
-    return SimulationError(ERROR_MESSAGES.get(code, f"compiled engine error {code}"), t, {"code": float(code)})
+            if cplant.plant is not None:
+                shown[layout.supply : layout.spool] = cplant.plant.pressures(clipped)
+            else:
+                z = np.minimum(clipped[layout.supply : layout.spool], MAX_LOG_PRESSURE)
+                shown[layout.supply : layout.spool] = mechanism.fluid.vapour_pressure + np.exp(z)
+        return SimulationError(problem, t, dict(zip(names, shown.tolist(), strict=True)))
+    return SimulationError(message, t, {"code": float(code)})
 
 
 def sample_reference(reference: Any, times: np.ndarray) -> np.ndarray:
@@ -345,39 +361,42 @@ def sample_reference(reference: Any, times: np.ndarray) -> np.ndarray:
     if many is not None:
         q, qd, qdd = many(times)
         return np.array(np.hstack([np.asarray(q), np.asarray(qd), np.asarray(qdd)]), dtype=float)
-    out = np.empty((len(times), 9))
-    for r, t in enumerate(times.tolist()):
+    rows = []
+    for t in times.tolist():
         sample = trajectory.sample(t)
-        out[r, 0:3], out[r, 3:6], out[r, 6:9] = sample.q, sample.qd, sample.qdd
-    return out
+        rows.append(np.concatenate([np.asarray(sample.q), np.asarray(sample.qd), np.asarray(sample.qdd)]))
+    return np.array(rows, dtype=float)
 
 
-def _reference_rows(reference: Any, grid: Timing) -> np.ndarray:
+def _reference_rows(reference: Any, grid: Timing, n: int = 3) -> np.ndarray:
+    """The reference of n joints at the base instants as (n_base + 1, 3n) rows (q, q̇, q̈)."""
     if isinstance(reference, tuple) and len(reference) == 3:
-        arrays = [np.asarray(a, dtype=float) for a in reference]
+        arrays = [np.asarray(a, dtype=float).reshape(len(np.asarray(a)), -1) for a in reference]
         ref = np.array(np.hstack(arrays), dtype=float)
-    elif isinstance(reference, np.ndarray) and reference.ndim == 2 and reference.shape[1] == 9:
+    elif isinstance(reference, np.ndarray) and reference.ndim == 2 and reference.shape[1] == 3 * n:
         ref = np.array(reference, dtype=float)
     else:
         return sample_reference(reference, grid.times)
-    if ref.shape != (grid.n_base + 1, 9) or not np.all(np.isfinite(ref)):
-        raise ParameterError("reference", ref.shape, f"finite (q, qd, qdd) arrays of {grid.n_base + 1} rows each")
+    if ref.shape != (grid.n_base + 1, 3 * n) or not np.all(np.isfinite(ref)):
+        raise ParameterError(
+            "reference", ref.shape, f"finite (q, qd, qdd) arrays of {grid.n_base + 1} rows of {n} joints each"
+        )
     return ref
 
 
-def _command_rows(valve_commands: Any, grid: Timing) -> np.ndarray:
+def _command_rows(valve_commands: Any, grid: Timing, n: int = 3) -> np.ndarray:
     times = grid.control_times
     if callable(valve_commands):
-        rows = np.zeros((len(times), 3))
+        rows = np.zeros((len(times), n))
         for r, tk in enumerate(times.tolist()):
             command = np.clip(np.asarray(valve_commands(tk), dtype=float), -1.0, 1.0)
-            if command.shape != (3,) or not np.all(np.isfinite(command)):
-                raise ParameterError("valve_commands", command.tolist(), "(3,) finite commands")
+            if command.shape != (n,) or not np.all(np.isfinite(command)):
+                raise ParameterError("valve_commands", command.tolist(), f"({n},) finite commands")
             rows[r] = command
         return rows
     rows = np.clip(np.asarray(valve_commands, dtype=float), -1.0, 1.0)
-    if rows.shape != (len(times), 3) or not np.all(np.isfinite(rows)):
-        raise ParameterError("valve_commands", rows.shape, f"finite commands of shape ({len(times)}, 3)")
+    if rows.shape != (len(times), n) or not np.all(np.isfinite(rows)):
+        raise ParameterError("valve_commands", rows.shape, f"finite commands of shape ({len(times)}, {n})")
     return np.ascontiguousarray(rows)
 
 
@@ -392,32 +411,35 @@ def _results(
     stats: np.ndarray,
     fstats: np.ndarray,
 ) -> dict[str, Any]:
-    """The SimResult fields of a finished run's records."""
+    """The SimResult fields of a finished run's records ((N, n) arrays; the channels named after the actuators)."""
+    n, layout, names = cplant.n, cplant.state, cplant.mechanism.names
+    a = aux_offsets(n)
     j = int(stats[ST_RECORDS])
     x = rec_x[:j]
     aux = rec_aux[:j]
-    q_index = {name: N_CORE + i for i, name in enumerate(QUADRATURES)}
+    q_index = {name: layout.quadrature + i for i, name in enumerate(QUADRATURES)}
     energy = {k: x[:, q_index[k]].copy() for k in QUADRATURES if not k.endswith("volume")}
-    energy.update({name: aux[:, A_ENERGY + i].copy() for i, name in enumerate(ENERGY_NAMES)})
+    energy.update({name: aux[:, a.energy + i].copy() for i, name in enumerate(ENERGY_NAMES)})
     volume = {k: x[:, q_index[k]].copy() for k in QUADRATURES if k.endswith("volume")}
-    volume["geometric"] = aux[:, A_GEOMETRIC].copy()
-    p_v = cplant.plant.fluid.vapour_pressure
+    volume["geometric"] = aux[:, a.geometric].copy()
+    p_v = cplant.mechanism.fluid.vapour_pressure
+    nodes = pressure_names(names)
     return {
         "t": rec_k[:j] * grid.base,
-        "q": aux[:, A_Q : A_Q + 3].copy(),
-        "qd": aux[:, A_QD : A_QD + 3].copy(),
-        "q_ref": ref[rec_k[:j], 0:3].copy(),
-        "s": x[:, 0:3].copy(),
-        "sd": x[:, 3:6].copy(),
-        "pressures": {name: p_v + np.exp(x[:, IX_PS + n]) for n, name in enumerate(PRESSURE_NAMES)},
-        "spool": x[:, IX_U:IX_UD].copy(),
+        "q": aux[:, a.q : a.q + n].copy(),
+        "qd": aux[:, a.qd : a.qd + n].copy(),
+        "q_ref": ref[rec_k[:j], 0:n].copy(),
+        "s": x[:, 0:n].copy(),
+        "sd": x[:, layout.rate : layout.rate + n].copy(),
+        "pressures": {name: p_v + np.exp(x[:, layout.supply + m]) for m, name in enumerate(nodes)},
+        "spool": x[:, layout.spool : layout.spool_rate].copy(),
         "command": rec_cmd[:j].copy(),
-        "actuator_force": aux[:, A_FORCE : A_FORCE + 3].copy(),
-        "flows": {name: aux[:, A_FLOW + i].copy() for i, name in enumerate(FLOW_NAMES)},
+        "actuator_force": aux[:, a.force : a.force + n].copy(),
+        "flows": {name: aux[:, a.flow + i].copy() for i, name in enumerate(flow_names(names))},
         "energy": energy,
         "volume": volume,
-        "cavitation_events": {name: int(stats[ST_CAVITATION + n]) for n, name in enumerate(PRESSURE_NAMES)},
-        "min_pressure": {name: float(fstats[FS_P_MIN + n]) for n, name in enumerate(PRESSURE_NAMES)},
+        "cavitation_events": {name: int(stats[ST_CAVITATION + m]) for m, name in enumerate(nodes)},
+        "min_pressure": {name: float(fstats[FS_P_MIN + m]) for m, name in enumerate(nodes)},
         "step": float(fstats[FS_STEP]),
         "control_period": grid.control_period,
     }
@@ -439,19 +461,21 @@ def run_compiled(
     """One run of simulate()'s loop, compiled.
 
     Args:
-        cplant: The compiled plant.
-        x0: Initial state (N_STATE,), e.g. from equilibrium_state; None: :func:`compiled_equilibrium`
-            at the actuator coordinates of q_start.
-        u_eq: Equilibrium spool commands (3,) (the controller's bumpless start); None with x0 None.
-        q_start: Initial joint angles (3,) [rad], as passed to the first sensors.measure.
+        cplant: The compiled plant (a wrist's, or any mechanism's: n actuators).
+        x0: Initial state (``cplant.state.length``,), e.g. from equilibrium_state; None:
+            :func:`compiled_equilibrium` at the actuator coordinates of q_start.
+        u_eq: Equilibrium spool commands (n,) (the controller's bumpless start); None with x0 None.
+        q_start: Initial joint angles (n,) [rad], as passed to the first sensors.measure.
         reference: A trajectory (sampled at :attr:`Timing.times`), or its samples there:
-            a tuple (q, qd, qdd) of (n_base + 1, 3) arrays or an (n_base + 1, 9) array.
+            a tuple (q, qd, qdd) of (n_base + 1, n) arrays or an (n_base + 1, 3n) array.
         duration: Simulated time [s].
-        controller: A PIDController (None with valve_commands: open loop; None without:
-            the default ``PIDController(cplant.plant.wrist, hydraulics, feedforward=True)``).
-        sensors: Angle sensors (None: the default AngleSensors()); their seed is used from reset.
-        valve_commands: Open loop: a callable t ↦ (3,) commands sampled at the control
-            instants, or their (n_control, 3) array; the control rate is then 1 kHz.
+        controller: A PIDController with one gain per actuator (None with valve_commands: open
+            loop; None without: the wrist's default ``PIDController(cplant.plant.wrist, hydraulics,
+            feedforward=True)``, which a mechanism without a wrist does not have).
+        sensors: Angle sensors, one channel per joint (None: the wrist's default AngleSensors(),
+            ideal sensors for another mechanism); their seed is used from reset.
+        valve_commands: Open loop: a callable t ↦ (n,) commands sampled at the control
+            instants, or their (n_control, n) array; the control rate is then 1 kHz.
         integration: The record rate, integrator, tolerance and step (:class:`~wristdyn.sim.timing.Integration`).
 
     Returns:
@@ -462,13 +486,17 @@ def run_compiled(
 
     Raises:
         ParameterError: On invalid arguments.
+        UsageError: Without a controller on a mechanism that has no wrist.
         SimulationError: As the Python engine, if the run diverges.
     """
     wall0 = time.perf_counter()
     sample_rate, integrator, tolerance, step = integration
     plant = cplant.plant
+    n, length = cplant.n, cplant.state.length
     open_loop = valve_commands is not None
     if not open_loop and controller is None:
+        if plant is None:
+            raise UsageError("controller", None, f"a PIDController with {n} gains (the mechanism has no default)")
         controller = PIDController(plant.wrist, plant.hydraulics, feedforward=True)
     control_rate = 1000.0 if open_loop or controller is None else float(controller.sample_rate)
     grid = timing(
@@ -477,35 +505,34 @@ def run_compiled(
     if not (math.isfinite(tolerance) and 0.0 < tolerance < 1e-1):
         raise ParameterError("tolerance", tolerance, "in (0, 0.1)")
     q_begin = np.array(q_start, dtype=float)
-    if q_begin.shape != (3,) or not np.all(np.isfinite(q_begin)):
-        raise ParameterError("q_start", q_begin.tolist(), "three finite angles [rad]")
+    if q_begin.shape != (n,) or not np.all(np.isfinite(q_begin)):
+        raise ParameterError("q_start", q_begin.tolist(), f"{n} finite angles [rad]")
     if x0 is None:
-        s0 = cplant.unloaded.actuator_from_joint(q_begin)
-        x0, u_eq = compiled_equilibrium(cplant, s0)
+        x0, u_eq = compiled_equilibrium(cplant, cplant.actuator_from_joint(q_begin))
     if u_eq is None:
-        raise UsageError("u_eq", None, "the equilibrium commands (3,) with x0")
+        raise UsageError("u_eq", None, f"the equilibrium commands ({n},) with x0")
     x_start = np.array(x0, dtype=float)
     u0 = np.array(u_eq, dtype=float)
-    if x_start.shape != (N_STATE,) or u0.shape != (3,):
-        raise InputShapeError("x0", x_start.shape, f"({N_STATE},) with u_eq (3,)")
-    sensor_set = sensors if sensors is not None else AngleSensors()
+    if x_start.shape != (length,) or u0.shape != (n,):
+        raise InputShapeError("x0", x_start.shape, f"({length},) with u_eq ({n},)")
+    sensor_set = sensors if sensors is not None else (AngleSensors() if plant is not None else AngleSensors.ideal(n))
     kp = cplant.controller_parameters(None if open_loop else controller, sensor_set)
     if open_loop:
-        cmds = _command_rows(valve_commands, grid)
+        cmds = _command_rows(valve_commands, grid, n)
         noise = np.zeros(0)
     else:
-        cmds = np.zeros((0, 3))
+        cmds = np.zeros((0, n))
         noise = sensor_noise(sensor_set, 1 + len(grid.control_times))
-    ref = _reference_rows(reference, grid)
-    irun, frun, atol = _run_settings(grid, integrator, tolerance, open_loop)
+    ref = _reference_rows(reference, grid, n)
+    irun, frun, atol = _run_settings(grid, integrator, tolerance, open_loop, cplant.scales)
     n_rec = grid.n_records
     rec_k = np.zeros(n_rec, dtype=np.int64)
-    rec_x = np.zeros((n_rec, N_STATE))
-    rec_cmd = np.zeros((n_rec, 3))
-    rec_aux = np.zeros((n_rec, N_AUX))
-    stats = np.zeros(N_STATUS, dtype=np.int64)
-    fstats = np.zeros(N_FSTATUS)
-    err_state = np.zeros(N_STATE)
+    rec_x = np.zeros((n_rec, length))
+    rec_cmd = np.zeros((n_rec, n))
+    rec_aux = np.zeros((n_rec, aux_offsets(n).length))
+    stats = np.zeros(n_status(n), dtype=np.int64)
+    fstats = np.zeros(n_fstatus(n))
+    err_state = np.zeros(length)
     entry("run")(
         *cplant._args(),
         DriverRun(cplant.params, cplant.ints, kp, noise, irun, frun, atol),
@@ -523,7 +550,7 @@ def run_compiled(
 
 
 def _run_settings(
-    grid: Timing, integrator: str, tolerance: float, open_loop: bool
+    grid: Timing, integrator: str, tolerance: float, open_loop: bool, scales: np.ndarray = STATE_SCALES
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The compiled core's run settings: ints (``R_*``), floats (``RF_*``) and the per-state absolute tolerances."""
     irun = np.zeros(N_RUN_INTS, dtype=np.int64)
@@ -533,7 +560,7 @@ def _run_settings(
     irun[R_OPEN_LOOP] = 1 if open_loop else 0
     frun = np.zeros(N_RUN_FLOATS)
     frun[RF_BASE], frun[RF_TOLERANCE], frun[RF_H0], frun[RF_H_MAX] = grid.base, tolerance, grid.h0, grid.h_max
-    atol = np.ascontiguousarray(tolerance * STATE_SCALES, dtype=float)
+    atol = np.ascontiguousarray(tolerance * scales, dtype=float)
     return irun, frun, atol
 
 

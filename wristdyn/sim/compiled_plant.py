@@ -1,4 +1,4 @@
-"""A :class:`~wristdyn.sim.plant.Plant` packed for the compiled engine (:class:`CompiledPlant`)."""
+"""A plant packed for the compiled engine (:class:`CompiledPlant`): a wrist's Plant, or any mechanism."""
 
 from __future__ import annotations
 
@@ -8,32 +8,69 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..control.controller import AngleSensors, PIDController, PIDGains
-from ..errors import UsageError
+from ..errors import InputShapeError, ModelError, UsageError
+from ..model.mechanism import Mechanism, wrist_mechanism
 from ..state import (
-    N_OUTPUTS,
-    N_STATE,
+    CYLINDER_OUTPUT_FIELDS,
+    MOTOR_OUTPUT_NAMES,
     OUTPUT_NAMES,
+    SUPPLY_OUTPUT_NAMES,
+    WRIST_ACTUATOR_NAMES,
+    StateOffsets,
+    state_offsets,
+    state_scales,
 )
 from .entries import entry
 from .kernels import _kernels, _payload_between
-from .packing import _load_vector, pack_controller, pack_plant
+from .packing import PlantOffsets, _load_vector, pack_controller, pack_mechanism, plant_offsets
+from .plant import stroke_limits
 
 if TYPE_CHECKING:
     from ..model.wrist import Wrist
     from .plant import Plant
 
 
+def output_names(mechanism: Mechanism) -> tuple[str, ...]:
+    """The names of the rhs's algebraic outputs of a mechanism (the wrist's: :data:`~wristdyn.state.OUTPUT_NAMES`).
+
+    A cylinder's block is :data:`~wristdyn.state.CYLINDER_OUTPUT_FIELDS` formatted with its name, a motor's
+    :data:`~wristdyn.state.MOTOR_OUTPUT_NAMES` prefixed by it; then the supply outputs, ``<name>_force``
+    and ``acceleration_<k>`` per actuator.
+    """
+    if mechanism.names == WRIST_ACTUATOR_NAMES and mechanism.motors == (False, False, True):
+        return OUTPUT_NAMES
+    names: list[str] = []
+    for a in mechanism.actuators:
+        names += (
+            [f"{a.name}:{f}" for f in MOTOR_OUTPUT_NAMES]
+            if a.is_motor
+            else [f.format(a.name) for f in CYLINDER_OUTPUT_FIELDS]
+        )
+    names += SUPPLY_OUTPUT_NAMES
+    names += [f"{name}_force" for name in mechanism.names]
+    names += [f"acceleration_{k}" for k in range(mechanism.n)]
+    return tuple(names)
+
+
 class CompiledPlant:
-    """A :class:`~wristdyn.sim.plant.Plant` packed for the compiled engine.
+    """A plant packed for the compiled engine: a wrist's :class:`~wristdyn.sim.plant.Plant`, or any mechanism.
+
+    Build one from a Plant (``CompiledPlant(plant, ...)``, the wrist) or from a
+    :class:`~wristdyn.model.mechanism.Mechanism` (:meth:`of_mechanism`, e.g. the test rig of
+    :mod:`wristdyn.model.rig`); both run through the same drivers.
 
     Attributes:
-        plant: The Python plant it was packed from (the reference).
-        unloaded: The wrist whose generated kernels are used (without payload).
+        plant: The Python plant it was packed from (the reference), or None (built from a mechanism).
+        unloaded: The wrist whose generated kernels are used (without payload), or None (a mechanism).
+        mechanism: The mechanism it was packed from (the wrist's: ``wrist_mechanism(unloaded, hydraulics)``).
         payload: The point mass at P that the plant carries beyond ``unloaded`` [kg].
         f_tool: The constant load at P (3,) or (6,) (its value at t = 0), or None.
-        disturbance: The constant joint torques (3,) [N.m] (the value at t = 0), or None.
-        params: The packed plant row (:func:`pack_plant`).
-        ints: The augmented model's indices (``I_*`` offsets).
+        disturbance: The constant joint torques (n,) [N.m] (the value at t = 0), or None.
+        held_axes: The actuators held fixed.
+        params: The packed plant row (:func:`~wristdyn.sim.packing.pack_mechanism`).
+        ints: The model's indices and the rows' offsets (``I_*``).
+        offsets: The packed plant row's layout (:func:`~wristdyn.sim.packing.plant_offsets`).
+        state: The state layout (:func:`~wristdyn.state.state_offsets` (n)).
     """
 
     def __init__(
@@ -88,14 +125,93 @@ class CompiledPlant:
             if not (math.isfinite(payload) and abs(payload - found) <= 1e-12 * max(1.0, abs(payload))):
                 raise UsageError("payload", payload, f"the payload the models differ by ({found} kg)")
             found = float(payload)
-        self.plant = plant
-        self.unloaded = base
-        self.payload: float = found
+        self.plant: Plant | None = plant
+        self.unloaded: Wrist | None = base
+        self._setup(wrist_mechanism(base, plant.hydraulics), load, found, torques, tuple(plant.held_axes))
+        self.kernels = _kernels(base)
+        self.ints = self.kernels.ints
+
+    @classmethod
+    def of_mechanism(
+        cls,
+        mechanism: Mechanism,
+        *,
+        f_tool: Any = None,
+        payload: float = 0.0,
+        disturbance: Any = None,
+        held_axes: tuple[int, ...] = (),
+    ) -> CompiledPlant:
+        """Pack a mechanism (no Python Plant behind it: the rig of :mod:`wristdyn.model.rig`, any actuator list).
+
+        Args:
+            mechanism: The mechanism without payload.
+            f_tool: Constant force (3,) [N] or wrench (6,) at its tool frame, world axes, or None.
+            payload: Point mass at the tool frame [kg] (added through the unit-payload kernel).
+            disturbance: Constant joint torques (n,) [N.m], or None.
+            held_axes: Actuators held fixed.
+
+        Raises:
+            ParameterError: On a bad load, payload or held axis.
+        """
+        out = cls.__new__(cls)
+        out.plant = None
+        out.unloaded = None
+        out._setup(
+            mechanism,
+            _load_vector(f_tool),
+            float(payload),
+            _load_vector(disturbance, "disturbance", (mechanism.n,)),
+            tuple(held_axes),
+        )
+        out.kernels = _kernels(mechanism)
+        out.ints = out.kernels.ints
+        return out
+
+    def _setup(
+        self,
+        mechanism: Mechanism,
+        load: np.ndarray | None,
+        payload: float,
+        torques: np.ndarray | None,
+        held: tuple[int, ...],
+    ) -> None:
+        """The packed row and the layouts of a mechanism with its loads."""
+        self.mechanism = mechanism
+        self.payload = payload
         self.f_tool = load
         self.disturbance = torques
-        self.kernels = _kernels(base)
-        self.params = pack_plant(base, plant.hydraulics, load, found, torques, plant.held_axes)
-        self.ints = self.kernels.ints
+        self.held_axes = held
+        self.params = pack_mechanism(mechanism, load, payload, torques, held)
+        self.offsets: PlantOffsets = plant_offsets(mechanism.n, len(mechanism.linkages))
+        self.state: StateOffsets = state_offsets(mechanism.n)
+        self.output_names = output_names(mechanism)
+        self.scales = state_scales(mechanism.motors)
+        """The absolute-tolerance scale of each state."""
+        self.stroke_ranges = tuple(
+            stroke_limits(a.linkage, a.drive.element)  # type: ignore[arg-type]  # a cylinder (Mechanism checks it)
+            for a in mechanism.actuators
+            if a.linkage is not None
+        )
+        """Each cylinder's extended stroke range (lo, hi) [m] (``C_LOW``, ``C_HIGH``), in actuator order."""
+
+    @property
+    def n(self) -> int:
+        """Number of actuators."""
+        return self.mechanism.n
+
+    def actuator_from_joint(self, q: np.ndarray) -> np.ndarray:
+        """Actuator coordinates (n,) of joint angles q (n,) [rad] (the wrist's own conversion for a wrist plant)."""
+        if self.unloaded is not None:
+            return self.unloaded.actuator_from_joint(q)
+        return self.mechanism.actuator_from_joint(q)
+
+    def state_problem(self, state: np.ndarray) -> str | None:
+        """What is wrong with a state (non-finite, a pressure, a stroke naming its actuator), or None."""
+        if self.plant is not None:
+            return self.plant.check_stroke_state(state)
+        if not np.all(np.isfinite(state)):
+            return "the state became non-finite"
+        return self.mechanism.stroke_problem(state, self.stroke_ranges)
 
     def _args(self) -> tuple[Any, ...]:
         k = self.kernels
@@ -106,23 +222,28 @@ class CompiledPlant:
 
         Args:
             t: Time [s].
-            x: State (N_STATE,).
-            command: Spool commands (3,) [-].
-            record: If given, filled with the algebraic outputs (:data:`OUTPUT_NAMES`).
+            x: State (``self.state.length``,).
+            command: Spool commands (n,) [-].
+            record: If given, filled with the algebraic outputs (:attr:`output_names`).
 
         Returns:
-            dx/dt (N_STATE,).
+            dx/dt (``self.state.length``,).
+
+        Raises:
+            InputShapeError: If x or command has the wrong shape.
         """
-        dx = np.zeros(N_STATE)
-        out = np.zeros(N_OUTPUTS)
         state = np.ascontiguousarray(x, dtype=float)
         cmd = np.ascontiguousarray(command, dtype=float)
+        if state.shape != (self.state.length,) or cmd.shape != (self.n,):
+            raise InputShapeError("x", state.shape, f"({self.state.length},) with command ({self.n},)")
+        dx = np.zeros(self.state.length)
+        out = np.zeros(len(self.output_names))
         k = self.kernels
         entry("rhs")(
             k.dynamics, k.payload_dynamics, k.frame_jacobian, self.params, self.ints, float(t), state, cmd, dx, out
         )
         if record is not None:
-            record.update(zip(OUTPUT_NAMES, out.tolist(), strict=True))
+            record.update(zip(self.output_names, out.tolist(), strict=True))
         return dx
 
     def required_forces(self, s0: np.ndarray) -> np.ndarray:
@@ -131,9 +252,9 @@ class CompiledPlant:
         What the mechanics contributes to the equilibrium (:func:`compiled_equilibrium`).
 
         Args:
-            s0: Actuator coordinates [m, m, rad].
+            s0: Actuator coordinates (n,) [m or rad].
         """
-        out = np.zeros(3)
+        out = np.zeros(self.n)
         entry("required_forces")(*self._args(), self.params, self.ints, np.ascontiguousarray(s0, dtype=float), out)
         return out
 
@@ -147,10 +268,16 @@ class CompiledPlant:
         Raises:
             ParameterError: If the controller's feedforward model is not this plant's
                 wrist with some payload at P.
+            UsageError: If the controller has not one gain per actuator, or feedforward on a mechanism
+                without a wrist.
         """
         if controller is None:
-            return pack_controller((PIDGains(kp=0.0),) * 3, sensors=sensors)
+            return pack_controller((PIDGains(kp=0.0),) * self.n, sensors=sensors)
+        if len(controller.gains) != self.n:
+            raise UsageError("controller.gains", len(controller.gains), f"{self.n} PIDGains, one per actuator")
         ff_payload = 0.0
+        if controller.feedforward and self.unloaded is None:
+            raise ModelError("controller.feedforward", True, "False for a mechanism without a wrist model")
         if controller.feedforward:
             assert controller.wrist is not None
             if controller.wrist is self.plant.wrist:
@@ -176,14 +303,15 @@ class CompiledPlant:
 
         Args:
             controller: A PIDController with feedforward.
-            references: (n, 9) rows (q, q̇, q̈) [rad, rad/s, rad/s^2].
+            references: (m, 3n) rows (q, q̇, q̈) [rad, rad/s, rad/s^2].
 
         Returns:
-            (n, 3) feedforward openings [-].
+            (m, n) feedforward openings [-].
         """
-        refs = np.ascontiguousarray(references, dtype=float).reshape(-1, 9)
-        out = np.zeros(3 * len(refs))
+        n = self.n
+        refs = np.ascontiguousarray(references, dtype=float).reshape(-1, 3 * n)
+        out = np.zeros(n * len(refs))
         k = self.kernels
         kp = self.controller_parameters(controller, None)
         entry("feedforward")(k.dynamics, k.payload_dynamics, k.model, self.params, self.ints, kp, refs, out)
-        return out.reshape(-1, 3)
+        return out.reshape(-1, n)

@@ -55,7 +55,7 @@ import numpy as np
 
 from ..control.controller import DEFAULT_GAINS, AngleSensors, Controller
 from ..errors import InputShapeError, ParameterError, SimulationError
-from ..state import N_AUX, N_STATE
+from ..state import aux_offsets
 from ..trajectory import ReferenceSample
 from . import compiled, entries, packing, run_data
 from .commands import checked_command, command_source
@@ -67,10 +67,11 @@ ENGINE_NAME = "compiled-driver"
 
 
 def _reference_samples(ref: np.ndarray) -> Callable[[int], ReferenceSample]:
-    """Row k of the sampled reference (n, 9) as a ReferenceSample of read-only views (rows already checked finite)."""
+    """Row k of the sampled reference (m, 3n) as a ReferenceSample of read-only views (rows already checked finite)."""
+    n = ref.shape[1] // 3
     parts = []
-    for c in (0, 3, 6):
-        part = np.array(ref[:, c : c + 3], dtype=float)
+    for c in (0, n, 2 * n):
+        part = np.array(ref[:, c : c + n], dtype=float)
         part.flags.writeable = False
         parts.append(part)
     q, qd, qdd = parts
@@ -87,6 +88,8 @@ def _reference_samples(ref: np.ndarray) -> Callable[[int], ReferenceSample]:
 
 
 _NO_STATE: dict[str, float] = {}
+_MEASURED = ("alpha_measured", "beta_measured", "gamma_measured")
+"""The wrist's measured angles as a command error names them."""
 
 
 class SampledLoads(NamedTuple):
@@ -95,7 +98,7 @@ class SampledLoads(NamedTuple):
     f_tool: Callable[[float], Any] | None = None
     """t ↦ force (3,) [N] or wrench (6,) [N, N.m] at P, Σ0 axes."""
     disturbance: Callable[[float], Any] | None = None
-    """t ↦ joint torques d (3,) [N.m]."""
+    """t ↦ joint torques d (n,) [N.m]."""
 
 
 def _sampled_load(name: str, function: Callable[[float], Any], t: float, size: int) -> np.ndarray:
@@ -112,13 +115,14 @@ def _sampled_load(name: str, function: Callable[[float], Any], t: float, size: i
 class _Interpolated:
     """The sampled loads of a run: writes each period's start value and slope into the packed row."""
 
-    def __init__(self, params: np.ndarray, loads: SampledLoads) -> None:
-        """Check that the row has a block for each load and sample each at t = 0.
+    def __init__(self, params: np.ndarray, offsets: packing.PlantOffsets, loads: SampledLoads) -> None:
+        """Check that the row (of the layout ``offsets``) has a block for each load and sample each at t = 0.
 
         Raises:
             ParameterError: If a load is given but the row was packed without it.
         """
         self.params = params
+        n = offsets.n
         self.slots: list[tuple[str, Callable[[float], Any], int, int, int]] = []
         if loads.f_tool is not None:
             size = int(params[packing.G_F_TOOL_SIZE])
@@ -130,7 +134,7 @@ class _Interpolated:
                 raise ParameterError(
                     "disturbance", loads.disturbance, "None, or a callable with cplant packed with disturbance(0)"
                 )
-            self.slots.append(("disturbance", loads.disturbance, packing.G_DISTURBANCE, packing.G_DISTURBANCE_SLOPE, 3))
+            self.slots.append(("disturbance", loads.disturbance, offsets.disturbance, offsets.disturbance_slope, n))
         self.ends = [_sampled_load(name, fn, 0.0, size) for name, fn, _, _, size in self.slots]
 
     def period(self, t0: float, t1: float) -> None:
@@ -168,14 +172,14 @@ def run_driver(
 
     Args:
         cplant: The compiled plant.
-        x0: Initial state (N_STATE,) (e.g. from equilibrium_state).
-        u_eq: Command held before the first update (3,) [-] (the equilibrium openings).
-        q_start: Initial joint angles (3,) [rad] (the reset measurement of AngleSensors).
+        x0: Initial state (``cplant.state.length``,) (e.g. from equilibrium_state).
+        u_eq: Command held before the first update (n,) [-] (the equilibrium openings).
+        q_start: Initial joint angles (n,) [rad] (the reset measurement of AngleSensors).
         reference: A trajectory (sampled at the base instants) or its samples, as
             :func:`~wristdyn.sim.compiled.run_compiled` takes it.
         duration: Simulated time [s].
         controller: Any :class:`~wristdyn.control.controller.Controller`.
-        sensors: The sensors (None: AngleSensors()).
+        sensors: The sensors (None: the wrist's AngleSensors(); ideal sensors of n channels for another mechanism).
         integration: The record rate, integrator, tolerance and step (:class:`~wristdyn.sim.timing.Integration`).
         loads: Callable time-only loads (f_tool at P, disturbance), sampled at each control
             instant and interpolated linearly through the period, in the rhs and in the
@@ -190,7 +194,7 @@ def run_driver(
     Raises:
         ParameterError: On invalid arguments.
         SimulationError: If the run diverges, the controller returns a command that is
-            not numeric, not (3,) or not finite (naming it and the sample time), or a
+            not numeric, not (n,) or not finite (naming it and the sample time), or a
             sampled load returns a non-finite value or one of another size (naming it and t).
     """
     wall0 = time.perf_counter()
@@ -205,43 +209,49 @@ def run_driver(
     )
     if not (math.isfinite(tolerance) and 0.0 < tolerance < 1e-1):
         raise ParameterError("tolerance", tolerance, "in (0, 0.1)")
+    n, length = cplant.n, cplant.state.length
     q_begin = np.array(q_start, dtype=float)
     x_start = np.array(x0, dtype=float)
     u0 = np.array(u_eq, dtype=float)
-    if q_begin.shape != (3,) or x_start.shape != (N_STATE,) or u0.shape != (3,):
-        raise InputShapeError("x0", x_start.shape, f"({N_STATE},) with q_start and u_eq (3,)")
-    sensor_set = sensors if sensors is not None else AngleSensors()
+    if q_begin.shape != (n,) or x_start.shape != (length,) or u0.shape != (n,):
+        raise InputShapeError("x0", x_start.shape, f"({length},) with q_start and u_eq ({n},)")
+    sensor_set = (
+        sensors if sensors is not None else (AngleSensors() if cplant.plant is not None else AngleSensors.ideal(n))
+    )
     compiled_sensors = type(sensor_set) is AngleSensors
-    kp = packing.pack_controller(DEFAULT_GAINS, sensors=sensor_set if compiled_sensors else None)
+    gains = DEFAULT_GAINS if n == 3 else (DEFAULT_GAINS[0],) * n  # unused: the controller runs in Python
+    kp = packing.pack_controller(gains, sensors=sensor_set if compiled_sensors else None)
     n_measure = 1 + len(grid.control_times)
     noise = packing.sensor_noise(sensor_set, n_measure) if compiled_sensors else np.zeros(0)
-    ref = compiled._reference_rows(reference, grid)
-    irun, frun, atol = compiled._run_settings(grid, integrator, tolerance, open_loop=False)
+    ref = compiled._reference_rows(reference, grid, n)
+    irun, frun, atol = compiled._run_settings(grid, integrator, tolerance, False, cplant.scales)
     n_rec = grid.n_records
     params = cplant.params.copy()  # the compiled calls read this row; each period's sampled loads are written into it
     run = run_data.DriverRun(params, cplant.ints, kp, noise, irun, frun, atol)
     rec = run_data.DriverRecords(
         np.zeros(n_rec, dtype=np.int64),
-        np.zeros((n_rec, N_STATE)),
-        np.zeros((n_rec, 3)),
-        np.zeros((n_rec, N_AUX)),
-        np.zeros(packing.N_STATUS, dtype=np.int64),
-        np.zeros(packing.N_FSTATUS),
-        np.zeros(N_STATE),
+        np.zeros((n_rec, length)),
+        np.zeros((n_rec, n)),
+        np.zeros((n_rec, aux_offsets(n).length)),
+        np.zeros(packing.n_status(n), dtype=np.int64),
+        np.zeros(packing.n_fstatus(n)),
+        np.zeros(length),
     )
-    cmd, q_true, qd_true, q_compiled = np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3)
-    flags = np.zeros(run_data.N_DRIVER_FLAGS, dtype=np.int64)
+    cmd, q_true, qd_true, q_compiled = np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n)
+    flags = np.zeros(run_data.n_driver_flags(n), dtype=np.int64)
     context = entries.entry("driver_context")(
         *cplant._args(), run, rec, x_start, (cmd, q_true, qd_true, q_compiled, flags)
     )
     code = entries.entry("driver_start")(context, q_begin, u0, compiled_sensors)
     period = entries.entry("driver_period")
     source = command_source(controller, None)
+    wrist = cplant.plant is not None
+    axis_names = ("pitch", "swing", "roll") if wrist else cplant.mechanism.joint_names
     sample = _reference_samples(ref)
     update, measure = controller.update, sensor_set.measure
     base, n_base, per_control = grid.base, grid.n_base, grid.per_control
     n_clipped = 0
-    sampled = _Interpolated(params, loads if loads is not None else SampledLoads())
+    sampled = _Interpolated(params, cplant.offsets, loads if loads is not None else SampledLoads())
     if code == packing.OK:
         if n_base == 0:  # no control instant: only the record of the start
             code = period(context)
@@ -250,10 +260,11 @@ def run_driver(
             q_meas = q_compiled.copy() if compiled_sensors else measure(tk, q_true.copy())
             raw = update(tk, q_meas, sample(kk))
             try:
-                command, clipped = checked_command(raw, source, tk, _NO_STATE)
+                command, clipped = checked_command(raw, source, tk, _NO_STATE, axis_names)
             except SimulationError:  # again, with the measured angles in the error's state
-                axes = ("alpha_measured", "beta_measured", "gamma_measured")
-                checked_command(raw, source, tk, dict(zip(axes, np.asarray(q_meas).tolist(), strict=True)))
+                axes = _MEASURED if wrist else tuple(f"{joint}_measured" for joint in axis_names)
+                measured = dict(zip(axes, np.asarray(q_meas).tolist(), strict=True))
+                checked_command(raw, source, tk, measured, axis_names)
                 raise
             n_clipped += clipped
             cmd[:] = command

@@ -21,12 +21,6 @@ from numba.typed import List as TypedList
 from .._cache import numba_cache_in, python_function
 from ..model import compiled_dynamics as fast
 from ..model.codegen import GENERATED_DYNAMICS_TYPE, GENERATED_FRAME_JACOBIAN_TYPE
-from ..state import (
-    A_FORCE,
-    A_Q,
-    A_QD,
-    N_AUX,
-)
 from .engine_cache import cache_directory
 from .kernels import _kernels
 from .loop import (
@@ -43,7 +37,19 @@ from .loop import (
     _sensor_reset,
 )
 from .mechanics import _make_data, _make_work, _required_forces
-from .packing import AC_ROD_V, FS_INFO, I_ACTUATOR, I_N_ACTUATORS, I_NQ, I_NV, N_ACTUATOR_INTS, OK, ST_CODE, ST_RECORDS
+from .packing import (
+    AC_ROD_V,
+    FS_INFO,
+    I_ACTUATOR,
+    I_N_ACTUATORS,
+    I_N_AUX,
+    I_NQ,
+    I_NV,
+    N_ACTUATOR_INTS,
+    OK,
+    ST_CODE,
+    ST_RECORDS,
+)
 from .rhs import _rhs
 from .run_data import D_SENSORS, BatchInputs, BatchOutputs, DriverRecords, DriverRun, DriverState, PlantData, RunInputs
 
@@ -80,7 +86,7 @@ def _driver_context(
     sixty arrays costs about 100 us of unboxing per call and each generated kernel
     passed as a first-class function some 10 us (numba looks its address up in Python):
     the per-sample calls take the list alone. ``shared`` = (cmd, q, qd, q_meas, flags
-    (N_DRIVER_FLAGS,)) are the caller's arrays (the Python side writes the command into
+    (n_driver_flags(n),)) are the caller's arrays (the Python side writes the command into
     cmd, reads q and q_meas, and clears flags[D_VALID] when it changes the plant row,
     e.g. a held load), x0 is copied.
     """
@@ -107,7 +113,7 @@ def _driver_start(context: Any, q_start: np.ndarray, u0: np.ndarray, compiled_se
     code = _begin(run, rec, st, q_start)
     if code != OK:
         return code
-    for i in range(3):
+    for i in range(u0.shape[0]):
         st.cmd[i] = u0[i]
     return _sense(run, rec, st, 0.0)
 
@@ -169,13 +175,14 @@ def _feedforward_entry(
     refs: np.ndarray,
     u_ff: np.ndarray,
 ) -> None:
-    """Feedforward commands of reference rows (n, 9) into u_ff (3·n,) (tests)."""
+    """Feedforward commands of reference rows (m, 3n) into u_ff (n·m,) (tests)."""
     wk = _make_work(ip)
-    out = np.zeros(3)
+    n = ip[I_N_ACTUATORS]
+    out = np.zeros(n)
     for r in range(refs.shape[0]):
         _feedforward(dyn, dynp, p, ip, kp, refs[r], wk, out)
-        for i in range(3):
-            u_ff[3 * r + i] = out[i]
+        for i in range(n):
+            u_ff[n * r + i] = out[i]
 
 
 def _controller_entry(
@@ -197,7 +204,7 @@ def _controller_entry(
     t_reset, q_reset, u0 = reset
     times, q_meas, refs = samples
     wk = _make_work(ip)
-    cs = np.zeros(13)
+    cs = np.zeros(1 + 4 * q_meas.shape[1])  # _pid_reset's layout
     pd = PlantData(dyn, dynp, jac, p, ip)
     _pid_reset(kp, cs, t_reset, q_reset, u0)
     for r in range(times.shape[0]):
@@ -208,7 +215,7 @@ def _sensor_entry(
     kp: np.ndarray, times: np.ndarray, q: np.ndarray, noise: np.ndarray, out: np.ndarray, stats: np.ndarray
 ) -> None:
     """AngleSensors after reset(): measure(times[r], q[r]) into out[r] (tests)."""
-    ss = np.zeros(7)
+    ss = np.zeros(2 * q.shape[1] + 1)  # _measure's layout
     _sensor_reset(ss)
     for r in range(times.shape[0]):
         code = _measure(kp, ss, times[r], q[r], noise, stats, out[r])
@@ -244,7 +251,7 @@ def _required_forces_entry(
     s0: np.ndarray,
     out: np.ndarray,
 ) -> None:
-    """The forces the actuators must give at rest at s0, b_s − F_ext, into out (3,) (tests)."""
+    """The forces the actuators must give at rest at s0, b_s − F_ext, into out (n,) (tests)."""
     wk = _make_work(ip)
     _required_forces(dyn, dynp, jac, p, ip, s0, wk, out)
 
@@ -277,7 +284,8 @@ _RUN_SIGNATURE = types.void(_DYN, _DYN, _JAC, _MODEL, _DRIVER_RUN, _DRIVER_RECOR
 
 
 N_SUMMARY = 15
-"""Per-run summary columns of :func:`run_batch`: final q (3), max |e| (3), RMS e (3), final q̇ (3), peak |F| (3)."""
+"""Per-run summary columns of :func:`run_batch` (the wrist's: 5n with n = 3): final q (n), max |e| (n), RMS e (n),
+final q̇ (n), peak |F| (n)."""
 
 _EQUILIBRIUM_SIGNATURE = types.int64(_DYN, _DYN, _JAC, _MODEL, _F1, _I1, _F1, _F1, _F1, _F1)
 _F2_, _I1_, _F1_ = np.zeros((0, 0)), np.zeros(0, np.int64), np.zeros(0)
@@ -316,12 +324,13 @@ def _batch_rows(
     stats, fstats, x0s, errs, summary = outputs.stats, outputs.fstats, outputs.x0s, outputs.errs, outputs.summary
     n_state = x0s.shape[1]
     n_rec = rec_k.shape[1]
+    n = ip[I_N_ACTUATORS]
     info = np.zeros(3)
-    u0 = np.zeros(3)
+    u0 = np.zeros(n)
     if not keep:
         rx = np.zeros((n_rec, n_state))
-        rc = np.zeros((n_rec, 3))
-        ra = np.zeros((n_rec, N_AUX))
+        rc = np.zeros((n_rec, n))
+        ra = np.zeros((n_rec, ip[I_N_AUX]))
     for r in range(start, stop):
         p = prows[r]
         x0 = x0s[r]
@@ -341,21 +350,21 @@ def _batch_rows(
             DriverRecords(rk, rx, rc, ra, stats[r], fstats[r], errs[r]), RunInputs(x0, u0, q_start[r], ref, cmds),
         )  # fmt: skip
         m = stats[r, ST_RECORDS]
-        for i in range(3):
+        for i in range(n):  # the channels q, q̇ and forces at 0, n and 2n (wristdyn.state.aux_offsets)
             peak = 0.0
             total = 0.0
             force = 0.0
             for jj in range(m):
-                e = ref[rk[jj], i] - ra[jj, A_Q + i]
+                e = ref[rk[jj], i] - ra[jj, i]
                 peak = max(peak, abs(e))
                 total += e * e
-                force = max(force, abs(ra[jj, A_FORCE + i]))
+                force = max(force, abs(ra[jj, 2 * n + i]))
             if m > 0:
-                summary[r, i] = ra[m - 1, A_Q + i]
-                summary[r, 3 + i] = peak
-                summary[r, 6 + i] = math.sqrt(total / m)
-                summary[r, 9 + i] = ra[m - 1, A_QD + i]
-                summary[r, 12 + i] = force
+                summary[r, i] = ra[m - 1, i]
+                summary[r, n + i] = peak
+                summary[r, 2 * n + i] = math.sqrt(total / m)
+                summary[r, 3 * n + i] = ra[m - 1, n + i]
+                summary[r, 4 * n + i] = force
 
 
 _ENTRY_SPECS: dict[str, tuple[Callable[..., Any], Any, bool]] = {

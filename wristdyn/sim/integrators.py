@@ -48,10 +48,10 @@ def _stage(x: np.ndarray, kbuf: np.ndarray, a: np.ndarray, i: int, h: float, xi:
 
 
 @_flat
-def _accept(p: np.ndarray, x: np.ndarray, stats: np.ndarray, err_state: np.ndarray) -> int:
+def _accept(p: np.ndarray, ip: np.ndarray, x: np.ndarray, stats: np.ndarray, err_state: np.ndarray) -> int:
     """A step taken to x: counted and checked (:func:`_check_state`); on failure x is copied into err_state."""
     stats[ST_STEPS] += 1
-    code = _check_state(p, x)
+    code = _check_state(p, ip, x)
     if code != OK:
         _copy(err_state, x)
     return code
@@ -114,7 +114,7 @@ def _dopri_interval(
             for m in range(n):
                 x[m] = x_new[m]
                 kbuf[0, m] = kbuf[6, m]
-            code = _accept(p, x, stats, err_state)
+            code = _accept(p, pd.ip, x, stats, err_state)
             if code != OK:
                 return code, t, h
             factor = 5.0 if err == 0.0 else min(5.0, max(0.2, 0.9 * err**-0.2))
@@ -123,7 +123,7 @@ def _dopri_interval(
             factor = max(0.1, 0.9 * err**-0.2) if math.isfinite(err) else 0.1
         h *= factor
         if h < 1e-12:
-            code = _check_state(p, x_new)
+            code = _check_state(p, pd.ip, x_new)
             if code != OK:
                 _copy(err_state, x_new)
                 return code, t + h, h
@@ -154,7 +154,7 @@ def _rk4_interval(
         for m in range(n):
             x[m] = x[m] + sixth * (kbuf[0, m] + 2.0 * kbuf[1, m] + 2.0 * kbuf[2, m] + kbuf[3, m])
         stats[ST_RHS] += 4
-        code = _accept(pd.p, x, stats, rec.err_state)
+        code = _accept(pd.p, pd.ip, x, stats, rec.err_state)
         if code != OK:
             return code, t0 + h
     return OK, tk + n_sub * h

@@ -1,4 +1,8 @@
-"""The generated kernels of a wrist for the compiled engine (one set per unloaded wrist, shared by its payloads)."""
+"""The generated kernels of a mechanism for the compiled engine (one set per unloaded model, shared by its payloads).
+
+A :class:`~wristdyn.model.mechanism.Mechanism` (the wrist's: :func:`~wristdyn.model.mechanism.wrist_mechanism`)
+gives the tree, the tool frame and the actuators; its int row (:func:`wristdyn.sim.packing.pack_ints`) is made here.
+"""
 
 from __future__ import annotations
 
@@ -10,11 +14,11 @@ from typing import TYPE_CHECKING
 import numpy as np
 import pinocchio as pin
 
-from ..design.geometry import JOINT_NAMES
 from ..errors import ModelError
 from ..model import compiled_dynamics as fast
 from ..model.codegen import GENERATED_DYNAMICS_TYPE, GENERATED_FRAME_JACOBIAN_TYPE, generate_actuator_dynamics
-from .packing import AC_BARREL_V, AC_KIND, AC_V, KIND_CONTINUOUS, KIND_LINKAGE, N_ACTUATOR_INTS
+from ..model.mechanism import Mechanism, wrist_mechanism
+from .packing import KIND_CONTINUOUS, KIND_LINKAGE, pack_ints
 
 if TYPE_CHECKING:
     from ..model.wrist import Wrist
@@ -23,7 +27,7 @@ if TYPE_CHECKING:
 # --- Python side: kernels, packing ------------------------------------------------------------
 @dataclasses.dataclass(frozen=True)
 class _Kernels:
-    """Generated kernels of one unloaded wrist (shared by every CompiledPlant of that wrist)."""
+    """Generated kernels of one unloaded mechanism (shared by every CompiledPlant of that model)."""
 
     dynamics: Callable[..., None]
     payload_dynamics: Callable[..., None]
@@ -33,8 +37,8 @@ class _Kernels:
 
 
 _KERNELS: dict[bytes, _Kernels] = {}
-_BY_WRIST: dict[int, tuple[Wrist, _Kernels]] = {}
-"""id(wrist) → (wrist, its kernels): a wrist seen before costs no compile_model (the entry keeps it alive)."""
+_BY_WRIST: dict[int, tuple[Wrist | Mechanism, _Kernels]] = {}
+"""id(wrist or mechanism) → (it, its kernels): one seen before costs no compile_model (the entry keeps it alive)."""
 
 
 def _model_key(cm: fast.CompiledModel) -> bytes:
@@ -62,64 +66,77 @@ def _mechanical_model(wrist: Wrist) -> pin.Model:
     return cb.model if cb is not None else wrist.model
 
 
-def _actuator_ints(wrist: Wrist, model: pin.Model) -> tuple[list[int], np.ndarray]:
-    """The actuator blocks of the int row (N_ACTUATOR_INTS each) and the column of S of each velocity.
+def _actuator_ints(mechanism: Mechanism, model: pin.Model) -> tuple[list[tuple[int, ...]], np.ndarray]:
+    """Per actuator (kind, q, v, barrel q, barrel v, rod v) for ``packing.pack_ints``; the column of S per velocity.
 
-    The wrist's actuators: the pitch and swing cylinders through their linkages (linkage
-    blocks 0 and 1; with cylinder bodies, their barrel and rod joints) and the roll motor
-    on its continuous joint.
+    A cylinder drives its joint through its linkage (with a cylinder body, also its barrel and
+    rod joints), a motor its continuous joint.
     """
-    cb = wrist.cylinder_bodies
-    bodies = {joint.name: joint for joint in cb.joints} if cb is not None else {}
-    blocks: list[int] = []
-    for k, name in enumerate(JOINT_NAMES):
-        joint = model.joints[model.getJointId(name)]
-        kind = KIND_LINKAGE if k < 2 else KIND_CONTINUOUS
-        if kind == KIND_CONTINUOUS and joint.nq != 2:  # pragma: no cover - the URDF check enforces it
-            raise ModelError(f"{name} joint nq", joint.nq, "2 (a continuous joint: cos, sin)")
+    blocks: list[tuple[int, ...]] = []
+    for actuator in mechanism.actuators:
+        joint = model.joints[model.getJointId(actuator.joint)]
+        kind = KIND_CONTINUOUS if actuator.linkage is None else KIND_LINKAGE
         barrel_q = barrel_v = rod_v = -1
-        body = bodies.get(name)
+        body = actuator.body
         if body is not None:
             barrel, rod = model.joints[body.barrel_joint], model.joints[body.rod_joint]
             barrel_q, barrel_v, rod_v = int(barrel.idx_q), int(barrel.idx_v), int(rod.idx_v)
             if int(rod.idx_q) != barrel_q + 1:
-                raise ModelError(f"{name} cylinder rod idx_q", int(rod.idx_q), "the barrel's idx_q + 1")
-        linkage = k if kind == KIND_LINKAGE else -1
-        blocks += [kind, int(joint.idx_q), int(joint.idx_v), linkage, barrel_q, barrel_v, rod_v]
-    col = np.asarray(cb.column_of_velocity, dtype=np.int64) if cb is not None else np.arange(model.nv, dtype=np.int64)
+                raise ModelError(f"{actuator.name} cylinder rod idx_q", int(rod.idx_q), "the barrel's idx_q + 1")
+        blocks.append((kind, int(joint.idx_q), int(joint.idx_v), barrel_q, barrel_v, rod_v))
+    if mechanism.column_of_velocity is not None:
+        col = np.asarray(mechanism.column_of_velocity, dtype=np.int64)
+    else:
+        col = np.zeros(model.nv, dtype=np.int64)
+        driven = np.zeros(model.nv, dtype=bool)
+        for k, block in enumerate(blocks):
+            col[block[2]] = k
+            driven[block[2]] = True
+        if not np.all(driven):
+            raise ModelError("velocities", int(np.count_nonzero(~driven)), "every velocity driven by an actuator")
     return blocks, col
 
 
-def _kernels(wrist: Wrist) -> _Kernels:
-    """Generate (or reuse) the kernels of a wrist's mechanical model (augmented if it has cylinder bodies), unloaded."""
-    seen = _BY_WRIST.get(id(wrist))
-    if seen is not None and seen[0] is wrist:
+def _kernels(source: Wrist | Mechanism) -> _Kernels:
+    """Generate (or reuse) the kernels of a mechanism's model (a wrist's: augmented with cylinder bodies), unloaded.
+
+    Args:
+        source: A mechanism, or a wrist (its :func:`~wristdyn.model.mechanism.wrist_mechanism`: the kernels
+            read only its mechanics, not its circuit).
+    """
+    seen = _BY_WRIST.get(id(source))
+    if seen is not None and seen[0] is source:
         return seen[1]
-    model = _mechanical_model(wrist)
+    if isinstance(source, Mechanism):
+        mechanism = source
+    else:
+        from ..hydraulics.system import default_hydraulics
+
+        mechanism = wrist_mechanism(source, default_hydraulics())
+    model = mechanism.model
+    tool_frame = int(model.getFrameId(mechanism.tool_frame))
+    blocks, col = _actuator_ints(mechanism, model)
+    ints = pack_ints((model.nq, model.nv, tool_frame), blocks, mechanism.motors, col)
     cm = fast.compile_model(model)
-    key = _model_key(cm)
+    key = _model_key(cm) + b"|" + ints.tobytes()
     found = _KERNELS.get(key)
     if found is not None:
-        _remember(wrist, found)
+        _remember(source, found)
         return found
     nv = model.nv
-    blocks, col = _actuator_ints(wrist, model)
-    n = len(JOINT_NAMES)
+    n = mechanism.n
     pattern = np.zeros((nv, n), dtype=bool)
     pattern[np.arange(nv), col] = True
     bias = np.zeros(nv, dtype=bool)
-    for k in range(n):
-        b = k * N_ACTUATOR_INTS
-        if blocks[b + AC_KIND] == KIND_LINKAGE:
-            bias[blocks[b + AC_V]] = True
-            if blocks[b + AC_BARREL_V] >= 0:
-                bias[blocks[b + AC_BARREL_V]] = True
-    tool_frame = int(model.getFrameId("tool"))
+    for kind, _, iv, _, barrel_v, _ in blocks:
+        if kind == KIND_LINKAGE:
+            bias[iv] = True
+            if barrel_v >= 0:
+                bias[barrel_v] = True
     gen = generate_actuator_dynamics(model, pattern, bias, frame=tool_frame)
     unit = generate_actuator_dynamics(_unit_payload_model(model, tool_frame), pattern, bias)
     if gen.frame_jacobian is None:  # pragma: no cover - asked for above
         raise ModelError("tool frame", tool_frame, "a frame the Jacobian kernel is generated for")
-    ints = np.array([model.nq, nv, tool_frame, n, *blocks, *col.tolist()], dtype=np.int64)
     kernels = _Kernels(gen.dynamics, unit.dynamics, gen.frame_jacobian, cm, ints)
     # Compile (or load from the cache) each kernel for the function type the entry points take it as,
     # here rather than inside the first run's call, where numba would do it while converting it.
@@ -132,14 +149,14 @@ def _kernels(wrist: Wrist) -> _Kernels:
         if compile_for is not None:
             compile_for(kernel_type.signature)
     _KERNELS[key] = kernels
-    _remember(wrist, kernels)
+    _remember(source, kernels)
     return kernels
 
 
-def _remember(wrist: Wrist, kernels: _Kernels) -> None:
+def _remember(source: Wrist | Mechanism, kernels: _Kernels) -> None:
     if len(_BY_WRIST) >= 64:
         _BY_WRIST.pop(next(iter(_BY_WRIST)))
-    _BY_WRIST[id(wrist)] = (wrist, kernels)
+    _BY_WRIST[id(source)] = (source, kernels)
 
 
 def _payload_between(loaded: Wrist, unloaded: Wrist) -> float | None:

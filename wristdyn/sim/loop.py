@@ -14,26 +14,9 @@ import numpy as np
 from ..hydraulics import laws
 from ..hydraulics.circuit import stored_volume
 from ..hydraulics.equilibrium import EQ_FAILED, EQ_INFEASIBLE, EQ_OK, solve_equilibrium
-from ..hydraulics.layout import L_P_V
+from ..hydraulics.layout import L_O_SUPPLY, L_P_V
 from ..model import compiled_dynamics as fast
-from ..state import (
-    A_ENERGY,
-    A_FLOW,
-    A_FORCE,
-    A_GEOMETRIC,
-    A_Q,
-    A_QD,
-    IX_PS,
-    IX_U,
-    MAX_LOG_PRESSURE,
-    N_CYLINDER_OUTPUTS,
-    N_OUTPUTS,
-    O_FORCE,
-    O_MOTOR,
-    O_RELIEF_FLOW,
-    O_STOP_ENERGY,
-    O_SUPPLY_FLOW,
-)
+from ..state import MAX_LOG_PRESSURE, O_NET_SUPPLY, O_RELIEF_FLOW, O_STOP_ENERGY, O_SUPPLY_FLOW
 from .engine_cache import _flat, _jit
 from .integrators import _dopri_interval, _rk4_interval
 from .mechanics import (
@@ -52,51 +35,35 @@ from .mechanics import (
 from .packing import (
     AC_KIND,
     AC_LINKAGE,
+    AC_O_FLOW,
     ERR_COMMAND,
     ERR_EQ_FAILED,
     ERR_EQ_INFEASIBLE,
     ERR_NOISE_EXHAUSTED,
-    F_AA,
-    F_AB,
-    F_AR,
-    F_K,
-    F_LAP,
-    F_ROUND,
     FS_INFO,
     FS_P_MIN,
     FS_STEP,
     FS_TIME,
     G_CAV_THRESHOLD,
     G_CIRCUIT,
-    G_CYLINDER,
     G_PAYLOAD,
     I_ACTUATOR,
+    I_AUX_ENERGY,
+    I_AUX_FLOW,
     I_N_ACTUATORS,
+    I_N_OUTPUTS,
+    I_O_FORCE,
     I_TOOL_FRAME,
+    K_AXIS,
     K_FEEDFORWARD,
-    K_FF_AXIS,
-    K_FF_DAMPING,
     K_FF_PATM,
     K_FF_PAYLOAD,
     K_FF_PS,
     K_FF_PT,
     K_FF_PV,
-    K_KD,
-    K_KI,
-    K_KP,
-    K_LIMIT,
-    K_LOWER,
-    K_NOISE,
-    K_OMEGA_D,
-    K_RATE,
-    K_RESOLUTION,
-    K_UPPER,
     KIND_LINKAGE,
     N_ACTUATOR_INTS,
-    N_CYLINDER_FIELDS,
-    N_FF_FIELDS,
-    N_FSTATUS,
-    N_STATUS,
+    N_AXIS_FIELDS,
     OK,
     R_INTEGRATOR,
     R_N_BASE,
@@ -109,6 +76,23 @@ from .packing import (
     ST_CODE,
     ST_NOISE,
     ST_RECORDS,
+    X_FF_AA,
+    X_FF_AB,
+    X_FF_AR,
+    X_FF_DAMPING,
+    X_FF_K,
+    X_FF_LAP,
+    X_FF_ROUND,
+    X_KD,
+    X_KI,
+    X_KP,
+    X_LIMIT,
+    X_LOWER,
+    X_NOISE,
+    X_OMEGA_D,
+    X_RATE,
+    X_RESOLUTION,
+    X_UPPER,
 )
 from .rhs import _joint_state, _rhs
 from .run_data import (
@@ -116,7 +100,6 @@ from .run_data import (
     D_NEXT,
     D_SENSORS,
     D_VALID,
-    N_DRIVER_FLAGS,
     DriverRecords,
     DriverRun,
     DriverState,
@@ -130,23 +113,28 @@ from .run_data import (
 def _measure(
     kp: np.ndarray, ss: np.ndarray, t: float, q: np.ndarray, noise: np.ndarray, stats: np.ndarray, out: np.ndarray
 ) -> int:
-    """AngleSensors.measure; ss = (held (3), next sample index (3), t_last); noise consumed from stats[ST_NOISE]."""
-    ss[6] = t
-    for i in range(3):
-        rate = kp[K_RATE + i]
+    """AngleSensors.measure of n = q.shape[0] channels; ss = (held (n), next sample index (n), t_last).
+
+    The noise is consumed from stats[ST_NOISE], channel by channel in axis order.
+    """
+    n = q.shape[0]
+    ss[2 * n] = t
+    for i in range(n):
+        o = K_AXIS + i * N_AXIS_FIELDS
+        rate = kp[o + X_RATE]
         take = False
         if math.isinf(rate):
             take = True
         else:
             position = t * rate
-            if position >= ss[3 + i] - 1e-6:
+            if position >= ss[n + i] - 1e-6:
                 take = True
-                ss[3 + i] = math.floor(position + 1e-6) + 1.0
+                ss[n + i] = math.floor(position + 1e-6) + 1.0
         if take:
-            resolution = kp[K_RESOLUTION + i]
+            resolution = kp[o + X_RESOLUTION]
             value = q[i]
             y = value if resolution == 0.0 else np.rint(value / resolution) * resolution
-            std = kp[K_NOISE + i]
+            std = kp[o + X_NOISE]
             if std > 0.0:
                 cursor = stats[ST_NOISE]
                 if cursor >= noise.shape[0]:
@@ -154,38 +142,44 @@ def _measure(
                 y += std * noise[cursor]
                 stats[ST_NOISE] = cursor + 1
             ss[i] = y
-    for i in range(3):
+    for i in range(n):
         out[i] = ss[i]
     return OK
 
 
 @_flat
 def _sensor_reset(ss: np.ndarray) -> None:
-    """AngleSensors.reset (the noise stream restarts with the pre-drawn array)."""
-    for i in range(3):
+    """AngleSensors.reset of ss = (held (n), next sample index (n), t_last) (the noise restarts with the array)."""
+    n = (ss.shape[0] - 1) // 2
+    for i in range(n):
         ss[i] = 0.0
-        ss[3 + i] = -math.inf
-    ss[6] = -math.inf
+        ss[n + i] = -math.inf
+    ss[2 * n] = -math.inf
 
 
 @_flat
 def _pid_reset(kp: np.ndarray, cs: np.ndarray, t: float, q: np.ndarray, u0: np.ndarray) -> None:
-    """PIDController.reset(t, q, initial_command=u0); cs = (t_last, q_prev (3), rate (3), integral (3), bias (3))."""
+    """PIDController.reset(t, q, initial_command=u0) of n = q.shape[0] axes.
+
+    cs = (t_last, q_prev (n), rate (n), integral (n), bias (n)).
+    """
+    n = q.shape[0]
     cs[0] = t
-    for i in range(3):
+    for i in range(n):
+        o = K_AXIS + i * N_AXIS_FIELDS
         cs[1 + i] = q[i]
-        cs[4 + i] = 0.0
-        limit = kp[K_LIMIT + i]
+        cs[1 + n + i] = 0.0
+        limit = kp[o + X_LIMIT]
         u = min(max(u0[i], -limit), limit)
-        ki = kp[K_KI + i]
-        cs[7 + i] = u / ki if ki > 0.0 else 0.0
-        cs[10 + i] = 0.0 if ki > 0.0 else u
+        ki = kp[o + X_KI]
+        cs[1 + 2 * n + i] = u / ki if ki > 0.0 else 0.0
+        cs[1 + 3 * n + i] = 0.0 if ki > 0.0 else u
 
 
 @_flat
 def _feedforward_command(kp: np.ndarray, axis: int, force: float, velocity: float) -> float:
     """HydraulicParameters.feedforward_command(axis, force, velocity) with the controller's circuit."""
-    fo = K_FF_AXIS + axis * N_FF_FIELDS
+    fo = K_AXIS + axis * N_AXIS_FIELDS
     return laws.feedforward_command(
         force,
         velocity,
@@ -193,12 +187,12 @@ def _feedforward_command(kp: np.ndarray, axis: int, force: float, velocity: floa
         kp[K_FF_PT],
         kp[K_FF_PATM],
         kp[K_FF_PV],
-        kp[fo + F_K],
-        kp[fo + F_AA],
-        kp[fo + F_AB],
-        kp[fo + F_AR],
-        kp[fo + F_LAP],
-        kp[fo + F_ROUND],
+        kp[fo + X_FF_K],
+        kp[fo + X_FF_AA],
+        kp[fo + X_FF_AB],
+        kp[fo + X_FF_AR],
+        kp[fo + X_FF_LAP],
+        kp[fo + X_FF_ROUND],
     )
 
 
@@ -213,19 +207,20 @@ def _feedforward(
     wk: _Work,
     u_ff: np.ndarray,
 ) -> None:
-    """PIDController.feedforward_command of a reference row (q, q̇, q̈) into u_ff."""
+    """PIDController.feedforward_command of a reference row (q (n), q̇ (n), q̈ (n)) into u_ff."""
     sd, vec = wk.sd, wk.vec
     s, ratio, sdd = vec[W_S], vec[W_QD], vec[W_RHS]
     n = ip[I_N_ACTUATORS]
     for i in range(n):
         q_ref = ref[i]
-        q = min(max(q_ref, kp[K_LOWER + i]), kp[K_UPPER + i])
+        o = K_AXIS + i * N_AXIS_FIELDS
+        q = min(max(q_ref, kp[o + X_LOWER]), kp[o + X_UPPER])
         moving = q == q_ref
-        qd = ref[3 + i] if moving else 0.0
-        qdd = ref[6 + i] if moving else 0.0
+        qd = ref[n + i] if moving else 0.0
+        qdd = ref[2 * n + i] if moving else 0.0
         b = I_ACTUATOR + i * N_ACTUATOR_INTS
         if ip[b + AC_KIND] == KIND_LINKAGE:
-            co = G_CYLINDER + ip[b + AC_LINKAGE] * N_CYLINDER_FIELDS
+            co = ip[b + AC_LINKAGE]
             si = _stroke_of_angle(p, co, q)
             _, d, dd, _, _, _ = _linkage(p, co, si)
         else:
@@ -243,7 +238,7 @@ def _feedforward(
         force = 0.0
         for c in range(n):
             force += m_s[i, c] * sdd[c]
-        force = force + b_s[i] + d * kp[K_FF_DAMPING + i] * d * v
+        force = force + b_s[i] + d * kp[K_AXIS + i * N_AXIS_FIELDS + X_FF_DAMPING] * d * v
         u_ff[i] = _feedforward_command(kp, i, force, v)
 
 
@@ -259,29 +254,38 @@ def _pid_update(
     u_ff: np.ndarray,
     out: np.ndarray,
 ) -> None:
-    """PIDController.update(t, q, reference row) into out; u_ff receives the feedforward part."""
+    """PIDController.update(t, q, reference row) of n = q.shape[0] axes into out; u_ff receives the feedforward part."""
+    n = q.shape[0]
     dt = t - cs[0]
     if kp[K_FEEDFORWARD] != 0.0:
         _feedforward(pd.dyn, pd.dynp, pd.p, pd.ip, kp, ref, wk, u_ff)
     else:
-        for i in range(3):
+        for i in range(n):
             u_ff[i] = 0.0
-    for i in range(3):
+    rate, integral, bias = 1 + n, 1 + 2 * n, 1 + 3 * n  # cs's blocks (see _pid_reset)
+    for i in range(n):
+        o = K_AXIS + i * N_AXIS_FIELDS
         if dt > 0.0:
-            a = math.exp(-kp[K_OMEGA_D + i] * dt)
-            cs[4 + i] = a * cs[4 + i] + (1.0 - a) * (q[i] - cs[1 + i]) / dt
+            a = math.exp(-kp[o + X_OMEGA_D] * dt)
+            cs[rate + i] = a * cs[rate + i] + (1.0 - a) * (q[i] - cs[1 + i]) / dt
         error = ref[i] - q[i]
-        u_pd = kp[K_KP + i] * error - kp[K_KD + i] * cs[4 + i] + u_ff[i] + cs[10 + i]
-        candidate = cs[7 + i] + error * dt
-        ki = kp[K_KI + i]
-        limit = kp[K_LIMIT + i]
+        u_pd = kp[o + X_KP] * error - kp[o + X_KD] * cs[rate + i] + u_ff[i] + cs[bias + i]
+        candidate = cs[integral + i] + error * dt
+        ki = kp[o + X_KI]
+        limit = kp[o + X_LIMIT]
         u_candidate = u_pd + ki * candidate
         winding = abs(u_candidate) > limit and error * u_candidate > 0.0
         if not winding:
-            cs[7 + i] = candidate
-        out[i] = min(max(u_pd + ki * cs[7 + i], -limit), limit)
+            cs[integral + i] = candidate
+        out[i] = min(max(u_pd + ki * cs[integral + i], -limit), limit)
         cs[1 + i] = q[i]
     cs[0] = t
+
+
+_SUPPLY_FLOW = O_SUPPLY_FLOW - O_NET_SUPPLY
+_RELIEF_FLOW = O_RELIEF_FLOW - O_NET_SUPPLY
+_STOP_ENERGY = O_STOP_ENERGY - O_NET_SUPPLY
+"""Where the pump flow, relief flow and stop springs' energy are among the supply outputs (any n)."""
 
 
 # --- records, equilibrium, the run ---------------------------------------------------------------------
@@ -311,20 +315,23 @@ def _record(
     rec_k[j] = k
     for m in range(x.shape[0]):
         rec_x[j, m] = x[m]
-    for i in range(3):
+    n = ip[I_N_ACTUATORS]
+    for i in range(n):
         rec_cmd[j, i] = cmd[i]
     aux = rec_aux[j]
-    n = ip[I_N_ACTUATORS]
-    _joint_state(p, ip, x, aux[A_Q : A_Q + n], aux[A_QD : A_QD + n])
-    for i in range(3):
-        aux[A_FORCE + i] = out[O_FORCE + i]
-    aux[A_FLOW] = out[O_SUPPLY_FLOW]
-    aux[A_FLOW + 1] = out[O_RELIEF_FLOW]
-    for i in range(2):
-        aux[A_FLOW + 2 + 2 * i] = out[N_CYLINDER_OUTPUTS * i + 5]
-        aux[A_FLOW + 3 + 2 * i] = out[N_CYLINDER_OUTPUTS * i + 6]
-    aux[A_FLOW + 6] = out[O_MOTOR + 4]
-    aux[A_FLOW + 7] = out[O_MOTOR + 5]
+    # The channels of wristdyn.state.aux_offsets(n): q (n), q̇ (n), forces (n), flows, energies, swept volume.
+    _joint_state(p, ip, x, aux[0:n], aux[n : 2 * n])
+    o_force = ip[I_O_FORCE]
+    for i in range(n):
+        aux[2 * n + i] = out[o_force + i]
+    a_flow = ip[I_AUX_FLOW]
+    o_supply = int(p[G_CIRCUIT + L_O_SUPPLY])  # the circuit's supply outputs (SUPPLY_OUTPUT_NAMES)
+    aux[a_flow] = out[o_supply + _SUPPLY_FLOW]
+    aux[a_flow + 1] = out[o_supply + _RELIEF_FLOW]
+    for i in range(n):
+        o_flow = ip[I_ACTUATOR + i * N_ACTUATOR_INTS + AC_O_FLOW]
+        aux[a_flow + 2 + 2 * i] = out[o_flow]
+        aux[a_flow + 3 + 2 * i] = out[o_flow + 1]
     # Stored energies: ½·ṡᵀ·M_s·ṡ (M_s of this rhs call), V from the model's kinematics.
     m_s = wk.m_s
     kinetic = 0.0
@@ -333,7 +340,8 @@ def _record(
         for r in range(n):
             row += x[n + r] * m_s[r, c]
         kinetic += row * x[n + c]
-    aux[A_ENERGY] = 0.5 * kinetic
+    a_energy = ip[I_AUX_ENERGY]
+    aux[a_energy] = 0.5 * kinetic
     fast.forward_kinematics(cm, data, wk.y)
     potential = fast.potential_energy_from_kinematics(cm, data)
     payload = p[G_PAYLOAD]
@@ -341,11 +349,11 @@ def _record(
         tool = fast.frame_placement_from_kinematics(cm, data, ip[I_TOOL_FRAME])
         g = cm.gravity
         potential -= payload * (g[0] * tool[0, 3] + g[1] * tool[1, 3] + g[2] * tool[2, 3])
-    aux[A_ENERGY + 1] = potential
-    aux[A_ENERGY + 2] = out[O_STOP_ENERGY]
+    aux[a_energy + 1] = potential
+    aux[a_energy + 2] = out[o_supply + _STOP_ENERGY]
     total, gas = stored_volume(p, G_CIRCUIT, x)
-    aux[A_ENERGY + 3] = gas
-    aux[A_GEOMETRIC] = total
+    aux[a_energy + 3] = gas
+    aux[a_energy + 4] = total
 
 
 @_jit
@@ -365,11 +373,12 @@ def _equilibrium(
 
     info = (value, lowest, highest) for an infeasible load, (residual, 0, 0) if none was found.
     """
-    required = np.empty(3)
+    n = ip[I_N_ACTUATORS]
+    required = np.empty(n)
     _required_forces(dyn, dynp, jac, p, ip, s0, wk, required)
     code = solve_equilibrium(p, G_CIRCUIT, s0, required, x_out, info)
-    for i in range(3):
-        u_out[i] = x_out[IX_U + i]
+    for i in range(n):
+        u_out[i] = x_out[4 * n + 1 + i]  # the spool positions (wristdyn.state.state_offsets)
     if code == EQ_OK:
         return OK
     if code == EQ_FAILED:
@@ -381,11 +390,13 @@ def _equilibrium(
 def _cavitation(p: np.ndarray, x: np.ndarray, stats: np.ndarray, fstats: np.ndarray, cavitating: np.ndarray) -> None:
     """simulate()'s per-interval bookkeeping: lowest pressures, and entries below the cavitation threshold.
 
-    ``cavitating`` (7,) holds 1 for a node that was below the threshold after the previous interval.
+    ``cavitating`` (2n + 1,) holds 1 for a node that was below the threshold after the previous interval.
     """
     threshold = p[G_CAV_THRESHOLD]
-    for m in range(7):
-        pressure = p[G_CIRCUIT + L_P_V] + math.exp(min(x[IX_PS + m], MAX_LOG_PRESSURE))
+    nodes = cavitating.shape[0]
+    supply = nodes - 1  # the supply pressure state, 2n (wristdyn.state.state_offsets)
+    for m in range(nodes):
+        pressure = p[G_CIRCUIT + L_P_V] + math.exp(min(x[supply + m], MAX_LOG_PRESSURE))
         fstats[FS_P_MIN + m] = min(fstats[FS_P_MIN + m], pressure)
         below = pressure < threshold
         if below and cavitating[m] == 0:
@@ -410,13 +421,13 @@ def _make_state(
         q,
         qd,
         q_meas,
-        np.zeros(7),
+        np.zeros(2 * ip[I_N_ACTUATORS] + 1),
         flags,
         np.zeros((7, n)),
         np.zeros(n),
         np.zeros(n),
         np.zeros(n),
-        np.zeros(N_OUTPUTS),
+        np.zeros(ip[I_N_OUTPUTS]),
         _make_work(ip),
         _make_data(cm),
     )
@@ -430,17 +441,17 @@ def _begin(run: DriverRun, rec: DriverRecords, st: DriverState, q_start: np.ndar
     ``controller.reset(0, sensors.measure(0, q_start))``); it is left in st.q_meas.
     """
     stats, fstats = rec.stats, rec.fstats
-    for n in range(N_STATUS):
+    for n in range(stats.shape[0]):
         stats[n] = 0
-    for n in range(N_FSTATUS):
+    for n in range(fstats.shape[0]):
         fstats[n] = 0.0
-    for n in range(7):
-        fstats[FS_P_MIN + n] = math.inf
+    for n in range(FS_P_MIN, fstats.shape[0]):
+        fstats[n] = math.inf
     fstats[FS_STEP] = run.frun[RF_H0]
     st.flags[D_NEXT] = 0
     st.flags[D_VALID] = 0
-    for n in range(7):
-        st.flags[D_CAVITATING + n] = 0
+    for n in range(D_CAVITATING, st.flags.shape[0]):
+        st.flags[n] = 0
     if st.flags[D_SENSORS] != 0:
         _sensor_reset(st.ss)
         code = _measure(run.kp, st.ss, 0.0, q_start, run.noise, stats, st.q_meas)
@@ -493,7 +504,7 @@ def _advance(
     n_rec = rec.rec_k.shape[0]
     k0 = flags[D_NEXT]
     k1 = min(k0 + per_control, n_base)
-    cavitating = flags[D_CAVITATING : D_CAVITATING + 7]
+    cavitating = flags[D_CAVITATING:]
     for k in range(k0, k1):
         tk = k * base
         if k % per_sample == 0 and j < n_rec:
@@ -546,21 +557,23 @@ def _run_core(
     stats, fstats, err_state = rec.stats, rec.fstats, rec.err_state
     x0, u0, q_start, ref, cmds = inputs.x0, inputs.u0, inputs.q_start, inputs.ref, inputs.cmds
     x = x0.copy()
-    cmd = np.zeros(3)
-    st = _make_state(x, (cmd, np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(N_DRIVER_FLAGS, dtype=np.int64)), ip, cm)
+    n = ip[I_N_ACTUATORS]
+    cmd = np.zeros(n)
+    flags = np.zeros(D_CAVITATING + 2 * n + 1, dtype=np.int64)  # one cavitation flag per pressure node
+    st = _make_state(x, (cmd, np.zeros(n), np.zeros(n), np.zeros(n), flags), ip, cm)
     pd = PlantData(dyn, dynp, jac, p, ip)
     n_base, per_control = irun[R_N_BASE], irun[R_PER_CONTROL]
     open_loop = irun[R_OPEN_LOOP] != 0
     base = frun[RF_BASE]
-    cs = np.zeros(13)
-    u_ff = np.zeros(3)
+    cs = np.zeros(1 + 4 * n)
+    u_ff = np.zeros(n)
     wk_ff = _make_work(ip)  # the feedforward's own buffers: st.wk keeps describing x between intervals
     st.flags[D_SENSORS] = 0 if open_loop else 1
     if _begin(run, rec, st, q_start) != OK:
         return
     if not open_loop:
         _pid_reset(kp, cs, 0.0, st.q_meas, u0)
-        for i in range(3):
+        for i in range(n):
             cmd[i] = u0[i]
     if _sense(run, rec, st, 0.0) != OK:
         return
@@ -569,16 +582,17 @@ def _run_core(
         tk = k * base
         if open_loop:
             row = k // per_control
-            for i in range(3):
+            for i in range(n):
                 cmd[i] = cmds[row, i]
         else:
             _pid_update(pd, kp, cs, tk, st.q_meas, ref[k], wk_ff, u_ff, cmd)
-            if not (math.isfinite(cmd[0]) and math.isfinite(cmd[1]) and math.isfinite(cmd[2])):
-                stats[ST_CODE] = ERR_COMMAND
-                fstats[FS_TIME] = tk
-                fstats[FS_INFO] = cmd[0]
-                _copy(err_state, x)
-                return
+            for i in range(n):
+                if not math.isfinite(cmd[i]):
+                    stats[ST_CODE] = ERR_COMMAND
+                    fstats[FS_TIME] = tk
+                    fstats[FS_INFO] = cmd[i]
+                    _copy(err_state, x)
+                    return
         if _advance(dyn, dynp, jac, cm, run, rec, st) != OK:
             return
     if n_base == 0:  # no control instant: only the record of the start

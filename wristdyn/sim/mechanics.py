@@ -34,10 +34,6 @@ from .packing import (
     C_SIGN,
     C_STROKE,
     C_TWO_DC,
-    G_CYLINDER,
-    G_DAMPING,
-    G_DISTURBANCE,
-    G_DISTURBANCE_SLOPE,
     G_F_TOOL,
     G_F_TOOL_SIZE,
     G_F_TOOL_SLOPE,
@@ -45,13 +41,13 @@ from .packing import (
     G_LOAD_T0,
     G_PAYLOAD,
     I_ACTUATOR,
+    I_AXES,
     I_N_ACTUATORS,
     I_NQ,
     I_NV,
     KIND_CONTINUOUS,
     KIND_LINKAGE,
     N_ACTUATOR_INTS,
-    N_CYLINDER_FIELDS,
 )
 
 
@@ -65,7 +61,7 @@ def _copy(dst: np.ndarray, src: np.ndarray) -> None:
 
 @_flat
 def _linkage(p: np.ndarray, o: int, x: float) -> tuple[float, float, float, float, float, float]:
-    """TriangleLinkage.unchecked of the linkage block at offset o."""
+    """TriangleLinkage.unchecked of the linkage block at offset o of the float row (an actuator's ``AC_LINKAGE``)."""
     return linkage_unchecked(p[o + C_D], p[o + C_C], p[o + C_L], p[o + C_ANGLE_MIN], p[o + C_PHI0], x)
 
 
@@ -175,7 +171,7 @@ def _coordinates(
         x = s[k]
         iq, iv = ip[b + AC_Q], ip[b + AC_V]
         if ip[b + AC_KIND] == KIND_LINKAGE:
-            co = G_CYLINDER + ip[b + AC_LINKAGE] * N_CYLINDER_FIELDS
+            co = ip[b + AC_LINKAGE]
             angle, ratio, ratio_d, chi, dchi, ddchi = _linkage(p, co, x)
             y[iq] = angle
             big_s[iv, k] = ratio
@@ -247,6 +243,7 @@ def _external(
     slopes are 0): start + (t − t0)·slope. Returns B·q̇·q̇ summed [W].
     """
     n = ip[I_N_ACTUATORS]
+    damping = ip[I_AXES]  # the damping (n), the disturbance (n) and its slope (n) follow each other
     dt = t - p[G_LOAD_T0]
     disturbed = p[G_HAS_DISTURBANCE] != 0.0
     damping_power = 0.0
@@ -254,10 +251,11 @@ def _external(
         ratio = big_s[ip[I_ACTUATOR + k * N_ACTUATOR_INTS + AC_V], k]
         v = ratio * sd[k]
         vec[W_QD, k] = v
-        tau = -p[G_DAMPING + k] * v
-        damping_power += p[G_DAMPING + k] * (v * v)
+        b = p[damping + k]
+        tau = -b * v
+        damping_power += b * (v * v)
         if disturbed:
-            tau += p[G_DISTURBANCE + k] + dt * p[G_DISTURBANCE_SLOPE + k]
+            tau += p[damping + n + k] + dt * p[damping + 2 * n + k]
         vec[W_F_EXT, k] = ratio * tau
     size = int(p[G_F_TOOL_SIZE])
     if size > 0:

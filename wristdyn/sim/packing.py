@@ -10,16 +10,23 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 
 from ..control.controller import AngleSensors, PIDGains
-from ..errors import ParameterError, UsageError
-from ..hydraulics.layout import circuit_length, pack_wrist_circuit
+from ..errors import ModelError, ParameterError, UsageError
+from ..hydraulics.cylinder import Cylinder
+from ..hydraulics.layout import circuit_length, pack_circuit
 from ..hydraulics.system import HydraulicParameters
+from ..model.mechanism import Mechanism, wrist_mechanism
 from ..state import (
     CAVITATION_BAND,
+    CYLINDER_OUTPUT_FIELDS,
+    MOTOR_OUTPUT_NAMES,
+    aux_offsets,
+    output_offsets,
+    state_offsets,
 )
 from .plant import stroke_limits
 
@@ -28,14 +35,21 @@ if TYPE_CHECKING:
 
 
 # --- layouts of the packed arrays ---------------------------------------------------------
-# Plant parameters (float64): the mechanics' global block, the two linkage blocks, then the circuit's row
-# (wristdyn.hydraulics.layout, read at offset G_CIRCUIT).
-G_DAMPING = 0  # joint damping (3) [N.m.s/rad]
-G_F_TOOL_SIZE = 3  # 0 (none), 3 (force) or 6 (wrench)
-G_F_TOOL = 4  # the load at P (6) [N], [N.m]
-G_PAYLOAD = 10  # point mass at P [kg] (added through the unit-payload kernel)
-G_CAV_THRESHOLD = 11  # p_v + CAVITATION_BAND·width [Pa]
-G_CYLINDER = 12  # two cylinder linkage blocks of N_CYLINDER_FIELDS
+# Plant parameters (float64): a global block of fixed size, the circuit's row (wristdyn.hydraulics.layout, read at
+# offset G_CIRCUIT, circuit_length(n) long), then the per-actuator blocks and the linkage blocks, whose offsets depend
+# on n (plant_offsets; the compiled code reads them from the int row: I_AXES, AC_LINKAGE).
+G_F_TOOL_SIZE = 0  # 0 (none), 3 (force) or 6 (wrench)
+G_F_TOOL = 1  # the load at P (6) [N], [N.m]
+G_PAYLOAD = 7  # point mass at P [kg] (added through the unit-payload kernel)
+G_CAV_THRESHOLD = 8  # p_v + CAVITATION_BAND·width [Pa]
+# Time-only loads, linear in t within a control period: value(t) = start + (t − G_LOAD_T0)·slope
+# (start at G_F_TOOL and at the disturbance block; the driver packs both per period from samples at its ends).
+G_LOAD_T0 = 9  # time of the start values [s]
+G_F_TOOL_SLOPE = 10  # d(f_tool)/dt (6) [N/s], [N.m/s]
+G_HAS_DISTURBANCE = 16  # 1 with a disturbance
+G_HAS_HELD = 17  # 1 with held axes
+G_CIRCUIT = 18
+"""Offset of the circuit's packed row (:func:`wristdyn.hydraulics.layout.pack_circuit`)."""
 (
     C_STROKE,
     C_LOW,
@@ -52,47 +66,178 @@ G_CYLINDER = 12  # two cylinder linkage blocks of N_CYLINDER_FIELDS
     C_TWO_DC,
 ) = range(13)
 N_CYLINDER_FIELDS = 13
-# Time-only loads, linear in t within a control period: value(t) = start + (t − G_LOAD_T0)·slope
-# (start at G_F_TOOL and G_DISTURBANCE; the driver packs both per period from samples at its ends).
-G_LOADS = G_CYLINDER + 2 * N_CYLINDER_FIELDS
-G_LOAD_T0 = G_LOADS  # time of the start values [s]
-G_F_TOOL_SLOPE = G_LOADS + 1  # d(f_tool)/dt (6) [N/s], [N.m/s]
-G_HAS_DISTURBANCE = G_LOADS + 7  # 1 with a disturbance
-G_DISTURBANCE = G_LOADS + 8  # joint torques d (3) [N.m] (Plant.mechanics: F_ext += S[:3]ᵀ·d)
-G_DISTURBANCE_SLOPE = G_LOADS + 11  # dd/dt (3) [N.m/s]
-G_HAS_HELD = G_LOADS + 14  # 1 with held axes
-G_HELD = G_LOADS + 15  # 1 for each held axis (3): ṡ = s̈ = 0, the free block of M_s solved
-G_CIRCUIT = G_LOADS + 18
-"""Offset of the circuit's packed row (:func:`wristdyn.hydraulics.layout.pack_wrist_circuit`)."""
-N_PLANT_PARAMETERS = G_CIRCUIT + circuit_length(3)
-"""Length of a packed plant row."""
+"""Length of one linkage block (a cylinder's triangle, stroke range and cylinder-body angle)."""
 
-# Plant integers (int64): the mechanical model's indices. After the header, one block of N_ACTUATOR_INTS per
-# actuator (the joint it drives, how, and its cylinder body's joints), then the column of S of each velocity (nv).
-I_NQ, I_NV, I_TOOL_FRAME, I_N_ACTUATORS, I_ACTUATOR = 0, 1, 2, 3, 4
-AC_KIND, AC_Q, AC_V, AC_LINKAGE, AC_BARREL_Q, AC_BARREL_V, AC_ROD_V = range(7)
-"""Actuator block: its kind, the q and v index of its joint, its linkage block (the cylinder block in the float
-row, −1 for none), and its cylinder body's barrel q, barrel v and rod v indices (−1: no cylinder body)."""
-N_ACTUATOR_INTS = 7
+
+class PlantOffsets(NamedTuple):
+    """Where the blocks of a packed plant row of n actuators (n_linkages of them cylinders) start.
+
+    After the global block and the circuit's row: the joint damping (n) [N.m.s/rad], the disturbance
+    torques d (n) [N.m] (``Plant.mechanics``: F_ext += Sᵀ·d), their slopes dd/dt (n) [N.m/s], the held
+    flags (n: 1 for a held axis, ṡ = s̈ = 0, the free block of M_s solved), then one linkage block of
+    :data:`N_CYLINDER_FIELDS` per cylinder, in actuator order.
+
+    Attributes:
+        n: Number of actuators.
+        circuit: The circuit's row.
+        damping: The joint damping (the int row's ``I_AXES``: the next three blocks follow at +n each).
+        disturbance: The disturbance torques.
+        disturbance_slope: Their slopes.
+        held: The held flags.
+        linkages: The first linkage block.
+        length: Length of the row.
+    """
+
+    n: int
+    circuit: int
+    damping: int
+    disturbance: int
+    disturbance_slope: int
+    held: int
+    linkages: int
+    length: int
+
+
+def plant_offsets(n: int, n_linkages: int) -> PlantOffsets:
+    """The packed plant row's layout for n actuators of which n_linkages are cylinders across linkages.
+
+    Args:
+        n: Number of actuators, >= 1.
+        n_linkages: Number of them that are cylinders, 0 <= n_linkages <= n.
+    """
+    if n < 1 or not 0 <= n_linkages <= n:
+        raise UsageError("actuators", (n, n_linkages), "n >= 1 actuators, of which 0 to n cylinders")
+    damping = G_CIRCUIT + circuit_length(n)
+    linkages = damping + 4 * n
+    return PlantOffsets(n, G_CIRCUIT, damping, damping + n, damping + 2 * n, damping + 3 * n, linkages,
+                        linkages + n_linkages * N_CYLINDER_FIELDS)  # fmt: skip
+
+
+_WRIST = plant_offsets(3, 2)
+G_DAMPING = _WRIST.damping
+"""The wrist's joint damping (3) (other mechanisms: :func:`plant_offsets`)."""
+G_DISTURBANCE = _WRIST.disturbance
+"""The wrist's disturbance torques (3)."""
+G_DISTURBANCE_SLOPE = _WRIST.disturbance_slope
+"""Their slopes (3)."""
+G_HELD = _WRIST.held
+"""The wrist's held flags (3)."""
+G_CYLINDER = _WRIST.linkages
+"""The wrist's two linkage blocks (pitch, swing)."""
+N_PLANT_PARAMETERS = _WRIST.length
+"""Length of the wrist's packed plant row."""
+
+# Plant integers (int64): the mechanical model's indices and the n-dependent offsets of the other rows. After the
+# header, one block of N_ACTUATOR_INTS per actuator (the joint it drives, how, its linkage block, its cylinder body's
+# joints, where its flows are in the outputs), then the column of S of each velocity (nv).
+(
+    I_NQ,
+    I_NV,
+    I_TOOL_FRAME,
+    I_N_ACTUATORS,
+    I_AXES,
+    I_N_OUTPUTS,
+    I_O_FORCE,
+    I_O_ACCEL,
+    I_QUADRATURE,
+    I_AUX_FLOW,
+    I_AUX_ENERGY,
+    I_N_AUX,
+) = range(12)
+"""Header: nq, nv, the tool frame, n, the plant row's :attr:`PlantOffsets.damping`, the number of outputs and the
+first force and acceleration output (:func:`wristdyn.state.output_offsets`), the first quadrature state
+(:func:`wristdyn.state.state_offsets`), the recorded flow and energy channels and their number
+(:func:`wristdyn.state.aux_offsets`)."""
+I_ACTUATOR = 12
+AC_KIND, AC_Q, AC_V, AC_LINKAGE, AC_BARREL_Q, AC_BARREL_V, AC_ROD_V, AC_O_FLOW = range(8)
+"""Actuator block: its kind, the q and v index of its joint, the offset of its linkage block in the float row (−1
+for none), its cylinder body's barrel q, barrel v and rod v indices (−1: no cylinder body), and the output index of
+its flow into port A (port B's follows)."""
+N_ACTUATOR_INTS = 8
 KIND_LINKAGE = 0  # a cylinder through a triangle linkage: q = angle(s), q̇ = ratio(s)·ṡ
 KIND_CONTINUOUS = 1  # a motor on a continuous joint: s is the angle, y = (cos s, sin s), q̇ = ṡ
 
 
-# Controller and sensor parameters (float64).
-K_KP, K_KI, K_KD, K_OMEGA_D, K_LIMIT = 0, 3, 6, 9, 12
-K_FEEDFORWARD = 15  # 1 with the model feedforward
-K_FF_PAYLOAD = 16  # payload of the controller's model [kg]
-K_FF_DAMPING = 17  # its joint damping (3)
-K_LOWER, K_UPPER = 20, 23  # joint limits (3 each) [rad]
-K_FF_PS, K_FF_PT, K_FF_PATM, K_FF_PV = 26, 27, 28, 29  # the controller's circuit pressures [Pa]
-K_FF_AXIS = 30  # three blocks of N_FF_FIELDS
-F_K, F_LAP, F_ROUND, F_AA, F_AB, F_AR = range(6)
-N_FF_FIELDS = 6
-K_RESOLUTION = K_FF_AXIS + 3 * N_FF_FIELDS  # sensor resolution (3) [rad]
-K_NOISE = K_RESOLUTION + 3  # sensor noise std (3) [rad]
-K_RATE = K_NOISE + 3  # sensor rate (3) [Hz], inf: no hold
-N_CONTROL_PARAMETERS = K_RATE + 3
-"""Length of a packed controller/sensor parameter row."""
+def pack_ints(
+    sizes: tuple[int, int, int], blocks: Sequence[Sequence[int]], motors: Sequence[bool], columns: np.ndarray
+) -> np.ndarray:
+    """The plant's int row (the ``I_*`` header, the actuator blocks, the columns of S).
+
+    Args:
+        sizes: (nq, nv, tool frame id) of the mechanical model.
+        blocks: Per actuator, (kind, q index, v index, barrel q, barrel v, rod v) (−1: no cylinder body).
+        motors: Per actuator, True for a motor (its output block is a motor's).
+        columns: The actuator column of S of each velocity (nv,).
+
+    Raises:
+        ModelError: If an actuator's kind and its hydraulic element disagree (a motor must be
+            KIND_CONTINUOUS, a cylinder KIND_LINKAGE).
+    """
+    n = len(blocks)
+    n_linkages = sum(1 for b in blocks if b[0] == KIND_LINKAGE)
+    offsets = plant_offsets(n, n_linkages)
+    outputs = output_offsets(motors)
+    aux = aux_offsets(n)
+    header = [
+        *sizes, n, offsets.damping, outputs.length, outputs.force, outputs.acceleration, state_offsets(n).quadrature,
+        aux.flow, aux.energy, aux.length,
+    ]  # fmt: skip
+    ints: list[int] = []
+    linkage = offsets.linkages
+    for k, (kind, iq, iv, barrel_q, barrel_v, rod_v) in enumerate(blocks):
+        if (kind == KIND_CONTINUOUS) != bool(motors[k]):
+            raise ModelError(f"actuator {k} kind", kind, "a motor on a continuous joint or a cylinder across a linkage")
+        flow = outputs.actuators[k] + (MOTOR_FLOW_A if motors[k] else CYLINDER_FLOW_A)
+        ints += [kind, iq, iv, linkage if kind == KIND_LINKAGE else -1, barrel_q, barrel_v, rod_v, flow]
+        if kind == KIND_LINKAGE:
+            linkage += N_CYLINDER_FIELDS
+    return np.array([*header, *ints, *np.asarray(columns, dtype=np.int64).tolist()], dtype=np.int64)
+
+
+CYLINDER_FLOW_A = CYLINDER_OUTPUT_FIELDS.index("{}_flow_a")
+"""Index of a cylinder's flow into A within its output block (B's follows)."""
+MOTOR_FLOW_A = MOTOR_OUTPUT_NAMES.index("roll_flow_a")
+"""Index of a motor's flow into A within its output block (B's follows)."""
+
+
+# Controller and sensor parameters (float64): a global block, then one block of N_AXIS_FIELDS per actuator.
+K_FEEDFORWARD = 0  # 1 with the model feedforward
+K_FF_PAYLOAD = 1  # payload of the controller's model [kg]
+K_FF_PS, K_FF_PT, K_FF_PATM, K_FF_PV = 2, 3, 4, 5  # the controller's circuit pressures [Pa]
+K_AXIS = 6
+"""Offset of the first axis block (axis i's at K_AXIS + i·N_AXIS_FIELDS)."""
+(
+    X_KP,
+    X_KI,
+    X_KD,
+    X_OMEGA_D,
+    X_LIMIT,
+    X_FF_DAMPING,
+    X_LOWER,
+    X_UPPER,
+    X_FF_K,
+    X_FF_LAP,
+    X_FF_ROUND,
+    X_FF_AA,
+    X_FF_AB,
+    X_FF_AR,
+    X_RESOLUTION,
+    X_NOISE,
+    X_RATE,
+) = range(17)
+"""Axis block: PID gains (kp, ki, kd, derivative filter ω_d [rad/s], output limit), the feedforward model's joint
+damping and joint limits [rad], its valve and actuator (conductance, lap, rounding, A_A, A_B, A_R), and the sensor
+channel (resolution [rad], noise std [rad], rate [Hz], inf: no hold)."""
+N_AXIS_FIELDS = 17
+
+
+def controller_length(n: int) -> int:
+    """Length of a packed controller/sensor row of n axes."""
+    return K_AXIS + n * N_AXIS_FIELDS
+
+
+N_CONTROL_PARAMETERS = controller_length(3)
+"""Length of the wrist's packed controller/sensor parameter row."""
 
 
 # Run settings (int64 and float64) and status.
@@ -101,20 +246,37 @@ N_RUN_INTS = 6
 RF_BASE, RF_TOLERANCE, RF_H0, RF_H_MAX = range(4)
 N_RUN_FLOATS = 4
 ST_CODE, ST_STEPS, ST_REJECTED, ST_RHS, ST_RECORDS, ST_NOISE, ST_CAVITATION = 0, 1, 2, 3, 4, 5, 6
-N_STATUS = ST_CAVITATION + 7
-FS_TIME, FS_STEP, FS_P_MIN, FS_INFO = 0, 1, 2, 9
-N_FSTATUS = FS_INFO + 3
+"""Status ints; the cavitation events per pressure node (2n + 1) from ST_CAVITATION."""
+FS_TIME, FS_STEP, FS_INFO, FS_P_MIN = 0, 1, 2, 5
+"""Status floats: time and step at the end, three numbers on a failure, the lowest pressure per node (2n + 1)."""
+
+
+def n_status(n: int) -> int:
+    """Length of a run's status ints for n actuators (ST_CAVITATION + 2n + 1 nodes)."""
+    return ST_CAVITATION + state_offsets(n).spool - state_offsets(n).supply
+
+
+def n_fstatus(n: int) -> int:
+    """Length of a run's status floats for n actuators (FS_P_MIN + 2n + 1 nodes)."""
+    return FS_P_MIN + state_offsets(n).spool - state_offsets(n).supply
+
+
+N_STATUS = n_status(3)
+"""The wrist's status ints."""
+N_FSTATUS = n_fstatus(3)
+"""The wrist's status floats."""
 
 OK = 0
 ERR_NON_FINITE = 1
 ERR_PRESSURE = 2
-ERR_STROKE_PITCH = 3
-ERR_STROKE_SWING = 4
 ERR_STEP_UNDERFLOW = 5
 ERR_COMMAND = 6
 ERR_NOISE_EXHAUSTED = 7
-ERR_EQ_INFEASIBLE = 10  # + axis
 ERR_EQ_FAILED = 13
+ERR_STROKE = 100  # + actuator: its stroke left the extended range
+ERR_STROKE_PITCH = ERR_STROKE + 0
+ERR_STROKE_SWING = ERR_STROKE + 1
+ERR_EQ_INFEASIBLE = 200  # + actuator
 ERROR_MESSAGES = {
     ERR_NON_FINITE: "the state became non-finite",
     ERR_PRESSURE: "a pressure exceeded 1 GPa",
@@ -128,7 +290,23 @@ ERROR_MESSAGES = {
     ERR_EQ_INFEASIBLE + 2: "the supply cannot hold the static load on roll",
     ERR_EQ_FAILED: "no static equilibrium found at s0",
 }
-"""Error code → message (the Python engine's wording; :func:`run_compiled` adds the numbers)."""
+"""The wrist's error code → message (the Python engine's wording; :func:`run_compiled` adds the numbers)."""
+
+
+def error_message(code: int, names: Sequence[str], joints: Sequence[str]) -> str:
+    """The message of an error code (a stroke code names the actuator, a load code the joint).
+
+    Args:
+        code: An error code of the compiled engine.
+        names: The actuators' names, in circuit order.
+        joints: The joints they drive, in the same order.
+    """
+    n = len(names)
+    if ERR_STROKE <= code < ERR_STROKE + n:
+        return f"{names[code - ERR_STROKE]} stroke left its range past its end stop"
+    if ERR_EQ_INFEASIBLE <= code < ERR_EQ_INFEASIBLE + n:
+        return f"the supply cannot hold the static load on {joints[code - ERR_EQ_INFEASIBLE]}"
+    return ERROR_MESSAGES.get(code, f"compiled engine error {code}")
 
 
 def _load_vector(value: Any, name: str = "f_tool", sizes: tuple[int, ...] = (3, 6)) -> np.ndarray | None:
@@ -156,18 +334,14 @@ def pack_plant(
 ) -> np.ndarray:
     """Every constant of ``Plant(wrist.with_payload(payload), hydraulics, f_tool, disturbance)`` as one float64 row.
 
-    The layout is given by the ``G_*`` and ``C_*`` offsets of this module (the mechanics) and, from
-    :data:`G_CIRCUIT`, the circuit's row of :func:`wristdyn.hydraulics.layout.pack_wrist_circuit` (the one
-    ``Plant.circuit`` holds); :data:`N_PLANT_PARAMETERS` values.
+    :func:`pack_mechanism` of :func:`~wristdyn.model.mechanism.wrist_mechanism` (wrist, hydraulics).
 
     Args:
         wrist: The wrist without payload (its linkages, cylinder bodies and joint damping).
         hydraulics: The circuit.
         f_tool: Constant force (3,) [N] or wrench (6,) [N, N.m] at P in Σ0 axes, or None.
         payload: Point mass at the tool point P [kg], >= 0.
-        disturbance: Constant joint torques d (3,) [N.m], or None. (The driver makes f_tool
-            and d linear in t per control period by writing their start values and slopes,
-            the ``G_LOAD_T0``, ``G_F_TOOL_SLOPE`` and ``G_DISTURBANCE_SLOPE`` fields.)
+        disturbance: Constant joint torques d (3,) [N.m], or None.
         held_axes: Axes held fixed (``Plant.held_axes``).
 
     Returns:
@@ -177,30 +351,68 @@ def pack_plant(
         ParameterError: If f_tool is not a constant (3,) or (6,) vector, disturbance not a
             constant (3,) vector, or the payload is negative.
     """
+    return pack_mechanism(wrist_mechanism(wrist, hydraulics), f_tool, payload, disturbance, held_axes)
+
+
+def pack_mechanism(
+    mechanism: Mechanism,
+    f_tool: Any = None,
+    payload: float = 0.0,
+    disturbance: Any = None,
+    held_axes: Sequence[int] = (),
+) -> np.ndarray:
+    """Every constant of a mechanism's plant (its mechanics and circuit, loads, payload) as one float64 row.
+
+    The layout is given by the ``G_*`` offsets of this module (the global block), the circuit's row of
+    :func:`wristdyn.hydraulics.layout.pack_circuit` from :data:`G_CIRCUIT`, then the per-actuator and
+    linkage blocks of :func:`plant_offsets` (n, number of cylinders).
+
+    Args:
+        mechanism: The mechanism without payload.
+        f_tool: Constant force (3,) [N] or wrench (6,) [N, N.m] at the tool frame, world axes, or None.
+        payload: Point mass at the tool frame [kg], >= 0.
+        disturbance: Constant joint torques d (n,) [N.m], or None. (The driver makes f_tool
+            and d linear in t per control period by writing their start values and slopes,
+            the ``G_LOAD_T0``, ``G_F_TOOL_SLOPE`` and disturbance-slope fields.)
+        held_axes: Actuators held fixed (``Plant.held_axes``).
+
+    Returns:
+        The packed row (``plant_offsets(n, n_linkages).length``,).
+
+    Raises:
+        ParameterError: If f_tool is not a constant (3,) or (6,) vector, disturbance not a
+            constant (n,) vector, the payload is negative or a held axis does not exist.
+    """
+    n = mechanism.n
     if not (math.isfinite(payload) and payload >= 0.0):
         raise ParameterError("payload", payload, "finite and >= 0 [kg]")
     load = _load_vector(f_tool)
-    torques = _load_vector(disturbance, "disturbance", (3,))
-    fl = hydraulics.fluid
-    p = np.zeros(N_PLANT_PARAMETERS)
-    p[G_DAMPING : G_DAMPING + 3] = wrist.joint_damping
+    torques = _load_vector(disturbance, "disturbance", (n,))
+    fl = mechanism.fluid
+    off = plant_offsets(n, len(mechanism.linkages))
+    p = np.zeros(off.length)
+    p[off.damping : off.damping + n] = mechanism.joint_damping
     if load is not None:
         p[G_F_TOOL_SIZE] = float(load.size)
         p[G_F_TOOL : G_F_TOOL + load.size] = load
     if torques is not None:
         p[G_HAS_DISTURBANCE] = 1.0
-        p[G_DISTURBANCE : G_DISTURBANCE + 3] = torques
+        p[off.disturbance : off.disturbance + n] = torques
     for axis in held_axes:
+        if not 0 <= int(axis) < n:
+            raise ParameterError("held_axes", list(held_axes), f"actuator indices in [0, {n - 1}]")
         p[G_HAS_HELD] = 1.0
-        p[G_HELD + int(axis)] = 1.0
+        p[off.held + int(axis)] = 1.0
     p[G_PAYLOAD] = payload
     p[G_CAV_THRESHOLD] = fl.vapour_pressure + CAVITATION_BAND * fl.cavitation_width
-    cb = wrist.cylinder_bodies
-    bodies = cb.joints if cb is not None else (None, None)  # the cylinder body's sign and angle offset, if any
-    linkages = (wrist.linkage.pitch, wrist.linkage.swing)
-    for i, (lk, cyl, joint) in enumerate(zip(linkages, hydraulics.cylinders, bodies, strict=True)):
-        o = G_CYLINDER + i * N_CYLINDER_FIELDS
-        lo, hi = stroke_limits(lk, cyl)
+    o = off.linkages
+    for actuator in mechanism.actuators:
+        lk, body = actuator.linkage, actuator.body  # the cylinder body's sign and angle offset, if any
+        if lk is None:
+            continue
+        element = actuator.drive.element
+        assert isinstance(element, Cylinder)  # Mechanism checks it
+        lo, hi = stroke_limits(lk, element)
         values = (
             lk.stroke_max,
             lo,
@@ -211,13 +423,14 @@ def pack_plant(
             lk.angle_min,
             lk.angle_max,
             lk.phi0,
-            joint.sign if joint is not None else 0.0,
-            float(joint.linkage.base_angle_derivatives(0.0)[0]) if joint is not None else 0.0,
+            body.sign if body is not None else 0.0,
+            float(body.linkage.base_angle_derivatives(0.0)[0]) if body is not None else 0.0,
             lk.d**2 + lk.c**2,
             2.0 * lk.d * lk.c,
         )
         p[o : o + N_CYLINDER_FIELDS] = values
-    p[G_CIRCUIT:] = pack_wrist_circuit(hydraulics, [lk.stroke_max for lk in linkages])
+        o += N_CYLINDER_FIELDS
+    p[G_CIRCUIT : off.damping] = pack_circuit(fl, mechanism.supply, mechanism.drives)
     return p
 
 
@@ -230,49 +443,55 @@ def pack_controller(
     payload: float = 0.0,
     sensors: AngleSensors | None = None,
 ) -> np.ndarray:
-    """PID gains, feedforward model and sensor channels as one float64 row (``K_*`` offsets).
+    """PID gains, feedforward model and sensor channels as one float64 row (``K_*``, ``X_*`` offsets).
 
     Args:
-        gains: (pitch, swing, roll) gains.
-        feedforward: Add the model feedforward.
+        gains: One PIDGains per axis (n): the row has n axis blocks.
+        feedforward: Add the model feedforward (the wrist's: n = 3).
         hydraulics: The circuit the feedforward inverts (required with feedforward).
         wrist: The controller's wrist without payload (limits, damping; required with feedforward).
         payload: Payload of the controller's model [kg].
-        sensors: The sensors (None: ideal, no noise, no hold).
+        sensors: The sensors, one channel per axis (None: ideal, no noise, no hold).
 
     Returns:
-        The packed row (N_CONTROL_PARAMETERS,).
+        The packed row (controller_length(n),).
+
+    Raises:
+        UsageError: With feedforward but no wrist or hydraulics, or sensors of another number of channels.
     """
-    k = np.zeros(N_CONTROL_PARAMETERS)
-    for i, g in enumerate(gains):
-        k[K_KP + i] = g.kp
-        k[K_KI + i] = g.ki
-        k[K_KD + i] = g.kd
-        k[K_OMEGA_D + i] = 2.0 * math.pi * g.derivative_filter
-        k[K_LIMIT + i] = g.output_limit
+    n = len(gains)
+    k = np.zeros(controller_length(n))
+    axes = [K_AXIS + i * N_AXIS_FIELDS for i in range(n)]
+    for o, g in zip(axes, gains, strict=True):
+        k[o + X_KP] = g.kp
+        k[o + X_KI] = g.ki
+        k[o + X_KD] = g.kd
+        k[o + X_OMEGA_D] = 2.0 * math.pi * g.derivative_filter
+        k[o + X_LIMIT] = g.output_limit
     if feedforward:
-        if hydraulics is None or wrist is None:
+        if hydraulics is None or wrist is None or n != 3:
             raise UsageError("feedforward", "wrist or hydraulics missing", "a Wrist and HydraulicParameters")
         k[K_FEEDFORWARD] = 1.0
         k[K_FF_PAYLOAD] = payload
-        k[K_FF_DAMPING : K_FF_DAMPING + 3] = wrist.joint_damping
-        k[K_LOWER : K_LOWER + 3] = wrist.lower_limits
-        k[K_UPPER : K_UPPER + 3] = wrist.upper_limits
         k[K_FF_PS] = hydraulics.supply.compensator_pressure
         k[K_FF_PT] = hydraulics.supply.tank_pressure
         k[K_FF_PATM] = hydraulics.fluid.atmospheric_pressure
         k[K_FF_PV] = hydraulics.fluid.vapour_pressure
-        for i, valve in enumerate(hydraulics.valves):
-            o = K_FF_AXIS + i * N_FF_FIELDS
+        for i, (o, valve) in enumerate(zip(axes, hydraulics.valves, strict=True)):
+            k[o + X_FF_DAMPING] = wrist.joint_damping[i]
+            k[o + X_LOWER] = wrist.lower_limits[i]
+            k[o + X_UPPER] = wrist.upper_limits[i]
             *_, conductance, a_a, a_b, a_r = hydraulics.feedforward_parameters(i)
-            k[o : o + N_FF_FIELDS] = (conductance, valve.lap, valve.opening_rounding, a_a, a_b, a_r)
+            k[o + X_FF_K : o + X_FF_AR + 1] = (conductance, valve.lap, valve.opening_rounding, a_a, a_b, a_r)
     channels = sensors.params if sensors is not None else None
-    for i in range(3):
+    if channels is not None and len(channels) != n:
+        raise UsageError("sensors", f"{len(channels)} channels", f"{n} channels, one per axis")
+    for i, o in enumerate(axes):
         if channels is None:
-            k[K_RESOLUTION + i], k[K_NOISE + i], k[K_RATE + i] = 0.0, 0.0, math.inf
+            k[o + X_RESOLUTION], k[o + X_NOISE], k[o + X_RATE] = 0.0, 0.0, math.inf
         else:
             c = channels[i]
-            k[K_RESOLUTION + i], k[K_NOISE + i], k[K_RATE + i] = c.resolution, c.noise_std, c.sample_rate
+            k[o + X_RESOLUTION], k[o + X_NOISE], k[o + X_RATE] = c.resolution, c.noise_std, c.sample_rate
     return k
 
 

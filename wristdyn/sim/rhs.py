@@ -7,14 +7,7 @@ import math
 import numpy as np
 
 from ..hydraulics.circuit import circuit
-from ..state import (
-    IX_PS,
-    IX_U,
-    MAX_LOG_PRESSURE,
-    N_CORE,
-    O_ACCEL,
-    O_FORCE,
-)
+from ..state import MAX_LOG_PRESSURE
 from .engine_cache import _flat
 from .linear_algebra import solve3, solve_spd
 from .mechanics import (
@@ -34,18 +27,19 @@ from .packing import (
     C_LOW,
     ERR_NON_FINITE,
     ERR_PRESSURE,
-    ERR_STROKE_PITCH,
+    ERR_STROKE,
     G_CIRCUIT,
-    G_CYLINDER,
     G_HAS_HELD,
-    G_HELD,
     G_PAYLOAD,
     I_ACTUATOR,
+    I_AXES,
     I_N_ACTUATORS,
     I_NV,
+    I_O_ACCEL,
+    I_O_FORCE,
+    I_QUADRATURE,
     KIND_LINKAGE,
     N_ACTUATOR_INTS,
-    N_CYLINDER_FIELDS,
     OK,
 )
 from .run_data import PlantData
@@ -73,10 +67,10 @@ def _rhs(
     """
     dyn, dynp, jac, p, ip = pd.dyn, pd.dynp, pd.jac, pd.p, pd.ip
     circuit(p, G_CIRCUIT, x, cmd, dx, out, record)
-    f_0, f_1, f_2 = out[O_FORCE], out[O_FORCE + 1], out[O_FORCE + 2]
-    # Mechanics (Plant.mechanics), in place, for the n actuators of the int row (the circuit drives three).
+    # Mechanics (Plant.mechanics), in place, for the n actuators of the int row (the circuit's).
     y, big_s, second, a_bias, sd, m_s, b_s = wk.y, wk.big_s, wk.second, wk.a_bias, wk.sd, wk.m_s, wk.b_s
     n = ip[I_N_ACTUATORS]
+    o_force = ip[I_O_FORCE]
     for k in range(n):
         sd[k] = x[n + k]
     _coordinates(p, ip, x, y, big_s, second)
@@ -95,12 +89,12 @@ def _rhs(
                 m_s[r, c2] += payload * m_p[r, c2]
     damping_power = _external(jac, p, ip, y, big_s, sd, wk.j_s, wk.vec, t)
     vec = wk.vec
-    vec[W_RHS, 0], vec[W_RHS, 1], vec[W_RHS, 2] = f_0, f_1, f_2
     for k in range(n):
-        vec[W_RHS, k] = vec[W_RHS, k] + vec[W_F_EXT, k] - b_s[k]
+        vec[W_RHS, k] = out[o_force + k] + vec[W_F_EXT, k] - b_s[k]
     if p[G_HAS_HELD] != 0.0:  # plant.held_block, in place (ṡ of a held axis is 0: ½ṡᵀM_sṡ is unchanged)
+        held = ip[I_AXES] + 3 * n  # after the damping, the disturbance and its slope (n each)
         for k in range(n):
-            if p[G_HELD + k] != 0.0:
+            if p[held + k] != 0.0:
                 for c in range(n):
                     m_s[k, c] = 0.0
                     m_s[c, k] = 0.0
@@ -116,26 +110,29 @@ def _rhs(
         dx[n + k] = vec[W_RHS, k]
         ext_power += sd[k] * vec[W_F_EXT, k]
     ext_power += damping_power
-    dx[N_CORE + 5] += damping_power  # the circuit wrote the actuators' friction loss
-    dx[N_CORE + 8] = ext_power
+    quadrature = ip[I_QUADRATURE]
+    dx[quadrature + 5] += damping_power  # the circuit wrote the actuators' friction loss
+    dx[quadrature + 8] = ext_power
     if record:
+        o_accel = ip[I_O_ACCEL]
         for k in range(n):
-            out[O_ACCEL + k] = vec[W_RHS, k]
+            out[o_accel + k] = vec[W_RHS, k]
 
 
 @_flat
-def _check_state(p: np.ndarray, x: np.ndarray) -> int:
-    """Plant.check_stroke_state as an error code (OK if fine)."""
-    for n in range(x.shape[0]):
-        if not math.isfinite(x[n]):
+def _check_state(p: np.ndarray, ip: np.ndarray, x: np.ndarray) -> int:
+    """Plant.check_stroke_state as an error code (OK if fine; ERR_STROKE + k for actuator k's stroke)."""
+    for m in range(x.shape[0]):
+        if not math.isfinite(x[m]):
             return ERR_NON_FINITE
-    for n in range(IX_PS, IX_U):
-        if x[n] > MAX_LOG_PRESSURE:
+    n = ip[I_N_ACTUATORS]
+    for m in range(2 * n, 4 * n + 1):  # the pressure states (wristdyn.state.state_offsets)
+        if x[m] > MAX_LOG_PRESSURE:
             return ERR_PRESSURE
-    for i in range(2):
-        co = G_CYLINDER + i * N_CYLINDER_FIELDS
-        if not p[co + C_LOW] <= x[i] <= p[co + C_HIGH]:
-            return ERR_STROKE_PITCH + i
+    for k in range(n):
+        co = ip[I_ACTUATOR + k * N_ACTUATOR_INTS + AC_LINKAGE]
+        if co >= 0 and not p[co + C_LOW] <= x[k] <= p[co + C_HIGH]:
+            return ERR_STROKE + k
     return OK
 
 
@@ -146,7 +143,7 @@ def _joint_state(p: np.ndarray, ip: np.ndarray, x: np.ndarray, q: np.ndarray, qd
     for k in range(n):
         b = I_ACTUATOR + k * N_ACTUATOR_INTS
         if ip[b + AC_KIND] == KIND_LINKAGE:
-            angle, ratio, _, _, _, _ = _linkage(p, G_CYLINDER + ip[b + AC_LINKAGE] * N_CYLINDER_FIELDS, x[k])
+            angle, ratio, _, _, _, _ = _linkage(p, ip[b + AC_LINKAGE], x[k])
             q[k] = angle
             qd[k] = ratio * x[n + k]
         else:

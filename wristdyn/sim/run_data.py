@@ -36,8 +36,9 @@ class PlantData(NamedTuple):
 class RunInputs(NamedTuple):
     """The per-run inputs of the compiled closed loop (:func:`wristdyn.sim.loop._run_core`).
 
-    The start state x0 (N_STATE,) and command u0 (3,), the angles q_start (3,) the sensors first read, the
-    reference rows (n_base + 1, 9) and the open-loop command rows (n_control, 3) (empty in closed loop).
+    The start state x0 (state_offsets(n).length,) and command u0 (n,), the angles q_start (n,) the sensors first
+    read, the reference rows (n_base + 1, 3n: q, q̇, q̈) and the open-loop command rows (n_control, n) (empty in
+    closed loop).
     """
 
     x0: np.ndarray
@@ -48,9 +49,17 @@ class RunInputs(NamedTuple):
 
 
 D_NEXT, D_VALID, D_SENSORS, D_CAVITATING = 0, 1, 2, 3
-N_DRIVER_FLAGS = D_CAVITATING + 7
 """Layout of :class:`DriverState`'s ``flags``: the next base interval, whether kbuf[0], out and wk describe
-x (the FSAL stage), 1 with the compiled AngleSensors, and the nodes below the cavitation threshold (7)."""
+x (the FSAL stage), 1 with the compiled AngleSensors, and the nodes below the cavitation threshold (2n + 1)."""
+
+
+def n_driver_flags(n: int) -> int:
+    """Length of :class:`DriverState`'s ``flags`` for n actuators (one cavitation flag per pressure node)."""
+    return D_CAVITATING + 2 * n + 1
+
+
+N_DRIVER_FLAGS = n_driver_flags(3)
+"""The wrist's."""
 
 
 class DriverRun(NamedTuple):
