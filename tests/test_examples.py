@@ -57,7 +57,7 @@ def line_with(output: str, prefix: str) -> str:
 
 
 def test_every_example_is_tested_and_documented() -> None:
-    """examples/ holds the seven promised scripts, each with a module docstring and under ~80 lines."""
+    """examples/ holds the eight promised scripts, each with a module docstring and under ~80 lines."""
     scripts = sorted(p.stem for p in EXAMPLES.glob("*.py") if not p.name.startswith("_"))
     assert scripts == sorted(EXPECTED), scripts
     for name in scripts:
@@ -178,6 +178,22 @@ def check_loads_and_held_axes(out: str, folder: Path) -> None:
         assert abs(numbers(line_with(out, f"{case} energy balance relative residual:"))[0]) < 1e-8
 
 
+def check_one_cylinder_rig(out: str, folder: Path) -> None:
+    """The rig holds the boom's weight through its linkage, moves to the step and closes its balances.
+
+    The holding force is the gravity torque m·g·(L/2)·cos q over the moment arm d·c·sin φ / l_cyl.
+    """
+    d, c, l, angle_min, q = 0.5, 0.3, 0.45, -0.3, 0.2  # RigDimensions' defaults, by hand
+    phi = math.acos((d * d + c * c - l * l) / (2.0 * d * c)) + q - angle_min
+    arm = d * c * math.sin(phi) / math.sqrt(d * d + c * c - 2.0 * d * c * math.cos(phi))
+    expected = 30.0 * 9.81 * 0.5 * math.cos(q) / arm  # Pinocchio's g = 9.81 m/s^2
+    assert math.isclose(numbers(line_with(out, "holding force at q = 0.2 rad [N]:"))[-1], expected, abs_tol=0.01)
+    assert abs(numbers(line_with(out, "final angle [rad]:"))[0] - 0.4) < 0.02
+    assert numbers(line_with(out, "pump energy [J]:"))[0] > 0.0
+    assert abs(numbers(line_with(out, "energy balance relative residual:"))[0]) < 1e-6
+    assert abs(numbers(line_with(out, "oil volume balance relative residual:"))[0]) < 1e-6
+
+
 EXPECTED = {
     "quickstart": check_quickstart,
     "simulate_and_plot": check_simulate_and_plot,
@@ -186,6 +202,7 @@ EXPECTED = {
     "batch_sweep": check_batch_sweep,
     "offline_animation": check_offline_animation,
     "loads_and_held_axes": check_loads_and_held_axes,
+    "one_cylinder_rig": check_one_cylinder_rig,
 }
 
 

@@ -276,9 +276,9 @@ class CompiledPlant:
         if len(controller.gains) != self.n:
             raise UsageError("controller.gains", len(controller.gains), f"{self.n} PIDGains, one per actuator")
         ff_payload = 0.0
-        if controller.feedforward and self.unloaded is None:
-            raise ModelError("controller.feedforward", True, "False for a mechanism without a wrist model")
         if controller.feedforward:
+            if self.plant is None or self.unloaded is None:
+                raise ModelError("controller.feedforward", True, "False for a mechanism without a wrist model")
             assert controller.wrist is not None
             if controller.wrist is self.plant.wrist:
                 ff_payload = self.payload

@@ -1,0 +1,245 @@
+"""The one-cylinder test rig runs through the wrist's drivers (issue 12: one physics, any driver).
+
+The rig (:mod:`wristdyn.model.rig`) is a mechanism of one actuator: a boom on one revolute joint lifted by a
+cylinder across a triangle linkage. Each test checks a property against something worked out independently of
+the compiled engine: the URDF's pivot frames, Pinocchio's dynamics plus the circuit, the energy and oil balances.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from wristdyn.control.controller import PIDController, PIDGains
+from wristdyn.design.urdf_check import check_urdf_text
+from wristdyn.errors import ModelError, SimulationError, UsageError
+from wristdyn.hydraulics.circuit import circuit
+from wristdyn.hydraulics.layout import pack_circuit
+from wristdyn.model.mechanism import Mechanism, MechanismActuator
+from wristdyn.model.rig import RIG_ACTUATOR, RigDimensions, one_cylinder_rig, rig_urdf
+from wristdyn.sim.compiled import compiled_equilibrium, run_compiled
+from wristdyn.sim.compiled_plant import CompiledPlant
+from wristdyn.sim.driver import run_driver
+from wristdyn.sim.result import SimResult
+from wristdyn.sim.timing import Integration, timing
+from wristdyn.state import QUADRATURES, state_offsets
+from wristdyn.trajectory import ReferenceSample
+
+pytestmark = pytest.mark.nojit  # also run as plain Python by `make nojit` (NUMBA_DISABLE_JIT=1)
+
+ROOT = Path(__file__).resolve().parent.parent
+BALANCE_TOLERANCE = 1e-6
+"""Relative residual of the energy and oil-volume balances at tolerance 1e-9 (as tests/test_driver.py)."""
+RHS_TOLERANCE = 1e-9
+"""Relative agreement of the compiled rhs with Pinocchio plus the circuit."""
+GAINS = PIDGains(kp=8.0, ki=24.0, kd=0.01)
+"""The rig's PID: c·kp ≈ 3.3 rad/s · 8 /rad ≈ 26 1/s (a 4 Hz loop), well below its hydraulic resonance."""
+
+
+@pytest.fixture(scope="module")
+def rig() -> Mechanism:
+    return one_cylinder_rig()
+
+
+@pytest.fixture(scope="module")
+def cplant(rig: Mechanism) -> CompiledPlant:
+    return CompiledPlant.of_mechanism(rig)
+
+
+def _step_reference(duration: float, q0: float, q1: float, t_step: float = 0.05) -> np.ndarray:
+    """(n_base + 1, 3) rows (q, q̇, q̈) of a step from q0 to q1 at t_step [s]."""
+    grid = timing(duration)
+    t = np.arange(grid.n_base + 1) * grid.base
+    q = np.where(t > t_step, q1, q0)[:, None]
+    return np.hstack([q, np.zeros_like(q), np.zeros_like(q)])
+
+
+def _result(out: dict) -> SimResult:
+    out = dict(out)
+    out.pop("stats")
+    out.pop("clipped_commands", None)
+    return SimResult(**out)
+
+
+def test_rig_urdf_is_clean_shipped_and_matches_its_linkage(rig: Mechanism) -> None:
+    """The URDF passes the project's check, the shipped file is the generated one, and its pivots make the linkage.
+
+    The distance between the barrel and rod pivot frames at joint angle q is the cylinder's length
+    l + x(q) of the linkage (the triangle closes on the model's own frames), at the limits and between.
+    """
+    text = rig_urdf()
+    assert check_urdf_text(text) == []
+    assert (ROOT / "urdf" / "test_rig.urdf").read_text() == text
+    model = rig.model
+    data = model.createData()
+    linkage = rig.linkages[0]
+    for q in np.linspace(linkage.angle_min, linkage.angle_max, 7):
+        pin.framesForwardKinematics(model, data, np.array([q]))
+        barrel = data.oMf[model.getFrameId("barrel_pivot")].translation
+        rod = data.oMf[model.getFrameId("rod_pivot")].translation
+        assert math.isclose(np.linalg.norm(rod - barrel), linkage.l + linkage.stroke(float(q)), rel_tol=1e-12)
+    tool = data.oMf[model.getFrameId("tool")].translation
+    assert math.isclose(tool[2] - RigDimensions().joint_height, math.sin(linkage.angle_max), rel_tol=1e-12)
+    assert 20.0 <= sum(i.mass for i in model.inertias[1:]) <= 40.0  # a ~1 m, 20-40 kg boom
+
+
+def test_rig_rhs_equals_pinocchio_plus_the_circuit(rig: Mechanism, cplant: CompiledPlant) -> None:
+    """At seeded random states, the compiled rhs is the circuit's rates plus Pinocchio's rigid body, to 1e-9.
+
+    The reference: the circuit function on the rig's own circuit row gives the hydraulic rates and the
+    actuator force F; Pinocchio's crba and rnea at q = angle(x), q̇ = D·ẋ give M and b = C·q̇ + g, so
+    ẍ = (F + D·(−B·q̇) − D·(b + M·D'·ẋ²)) / (D²·M); the damping power B·q̇² adds to the friction loss and
+    the external work is ẋ·D·(−B·q̇) + B·q̇².
+    """
+    rng = np.random.default_rng(12)
+    linkage = rig.linkages[0]
+    layout = state_offsets(1)
+    row = pack_circuit(rig.fluid, rig.supply, rig.drives)
+    damping = float(rig.joint_damping[0])
+    data = rig.model.createData()
+    p_v = rig.fluid.vapour_pressure
+    for _ in range(8):
+        x = np.zeros(layout.length)
+        x[0] = rng.uniform(0.05, 0.95) * linkage.stroke_max
+        x[layout.rate] = rng.uniform(-0.2, 0.2)
+        x[layout.supply : layout.spool] = np.log(rng.uniform(1e6, 1.5e7, 3) - p_v)
+        x[layout.spool] = rng.uniform(-0.5, 0.5)
+        x[layout.spool_rate] = rng.uniform(-20.0, 20.0)
+        command = rng.uniform(-1.0, 1.0, 1)
+        out: dict[str, float] = {}
+        dx = cplant.rhs(0.0, x, command, out)
+        ref = np.zeros(layout.length)
+        outputs = np.zeros(len(cplant.output_names))
+        circuit(row, 0, x, command, ref, outputs, True)
+        force = outputs[cplant.output_names.index(f"{RIG_ACTUATOR}_force")]
+        s, sd = float(x[0]), float(x[layout.rate])
+        angle = linkage.angle(s)
+        ratio, ratio_d = linkage.ratio(s), linkage.ratio_derivative(s)
+        qd = ratio * sd
+        m = pin.crba(rig.model, data, np.array([angle]))[0, 0]
+        b = pin.rnea(rig.model, data, np.array([angle]), np.array([qd]), np.zeros(1))[0]
+        f_ext = ratio * (-damping * qd)
+        ref[0] = sd
+        ref[layout.rate] = (force + f_ext - ratio * (b + m * ratio_d * sd * sd)) / (ratio * ratio * m)
+        ref[layout.quadrature + QUADRATURES.index("friction_loss")] += damping * qd * qd
+        ref[layout.quadrature + QUADRATURES.index("external_work")] = sd * f_ext + damping * qd * qd
+        scale = np.maximum(np.abs(ref), 1e-6 * np.max(np.abs(ref)))
+        assert np.all(np.abs(dx - ref) <= RHS_TOLERANCE * scale), np.abs(dx - ref) / scale
+        assert out[f"{RIG_ACTUATOR}_force"] == force
+
+
+def test_rig_holds_its_compiled_equilibrium_at_rest(rig: Mechanism, cplant: CompiledPlant) -> None:
+    """From the compiled equilibrium at q = 0.2 rad, a 1 s hold under the built-in PID drifts < 1e-6 rad.
+
+    The equilibrium state has zero rates (its rhs vanishes to round-off), so the hold only sees
+    the integrator's error.
+    """
+    q0 = np.array([0.2])
+    x0, u0 = compiled_equilibrium(cplant, rig.actuator_from_joint(q0))
+    assert np.max(np.abs(cplant.rhs(0.0, x0, u0)[: state_offsets(1).quadrature])) < 1e-6
+    duration = 1.0
+    hold = _step_reference(duration, 0.2, 0.2)
+    controller = PIDController(None, gains=[GAINS])
+    result = _result(
+        run_compiled(cplant, x0, u0, q0, hold, duration, controller=controller, integration=Integration(tolerance=1e-9))
+    )
+    assert result.q.shape == (len(result.t), 1)
+    assert np.max(np.abs(result.q[:, 0] - 0.2)) < 1e-6
+
+
+def test_rig_step_through_the_builtin_pid_tracks_and_balances(rig: Mechanism, cplant: CompiledPlant) -> None:
+    """A 0.2 → 0.4 rad step under run_compiled's PID settles within 1 mrad and closes both balances to 1e-6."""
+    q0 = np.array([0.2])
+    x0, u0 = compiled_equilibrium(cplant, rig.actuator_from_joint(q0))
+    duration = 1.5
+    out = run_compiled(
+        cplant, x0, u0, q0, _step_reference(duration, 0.2, 0.4), duration,
+        controller=PIDController(None, gains=[GAINS]), integration=Integration(tolerance=1e-9),
+    )  # fmt: skip
+    result = _result(out)
+    assert abs(result.q[-1, 0] - 0.4) < 1e-3
+    assert np.max(result.q[:, 0]) > 0.4  # it moved there (and overshot a little)
+    assert set(result.pressures) == {"supply", "lift_a", "lift_b"}
+    assert abs(result.energy_balance()["relative_residual"]) < BALANCE_TOLERANCE
+    assert abs(result.volume_balance()["relative_residual"]) < BALANCE_TOLERANCE
+    assert result.energy_balance()["pump"] > 0.0
+
+
+class _Proportional:
+    """u = u_hold + kp·(q_ref − q) on the rig's one axis: a plain Python controller for run_driver."""
+
+    sample_rate = 1000.0
+
+    def __init__(self, kp: float, u_hold: np.ndarray) -> None:
+        self.kp = kp
+        self.u_hold = np.asarray(u_hold, dtype=float)
+        self.calls = 0
+
+    def reset(self, t: float, q_measured: np.ndarray) -> None:
+        self.calls = 0
+
+    def update(self, t: float, q_measured: np.ndarray, reference: ReferenceSample) -> np.ndarray:
+        self.calls += 1
+        return np.clip(self.u_hold + self.kp * (reference.q - q_measured), -1.0, 1.0)
+
+
+def test_rig_step_through_a_python_controller_tracks_and_balances(rig: Mechanism, cplant: CompiledPlant) -> None:
+    """A Python P controller on run_driver moves the boom 0.2 → 0.3 rad (to its P offset) and closes both balances.
+
+    A P loop with the equilibrium opening as its bias settles near the reference (within 5 mrad here: the
+    load change along the move needs a small error); the driver calls it once per control sample.
+    """
+    q0 = np.array([0.2])
+    x0, u0 = compiled_equilibrium(cplant, rig.actuator_from_joint(q0))
+    duration = 1.0
+    controller = _Proportional(8.0, u0)
+    out = run_driver(
+        cplant, x0, u0, q0, _step_reference(duration, 0.2, 0.3), duration,
+        controller=controller, integration=Integration(tolerance=1e-9),
+    )  # fmt: skip
+    result = _result(out)
+    assert controller.calls == round(duration * controller.sample_rate)
+    assert abs(result.q[-1, 0] - 0.3) < 5e-3
+    assert abs(result.energy_balance()["relative_residual"]) < BALANCE_TOLERANCE
+    assert abs(result.volume_balance()["relative_residual"]) < BALANCE_TOLERANCE
+
+
+def test_rig_stroke_beyond_its_range_raises_naming_the_actuator(rig: Mechanism, cplant: CompiledPlant) -> None:
+    """A start state past the extended stroke range stops the run with a SimulationError naming ``lift``."""
+    x0, u0 = compiled_equilibrium(cplant, rig.actuator_from_joint(np.array([0.2])))
+    _, hi = cplant.stroke_ranges[0]
+    bad = x0.copy()
+    bad[0] = hi + 1e-3
+    with pytest.raises(SimulationError, match=RIG_ACTUATOR) as info:
+        run_compiled(
+            cplant, bad, u0, np.array([0.2]), _step_reference(0.01, 0.2, 0.2), 0.01,
+            controller=PIDController(None, gains=[GAINS]),
+        )  # fmt: skip
+    assert "stroke" in str(info.value)
+    assert cplant.state_problem(bad) is not None and RIG_ACTUATOR in str(cplant.state_problem(bad))
+    assert cplant.state_problem(x0) is None
+
+
+def test_rig_refuses_misuse(rig: Mechanism, cplant: CompiledPlant) -> None:
+    """Gains of the wrong count, a run without a controller and a motor on a revolute joint are misuse errors."""
+    x0, u0 = compiled_equilibrium(cplant, rig.actuator_from_joint(np.array([0.2])))
+    reference = _step_reference(0.01, 0.2, 0.2)
+    with pytest.raises(UsageError, match="gains"):
+        run_compiled(
+            cplant, x0, u0, np.array([0.2]), reference, 0.01, controller=PIDController(None, gains=[GAINS] * 2)
+        )
+    with pytest.raises(UsageError, match="controller"):
+        run_compiled(cplant, x0, u0, np.array([0.2]), reference, 0.01)
+    motor = MechanismActuator("spin", "boom", rig.actuators[0].drive.__class__(rig.drives[0].valve, _motor()))
+    with pytest.raises(ModelError):
+        Mechanism("bad", rig.model, "tool", (motor,), np.zeros(1), np.zeros(1), np.ones(1))
+
+
+def _motor():  # type: ignore[no-untyped-def]
+    from wristdyn.hydraulics.motor import RotaryMotor
+
+    return RotaryMotor()
