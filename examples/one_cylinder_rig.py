@@ -14,9 +14,8 @@ from _common import QUICK
 
 from wristdyn.control.controller import PIDController, PIDGains
 from wristdyn.model.rig import one_cylinder_rig
-from wristdyn.sim.compiled import compiled_equilibrium, run_compiled
+from wristdyn.sim.compiled import as_result, compiled_equilibrium, run_compiled
 from wristdyn.sim.compiled_plant import CompiledPlant
-from wristdyn.sim.result import SimResult
 from wristdyn.sim.timing import Integration, timing
 
 
@@ -42,8 +41,7 @@ def main() -> None:
     out = run_compiled(
         cplant, x0, u0, q0, reference, duration, controller=controller, integration=Integration(tolerance=1e-9)
     )
-    out.pop("stats")
-    result = SimResult(**out)
+    result = as_result(cplant, out)
     print(f"final angle [rad]: {result.q[-1, 0]:.5f} (reference 0.4)")
     energy, volume = result.energy_balance(), result.volume_balance()
     print(f"pump energy [J]: {energy['pump']:.3f}")

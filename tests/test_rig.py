@@ -14,19 +14,34 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from wristdyn.control.controller import PIDController, PIDGains
+from wristdyn.control.controller import AngleSensors, PIDController, PIDGains, SensorParameters
 from wristdyn.design.urdf_check import check_urdf_text
 from wristdyn.errors import ModelError, SimulationError, UsageError
 from wristdyn.hydraulics.circuit import circuit
-from wristdyn.hydraulics.layout import pack_circuit
-from wristdyn.model.mechanism import Mechanism, MechanismActuator
+from wristdyn.hydraulics.layout import circuit_length, pack_circuit
+from wristdyn.hydraulics.system import default_hydraulics
+from wristdyn.model.mechanism import Mechanism, MechanismActuator, wrist_mechanism
 from wristdyn.model.rig import RIG_ACTUATOR, RigDimensions, one_cylinder_rig, rig_urdf
-from wristdyn.sim.compiled import compiled_equilibrium, run_compiled
+from wristdyn.sim import packing
+from wristdyn.sim.compiled import as_result, compiled_equilibrium, controller_sequence, measure_sequence, run_compiled
 from wristdyn.sim.compiled_plant import CompiledPlant
 from wristdyn.sim.driver import run_driver
+from wristdyn.sim.packing import pack_mechanism
 from wristdyn.sim.result import SimResult
 from wristdyn.sim.timing import Integration, timing
-from wristdyn.state import QUADRATURES, state_offsets
+from wristdyn.state import (
+    A_ENERGY,
+    A_FLOW,
+    A_FORCE,
+    A_GEOMETRIC,
+    A_Q,
+    A_QD,
+    N_AUX,
+    QUADRATURES,
+    WRIST_ACTUATOR_NAMES,
+    aux_offsets,
+    state_offsets,
+)
 from wristdyn.trajectory import ReferenceSample
 
 pytestmark = pytest.mark.nojit  # also run as plain Python by `make nojit` (NUMBA_DISABLE_JIT=1)
@@ -58,11 +73,8 @@ def _step_reference(duration: float, q0: float, q1: float, t_step: float = 0.05)
     return np.hstack([q, np.zeros_like(q), np.zeros_like(q)])
 
 
-def _result(out: dict) -> SimResult:
-    out = dict(out)
-    out.pop("stats")
-    out.pop("clipped_commands", None)
-    return SimResult(**out)
+def _result(out: dict, cplant: CompiledPlant) -> SimResult:
+    return as_result(cplant, out)
 
 
 def test_rig_urdf_is_clean_shipped_and_matches_its_linkage(rig: Mechanism) -> None:
@@ -145,7 +157,10 @@ def test_rig_holds_its_compiled_equilibrium_at_rest(rig: Mechanism, cplant: Comp
     hold = _step_reference(duration, 0.2, 0.2)
     controller = PIDController(None, gains=[GAINS])
     result = _result(
-        run_compiled(cplant, x0, u0, q0, hold, duration, controller=controller, integration=Integration(tolerance=1e-9))
+        run_compiled(
+            cplant, x0, u0, q0, hold, duration, controller=controller, integration=Integration(tolerance=1e-9)
+        ),
+        cplant,
     )
     assert result.q.shape == (len(result.t), 1)
     assert np.max(np.abs(result.q[:, 0] - 0.2)) < 1e-6
@@ -160,13 +175,16 @@ def test_rig_step_through_the_builtin_pid_tracks_and_balances(rig: Mechanism, cp
         cplant, x0, u0, q0, _step_reference(duration, 0.2, 0.4), duration,
         controller=PIDController(None, gains=[GAINS]), integration=Integration(tolerance=1e-9),
     )  # fmt: skip
-    result = _result(out)
+    result = _result(out, cplant)
     assert abs(result.q[-1, 0] - 0.4) < 1e-3
     assert np.max(result.q[:, 0]) > 0.4  # it moved there (and overshot a little)
     assert set(result.pressures) == {"supply", "lift_a", "lift_b"}
     assert abs(result.energy_balance()["relative_residual"]) < BALANCE_TOLERANCE
     assert abs(result.volume_balance()["relative_residual"]) < BALANCE_TOLERANCE
     assert result.energy_balance()["pump"] > 0.0
+    assert result.axis_names == ("boom",) and result.info["actuators"] == ("lift",)
+    summary = result.summary()
+    assert "boom" in summary and "lift_a" in summary
 
 
 class _Proportional:
@@ -201,7 +219,7 @@ def test_rig_step_through_a_python_controller_tracks_and_balances(rig: Mechanism
         cplant, x0, u0, q0, _step_reference(duration, 0.2, 0.3), duration,
         controller=controller, integration=Integration(tolerance=1e-9),
     )  # fmt: skip
-    result = _result(out)
+    result = _result(out, cplant)
     assert controller.calls == round(duration * controller.sample_rate)
     assert abs(result.q[-1, 0] - 0.3) < 5e-3
     assert abs(result.energy_balance()["relative_residual"]) < BALANCE_TOLERANCE
@@ -243,3 +261,55 @@ def _motor():  # type: ignore[no-untyped-def]
     from wristdyn.hydraulics.motor import RotaryMotor
 
     return RotaryMotor()
+
+
+def _one_axis_sample(row: np.ndarray) -> ReferenceSample:
+    """A ReferenceSample of one joint (its constructor checks three; built as the driver builds its samples)."""
+    sample = object.__new__(ReferenceSample)
+    for name, value in zip(("q", "qd", "qdd"), row, strict=True):
+        object.__setattr__(sample, name, np.array([value]))
+    return sample
+
+
+def test_compiled_pid_and_sensors_of_one_axis_match_the_python_ones(cplant: CompiledPlant) -> None:
+    """The compiled PID and sensors of one channel give the Python PIDController's and AngleSensors' numbers.
+
+    Seeded random measurements and references through reset and 50 updates; a noisy, quantised, held
+    channel of AngleSensors(channels=1) with the pre-drawn noise of the same seed.
+    """
+    rng = np.random.default_rng(3)
+    times = np.arange(50) * 1e-3
+    measured = 0.2 + 0.01 * rng.standard_normal((50, 1))
+    refs = np.hstack([0.25 + 0.01 * rng.standard_normal((50, 1)), np.zeros((50, 2))])
+    controller = PIDController(None, gains=[GAINS])
+    u_start = np.array([0.01])
+    commands, _ = controller_sequence(cplant, controller, (0.0, measured[0], u_start), times, measured, refs)
+    python = PIDController(None, gains=[GAINS])
+    python.reset(0.0, measured[0], initial_command=u_start)
+    for r, t in enumerate(times):
+        sample = _one_axis_sample(refs[r])
+        assert np.array_equal(python.update(float(t), measured[r], sample), commands[r])
+    sensors = AngleSensors((SensorParameters.encoder(12, noise_std=1e-3, sample_rate=500.0),), seed=7, channels=1)
+    compiled_readings = measure_sequence(sensors, times, measured)
+    sensors.reset()
+    for r, t in enumerate(times):
+        assert np.array_equal(sensors.measure(float(t), measured[r]), compiled_readings[r])
+
+
+def test_the_wrist_is_one_mechanism(wrist) -> None:  # type: ignore[no-untyped-def]
+    """The wrist's mechanism has its three actuators, and the n-dependent layouts give the wrist's constants.
+
+    Its packed row is pack_plant's (the wrist's runs are unchanged bit for bit: tests/test_compiled.py).
+    """
+    hydraulics = default_hydraulics()
+    mechanism = wrist_mechanism(wrist, hydraulics)
+    assert mechanism.names == WRIST_ACTUATOR_NAMES and mechanism.motors == (False, False, True)
+    assert mechanism.joint_names == ("pitch", "swing", "roll")
+    assert np.array_equal(pack_mechanism(mechanism), packing.pack_plant(wrist, hydraulics))
+    layout = packing.plant_offsets(3, 2)
+    assert (layout.damping, layout.disturbance, layout.held, layout.linkages, layout.length) == (
+        packing.G_DAMPING, packing.G_DISTURBANCE, packing.G_HELD, packing.G_CYLINDER, packing.N_PLANT_PARAMETERS,
+    )  # fmt: skip
+    assert tuple(aux_offsets(3)) == (A_Q, A_QD, A_FORCE, A_FLOW, A_ENERGY, A_GEOMETRIC, N_AUX)
+    one = packing.plant_offsets(1, 1)
+    assert one.length == packing.G_CIRCUIT + circuit_length(1) + 4 + packing.N_CYLINDER_FIELDS

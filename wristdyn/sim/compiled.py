@@ -135,6 +135,7 @@ from .packing import (
     pack_controller,
     sensor_noise,
 )
+from .result import SimResult
 from .run_data import DriverRecords, DriverRun, RunInputs
 from .timing import DEFAULT_INTEGRATION, Integration, Timing, timing
 
@@ -549,6 +550,25 @@ def run_compiled(
     return out
 
 
+def as_result(cplant: CompiledPlant, out: dict[str, Any], engine: str = "compiled") -> SimResult:
+    """A :class:`~wristdyn.sim.result.SimResult` of a :func:`run_compiled` (or driver) run of any mechanism.
+
+    Its ``info`` holds the run's stats, ``engine``, and the joints (``axes``) and actuators it drove.
+
+    Args:
+        cplant: The plant the run was made on.
+        out: What :func:`run_compiled` or :func:`~wristdyn.sim.driver.run_driver` returned (not changed).
+        engine: The engine's name for ``info["engine"]``.
+    """
+    fields = dict(out)
+    info: dict[str, Any] = {**fields.pop("stats"), "engine": engine}
+    if "clipped_commands" in fields:
+        info["clipped_commands"] = fields.pop("clipped_commands")
+    info["axes"] = cplant.mechanism.joint_names if cplant.plant is None else ("pitch", "swing", "roll")
+    info["actuators"] = cplant.mechanism.names
+    return SimResult(**fields, info=info)
+
+
 def _run_settings(
     grid: Timing, integrator: str, tolerance: float, open_loop: bool, scales: np.ndarray = STATE_SCALES
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -568,6 +588,7 @@ __all__ = [
     "N_AUX",
     "OUTPUT_NAMES",
     "STATE_NAMES",
+    "as_result",
     "compiled_equilibrium",
     "controller_sequence",
     "measure_sequence",

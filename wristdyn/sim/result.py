@@ -168,6 +168,19 @@ class SimResult:
             "relative_residual": (pumped - accounted) / turnover if turnover > 0.0 else 0.0,
         }
 
+    @property
+    def axis_names(self) -> tuple[str, ...]:
+        """The joints of the q columns: ``info["axes"]`` when the run named them, else the wrist's three."""
+        names = self.info.get("axes")
+        if names is not None:
+            return tuple(names)
+        n = self.q.shape[1] if self.q.ndim == 2 else 3
+        return ("pitch", "swing", "roll") if n == 3 else tuple(f"axis_{i}" for i in range(n))
+
+    def _nodes(self) -> tuple[str, ...]:
+        """The pressure nodes in state order (the wrist's :data:`PRESSURE_NAMES` when they are its)."""
+        return PRESSURE_NAMES if set(self.pressures) == set(PRESSURE_NAMES) else tuple(self.pressures)
+
     def summary(self) -> str:
         """A plain-text summary table of the run."""
         err = np.degrees(np.abs(self.tracking_error))
@@ -177,7 +190,7 @@ class SimResult:
             f"{'axis':<6} {'final q [deg]':>14} {'ref [deg]':>10} {'peak |err| [deg]':>17} {'final |err| [deg]':>18}"
             f" {'peak |F| [N|N.m]':>17}",
         ]
-        for i, name in enumerate(("pitch", "swing", "roll")):
+        for i, name in enumerate(self.axis_names):
             lines.append(
                 f"{name:<6} {math.degrees(self.q[-1, i]):14.4f} {math.degrees(self.q_ref[-1, i]):10.4f} "
                 f"{err[:, i].max():17.4f} {err[-1, i]:18.5f} {np.abs(self.actuator_force[:, i]).max():17.1f}"
@@ -185,7 +198,7 @@ class SimResult:
         lines.append(
             "pressures [MPa abs]:   "
             + "  ".join(
-                f"{k} {self.pressures[k].min() / 1e6:.2f}..{self.pressures[k].max() / 1e6:.2f}" for k in PRESSURE_NAMES
+                f"{k} {self.pressures[k].min() / 1e6:.2f}..{self.pressures[k].max() / 1e6:.2f}" for k in self._nodes()
             )
         )
         lines.append(
