@@ -18,7 +18,7 @@ from wristdyn.control.controller import AngleSensors, PIDController, PIDGains, S
 from wristdyn.design.urdf_check import check_urdf_text
 from wristdyn.errors import ModelError, SimulationError, UsageError
 from wristdyn.hydraulics.circuit import circuit
-from wristdyn.hydraulics.layout import circuit_length, pack_circuit
+from wristdyn.hydraulics.layout import Actuator, circuit_length, pack_circuit
 from wristdyn.hydraulics.system import default_hydraulics
 from wristdyn.model.mechanism import Mechanism, MechanismActuator, wrist_mechanism
 from wristdyn.model.rig import RIG_ACTUATOR, RigDimensions, one_cylinder_rig, rig_urdf
@@ -313,3 +313,51 @@ def test_the_wrist_is_one_mechanism(wrist) -> None:  # type: ignore[no-untyped-d
     assert tuple(aux_offsets(3)) == (A_Q, A_QD, A_FORCE, A_FLOW, A_ENERGY, A_GEOMETRIC, N_AUX)
     one = packing.plant_offsets(1, 1)
     assert one.length == packing.G_CIRCUIT + circuit_length(1) + 4 + packing.N_CYLINDER_FIELDS
+
+
+def _boom_and_spindle() -> Mechanism:
+    """The rig plus a 5 kg spindle on a continuous joint at the boom's tip, turned by the wrist's roll motor."""
+    rig = one_cylinder_rig()
+    model = pin.Model(rig.model)
+    tip = pin.SE3(np.eye(3), np.array([RigDimensions().boom_length, 0.0, 0.0]))
+    spin = model.addJoint(model.getJointId("boom"), pin.JointModelRUBX(), tip, "spin")
+    model.appendBodyToJoint(
+        spin, pin.Inertia(5.0, np.array([0.0, 0.0, 0.05]), np.diag([0.02, 0.01, 0.01])), pin.SE3.Identity()
+    )
+    hydraulics = default_hydraulics()
+    motor = MechanismActuator("motor", "spin", Actuator(hydraulics.valves[2], hydraulics.roll_motor))
+    return Mechanism(
+        "boom and spindle", model, "tool", (*rig.actuators, motor), np.array([5.0, 0.1]),
+        np.array([rig.lower_limits[0], -math.inf]), np.array([rig.upper_limits[0], math.inf]),
+        rig.fluid, rig.supply,
+    )  # fmt: skip
+
+
+def test_a_cylinder_and_a_motor_run_through_the_same_drivers() -> None:
+    """Two actuators of two kinds (the boom's cylinder, a spindle's motor): both move and the balances close.
+
+    n = 2 takes the general n x n solve and mixed output blocks; the spindle's off-centre mass loads the boom
+    and itself through gravity, so the two axes are coupled.
+    """
+    mechanism = _boom_and_spindle()
+    plant = CompiledPlant.of_mechanism(mechanism)
+    q0 = np.array([0.2, 0.0])
+    x0, u0 = compiled_equilibrium(plant, mechanism.actuator_from_joint(q0))
+    assert np.max(np.abs(plant.rhs(0.0, x0, u0)[: state_offsets(2).quadrature])) < 1e-6
+    duration = 0.5
+    grid = timing(duration)
+    t = np.arange(grid.n_base + 1) * grid.base
+    q = np.column_stack([np.where(t > 0.05, 0.25, 0.2), np.where(t > 0.05, 0.3, 0.0)])
+    reference = np.hstack([q, np.zeros_like(q), np.zeros_like(q)])
+    gains = [GAINS, PIDGains(kp=0.25, ki=0.75)]
+    out = run_compiled(
+        plant, x0, u0, q0, reference, duration, controller=PIDController(None, gains=gains),
+        integration=Integration(tolerance=1e-9),
+    )  # fmt: skip
+    result = _result(out, plant)
+    assert result.q.shape == (len(result.t), 2) and result.command.shape == (len(result.t), 2)
+    assert set(result.pressures) == {"supply", "lift_a", "lift_b", "motor_a", "motor_b"}
+    assert np.all(np.max(result.q, axis=0) > np.array([0.225, 0.15]))  # both moved past half their step
+    assert np.all(np.abs(result.q[-1] - np.array([0.25, 0.3])) < np.array([5e-3, 0.1]))  # and settle (roll: slower)
+    assert abs(result.energy_balance()["relative_residual"]) < BALANCE_TOLERANCE
+    assert abs(result.volume_balance()["relative_residual"]) < BALANCE_TOLERANCE

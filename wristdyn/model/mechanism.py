@@ -15,7 +15,6 @@ one-cylinder test rig of :mod:`wristdyn.model.rig` another. The compiled engine
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
@@ -263,11 +262,4 @@ def wrist_mechanism(wrist: Wrist, hydraulics: HydraulicParameters) -> Mechanism:
     )
 
 
-def joint_limits(linkage: TriangleLinkage | None) -> tuple[float, float]:
-    """A joint's limits [rad]: its linkage's angle range, (−inf, inf) for a motor's continuous joint."""
-    if linkage is None:
-        return -math.inf, math.inf
-    return linkage.angle_min, linkage.angle_max
-
-
-__all__ = ["Mechanism", "MechanismActuator", "joint_limits", "wrist_mechanism"]
+__all__ = ["Mechanism", "MechanismActuator", "wrist_mechanism"]

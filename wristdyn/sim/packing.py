@@ -1,9 +1,13 @@
 """The packed rows of the compiled engine: their layouts, its error codes, and the Python side that fills them.
 
-The float and int rows (:func:`pack_plant`, :func:`pack_controller`, :func:`sensor_noise`). The layout constants
-are frozen into the compiled code of :mod:`wristdyn.sim.mechanics`, :mod:`wristdyn.sim.rhs`,
-:mod:`wristdyn.sim.integrators` and :mod:`wristdyn.sim.loop`, so this file is part of their cache key
-(:mod:`wristdyn.sim.engine_cache`).
+The float and int rows of a mechanism of n actuators (:func:`pack_mechanism`, the wrist's :func:`pack_plant`,
+:func:`pack_ints`, :func:`pack_controller`, :func:`sensor_noise`). The fixed-size blocks' constants are frozen into
+the compiled code of :mod:`wristdyn.sim.mechanics`, :mod:`wristdyn.sim.rhs`, :mod:`wristdyn.sim.integrators` and
+:mod:`wristdyn.sim.loop`, so this file is part of their cache key (:mod:`wristdyn.sim.engine_cache`); the blocks
+whose place depends on n (:func:`plant_offsets`, the controller's axis blocks, the records' channels of
+:func:`wristdyn.state.aux_offsets`) are computed once in Python and read by the compiled code from the int row's
+header (``I_*``) and actuator blocks (``AC_*``). The ``G_DAMPING`` … ``N_PLANT_PARAMETERS`` constants are the
+wrist's (n = 3, two linkages).
 """
 
 from __future__ import annotations
