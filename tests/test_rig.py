@@ -26,6 +26,7 @@ from wristdyn.sim import packing
 from wristdyn.sim.compiled import as_result, compiled_equilibrium, controller_sequence, measure_sequence, run_compiled
 from wristdyn.sim.compiled_plant import CompiledPlant
 from wristdyn.sim.driver import run_driver
+from wristdyn.sim.health import run_warnings
 from wristdyn.sim.packing import pack_mechanism
 from wristdyn.sim.result import SimResult
 from wristdyn.sim.timing import Integration, timing
@@ -185,6 +186,8 @@ def test_rig_step_through_the_builtin_pid_tracks_and_balances(rig: Mechanism, cp
     assert result.axis_names == ("boom",) and result.info["actuators"] == ("lift",)
     summary = result.summary()
     assert "boom" in summary and "lift_a" in summary
+    warnings = run_warnings(result)  # no cavitation, relief flow or end-stop contact; the boom settles slowly
+    assert warnings and all(w.startswith("boom: tracking error has not settled") for w in warnings), warnings
 
 
 class _Proportional:

@@ -110,6 +110,7 @@ from .packing import (
     FS_P_MIN,
     FS_STEP,
     FS_TIME,
+    G_CAV_THRESHOLD,
     N_RUN_FLOATS,
     N_RUN_INTS,
     OK,
@@ -566,6 +567,9 @@ def as_result(cplant: CompiledPlant, out: dict[str, Any], engine: str = "compile
         info["clipped_commands"] = fields.pop("clipped_commands")
     info["axes"] = cplant.mechanism.joint_names if cplant.plant is None else ("pitch", "swing", "roll")
     info["actuators"] = cplant.mechanism.names
+    if cplant.plant is None:
+        info["motors"] = cplant.mechanism.motors
+        info["cavitation_pressure"] = float(cplant.params[G_CAV_THRESHOLD])
     return SimResult(**fields, info=info)
 
 

@@ -57,6 +57,24 @@ FORCE_NAMES = ("rod force", "rod force", "motor torque")
 FORCE_UNITS = ("N", "N", "N.m")
 """Units of the actuator_force columns."""
 
+
+def _axes(result: SimResult, th: HealthThresholds) -> list[tuple[str, float, str, str]]:
+    """Per q column: (axis name, force amplitude floor, force name, unit); the wrist's unless the run names its own.
+
+    A run of another mechanism (:func:`wristdyn.sim.compiled.as_result`) names its joints in ``info["axes"]``
+    and its motors in ``info["motors"]`` (a cylinder's column is a rod force, a motor's a torque).
+    """
+    motors = result.info.get("motors")
+    if motors is None:
+        return list(zip(AXES, th.force_amplitudes, FORCE_NAMES, FORCE_UNITS, strict=True))
+    return [
+        (name, th.motor_torque_amplitude, "motor torque", "N.m")
+        if motor
+        else (name, th.rod_force_amplitude, "rod force", "N")
+        for name, motor in zip(result.axis_names, motors, strict=True)
+    ]
+
+
 _BAND_TOP = 0.45
 """Top of the searched band as a fraction of the sample rate (just below Nyquist, 0.5)."""
 
@@ -354,8 +372,7 @@ def oscillation_warnings(result: SimResult, th: HealthThresholds = DEFAULT_THRES
     ref = result.q_ref[mask]
     force = result.actuator_force[mask]
     out = []
-    for i, axis in enumerate(AXES):
-        f_floor, f_name, f_unit = th.force_amplitudes[i], FORCE_NAMES[i], FORCE_UNITS[i]
+    for i, (axis, f_floor, f_name, f_unit) in enumerate(_axes(result, th)):
         osc = dominant_oscillation(t, angle[:, i], f_low, f_high)
         if osc is not None and osc.sustained(th.angle_amplitude, th.sustain_ratio):
             tracked = not open_loop and sine_amplitude(t, ref[:, i], osc.frequency) >= osc.amplitude
@@ -403,7 +420,7 @@ def tracking_warnings(result: SimResult, th: HealthThresholds = DEFAULT_THRESHOL
     err = np.abs(result.tracking_error)
     moving = np.abs(result.q_ref - result.q_ref[-1]) > th.reference_rest
     out = []
-    for i, axis in enumerate(AXES):
+    for i, axis in enumerate(result.axis_names):
         idx = np.flatnonzero(moving[:, i])
         t_rest = float(t[idx[-1] + 1]) if idx.size else float(t[0])
         later = t >= t_rest + th.settle_time - 1e-9
@@ -440,7 +457,7 @@ def saturation_warnings(result: SimResult, th: HealthThresholds = DEFAULT_THRESH
     return [
         f"{axis}: valve command saturated (|u| >= {th.saturation_level:g}) in {100.0 * share[i]:.1f} % of the "
         f"samples (threshold {100.0 * th.saturation_share:g} %)"
-        for i, axis in enumerate(AXES)
+        for i, axis in enumerate(result.axis_names)
         if share[i] > th.saturation_share
     ]
 
@@ -506,7 +523,7 @@ def _end_stop_warnings(result: SimResult, th: HealthThresholds) -> list[str]:
                 side = "retracted" if below.max() >= beyond.max() else "extended"
                 n_contact = int(np.count_nonzero((below > 0.0) | (beyond > 0.0)))
                 out.append(
-                    f"{AXES[i]}: end-stop contact: {depth * 1e3:.4g} mm past the {side} stop, "
+                    f"{result.axis_names[i]}: end-stop contact: {depth * 1e3:.4g} mm past the {side} stop, "
                     f"{n_contact * dt * 1e3:.4g} ms in contact (threshold {th.end_stop_penetration * 1e3:.3g} mm)"
                 )
         return out
