@@ -25,7 +25,7 @@ from wristdyn.model.rig import RIG_ACTUATOR, RigDimensions, one_cylinder_rig, ri
 from wristdyn.sim import packing
 from wristdyn.sim.compiled import as_result, compiled_equilibrium, controller_sequence, measure_sequence, run_compiled
 from wristdyn.sim.compiled_plant import CompiledPlant
-from wristdyn.sim.driver import run_driver
+from wristdyn.sim.driver import SampledLoads, run_driver
 from wristdyn.sim.health import run_warnings
 from wristdyn.sim.packing import pack_mechanism
 from wristdyn.sim.result import SimResult
@@ -364,3 +364,37 @@ def test_a_cylinder_and_a_motor_run_through_the_same_drivers() -> None:
     assert np.all(np.abs(result.q[-1] - np.array([0.25, 0.3])) < np.array([5e-3, 0.1]))  # and settle (roll: slower)
     assert abs(result.energy_balance()["relative_residual"]) < BALANCE_TOLERANCE
     assert abs(result.volume_balance()["relative_residual"]) < BALANCE_TOLERANCE
+
+
+def test_rig_loads_and_held_axes_use_the_per_actuator_blocks(rig: Mechanism) -> None:
+    """A sampled disturbance torque on the boom does external work the balance accounts for; a held motor stays put.
+
+    The disturbance ramp d(t) = 400·t N.m goes through run_driver's per-period sampling into the
+    n-sized disturbance block; holding the spindle's motor (held_axes=(1,)) keeps its angle at exactly 0.
+    """
+    loaded = CompiledPlant.of_mechanism(rig, disturbance=np.zeros(1))
+    q0 = np.array([0.2])
+    x0, u0 = compiled_equilibrium(loaded, rig.actuator_from_joint(q0))
+    duration = 0.5
+    out = run_driver(
+        loaded, x0, u0, q0, _step_reference(duration, 0.2, 0.2), duration, controller=_Proportional(8.0, u0),
+        integration=Integration(tolerance=1e-9),
+        loads=SampledLoads(disturbance=lambda t: np.array([400.0 * t])),
+    )  # fmt: skip
+    disturbed = _result(out, loaded)
+    balance = disturbed.energy_balance()
+    assert np.max(np.abs(disturbed.q[:, 0] - 0.2)) > 1e-5  # it pushed the boom (undisturbed: 1e-16, above)
+    assert abs(balance["external_work"]) > 1e-3
+    assert abs(balance["relative_residual"]) < BALANCE_TOLERANCE
+    mechanism = _boom_and_spindle()
+    held = CompiledPlant.of_mechanism(mechanism, held_axes=(1,))
+    q1 = np.array([0.2, 0.0])
+    x1, u1 = compiled_equilibrium(held, mechanism.actuator_from_joint(q1))
+    grid = timing(0.2)
+    rows = np.zeros((grid.n_base + 1, 6))
+    rows[:, 0], rows[:, 1] = 0.25, 0.5  # the motor is asked to turn, but it is held
+    result = _result(
+        run_compiled(held, x1, u1, q1, rows, 0.2, controller=PIDController(None, gains=[GAINS, PIDGains(kp=0.25)])),
+        held,
+    )
+    assert np.all(result.q[:, 1] == 0.0) and np.max(result.q[:, 0]) > 0.21
