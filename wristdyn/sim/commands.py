@@ -47,12 +47,19 @@ def checked_command(
     if command.shape != (n,):
         raise SimulationError(f"{source} returned a command of shape {command.shape}, expected ({n},)", t, state)
     values = command.tolist()  # scalar checks: a few times cheaper than numpy's on a few numbers
-    if not all(math.isfinite(c) for c in values):
+    if n == 3:  # the wrist's, once per control sample: unrolled
+        c0, c1, c2 = values
+        finite = math.isfinite(c0) and math.isfinite(c1) and math.isfinite(c2)
+        clipped = abs(c0) > 1.0 or abs(c1) > 1.0 or abs(c2) > 1.0
+    else:
+        finite = all(math.isfinite(c) for c in values)
+        clipped = any(abs(c) > 1.0 for c in values)
+    if not finite:
         raise SimulationError(
             f"{source} returned a non-finite command {values}",
             t,
             {**state, **{f"command_{a}": float(c) for a, c in zip(names, command, strict=True)}},
         )
-    if any(abs(c) > 1.0 for c in values):
+    if clipped:
         return np.clip(command, -1.0, 1.0), True
     return command, False
