@@ -398,3 +398,20 @@ def test_rig_loads_and_held_axes_use_the_per_actuator_blocks(rig: Mechanism) -> 
         held,
     )
     assert np.all(result.q[:, 1] == 0.0) and np.max(result.q[:, 0]) > 0.21
+
+
+def test_rig_payload_and_tool_force_are_the_same_static_load(rig: Mechanism, cplant: CompiledPlant) -> None:
+    """A payload m at the boom's tip needs the same holding force as a tool force (0, 0, −m·g) there.
+
+    The payload enters through the unit-payload kernel (M_s, b_s linear in m), the force through the tool
+    frame's Jacobian kernel; the difference from the unloaded boom is m·g·L·cos q times dq/dx (F·ẋ = τ·q̇).
+    """
+    mass, g = 12.0, 9.81  # Pinocchio's gravity
+    s0 = rig.actuator_from_joint(np.array([0.3]))
+    heavy = CompiledPlant.of_mechanism(rig, payload=mass).required_forces(s0)
+    pushed = CompiledPlant.of_mechanism(rig, f_tool=np.array([0.0, 0.0, -mass * g])).required_forces(s0)
+    bare = cplant.required_forces(s0)
+    linkage = rig.linkages[0]
+    expected = mass * g * RigDimensions().boom_length * math.cos(0.3) * linkage.ratio(float(s0[0]))  # F = τ·dq/dx
+    assert math.isclose(heavy[0], pushed[0], rel_tol=1e-12)
+    assert math.isclose(heavy[0] - bare[0], expected, rel_tol=1e-12)
