@@ -15,7 +15,7 @@ import pytest
 
 import wristdyn
 from wristdyn.model import codegen
-from wristdyn.sim.kernels import _actuator_ints, _patterns, _unit_payload_model
+from wristdyn.sim.kernels import _actuator_ints, _mechanism_of, _patterns, _unit_payload_model
 from wristdyn.sim.plant import _on_free_flyer
 
 pytestmark = pytest.mark.nojit
@@ -75,7 +75,7 @@ def test_moving_root_kernel_matches_the_free_flyer(models: dict[str, pin.Model],
     """M_s, b_s (base Coriolis and a0 coupling), the root force, M_bw·S and the world kinetic energy are Pinocchio's."""
     wrist = wristdyn.load()
     model = models[name]
-    blocks, col = _actuator_ints(wrist, models["tree"])
+    blocks, col = _actuator_ints(_mechanism_of(wrist), models["tree"])
     pattern, bias = _patterns(blocks, col, 3)
     gen = codegen.generate_actuator_dynamics(model, pattern, bias, moving_root=True, root_slot=slot)
     fixed = codegen.generate_actuator_dynamics(model, pattern, bias)
@@ -104,7 +104,7 @@ def test_a_root_at_rest_with_the_models_gravity_is_the_fixed_kernel(models: dict
     """v0 = 0 and a0 − g = −model.gravity reproduce the fixed-root kernel's M_s and b_s (1e-12 relative)."""
     wrist = wristdyn.load()
     model = models["tree"]
-    blocks, col = _actuator_ints(wrist, model)
+    blocks, col = _actuator_ints(_mechanism_of(wrist), model)
     pattern, bias = _patterns(blocks, col, 3)
     gen = codegen.generate_actuator_dynamics(model, pattern, bias, moving_root=True)
     fixed = codegen.generate_actuator_dynamics(model, pattern, bias)

@@ -317,6 +317,36 @@ def test_loads_linear_in_t_are_the_python_engines_run(wrist: wristdyn.Wrist, loa
     assert abs(driver.energy_balance()["external_work"]) > 0.1  # the loads did work [J], and it is booked
 
 
+def test_open_loop_commands_with_a_callable_load_run_on_the_driver(wrist: wristdyn.Wrist) -> None:
+    """valve_commands with a load linear in t run on the driver ("auto"): the Python engine's run, same steps.
+
+    The commands are sampled at the same control instants on both engines and the linear load is
+    interpolated exactly, so the runs agree to round-off; the balances close; a non-finite command names
+    valve_commands and the sample time.
+    """
+
+    def commands(t: float) -> np.ndarray:
+        return np.array([0.3 * math.sin(40.0 * t), -0.2 + t, 0.1 * math.cos(25.0 * t)])
+
+    duration = 0.15
+    driver = simulate(wrist, MANEUVER, duration, payload=PAYLOAD, valve_commands=commands, f_tool=_linear_wrench)
+    assert driver.info["engine"] == ENGINE_NAME and driver.info["sampled_loads"] == ["f_tool"]
+    assert driver.info["open_loop"]
+    python = simulate(
+        wrist, MANEUVER, duration, payload=PAYLOAD, valve_commands=commands, f_tool=_linear_wrench, engine="python"
+    )
+    np.testing.assert_allclose(driver.q, python.q, rtol=0.0, atol=1e-9)
+    _assert_same_run(driver, python)
+    assert np.abs(driver.q[-1] - driver.q[0]).max() > 1e-3  # the open valves moved the wrist [rad]
+
+    def failing(t: float) -> np.ndarray:
+        return np.array([0.1, math.nan if t >= 0.004 else 0.0, 0.0])
+
+    with pytest.raises(SimulationError, match="valve_commands failing returned a non-finite command") as caught:
+        simulate(wrist, MANEUVER, 0.01, valve_commands=failing, f_tool=_linear_wrench)
+    assert caught.value.time == pytest.approx(0.004)
+
+
 @pytest.mark.parametrize("name", ["f_tool", "disturbance"])
 def test_a_5_hz_sine_load_agrees_to_second_order_in_the_period(wrist: wristdyn.Wrist, name: str) -> None:
     """A 5 Hz sine load: the interpolated run is the exact (Python) run to the bound of linear interpolation.

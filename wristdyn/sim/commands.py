@@ -14,10 +14,40 @@ import numpy as np
 from ..errors import SimulationError
 
 _WRIST_AXES = ("pitch", "swing", "roll")
+OPEN_LOOP_RATE = 1000.0
+"""The rate at which simulate() samples a ``valve_commands`` callable [Hz]."""
+
+
+class OpenLoopCommands:
+    """simulate()'s ``valve_commands`` as a :class:`~wristdyn.control.controller.Controller` for the driver.
+
+    ``update(t, …)`` returns ``valve_commands(t)`` at each control instant (every 1/:data:`OPEN_LOOP_RATE`
+    s), held through the period, exactly as the Python engine samples it; the measured angles and the
+    reference are not used (they are still recorded).
+
+    Attributes:
+        valve_commands: t ↦ spool commands (n,) [-].
+        sample_rate: :data:`OPEN_LOOP_RATE` [Hz].
+    """
+
+    sample_rate = OPEN_LOOP_RATE
+
+    def __init__(self, valve_commands: Callable[[float], Any]) -> None:
+        """Wrap a callable t [s] ↦ spool commands (n,) [-]."""
+        self.valve_commands = valve_commands
+
+    def reset(self, t: float, q_measured: np.ndarray) -> None:
+        """Nothing to reset (t [s], q_measured [rad] unused)."""
+
+    def update(self, t: float, q_measured: np.ndarray, reference: Any) -> Any:
+        """valve_commands(t) at the control instant t [s] (q_measured [rad] and reference unused)."""
+        return self.valve_commands(t)
 
 
 def command_source(controller: Any, valve_commands: Callable[[float], Any] | None) -> str:
     """How warnings and errors name the source of the valve commands."""
+    if valve_commands is None and isinstance(controller, OpenLoopCommands):
+        valve_commands = controller.valve_commands
     if valve_commands is not None:
         name = getattr(valve_commands, "__name__", type(valve_commands).__name__)
         return f"valve_commands {name}"

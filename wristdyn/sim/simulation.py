@@ -49,7 +49,7 @@ from ..state import (
     STATE_SCALES,
 )
 from ..trajectory import as_trajectory
-from .commands import checked_command, command_source
+from .commands import OPEN_LOOP_RATE, OpenLoopCommands, checked_command, command_source
 from .health import run_warnings
 from .integrators import DOPRI_A, DOPRI_C, _stage, dopri_error, step_factor
 from .options import SimulationOptions, SimulationOverrides
@@ -302,7 +302,9 @@ def simulate(
             it (``info["sampled_loads"]`` names them): exact for a load linear in t, an
             error of at most T²/8·max|f''| otherwise (T the control period), a step seen
             within one period; the Python engine evaluates them at every integration stage.
-            valve_commands with a callable load run on the Python engine.
+            valve_commands with a callable load run on the driver too (sampled at each control
+            instant, as on the Python engine: :class:`~wristdyn.sim.commands.OpenLoopCommands`).
+            Every configuration runs compiled; ``"python"`` is the reference (Pinocchio mechanics).
         cylinder_inertia: Include the cylinders' barrel and rod bodies (the augmented
             model, when the URDF gives them); False: the cylinders are massless links
             (:meth:`~wristdyn.Wrist.without_cylinder_bodies`), as
@@ -412,7 +414,7 @@ def _run(wrist: Wrist, reference: Any, duration: float, opts: SimulationOptions)
         held_axes=held,
     )
     ctrl = controller if controller is not None else PIDController(plant_wrist, hyd, feedforward=True)
-    control_rate = float(getattr(ctrl, "sample_rate", 1000.0)) if valve_commands is None else 1000.0
+    control_rate = float(getattr(ctrl, "sample_rate", 1000.0)) if valve_commands is None else OPEN_LOOP_RATE
     grid = timing(
         duration, sample_rate=sample_rate, control_rate=control_rate, integrator=integrator, step=step, plant=plant
     )
@@ -469,7 +471,7 @@ def _run(wrist: Wrist, reference: Any, duration: float, opts: SimulationOptions)
             payload=payload,
         )
         driver_reason = reason
-        if reason is not None and valve_commands is None:
+        if reason is not None:  # a Python controller, or valve_commands (OpenLoopCommands), on the driver
             driver_reason = _compiled.unsupported_reason(
                 wrist,
                 f_tool=f_tool,
@@ -503,7 +505,7 @@ def _run(wrist: Wrist, reference: Any, duration: float, opts: SimulationOptions)
                 q_start,
                 trajectory,
                 duration,
-                controller=ctrl,
+                controller=ctrl if valve_commands is None else OpenLoopCommands(valve_commands),
                 sensors=sensor_set,
                 integration=Integration(sample_rate, integrator, tolerance, step),
                 loads=loads,
