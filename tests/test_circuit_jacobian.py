@@ -23,6 +23,7 @@ from wristdyn.hydraulics import Accumulator, Fluid, SolenoidValve, default_hydra
 from wristdyn.hydraulics import layout as lay
 from wristdyn.hydraulics.circuit import circuit
 from wristdyn.hydraulics.circuit_jacobian import circuit_jacobian, hydraulic_jacobian, jacobian_shape
+from wristdyn.hydraulics.equilibrium import EQ_OK, solve_equilibrium
 from wristdyn.hydraulics.layout import L_O_FORCE, Actuator, pack_circuit, pack_wrist_circuit
 from wristdyn.hydraulics.system import HydraulicParameters
 
@@ -279,6 +280,34 @@ def test_circuits_that_are_not_the_wrist(kinds: tuple[str, ...]) -> None:
     strokes = [STROKES[0] if kind == "cylinder" else 1.0 for kind in kinds]
     row = pack_circuit(h.fluid, h.supply, actuators)
     _check(row, strokes, h.fluid.vapour_pressure, SEED + 8 + len(kinds))
+
+
+@pytest.mark.parametrize("accumulator", [False, True])
+def test_jacobian_at_the_static_equilibrium_matches_differences(accumulator: bool) -> None:
+    """At the equilibrium solve_equilibrium finds (the operating point of a linear model) the Jacobian still matches.
+
+    There every node's net flow is ≈ 0, so the differences of the supply and chamber rows are
+    differences of nearly cancelling flows; the chamber block of ∂/∂x has only eigenvalues with a
+    negative real part (the valves' pressure feedback and the leakage damp every chamber mode with the
+    mechanics held).
+    """
+    h = default_hydraulics()
+    if accumulator:
+        h = dataclasses.replace(h, supply=dataclasses.replace(h.supply, accumulator=Accumulator()))
+    row = _wrist(h)
+    x = np.zeros(state.N_STATE)
+    info = np.zeros(3)
+    assert solve_equilibrium(row, 0, np.array([0.06, 0.05, 0.2]), np.array([2000.0, -1500.0, 3.0]), x, info) == EQ_OK
+    cmd = x[state.IX_U : state.IX_UD].copy()
+    value = _rhs(row, x, cmd)
+    assert np.max(np.abs(value[state.IX_PS : state.N_CORE])) < 1e-8
+    jx, ju = hydraulic_jacobian(row, x, cmd)
+    fx, fu = _differences(row, x, cmd)
+    step_x, step_u = _steps(x, cmd)
+    _assert_columns_match(jx, fx, value, step_x, "d/dx")
+    _assert_columns_match(ju, fu, value, step_u, "d/dcmd")
+    chambers = slice(state.IX_PS, state.IX_U)
+    assert np.max(np.linalg.eigvals(jx[chambers, chambers]).real) < 0.0
 
 
 def test_jacobian_writes_exactly_its_block() -> None:
