@@ -7,10 +7,16 @@ gravity and loads, the only thing the mechanics contributes),
 exactly. Unknowns are the supply pressure and, per active actuator, both chamber
 pressures and the spool position; equations are zero net flow into every node (the
 outputs of :func:`wristdyn.hydraulics.circuit.circuit`) and the force (torque)
-balance A_A·p_A − A_B·p_B − A_R·p_atm = required. An actuator with no leak path
-(lossless parameters) or with a solenoid valve has a continuum of equilibria at u = 0;
-there the chamber pressures are taken symmetric about the mean of supply and tank
-pressure. Damped Newton: one central-difference Jacobian, then Broyden's rank-one
+balance A_A·p_A − A_B·p_B − A_R·p_atm = required. A servo valve whose lands are open
+at null (underlap, lap < 0) is a flow path of its own: with lossless hydraulics too its
+pressures and spool are solved for, and the state is exactly at rest. A servo axis with
+closed lands and no leak path (lossless parameters, lap ≥ 0) has a continuum of
+equilibria at u = 0; there the chamber pressures are taken symmetric about the mean of
+supply and tank pressure. A solenoid valve cannot meter: its equilibrium is its centre
+position u = 0 with the same symmetric pressures, which is at rest when its lands are
+closed at the centre (overlapped, the default) and nothing leaks; with leakage (or an
+underlapped solenoid spool) no state at rest exists at u = 0 and this is the state the
+load starts to drift from. Damped Newton: one central-difference Jacobian, then Broyden's rank-one
 updates, a halving line search, a fresh Jacobian when the search fails.
 
 :func:`wristdyn.sim.simulation.equilibrium_state` (required forces from Pinocchio) and
@@ -34,6 +40,7 @@ from .layout import (
     A_G,
     A_K_EXT,
     A_K_INT,
+    A_LAP,
     A_O_START,
     A_ROD_AREA,
     A_VALVE_KIND,
@@ -75,14 +82,19 @@ MAX_ITERATIONS = 200
 
 @_flat
 def is_active(p: np.ndarray, a: int) -> bool:
-    """Whether the actuator block at a has a unique equilibrium: a servo valve and some leak path.
+    """Whether the actuator block at a has a unique equilibrium: a servo valve and some flow path at null.
+
+    A flow path is a leak (land leakage, internal or external) or an underlapped spool
+    (lap < 0), whose lands stay open at u = 0: the chamber pressures then follow from the
+    flow balance and the spool position that holds the load is unique. A solenoid valve
+    cannot meter (its spool rests in the centre position), so it is never active.
 
     Args:
         p: Packed row.
         a: Offset of the actuator block.
     """
     paths = p[a + A_G] + p[a + A_K_INT] + p[a + A_K_EXT]
-    return p[a + A_VALVE_KIND] == SERVO and paths > 0.0
+    return p[a + A_VALVE_KIND] == SERVO and (paths > 0.0 or p[a + A_LAP] < 0.0)
 
 
 @_flat

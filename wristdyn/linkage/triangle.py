@@ -62,6 +62,25 @@ def arccos_derivatives(f: np.ndarray, df: np.ndarray, ddf: np.ndarray) -> tuple[
     return np.arccos(f), -df / s, -ddf / s - f * df * df / (s2 * s)
 
 
+def arccos_third_derivative(f: float, df: float, ddf: float, dddf: float) -> float:
+    """d³/dL³ of arccos(f(L)), continuing :func:`arccos_derivatives`.
+
+    With s = √(1 − f²): −f‴/s − (3·f·f′·f″ + f′³)/s³ − 3·f²·f′³/s⁵.
+
+    Args:
+        f: cos of the angle, strictly inside (−1, 1).
+        df: df/dL.
+        ddf: d²f/dL².
+        dddf: d³f/dL³.
+
+    Returns:
+        d³ angle/dL³ [rad per unit of L cubed].
+    """
+    s2 = 1.0 - f * f
+    s = math.sqrt(s2)
+    return -dddf / s - (3.0 * f * df * ddf + df**3) / (s2 * s) - 3.0 * f * f * df**3 / (s2 * s2 * s)
+
+
 @dataclass(frozen=True)
 class TriangleLinkage:
     """A cylinder driving a revolute joint across a triangle (eqs. 3, 4, 10, 11).
@@ -374,6 +393,28 @@ class TriangleLinkage:
         df = (big_l**2 - d**2 + c**2) / (2.0 * d * big_l**2)
         ddf = (d**2 - c**2) / (d * big_l**3)
         return arccos_derivatives(f, df, ddf)
+
+    def third_derivatives(self, x: float) -> tuple[float, float]:
+        """d³ angle/dx³ and d³χ/dx³ at a scalar stroke, without range checks (as :meth:`unchecked`).
+
+        The next derivative of :meth:`unchecked`'s dD/dx and d²χ/dx²: what the plant's
+        Jacobian needs for ∂(Ṡ·ṡ)/∂s (:mod:`wristdyn.sim.jacobian`).
+
+        Args:
+            x: Rod extension [m], inside :attr:`closure_range`.
+
+        Returns:
+            (d³ angle/dx³ [rad/m^3], d³χ/dx³ [rad/m^3]).
+        """
+        big_l = self.l + float(x)
+        d, c = self.d, self.c
+        f = (d * d + c * c - big_l * big_l) / (2.0 * d * c)
+        angle3 = arccos_third_derivative(f, -big_l / (d * c), -1.0 / (d * c), 0.0)
+        g = (d * d + big_l * big_l - c * c) / (2.0 * d * big_l)
+        dg = (big_l * big_l - d * d + c * c) / (2.0 * d * big_l * big_l)
+        ddg = (d * d - c * c) / (d * big_l**3)
+        dddg = -3.0 * (d * d - c * c) / (d * big_l**4)
+        return angle3, arccos_third_derivative(g, dg, ddg, dddg)
 
 
 @dataclass(frozen=True)
