@@ -57,7 +57,7 @@ def line_with(output: str, prefix: str) -> str:
 
 
 def test_every_example_is_tested_and_documented() -> None:
-    """examples/ holds the eight promised scripts, each with a module docstring and under ~80 lines."""
+    """examples/ holds the nine promised scripts, each with a module docstring and under ~80 lines."""
     scripts = sorted(p.stem for p in EXAMPLES.glob("*.py") if not p.name.startswith("_"))
     assert scripts == sorted(EXPECTED), scripts
     for name in scripts:
@@ -196,6 +196,31 @@ def check_one_cylinder_rig(out: str, folder: Path) -> None:
     assert abs(numbers(line_with(out, "oil volume balance relative residual:"))[0]) < 1e-6
 
 
+def check_linearize_wrist(out: str, folder: Path) -> None:
+    """The model's sizes, the spool poles, stability, and the lossless modes equal natural_frequencies (0.5 %).
+
+    The valves' spool poles sit at their bandwidth and damping (three in each model); nothing grows;
+    the sealed-chamber modes are those of natural_frequencies' formula, not of the linearisation.
+    """
+    import numpy as np
+
+    import wristdyn
+    from wristdyn.hydraulics import default_hydraulics
+
+    assert numbers(line_with(out, "linear model at q = 0 with 10 kg:"))[:3] == [19.0, 6.0, 16.0]
+    valve = default_hydraulics().pitch_valve
+    spools = [numbers(line) for line in out.splitlines() if line.strip().startswith("oscillatory pole:")]
+    at_bandwidth = [p for p in spools if math.isclose(p[0], valve.bandwidth, rel_tol=1e-4)]
+    assert len(at_bandwidth) == 6 and all(math.isclose(p[1], valve.damping, abs_tol=1e-4) for p in at_bandwidth)
+    for line in out.splitlines():
+        if "largest real part" in line:
+            assert numbers(line)[-1] < 1e-6, line
+    lossless = default_hydraulics().lossless()
+    predicted = np.sort(wristdyn.natural_frequencies(wristdyn.load(), np.zeros(3), lossless, payload=10.0))
+    modes = numbers(line_with(out, "sealed-chamber modes [Hz]:"))
+    np.testing.assert_allclose(modes, predicted, rtol=5e-3)
+
+
 EXPECTED = {
     "quickstart": check_quickstart,
     "simulate_and_plot": check_simulate_and_plot,
@@ -205,6 +230,7 @@ EXPECTED = {
     "offline_animation": check_offline_animation,
     "loads_and_held_axes": check_loads_and_held_axes,
     "one_cylinder_rig": check_one_cylinder_rig,
+    "linearize_wrist": check_linearize_wrist,
 }
 
 

@@ -13,6 +13,7 @@ Example:
 from __future__ import annotations
 
 from . import hydraulics, trajectory
+from .analysis.linearize import LinearModel, linearize
 from .analysis.modal import modal_analysis, natural_frequencies
 from .carrier import MountedWrist, mount
 from .control.controller import AngleSensors, Controller, PIDController
@@ -64,6 +65,7 @@ __all__ = [
     "HydraulicParameters",
     "InputShapeError",
     "JointLimitError",
+    "LinearModel",
     "MissingDependencyError",
     "ModelError",
     "MountedViewer",
@@ -90,6 +92,7 @@ __all__ = [
     "default_hydraulics",
     "export_mounted_html",
     "hydraulics",
+    "linearize",
     "load",
     "modal_analysis",
     "mount",

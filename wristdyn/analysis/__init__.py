@@ -1,1 +1,1 @@
-"""Analyses on the model: modal analysis and natural frequencies."""
+"""Analyses on the model: modal analysis, natural frequencies and linear models (:func:`linearize`)."""
