@@ -25,6 +25,7 @@ from wristdyn.errors import ArgumentTypeError, InputShapeError, MissingDependenc
 from wristdyn.hydraulics import SolenoidValve, default_hydraulics
 from wristdyn.hydraulics.system import HydraulicParameters
 from wristdyn.sim.plant import Plant
+from wristdyn.sim.result import SimResult
 from wristdyn.sim.simulation import equilibrium_state, simulate
 from wristdyn.state import IX_PS, IX_U, N_CORE, N_STATE
 from wristdyn.trajectory import Hold
@@ -96,22 +97,21 @@ def test_solenoid_equilibrium_is_centred(wrist: wristdyn.Wrist) -> None:
     assert rates[1] > 1e-3
 
 
-@pytest.mark.parametrize("axis", [0, 1, 2])
-def test_valve_step_matches_linear_step_response(wrist: wristdyn.Wrist, issue_model: LinearModel, axis: int) -> None:
-    """Validation (a): a 1e-3 valve step from equilibrium through simulate equals the linear step response.
+def _step_errors(
+    wrist: wristdyn.Wrist, m: LinearModel, h: HydraulicParameters, axis: int, step: float
+) -> tuple[np.ndarray, float, SimResult]:
+    """Max |simulated − linear| angle per axis [rad] over 50 ms of a valve step, the linear peak [rad], the run.
 
-    Lossless, lap −0.02, 6 kg at issue 13's pose; open-loop valve_commands, ideal sensors, tolerance 1e-10;
-    over the first 50 ms every joint angle's deviation is within 2 % of the stepped axis's peak, the stepped
-    axis's within 2 % of its own.
+    The run: issue 13's pose and payload, open-loop valve_commands u0 + step on one axis, ideal sensors,
+    tolerance 1e-10; the linear step response from the augmented matrix exponential.
     """
-    m = issue_model
     du = np.zeros(3)
-    du[axis] = STEP
+    du[axis] = step
     result = simulate(
         wrist,
         Hold(Q_ISSUE),
         0.05,
-        hydraulics=_underlapped_lossless(),
+        hydraulics=h,
         payload=PAYLOAD_ISSUE,
         valve_commands=lambda t: m.u0 + du,
         sensors=AngleSensors.ideal(),
@@ -124,10 +124,48 @@ def test_valve_step_matches_linear_step_response(wrist: wristdyn.Wrist, issue_mo
     augmented[:n, n] = m.B[:, :3] @ du
     linear = np.array([m.C[:3] @ expm(augmented * t)[:n, n] for t in result.t])
     simulated = result.q - Q_ISSUE
-    peak = float(np.max(np.abs(linear[:, axis])))
+    return np.max(np.abs(simulated - linear), axis=0), float(np.max(np.abs(linear[:, axis]))), result
+
+
+@pytest.mark.parametrize("axis", [0, 1, 2])
+def test_valve_step_matches_linear_step_response(wrist: wristdyn.Wrist, issue_model: LinearModel, axis: int) -> None:
+    """Validation (a): a 1e-3 valve step from equilibrium through simulate equals the linear step response.
+
+    Lossless, lap −0.02, 6 kg at issue 13's pose; open-loop valve_commands, ideal sensors, tolerance 1e-10;
+    over the first 50 ms every joint angle's deviation is within 2 % of the stepped axis's peak, the stepped
+    axis's within 2 % of its own.
+    """
+    error, peak, _ = _step_errors(wrist, issue_model, _underlapped_lossless(), axis, STEP)
     assert peak > 1e-4  # [rad]: the step moves the axis
-    error = np.max(np.abs(simulated - linear), axis=0)
     assert np.all(error <= 0.02 * peak), (error, peak)
+
+
+@pytest.mark.parametrize("axis", [0, 1, 2])
+def test_with_seal_friction_a_small_step_stays_linear(wrist: wristdyn.Wrist, axis: int) -> None:
+    """With the default seal and motor friction (lap −0.02, no leakage) the model holds inside the friction's band.
+
+    The tanh-regularised friction linearises into a stiff damper: the sealed-chamber modes are overdamped
+    (only the spools' poles stay complex), and a 1e-4 step, whose rod speeds stay below 0.1·v_ε, matches the
+    simulation within 2 % of its peak over 50 ms. A 1e-3 roll step slides through the law's saturation and
+    leaves the linear model far behind (more than twice its peak), as the docstring says.
+    """
+    d = default_hydraulics()
+    h = dataclasses.replace(
+        _underlapped_lossless(),
+        pitch_cylinder=d.pitch_cylinder,
+        swing_cylinder=d.swing_cylinder,
+        roll_motor=d.roll_motor,
+    )
+    m = linearize(wrist, Q_ISSUE, payload=PAYLOAD_ISSUE, hydraulics=h)
+    frequencies, _ = m.oscillatory_poles()
+    np.testing.assert_allclose(frequencies, d.pitch_valve.bandwidth, rtol=1e-9)  # the three spool modes only
+    error, peak, result = _step_errors(wrist, m, h, axis, 0.1 * STEP)
+    if axis < 2:
+        assert np.max(np.abs(result.sd[:, axis])) < 0.1 * d.cylinders[axis].friction_smoothing
+    assert np.all(error <= 0.02 * peak), (error, peak)
+    if axis == 2:
+        error, peak, _ = _step_errors(wrist, m, h, axis, STEP)
+        assert error[axis] > 2.0 * peak
 
 
 @pytest.mark.parametrize(("q", "payload"), [(np.radians([14.0, -9.0, 20.0]), 5.0), (np.zeros(3), 10.0), (Q_ISSUE, 0.0)])
@@ -172,8 +210,7 @@ def test_outputs_match_differences_of_the_named_quantities(wrist: wristdyn.Wrist
         forces = [record["pitch_force"], record["swing_force"], record["roll_torque"]]
         return np.concatenate([wrist.joint_from_actuator(x[0:3]), x[0:3], plant.pressures(x), forces])
 
-    rng = np.random.default_rng(5)
-    for j in rng.choice(N_CORE, 8, replace=False):
+    for j in range(N_CORE):
         h = 1e-6 * max(abs(m.x0[j]), 1e-2)
         up, down = x0.copy(), x0.copy()
         up[j] += h

@@ -63,10 +63,12 @@ class LinearModel:
     conductance) couples the chambers to supply and tank. Such a model is right for the
     closed-valve dynamics and blind to the valve; linearise an underlapped valve (lap < 0)
     or about a non-zero spool position for a flow gain. With seal friction the regularised
-    Coulomb law F_c·tanh(v/v_ε) linearises at rest into a viscous damper of slope
-    ≈ (F_c, F_s)/v_ε — stiff (v_ε is small): the model then predicts a heavily overdamped
-    axis, valid only for motions whose speed stays well inside ±v_ε; a real seal sticks
-    there instead. :func:`wristdyn.hydraulics.default_hydraulics` ``.lossless()`` removes
+    Coulomb–Stribeck law (F_c + (F_s − F_c)·e^(−(v/v_s)²))·tanh(v/v_ε) + b·v linearises at
+    rest into a viscous damper of slope F_s/v_ε + b — stiff (the default seal: 220 N over
+    1 mm/s, 2.2e5 N.s/m against b = 1500 N.s/m): the model then shows the axis overdamped
+    (real poles in place of the sealed-chamber modes), right only for motions whose speed
+    stays well inside ±v_ε; a larger motion slides through the law's saturation, and a
+    real seal would stick there instead. :func:`wristdyn.hydraulics.default_hydraulics` ``.lossless()`` removes
     friction and leakage for a model of the hydraulic stiffness alone.
 
     Attributes:
