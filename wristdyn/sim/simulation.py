@@ -73,10 +73,11 @@ def equilibrium_state(plant: Plant, s0: np.ndarray) -> tuple[np.ndarray, np.ndar
     circuit's equilibrium is :func:`wristdyn.hydraulics.equilibrium.solve_equilibrium`
     (the compiled engine's too). Unknowns are the supply pressure and, per axis, both
     chamber pressures and the spool position; equations are zero net flow into every
-    node and the force (torque) balance G_s − F_ext. An axis without any leakage path
-    (lossless parameters, or a solenoid valve in its centre position) has a continuum
-    of equilibria at u = 0; there the chamber pressures are taken symmetric about the
-    mean of supply and tank pressure.
+    node and the force (torque) balance G_s − F_ext. An axis without any flow path at
+    null (lossless parameters with closed lands, or a solenoid valve in its centre
+    position) has a continuum of equilibria at u = 0; there the chamber pressures are
+    taken symmetric about the mean of supply and tank pressure. Underlapped servo lands
+    are a flow path (:func:`wristdyn.hydraulics.equilibrium.is_active`).
 
     Args:
         plant: The plant.
