@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import dataclasses
-import inspect
 import itertools
 import os
 import time
@@ -23,6 +22,7 @@ from .batch_options import BatchOptions, BatchOverrides
 from .compiled import _reference_rows, _run_settings
 from .entries import N_SUMMARY, entry
 from .kernels import _kernels
+from .options import options_signature
 from .packing import (
     ERROR_MESSAGES,
     FS_P_MIN,
@@ -280,13 +280,5 @@ def run_batch(
     )
 
 
-run_batch.__signature__ = inspect.Signature(  # type: ignore[attr-defined]
-    [inspect.Parameter(name, inspect.Parameter.POSITIONAL_OR_KEYWORD) for name in ("wrist", "reference", "duration")]
-    + [inspect.Parameter("options", inspect.Parameter.POSITIONAL_OR_KEYWORD, default=None)]
-    + [
-        inspect.Parameter(f.name, inspect.Parameter.KEYWORD_ONLY, default=f.default)
-        for f in dataclasses.fields(BatchOptions)
-    ],
-    return_annotation="BatchResult",
-)
+run_batch.__signature__ = options_signature(BatchOptions, "BatchResult")  # type: ignore[attr-defined]
 """run_batch()'s signature as documented: the options as keyword arguments (help() and introspection show them)."""

@@ -18,6 +18,7 @@ import numpy as np
 from ..control.controller import DEFAULT_GAINS, AngleSensors, PIDGains
 from ..errors import ArgumentTypeError, InputShapeError, ParameterError, UsageError
 from ..hydraulics.system import HydraulicParameters, default_hydraulics
+from .options import merged_options
 from .timing import Integration
 
 Gains = tuple[PIDGains, PIDGains, PIDGains]
@@ -165,11 +166,7 @@ class BatchOptions:
             ArgumentTypeError: If options is not a BatchOptions.
             TypeError: If an override names no option.
         """
-        if options is None:
-            return cls(**overrides)
-        if not isinstance(options, BatchOptions):
-            raise ArgumentTypeError("options", options, "a BatchOptions or None")
-        return dataclasses.replace(options, **overrides) if overrides else options
+        return merged_options(cls, options, overrides)
 
     @property
     def integration(self) -> Integration:

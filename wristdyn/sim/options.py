@@ -10,7 +10,7 @@ from __future__ import annotations
 import dataclasses
 import inspect
 from collections.abc import Callable, Mapping, Sequence
-from typing import TYPE_CHECKING, Any, TypedDict
+from typing import TYPE_CHECKING, Any, TypedDict, TypeVar
 
 import numpy as np
 
@@ -56,6 +56,45 @@ class SimulationOverrides(TypedDict, total=False):
     initial_spool: Any
     held_axes: Any
     f_tool_frame: str
+
+
+_Options = TypeVar("_Options")
+
+
+def merged_options(cls: type[_Options], options: _Options | None, overrides: Mapping[str, Any]) -> _Options:
+    """An options dataclass ``options`` (None: ``cls()``) with the fields in ``overrides`` replaced, checked.
+
+    The one rule behind ``simulate(wrist, …, options, **overrides)`` and ``run_batch(…, options, **overrides)``.
+
+    Raises:
+        ArgumentTypeError: If options is not a ``cls``.
+        TypeError: If an override names no field.
+    """
+    if options is None:
+        return cls(**overrides)
+    if not isinstance(options, cls):
+        raise ArgumentTypeError("options", options, f"a {cls.__name__} or None")
+    return dataclasses.replace(options, **overrides) if overrides else options  # type: ignore[type-var]
+
+
+def options_signature(cls: type, return_annotation: str) -> inspect.Signature:
+    """The documented signature of ``f(wrist, reference, duration, options=None, **overrides)``.
+
+    The overrides appear as keyword-only parameters, one per field of the options dataclass ``cls`` with its
+    default, so help() and introspection show them (``simulate`` and ``run_batch`` set it as ``__signature__``).
+
+    Args:
+        cls: The options dataclass.
+        return_annotation: The function's return type, as text.
+    """
+    positional = [
+        inspect.Parameter(name, inspect.Parameter.POSITIONAL_OR_KEYWORD) for name in ("wrist", "reference", "duration")
+    ]
+    options = inspect.Parameter("options", inspect.Parameter.POSITIONAL_OR_KEYWORD, default=None)
+    keywords = [
+        inspect.Parameter(f.name, inspect.Parameter.KEYWORD_ONLY, default=f.default) for f in dataclasses.fields(cls)
+    ]
+    return inspect.Signature([*positional, options, *keywords], return_annotation=return_annotation)
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -127,11 +166,7 @@ class SimulationOptions:
             ArgumentTypeError: If options is not a SimulationOptions.
             TypeError: If an override names no option.
         """
-        if options is None:
-            return cls(**overrides)
-        if not isinstance(options, SimulationOptions):
-            raise ArgumentTypeError("options", options, "a SimulationOptions or None")
-        return dataclasses.replace(options, **overrides) if overrides else options
+        return merged_options(cls, options, overrides)
 
 
 OPTION_NAMES = tuple(f.name for f in dataclasses.fields(SimulationOptions))

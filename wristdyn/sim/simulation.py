@@ -21,7 +21,6 @@ energy and oil-volume balances close.
 
 from __future__ import annotations
 
-import dataclasses
 import inspect
 import math
 import sys
@@ -52,7 +51,7 @@ from ..trajectory import as_trajectory
 from .commands import OPEN_LOOP_RATE, OpenLoopCommands, checked_command, command_source
 from .health import run_warnings
 from .integrators import DOPRI_A, DOPRI_C, _stage, dopri_error, step_factor
-from .options import SimulationOptions, SimulationOverrides
+from .options import SimulationOptions, SimulationOverrides, options_signature
 from .plant import Plant
 from .result import SimResult
 from .timing import Integration, timing
@@ -347,15 +346,7 @@ def simulate(
     return _run(wrist, reference, duration, opts)
 
 
-simulate.__signature__ = inspect.Signature(  # type: ignore[attr-defined]
-    [inspect.Parameter(name, inspect.Parameter.POSITIONAL_OR_KEYWORD) for name in ("wrist", "reference", "duration")]
-    + [inspect.Parameter("options", inspect.Parameter.POSITIONAL_OR_KEYWORD, default=None)]
-    + [
-        inspect.Parameter(f.name, inspect.Parameter.KEYWORD_ONLY, default=f.default)
-        for f in dataclasses.fields(SimulationOptions)
-    ],
-    return_annotation="SimResult",
-)
+simulate.__signature__ = options_signature(SimulationOptions, "SimResult")  # type: ignore[attr-defined]
 """simulate()'s signature as documented: the options as keyword arguments (help() and introspection show them)."""
 
 
