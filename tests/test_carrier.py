@@ -538,7 +538,9 @@ def _arm_sine(mounted_arm: str, amplitude: np.ndarray, frequency: float):
 def test_simulation_on_a_moving_arm_closes_its_power_balance():
     """The hydraulic wrist on a moving UR5 (1 Hz, all six joints) holds its pose; pump + carrier work balance.
 
-    engine="auto" runs it on the compiled driver (base_motion sampled once per control period).
+    engine="auto" runs it on the compiled driver (base_motion sampled once per control period, cubic
+    Hermite in between, the root's acceleration its exact derivative): the energy balance closes to
+    1e-11 relative (1.2e-12 measured; 2.1e-6 with the earlier linear interpolation).
     """
     wrist = wristdyn.load()
     mounted = mount(wrist, "ur5", geometry=False)
@@ -549,7 +551,7 @@ def test_simulation_on_a_moving_arm_closes_its_power_balance():
     )
     assert result.info["engine"] == "compiled-driver"
     balance = result.energy_balance()
-    assert abs(balance["relative_residual"]) < 1e-3, balance
+    assert abs(balance["relative_residual"]) < 1e-11, balance
     assert abs(balance["external_work"]) > 1e-4  # the carrier does work on the wrist
     assert abs(result.volume_balance()["relative_residual"]) < 1e-3
     assert np.abs(result.tracking_error).max() < math.radians(0.5)
@@ -562,21 +564,93 @@ def _ideal_sensors() -> wristdyn.AngleSensors:
     return wristdyn.AngleSensors((IDEAL_SENSOR,) * 3)
 
 
-def test_moving_base_driver_agrees_with_the_python_engine_to_second_order():
-    """The compiled driver on the moving UR5 is the Python engine's run to O(T²): the gap falls ≈4× per doubled rate.
+def test_base_sample_rates_are_the_time_derivatives_of_its_values(wrist: wristdyn.Wrist):
+    """base_sample's rates (a0, R0ᵀ·g × ω, R0ᵀ·g·v_lin) are central differences of its values on the UR5's motion.
 
-    The driver interpolates the carrier's v0, a0 − g, R0ᵀ·g and g·p0 linearly through each control
-    period (exact at the instants); the Python engine calls base_motion at every stage. With the
-    same PID (feedforward) and ideal sensors at 1 kHz and 2 kHz, the largest |Δq| between the two
-    engines falls by 4 (within [3, 5]) when T halves, and the stored energies (in the world) agree.
+    The conventions the Hermite cubics rest on: Pinocchio LOCAL's a0 is dv0/dt of the body-frame v0,
+    d(R0ᵀ·g)/dt = R0ᵀ·g × ω (not ω × R0ᵀ·g) and d(g·p0)/dt = R0ᵀ·g·v_lin. A step of 1e-5 s gives an
+    O(h²) difference of ~1e-6 against rates of 1–100; the opposite sign of the gravity's would be off by ~10.
+    """
+    from wristdyn.sim.base_motion import base_sample
+
+    mounted = mount(wrist, "ur5", geometry=False)
+    _, arm = _arm_sine("ur5", np.array([0.3, 0.2, -0.25, 0.2, 0.3, 0.4]), 3.0)
+    motion = lambda t: mounted.base_motion(*arm(t))  # noqa: E731
+    gravity = np.array([0.0, 0.0, -9.80665])
+    h = 1e-5  # [s]
+    for t in np.random.default_rng(7).uniform(0.0, 0.3, 5):
+        values, rates = base_sample(motion, t, gravity)
+        difference = (base_sample(motion, t + h, gravity)[0] - base_sample(motion, t - h, gravity)[0]) / (2 * h)
+        np.testing.assert_allclose(difference, rates, rtol=0.0, atol=1e-5 * max(1.0, np.max(np.abs(rates))))
+        assert np.max(np.abs(rates[6:9])) > 1.0  # the gravity turns in Σ0 [m/s^3]
+        np.testing.assert_array_equal(values[6:9], mounted.base_motion(*arm(t))[0][:3, :3].T @ gravity)
+
+
+def test_packed_base_cubics_are_hermite_with_the_exact_derivative(wrist: wristdyn.Wrist):
+    """The compiled _base_inputs of a packed period: the samples at both ends, dv0/dt − g as root acceleration.
+
+    At dt = 0 and dt = T the root inputs are (v0, a0 − (R0ᵀ·g, 0)) of the samples (1e-12 relative); inside,
+    the acceleration is the central difference of the velocity (round-off level); and the largest mid-period
+    error of v0 against the exact motion falls by 16 (within [13, 19]) when T halves (T = 4, 2 ms): fourth order.
+    """
+    from wristdyn.model import compiled_dynamics as fast
+    from wristdyn.sim.base_motion import _base_inputs, base_sample, hermite_coefficients, pack_base
+    from wristdyn.sim.packing import G_CIRCUIT
+
+    mounted = mount(wrist, "ur5", geometry=False)
+    _, arm = _arm_sine("ur5", np.array([0.3, 0.2, -0.25, 0.2, 0.3, 0.4]), 3.0)
+    motion = lambda t: mounted.base_motion(*arm(t))  # noqa: E731
+    gravity = np.array([0.0, 0.0, -9.80665])
+    nq = 5
+    velocity, acceleration = nq + fast.ROOT_VELOCITY, nq + fast.ROOT_ACCELERATION
+    y = np.zeros(nq + fast.ROOT_INPUTS)
+    params = np.zeros(G_CIRCUIT)
+
+    def inputs(t: float) -> tuple[np.ndarray, np.ndarray]:
+        _base_inputs(params, nq, y, t)
+        return y[velocity : velocity + 6].copy(), y[acceleration : acceleration + 6].copy()
+
+    errors = []
+    t0 = 0.041  # [s]
+    for period in (4e-3, 2e-3):
+        start, end = base_sample(motion, t0, gravity), base_sample(motion, t0 + period, gravity)
+        pack_base(params, t0, hermite_coefficients(start, end, period))
+        for t, (values, rates) in ((t0, start), (t0 + period, end)):
+            v, a = inputs(t)
+            expected = np.concatenate([rates[:3] - values[6:9], rates[3:6]])
+            np.testing.assert_allclose(v, values[:6], rtol=1e-12, atol=1e-12)
+            np.testing.assert_allclose(a, expected, rtol=1e-12, atol=1e-9)
+        h = 1e-6 * period
+        worst = 0.0
+        for t in t0 + period * np.linspace(0.1, 0.9, 9):
+            v, a = inputs(t)
+            g_base = motion(t)[0][:3, :3].T @ gravity  # the cubic of R0ᵀ·g is within 1e-8 of it here
+            difference = (inputs(t + h)[0] - inputs(t - h)[0]) / (2 * h)
+            np.testing.assert_allclose(a + np.concatenate([g_base, np.zeros(3)]), difference, rtol=0.0, atol=1e-4)
+            worst = max(worst, float(np.max(np.abs(v - motion(t)[1]))))
+        errors.append(worst)
+    assert errors[0] > 1e-10, errors
+    assert 13.0 <= errors[0] / errors[1] <= 19.0, errors
+
+
+def test_moving_base_driver_agrees_with_the_python_engine_to_fourth_order():
+    """The compiled driver on the moving UR5 is the Python engine's run to O(T⁴), energy balance included.
+
+    The driver packs the carrier's v0, R0ᵀ·g and g·p0 as cubic Hermites through each control period
+    (the root's acceleration dv0/dt of the cubic); the Python engine calls base_motion at every stage.
+    With the same PID (feedforward), ideal sensors and a 1e-11 integrator tolerance (so that the
+    interpolation shows above the integration error) at 500 Hz and 1 kHz, the largest |Δq| between the
+    engines falls by ≥ 12 (19 measured) and the driver's energy-balance residual by 16 (within [14, 18];
+    16.0 measured, 1.6e-10 → 1.0e-11) when T halves; the stored energies (in the world) agree to 1e-7
+    relative (4.4e-8 measured at 500 Hz, on the records between control instants: the cubic's O(T⁴) error).
     """
     wrist = wristdyn.load()
     mounted = mount(wrist, "ur5", geometry=False)
     _, arm = _arm_sine("ur5", np.array([0.3, 0.2, -0.25, 0.2, 0.3, 0.4]), 3.0)
     q0 = np.radians([10.0, -5.0, 20.0])
     hyd = wristdyn.default_hydraulics()
-    gaps = []
-    for rate in (1000.0, 2000.0):
+    gaps, residuals = [], []
+    for rate in (500.0, 1000.0):
         runs = {}
         for engine in ("auto", "python"):
             controller = wristdyn.PIDController(wrist.with_payload(5.0), hyd, feedforward=True, sample_rate=rate)
@@ -589,14 +663,18 @@ def test_moving_base_driver_agrees_with_the_python_engine_to_second_order():
                 sensors=_ideal_sensors(),
                 base_motion=lambda t: mounted.base_motion(*arm(t)),
                 engine=engine,
+                tolerance=1e-11,
             )
         driver, exact = runs["auto"], runs["python"]
         assert driver.info["engine"] == "compiled-driver" and exact.info["engine"] == "python"
         for name in ("kinetic", "potential"):  # in the world, as Plant.stored_energies
-            np.testing.assert_allclose(driver.energy[name], exact.energy[name], rtol=1e-5, atol=1e-6)
+            np.testing.assert_allclose(driver.energy[name], exact.energy[name], rtol=1e-7, atol=1e-9)
         gaps.append(float(np.max(np.abs(driver.q - exact.q))))
-    assert gaps[0] > 1e-12, gaps  # the interpolation shows above round-off
-    assert 3.0 <= gaps[0] / gaps[1] <= 5.0, gaps
+        residuals.append(abs(driver.energy_balance()["relative_residual"]))
+        assert abs(exact.energy_balance()["relative_residual"]) < 1e-13
+    assert gaps[0] > 1e-12 and residuals[1] > 1e-13, (gaps, residuals)  # the interpolation shows above round-off
+    assert gaps[0] / gaps[1] >= 12.0, gaps
+    assert 14.0 <= residuals[0] / residuals[1] <= 18.0, residuals
 
 
 def test_compiled_rhs_on_a_moving_base_is_the_python_plants():

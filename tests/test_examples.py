@@ -130,11 +130,11 @@ def check_carrier_arm(out: str, folder: Path) -> None:
     newton, kg = numbers(rest)
     assert math.isclose(kg, urdf_mass + 5.0, abs_tol=0.006), (kg, urdf_mass)
     assert math.isclose(newton, (urdf_mass + 5.0) * G, abs_tol=0.006)
-    # A moving base runs on the compiled driver (base_motion sampled per control period, linear in between): its
-    # energy balance closes to second order in the period, ~2e-6 relative at 1 kHz (the Python engine's to 1e-12).
+    # A moving base runs on the compiled driver (base_motion sampled per control period, cubic Hermite in between,
+    # the root's acceleration its exact derivative): its energy balance closes to ~2e-12 relative at 1 kHz.
     assert line_with(out, "engine:").strip() == "compiled-driver"
     assert numbers(line_with(out, "peak |error| while the arm swings:"))[0] < 0.1
-    assert abs(numbers(line_with(out, "carrier's work on the wrist:"))[-1]) < 1e-5
+    assert abs(numbers(line_with(out, "carrier's work on the wrist:"))[-1]) < 1e-6
     low, high, at_rest = numbers(line_with(out, "flange force while swinging:"))
     assert low < at_rest < high
 

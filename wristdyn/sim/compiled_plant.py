@@ -134,7 +134,7 @@ class CompiledPlant:
         """The plant's base motion (None: a fixed base); with one, the moving-root kernels (base_motion.py)."""
         self.kernels = _kernels(base) if self.base_motion is None else _moving_root_kernels(base)
         self.ints = self.kernels.ints
-        if self.base_motion is not None:  # the base at t = 0, held (the driver packs each period's)
+        if self.base_motion is not None:  # the base at t = 0 (the driver packs each period's)
             SampledBase(self.params, self.base_motion, plant.world_gravity)
 
     @classmethod

@@ -38,19 +38,23 @@ external-work quadrature integrates the same interpolated load, so the energy ba
 closes. Each callable is called once per control instant (f(t_{k+1}) serves as the next
 period's start). What is held through a period, as in both engines: the valve command.
 
-A moving base (a plant with ``base_motion``, packed with the moving-root kernels) is sampled the
-same way: ``base_motion(t_k)`` is called once per control instant, and through the period Σ0's
-spatial velocity v0, its spatial acceleration with gravity folded in a0 − (R0ᵀ·g, 0), the gravity
-in Σ0's axes R0ᵀ·g and g·p0 (for the world potential energy) are **interpolated linearly** between
-the samples at both ends (``G_BASE`` block; :mod:`wristdyn.sim.base_motion`). The rhs books the
-carrier's power v0·(f_bias + M_bw·S·s̈) at the same interpolated motion, and the records' kinetic
-and potential energies are in the world (as ``Plant.stored_energies(x, t)``), exact at the control
-instants, so the energy balance closes; the run agrees with the Python engine (base_motion at every
-stage) to second order in the control period. A tool load in world axes is rotated into Σ0's at
-each sample and then interpolated (simulate()'s ``f_tool_frame="world"``).
+A moving base (a plant with ``base_motion``, packed with the moving-root kernels) is sampled
+once per control instant too, ``base_motion(t_k)``, but not linearly: through the period Σ0's
+spatial velocity v0, the gravity in Σ0's axes R0ᵀ·g and g·p0 (for the world potential energy) are
+each the **cubic Hermite** of its values and rates at both ends (rates a0, R0ᵀ·g × ω and
+R0ᵀ·g·v_lin, from the same samples; ``G_BASE`` block; :mod:`wristdyn.sim.base_motion`), and the
+root's acceleration the kernels take is the exact derivative of v0's cubic, with R0ᵀ·g folded in.
+The rhs books the carrier's power v0·(f_bias + M_bw·S·s̈) at the same motion, and the records'
+kinetic and potential energies are in the world (as ``Plant.stored_energies(x, t)``): the
+acceleration is consistent with the velocity, the gravity's kinematics hold to O(T³) inside the
+period (exactly at its ends), and the energy balance closes to fourth order in the control period
+T (~1e-12 relative on a UR5 at 1 kHz); the run agrees with the Python engine (base_motion at every
+stage) to fourth order in T. A tool load in world axes is rotated into Σ0's at each sample and then
+interpolated linearly (simulate()'s ``f_tool_frame="world"``).
 
-So, within a period: the valve command is held; f_tool, the disturbance and the base's
-v0, a0 − g, R0ᵀ·g and g·p0 are linear in t between their samples at t_k and t_{k+1}.
+So, within a period: the valve command is held; f_tool and the disturbance are linear in t
+between their samples at t_k and t_{k+1}; the base's v0, R0ᵀ·g and g·p0 are cubic Hermites
+between theirs, dv0/dt of the cubic the root's acceleration.
 A wrist without cylinder bodies, held axes and a starting state away from the
 equilibrium run here as in the compiled loop (they are in the packed row and in x0).
 """

@@ -52,16 +52,17 @@ G_LOAD_T0 = 9  # time of the start values [s]
 G_F_TOOL_SLOPE = 10  # d(f_tool)/dt (6) [N/s], [N.m/s]
 G_HAS_DISTURBANCE = 16  # 1 with a disturbance
 G_HAS_HELD = 17  # 1 with held axes
-# A moving base (wristdyn.sim.base_motion): its motion linear in t within a control period from G_BASE_T0, the
-# driver packs each period's start values and slopes; G_HAS_BASE 0 on a fixed base (the block is then unread).
+# A moving base (wristdyn.sim.base_motion): v0, R0ᵀ·g and g·p0 each a cubic in dt = t − G_BASE_T0 within a control
+# period (the cubic Hermite between the samples at both ends: c0 + c1·dt + c2·dt² + c3·dt³, the four coefficient
+# vectors one after the other); the root's acceleration is dv0/dt of the cubic. The driver packs each period's
+# coefficients; G_HAS_BASE 0 on a fixed base (the block is then unread).
 G_BASE = 18
 G_HAS_BASE = G_BASE  # 1 on a moving base (CompiledPlant then holds the moving-root kernels)
-G_BASE_T0 = G_BASE + 1  # time of the start values [s]
-G_BASE_VELOCITY = G_BASE + 2  # v0 (6) of Σ0 in its axes [m/s, rad/s], then its slope (6)
-G_BASE_ACCELERATION = G_BASE + 14  # a0 − (R0ᵀ·g, 0) (6) [m/s^2, rad/s^2], then its slope (6)
-G_BASE_GRAVITY = G_BASE + 26  # R0ᵀ·g (3) [m/s^2], then its slope (3)
-G_BASE_HEIGHT = G_BASE + 32  # g·p0 [m^2/s^2] (world gravity · Σ0's origin), then its slope
-N_BASE_FIELDS = 34
+G_BASE_T0 = G_BASE + 1  # time the cubics start at [s]
+G_BASE_VELOCITY = G_BASE + 2  # v0 of Σ0 in its axes: c0..c3 (4 × 6) [m/s, rad/s], per s, s^2, s^3
+G_BASE_GRAVITY = G_BASE + 26  # R0ᵀ·g: c0..c3 (4 × 3) [m/s^2], per s, s^2, s^3
+G_BASE_HEIGHT = G_BASE + 38  # g·p0 (world gravity · Σ0's origin): c0..c3 (4) [m^2/s^2], per s, s^2, s^3
+N_BASE_FIELDS = 42
 G_CIRCUIT = G_BASE + N_BASE_FIELDS
 """Offset of the circuit's packed row (:func:`wristdyn.hydraulics.layout.pack_circuit`)."""
 (

@@ -277,11 +277,14 @@ def simulate(
             with a :class:`~wristdyn.MountedWrist`. Gravity is then ``world_gravity``, the
             carrier's work on the wrist is booked as external work, and energies are in
             the world frame. engine="auto" runs it on the driver: base_motion is called
-            once per control sample and, between samples, Σ0's velocity v0, its
-            acceleration with gravity folded in a0 − (R0ᵀ·g, 0), the gravity in Σ0's axes
-            R0ᵀ·g and g·p0 are interpolated linearly (exact at the control instants; the
-            run agrees with engine="python", which calls base_motion at every integration
-            stage, to second order in the control period; :mod:`wristdyn.sim.base_motion`).
+            once per control sample and, between samples, Σ0's velocity v0, the gravity
+            in Σ0's axes R0ᵀ·g and g·p0 are cubic Hermites of their sampled values and
+            rates (a0, R0ᵀ·g × ω, R0ᵀ·g·v_lin), the root's acceleration the exact derivative
+            of v0's cubic (exact at the control instants, O(T⁴) inside, T the control
+            period; a0 should be dv0/dt, as Pinocchio LOCAL's is). The run agrees with
+            engine="python", which calls base_motion at every integration stage, to fourth
+            order in T, and its energy balance closes (~1e-12 relative on a UR5 at 1 kHz;
+            :mod:`wristdyn.sim.base_motion`).
         world_gravity: Gravity in the world frame with ``base_motion`` [m/s^2].
         sample_rate: Rate of the returned record [Hz]; an integer multiple or divisor
             of the controller's rate.
