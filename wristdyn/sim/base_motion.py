@@ -63,6 +63,10 @@ _BLOCKS = ((G_BASE_VELOCITY, 0, 6), (G_BASE_GRAVITY, 6, 3), (G_BASE_HEIGHT, 9, 1
 """(offset in the packed row, offset in a sample, size) of each cubic; its four coefficient vectors follow."""
 N_SAMPLE = 10
 """Values of one base sample (and of its rates): v0 (6), R0ᵀ·g (3), g·p0 (1)."""
+_PACKED = np.array(
+    [[offset + j * size + r for offset, _, size in _BLOCKS for r in range(size)] for j in range(4)], dtype=np.intp
+)
+"""Where coefficient j of sample value i goes in the packed row: _PACKED[j, i] (the sample's order is _BLOCKS')."""
 
 
 # --- compiled: the rhs's and the records' side ---------------------------------------------------------
@@ -165,11 +169,13 @@ def base_sample(base_motion: BaseMotion, t: float, world_gravity: np.ndarray) ->
         raise SimulationError("base_motion returned shapes other than (4, 4), (6,), (6,)", t, {})
     if not (np.all(np.isfinite(pose)) and np.all(np.isfinite(v0)) and np.all(np.isfinite(a0))):
         raise SimulationError("base_motion returned non-finite values", t, {})
-    g_base = pose[:3, :3].T @ world_gravity
-    values, rates = np.empty(N_SAMPLE), np.empty(N_SAMPLE)
-    values[0:6], rates[0:6] = v0, a0
-    values[6:9], rates[6:9] = g_base, np.cross(g_base, v0[3:])
-    values[9], rates[9] = float(world_gravity @ pose[:3, 3]), float(g_base @ v0[:3])
+    gx, gy, gz = (pose[:3, :3].T @ world_gravity).tolist()
+    vx, vy, vz, wx, wy, wz = v0.tolist()
+    height = float(world_gravity @ pose[:3, 3])
+    values = np.array([vx, vy, vz, wx, wy, wz, gx, gy, gz, height])
+    # R0ᵀ·g × ω and R0ᵀ·g·v_lin written out (np.cross costs more than the base_motion call's share here)
+    turn = (gy * wz - gz * wy, gz * wx - gx * wz, gx * wy - gy * wx)
+    rates = np.array([*a0.tolist(), *turn, gx * vx + gy * vy + gz * vz])
     return values, rates
 
 
@@ -187,16 +193,19 @@ def hermite_coefficients(
         (4, N) coefficients c with f(dt) = c0 + c1·dt + c2·dt² + c3·dt³, f(0), f'(0), f(T), f'(T) the samples'.
     """
     (f0, d0), (f1, d1) = start, end
+    out = np.empty((4, f0.shape[0]))
+    out[0], out[1] = f0, d0
     secant = (f1 - f0) / period
-    return np.stack([f0, d0, (3.0 * secant - 2.0 * d0 - d1) / period, (d0 + d1 - 2.0 * secant) / period**2])
+    np.multiply(3.0 * secant - 2.0 * d0 - d1, 1.0 / period, out=out[2])
+    np.multiply(d0 + d1 - 2.0 * secant, 1.0 / (period * period), out=out[3])
+    return out
 
 
 def pack_base(params: np.ndarray, t0: float, coefficients: np.ndarray) -> None:
     """Write a period's base cubics (4, N_SAMPLE) (:func:`hermite_coefficients`, from t0 [s]) into the packed row."""
     params[G_HAS_BASE] = 1.0
     params[G_BASE_T0] = t0
-    for offset, at, size in _BLOCKS:
-        params[offset : offset + 4 * size] = coefficients[:, at : at + size].ravel()
+    params[_PACKED] = coefficients
 
 
 class SampledBase:
