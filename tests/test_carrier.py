@@ -590,7 +590,8 @@ def test_packed_base_cubics_are_hermite_with_the_exact_derivative(wrist: wristdy
     """The compiled _base_inputs of a packed period: the samples at both ends, dv0/dt − g as root acceleration.
 
     At dt = 0 and dt = T the root inputs are (v0, a0 − (R0ᵀ·g, 0)) of the samples (1e-12 relative); inside,
-    the acceleration is the central difference of the velocity (round-off level); and the largest mid-period
+    the acceleration with the cubic's R0ᵀ·g added back is the central difference of the velocity (1e-5, the
+    difference's round-off), that R0ᵀ·g is the exact one to 1e-6 m/s^2; and the largest mid-period
     error of v0 against the exact motion falls by 16 (within [13, 19]) when T halves (T = 4, 2 ms): fourth order.
     """
     from wristdyn.model import compiled_dynamics as fast
@@ -614,7 +615,8 @@ def test_packed_base_cubics_are_hermite_with_the_exact_derivative(wrist: wristdy
     t0 = 0.041  # [s]
     for period in (4e-3, 2e-3):
         start, end = base_sample(motion, t0, gravity), base_sample(motion, t0 + period, gravity)
-        pack_base(params, t0, hermite_coefficients(start, end, period))
+        cubic = hermite_coefficients(start, end, period)
+        pack_base(params, t0, cubic)
         for t, (values, rates) in ((t0, start), (t0 + period, end)):
             v, a = inputs(t)
             expected = np.concatenate([rates[:3] - values[6:9], rates[3:6]])
@@ -624,9 +626,11 @@ def test_packed_base_cubics_are_hermite_with_the_exact_derivative(wrist: wristdy
         worst = 0.0
         for t in t0 + period * np.linspace(0.1, 0.9, 9):
             v, a = inputs(t)
-            g_base = motion(t)[0][:3, :3].T @ gravity  # the cubic of R0ᵀ·g is within 1e-8 of it here
+            dt = t - t0
+            g_base = cubic[0, 6:9] + dt * (cubic[1, 6:9] + dt * (cubic[2, 6:9] + dt * cubic[3, 6:9]))
             difference = (inputs(t + h)[0] - inputs(t - h)[0]) / (2 * h)
-            np.testing.assert_allclose(a + np.concatenate([g_base, np.zeros(3)]), difference, rtol=0.0, atol=1e-4)
+            np.testing.assert_allclose(a + np.concatenate([g_base, np.zeros(3)]), difference, rtol=0.0, atol=1e-5)
+            np.testing.assert_allclose(g_base, motion(t)[0][:3, :3].T @ gravity, rtol=0.0, atol=1e-6)
             worst = max(worst, float(np.max(np.abs(v - motion(t)[1]))))
         errors.append(worst)
     assert errors[0] > 1e-10, errors
