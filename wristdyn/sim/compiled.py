@@ -21,7 +21,7 @@ same order:
   and ``b_s = b_s0 + m·b_s1`` for every payload. Generating a kernel per payload
   would compile for seconds each time; this way a payload sweep, or simulate() with
   a new payload, compiles nothing.
-* The integrator is ``simulation._dopri_interval`` (same tableau, error norm, step
+* The integrator is ``python_engine.dopri_interval`` (same tableau, error norm, step
   control, restart each control period, FSAL within it), with two exact savings:
   the rhs depends on the command only through the spool equations
   (:func:`~wristdyn.hydraulics.circuit.spool_rates`), so the restart stage is the previous interval's last stage

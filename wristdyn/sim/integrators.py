@@ -105,7 +105,7 @@ def step_factor(err: float) -> float:
 def _dopri_interval(
     pd: PlantData, run: DriverRun, rec: DriverRecords, st: DriverState, t0: float, t1: float, h: float, fresh: bool
 ) -> tuple[int, float, float]:
-    """simulation._dopri_interval from t0 to t1: st.x advanced in place under st.cmd; (code, time, next step).
+    """python_engine.dopri_interval from t0 to t1: st.x advanced in place under st.cmd; (code, time, next step).
 
     The tolerances and the largest step are the run's (run.frun, run.atol), the stages st.kbuf,
     the counters rec.stats. With ``fresh``, k0 = f(x, cmd) is evaluated as in Python. Without,

@@ -17,15 +17,21 @@ straddles a command change. Two integrators:
 
 Accuracy is measured by halving the tolerance or step (tests) and by how well the
 energy and oil-volume balances close.
+
+:func:`simulate` checks its options, finds the start (the static equilibrium, the sensors' first
+reading, the controller reset: ``_start``) and hands it to an engine: the fully compiled loop
+(:func:`wristdyn.sim.compiled.run_compiled`: the built-in PID and sensors, constant loads), the
+driver (:func:`wristdyn.sim.driver.run_driver`: anything called from Python once per control
+sample, the plant compiled between samples), or the Python reference engine
+(:func:`wristdyn.sim.python_engine.run_python`: ``engine="python"``, or a model that cannot be
+compiled).
 """
 
 from __future__ import annotations
 
 import inspect
-import math
-import sys
 from collections.abc import Callable, Mapping
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 
@@ -43,16 +49,13 @@ from ..state import (
     N_CORE,
     N_STATE,
     PRESSURE_NAMES,
-    QUADRATURES,
-    STATE_NAMES,
-    STATE_SCALES,
 )
 from ..trajectory import as_trajectory
 from .commands import OPEN_LOOP_RATE, OpenLoopCommands, checked_command, command_source
 from .health import run_warnings
-from .integrators import DOPRI_A, DOPRI_C, _stage, dopri_error, step_factor
 from .options import SimulationOptions, SimulationOverrides, options_signature
 from .plant import Plant
+from .python_engine import RunStart, run_python
 from .result import SimResult
 from .timing import Integration, timing
 
@@ -109,69 +112,6 @@ def equilibrium_state(plant: Plant, s0: np.ndarray) -> tuple[np.ndarray, np.ndar
     return x, x[IX_U:IX_UD].copy()
 
 
-def _check_state(plant: Plant, x: np.ndarray, t: float) -> None:
-    """Raise SimulationError (with the named state) if x is non-finite or a stroke left its range."""
-    problem = plant.check_stroke_state(x)
-    if problem is None:
-        return
-    shown = np.nan_to_num(x[:IX_UD], nan=math.nan).copy()
-    with np.errstate(over="ignore", invalid="ignore"):
-        shown[IX_PS:IX_U] = plant.pressures(np.clip(np.nan_to_num(x, nan=0.0), -700.0, 700.0))
-    raise SimulationError(problem, t, dict(zip(STATE_NAMES, shown.tolist(), strict=True)))
-
-
-def _dopri_interval(
-    plant: Plant,
-    x: np.ndarray,
-    t0: float,
-    t1: float,
-    h: float,
-    command: np.ndarray,
-    rtol: float,
-    atol: np.ndarray,
-    h_max: float,
-    stats: dict[str, int],
-) -> tuple[np.ndarray, float]:
-    """Integrate from t0 to t1 under a held command with Dormand–Prince 5(4) and error control.
-
-    Returns:
-        (state at t1, the step to try next).
-    """
-    t = t0
-    kbuf = np.empty((7, len(x)))
-    kbuf[0] = plant.rhs(t, x, command)
-    stats["rhs"] += 1
-    while t < t1 - 1e-15 * max(1.0, abs(t1)):
-        h = min(h, h_max, t1 - t)
-        last = t + h >= t1 - 1e-15 * max(1.0, abs(t1))
-        for i in range(1, 7):
-            xi = np.empty_like(x)
-            _stage(x, kbuf, DOPRI_A, i, h, xi)  # the compiled engine's stage sum
-            if i == 6:
-                x_new = xi
-            kbuf[i] = plant.rhs(t + DOPRI_C[i] * h, xi, command)
-        stats["rhs"] += 6
-        err = dopri_error(kbuf, x, x_new, h, rtol, atol)
-        if err <= 1.0:
-            t = t1 if last else t + h
-            x = x_new
-            kbuf[0] = kbuf[6]
-            stats["steps"] += 1
-            _check_state(plant, x, t)
-        else:
-            stats["rejected"] += 1
-        factor = step_factor(err)
-        h *= factor
-        if h < 1e-12:
-            _check_state(plant, x_new, t + h)
-            raise SimulationError(
-                "the adaptive step fell below 1e-12 s (the model is too stiff here)",
-                t,
-                dict(zip(STATE_NAMES, x[:IX_UD].tolist(), strict=True)),
-            )
-    return x, h
-
-
 def _as_load(value: ArrayLike | Callable[[float], Any] | None, name: str, sizes: tuple[int, ...]) -> Any:
     if value is None:
         return None
@@ -204,25 +144,6 @@ def _initial_state(
     x[IX_U:IX_UD] = u
     x[IX_UD:N_CORE] = 0.0
     return x, u.copy()
-
-
-class _Progress:
-    def __init__(self, enabled: bool, total: int) -> None:
-        self.enabled, self.total, self.shown = enabled, total, -1
-
-    def update(self, k: int) -> None:
-        if not self.enabled:
-            return
-        pct = int(100 * k / max(self.total, 1))
-        if pct != self.shown and pct % 2 == 0:
-            self.shown = pct
-            bar = "#" * (pct // 4)
-            sys.stderr.write(f"\rsimulating [{bar:<25}] {pct:3d}%")
-            sys.stderr.flush()
-
-    def close(self) -> None:
-        if self.enabled:
-            sys.stderr.write("\n")
 
 
 def _compiled_result(out: dict[str, Any], wall0: float, info: dict[str, Any], engine: str, clipped: int) -> SimResult:
@@ -354,42 +275,42 @@ simulate.__signature__ = options_signature(SimulationOptions, "SimResult")  # ty
 
 
 def _run(wrist: Wrist, reference: Any, duration: float, opts: SimulationOptions) -> SimResult:
-    """simulate() with checked options: plant, start state, then the compiled engine, the driver or the Python loop."""
-    import time as _time
+    """simulate() with checked options: the start, then the compiled engine, the driver or the Python engine."""
+    loads = _loads(opts)
+    if not opts.cylinder_inertia:
+        wrist = wrist.without_cylinder_bodies()
+    start = _start(wrist, reference, duration, opts, loads)
+    if opts.engine != "python":
+        result = _run_compiled(wrist, start, duration, opts, loads)
+        if result is not None:
+            return result
+    return run_python(start, opts.integrator, opts.tolerance, opts.progress)
 
-    hydraulics = opts.hydraulics
-    controller = opts.controller
-    sensors = opts.sensors
-    payload = opts.payload
-    f_tool = opts.f_tool
-    disturbance = opts.disturbance
-    q0 = opts.q0
-    valve_commands = opts.valve_commands
-    base_motion = opts.base_motion
-    world_gravity = opts.world_gravity
-    sample_rate = opts.sample_rate
-    integrator = opts.integrator
-    tolerance = opts.tolerance
-    step = opts.step
-    progress = opts.progress
-    engine = opts.engine
-    cylinder_inertia = opts.cylinder_inertia
-    initial_pressures = opts.initial_pressures
-    initial_spool = opts.initial_spool
-    held_axes = opts.held_axes
+
+class _Loads(NamedTuple):
+    """simulate()'s f_tool, disturbance and base motion as the engines take them."""
+
+    f_tool: Any
+    disturbance: Any
+    base_motion: Any
+
+
+def _loads(opts: SimulationOptions) -> _Loads:
+    """The loads of the options: a base motion memoised (one call per t), a world-axes tool load turned into Σ0's."""
+    f_tool, base_motion = opts.f_tool, opts.base_motion
     if base_motion is not None:  # one call per t, shared by the plant and a tool load in world axes
         from .base_motion import memoised, tool_load_in_base_axes
 
         base_motion = memoised(base_motion)
         if f_tool is not None and opts.f_tool_frame == "world":
             f_tool = tool_load_in_base_axes(f_tool, base_motion)
-    if not cylinder_inertia:
-        wrist = wrist.without_cylinder_bodies()
-    held = held_axes
-    start_pressures = initial_pressures
-    hyd = hydraulics if hydraulics is not None else default_hydraulics()
-    if q0 is not None:
-        q0 = wrist.check_configuration(q0, strict=True, name="q0")
+    return _Loads(f_tool, opts.disturbance, base_motion)
+
+
+def _start(wrist: Wrist, reference: Any, duration: float, opts: SimulationOptions, loads: _Loads) -> RunStart:
+    """The plant, grid, start state, sensors and controller every engine starts from (its equilibrium, reset)."""
+    hyd = opts.hydraulics if opts.hydraulics is not None else default_hydraulics()
+    q0 = None if opts.q0 is None else wrist.check_configuration(opts.q0, strict=True, name="q0")
     trajectory = as_trajectory(reference)
     try:
         trajectory.validate(wrist)
@@ -397,30 +318,33 @@ def _run(wrist: Wrist, reference: Any, duration: float, opts: SimulationOptions)
         raise
     except Exception as exc:  # a user callable that fails when sampled
         raise UsageError("reference", reference, f"a reference that can be sampled; it raised {exc!r}") from exc
+    payload, valve_commands = opts.payload, opts.valve_commands
     plant_wrist = wrist.with_payload(payload) if payload > 0.0 else wrist
     plant = Plant(
         plant_wrist,
         hyd,
-        _as_load(f_tool, "f_tool", (3, 6)),
-        _as_load(disturbance, "disturbance", (3,)),
-        base_motion=base_motion,
-        world_gravity=np.asarray(world_gravity, dtype=float),
-        held_axes=held,
+        _as_load(loads.f_tool, "f_tool", (3, 6)),
+        _as_load(loads.disturbance, "disturbance", (3,)),
+        base_motion=loads.base_motion,
+        world_gravity=np.asarray(opts.world_gravity, dtype=float),
+        held_axes=opts.held_axes,
     )
-    ctrl = controller if controller is not None else PIDController(plant_wrist, hyd, feedforward=True)
+    ctrl = opts.controller if opts.controller is not None else PIDController(plant_wrist, hyd, feedforward=True)
     control_rate = float(getattr(ctrl, "sample_rate", 1000.0)) if valve_commands is None else OPEN_LOOP_RATE
     grid = timing(
-        duration, sample_rate=sample_rate, control_rate=control_rate, integrator=integrator, step=step, plant=plant
+        duration,
+        sample_rate=opts.sample_rate,
+        control_rate=control_rate,
+        integrator=opts.integrator,
+        step=opts.step,
+        plant=plant,
     )
-    base, n_sub, h = grid.base, grid.n_sub, grid.h0
-    atol = tolerance * STATE_SCALES
-    stats = {"steps": 0, "rejected": 0, "rhs": 0}
     q_start = np.asarray(trajectory.sample(0.0).q if q0 is None else q0, dtype=float)
     s0 = wrist.actuator_from_joint(wrist.check_configuration(q_start, strict=True))
     x, u_eq = equilibrium_state(plant, s0)
-    if start_pressures is not None or initial_spool is not None:
-        x, u_eq = _initial_state(plant, x, start_pressures, initial_spool)
-    sensor_set = sensors if sensors is not None else AngleSensors()
+    if opts.initial_pressures is not None or opts.initial_spool is not None:
+        x, u_eq = _initial_state(plant, x, opts.initial_pressures, opts.initial_spool)
+    sensor_set = opts.sensors if opts.sensors is not None else AngleSensors()
     sensor_set.reset()
     q_meas0 = sensor_set.measure(0.0, q_start)
     if valve_commands is None:
@@ -430,227 +354,115 @@ def _run(wrist: Wrist, reference: Any, duration: float, opts: SimulationOptions)
         else:
             ctrl.reset(0.0, q_meas0)
     source = command_source(ctrl, valve_commands)
-    cav_threshold = plant.fluid.vapour_pressure + CAVITATION_BAND * plant.fluid.cavitation_width
-    n_clipped = 0
     info = {
         "payload": payload,
-        "integrator": integrator,
-        "tolerance": tolerance,
-        "substeps": n_sub,
+        "integrator": opts.integrator,
+        "tolerance": opts.tolerance,
+        "substeps": grid.n_sub,
         "tank_pressure": hyd.supply.tank_pressure,
         "compensator_pressure": hyd.supply.compensator_pressure,
         "relief_pressure": hyd.supply.relief_pressure,
         "valves": [type(v).__name__ for v in hyd.valves],
         "open_loop": valve_commands is not None,
         "servo_valves": all(isinstance(v, ServoValve) for v in hyd.valves),
-        "cavitation_pressure": cav_threshold,
+        "cavitation_pressure": plant.fluid.vapour_pressure + CAVITATION_BAND * plant.fluid.cavitation_width,
         "strokes": [float(v) for v in plant.strokes],
         "command_source": source,
         "command_samples": len(grid.control_times),
     }
-    if engine != "python":
-        from . import compiled as _compiled
-        from .compiled_plant import CompiledPlant
+    return RunStart(plant, trajectory, grid, x, u_eq, q_start, sensor_set, ctrl, valve_commands, source, info)
 
-        ctl = None if valve_commands is not None else ctrl
-        reason = _compiled.unsupported_reason(
-            wrist,
-            f_tool=f_tool,
-            disturbance=disturbance,
-            base_motion=base_motion,
-            controller=ctl,
-            sensors=sensor_set,
-            valve_commands=valve_commands,
-            integrator=integrator,
-            payload=payload,
-        )
-        driver_reason = reason
-        if reason is not None:  # a Python controller, or valve_commands (OpenLoopCommands), on the driver
-            driver_reason = _compiled.unsupported_reason(
-                wrist,
-                f_tool=f_tool,
-                disturbance=disturbance,
-                base_motion=base_motion,
-                integrator=integrator,
-                payload=payload,
-                driver=True,
-            )
-        if engine == "compiled" and driver_reason:
-            raise UsageError("engine", "compiled", f"a supported configuration ({driver_reason})")
-        if reason is not None and driver_reason is None:
-            from .driver import ENGINE_NAME, SampledLoads, run_driver
 
-            wall0 = _time.perf_counter()
-            loads = SampledLoads(f_tool if callable(f_tool) else None, disturbance if callable(disturbance) else None)
-            at_start = {
-                name: None if fn is None else np.asarray(fn(0.0), dtype=float) for name, fn in loads._asdict().items()
-            }
-            cplant = CompiledPlant(
-                plant,
-                f_tool=f_tool if loads.f_tool is None else at_start["f_tool"],
-                disturbance=disturbance if loads.disturbance is None else at_start["disturbance"],
-                unloaded=wrist,
-                payload=payload,
-            )
-            out = run_driver(
-                cplant,
-                x,
-                u_eq,
-                q_start,
-                trajectory,
-                duration,
-                controller=ctrl if valve_commands is None else OpenLoopCommands(valve_commands),
-                sensors=sensor_set,
-                integration=Integration(sample_rate, integrator, tolerance, step),
-                loads=loads,
-            )
-            sampled = [name for name, value in loads._asdict().items() if value is not None]
-            extra: dict[str, Any] = {"sampled_loads": sampled} if sampled else {}
-            return _compiled_result(out, wall0, {**info, **extra}, ENGINE_NAME, out.pop("clipped_commands"))
-        if reason is None:
-            assert ctl is None or isinstance(ctl, PIDController)  # unsupported_reason refuses any other
-            wall0 = _time.perf_counter()
-            open_loop_rows = None
-            if valve_commands is not None:
-                # Sampled and checked here, as the Python loop does: clipped and counted, or refused.
-                open_loop_rows = np.zeros((len(grid.control_times), 3))
-                for r, tk in enumerate(grid.control_times.tolist()):
-                    open_loop_rows[r], clipped = checked_command(valve_commands(tk), source, tk, {})
-                    n_clipped += clipped
-            cplant = CompiledPlant(plant, f_tool=f_tool, disturbance=disturbance, unloaded=wrist, payload=payload)
-            out = _compiled.run_compiled(
-                cplant,
-                x,
-                u_eq,
-                q_start,
-                trajectory,
-                duration,
-                controller=ctl,
-                sensors=sensor_set,
-                valve_commands=open_loop_rows,
-                integration=Integration(sample_rate, integrator, tolerance, step),
-            )
-            return _compiled_result(out, wall0, info, "compiled", n_clipped)
-    # Record buffers.
-    n_base, per_sample, per_control, n_rec = grid.n_base, grid.per_sample, grid.per_control, grid.n_records
-    rec_t = np.zeros(n_rec)
-    rec_x = np.zeros((n_rec, N_STATE))
-    rec_q = np.zeros((n_rec, 3))
-    rec_qd = np.zeros((n_rec, 3))
-    rec_ref = np.zeros((n_rec, 3))
-    rec_cmd = np.zeros((n_rec, 3))
-    rec_force = np.zeros((n_rec, 3))
-    rec_flow = {
-        k: np.zeros(n_rec) for k in ("pump", "relief", "pitch_a", "pitch_b", "swing_a", "swing_b", "motor_a", "motor_b")
-    }
-    rec_energy = {k: np.zeros(n_rec) for k in ("kinetic", "potential", "end_stop_springs", "accumulator")}
-    rec_geom = np.zeros(n_rec)
-    cavitating = [False] * 7
-    cav_events = dict.fromkeys(PRESSURE_NAMES, 0)
-    p_min = dict.fromkeys(PRESSURE_NAMES, math.inf)
-    command = u_eq.copy() if valve_commands is None else np.zeros(3)
-    show = progress if progress is not None else (duration > 2.0 and sys.stderr.isatty())
-    bar = _Progress(bool(show), n_base)
-    wall0 = _time.perf_counter()
+def _run_compiled(
+    wrist: Wrist, start: RunStart, duration: float, opts: SimulationOptions, loads: _Loads
+) -> SimResult | None:
+    """The run on the fully compiled loop or on the driver; None if neither can run it (then the Python engine).
 
-    def joint_state(xx: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        q = np.zeros(3)
-        qd = np.zeros(3)
-        for i in (0, 1):
-            angle, ratio_i, *_ = plant.linkages[i].unchecked(float(xx[i]))
-            q[i], qd[i] = angle, ratio_i * xx[3 + i]
-        q[2], qd[2] = xx[2], xx[5]
-        return q, qd
+    Raises:
+        UsageError: With ``engine="compiled"``, for a configuration neither compiled path runs.
+    """
+    import time as _time
 
-    def record(j: int, tk: float, xx: np.ndarray) -> None:
-        out: dict[str, float] = {}
-        plant.rhs(tk, xx, command, out)
-        rec_t[j] = tk
-        rec_x[j] = xx
-        rec_q[j], rec_qd[j] = joint_state(xx)
-        rec_ref[j] = trajectory.sample(tk).q
-        rec_cmd[j] = command
-        rec_force[j] = (out["pitch_force"], out["swing_force"], out["roll_torque"])
-        rec_flow["pump"][j] = out["supply_flow"]
-        rec_flow["relief"][j] = out["relief_flow"]
-        for name, key in (("pitch", "pitch"), ("swing", "swing"), ("roll", "motor")):
-            rec_flow[f"{key}_a"][j] = out[f"{name}_flow_a"]
-            rec_flow[f"{key}_b"][j] = out[f"{name}_flow_b"]
-        for k, v in plant.stored_energies(xx, tk).items():
-            rec_energy[k][j] = v
-        rec_geom[j] = plant.geometric_volume(xx)
+    from . import compiled as _compiled
+    from .compiled_plant import CompiledPlant
 
-    j_rec = 0
-    for k in range(n_base):
-        tk = k * base
-        if k % per_control == 0:
-            q_now, _ = joint_state(x)
-            if valve_commands is not None:
-                raw = valve_commands(tk)
-                where = dict(zip(("alpha", "beta", "gamma"), q_now.tolist(), strict=True))
-            else:
-                q_meas = sensor_set.measure(tk, q_now)
-                raw = ctrl.update(tk, q_meas, trajectory.sample(tk))
-                where = dict(zip(("alpha_measured", "beta_measured", "gamma_measured"), q_meas.tolist(), strict=True))
-            command, clipped = checked_command(raw, source, tk, where)
-            n_clipped += clipped
-        if k % per_sample == 0:
-            record(j_rec, tk, x)
-            j_rec += 1
-        if integrator == "rk4":
-            for m in range(n_sub):
-                t0 = tk + m * h
-                k1 = plant.rhs(t0, x, command)
-                k2 = plant.rhs(t0 + 0.5 * h, x + 0.5 * h * k1, command)
-                k3 = plant.rhs(t0 + 0.5 * h, x + 0.5 * h * k2, command)
-                k4 = plant.rhs(t0 + h, x + h * k3, command)
-                x = x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
-                stats["steps"] += 1
-                stats["rhs"] += 4
-                _check_state(plant, x, t0 + h)
-        else:
-            x, h = _dopri_interval(plant, x, tk, tk + base, h, command, tolerance, atol, grid.h_max, stats)
-        for n, p in enumerate(plant.pressures(x).tolist()):
-            name = PRESSURE_NAMES[n]
-            p_min[name] = min(p_min[name], p)
-            below = p < cav_threshold
-            if below and not cavitating[n]:
-                cav_events[name] += 1
-            cavitating[n] = below
-        bar.update(k + 1)
-    if j_rec < n_rec:
-        record(j_rec, n_base * base, x)
-        j_rec += 1
-    bar.close()
-    wall = _time.perf_counter() - wall0
-    q_index = {name: N_CORE + i for i, name in enumerate(QUADRATURES)}
-    energy = {k: rec_x[:j_rec, q_index[k]].copy() for k in QUADRATURES if not k.endswith("volume")}
-    energy.update({k: v[:j_rec] for k, v in rec_energy.items()})
-    volume = {k: rec_x[:j_rec, q_index[k]].copy() for k in QUADRATURES if k.endswith("volume")}
-    volume["geometric"] = rec_geom[:j_rec]
-    result = SimResult(
-        t=rec_t[:j_rec],
-        q=rec_q[:j_rec],
-        qd=rec_qd[:j_rec],
-        q_ref=rec_ref[:j_rec],
-        s=rec_x[:j_rec, 0:3].copy(),
-        sd=rec_x[:j_rec, 3:6].copy(),
-        pressures={
-            name: plant.fluid.vapour_pressure + np.exp(rec_x[:j_rec, IX_PS + n])
-            for n, name in enumerate(PRESSURE_NAMES)
-        },
-        spool=rec_x[:j_rec, IX_U:IX_UD].copy(),
-        command=rec_cmd[:j_rec],
-        actuator_force=rec_force[:j_rec],
-        flows={k: v[:j_rec] for k, v in rec_flow.items()},
-        energy=energy,
-        volume=volume,
-        cavitation_events=cav_events,
-        min_pressure=p_min,
-        step=h,
-        control_period=grid.control_period,
-        wall_time=wall,
-        info={**info, **stats, "clipped_commands": n_clipped, "engine": "python"},
+    valve_commands, ctrl, sensor_set, plant = start.valve_commands, start.controller, start.sensors, start.plant
+    f_tool, disturbance = loads.f_tool, loads.disturbance
+    integration = Integration(opts.sample_rate, opts.integrator, opts.tolerance, opts.step)
+    ctl = None if valve_commands is not None else ctrl
+    common = {"f_tool": f_tool, "disturbance": disturbance, "base_motion": loads.base_motion}
+    reason = _compiled.unsupported_reason(
+        wrist,
+        **common,
+        controller=ctl,
+        sensors=sensor_set,
+        valve_commands=valve_commands,
+        integrator=opts.integrator,
+        payload=opts.payload,
     )
-    result.warnings = run_warnings(result)
-    return result
+    driver_reason = reason
+    if reason is not None:  # a Python controller, or valve_commands (OpenLoopCommands), on the driver
+        driver_reason = _compiled.unsupported_reason(
+            wrist, **common, integrator=opts.integrator, payload=opts.payload, driver=True
+        )
+    if opts.engine == "compiled" and driver_reason:
+        raise UsageError("engine", "compiled", f"a supported configuration ({driver_reason})")
+    if reason is not None and driver_reason is None:
+        from .driver import ENGINE_NAME, SampledLoads, run_driver
+
+        wall0 = _time.perf_counter()
+        sampled_loads = SampledLoads(
+            f_tool if callable(f_tool) else None, disturbance if callable(disturbance) else None
+        )
+        at_start = {
+            name: None if fn is None else np.asarray(fn(0.0), dtype=float)
+            for name, fn in sampled_loads._asdict().items()
+        }
+        cplant = CompiledPlant(
+            plant,
+            f_tool=f_tool if sampled_loads.f_tool is None else at_start["f_tool"],
+            disturbance=disturbance if sampled_loads.disturbance is None else at_start["disturbance"],
+            unloaded=wrist,
+            payload=opts.payload,
+        )
+        out = run_driver(
+            cplant,
+            start.x,
+            start.u_eq,
+            start.q_start,
+            start.trajectory,
+            duration,
+            controller=ctrl if valve_commands is None else OpenLoopCommands(valve_commands),
+            sensors=sensor_set,
+            integration=integration,
+            loads=sampled_loads,
+        )
+        sampled = [name for name, value in sampled_loads._asdict().items() if value is not None]
+        extra: dict[str, Any] = {"sampled_loads": sampled} if sampled else {}
+        return _compiled_result(out, wall0, {**start.info, **extra}, ENGINE_NAME, out.pop("clipped_commands"))
+    if reason is not None:
+        return None
+    assert ctl is None or isinstance(ctl, PIDController)  # unsupported_reason refuses any other
+    wall0 = _time.perf_counter()
+    n_clipped = 0
+    open_loop_rows = None
+    if valve_commands is not None:
+        # Sampled and checked here, as the Python loop does: clipped and counted, or refused.
+        open_loop_rows = np.zeros((len(start.grid.control_times), 3))
+        for r, tk in enumerate(start.grid.control_times.tolist()):
+            open_loop_rows[r], clipped = checked_command(valve_commands(tk), start.source, tk, {})
+            n_clipped += clipped
+    cplant = CompiledPlant(plant, f_tool=f_tool, disturbance=disturbance, unloaded=wrist, payload=opts.payload)
+    out = _compiled.run_compiled(
+        cplant,
+        start.x,
+        start.u_eq,
+        start.q_start,
+        start.trajectory,
+        duration,
+        controller=ctl,
+        sensors=sensor_set,
+        valve_commands=open_loop_rows,
+        integration=integration,
+    )
+    return _compiled_result(out, wall0, start.info, "compiled", n_clipped)
