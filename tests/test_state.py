@@ -11,7 +11,7 @@ import wristdyn
 from wristdyn import state
 from wristdyn.errors import OutOfRangeError, UnknownNameError
 from wristdyn.hydraulics import default_hydraulics
-from wristdyn.sim import compiled, compiled_plant
+from wristdyn.sim import compiled, compiled_plant, python_engine
 from wristdyn.sim.plant import Plant
 from wristdyn.sim.simulation import equilibrium_state
 
@@ -113,7 +113,7 @@ def test_engines_use_the_schema() -> None:
     assert compiled.OUTPUT_NAMES is state.OUTPUT_NAMES
     assert compiled.STATE_NAMES is state.STATE_NAMES
     assert compiled.N_AUX == state.N_AUX
-    assert wristdyn.sim.simulation.STATE_SCALES is state.STATE_SCALES
+    assert python_engine.STATE_SCALES is state.STATE_SCALES
     assert wristdyn.sim.health.PRESSURE_NAMES is state.PRESSURE_NAMES
     assert math.isclose(state.MAX_LOG_PRESSURE, math.log(1e9), rel_tol=1e-15)
 

@@ -17,7 +17,18 @@ from typing import TYPE_CHECKING, Any, NamedTuple
 import numpy as np
 
 from ..errors import SimulationError
-from ..state import CAVITATION_BAND, IX_PS, IX_U, IX_UD, N_CORE, N_STATE, PRESSURE_NAMES, QUADRATURES, STATE_NAMES
+from ..state import (
+    CAVITATION_BAND,
+    IX_PS,
+    IX_U,
+    IX_UD,
+    N_CORE,
+    N_STATE,
+    PRESSURE_NAMES,
+    QUADRATURES,
+    STATE_NAMES,
+    STATE_SCALES,
+)
 from .commands import checked_command
 from .health import run_warnings
 from .integrators import DOPRI_A, DOPRI_C, _stage, dopri_error, step_factor
@@ -291,8 +302,6 @@ def run_python(start: RunStart, integrator: str, tolerance: float, progress: boo
         SimulationError: If the run diverges, or the controller or valve_commands returns a
             non-finite or non-(3,) command (naming it and the sample time).
     """
-    from ..state import STATE_SCALES
-
     plant, grid, trajectory = start.plant, start.grid, start.trajectory
     valve_commands, controller, sensors = start.valve_commands, start.controller, start.sensors
     n_base, per_sample, per_control, base = grid.n_base, grid.per_sample, grid.per_control, grid.base
