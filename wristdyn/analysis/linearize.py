@@ -190,7 +190,7 @@ def _outputs(plant: Plant, x: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np
     c_mat[0:3, 0:3] = big_s[0:3, 0:3]  # dq/ds: the linkages' ratios, 1 for the roll
     c_mat[3:6, 0:3] = np.eye(3)
     n_p = IX_U - IX_PS
-    c_mat[6 : 6 + n_p, IX_PS:IX_U] = np.diag(plant.pressures(x) - plant._floor[0])
+    c_mat[6 : 6 + n_p, IX_PS:IX_U] = np.diag(plant.pressures(x) - plant.vapour_pressure)
     jx, ju = hydraulic_jacobian(plant.circuit, np.ascontiguousarray(x, dtype=float), u)
     c_mat[6 + n_p :] = jx[N_CORE : N_CORE + 3]
     d_mat[6 + n_p :, 0:3] = ju[N_CORE : N_CORE + 3]

@@ -56,9 +56,9 @@ def tree_coordinates(plant: Plant, s: np.ndarray) -> tuple[np.ndarray, np.ndarra
     Returns:
         (y (nq,), S = dy/ds (nv, 3) in tangent space, y'' (nv,), y''' (nv,)): y_i'' and y_i''' are
         the second and third derivatives of tree coordinate i in the one actuator coordinate
-        ``plant._col[i]`` it depends on [rad/m^2, rad/m^3] (0 for the rods and the roll). Fresh arrays.
+        ``plant.column_of_velocity[i]`` it depends on [rad/m^2, rad/m^3] (0 for the rods and the roll). Fresh arrays.
     """
-    y, big_s, second = (a.copy() for a in plant._coords(np.asarray(s, dtype=float)))
+    y, big_s, second = (a.copy() for a in plant.coordinates(np.asarray(s, dtype=float)))
     third = np.zeros(plant.model.nv)
     cb = plant.wrist.cylinder_bodies
     for k in (0, 1):
@@ -118,7 +118,7 @@ def mechanics_jacobian(
     _check_plant(plant)
     s = np.asarray(x[0:3], dtype=float)
     sd = np.asarray(x[3:6], dtype=float)
-    model, data, col = plant.model, plant.data, plant._col
+    model, data, col = plant.model, plant.data, plant.column_of_velocity
     nv = model.nv
     y, big_s, second, third = tree_coordinates(plant, s)
     m_s, b_s, f_ext, _ = plant.mechanics(t, s, sd)

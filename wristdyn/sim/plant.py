@@ -113,6 +113,10 @@ class Plant:
         wrist: The mechanical model (payload included).
         hydraulics: The circuit's parameters.
         strokes: Full stroke S of the pitch and swing cylinders [m].
+        coordinates: s ↦ (y, S, D): the tree's configuration, S = ∂y/∂s (nv, 3) in tangent space and
+            each velocity's second linkage derivative (the cylinder bodies' when the wrist has them).
+        column_of_velocity: The actuator (column of S) each velocity of the tree follows (nv,).
+        vapour_pressure: p_v [Pa]: pressure states are z = ln(p − p_v).
     """
 
     def __init__(
@@ -160,12 +164,12 @@ class Plant:
         cb = wrist.cylinder_bodies
         if cb is not None:
             self.model = cb.model
-            self._coords = cb.coordinates_unchecked
-            self._col = cb.column_of_velocity
+            self.coordinates = cb.coordinates_unchecked
+            self.column_of_velocity = cb.column_of_velocity
         else:
             self.model = wrist.model
-            self._coords = self._wrist_coordinates
-            self._col = np.array([0, 1, 2])
+            self.coordinates = self._wrist_coordinates
+            self.column_of_velocity = np.array([0, 1, 2])
             self._y = np.zeros(4)
             self._S = np.zeros((3, 3))
             self._S[2, 2] = 1.0
@@ -190,7 +194,8 @@ class Plant:
         self.cylinders = h.cylinders
         self.motor = h.roll_motor
         self.supply = h.supply
-        self._floor = (float(h.fluid.vapour_pressure), float(h.fluid.cavitation_width))
+        self.vapour_pressure = float(h.fluid.vapour_pressure)
+        """p_v [Pa]: pressure states are z = ln(p − p_v)."""
         self.circuit = pack_wrist_circuit(h, self.strokes)
         """The circuit's packed row (:func:`~wristdyn.hydraulics.layout.pack_wrist_circuit`)."""
         n = self.model.nv
@@ -199,11 +204,11 @@ class Plant:
 
     def pressures(self, x: np.ndarray) -> np.ndarray:
         """Absolute pressures (7,) [Pa] of a state: supply, pitch A/B, swing A/B, motor A/B."""
-        return self._floor[0] + np.exp(np.minimum(np.asarray(x[IX_PS:IX_U], dtype=float), MAX_LOG_PRESSURE))
+        return self.vapour_pressure + np.exp(np.minimum(np.asarray(x[IX_PS:IX_U], dtype=float), MAX_LOG_PRESSURE))
 
     def pressure_state(self, p: np.ndarray | float) -> np.ndarray:
         """State values z = ln(p − p_v) of absolute pressures p [Pa] (p > p_v)."""
-        return np.log(np.asarray(p, dtype=float) - self._floor[0])
+        return np.log(np.asarray(p, dtype=float) - self.vapour_pressure)
 
     # --- mechanics -----------------------------------------------------------------
     def _wrist_coordinates(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -231,9 +236,9 @@ class Plant:
             (M_s (3, 3), b_s = C_s·ṡ + G_s (3,), F_ext (3,) from f_tool and d(t),
             joint velocities q̇ (3,) [rad/s]).
         """
-        y, big_s, second = self._coords(s)
+        y, big_s, second = self.coordinates(s)
         y_tree = y
-        col = self._col
+        col = self.column_of_velocity
         v = big_s @ sd
         a_bias = second * sd[col] * sd[col]
         if self.base_motion is not None:
@@ -284,7 +289,7 @@ class Plant:
             sd: Actuator rates [m/s, m/s, rad/s].
             t: Time [s] (only with a base motion).
         """
-        y, big_s, second = self._coords(s)
+        y, big_s, second = self.coordinates(s)
         v = big_s @ sd
         if self.base_motion is not None:
             y, v, _ = self._with_base(t, y, v, second)
