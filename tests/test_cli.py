@@ -24,8 +24,33 @@ def test_help_lists_every_subcommand(capsys):
         cli.main(["--help"])
     assert exc.value.code == 0
     out = capsys.readouterr().out
-    for name in ("demo", "simulate", "view", "check", "report", "bench", "urdf"):
+    for name in ("demo", "simulate", "view", "check", "report", "bench", "urdf", "linearize"):
         assert name in out
+
+
+def test_linearize_prints_the_poles_of_the_linear_model(capsys):
+    """`wristdyn linearize` prints u0 and the poles: lossless at q = 0 with 10 kg, the natural frequencies."""
+    import numpy as np
+
+    import wristdyn
+
+    assert cli.main(["linearize", "--q", "0", "0", "0", "--payload", "10", "--lossless"]) == 0
+    out = capsys.readouterr().out
+    assert "19 states" in out and "equilibrium valve commands" in out
+    printed = [float(line.split()[0]) for line in out.splitlines() if line.startswith(" " * 21) and line.strip()]
+    lossless = wristdyn.default_hydraulics().lossless()
+    for f in wristdyn.natural_frequencies(wristdyn.load(), np.zeros(3), lossless, payload=10.0):
+        assert min(abs(p - f) for p in printed) < 1e-3 * f, (f, printed)
+    assert any(abs(p - 60.0) < 1e-3 for p in printed)  # the valves' spool modes
+
+
+@pytest.mark.parametrize("argv", [["linearize", "--payload", "-1"], ["linearize", "--q", "0", "nan", "0"]])
+def test_linearize_refuses_bad_input(argv, capsys):
+    """A negative payload or a non-finite angle is refused by the parser (exit 2, naming the value)."""
+    with pytest.raises(SystemExit) as exc:
+        cli.main(argv)
+    assert exc.value.code == 2
+    assert "not a finite" in capsys.readouterr().err
 
 
 def test_console_script_is_installed():

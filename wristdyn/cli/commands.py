@@ -220,6 +220,53 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _cmd_linearize(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from ..analysis.linearize import linearize
+    from ..hydraulics.system import default_hydraulics
+
+    wrist = load()
+    q = np.radians(np.asarray(args.q, dtype=float))
+    hydraulics = default_hydraulics().lossless() if args.lossless else None
+    model = linearize(wrist, q, payload=args.payload, hydraulics=hydraulics)
+    circuit = "lossless hydraulics" if args.lossless else "the default circuit"
+    shown = ", ".join(f"{v:g}" for v in args.q)
+    print(
+        f"linear model of the default wrist at q = ({shown}) deg, payload {args.payload:g} kg, {circuit}: "
+        f"{model.A.shape[0]} states, {model.B.shape[1]} inputs, {model.C.shape[0]} outputs"
+    )
+    print("equilibrium valve commands u0 [-]: " + "  ".join(f"{u:+.6f}" for u in model.u0))
+    frequencies, damping = model.oscillatory_poles()
+    print("oscillatory poles:   frequency [Hz]   damping [-]")
+    for f, zeta in zip(frequencies.tolist(), damping.tolist(), strict=True):
+        print(f"                     {f:14.3f}   {zeta:11.4f}")
+    poles = model.poles()
+    real = np.sort(poles[np.abs(poles.imag) <= 1e-9 * np.maximum(1.0, np.abs(poles))].real)
+    print("real poles [1/s]: " + "  ".join(f"{p:.4g}" for p in real.tolist()))
+    return EXIT_OK
+
+
+def _angle(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"{text!r} is not a finite angle [deg]")
+    return value
+
+
+def _payload(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not (math.isfinite(value) and value >= 0.0):
+        raise argparse.ArgumentTypeError(f"{text!r} is not a finite mass >= 0 [kg]")
+    return value
+
+
 def _cmd_urdf(args: argparse.Namespace) -> int:
     from ..design import description
 
@@ -290,6 +337,22 @@ def build_parser() -> argparse.ArgumentParser:
     bench = sub.add_parser("bench", help="run the benchmarks and print their tables (source checkout only)")
     bench.add_argument("--quick", action="store_true", help="short runs (CI)")
     bench.set_defaults(func=_cmd_bench)
+    linear = sub.add_parser(
+        "linearize",
+        help="linearise the default wrist about its static equilibrium at a pose and print its poles",
+        epilog=EXIT_CODES_HELP,
+    )
+    linear.add_argument(
+        "--q",
+        nargs=3,
+        type=_angle,
+        default=[0.0, 0.0, 0.0],
+        metavar=("ALPHA", "BETA", "GAMMA"),
+        help="joint angles [deg] (default: 0 0 0)",
+    )
+    linear.add_argument("--payload", type=_payload, default=0.0, help="mass at the tool point [kg] (default: 0)")
+    linear.add_argument("--lossless", action="store_true", help="lossless hydraulics (no friction, no leakage)")
+    linear.set_defaults(func=_cmd_linearize)
     urdf = sub.add_parser(
         "urdf",
         help="regenerate urdf/hydraulic_wrist.urdf from the design (in a checkout), or write it to --out",
