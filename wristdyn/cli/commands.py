@@ -17,7 +17,7 @@ import os
 import signal
 import sys
 import time
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from types import FrameType
 from typing import TYPE_CHECKING
@@ -241,30 +241,8 @@ def _cmd_linearize(args: argparse.Namespace) -> int:
     print("oscillatory poles:   frequency [Hz]   damping [-]")
     for f, zeta in zip(frequencies.tolist(), damping.tolist(), strict=True):
         print(f"                     {f:14.3f}   {zeta:11.4f}")
-    poles = model.poles()
-    real = np.sort(poles[np.abs(poles.imag) <= 1e-9 * np.maximum(1.0, np.abs(poles))].real)
-    print("real poles [1/s]: " + "  ".join(f"{p:.4g}" for p in real.tolist()))
+    print("real poles [1/s]: " + "  ".join(f"{p:.4g}" for p in model.real_poles().tolist()))
     return EXIT_OK
-
-
-def _angle(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        value = math.nan
-    if not math.isfinite(value):
-        raise argparse.ArgumentTypeError(f"{text!r} is not a finite angle [deg]")
-    return value
-
-
-def _payload(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        value = math.nan
-    if not (math.isfinite(value) and value >= 0.0):
-        raise argparse.ArgumentTypeError(f"{text!r} is not a finite mass >= 0 [kg]")
-    return value
 
 
 def _cmd_urdf(args: argparse.Namespace) -> int:
@@ -273,14 +251,24 @@ def _cmd_urdf(args: argparse.Namespace) -> int:
     return description.main([*(["--check"] if args.check else []), *(["--out", args.out] if args.out else [])])
 
 
-def _positive_seconds(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        value = math.nan
-    if not (math.isfinite(value) and value > 0.0):
-        raise argparse.ArgumentTypeError(f"{text!r} is not a finite time > 0 [s]")
-    return value
+def _number_argument(description: str, valid: Callable[[float], bool]) -> Callable[[str], float]:
+    """An argparse ``type``: a finite float for which ``valid`` holds, else an error naming ``description``."""
+
+    def parse(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            value = math.nan
+        if not (math.isfinite(value) and valid(value)):
+            raise argparse.ArgumentTypeError(f"{text!r} is not a finite {description}")
+        return value
+
+    return parse
+
+
+_positive_seconds = _number_argument("time > 0 [s]", lambda v: v > 0.0)
+_angle = _number_argument("angle [deg]", lambda v: True)
+_payload = _number_argument("mass >= 0 [kg]", lambda v: v >= 0.0)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -130,9 +130,8 @@ class HydraulicParameters:
         """
         if axis not in (0, 1, 2):
             raise UsageError("axis", axis, "0 (pitch), 1 (swing) or 2 (roll)")
-        p_s = self.supply.compensator_pressure if supply_pressure is None else supply_pressure
         return laws.feedforward_command(
-            float(force), float(velocity), self.feedforward_pressures(float(p_s)), self.feedforward_actuator(axis)
+            float(force), float(velocity), self.feedforward_pressures(supply_pressure), self.feedforward_actuator(axis)
         )
 
     def feedforward_pressures(self, supply_pressure: float | None = None) -> laws.FeedforwardPressures:

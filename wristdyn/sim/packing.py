@@ -488,10 +488,7 @@ def pack_controller(
             raise UsageError("feedforward", "wrist or hydraulics missing", "a Wrist and HydraulicParameters")
         k[K_FEEDFORWARD] = 1.0
         k[K_FF_PAYLOAD] = payload
-        k[K_FF_PS] = hydraulics.supply.compensator_pressure
-        k[K_FF_PT] = hydraulics.supply.tank_pressure
-        k[K_FF_PATM] = hydraulics.fluid.atmospheric_pressure
-        k[K_FF_PV] = hydraulics.fluid.vapour_pressure
+        k[K_FF_PS : K_FF_PV + 1] = hydraulics.feedforward_pressures()  # p_S, p_T, p_atm, p_v
         for i, o in enumerate(axes):
             k[o + X_FF_DAMPING] = wrist.joint_damping[i]
             k[o + X_LOWER] = wrist.lower_limits[i]
