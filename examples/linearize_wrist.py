@@ -22,10 +22,8 @@ def print_poles(model: wristdyn.LinearModel) -> None:
     for f, zeta in zip(frequencies, damping, strict=True):
         if f > 0.1:  # [Hz]: leave out the round-off pairs of the zero poles
             print(f"  oscillatory pole: {f:9.3f} Hz, damping {zeta:.4f}")
-    poles = model.poles()
-    real = np.sort(poles[np.abs(poles.imag) < 1e-6 * np.maximum(1.0, np.abs(poles))].real)
-    print("  real poles [1/s]: " + " ".join(f"{p:.4g}" for p in real))
-    print(f"  largest real part [1/s]: {np.max(poles.real):.3e}")
+    print("  real poles [1/s]: " + " ".join(f"{p:.4g}" for p in model.real_poles(rtol=1e-6)))
+    print(f"  largest real part [1/s]: {np.max(model.poles().real):.3e}")
 
 
 def main() -> None:

@@ -288,3 +288,16 @@ def test_tool_force_shifts_the_equilibrium_like_a_payload(wrist: wristdyn.Wrist)
     mass = linearize(wrist, q, hydraulics=h, payload=3.0)
     np.testing.assert_allclose(loaded.u0, mass.u0, rtol=1e-6, atol=1e-12)
     np.testing.assert_allclose(loaded.x0[IX_PS:IX_U], mass.x0[IX_PS:IX_U], rtol=0, atol=1e-9)
+
+
+def test_real_and_oscillatory_poles_partition_the_spectrum(issue_model: LinearModel) -> None:
+    """Every pole is either real (real_poles, ascending) or one of a complex pair (oscillatory_poles): none is lost."""
+    poles = issue_model.poles()
+    real = issue_model.real_poles()
+    frequencies, damping = issue_model.oscillatory_poles()
+    assert len(real) + 2 * len(frequencies) == len(poles)
+    assert np.all(np.diff(real) >= 0.0)
+    for f, zeta in zip(frequencies, damping, strict=True):
+        omega = 2.0 * np.pi * f
+        pole = complex(-zeta * omega, omega * np.sqrt(1.0 - zeta**2))
+        assert np.min(np.abs(poles - pole)) <= 1e-9 * omega

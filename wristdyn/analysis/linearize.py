@@ -106,6 +106,15 @@ class LinearModel:
         poles = np.linalg.eigvals(self.A)
         return poles[np.lexsort((poles.real, np.abs(poles.imag)))]
 
+    def real_poles(self, rtol: float = 1e-9) -> np.ndarray:
+        """The real eigenvalues of A [1/s], ascending: those with |Im p| <= rtol·max(1, |p|).
+
+        Args:
+            rtol: The imaginary part, relative to max(1, |p|), below which a pole counts as real [-].
+        """
+        poles = self.poles()
+        return np.sort(poles[np.abs(poles.imag) <= rtol * np.maximum(1.0, np.abs(poles))].real)
+
     def oscillatory_poles(self) -> tuple[np.ndarray, np.ndarray]:
         """Natural frequencies [Hz] and damping ratios [-] of the complex pole pairs (Im > 0), by frequency."""
         poles = self.poles()
