@@ -12,14 +12,13 @@ import math
 
 import numpy as np
 import pytest
+import xarray as xr
 
 import wristdyn
 from wristdyn.analysis.maps import AXES, DRIFT_RATE, NO_EQUILIBRIUM, OK, OUTSIDE_WORKSPACE, linear_maps
 from wristdyn.analysis.modal import natural_frequencies
 from wristdyn.errors import ArgumentTypeError, InputShapeError, ParameterError
 from wristdyn.hydraulics import default_hydraulics
-
-xr = pytest.importorskip("xarray")
 
 ALPHA = np.array([0.0, 0.3])
 BETA = np.array([-0.2, 0.25])

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 from . import hydraulics, trajectory
 from .analysis.linearize import LinearModel, linearize
+from .analysis.maps import linear_maps
 from .analysis.modal import modal_analysis, natural_frequencies
 from .carrier import MountedWrist, mount
 from .control.controller import AngleSensors, Controller, PIDController
@@ -92,6 +93,7 @@ __all__ = [
     "default_hydraulics",
     "export_mounted_html",
     "hydraulics",
+    "linear_maps",
     "linearize",
     "load",
     "modal_analysis",

@@ -11,9 +11,10 @@ Modules, one idea each:
 * :mod:`~wristdyn.viz.render` — :func:`render_png`, screenshots by headless Chromium;
 * :mod:`~wristdyn.viz.mounted` — the same for the wrist on a carrier arm
   (:class:`MountedViewer`, :func:`export_mounted_html`);
-* :mod:`~wristdyn.viz.figure`, :mod:`~wristdyn.viz.plots`, :mod:`~wristdyn.viz.design_plots` —
-  matplotlib figures of a run and of the design; imported on first use (``from wristdyn.viz
-  import plot_tracking``), so that ``import wristdyn`` does not load matplotlib.
+* :mod:`~wristdyn.viz.figure`, :mod:`~wristdyn.viz.plots`, :mod:`~wristdyn.viz.design_plots`,
+  :mod:`~wristdyn.viz.linear_plots` — matplotlib figures of a run, of the design and of the
+  linear model; imported on first use (``from wristdyn.viz import plot_tracking``), so that
+  ``import wristdyn`` does not load matplotlib. :mod:`wristdyn.plotting` gathers them.
 """
 
 from __future__ import annotations
@@ -40,6 +41,7 @@ from .viewer import WristViewer, workspace_sweep
 
 if TYPE_CHECKING:
     from .design_plots import linkage_curves, plot_linkage_curves, plot_workspace, workspace_grid
+    from .linear_plots import plot_bode, plot_linear_maps, plot_pole_map
     from .plots import (
         REPORT_FILES,
         energy_terms,
@@ -66,6 +68,7 @@ _LAZY = {
         "plots",
     ),
     **dict.fromkeys(("linkage_curves", "plot_linkage_curves", "plot_workspace", "workspace_grid"), "design_plots"),
+    **dict.fromkeys(("plot_bode", "plot_linear_maps", "plot_pole_map"), "linear_plots"),
 }
 """Names imported from a matplotlib module on first access: name → module of wristdyn.viz."""
 
@@ -91,8 +94,11 @@ __all__ = [
     "find_chromium",
     "linkage_curves",
     "plot_actuators",
+    "plot_bode",
     "plot_flows",
+    "plot_linear_maps",
     "plot_linkage_curves",
+    "plot_pole_map",
     "plot_power",
     "plot_pressures",
     "plot_tracking",

@@ -1,0 +1,353 @@
+"""Figures of the linear model (needs matplotlib): Bode plots, pole maps and maps over the workspace.
+
+:func:`plot_bode` draws the frequency response of a
+:class:`~wristdyn.analysis.linearize.LinearModel` (magnitude [dB], phase [deg]);
+:func:`plot_pole_map` its poles in the s-plane with lines of constant damping;
+:func:`plot_linear_maps` the maps of :func:`~wristdyn.analysis.maps.linear_maps` over (α, β),
+one column per payload. Conventions (colours, ``gid`` of each line, saving) are
+:mod:`wristdyn.viz.figure`'s.
+
+Example:
+    >>> import numpy as np, wristdyn
+    >>> from wristdyn.viz import plot_bode
+    >>> fig = plot_bode(wristdyn.linearize(wristdyn.load(), np.zeros(3)), path="bode.png")  # doctest: +SKIP
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from ..analysis.linearize import LinearModel
+from ..analysis.maps import NO_EQUILIBRIUM, OUTSIDE_WORKSPACE
+from ..errors import ArgumentTypeError, InputShapeError, UnknownNameError, UsageError, real_array
+from .figure import AXIS_COLOURS, DEFAULT_DPI, REFERENCE_COLOUR, Axes, Figure, _finish, _legend, _new_figure
+
+__all__ = ["DAMPING_LINES", "MAP_VARIABLES", "plot_bode", "plot_linear_maps", "plot_pole_map"]
+
+DAMPING_LINES = (0.1, 0.4, 0.7, 0.9)
+"""Damping ratios [-] drawn as reference lines on a pole map."""
+
+MAP_VARIABLES = ("least_damped_frequency", "least_damped_damping", "slowest_real_pole", "u0")
+"""The variables :func:`plot_linear_maps` draws by default (those present in the dataset)."""
+
+_OUTPUT_AXIS = {"alpha": "pitch", "beta": "swing", "gamma": "roll", "x1": "pitch", "x2": "swing", "theta_m": "roll"}
+"""Output name → the axis whose colour it is drawn in."""
+
+
+def _check_model(model: Any) -> LinearModel:
+    if not isinstance(model, LinearModel):
+        raise ArgumentTypeError("model", model, "a LinearModel (wristdyn.linearize)")
+    return model
+
+
+def _select(name: str, wanted: Sequence[str] | None, names: Sequence[str], default: int) -> list[int]:
+    """Indices of the wanted names among names (default: the first ``default``)."""
+    if wanted is None:
+        return list(range(min(default, len(names))))
+    if isinstance(wanted, str) or not isinstance(wanted, Sequence):
+        raise ArgumentTypeError(name, wanted, f"a sequence of names from {', '.join(names)}")
+    if len(wanted) == 0:
+        raise UsageError(name, list(wanted), "at least one name")
+    out = []
+    for item in wanted:
+        if item not in names:
+            raise UnknownNameError(name[:-1], item, f"the model's {name}: {', '.join(names)}")
+        out.append(list(names).index(item))
+    return out
+
+
+def _frequencies(f: ArrayLike | None) -> np.ndarray:
+    if f is None:
+        return np.logspace(-1.0, 3.0, 400)
+    freqs = np.atleast_1d(real_array("f", f, "1-D frequencies [Hz], finite and > 0"))
+    if freqs.ndim != 1 or freqs.size < 2:
+        raise InputShapeError("f", freqs.shape, "(n,) with n >= 2 frequencies [Hz]")
+    return freqs  # the model's frequency_response checks the values
+
+
+def _colour(output: str, k: int) -> str:
+    axis = _OUTPUT_AXIS.get(output)
+    return AXIS_COLOURS[axis] if axis is not None else f"C{3 + k}"
+
+
+def plot_bode(
+    model: LinearModel,
+    *,
+    inputs: Sequence[str] | None = None,
+    outputs: Sequence[str] | None = None,
+    f: ArrayLike | None = None,
+    path: str | Path | None = None,
+    dpi: float = DEFAULT_DPI,
+) -> Figure:
+    """Bode plot of a linear model: magnitude [dB] and phase [deg] against frequency [Hz], one column per input.
+
+    Each column holds the responses of every selected output to one input, coloured by axis
+    (α blue, β orange, γ green); lines carry the gids ``magnitude_<output>_<input>`` and
+    ``phase_<output>_<input>``. The magnitude is 20·log10 |G| of the output's unit per the
+    input's unit (rad per unit valve command for the defaults); the phase is unwrapped.
+
+    Args:
+        model: The linear model (:func:`wristdyn.linearize`).
+        inputs: Input names (default the three valve commands ``u_pitch``, ``u_swing``, ``u_roll``).
+        outputs: Output names (default the joint angles ``alpha``, ``beta``, ``gamma``).
+        f: Frequencies [Hz], 1-D, at least two, finite and > 0 (default 400 from 0.1 Hz to 1 kHz).
+        path: Save the figure there (``.png``, ``.pdf`` or ``.svg``), if given.
+        dpi: Resolution of a saved raster image [dots per inch].
+
+    Returns:
+        The figure (2 rows × one column per input).
+
+    Raises:
+        ArgumentTypeError: If model is not a LinearModel or a name list is not a sequence.
+        UnknownNameError: If an input or output name is not the model's.
+        UsageError: For an empty name list or an unknown file suffix.
+        InputShapeError, ParameterError: For bad frequencies.
+    """
+    lin = _check_model(model)
+    cols = _select("inputs", inputs, lin.input_names, 3)
+    rows = _select("outputs", outputs, lin.output_names, 3)
+    freqs = _frequencies(f)
+    response = lin.frequency_response(freqs)
+    fig = _new_figure(4.6 * len(cols) + 0.6, 6.4)
+    axes = np.asarray(fig.subplots(2, len(cols), sharex=True, squeeze=False))
+    for c, j in enumerate(cols):
+        ax_mag, ax_phase = axes[0, c], axes[1, c]
+        source = f"{lin.input_names[j]} [{lin.input_units[j]}]"
+        for k, i in enumerate(rows):
+            g = response[i, j]
+            magnitude = np.where(np.abs(g) > 0.0, np.abs(g), np.nan)
+            label = f"{lin.output_names[i]} [{lin.output_units[i]}]"
+            style = {"color": _colour(lin.output_names[i], k), "lw": 1.6, "label": label}
+            ax_mag.semilogx(
+                freqs, 20.0 * np.log10(magnitude), gid=f"magnitude_{lin.output_names[i]}_{lin.input_names[j]}", **style
+            )
+            phase = np.degrees(np.unwrap(np.angle(g)))
+            ax_phase.semilogx(freqs, phase, gid=f"phase_{lin.output_names[i]}_{lin.input_names[j]}", **style)
+        ax_mag.set_title(f"from {source}")
+        ax_mag.set_ylabel("magnitude [dB]")
+        ax_phase.set_ylabel("phase [deg]")
+        ax_phase.set_xlabel("frequency [Hz]")
+        for ax in (ax_mag, ax_phase):
+            ax.grid(True, which="both", alpha=0.3)
+        _legend(ax_mag, loc="best", fontsize=8)
+    q_deg = ", ".join(f"{math.degrees(v):.1f}" for v in lin.q)
+    fig.suptitle(f"Open-loop frequency response about the equilibrium at q = ({q_deg}) deg")
+    return _finish(fig, path, dpi)
+
+
+def _damping_lines(ax: Axes, radius: float, damping: Sequence[float]) -> None:
+    """Rays of constant damping ζ from the origin to |s| = radius in the left half-plane, labelled."""
+    omega = np.concatenate([[0.0], np.logspace(-2.0, math.log10(radius), 200)])
+    for n, zeta in enumerate(damping):
+        s = omega * (-zeta + 1j * math.sqrt(1.0 - zeta * zeta))
+        for sign in (1.0, -1.0):
+            ax.plot(s.real, sign * s.imag, color=REFERENCE_COLOUR, lw=0.7, ls=":", gid=f"damping_{zeta:g}")
+        height = radius ** (0.8 - 0.08 * (n % 2))  # labels along two lines Im s = −height, staggered
+        where = (-zeta * height / math.sqrt(1.0 - zeta * zeta), -height)
+        ax.annotate(f"ζ = {zeta:g}", where, fontsize=7, color=REFERENCE_COLOUR, ha="left", va="top")
+
+
+def plot_pole_map(
+    model: LinearModel,
+    *,
+    damping: Sequence[float] = DAMPING_LINES,
+    path: str | Path | None = None,
+    dpi: float = DEFAULT_DPI,
+) -> Figure:
+    """The poles of a linear model in the s-plane [1/s], with rays of constant damping.
+
+    The poles span five decades (the spool and chamber modes at 10²–10⁴ 1/s, the axes' drift
+    poles at ~1e-2 1/s), so both axes are symmetric-logarithmic (linear within ±1 1/s). The
+    complex pole pairs are annotated with their natural frequency [Hz] and damping [-]. The
+    poles carry the gid ``poles``.
+
+    Args:
+        model: The linear model (:func:`wristdyn.linearize`).
+        damping: The damping ratios [-] of the reference rays, each in [0, 1).
+        path: Save the figure there (``.png``, ``.pdf`` or ``.svg``), if given.
+        dpi: Resolution of a saved raster image [dots per inch].
+
+    Returns:
+        The figure (one axes).
+
+    Raises:
+        ArgumentTypeError: If model is not a LinearModel.
+        UsageError: For a damping ratio outside [0, 1) or an unknown file suffix.
+    """
+    lin = _check_model(model)
+    ratios = np.atleast_1d(real_array("damping", damping, "damping ratios in [0, 1)"))
+    if ratios.ndim != 1 or not np.all((ratios >= 0.0) & (ratios < 1.0)):
+        raise UsageError("damping", ratios.tolist(), "1-D damping ratios in [0, 1)")
+    poles = lin.poles()
+    radius = float(max(np.max(np.abs(poles)), 1.0))
+    fig = _new_figure(9.0, 6.5)
+    ax = fig.subplots()
+    _damping_lines(ax, radius, [float(z) for z in ratios])
+    ax.plot(poles.real, poles.imag, "x", color="tab:red", ms=8, mew=1.8, label=f"poles ({poles.size})", gid="poles")
+    frequency, _ = lin.oscillatory_poles()
+    shown: set[tuple[float, float]] = set()
+    for p in poles[poles.imag > 0.0]:
+        key = (round(abs(p) / (2 * math.pi), 1), round(-p.real / abs(p), 3))
+        if abs(p) > 0.1 and key not in shown:  # [1/s]: leave out the round-off pairs of the zero poles
+            shown.add(key)
+            ax.annotate(
+                f"{key[0]:g} Hz, ζ = {key[1]:g}",
+                (p.real, p.imag),
+                xytext=(6, 6),
+                textcoords="offset points",
+                fontsize=8,
+            )
+    ax.axhline(0.0, color="0.6", lw=0.6)
+    ax.axvline(0.0, color="0.6", lw=0.6)
+    ax.set_xscale("symlog", linthresh=1.0)
+    ax.set_yscale("symlog", linthresh=1.0)
+    ax.set_xlim(-2.0 * radius, max(1.0, 2.0 * float(np.max(poles.real))))
+    ax.set_xlabel("real part [1/s] (symmetric log)")
+    ax.set_ylabel("imaginary part [1/s] (symmetric log)")
+    ax.grid(True, alpha=0.25)
+    ax.legend(loc="lower left", fontsize=8)
+    q_deg = ", ".join(f"{math.degrees(v):.1f}" for v in lin.q)
+    slowest = np.max(poles.real)
+    fig.suptitle(
+        f"Poles of the linear model at q = ({q_deg}) deg: {len(frequency)} complex pairs, "
+        f"largest real part {slowest:.3g} 1/s"
+    )
+    return _finish(fig, path, dpi)
+
+
+def _edges(centres: np.ndarray) -> np.ndarray:
+    """Cell edges around grid centres (±0.5 of a unit for a single centre)."""
+    if centres.size == 1:
+        return np.array([centres[0] - 0.5, centres[0] + 0.5])
+    mid = 0.5 * (centres[1:] + centres[:-1])
+    return np.concatenate([[2 * centres[0] - mid[0]], mid, [2 * centres[-1] - mid[-1]]])
+
+
+def _panels(dataset: Any, variables: Sequence[str] | None) -> list[tuple[str, str | None]]:
+    """(variable, axis or None) of each row of maps."""
+    present = [name for name in MAP_VARIABLES if name in dataset.data_vars] if variables is None else list(variables)
+    if isinstance(variables, str):
+        raise ArgumentTypeError("variables", variables, "a sequence of variable names")
+    if not present:
+        raise UsageError("variables", present, "at least one variable of the dataset")
+    rows: list[tuple[str, str | None]] = []
+    for name in present:
+        if name not in dataset.data_vars or name == "status":
+            names = ", ".join(v for v in dataset.data_vars if v != "status")
+            raise UnknownNameError("variable", name, f"the dataset's variables: {names}")
+        axes = list(dataset[name]["axis"].values) if "axis" in dataset[name].dims else [None]
+        rows.extend((name, axis) for axis in axes)
+    return rows
+
+
+def _check_dataset(dataset: Any) -> None:
+    """Refuse anything but a Dataset with the coordinates and status of :func:`linear_maps`."""
+    try:
+        import xarray
+    except ImportError as exc:  # pragma: no cover - xarray is a dependency
+        raise ArgumentTypeError("dataset", dataset, "an xarray.Dataset (xarray is not installed)") from exc
+    if not isinstance(dataset, xarray.Dataset):
+        raise ArgumentTypeError("dataset", dataset, "an xarray.Dataset from wristdyn.linear_maps")
+    missing = [c for c in ("alpha", "beta", "payload") if c not in dataset.coords]
+    if missing or "status" not in dataset.data_vars:
+        raise UsageError(
+            "dataset", f"coordinates {list(dataset.coords)}", "a dataset of linear_maps (alpha, beta, payload, status)"
+        )
+
+
+_STATUS_MARKS = ((OUTSIDE_WORKSPACE, "o", "0.6"), (NO_EQUILIBRIUM, "x", "black"))
+"""(status prefix, marker, colour) of the points a map leaves uncoloured."""
+
+
+def _mark_status(ax: Axes, status: np.ndarray, alpha: np.ndarray, beta: np.ndarray, marks: dict[str, Any]) -> None:
+    """Mark the points whose status is not ok (one marker per reason); the first line of each goes into marks."""
+    for prefix, marker, colour in _STATUS_MARKS:
+        ii, jj = np.nonzero(np.char.startswith(status, prefix))
+        if ii.size:
+            gid = f"status_{prefix.replace(' ', '_')}"
+            (line,) = ax.plot(beta[jj], alpha[ii], marker, color=colour, ms=5, ls="none", label=prefix, gid=gid)
+            marks.setdefault(prefix, line)
+
+
+def plot_linear_maps(
+    dataset: Any,
+    *,
+    variables: Sequence[str] | None = None,
+    payload: Sequence[float] | None = None,
+    path: str | Path | None = None,
+    dpi: float = DEFAULT_DPI,
+) -> Figure:
+    """Maps over (α, β) [deg] of the variables of :func:`~wristdyn.analysis.maps.linear_maps`, one column per payload.
+
+    Each variable is a row (a per-axis variable one row per axis), coloured with its own scale
+    and its units on the colour bar. Points whose status is not ok are not coloured: a grey dot
+    marks a pose outside the workspace, a black cross a load the supply cannot hold.
+
+    Args:
+        dataset: The Dataset of :func:`wristdyn.linear_maps`.
+        variables: Variables to draw (default those of :data:`MAP_VARIABLES` in the dataset).
+        payload: Payloads [kg] to draw, each one of the dataset's (default all).
+        path: Save the figure there (``.png``, ``.pdf`` or ``.svg``), if given.
+        dpi: Resolution of a saved raster image [dots per inch].
+
+    Returns:
+        The figure (rows of variables × columns of payloads, with colour bars).
+
+    Raises:
+        ArgumentTypeError: If dataset is not an xarray.Dataset, or variables not a sequence of names.
+        UnknownNameError: If a variable is not the dataset's.
+        UsageError: For a dataset without the maps' coordinates, a payload not in it, or a bad suffix.
+    """
+    _check_dataset(dataset)
+    rows = _panels(dataset, variables)
+    masses = (
+        list(dataset["payload"].values)
+        if payload is None
+        else list(np.atleast_1d(real_array("payload", payload, "[kg]")))
+    )
+    for m in masses:
+        if m not in dataset["payload"].values:
+            raise UsageError(
+                "payload", float(m), f"one of the dataset's payloads {dataset['payload'].values.tolist()} [kg]"
+            )
+    alpha, beta = np.degrees(dataset["alpha"].values), np.degrees(dataset["beta"].values)
+    fig = _new_figure(4.2 * len(masses) + 1.2, 3.2 * len(rows) + 0.6)
+    axes = np.asarray(fig.subplots(len(rows), len(masses), squeeze=False))
+    marks: dict[str, Any] = {}
+    for r, (name, axis) in enumerate(rows):
+        var = dataset[name] if axis is None else dataset[name].sel(axis=axis)
+        units = var.attrs.get("units", "")
+        label = f"{name}{'' if axis is None else f' ({axis})'} [{units or '-'}]"
+        data = [var.sel(payload=m).transpose("alpha", "beta").values for m in masses]
+        finite = np.concatenate([d[np.isfinite(d)] for d in data])
+        vmin, vmax = (float(finite.min()), float(finite.max())) if finite.size else (0.0, 1.0)
+        mesh = None
+        for c, (m, values) in enumerate(zip(masses, data, strict=True)):
+            ax = axes[r, c]
+            mesh = ax.pcolormesh(
+                _edges(beta),
+                _edges(alpha),
+                values,
+                vmin=vmin,
+                vmax=vmax,
+                cmap="viridis",
+                gid=f"map_{name}_{axis or ''}_{m:g}",
+            )
+            status = dataset["status"].sel(payload=m).transpose("alpha", "beta").values
+            _mark_status(ax, status.astype(str), alpha, beta, marks)
+            ax.set_title(f"{label}, payload {m:g} kg", fontsize=9)
+            ax.set_xlabel("β [deg]")
+            ax.set_ylabel("α [deg]")
+        if mesh is not None:
+            fig.colorbar(mesh, ax=list(axes[r]), label=label, shrink=0.9)
+    if marks:
+        fig.legend(list(marks.values()), list(marks), loc="outside lower center", ncols=len(marks), fontsize=9)
+    gamma = dataset.attrs.get("gamma", 0.0)
+    fig.suptitle(f"Linear model over the workspace (γ = {math.degrees(float(gamma)):g} deg)")
+    return _finish(fig, path, dpi)
