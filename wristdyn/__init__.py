@@ -13,6 +13,7 @@ Example:
 from __future__ import annotations
 
 from . import hydraulics, trajectory
+from .analysis.closed_loop import ClosedLoopModel, StabilityMargins
 from .analysis.linearize import LinearModel, linearize
 from .analysis.modal import modal_analysis, natural_frequencies
 from .carrier import MountedWrist, mount
@@ -57,6 +58,7 @@ __all__ = [
     "ArgumentTypeError",
     "BrowserNotFoundError",
     "CacheError",
+    "ClosedLoopModel",
     "ConfigError",
     "Controller",
     "Finding",
@@ -77,6 +79,7 @@ __all__ = [
     "RenderError",
     "SimResult",
     "SimulationError",
+    "StabilityMargins",
     "StrokeRangeError",
     "URDFError",
     "UnknownNameError",

@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ..control.controller import PIDController
 from ..errors import ArgumentTypeError, InputShapeError, MissingDependencyError, ParameterError, real_array, real_number
 from ..hydraulics import default_hydraulics
 from ..hydraulics.circuit_jacobian import hydraulic_jacobian
@@ -31,6 +32,7 @@ from ..sim.jacobian import plant_jacobian, tool_input_jacobian, tree_coordinates
 from ..sim.plant import Plant
 from ..sim.simulation import equilibrium_state
 from ..state import ALL_STATE_NAMES, IX_PS, IX_U, N_CORE, PRESSURE_NAMES, SPOOL_NAMES, STATE_UNITS
+from .closed_loop import ClosedLoopModel, closed_loop
 
 CONTROL_HINT = "pip install 'wristdyn[control]' (or pip install control)"
 """How to install python-control, which :meth:`LinearModel.to_control` needs."""
@@ -144,6 +146,21 @@ class LinearModel:
         for k, fk in enumerate(freqs):
             out[:, :, k] = self.C @ np.linalg.solve(2j * np.pi * fk * np.eye(n) - self.A, self.B) + self.D
         return out
+
+    def closed_loop(self, controller: PIDController | None = None) -> ClosedLoopModel:
+        """The discrete closed loop under the built-in PID, sampled with zero-order hold (see :mod:`.closed_loop`).
+
+        Args:
+            controller: A three-axis :class:`~wristdyn.control.controller.PIDController` (its gains
+                and sample rate), or None for the default one (default gains, 1 kHz).
+
+        Returns:
+            The :class:`~wristdyn.analysis.closed_loop.ClosedLoopModel`: ``margins()``, ``bandwidth()``, …
+
+        Raises:
+            UsageError: If controller is neither None nor a three-axis PIDController.
+        """
+        return closed_loop(self, controller)
 
     def to_control(self) -> Any:
         """The model as a python-control ``StateSpace`` with its state, input and output names.

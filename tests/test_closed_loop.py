@@ -1,0 +1,186 @@
+"""The discrete closed loop of the linear model under the PID (wristdyn.analysis.closed_loop).
+
+Validated against the nonlinear simulation (a reference step at the sample instants; a sine sweep
+of the open and the closed loop), python-control (ZOH discretisation, stability margins) and brute
+force (bandwidth). The circuit of the validation is the default one (seal friction, leakage) with
+the zero-lapped valves' null centred in their edge rounding (``centred_null``): at the default
+valve's corner the roll axis, which carries no static load, has no flow gain (a step there is not
+linear at any amplitude); a small step keeps every axis inside the friction's viscous band.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import wristdyn
+from wristdyn.analysis.closed_loop import ClosedLoopModel, StabilityMargins
+from wristdyn.analysis.linearize import LinearModel, linearize
+from wristdyn.analysis.valves import centred_null, scaled_controller
+from wristdyn.control.controller import AngleSensors, PIDController, PIDGains
+from wristdyn.errors import ParameterError, UsageError
+from wristdyn.hydraulics import default_hydraulics
+from wristdyn.trajectory import Step
+
+Q_VALIDATION = np.zeros(3)
+"""The validation pose [rad]."""
+PAYLOAD = 10.0
+"""The validation payload [kg]."""
+REFERENCE_STEP = 1e-4
+"""The reference step of the validation (i) [rad] (pitch/swing: < 1 mm/s, inside the seals' viscous band)."""
+T_STEP = 0.01
+"""The step's time [s]: from the tenth sample on, so the PID's first update (Δt = 0) sees no error."""
+
+
+@pytest.fixture(scope="module")
+def model(wrist: wristdyn.Wrist) -> LinearModel:
+    """The linear model of the validation: 10 kg at q = 0, default circuit, valve nulls centred."""
+    return linearize(wrist, Q_VALIDATION, payload=PAYLOAD, hydraulics=centred_null(default_hydraulics()))
+
+
+@pytest.fixture(scope="module")
+def loop(model: LinearModel) -> ClosedLoopModel:
+    """Its closed loop under the default PID."""
+    return model.closed_loop()
+
+
+def _linear_run(loop: ClosedLoopModel, references: np.ndarray) -> np.ndarray:
+    """The closed loop's angle outputs (n, 3) [rad] for reference rows (n, 3), from rest."""
+    z = np.zeros(loop.A.shape[0])
+    out = np.empty_like(references)
+    for k, r in enumerate(references):
+        w = np.concatenate([r, np.zeros(3)])
+        out[k] = loop.C[0:3] @ z + loop.D[0:3] @ w
+        z = loop.A @ z + loop.B @ w
+    return out
+
+
+@pytest.mark.parametrize("axis", [0, 1, 2])
+def test_reference_step_matches_the_nonlinear_loop(wrist: wristdyn.Wrist, loop: ClosedLoopModel, axis: int) -> None:
+    """Validation (i): a 1e-4 rad reference step: simulate (ideal sensors) = the linear loop within 2 % of the peak.
+
+    At every sample instant over 0.1 s, every axis; the default PID (its feedforward is 0 for a step).
+    """
+    dq = np.zeros(3)
+    dq[axis] = REFERENCE_STEP
+    result = wristdyn.simulate(
+        wrist,
+        Step(Q_VALIDATION, Q_VALIDATION + dq, T_STEP),
+        0.1,
+        hydraulics=centred_null(default_hydraulics()),
+        payload=PAYLOAD,
+        sensors=AngleSensors.ideal(),
+        tolerance=1e-10,
+        sample_rate=1000.0,
+    )
+    references = np.where((result.t >= T_STEP - 1e-12)[:, None], dq[None, :], 0.0)
+    linear = _linear_run(loop, references)
+    peak = np.max(np.abs(linear[:, axis]))
+    assert peak > 0.1 * REFERENCE_STEP
+    error = np.max(np.abs(result.q - Q_VALIDATION - linear), axis=0)
+    assert np.all(error <= 0.02 * peak), (error / peak).tolist()
+
+
+def test_discretisation_is_scipy_zero_order_hold(model: LinearModel, loop: ClosedLoopModel) -> None:
+    """The plant block of A and B is scipy's cont2discrete(method='zoh') at the controller's period."""
+    from scipy.signal import cont2discrete
+
+    ad, bd, _, _, _ = cont2discrete((model.A, model.B, model.C, model.D), loop.dt, method="zoh")
+    n = model.A.shape[0]
+    lp = loop._loop
+    np.testing.assert_allclose(lp.a0[:n, :n], ad, rtol=1e-9, atol=1e-9 * np.max(np.abs(ad)))
+    np.testing.assert_allclose(lp.bu[:n], bd[:, 0:3], rtol=1e-9, atol=1e-9 * np.max(np.abs(bd[:, 0:3])))
+    assert loop.dt == pytest.approx(1e-3)
+    assert loop.A.shape == (n + 9, n + 9) and loop.B.shape == (n + 9, 6)
+    assert loop.C.shape == (16, n + 9) and loop.D.shape == (16, 6)
+    assert len(loop.state_names) == n + 9 and loop.output_names[:3] == ("alpha", "beta", "gamma")
+
+
+def test_frequency_response_is_the_unit_circle_transfer(loop: ClosedLoopModel) -> None:
+    """frequency_response(f) = C·(z − A)⁻¹·B + D at z = exp(j2πfT); tracking gain → 1 at low frequency."""
+    f = np.array([0.05, 3.0, 40.0, 499.0])
+    h = loop.frequency_response(f)
+    assert h.shape == (16, 6, 4)
+    z = np.exp(2j * np.pi * f[2] * loop.dt)
+    direct = loop.C @ np.linalg.solve(z * np.eye(loop.A.shape[0]) - loop.A, loop.B) + loop.D
+    np.testing.assert_allclose(h[:, :, 2], direct, rtol=1e-10, atol=1e-12 * np.max(np.abs(direct)))
+    np.testing.assert_allclose(np.diagonal(h[0:3, 0:3, 0]), np.ones(3), atol=0.02)
+    with pytest.raises(ParameterError):
+        loop.frequency_response([0.0])
+    with pytest.raises(ParameterError):
+        loop.frequency_response([501.0])
+
+
+@pytest.mark.parametrize("axis", [0, 1, 2])
+def test_margins_agree_with_python_control(loop: ClosedLoopModel, axis: int) -> None:
+    """Validation (iii): gain and phase margins and crossovers = python-control's stability_margins of L_i."""
+    control = pytest.importorskip("control")
+    a, b, c, d = loop.loop_state_space(axis)
+    system = control.ss(a, b, c, d, loop.dt)
+    omega = 2.0 * np.pi * np.geomspace(1e-2, loop.nyquist * (1.0 - 1e-6), 20000)
+    gm, pm, _, w_pc, w_gc, _ = control.stability_margins(control.frd(system, omega))
+    ours = loop.margins()
+    assert isinstance(ours, StabilityMargins)
+    assert ours.gain_margin_db[axis] == pytest.approx(20.0 * math.log10(gm), abs=0.01)
+    assert ours.phase_margin_deg[axis] == pytest.approx(pm, abs=0.05)
+    assert ours.gain_crossover_hz[axis] == pytest.approx(w_gc / (2.0 * np.pi), rel=1e-3)
+    assert ours.phase_crossover_hz[axis] == pytest.approx(w_pc / (2.0 * np.pi), rel=1e-3)
+    # the definition itself: |L| = 1 at the gain crossover, ∠L = −180° at the phase crossover
+    at_gc = loop.loop_response(ours.gain_crossover_hz[axis], axis)[0]
+    at_pc = loop.loop_response(ours.phase_crossover_hz[axis], axis)[0]
+    assert abs(at_gc) == pytest.approx(1.0, abs=1e-8)
+    assert at_pc.real < 0.0 and abs(at_pc.imag) < 1e-8 * abs(at_pc)
+
+
+def test_loop_response_closes_to_the_closed_loop(loop: ClosedLoopModel) -> None:
+    """Closing the broken loop (command = the PID's) gives the closed loop, and 1 + L_i is the return difference.
+
+    A_i − B_i·C_i = A (r = 0), and 1 + L_i(z) = det(z·I − A)/det(z·I − A_i) at points of the unit circle.
+    """
+    f = np.array([0.7, 9.0, 60.0])
+    z = np.exp(2j * np.pi * f * loop.dt)
+    eye = np.eye(loop.A.shape[0])
+    for axis in range(3):
+        a, b, c, _ = loop.loop_state_space(axis)
+        np.testing.assert_allclose(a - b @ c, loop.A, rtol=1e-12, atol=1e-12 * np.max(np.abs(loop.A)))
+        ratio = [np.linalg.det(zk * eye - loop.A) / np.linalg.det(zk * eye - a) for zk in z]
+        np.testing.assert_allclose(1.0 + loop.loop_response(f, axis), ratio, rtol=1e-7)
+        assert abs(loop.loop_response(0.05, axis)[0]) > 10.0  # integral action: high gain at low frequency
+
+
+def test_bandwidth_is_the_first_3db_drop(loop: ClosedLoopModel) -> None:
+    """Validation (iii): bandwidth() against a brute-force search of |r_i → q_i| on a fine linear grid."""
+    bw = loop.bandwidth()
+    f = np.linspace(0.01, 100.0, 200001)
+    h = np.abs(np.diagonal(loop.frequency_response(f)[0:3, 0:3], axis1=0, axis2=1)).T  # (3, n)
+    level = np.abs(np.diagonal(loop.frequency_response([0.01])[0:3, 0:3, 0])) * 10.0 ** (-3.0 / 20.0)
+    for axis in range(3):
+        brute = f[np.argmax(h[axis] < level[axis])]
+        assert bw[axis] == pytest.approx(brute, abs=2 * (f[1] - f[0]))
+
+
+def test_closed_loop_checks_its_controller(model: LinearModel) -> None:
+    """None is the default PIDController; a PIDController's gains and rate are used; anything else: UsageError."""
+    default = model.closed_loop()
+    explicit = model.closed_loop(PIDController(None))
+    np.testing.assert_array_equal(default.A, explicit.A)
+    slow = model.closed_loop(PIDController(None, sample_rate=500.0))
+    assert slow.dt == pytest.approx(2e-3)
+    assert not np.allclose(model.closed_loop(scaled_controller(PIDController(None), 0, 2.0)).A, default.A)
+    for bad in ("pid", 1.0, PIDController(None, gains=[PIDGains(1.0)] * 2)):
+        with pytest.raises(UsageError):
+            model.closed_loop(bad)  # type: ignore[arg-type]
+    with pytest.raises(UsageError):
+        default.loop_response([1.0], 3)
+    assert isinstance(wristdyn.ClosedLoopModel, type) and "StabilityMargins" in wristdyn.__all__
+
+
+def test_default_loop_is_stable_with_margins(loop: ClosedLoopModel) -> None:
+    """The default PID on the default wrist (10 kg, q = 0): stable, gain margin > 6 dB, phase margin > 30°."""
+    assert loop.is_stable()
+    assert np.max(np.abs(loop.poles())) < 1.0
+    m = loop.margins()
+    assert np.all(m.gain_margin_db > 6.0) and np.all(m.phase_margin_deg > 30.0)
+    assert np.all(np.isfinite(loop.bandwidth())) and np.all(loop.bandwidth() > 0.1)
