@@ -13,6 +13,7 @@ Example:
 from __future__ import annotations
 
 from . import hydraulics, trajectory
+from .analysis.closed_loop import ClosedLoopModel, StabilityMargins
 from .analysis.linearize import LinearModel, linearize
 from .analysis.maps import linear_maps
 from .analysis.modal import modal_analysis, natural_frequencies
@@ -58,6 +59,7 @@ __all__ = [
     "ArgumentTypeError",
     "BrowserNotFoundError",
     "CacheError",
+    "ClosedLoopModel",
     "ConfigError",
     "Controller",
     "Finding",
@@ -78,6 +80,7 @@ __all__ = [
     "RenderError",
     "SimResult",
     "SimulationError",
+    "StabilityMargins",
     "StrokeRangeError",
     "URDFError",
     "UnknownNameError",
