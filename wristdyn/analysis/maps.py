@@ -27,6 +27,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ..control.controller import PIDController
 from ..errors import (
     ArgumentTypeError,
     InputShapeError,
@@ -34,11 +35,13 @@ from ..errors import (
     OutOfRangeError,
     ParameterError,
     SimulationError,
+    boolean,
     real_array,
     real_number,
 )
 from ..hydraulics.system import HydraulicParameters
 from ..model.wrist import Wrist
+from .closed_loop import _check_controller
 from .linearize import LinearModel, linearize
 
 if TYPE_CHECKING:
@@ -91,6 +94,33 @@ OPEN_LOOP_VARIABLES: dict[str, tuple[tuple[str, ...], str, str]] = {
 }
 """Open-loop variables: name → (dimensions, units, description)."""
 
+CLOSED_LOOP_VARIABLES: dict[str, tuple[tuple[str, ...], str, str]] = {
+    "bandwidth": (
+        AXIS_DIMS,
+        "Hz",
+        "closed-loop bandwidth of each axis: where |r → q| first falls 3 dB below its low-frequency gain "
+        "(ClosedLoopModel.bandwidth); inf if it never does below Nyquist, NaN where the loop is unstable (stable = 0)",
+    ),
+    "gain_margin": (
+        AXIS_DIMS,
+        "dB",
+        "gain margin of each axis's loop broken at its valve command (ClosedLoopModel.margins); "
+        "inf if the phase never crosses −180°",
+    ),
+    "phase_margin": (
+        AXIS_DIMS,
+        "deg",
+        "phase margin of each axis's loop broken at its valve command; inf if the loop gain never crosses 1",
+    ),
+    "gain_crossover": (
+        AXIS_DIMS,
+        "Hz",
+        "frequency of the phase margin's crossing |L| = 1; NaN if there is none (phase_margin = inf)",
+    ),
+    "stable": (POINT_DIMS, "1", "1 if every closed-loop pole is inside the unit circle, else 0"),
+}
+"""Closed-loop variables (the discrete loop under the PID): name → (dimensions, units, description)."""
+
 
 def _require_xarray() -> Any:
     """The xarray module, or a MissingDependencyError with an install hint."""
@@ -138,6 +168,28 @@ def open_loop_figures(model: LinearModel) -> dict[str, Any]:
         out["least_damped_frequency"] = float(frequency[k])
         out["least_damped_damping"] = float(damping[k])
     return out
+
+
+def closed_loop_figures(model: LinearModel, controller: PIDController | None) -> dict[str, Any]:
+    """The open-loop figures and those of :data:`CLOSED_LOOP_VARIABLES` for one linear model.
+
+    Args:
+        model: The linear model of one grid point.
+        controller: The PID that closes the loop (None: the default ``PIDController(None)``).
+
+    Returns:
+        Name → value: floats, (3,) arrays for the per-axis variables.
+    """
+    loop = model.closed_loop(controller)
+    margins = loop.margins()
+    return {
+        **open_loop_figures(model),
+        "bandwidth": loop.bandwidth(),
+        "gain_margin": margins.gain_margin_db,
+        "phase_margin": margins.phase_margin_deg,
+        "gain_crossover": margins.gain_crossover_hz,
+        "stable": float(loop.is_stable()),
+    }
 
 
 def _reason(prefix: str, exc: Exception) -> str:
@@ -218,11 +270,15 @@ def linear_maps(
     payload: ArrayLike = (0.0,),
     gamma: float = 0.0,
     hydraulics: HydraulicParameters | None = None,
+    controller: PIDController | None = None,
+    closed_loop: bool = True,
 ) -> xr.Dataset:
-    """The linear model's poles over a grid of the workspace and payloads, as an xarray.Dataset.
+    """The linear model's poles, closed-loop bandwidth and margins over the workspace and payloads.
 
     Each point (α, β, payload) is :func:`~wristdyn.analysis.linearize.linearize` at q = (α, β, γ)
-    (a few ms each), condensed into the variables of :data:`OPEN_LOOP_VARIABLES`; see the module
+    (≈2 ms), condensed into the variables of :data:`OPEN_LOOP_VARIABLES`, and its discrete closed
+    loop under the PID (:meth:`~wristdyn.analysis.linearize.LinearModel.closed_loop`, ≈0.35 s: the
+    margin and bandwidth searches) into those of :data:`CLOSED_LOOP_VARIABLES`. See the module
     docstring for the drift poles left out and for the ``status`` of the points that are NaN.
 
     Args:
@@ -232,21 +288,26 @@ def linear_maps(
         payload: Masses at the tool point P [kg], 1-D, each >= 0.
         gamma: The roll angle γ of every point [rad].
         hydraulics: Circuit parameters (default :func:`~wristdyn.hydraulics.default_hydraulics`).
+        controller: The three-axis PID that closes the loop (None: the default
+            ``PIDController(None)``, default gains at 1 kHz).
+        closed_loop: Compute the closed-loop variables (False: the open-loop ones only, ~200× faster).
 
     Returns:
         A Dataset with coordinates ``alpha``, ``beta`` [rad], ``payload`` [kg], ``axis``; the
-        variables of :data:`OPEN_LOOP_VARIABLES` and ``status``, each with ``units`` and
-        ``description`` attributes; attributes ``gamma`` [rad] and ``drift_rate`` [1/s].
+        variables of :data:`OPEN_LOOP_VARIABLES` (and :data:`CLOSED_LOOP_VARIABLES`) and
+        ``status``, each with ``units`` and ``description`` attributes; attributes ``gamma``
+        [rad], ``drift_rate`` [1/s] and, closed, ``sample_rate`` [Hz].
 
     Raises:
         ArgumentTypeError, InputShapeError, ParameterError: For bad arguments.
+        UsageError: If controller is neither None nor a three-axis PIDController.
         MissingDependencyError: If xarray is not installed.
 
     Example:
         >>> import numpy as np, wristdyn
         >>> maps = wristdyn.linear_maps(wristdyn.load(), alpha=[0.0, 0.3], beta=[0.0], payload=[0.0, 10.0])
-        >>> maps["least_damped_frequency"].dims, maps["least_damped_frequency"].attrs["units"]
-        (('alpha', 'beta', 'payload'), 'Hz')
+        >>> maps["least_damped_frequency"].dims, maps["phase_margin"].dims[-1], maps["bandwidth"].attrs["units"]
+        (('alpha', 'beta', 'payload'), 'axis', 'Hz')
     """
     if not isinstance(wrist, Wrist):
         raise ArgumentTypeError("wrist", wrist, "a Wrist (wristdyn.load())")
@@ -258,8 +319,13 @@ def linear_maps(
         "payload": _grid("payload", payload, "1-D finite masses >= 0 [kg]", lower=0.0),
     }
     roll = real_number("gamma", gamma, "finite [rad]")
+    closed = boolean("closed_loop", closed_loop)
+    pid = _check_controller(controller)
     _require_xarray()
-    variables = dict(OPEN_LOOP_VARIABLES)
+    variables = {**OPEN_LOOP_VARIABLES, **(CLOSED_LOOP_VARIABLES if closed else {})}
+    figures_of: Callable[[LinearModel], dict[str, Any]] = (
+        (lambda model: closed_loop_figures(model, pid)) if closed else open_loop_figures
+    )
     shape = tuple(len(coords[d]) for d in POINT_DIMS)
     values = {
         name: np.full(shape + (len(AXES),) * (dims == AXIS_DIMS), np.nan) for name, (dims, _, _) in variables.items()
@@ -268,7 +334,7 @@ def linear_maps(
     for index in np.ndindex(*shape):
         i, j, k = index
         q = np.array([coords["alpha"][i], coords["beta"][j], roll])
-        status[index], figures = _evaluate(open_loop_figures, wrist, q, float(coords["payload"][k]), hydraulics)
+        status[index], figures = _evaluate(figures_of, wrist, q, float(coords["payload"][k]), hydraulics)
         for name, value in (figures or {}).items():
             values[name][index] = value
     attrs = {
@@ -277,8 +343,18 @@ def linear_maps(
         "gamma_units": "rad",
         "drift_rate": DRIFT_RATE,
         "drift_rate_units": "1/s",
+        **({"sample_rate": float(pid.sample_rate), "sample_rate_units": "Hz"} if closed else {}),
     }
     return build_dataset(coords, variables, values, status.astype(str), attrs)
 
 
-__all__ = ["AXES", "DRIFT_RATE", "NO_EQUILIBRIUM", "OK", "OPEN_LOOP_VARIABLES", "OUTSIDE_WORKSPACE", "linear_maps"]
+__all__ = [
+    "AXES",
+    "CLOSED_LOOP_VARIABLES",
+    "DRIFT_RATE",
+    "NO_EQUILIBRIUM",
+    "OK",
+    "OPEN_LOOP_VARIABLES",
+    "OUTSIDE_WORKSPACE",
+    "linear_maps",
+]
