@@ -2,8 +2,9 @@
 
 Each figure renders to a PNG, labels its axes with units, draws the numbers it claims (the
 frequency response, the poles, the dataset's values and statuses), and refuses bad input with
-the project's errors. The Bode plot of a valve-controlled axis shows an integrator: −20 dB per
-decade and −90° at low frequency.
+the project's errors; the same for the discrete closed loop (z-plane, unit circle). The Bode
+plot of a valve-controlled axis shows an integrator: −20 dB per decade and −90° at low
+frequency; that of the closed loop under the PI tracks: 0 dB at low frequency.
 """
 
 from __future__ import annotations
@@ -27,7 +28,7 @@ import wristdyn
 from wristdyn.analysis.maps import NO_EQUILIBRIUM, OK, OUTSIDE_WORKSPACE, linear_maps
 from wristdyn.errors import ArgumentTypeError, InputShapeError, ParameterError, UnknownNameError, UsageError
 from wristdyn.viz import linear_plots
-from wristdyn.viz.linear_plots import plot_bode, plot_linear_maps, plot_pole_map
+from wristdyn.viz.linear_plots import CLOSED_MAP_VARIABLES, NOT_FINITE, plot_bode, plot_linear_maps, plot_pole_map
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 UNIT = re.compile(r"\[[^\]]+\]")
@@ -41,14 +42,21 @@ def model(wrist: wristdyn.Wrist) -> wristdyn.LinearModel:
 
 
 @pytest.fixture(scope="module")
+def loop(model: wristdyn.LinearModel) -> wristdyn.ClosedLoopModel:
+    """That model's discrete closed loop under the default PID (1 kHz)."""
+    return model.closed_loop()
+
+
+@pytest.fixture(scope="module")
 def maps(wrist: wristdyn.Wrist) -> xr.Dataset:
     """A 3 × 2 × 2 map with a pose outside the limits (α = 0.7 rad) and a load the supply cannot hold (1 t)."""
     return linear_maps(wrist, alpha=[0.0, 0.5, 0.7], beta=[-0.2, 0.4], payload=[0.0, 1000.0])
 
 
 def lines(fig, gid: str) -> list[Line2D]:
-    """The lines of a figure with this gid."""
-    return [line for ax in fig.axes for line in ax.get_lines() if line.get_gid() == gid]
+    """The lines of a figure (its axes and their insets) with this gid."""
+    axes = [*fig.axes, *(child for ax in fig.axes for child in ax.child_axes)]
+    return [line for ax in axes for line in ax.get_lines() if line.get_gid() == gid]
 
 
 def check_png(fig, path: Path) -> None:
@@ -142,7 +150,7 @@ def test_pole_map_draws_every_pole_and_the_damping_lines(model, tmp_path: Path) 
     assert ax.get_xscale() == "symlog" and ax.get_yscale() == "symlog"
     assert UNIT.search(ax.get_xlabel()) and UNIT.search(ax.get_ylabel())
     texts = [t.get_text() for t in ax.texts]
-    assert any(t.startswith("60 Hz, ζ = 0.7") for t in texts), texts  # the servo valves' spool mode
+    assert "60.0 Hz, ζ = 0.700" in texts, texts  # the servo valves' spool mode
 
 
 def test_pole_map_refuses_damping_outside_zero_to_one(model) -> None:
@@ -179,10 +187,10 @@ def test_linear_maps_figure_draws_the_values_and_marks_the_statuses(maps, tmp_pa
 
 
 def test_linear_maps_figure_of_one_payload_with_the_default_variables(maps) -> None:
-    """payload=[0.0]: one column; the default variables present in the dataset, u0 one row per axis."""
+    """payload=[0.0]: one column; the closed-loop default variables, a per-axis one a row per axis."""
     fig = plot_linear_maps(maps, payload=[0.0])
     panels = [ax for ax in fig.axes if ax.get_label() != "<colorbar>"]
-    assert len(panels) == 3 + 3
+    assert len(panels) == sum(3 if "axis" in maps[name].dims else 1 for name in CLOSED_MAP_VARIABLES) == 7
     assert all(ax.get_title().endswith("payload 0 kg") for ax in panels)
 
 
@@ -233,3 +241,54 @@ def test_damping_labels_are_on_their_rays(model) -> None:
             x, y = text.xy
             assert math.isclose(-x / math.hypot(x, y), zeta, rel_tol=1e-12)
     assert tuple(sorted(linear_plots.DAMPING_LINES)) == linear_plots.DAMPING_LINES
+
+
+def test_closed_loop_bode_tracks_at_low_frequency(loop, tmp_path: Path) -> None:
+    """References to angles by default, up to Nyquist; lines are the loop's response; pitch and swing track (±1 dB)."""
+    fig = plot_bode(loop, path=tmp_path / "closed.png")
+    check_png(fig, tmp_path / "closed.png")
+    (mag,) = lines(fig, "magnitude_alpha_alpha_ref")
+    f = mag.get_xdata()
+    assert f[0] == pytest.approx(0.1) and f[-1] == pytest.approx(loop.nyquist)
+    response = loop.frequency_response(f)
+    np.testing.assert_allclose(mag.get_ydata(), 20 * np.log10(np.abs(response[0, 0])), rtol=1e-12)
+    for output in ("alpha", "beta"):
+        (line,) = lines(fig, f"magnitude_{output}_{output}_ref")
+        assert abs(line.get_ydata()[0]) < 1.0, output
+    assert len(lines(fig, "minus_3_db")) == 3
+    assert fig.get_suptitle().startswith("Closed-loop (PID at 1000 Hz)")
+    with pytest.raises(ParameterError):
+        plot_bode(loop, f=[1.0, 600.0])  # beyond the Nyquist frequency 500 Hz
+
+
+def test_closed_loop_pole_map_is_the_z_plane(loop, tmp_path: Path) -> None:
+    """Unit circle; the poles are A's eigenvalues; damping curves satisfy ln|z|/∠z = −ζ/√(1−ζ²); zoom and list."""
+    fig = plot_pole_map(loop, damping=(0.3,), path=tmp_path / "z.png")
+    check_png(fig, tmp_path / "z.png")
+    (circle,) = lines(fig, "unit_circle")
+    np.testing.assert_allclose(np.hypot(circle.get_xdata(), circle.get_ydata()), 1.0, rtol=1e-12)
+    (poles,) = lines(fig, "poles")
+    drawn = np.sort_complex(poles.get_xdata() + 1j * poles.get_ydata())
+    np.testing.assert_allclose(drawn, np.sort_complex(np.linalg.eigvals(loop.A)), atol=1e-12)
+    for curve in lines(fig, "damping_0.3"):
+        z = (curve.get_xdata() + 1j * curve.get_ydata())[1:]
+        ratio = np.log(np.abs(z)) / np.abs(np.angle(z))
+        np.testing.assert_allclose(ratio, -0.3 / math.sqrt(1 - 0.09), rtol=1e-9)
+    assert lines(fig, "poles_zoom")
+    ax = fig.axes[0]
+    assert UNIT.search(ax.get_xlabel()) and UNIT.search(ax.get_ylabel())
+    listing = next(t.get_text() for t in ax.texts if t.get_gid() == "pairs")
+    assert "60.0 Hz, ζ = 0.700" in listing  # the servo valves' spool mode, outside the loop's reach
+    assert "stable" in fig.get_suptitle()
+
+
+def test_maps_mark_values_that_are_not_finite(wrist: wristdyn.Wrist) -> None:
+    """At q = 0 the roll loop's gain never crosses 1: its crossover is NaN with status ok, marked by a red plus."""
+    maps = linear_maps(wrist, alpha=[0.0, 0.3], beta=[0.0])
+    ok = maps["status"].values.astype(str) == OK
+    crossover = maps["gain_crossover"].values  # (alpha, beta, payload, axis)
+    expected = int(np.count_nonzero(ok[..., None] & ~np.isfinite(crossover)))
+    assert expected >= 1 and np.isinf(maps["phase_margin"].sel(axis="roll").values[0, 0, 0])
+    fig = plot_linear_maps(maps, variables=["gain_crossover"])
+    assert sum(len(line.get_xdata()) for line in lines(fig, "not_finite")) == expected
+    assert NOT_FINITE in [t.get_text() for legend in fig.legends for t in legend.get_texts()]

@@ -23,27 +23,42 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ..analysis.closed_loop import ClosedLoopModel
 from ..analysis.linearize import LinearModel
-from ..analysis.maps import NO_EQUILIBRIUM, OUTSIDE_WORKSPACE
+from ..analysis.maps import DRIFT_RATE, NO_EQUILIBRIUM, OK, OUTSIDE_WORKSPACE
 from ..errors import ArgumentTypeError, InputShapeError, UnknownNameError, UsageError, real_array
 from .figure import AXIS_COLOURS, DEFAULT_DPI, REFERENCE_COLOUR, Axes, Figure, _finish, _legend, _new_figure
 
-__all__ = ["DAMPING_LINES", "MAP_VARIABLES", "plot_bode", "plot_linear_maps", "plot_pole_map"]
+__all__ = ["CLOSED_MAP_VARIABLES", "DAMPING_LINES", "MAP_VARIABLES", "plot_bode", "plot_linear_maps", "plot_pole_map"]
 
 DAMPING_LINES = (0.1, 0.4, 0.7, 0.9)
 """Damping ratios [-] drawn as reference lines on a pole map."""
 
-MAP_VARIABLES = ("least_damped_frequency", "least_damped_damping", "slowest_real_pole", "u0")
-"""The variables :func:`plot_linear_maps` draws by default (those present in the dataset)."""
+MAP_VARIABLES = ("least_damped_frequency", "least_damped_damping", "slowest_real_pole")
+"""The variables :func:`plot_linear_maps` draws by default for open-loop maps."""
+CLOSED_MAP_VARIABLES = ("least_damped_frequency", "bandwidth", "phase_margin")
+"""The variables :func:`plot_linear_maps` draws by default for maps with the closed loop."""
 
 _OUTPUT_AXIS = {"alpha": "pitch", "beta": "swing", "gamma": "roll", "x1": "pitch", "x2": "swing", "theta_m": "roll"}
 """Output name → the axis whose colour it is drawn in."""
 
 
-def _check_model(model: Any) -> LinearModel:
-    if not isinstance(model, LinearModel):
-        raise ArgumentTypeError("model", model, "a LinearModel (wristdyn.linearize)")
+def _check_model(model: Any) -> LinearModel | ClosedLoopModel:
+    if not isinstance(model, LinearModel | ClosedLoopModel):
+        raise ArgumentTypeError(
+            "model", model, "a LinearModel (wristdyn.linearize) or a ClosedLoopModel (LinearModel.closed_loop)"
+        )
     return model
+
+
+def _plant(model: LinearModel | ClosedLoopModel) -> LinearModel:
+    """The continuous model (a closed loop's plant)."""
+    return model.plant if isinstance(model, ClosedLoopModel) else model
+
+
+def _pose(model: LinearModel | ClosedLoopModel) -> str:
+    """The equilibrium pose of a model, in degrees, for a title."""
+    return "(" + ", ".join(f"{math.degrees(v):.1f}" for v in _plant(model).q) + ") deg"
 
 
 def _select(name: str, wanted: Sequence[str] | None, names: Sequence[str], default: int) -> list[int]:
@@ -62,9 +77,11 @@ def _select(name: str, wanted: Sequence[str] | None, names: Sequence[str], defau
     return out
 
 
-def _frequencies(f: ArrayLike | None) -> np.ndarray:
+def _frequencies(f: ArrayLike | None, model: LinearModel | ClosedLoopModel) -> np.ndarray:
+    """The frequencies of a Bode plot [Hz]: 400 from 0.1 Hz to 1 kHz (a closed loop: to its Nyquist frequency)."""
     if f is None:
-        return np.logspace(-1.0, 3.0, 400)
+        top = model.nyquist if isinstance(model, ClosedLoopModel) else 1e3
+        return np.geomspace(0.1, top, 400)
     freqs = np.atleast_1d(real_array("f", f, "1-D frequencies [Hz], finite and > 0"))
     if freqs.ndim != 1 or freqs.size < 2:
         raise InputShapeError("f", freqs.shape, "(n,) with n >= 2 frequencies [Hz]")
@@ -77,7 +94,7 @@ def _colour(output: str, k: int) -> str:
 
 
 def plot_bode(
-    model: LinearModel,
+    model: LinearModel | ClosedLoopModel,
     *,
     inputs: Sequence[str] | None = None,
     outputs: Sequence[str] | None = None,
@@ -85,18 +102,22 @@ def plot_bode(
     path: str | Path | None = None,
     dpi: float = DEFAULT_DPI,
 ) -> Figure:
-    """Bode plot of a linear model: magnitude [dB] and phase [deg] against frequency [Hz], one column per input.
+    """Bode plot of a linear model or its closed loop: magnitude [dB] and phase [deg] against frequency [Hz].
 
-    Each column holds the responses of every selected output to one input, coloured by axis
+    One column per input, holding the responses of every selected output to it, coloured by axis
     (α blue, β orange, γ green); lines carry the gids ``magnitude_<output>_<input>`` and
     ``phase_<output>_<input>``. The magnitude is 20·log10 |G| of the output's unit per the
-    input's unit (rad per unit valve command for the defaults); the phase is unwrapped.
+    input's unit (rad per unit valve command for a LinearModel's defaults, rad per rad of
+    reference for a ClosedLoopModel's, with a −3 dB line); the phase is unwrapped.
 
     Args:
-        model: The linear model (:func:`wristdyn.linearize`).
-        inputs: Input names (default the three valve commands ``u_pitch``, ``u_swing``, ``u_roll``).
+        model: The linear model (:func:`wristdyn.linearize`) or its closed loop
+            (:meth:`~wristdyn.analysis.linearize.LinearModel.closed_loop`).
+        inputs: Input names (default the first three: the valve commands ``u_pitch``, ``u_swing``,
+            ``u_roll``, or a closed loop's references ``alpha_ref``, ``beta_ref``, ``gamma_ref``).
         outputs: Output names (default the joint angles ``alpha``, ``beta``, ``gamma``).
-        f: Frequencies [Hz], 1-D, at least two, finite and > 0 (default 400 from 0.1 Hz to 1 kHz).
+        f: Frequencies [Hz], 1-D, at least two, finite and > 0, for a closed loop at most its
+            Nyquist frequency (default 400 from 0.1 Hz to 1 kHz or to the Nyquist frequency).
         path: Save the figure there (``.png``, ``.pdf`` or ``.svg``), if given.
         dpi: Resolution of a saved raster image [dots per inch].
 
@@ -104,7 +125,7 @@ def plot_bode(
         The figure (2 rows × one column per input).
 
     Raises:
-        ArgumentTypeError: If model is not a LinearModel or a name list is not a sequence.
+        ArgumentTypeError: If model is neither model kind or a name list is not a sequence.
         UnknownNameError: If an input or output name is not the model's.
         UsageError: For an empty name list or an unknown file suffix.
         InputShapeError, ParameterError: For bad frequencies.
@@ -112,32 +133,33 @@ def plot_bode(
     lin = _check_model(model)
     cols = _select("inputs", inputs, lin.input_names, 3)
     rows = _select("outputs", outputs, lin.output_names, 3)
-    freqs = _frequencies(f)
+    freqs = _frequencies(f, lin)
     response = lin.frequency_response(freqs)
+    output_units = _plant(lin).output_units
+    closed = isinstance(lin, ClosedLoopModel)
     fig = _new_figure(4.6 * len(cols) + 0.6, 6.4)
     axes = np.asarray(fig.subplots(2, len(cols), sharex=True, squeeze=False))
     for c, j in enumerate(cols):
         ax_mag, ax_phase = axes[0, c], axes[1, c]
-        source = f"{lin.input_names[j]} [{lin.input_units[j]}]"
         for k, i in enumerate(rows):
             g = response[i, j]
             magnitude = np.where(np.abs(g) > 0.0, np.abs(g), np.nan)
-            label = f"{lin.output_names[i]} [{lin.output_units[i]}]"
-            style = {"color": _colour(lin.output_names[i], k), "lw": 1.6, "label": label}
-            ax_mag.semilogx(
-                freqs, 20.0 * np.log10(magnitude), gid=f"magnitude_{lin.output_names[i]}_{lin.input_names[j]}", **style
-            )
-            phase = np.degrees(np.unwrap(np.angle(g)))
-            ax_phase.semilogx(freqs, phase, gid=f"phase_{lin.output_names[i]}_{lin.input_names[j]}", **style)
-        ax_mag.set_title(f"from {source}")
+            pair = f"{lin.output_names[i]}_{lin.input_names[j]}"
+            style = {"color": _colour(lin.output_names[i], k), "lw": 1.6}
+            label = f"{lin.output_names[i]} [{output_units[i]}]"
+            ax_mag.semilogx(freqs, 20.0 * np.log10(magnitude), gid=f"magnitude_{pair}", label=label, **style)
+            ax_phase.semilogx(freqs, np.degrees(np.unwrap(np.angle(g))), gid=f"phase_{pair}", label=label, **style)
+        if closed:
+            ax_mag.axhline(-3.0, color=REFERENCE_COLOUR, ls=":", lw=1.0, label="−3 dB", gid="minus_3_db")
+        ax_mag.set_title(f"from {lin.input_names[j]} [{lin.input_units[j]}]")
         ax_mag.set_ylabel("magnitude [dB]")
         ax_phase.set_ylabel("phase [deg]")
         ax_phase.set_xlabel("frequency [Hz]")
         for ax in (ax_mag, ax_phase):
             ax.grid(True, which="both", alpha=0.3)
         _legend(ax_mag, loc="best", fontsize=8)
-    q_deg = ", ".join(f"{math.degrees(v):.1f}" for v in lin.q)
-    fig.suptitle(f"Open-loop frequency response about the equilibrium at q = ({q_deg}) deg")
+    kind = f"Closed-loop (PID at {1.0 / lin.dt:g} Hz)" if isinstance(lin, ClosedLoopModel) else "Open-loop"
+    fig.suptitle(f"{kind} frequency response about the equilibrium at q = {_pose(lin)}")
     return _finish(fig, path, dpi)
 
 
@@ -153,23 +175,94 @@ def _damping_lines(ax: Axes, radius: float, damping: Sequence[float]) -> None:
         ax.annotate(f"ζ = {zeta:g}", where, fontsize=7, color=REFERENCE_COLOUR, ha="left", va="top")
 
 
+def _z_damping_lines(ax: Axes, dt: float, damping: Sequence[float]) -> None:
+    """Curves z = exp(s·dt) of constant damping ζ, from z = 1 to the Nyquist angle π, labelled."""
+    for zeta in damping:
+        root = math.sqrt(1.0 - zeta * zeta)
+        omega = np.linspace(0.0, math.pi / (dt * root), 300)
+        z = np.exp(omega * (-zeta + 1j * root) * dt)
+        for sign in (1.0, -1.0):
+            ax.plot(z.real, sign * z.imag, color=REFERENCE_COLOUR, lw=0.7, ls=":", gid=f"damping_{zeta:g}")
+        k = len(z) // 2
+        ax.annotate(f"ζ = {zeta:g}", (z.real[k], z.imag[k]), fontsize=7, color=REFERENCE_COLOUR, ha="left")
+
+
+def _check_damping(damping: Any) -> list[float]:
+    ratios = np.atleast_1d(real_array("damping", damping, "damping ratios in [0, 1)"))
+    if ratios.ndim != 1 or not np.all((ratios >= 0.0) & (ratios < 1.0)):
+        raise UsageError("damping", ratios.tolist(), "1-D damping ratios in [0, 1)")
+    return [float(z) for z in ratios]
+
+
+def _pairs(s_poles: np.ndarray, limit: int) -> list[tuple[int, str]]:
+    """(index, "f Hz, ζ = …") of the complex pairs (upper half), least damped first, at most ``limit``.
+
+    Frequency [Hz] and damping [-] are those of the s-plane pole; drift poles (|s| <= DRIFT_RATE)
+    and repeats of a label are left out.
+    """
+    upper = (s_poles.imag > 0.0) & (np.abs(s_poles) > DRIFT_RATE)
+    zeta = np.where(upper, -s_poles.real / np.where(upper, np.abs(s_poles), 1.0), np.inf)
+    out: list[tuple[int, str]] = []
+    for k in np.flatnonzero(upper)[np.argsort(zeta[upper])]:
+        text = f"{abs(s_poles[k]) / (2 * math.pi):.1f} Hz, ζ = {zeta[k]:.3f}"
+        if text not in {t for _, t in out} and len(out) < limit:
+            out.append((int(k), text))
+    return out
+
+
+def _z_plane(ax: Axes, model: ClosedLoopModel, poles: np.ndarray, ratios: Sequence[float]) -> str:
+    """Draw the z-plane parts (unit circle, damping curves, a zoom on z ≈ 1, the pairs' list); the title."""
+    _z_damping_lines(ax, model.dt, ratios)
+    theta = np.linspace(0.0, 2.0 * math.pi, 721)
+    ax.plot(np.cos(theta), np.sin(theta), color="black", lw=1.0, label="unit circle |z| = 1", gid="unit_circle")
+    s_poles = np.full(poles.shape, complex(math.nan, math.nan))
+    nonzero = np.abs(poles) > 0.0  # z = 0: a pure delay (the PID's stored samples), no s-plane pole
+    s_poles[nonzero] = np.log(poles[nonzero].astype(complex)) / model.dt
+    pairs = _pairs(s_poles, 6)
+    listing = "least-damped pairs (s = ln z / T):\n" + "\n".join(text for _, text in pairs)
+    ax.text(0.02, 0.98, listing, transform=ax.transAxes, fontsize=8, va="top", gid="pairs")
+    bound = max(1.1, 1.05 * float(np.max(np.abs(poles))))
+    ax.set_xlim(-bound, bound)
+    ax.set_ylim(-bound, bound)
+    ax.set_aspect("equal")
+    near = poles[np.abs(poles) > 0.5]
+    if near.size:  # the slow poles crowd z = 1: a zoom on them
+        left, top = float(np.min(near.real)) - 0.03, float(np.max(np.abs(near.imag))) + 0.03
+        inset = ax.inset_axes((0.04, 0.04, 0.42, 0.42), xlim=(left, min(1.02, bound)), ylim=(-top, top))
+        inset.plot(np.cos(theta), np.sin(theta), color="black", lw=1.0)
+        inset.plot(poles.real, poles.imag, "x", color="tab:red", ms=7, mew=1.5, gid="poles_zoom")
+        inset.tick_params(labelsize=7)
+        inset.grid(True, alpha=0.25)
+        ax.indicate_inset_zoom(inset, edgecolor="0.5")
+    ax.set_xlabel("real part of z [-]")
+    ax.set_ylabel("imaginary part of z [-]")
+    verdict = "stable" if model.is_stable() else "UNSTABLE"
+    largest = float(np.max(np.abs(poles)))
+    shown = f"1 − {1.0 - largest:.2g}" if 0.999 < largest < 1.0 else f"{largest:.4f}"
+    return f"Closed-loop poles (PID at {1.0 / model.dt:g} Hz) at q = {_pose(model)}: {verdict}, largest |z| = {shown}"
+
+
 def plot_pole_map(
-    model: LinearModel,
+    model: LinearModel | ClosedLoopModel,
     *,
     damping: Sequence[float] = DAMPING_LINES,
     path: str | Path | None = None,
     dpi: float = DEFAULT_DPI,
 ) -> Figure:
-    """The poles of a linear model in the s-plane [1/s], with rays of constant damping.
+    """The poles of a linear model in the s-plane [1/s], or of its closed loop in the z-plane, with damping lines.
 
-    The poles span five decades (the spool and chamber modes at 10²–10⁴ 1/s, the axes' drift
-    poles at ~1e-2 1/s), so both axes are symmetric-logarithmic (linear within ±1 1/s). The
-    complex pole pairs are annotated with their natural frequency [Hz] and damping [-]. The
-    poles carry the gid ``poles``.
+    A LinearModel's poles span five decades (the spool and chamber modes at 10²–10⁴ 1/s, the
+    axes' drift poles at ~1e-2 1/s), so both axes are symmetric-logarithmic (linear within
+    ±1 1/s), with rays of constant damping. A ClosedLoopModel's poles z are drawn with the unit
+    circle (the stability boundary) and the curves z = exp(s·T) of constant damping. Complex
+    pairs are labelled with the natural frequency [Hz] and damping [-] of their s-plane pole
+    (z: s = ln z / T, the least-damped six listed in a corner, and a zoom on the slow poles that
+    crowd z = 1). The poles carry the gid ``poles``.
 
     Args:
-        model: The linear model (:func:`wristdyn.linearize`).
-        damping: The damping ratios [-] of the reference rays, each in [0, 1).
+        model: The linear model (:func:`wristdyn.linearize`) or its closed loop
+            (:meth:`~wristdyn.analysis.linearize.LinearModel.closed_loop`).
+        damping: The damping ratios [-] of the reference lines, each in [0, 1).
         path: Save the figure there (``.png``, ``.pdf`` or ``.svg``), if given.
         dpi: Resolution of a saved raster image [dots per inch].
 
@@ -177,47 +270,38 @@ def plot_pole_map(
         The figure (one axes).
 
     Raises:
-        ArgumentTypeError: If model is not a LinearModel.
+        ArgumentTypeError: If model is neither model kind.
         UsageError: For a damping ratio outside [0, 1) or an unknown file suffix.
     """
     lin = _check_model(model)
-    ratios = np.atleast_1d(real_array("damping", damping, "damping ratios in [0, 1)"))
-    if ratios.ndim != 1 or not np.all((ratios >= 0.0) & (ratios < 1.0)):
-        raise UsageError("damping", ratios.tolist(), "1-D damping ratios in [0, 1)")
+    ratios = _check_damping(damping)
     poles = lin.poles()
-    radius = float(max(np.max(np.abs(poles)), 1.0))
-    fig = _new_figure(9.0, 6.5)
+    fig = _new_figure(9.0, 6.5) if isinstance(lin, LinearModel) else _new_figure(8.0, 7.5)
     ax = fig.subplots()
-    _damping_lines(ax, radius, [float(z) for z in ratios])
+    if isinstance(lin, ClosedLoopModel):
+        title = _z_plane(ax, lin, poles, ratios)
+    else:
+        radius = float(max(np.max(np.abs(poles)), 1.0))
+        _damping_lines(ax, radius, ratios)
+        pairs = _pairs(poles, 12)
+        for k, text in pairs:
+            ax.annotate(text, (poles[k].real, poles[k].imag), xytext=(6, 6), textcoords="offset points", fontsize=8)
+        ax.set_xscale("symlog", linthresh=1.0)
+        ax.set_yscale("symlog", linthresh=1.0)
+        ax.set_xlim(-2.0 * radius, max(1.0, 2.0 * float(np.max(poles.real))))
+        ax.set_xlabel("real part [1/s] (symmetric log)")
+        ax.set_ylabel("imaginary part [1/s] (symmetric log)")
+        n_pairs = int(np.count_nonzero((poles.imag > 0.0) & (np.abs(poles) > DRIFT_RATE)))
+        title = (
+            f"Poles of the linear model at q = {_pose(lin)}: {n_pairs} complex pairs, "
+            f"largest real part {np.max(poles.real):.3g} 1/s"
+        )
     ax.plot(poles.real, poles.imag, "x", color="tab:red", ms=8, mew=1.8, label=f"poles ({poles.size})", gid="poles")
-    frequency, _ = lin.oscillatory_poles()
-    shown: set[tuple[float, float]] = set()
-    for p in poles[poles.imag > 0.0]:
-        key = (round(abs(p) / (2 * math.pi), 1), round(-p.real / abs(p), 3))
-        if abs(p) > 0.1 and key not in shown:  # [1/s]: leave out the round-off pairs of the zero poles
-            shown.add(key)
-            ax.annotate(
-                f"{key[0]:g} Hz, ζ = {key[1]:g}",
-                (p.real, p.imag),
-                xytext=(6, 6),
-                textcoords="offset points",
-                fontsize=8,
-            )
     ax.axhline(0.0, color="0.6", lw=0.6)
     ax.axvline(0.0, color="0.6", lw=0.6)
-    ax.set_xscale("symlog", linthresh=1.0)
-    ax.set_yscale("symlog", linthresh=1.0)
-    ax.set_xlim(-2.0 * radius, max(1.0, 2.0 * float(np.max(poles.real))))
-    ax.set_xlabel("real part [1/s] (symmetric log)")
-    ax.set_ylabel("imaginary part [1/s] (symmetric log)")
     ax.grid(True, alpha=0.25)
-    ax.legend(loc="lower left", fontsize=8)
-    q_deg = ", ".join(f"{math.degrees(v):.1f}" for v in lin.q)
-    slowest = np.max(poles.real)
-    fig.suptitle(
-        f"Poles of the linear model at q = ({q_deg}) deg: {len(frequency)} complex pairs, "
-        f"largest real part {slowest:.3g} 1/s"
-    )
+    ax.legend(loc="upper right" if isinstance(lin, ClosedLoopModel) else "lower left", fontsize=8)
+    fig.suptitle(title)
     return _finish(fig, path, dpi)
 
 
@@ -231,7 +315,8 @@ def _edges(centres: np.ndarray) -> np.ndarray:
 
 def _panels(dataset: Any, variables: Sequence[str] | None) -> list[tuple[str, str | None]]:
     """(variable, axis or None) of each row of maps."""
-    present = [name for name in MAP_VARIABLES if name in dataset.data_vars] if variables is None else list(variables)
+    default = CLOSED_MAP_VARIABLES if "bandwidth" in dataset.data_vars else MAP_VARIABLES
+    present = [name for name in default if name in dataset.data_vars] if variables is None else list(variables)
     if isinstance(variables, str):
         raise ArgumentTypeError("variables", variables, "a sequence of variable names")
     if not present:
@@ -263,15 +348,29 @@ def _check_dataset(dataset: Any) -> None:
 
 _STATUS_MARKS = ((OUTSIDE_WORKSPACE, "o", "0.6"), (NO_EQUILIBRIUM, "x", "black"))
 """(status prefix, marker, colour) of the points a map leaves uncoloured."""
+NOT_FINITE = "ok, but ±inf or NaN (see the variable's description)"
+"""Legend of the points whose status is ok and whose value is not finite (e.g. no gain crossover)."""
 
 
-def _mark_status(ax: Axes, status: np.ndarray, alpha: np.ndarray, beta: np.ndarray, marks: dict[str, Any]) -> None:
-    """Mark the points whose status is not ok (one marker per reason); the first line of each goes into marks."""
-    for prefix, marker, colour in _STATUS_MARKS:
-        ii, jj = np.nonzero(np.char.startswith(status, prefix))
+def _mark_status(
+    ax: Axes, status: np.ndarray, values: np.ndarray, grid: tuple[np.ndarray, np.ndarray], marks: dict[str, Any]
+) -> None:
+    """Mark the points a map leaves uncoloured, one marker per reason; the first line of each goes into marks.
+
+    The reasons: the status (outside the workspace, no equilibrium), or a value that is not finite
+    at a point whose status is ok.
+    """
+    alpha, beta = grid
+    ok = status == OK
+    reasons = [
+        (np.char.startswith(status, prefix), prefix, marker, colour, f"status_{prefix.replace(' ', '_')}")
+        for prefix, marker, colour in _STATUS_MARKS
+    ]
+    reasons.append((ok & ~np.isfinite(values), NOT_FINITE, "+", "tab:red", "not_finite"))
+    for where, prefix, marker, colour, gid in reasons:
+        ii, jj = np.nonzero(where)
         if ii.size:
-            gid = f"status_{prefix.replace(' ', '_')}"
-            (line,) = ax.plot(beta[jj], alpha[ii], marker, color=colour, ms=5, ls="none", label=prefix, gid=gid)
+            (line,) = ax.plot(beta[jj], alpha[ii], marker, color=colour, ms=6, ls="none", label=prefix, gid=gid)
             marks.setdefault(prefix, line)
 
 
@@ -287,11 +386,14 @@ def plot_linear_maps(
 
     Each variable is a row (a per-axis variable one row per axis), coloured with its own scale
     and its units on the colour bar. Points whose status is not ok are not coloured: a grey dot
-    marks a pose outside the workspace, a black cross a load the supply cannot hold.
+    marks a pose outside the workspace, a black cross a load the supply cannot hold; a red plus
+    marks a point whose status is ok but whose value is ±inf or NaN (a margin without crossing,
+    the bandwidth of an unstable loop: the variable's description says which).
 
     Args:
         dataset: The Dataset of :func:`wristdyn.linear_maps`.
-        variables: Variables to draw (default those of :data:`MAP_VARIABLES` in the dataset).
+        variables: Variables to draw (default those of :data:`CLOSED_MAP_VARIABLES` if the dataset
+            has the closed loop, else of :data:`MAP_VARIABLES`).
         payload: Payloads [kg] to draw, each one of the dataset's (default all).
         path: Save the figure there (``.png``, ``.pdf`` or ``.svg``), if given.
         dpi: Resolution of a saved raster image [dots per inch].
@@ -333,14 +435,14 @@ def plot_linear_maps(
             mesh = ax.pcolormesh(
                 _edges(beta),
                 _edges(alpha),
-                values,
+                np.ma.masked_invalid(values),
                 vmin=vmin,
                 vmax=vmax,
                 cmap="viridis",
                 gid=f"map_{name}_{axis or ''}_{m:g}",
             )
             status = dataset["status"].sel(payload=m).transpose("alpha", "beta").values
-            _mark_status(ax, status.astype(str), alpha, beta, marks)
+            _mark_status(ax, status.astype(str), values, (alpha, beta), marks)
             ax.set_title(f"{label}, payload {m:g} kg", fontsize=9)
             ax.set_xlabel("β [deg]")
             ax.set_ylabel("α [deg]")
