@@ -57,7 +57,7 @@ def line_with(output: str, prefix: str) -> str:
 
 
 def test_every_example_is_tested_and_documented() -> None:
-    """examples/ holds the nine promised scripts, each with a module docstring and under ~80 lines."""
+    """examples/ holds the ten promised scripts, each with a module docstring and under ~80 lines."""
     scripts = sorted(p.stem for p in EXAMPLES.glob("*.py") if not p.name.startswith("_"))
     assert scripts == sorted(EXPECTED), scripts
     for name in scripts:
@@ -221,6 +221,46 @@ def check_linearize_wrist(out: str, folder: Path) -> None:
     np.testing.assert_allclose(modes, predicted, rtol=5e-3)
 
 
+def check_linear_maps(out: str, folder: Path) -> None:
+    """The map's statuses follow the URDF's joint limits; the q = 0 figures are closed_loop()'s; the files exist.
+
+    A grid point is outside the workspace exactly when α or β passes its URDF limit (counted here
+    from the printed grid); the pitch and swing loops at q = 0 with 10 kg are stable with phase
+    margins in (30°, 90°) and a bandwidth of a few Hz, the numbers of a fresh ``closed_loop()``.
+    """
+    import numpy as np
+
+    import wristdyn
+
+    text = URDF.read_text()
+    limits = [float(m) for m in re.findall(r'<limit lower="[^"]+" upper="([^"]+)"', text)]
+    alpha, beta = numbers(line_with(out, "alpha [deg]:")), numbers(line_with(out, "beta [deg]:"))
+    inside = sum(abs(math.radians(a)) <= limits[0] for a in alpha) * sum(
+        abs(math.radians(b)) <= limits[1] for b in beta
+    )
+    grid = line_with(out, "grid points:")
+    payloads = 2  # the quick run's 0 and 10 kg
+    assert numbers(grid)[0] == len(alpha) * len(beta) * payloads
+    assert re.search(rf"ok: {inside * payloads}\b", grid) and 0 < inside < len(alpha) * len(beta), grid
+    assert re.search(rf"outside workspace: {(len(alpha) * len(beta) - inside) * payloads}\b", grid), grid
+    open_cost, closed_cost = numbers(line_with(out, "cost per ok point [ms]:"))
+    assert 0.0 < open_cost < closed_cost
+    assert line_with(out, "at q = 0 with 10 kg, stable:").strip() == "True"
+    loop = wristdyn.linearize(wristdyn.load(), np.zeros(3), payload=10.0).closed_loop()
+    margins = loop.margins()
+    bandwidth = numbers(line_with(out, "at q = 0 with 10 kg, bandwidth [Hz]:"))
+    np.testing.assert_allclose(bandwidth, loop.bandwidth(), rtol=1e-3, atol=1e-3)
+    phase = numbers(line_with(out, "at q = 0 with 10 kg, phase margin [deg]:"))
+    np.testing.assert_allclose(phase[:2], margins.phase_margin_deg[:2], atol=0.01)
+    assert all(30.0 < p < 90.0 for p in phase[:2]) and all(1.0 < b < 60.0 for b in bandwidth[:2])
+    written = folder / "linear_maps"
+    for png in ("maps", "bode_open_loop", "bode_closed_loop", "poles_s_plane", "poles_z_plane"):
+        assert (written / f"{png}.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", png
+    rows = (written / "linear_maps.csv").read_text().splitlines()
+    assert rows[0].startswith("alpha,beta,payload,axis,") and rows[0].endswith(",status")
+    assert len(rows) - 1 == len(alpha) * len(beta) * payloads * 3  # one row per point and axis
+
+
 EXPECTED = {
     "quickstart": check_quickstart,
     "simulate_and_plot": check_simulate_and_plot,
@@ -231,6 +271,7 @@ EXPECTED = {
     "loads_and_held_axes": check_loads_and_held_axes,
     "one_cylinder_rig": check_one_cylinder_rig,
     "linearize_wrist": check_linearize_wrist,
+    "linear_maps": check_linear_maps,
 }
 
 
