@@ -290,7 +290,7 @@ def linear_maps(
         hydraulics: Circuit parameters (default :func:`~wristdyn.hydraulics.default_hydraulics`).
         controller: The three-axis PID that closes the loop (None: the default
             ``PIDController(None)``, default gains at 1 kHz).
-        closed_loop: Compute the closed-loop variables (False: the open-loop ones only, ~200× faster).
+        closed_loop: Compute the closed-loop variables (False: the open-loop ones only, ~100× faster).
 
     Returns:
         A Dataset with coordinates ``alpha``, ``beta`` [rad], ``payload`` [kg], ``axis``; the
