@@ -40,7 +40,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy.linalg import expm
+from scipy.linalg import expm, schur
 from scipy.optimize import brentq
 
 from ..control.controller import PIDController
@@ -180,13 +180,28 @@ def _frequencies(f: ArrayLike, nyquist: float) -> np.ndarray:
     return freqs
 
 
-def _response(a_mat: np.ndarray, b_mat: np.ndarray, c_mat: np.ndarray, d_mat: np.ndarray, z: np.ndarray) -> np.ndarray:
-    """C·(z·I − A)⁻¹·B + D at the points z: complex (n_out, n_in, len(z))."""
-    eye = np.eye(a_mat.shape[0])
-    out = np.empty((c_mat.shape[0], b_mat.shape[1], len(z)), dtype=complex)
-    for k, zk in enumerate(z):
-        out[:, :, k] = c_mat @ np.linalg.solve(zk * eye - a_mat, b_mat) + d_mat
-    return out
+class _Transfer:
+    """C·(z·I − A)⁻¹·B + D evaluated through the complex Schur form A = Q·T·Qᴴ (backward stable, O(n²) per z)."""
+
+    def __init__(self, a_mat: np.ndarray, b_mat: np.ndarray, c_mat: np.ndarray, d_mat: np.ndarray) -> None:
+        t_mat, q_mat = schur(a_mat, output="complex")
+        self._t = t_mat
+        self._w = q_mat.conj().T @ b_mat
+        self._c = c_mat @ q_mat
+        self._d = d_mat
+
+    def __call__(self, z: np.ndarray) -> np.ndarray:
+        """The transfer at the points z (N,): complex (n_out, n_in, N)."""
+        t_mat, n = self._t, self._t.shape[0]
+        x = np.empty((n, self._w.shape[1], len(z)), dtype=complex)
+        for i in range(n - 1, -1, -1):  # back substitution of (z·I − T)·X = Qᴴ·B, all z at once
+            acc = self._w[i][:, None] + np.einsum("j,jmk->mk", t_mat[i, i + 1 :], x[i + 1 :])
+            x[i] = acc / (z - t_mat[i, i])
+        return np.einsum("oj,jmk->omk", self._c, x) + self._d[:, :, None]
+
+    def at(self, f: float, dt: float) -> complex:
+        """The (0, 0) element at one frequency f [Hz] for the period dt [s]."""
+        return complex(self(np.array([np.exp(2j * np.pi * f * dt)]))[0, 0, 0])
 
 
 @dataclass(frozen=True)
@@ -251,7 +266,7 @@ class ClosedLoopModel:
             ParameterError: If a frequency is not in (0, 1/(2T)].
         """
         freqs = _frequencies(f, self.nyquist)
-        return _response(self.A, self.B, self.C, self.D, np.exp(2j * np.pi * freqs * self.dt))
+        return _Transfer(self.A, self.B, self.C, self.D)(np.exp(2j * np.pi * freqs * self.dt))
 
     def loop_state_space(self, axis: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """(A, B, C, D) of L, one axis's loop broken at its command (:meth:`loop_response`), period :attr:`dt`.
@@ -291,9 +306,9 @@ class ClosedLoopModel:
             UsageError: If axis is not 0, 1 or 2.
             ParameterError: If a frequency is not in (0, 1/(2T)].
         """
-        a_mat, b_mat, c_mat, d_mat = self.loop_state_space(axis)
+        transfer = _Transfer(*self.loop_state_space(axis))
         freqs = _frequencies(f, self.nyquist)
-        return _response(a_mat, b_mat, c_mat, d_mat, np.exp(2j * np.pi * freqs * self.dt))[0, 0]
+        return transfer(np.exp(2j * np.pi * freqs * self.dt))[0, 0]
 
     def _grid(self) -> np.ndarray:
         """The search grid [Hz]: logarithmic from F_LOW to just below Nyquist."""
@@ -302,10 +317,11 @@ class ClosedLoopModel:
     def _axis_margins(self, axis: int) -> tuple[float, float, float, float]:
         """(gain margin [dB], phase margin [deg], gain crossover [Hz], phase crossover [Hz]) of one axis."""
         grid = self._grid()
-        response = self.loop_response(grid, axis)
+        transfer = _Transfer(*self.loop_state_space(axis))
+        response = transfer(np.exp(2j * np.pi * grid * self.dt))[0, 0]
 
         def loop(f: float) -> complex:
-            return complex(self.loop_response(f, axis)[0])
+            return transfer.at(f, self.dt)
 
         gm, f_pc = math.inf, math.nan
         crossings = [
@@ -313,7 +329,7 @@ class ClosedLoopModel:
             for k in np.flatnonzero(np.diff(np.sign(response.imag)) != 0)
             if response.real[k] + response.real[k + 1] < 0.0
         ]
-        end = complex(self.loop_response(self.nyquist, axis)[0])
+        end = loop(self.nyquist)
         if end.real < 0.0:  # L(−1) is real: a phase crossover at Nyquist itself
             crossings.append(self.nyquist)
         for fc in crossings:
@@ -340,6 +356,10 @@ class ClosedLoopModel:
             phase_crossover_hz=rows[:, 3].copy(),
         )
 
+    def _drop(self, transfer: _Transfer, level: float, low: float, high: float) -> float:
+        """The frequency in [low, high] [Hz] where |transfer| = level (the bandwidth's root)."""
+        return float(brentq(lambda f: abs(transfer.at(f, self.dt)) - level, low, high, xtol=1e-12))
+
     def bandwidth(self) -> np.ndarray:
         """The closed-loop bandwidth per axis (3,) [Hz]: where |r_i → q_i| first falls 3 dB below its gain at F_LOW.
 
@@ -349,31 +369,26 @@ class ClosedLoopModel:
         if not self.is_stable():
             return np.full(3, math.nan)
         grid = self._grid()
+        z_grid = np.exp(2j * np.pi * grid * self.dt)
         out = np.full(3, math.inf)
         for axis in range(3):
-            level = self._tracking_gain(axis, F_LOW)[0] * 10.0 ** (BANDWIDTH_DROP_DB / 20.0)
+            i = slice(axis, axis + 1)
+            transfer = _Transfer(self.A, self.B[:, i], self.C[i], self.D[i, i])
+            level = abs(transfer.at(F_LOW, self.dt)) * 10.0 ** (BANDWIDTH_DROP_DB / 20.0)
             if level == 0.0:
                 out[axis] = math.nan
                 continue
-            below = np.flatnonzero(self._tracking_gain(axis, grid) < level)
+            below = np.flatnonzero(np.abs(transfer(z_grid)[0, 0]) < level)
             if below.size:
                 k = int(below[0])
                 out[axis] = (
                     grid[0]
                     if k == 0
-                    else brentq(self._gain_above, grid[k - 1], grid[k], args=(axis, level), xtol=1e-12)
+                    else brentq(
+                        lambda f, t=transfer, v=level: abs(t.at(f, self.dt)) - v, grid[k - 1], grid[k], xtol=1e-12
+                    )
                 )
         return out
-
-    def _tracking_gain(self, axis: int, f: ArrayLike) -> np.ndarray:
-        """|r_i → q_i| at frequencies f [Hz] (len(f),) [-]."""
-        z = np.exp(2j * np.pi * np.atleast_1d(np.asarray(f, dtype=float)) * self.dt)
-        s = slice(axis, axis + 1)
-        return np.abs(_response(self.A, self.B[:, s], self.C[s], self.D[s, s], z)[0, 0])
-
-    def _gain_above(self, f: float, axis: int, level: float) -> float:
-        """|r_i → q_i|(f) − level [-] (the bandwidth's root)."""
-        return float(self._tracking_gain(axis, f)[0]) - level
 
 
 def closed_loop(model: LinearModel, controller: PIDController | None = None) -> ClosedLoopModel:

@@ -54,7 +54,8 @@ FAST_FACTOR = 10.0
 VALVE_FACTORS = (1.0, 1.5, 2.0, 3.0, 5.0, 10.0)
 """The valve-bandwidth multiples :func:`valve_limit` scans (the last is :data:`FAST_FACTOR`) [-]."""
 _SCALE_RANGE = (1e-2, 1e2)
-_BISECTIONS = 14
+_SCAN_POINTS = 9
+_BISECTIONS = 10
 _SERVO_VALVES = ("pitch_valve", "swing_valve", "roll_valve")
 
 
@@ -109,28 +110,32 @@ def _acceptable(loop: ClosedLoopModel, axis: int) -> bool:
     """A stable loop whose axis has both margins (the achievable design's test)."""
     if not loop.is_stable():
         return False
-    m = loop.margins()
-    return bool(m.gain_margin_db[axis] >= GAIN_MARGIN_DB and m.phase_margin_deg[axis] >= PHASE_MARGIN_DEG)
+    gm, pm, _, _ = loop._axis_margins(axis)
+    return bool(gm >= GAIN_MARGIN_DB and pm >= PHASE_MARGIN_DEG)
 
 
 def achievable(model: LinearModel, controller: PIDController, axis: int) -> tuple[float, float, float]:
     """(gain scale k, achievable bandwidth [Hz], the binding crossover [Hz]) of one axis (module notes).
 
-    k is the largest factor of the axis's gains in [0.01, 100] with both margins; 0 and nan
-    bandwidth if none is acceptable. The binding crossover is the gain crossover at k, or the
-    phase crossover if the gain margin is the one that binds.
+    k is the largest factor of the axis's gains in [0.01, 100] with both margins: a scan of nine
+    factors (half a decade apart), then bisection on log k above the largest acceptable one (low
+    gains can fail too: the PI corner then eats the phase margin); 0 and nan bandwidth if none is
+    acceptable. The other two axes keep their gains, and the whole loop must be stable. The
+    binding crossover is the gain crossover at k, or the phase crossover if the gain margin binds.
 
     Args:
         model: The linear model.
         controller: A three-axis PIDController (the other axes' gains, the rate, the filters).
         axis: 0 (pitch), 1 (swing) or 2 (roll).
     """
-    low, high = math.log(_SCALE_RANGE[0]), math.log(_SCALE_RANGE[1])
-    if not _acceptable(model.closed_loop(scaled_controller(controller, axis, math.exp(low))), axis):
+    grid = np.linspace(math.log(_SCALE_RANGE[0]), math.log(_SCALE_RANGE[1]), _SCAN_POINTS)
+    ok = [_acceptable(model.closed_loop(scaled_controller(controller, axis, math.exp(g))), axis) for g in grid]
+    if not any(ok):
         return 0.0, math.nan, math.nan
-    if _acceptable(model.closed_loop(scaled_controller(controller, axis, math.exp(high))), axis):
-        low = high
-    else:
+    last = max(k for k in range(len(grid)) if ok[k])
+    low = float(grid[last])
+    if last + 1 < len(grid):
+        high = float(grid[last + 1])
         for _ in range(_BISECTIONS):
             mid = 0.5 * (low + high)
             if _acceptable(model.closed_loop(scaled_controller(controller, axis, math.exp(mid))), axis):
