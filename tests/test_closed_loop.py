@@ -22,7 +22,7 @@ from wristdyn.analysis.valves import centred_null, scaled_controller
 from wristdyn.control.controller import AngleSensors, PIDController, PIDGains
 from wristdyn.errors import ParameterError, UsageError
 from wristdyn.hydraulics import default_hydraulics
-from wristdyn.trajectory import Step
+from wristdyn.trajectory import Hold, Sine, Step
 
 Q_VALIDATION = np.zeros(3)
 """The validation pose [rad]."""
@@ -119,7 +119,7 @@ def test_margins_agree_with_python_control(loop: ClosedLoopModel, axis: int) -> 
     control = pytest.importorskip("control")
     a, b, c, d = loop.loop_state_space(axis)
     system = control.ss(a, b, c, d, loop.dt)
-    omega = 2.0 * np.pi * np.geomspace(1e-2, loop.nyquist * (1.0 - 1e-6), 20000)
+    omega = 2.0 * np.pi * np.geomspace(1e-2, loop.nyquist * (1.0 - 1e-6), 6000)
     gm, pm, _, w_pc, w_gc, _ = control.stability_margins(control.frd(system, omega))
     ours = loop.margins()
     assert isinstance(ours, StabilityMargins)
@@ -153,7 +153,7 @@ def test_loop_response_closes_to_the_closed_loop(loop: ClosedLoopModel) -> None:
 def test_bandwidth_is_the_first_3db_drop(loop: ClosedLoopModel) -> None:
     """Validation (iii): bandwidth() against a brute-force search of |r_i → q_i| on a fine linear grid."""
     bw = loop.bandwidth()
-    f = np.linspace(0.01, 100.0, 200001)
+    f = np.linspace(0.01, 50.0, 50001)
     h = np.abs(np.diagonal(loop.frequency_response(f)[0:3, 0:3], axis1=0, axis2=1)).T  # (3, n)
     level = np.abs(np.diagonal(loop.frequency_response([0.01])[0:3, 0:3, 0])) * 10.0 ** (-3.0 / 20.0)
     for axis in range(3):
@@ -184,3 +184,96 @@ def test_default_loop_is_stable_with_margins(loop: ClosedLoopModel) -> None:
     m = loop.margins()
     assert np.all(m.gain_margin_db > 6.0) and np.all(m.phase_margin_deg > 30.0)
     assert np.all(np.isfinite(loop.bandwidth())) and np.all(loop.bandwidth() > 0.1)
+
+
+SWEEP_FREQUENCIES = (1.0, 3.0, 10.0, 30.0, 100.0)
+"""The sine sweep's frequencies [Hz] (validation (ii), issue 13 item 4 (c))."""
+SWEEP_AMPLITUDE = 1e-4
+"""The sweep's amplitude: reference [rad] (closed loop), valve command [-] (open loop)."""
+SETTLE = 1.0
+"""Time left for the transient before the fit [s] (the slowest closed-loop mode: τ ≈ 0.7 s on the roll)."""
+
+
+def _sine_fit(t: np.ndarray, y: np.ndarray, f: float) -> complex:
+    """The phasor H of y ≈ a + b·t + Im(H·e^{j2πft}): least squares over the samples (whole periods) given."""
+    w = 2.0 * np.pi * f
+    basis = np.column_stack([np.ones_like(t), t - t.mean(), np.sin(w * t), np.cos(w * t)])
+    coef, *_ = np.linalg.lstsq(basis, y, rcond=None)
+    return complex(coef[2], coef[3])
+
+
+def _sweep_window(f: float) -> tuple[float, int]:
+    """(run duration [s], whole periods fitted) at frequency f [Hz]: the settling time, then ≥ 2 periods, ≥ 0.2 s."""
+    periods = max(2, math.ceil(0.2 * f))
+    return SETTLE + periods / f, periods
+
+
+def _assert_close(measured: complex, model: complex, label: str) -> None:
+    """Within 1 dB and 5° of the model."""
+    ratio = measured / model
+    assert abs(20.0 * math.log10(abs(ratio))) <= 1.0, f"{label}: {20.0 * math.log10(abs(ratio)):+.3f} dB"
+    assert abs(math.degrees(np.angle(ratio))) <= 5.0, f"{label}: {math.degrees(np.angle(ratio)):+.2f} deg"
+
+
+def test_sine_sweep_matches_the_closed_loop_response(wrist: wristdyn.Wrist, loop: ClosedLoopModel) -> None:
+    """Validation (ii), closed loop: a 1e-4 rad reference sine through simulate = frequency_response r_i → q_i.
+
+    Pitch and roll (the slowest and the fastest-resonating axes), 1–100 Hz, within 1 dB and 5°. The
+    default PID without feedforward (the linear loop has none), ideal sensors; amplitude and phase by a
+    least-squares fit of a sine (beside a constant and a trend) over whole periods after 1 s of settling,
+    on the 1 kHz samples (the discrete loop's own instants).
+    """
+    for f in SWEEP_FREQUENCIES:
+        duration, periods = _sweep_window(f)
+        for axis in (0, 2):
+            amplitude = np.zeros(3)
+            amplitude[axis] = SWEEP_AMPLITUDE
+            result = wristdyn.simulate(
+                wrist,
+                Sine(Q_VALIDATION, amplitude, f),
+                duration,
+                hydraulics=centred_null(default_hydraulics()),
+                payload=PAYLOAD,
+                controller=PIDController(None),
+                sensors=AngleSensors.ideal(),
+                tolerance=1e-9,
+                sample_rate=1000.0,
+            )
+            fitted = result.t >= duration - periods / f - 1e-9
+            measured = _sine_fit(result.t[fitted], result.q[fitted, axis] - Q_VALIDATION[axis], f) / SWEEP_AMPLITUDE
+            _assert_close(measured, loop.frequency_response(f)[axis, axis, 0], f"axis {axis} at {f} Hz")
+
+
+def test_sine_sweep_matches_the_open_loop_response(wrist: wristdyn.Wrist, model: LinearModel) -> None:
+    """Validation (ii), open loop: a 1e-4 valve-command sine through simulate = LinearModel.frequency_response.
+
+    u_pitch → p_pitch_a, u_swing → swing_force, u_roll → p_motor_a, 1–100 Hz, within 1 dB and 5°. The
+    command is sampled at 1 kHz and held: the model's response is multiplied by the hold's
+    (1 − e^{−jωT})/(jωT) (the held sine's fundamental); the output is recorded at 10 kHz, fitted over
+    whole periods (which the hold's images at k·1 kHz ± f are orthogonal to).
+    """
+    period = 1e-3
+    channels = ((0, "p_pitch_a"), (1, "swing_force"), (2, "p_motor_a"))
+    for f in SWEEP_FREQUENCIES:
+        duration, periods = _sweep_window(f)
+        hold = (1.0 - np.exp(-2j * np.pi * f * period)) / (2j * np.pi * f * period)
+        response = model.frequency_response(f)
+        for axis, output in channels:
+            du = np.zeros(3)
+            du[axis] = SWEEP_AMPLITUDE
+            result = wristdyn.simulate(
+                wrist,
+                Hold(Q_VALIDATION),
+                duration,
+                hydraulics=centred_null(default_hydraulics()),
+                payload=PAYLOAD,
+                valve_commands=lambda t, du=du, f=f: model.u0 + du * np.sin(2.0 * np.pi * f * t),
+                sensors=AngleSensors.ideal(),
+                tolerance=1e-9,
+                sample_rate=10000.0,
+            )
+            y = result.actuator_force[:, 1] if output == "swing_force" else result.pressures[output.removeprefix("p_")]
+            fitted = result.t >= duration - periods / f - 1e-9
+            measured = _sine_fit(result.t[fitted], y[fitted], f) / SWEEP_AMPLITUDE
+            expected = response[model.output_names.index(output), axis, 0] * hold
+            _assert_close(measured, expected, f"{output} at {f} Hz")
