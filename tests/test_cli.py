@@ -42,6 +42,34 @@ def test_linearize_prints_the_poles_of_the_linear_model(capsys):
     for f in wristdyn.natural_frequencies(wristdyn.load(), np.zeros(3), lossless, payload=10.0):
         assert min(abs(p - f) for p in printed) < 1e-3 * f, (f, printed)
     assert any(abs(p - 60.0) < 1e-3 for p in printed)  # the valves' spool modes
+    # lossless: nothing damps the oil columns, and the closed loop under the default PID says so
+    assert "closed loop, PID at 1000 Hz: UNSTABLE" in out
+    assert "valves: no scaling of the PID gains reaches 6 dB / 45 deg" in out
+
+
+def test_linearize_prints_the_closed_loop_bandwidth_and_margins(capsys):
+    """`wristdyn linearize` prints the closed loop's bandwidth and margins per axis, the valve answer (default circuit).
+
+    The printed numbers are ClosedLoopModel.bandwidth() and margins() of the centred-null model, the valve line
+    valve_limit's sentence.
+    """
+    import numpy as np
+
+    import wristdyn
+    from wristdyn.analysis.valves import centred_null, valve_limit
+
+    assert cli.main(["linearize", "--q", "0", "0", "0", "--payload", "10"]) == 0
+    out = capsys.readouterr().out
+    wrist, h = wristdyn.load(), wristdyn.default_hydraulics()
+    loop = wristdyn.linearize(wrist, np.zeros(3), payload=10.0, hydraulics=centred_null(h)).closed_loop()
+    bandwidth, margins = loop.bandwidth(), loop.margins()
+    line = next(t for t in out.splitlines() if t.startswith("closed loop, PID at 1000 Hz: stable"))
+    for i, name in enumerate(("pitch", "swing", "roll")):
+        shown = (
+            f"{name} {bandwidth[i]:.1f} Hz, {margins.gain_margin_db[i]:.1f} dB, {margins.phase_margin_deg[i]:.0f} deg"
+        )
+        assert shown in line, (shown, line)
+    assert f"valves: {valve_limit(wrist, np.zeros(3), payload=10.0, hydraulics=h).sentence()}" in out
 
 
 @pytest.mark.parametrize("argv", [["linearize", "--payload", "-1"], ["linearize", "--q", "0", "nan", "0"]])
@@ -194,7 +222,27 @@ def test_demo_writes_every_output(tmp_path):
     for p in outputs.files:
         assert p.exists() and p.stat().st_size > 500, p
     assert "natural frequencies" in outputs.summary
+    # decision 4: the closed-loop bandwidth and margins per axis, and whether the valves limit them
+    assert "design rule" not in outputs.summary and "valve bandwidth / natural frequency" not in outputs.summary
+    closed = [line for line in outputs.summary.splitlines() if line.startswith("linear closed loop, PID at 1000 Hz")]
+    assert len(closed) == 1 and all(f"{name} " in closed[0] for name in ("pitch", "swing", "roll"))
+    assert "valves: the 60 Hz valves " in outputs.summary
     assert math.isfinite(outputs.result.energy_balance()["relative_residual"])
+
+
+def test_demo_loop_lines_are_the_closed_loop_and_valve_analysis(wrist):
+    """The demo's closed-loop lines: the centred-null model's ClosedLoopModel.summary(), valve_limit's sentence."""
+    from wristdyn.analysis.linearize import linearize
+    from wristdyn.analysis.valves import FAST_FACTOR, centred_null, valve_limit
+    from wristdyn.cli.demo import DEMO_PAYLOAD, loop_lines
+    from wristdyn.hydraulics import default_hydraulics
+
+    h = default_hydraulics()
+    lines = loop_lines(wrist, np.zeros(3), DEMO_PAYLOAD, h)
+    loop = linearize(wrist, np.zeros(3), payload=DEMO_PAYLOAD, hydraulics=centred_null(h)).closed_loop()
+    assert lines[0] == f"linear {loop.summary()} (at q = (0, 0, 0) deg)"
+    answer = valve_limit(wrist, np.zeros(3), payload=DEMO_PAYLOAD, hydraulics=h, factors=(1.0, FAST_FACTOR))
+    assert lines[1] == f"valves: {answer.sentence()}"
 
 
 # --- outputs, --strict, exit codes ------------------------------------------------------------

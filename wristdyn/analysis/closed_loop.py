@@ -356,6 +356,21 @@ class ClosedLoopModel:
             phase_crossover_hz=rows[:, 3].copy(),
         )
 
+    def summary(self) -> str:
+        """One line: stability, then per axis the bandwidth [Hz], gain margin [dB] and phase margin [deg]."""
+        m = self.margins()
+        rate = self.controller.sample_rate
+        head = f"closed loop, PID at {rate:g} Hz: " + (
+            "stable" if self.is_stable() else f"UNSTABLE (largest |z| = {np.max(np.abs(self.poles())):.4f})"
+        )
+        axes = "; ".join(
+            f"{name} {bw:.1f} Hz, {gm:.1f} dB, {pm:.0f} deg"
+            for name, bw, gm, pm in zip(
+                ("pitch", "swing", "roll"), self.bandwidth(), m.gain_margin_db, m.phase_margin_deg, strict=True
+            )
+        )
+        return f"{head}; bandwidth, gain margin, phase margin per axis: {axes}"
+
     def _drop(self, transfer: _Transfer, level: float, low: float, high: float) -> float:
         """The frequency in [low, high] [Hz] where |transfer| = level (the bandwidth's root)."""
         return float(brentq(lambda f: abs(transfer.at(f, self.dt)) - level, low, high, xtol=1e-12))

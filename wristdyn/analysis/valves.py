@@ -179,20 +179,29 @@ class ValveLimit:
     limit: tuple[str, str, str]
 
     def sentence(self) -> str:
-        """One plain sentence: do the valves limit the loop, and what valve bandwidth would not."""
+        """One plain sentence: do the valves limit the loop, and (with a scan) what valve bandwidth would not."""
         names = ("pitch", "swing", "roll")
-        limited = [names[i] for i in range(3) if self.limited[i]]
-        if not limited:
-            causes = sorted({self.limit[i] for i in range(3)})
-            return (
-                f"the {self.valve_bandwidth[0]:.0f} Hz valves do not limit the loop "
-                f"(limited by {' and '.join(causes)}: {FAST_FACTOR:.0f}x faster valves add < {GROWTH:.0%} bandwidth)"
-            )
-        need = ", ".join(f"{names[i]} {self.sufficient_bandwidth[i]:.0f} Hz" for i in range(3) if self.limited[i])
-        return (
-            f"the {self.valve_bandwidth[0]:.0f} Hz valves limit the {'/'.join(limited)} loop; "
-            f"valves of {need} would not"
+        fast = self.factors[-1]
+        growth = ", ".join(
+            f"{n} {a:.1f} -> {b:.1f} Hz" for n, a, b in zip(names, self.bandwidth[0], self.bandwidth[-1], strict=True)
         )
+        rated = f"{self.valve_bandwidth[0]:.0f} Hz"
+        achieved = f"at {GAIN_MARGIN_DB:g} dB / {PHASE_MARGIN_DEG:g} deg the achievable bandwidth goes {growth}"
+        limited = [names[i] for i in range(3) if self.limited[i]]
+        unreachable = [names[i] for i in range(3) if not np.isfinite(self.bandwidth[0, i])]
+        if unreachable:
+            return (
+                f"no scaling of the PID gains reaches {GAIN_MARGIN_DB:g} dB / {PHASE_MARGIN_DEG:g} deg on a stable "
+                f"{'/'.join(unreachable)} loop with the {rated} valves: the valves are not what limits it"
+            )
+        if not limited:
+            causes = " and ".join(sorted(set(self.limit)))
+            return f"the {rated} valves do not limit the loop ({causes} do): with {fast:g}x faster valves {achieved}"
+        text = f"the {rated} valves limit the {'/'.join(limited)} loop: with {fast:g}x faster valves {achieved}"
+        if len(self.factors) > 2:
+            need = ", ".join(f"{names[i]} {self.sufficient_bandwidth[i]:.0f} Hz" for i in range(3) if self.limited[i])
+            text += f"; valves of {need} would not limit it (within {GROWTH:.0%})"
+        return text
 
 
 def _factors(factors: ArrayLike) -> np.ndarray:

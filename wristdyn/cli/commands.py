@@ -224,6 +224,7 @@ def _cmd_linearize(args: argparse.Namespace) -> int:
     import numpy as np
 
     from ..analysis.linearize import linearize
+    from ..analysis.valves import centred_null, valve_limit
     from ..hydraulics.system import default_hydraulics
 
     wrist = load()
@@ -242,6 +243,10 @@ def _cmd_linearize(args: argparse.Namespace) -> int:
     for f, zeta in zip(frequencies.tolist(), damping.tolist(), strict=True):
         print(f"                     {f:14.3f}   {zeta:11.4f}")
     print("real poles [1/s]: " + "  ".join(f"{p:.4g}" for p in model.real_poles().tolist()))
+    base = hydraulics if hydraulics is not None else default_hydraulics()
+    loop = linearize(wrist, q, payload=args.payload, hydraulics=centred_null(base)).closed_loop()
+    print(f"{loop.summary()} (zero-lapped valve nulls centred in their edge rounding)")
+    print(f"valves: {valve_limit(wrist, q, payload=args.payload, hydraulics=base).sentence()}")
     return EXIT_OK
 
 
@@ -327,7 +332,7 @@ def build_parser() -> argparse.ArgumentParser:
     bench.set_defaults(func=_cmd_bench)
     linear = sub.add_parser(
         "linearize",
-        help="linearise the default wrist about its static equilibrium at a pose and print its poles",
+        help="linearise the default wrist at a pose: its poles, the closed loop's bandwidth and margins, the valves",
         epilog=EXIT_CODES_HELP,
     )
     linear.add_argument(

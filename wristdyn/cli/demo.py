@@ -8,7 +8,9 @@ from pathlib import Path
 
 import numpy as np
 
+from ..analysis.linearize import linearize
 from ..analysis.modal import modal_analysis
+from ..analysis.valves import FAST_FACTOR, centred_null, valve_limit
 from ..hydraulics.system import HydraulicParameters, default_hydraulics
 from ..model.wrist import Wrist, load
 from ..sim.result import SimResult
@@ -107,14 +109,31 @@ def run_demo(
         f"compiled engine ready in {ready:.1f} s (compiled on the first run in a checkout, then loaded from cache)",
         result.summary(),
         "hydraulic natural frequencies at q = 0 [Hz]: "
-        + ", ".join(f"{n} {f:.1f}" for n, f in zip(("pitch", "swing", "roll"), modes.frequencies, strict=True))
-        + "; valve bandwidth / natural frequency: "
-        + ", ".join(f"{r:.2f}" for r in modes.valve_bandwidth_ratio)
-        + " (design rule >= 3)",
+        + ", ".join(f"{n} {f:.1f}" for n, f in zip(("pitch", "swing", "roll"), modes.frequencies, strict=True)),
+        *loop_lines(wrist, np.zeros(3), payload, hyd),
     ]
     summary = "\n".join(lines)
     files = write_outputs(out, result, wrist, summary, hydraulics=hyd, payload=payload, html=html, plots=plots)
     return DemoOutputs(out, result, summary, files)
+
+
+def loop_lines(wrist: Wrist, q: np.ndarray, payload: float, hydraulics: HydraulicParameters) -> list[str]:
+    """The summary's closed-loop lines: bandwidth and margins per axis, and whether the valves limit them.
+
+    The linear model at q (zero-lapped valve nulls centred in their edge rounding:
+    :func:`~wristdyn.analysis.valves.centred_null`) under the default PID, and
+    :func:`~wristdyn.analysis.valves.valve_limit` against valves FAST_FACTOR times faster.
+
+    Args:
+        wrist: The wrist (without the payload).
+        q: The pose [rad].
+        payload: Mass at the tool point [kg].
+        hydraulics: The circuit.
+    """
+    loop = linearize(wrist, q, payload=payload, hydraulics=centred_null(hydraulics)).closed_loop()
+    valves = valve_limit(wrist, q, payload=payload, hydraulics=hydraulics, factors=(1.0, FAST_FACTOR))
+    pose = ", ".join(f"{v:g}" for v in np.degrees(q))
+    return [f"linear {loop.summary()} (at q = ({pose}) deg)", f"valves: {valves.sentence()}"]
 
 
 def write_outputs(
