@@ -277,3 +277,64 @@ def test_sine_sweep_matches_the_open_loop_response(wrist: wristdyn.Wrist, model:
             measured = _sine_fit(result.t[fitted], y[fitted], f) / SWEEP_AMPLITUDE
             expected = response[model.output_names.index(output), axis, 0] * hold
             _assert_close(measured, expected, f"{output} at {f} Hz")
+
+
+def test_centred_null_moves_only_zero_lapped_servo_valves() -> None:
+    """centred_null: lap −rounding/2 on zero-lapped servo valves, other valves and every other field unchanged."""
+    import dataclasses
+
+    from wristdyn.hydraulics import SolenoidValve
+
+    h = default_hydraulics()
+    centred = centred_null(h)
+    for valve, moved in zip(h.valves, centred.valves, strict=True):
+        assert moved.lap == pytest.approx(-0.5 * valve.opening_rounding)
+        assert dataclasses.replace(moved, lap=0.0) == valve
+    mixed = dataclasses.replace(
+        h, roll_valve=SolenoidValve(), pitch_valve=dataclasses.replace(h.pitch_valve, lap=-0.02)
+    )
+    again = centred_null(mixed)
+    assert again.roll_valve == mixed.roll_valve and again.pitch_valve == mixed.pitch_valve
+    assert again.swing_valve.lap == pytest.approx(-0.5 * h.swing_valve.opening_rounding)
+
+
+def test_achievable_gain_is_where_a_margin_binds(model: LinearModel) -> None:
+    """achievable(): both margins hold at the gain scale returned, 3 % more gain breaks one; its bandwidth."""
+    from wristdyn.analysis.valves import GAIN_MARGIN_DB, PHASE_MARGIN_DEG, achievable
+
+    pid = PIDController(None)
+    for axis in range(3):
+        scale, bandwidth, crossover = achievable(model, pid, axis)
+        at = model.closed_loop(scaled_controller(pid, axis, scale))
+        above = model.closed_loop(scaled_controller(pid, axis, 1.03 * scale))
+        assert at.is_stable() and at.margins().meets(GAIN_MARGIN_DB, PHASE_MARGIN_DEG)[axis]
+        assert not (above.is_stable() and above.margins().meets(GAIN_MARGIN_DB, PHASE_MARGIN_DEG)[axis])
+        assert bandwidth == pytest.approx(at.bandwidth()[axis], rel=1e-9)
+        m = at.margins()
+        assert crossover in (pytest.approx(m.gain_crossover_hz[axis]), pytest.approx(m.phase_crossover_hz[axis]))
+
+
+def test_valve_limit_answers_with_the_ten_percent_rule(wrist: wristdyn.Wrist) -> None:
+    """valve_limit at 10 kg, q = 0: faster valves never lower the achievable bandwidth; 'limited' is the 10 % rule.
+
+    The sufficient valve bandwidth is the first scanned one within 10 % of the fastest's achievable bandwidth.
+    """
+    from wristdyn.analysis.valves import GROWTH, valve_limit
+
+    answer = valve_limit(wrist, Q_VALIDATION, payload=PAYLOAD, factors=(1.0, 2.0, 5.0, 10.0))
+    bw = answer.bandwidth
+    assert bw.shape == (4, 3) and np.all(np.isfinite(bw))
+    assert np.all(np.diff(bw, axis=0) >= -1e-6 * bw[:-1])
+    np.testing.assert_array_equal(answer.limited, bw[-1] > (1.0 + GROWTH) * bw[0])
+    for axis in range(3):
+        first = next(k for k in range(4) if bw[-1, axis] <= (1.0 + GROWTH) * bw[k, axis])
+        assert answer.sufficient_bandwidth[axis] == pytest.approx(60.0 * answer.factors[first])
+        assert (
+            answer.limit[axis] == "valve" if answer.limited[axis] else answer.limit[axis] in ("hydraulics", "sampling")
+        )
+    sentence = answer.sentence()
+    assert sentence.startswith("the 60 Hz valves ") and f"{bw[0, 0]:.1f} -> {bw[-1, 0]:.1f} Hz" in sentence
+    with pytest.raises(ParameterError):
+        valve_limit(wrist, Q_VALIDATION, factors=(2.0, 1.0))
+    with pytest.raises(UsageError):
+        valve_limit(wrist, Q_VALIDATION, controller="pid")  # type: ignore[arg-type]
