@@ -57,7 +57,7 @@ def line_with(output: str, prefix: str) -> str:
 
 
 def test_every_example_is_tested_and_documented() -> None:
-    """examples/ holds the nine promised scripts, each with a module docstring and under ~80 lines."""
+    """examples/ holds the ten promised scripts, each with a module docstring and under ~80 lines."""
     scripts = sorted(p.stem for p in EXAMPLES.glob("*.py") if not p.name.startswith("_"))
     assert scripts == sorted(EXPECTED), scripts
     for name in scripts:
@@ -221,7 +221,27 @@ def check_linearize_wrist(out: str, folder: Path) -> None:
     np.testing.assert_allclose(modes, predicted, rtol=5e-3)
 
 
+def check_closed_loop(out: str, folder: Path) -> None:
+    """The printed margins and bandwidth obey their definitions, and the linear loop tracks simulate (2 %).
+
+    At the bandwidth |T| = 10^(−3/20) ≈ 0.708 (the tracking gain is 1 at low frequency, integral action); the
+    gain margin is −20·log10|L| at the phase crossover and the phase margin 180° + ∠L at the gain crossover,
+    from the printed |L| and ∠L; the reference step of the linear loop matches simulate's within 2 % of its peak.
+    """
+    assert numbers(line_with(out, "closed loop:"))[0] == 28.0 and "stable True" in out
+    for name in ("pitch", "swing", "roll"):
+        bandwidth, gain = numbers(line_with(out, f"{name}: bandwidth"))
+        assert bandwidth > 0.1 and math.isclose(gain, 10.0 ** (-3.0 / 20.0), abs_tol=2e-3), (name, gain)
+        gm, _, magnitude, pm, _, angle = numbers(line_with(out, f"{name}: gain margin"))
+        assert math.isclose(gm, -20.0 * math.log10(magnitude), abs_tol=2e-3), (name, gm, magnitude)
+        assert math.isclose(pm, 180.0 + angle, abs_tol=2e-3), (name, pm, angle)
+        assert gm > 6.0 and pm > 30.0
+        assert numbers(line_with(out, f"{name}: reference step, simulate vs linear loop:"))[0] < 0.02
+    assert line_with(out, "valves: ").startswith("the 60 Hz valves ")
+
+
 EXPECTED = {
+    "closed_loop": check_closed_loop,
     "quickstart": check_quickstart,
     "simulate_and_plot": check_simulate_and_plot,
     "custom_controller": check_custom_controller,
