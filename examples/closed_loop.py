@@ -15,13 +15,15 @@ import numpy as np
 import wristdyn
 from wristdyn.analysis.valves import centred_null, valve_limit
 from wristdyn.control.controller import AngleSensors
-from wristdyn.hydraulics import default_hydraulics
+from wristdyn.hydraulics import HydraulicParameters, default_hydraulics
 from wristdyn.trajectory import Step
 
 NAMES = ("pitch", "swing", "roll")
 
 
-def step_error(wrist: wristdyn.Wrist, loop: wristdyn.ClosedLoopModel, hydraulics: object, axis: int) -> float:
+def step_error(
+    wrist: wristdyn.Wrist, loop: wristdyn.ClosedLoopModel, hydraulics: HydraulicParameters, axis: int
+) -> float:
     """Max |simulate − linear loop| over 0.1 s of a 1e-4 rad reference step at 10 ms, relative to the peak [-]."""
     dq = np.zeros(3)
     dq[axis] = 1e-4

@@ -338,3 +338,20 @@ def test_valve_limit_answers_with_the_ten_percent_rule(wrist: wristdyn.Wrist) ->
         valve_limit(wrist, Q_VALIDATION, factors=(2.0, 1.0))
     with pytest.raises(UsageError):
         valve_limit(wrist, Q_VALIDATION, controller="pid")  # type: ignore[arg-type]
+
+
+def test_valve_limit_tells_sampling_from_hydraulics(wrist: wristdyn.Wrist) -> None:
+    """What limits beyond the valves: the hydraulics with the PID at 1 kHz, the sampling with the PID at 100 Hz.
+
+    At 100 Hz the same gains sampled 10x faster raise the achievable bandwidth by more than 10 % (the hold's
+    delay binds); at 1 kHz they do not. 'limit' is 'valve' where the valves limit, else 'beyond'.
+    """
+    from wristdyn.analysis.valves import valve_limit
+
+    for rate, cause in ((1000.0, "hydraulics"), (100.0, "sampling")):
+        answer = valve_limit(
+            wrist, Q_VALIDATION, payload=PAYLOAD, controller=PIDController(None, sample_rate=rate), factors=(1.0, 10.0)
+        )
+        assert answer.beyond == (cause,) * 3, (rate, answer.beyond)
+        assert answer.limit == tuple("valve" if answer.limited[i] else cause for i in range(3))
+        assert answer.sentence().endswith(f"then limited by the {cause}") == bool(np.any(answer.limited))

@@ -11,11 +11,14 @@ more than :data:`GROWTH` (10 %) when the valves are made :data:`FAST_FACTOR` tim
 valve bandwidth that "would not limit" is the lowest of the scanned ones above which the
 achievable bandwidth grows by no more than 10 % up to the fastest scanned valve.
 
-What limits an axis then (``limit``): ``"valve"`` (the valves, per the above); else
-``"sampling"`` if the binding crossover lies above a fifth of the Nyquist frequency (the ZOH's
-delay of T/2 and the sampled derivative dominate the phase there); else ``"hydraulics"`` — the
-actuator's own dynamics: the oil-column mode, or, with seal friction at rest linearised into a
-stiff damper (:class:`~wristdyn.analysis.linearize.LinearModel`), that damper and the leakage.
+What limits an axis beyond the valves (``beyond``, at the fastest scanned valves): ``"sampling"``
+if the same PID sampled :data:`FAST_FACTOR` times faster raises the achievable bandwidth there by
+more than 10 % (the hold's delay of T/2 and the sampled derivative); else ``"hydraulics"`` — the
+actuator's own dynamics: the oil column against the load, which at rest the seal friction damps
+as the stiff viscous damper its regularised Coulomb law linearises into
+(:class:`~wristdyn.analysis.linearize.LinearModel`: right for motions well inside the friction's
+smoothing speed; without it the lightly damped oil column binds the loop much lower).
+``limit`` is ``"valve"`` for an axis the valves limit, else ``beyond``.
 
 A zero-lapped valve (lap = 0) has no flow gain at null in the linear model (the land law's
 corner, :class:`~wristdyn.analysis.linearize.LinearModel`); :func:`centred_null` puts each such
@@ -55,7 +58,7 @@ VALVE_FACTORS = (1.0, 1.5, 2.0, 3.0, 5.0, 10.0)
 """The valve-bandwidth multiples :func:`valve_limit` scans (the last is :data:`FAST_FACTOR`) [-]."""
 _SCALE_RANGE = (1e-2, 1e2)
 _SCAN_POINTS = 9
-_BISECTIONS = 10
+_BISECTIONS = 7
 _SERVO_VALVES = ("pitch_valve", "swing_valve", "roll_valve")
 
 
@@ -167,7 +170,8 @@ class ValveLimit:
         limited: Whether the valves limit each axis (3,) (growth > 10 % at FAST_FACTOR× faster).
         sufficient_bandwidth: The valve bandwidth above which the achievable bandwidth grows by
             no more than 10 % (3,) [Hz].
-        limit: What limits each axis at the shipped valves: "valve", "hydraulics" or "sampling".
+        limit: What limits each axis at the shipped valves: "valve", else ``beyond``'s.
+        beyond: What limits each axis at the fastest scanned valves: "hydraulics" or "sampling".
     """
 
     valve_bandwidth: np.ndarray
@@ -177,6 +181,7 @@ class ValveLimit:
     limited: np.ndarray
     sufficient_bandwidth: np.ndarray
     limit: tuple[str, str, str]
+    beyond: tuple[str, str, str]
 
     def sentence(self) -> str:
         """One plain sentence: do the valves limit the loop, and (with a scan) what valve bandwidth would not."""
@@ -194,13 +199,15 @@ class ValveLimit:
                 f"no scaling of the PID gains reaches {GAIN_MARGIN_DB:g} dB / {PHASE_MARGIN_DEG:g} deg on a stable "
                 f"{'/'.join(unreachable)} loop with the {rated} valves: the valves are not what limits it"
             )
+        causes = " and ".join(sorted(set(self.beyond)))
         if not limited:
-            causes = " and ".join(sorted(set(self.limit)))
-            return f"the {rated} valves do not limit the loop ({causes} do): with {fast:g}x faster valves {achieved}"
+            return f"the {rated} valves do not limit the loop, the {causes} do: with {fast:g}x faster valves {achieved}"
         text = f"the {rated} valves limit the {'/'.join(limited)} loop: with {fast:g}x faster valves {achieved}"
         if len(self.factors) > 2:
             need = ", ".join(f"{names[i]} {self.sufficient_bandwidth[i]:.0f} Hz" for i in range(3) if self.limited[i])
-            text += f"; valves of {need} would not limit it (within {GROWTH:.0%})"
+            text += f"; valves of {need} would not limit it (within {GROWTH:.0%}), the {causes} would"
+        else:
+            text += f", then limited by the {causes}"
         return text
 
 
@@ -257,16 +264,14 @@ def valve_limit(
     limited = bandwidth[-1] > (1.0 + GROWTH) * bandwidth[0]
     shipped = np.array([getattr(v, "bandwidth", math.nan) for v in base.valves])
     sufficient = np.empty(3)
-    limit = []
+    beyond = []
+    faster = PIDController(None, gains=pid.gains, sample_rate=FAST_FACTOR * pid.sample_rate)
     for axis in range(3):
         ok = [k for k in range(len(mult)) if bandwidth[-1, axis] <= (1.0 + GROWTH) * bandwidth[k, axis]]
         sufficient[axis] = shipped[axis] * mult[ok[0]] if ok else math.nan
-        if limited[axis]:
-            limit.append("valve")
-        elif table[0, axis, 2] > 0.2 * pid.sample_rate / 2.0:
-            limit.append("sampling")
-        else:
-            limit.append("hydraulics")
+        sampled_faster = achievable(model, faster, axis)[1]  # model: the fastest valves'
+        beyond.append("sampling" if sampled_faster > (1.0 + GROWTH) * bandwidth[-1, axis] else "hydraulics")
+    limit = ["valve" if limited[axis] else beyond[axis] for axis in range(3)]
     return ValveLimit(
         valve_bandwidth=shipped,
         factors=mult,
@@ -275,6 +280,7 @@ def valve_limit(
         limited=limited,
         sufficient_bandwidth=sufficient,
         limit=(limit[0], limit[1], limit[2]),
+        beyond=(beyond[0], beyond[1], beyond[2]),
     )
 
 
