@@ -11,11 +11,14 @@ more than :data:`GROWTH` (10 %) when the valves are made :data:`FAST_FACTOR` tim
 valve bandwidth that "would not limit" is the lowest of the scanned ones above which the
 achievable bandwidth grows by no more than 10 % up to the fastest scanned valve.
 
-What limits an axis then (``limit``): ``"valve"`` (the valves, per the above); else
-``"sampling"`` if the binding crossover lies above a fifth of the Nyquist frequency (the ZOH's
-delay of T/2 and the sampled derivative dominate the phase there); else ``"hydraulics"`` — the
-actuator's own dynamics: the oil-column mode, or, with seal friction at rest linearised into a
-stiff damper (:class:`~wristdyn.analysis.linearize.LinearModel`), that damper and the leakage.
+What limits an axis beyond the valves (``beyond``, at the fastest scanned valves): ``"sampling"``
+if the same PID sampled :data:`FAST_FACTOR` times faster raises the achievable bandwidth there by
+more than 10 % (the hold's delay of T/2 and the sampled derivative); else ``"hydraulics"`` — the
+actuator's own dynamics: the oil column against the load, which at rest the seal friction damps
+as the stiff viscous damper its regularised Coulomb law linearises into
+(:class:`~wristdyn.analysis.linearize.LinearModel`: right for motions well inside the friction's
+smoothing speed; without it the lightly damped oil column binds the loop much lower).
+``limit`` is ``"valve"`` for an axis the valves limit, else ``beyond``.
 
 A zero-lapped valve (lap = 0) has no flow gain at null in the linear model (the land law's
 corner, :class:`~wristdyn.analysis.linearize.LinearModel`); :func:`centred_null` puts each such
@@ -54,7 +57,8 @@ FAST_FACTOR = 10.0
 VALVE_FACTORS = (1.0, 1.5, 2.0, 3.0, 5.0, 10.0)
 """The valve-bandwidth multiples :func:`valve_limit` scans (the last is :data:`FAST_FACTOR`) [-]."""
 _SCALE_RANGE = (1e-2, 1e2)
-_BISECTIONS = 14
+_SCAN_POINTS = 9
+_BISECTIONS = 7
 _SERVO_VALVES = ("pitch_valve", "swing_valve", "roll_valve")
 
 
@@ -109,28 +113,32 @@ def _acceptable(loop: ClosedLoopModel, axis: int) -> bool:
     """A stable loop whose axis has both margins (the achievable design's test)."""
     if not loop.is_stable():
         return False
-    m = loop.margins()
-    return bool(m.gain_margin_db[axis] >= GAIN_MARGIN_DB and m.phase_margin_deg[axis] >= PHASE_MARGIN_DEG)
+    gm, pm, _, _ = loop._axis_margins(axis)
+    return bool(gm >= GAIN_MARGIN_DB and pm >= PHASE_MARGIN_DEG)
 
 
 def achievable(model: LinearModel, controller: PIDController, axis: int) -> tuple[float, float, float]:
     """(gain scale k, achievable bandwidth [Hz], the binding crossover [Hz]) of one axis (module notes).
 
-    k is the largest factor of the axis's gains in [0.01, 100] with both margins; 0 and nan
-    bandwidth if none is acceptable. The binding crossover is the gain crossover at k, or the
-    phase crossover if the gain margin is the one that binds.
+    k is the largest factor of the axis's gains in [0.01, 100] with both margins: a scan of nine
+    factors (half a decade apart), then bisection on log k above the largest acceptable one (low
+    gains can fail too: the PI corner then eats the phase margin); 0 and nan bandwidth if none is
+    acceptable. The other two axes keep their gains, and the whole loop must be stable. The
+    binding crossover is the gain crossover at k, or the phase crossover if the gain margin binds.
 
     Args:
         model: The linear model.
         controller: A three-axis PIDController (the other axes' gains, the rate, the filters).
         axis: 0 (pitch), 1 (swing) or 2 (roll).
     """
-    low, high = math.log(_SCALE_RANGE[0]), math.log(_SCALE_RANGE[1])
-    if not _acceptable(model.closed_loop(scaled_controller(controller, axis, math.exp(low))), axis):
+    grid = np.linspace(math.log(_SCALE_RANGE[0]), math.log(_SCALE_RANGE[1]), _SCAN_POINTS)
+    ok = [_acceptable(model.closed_loop(scaled_controller(controller, axis, math.exp(g))), axis) for g in grid]
+    if not any(ok):
         return 0.0, math.nan, math.nan
-    if _acceptable(model.closed_loop(scaled_controller(controller, axis, math.exp(high))), axis):
-        low = high
-    else:
+    last = max(k for k in range(len(grid)) if ok[k])
+    low = float(grid[last])
+    if last + 1 < len(grid):
+        high = float(grid[last + 1])
         for _ in range(_BISECTIONS):
             mid = 0.5 * (low + high)
             if _acceptable(model.closed_loop(scaled_controller(controller, axis, math.exp(mid))), axis):
@@ -162,7 +170,8 @@ class ValveLimit:
         limited: Whether the valves limit each axis (3,) (growth > 10 % at FAST_FACTOR× faster).
         sufficient_bandwidth: The valve bandwidth above which the achievable bandwidth grows by
             no more than 10 % (3,) [Hz].
-        limit: What limits each axis at the shipped valves: "valve", "hydraulics" or "sampling".
+        limit: What limits each axis at the shipped valves: "valve", else ``beyond``'s.
+        beyond: What limits each axis at the fastest scanned valves: "hydraulics" or "sampling".
     """
 
     valve_bandwidth: np.ndarray
@@ -172,22 +181,34 @@ class ValveLimit:
     limited: np.ndarray
     sufficient_bandwidth: np.ndarray
     limit: tuple[str, str, str]
+    beyond: tuple[str, str, str]
 
     def sentence(self) -> str:
-        """One plain sentence: do the valves limit the loop, and what valve bandwidth would not."""
+        """One plain sentence: do the valves limit the loop, and (with a scan) what valve bandwidth would not."""
         names = ("pitch", "swing", "roll")
-        limited = [names[i] for i in range(3) if self.limited[i]]
-        if not limited:
-            causes = sorted({self.limit[i] for i in range(3)})
-            return (
-                f"the {self.valve_bandwidth[0]:.0f} Hz valves do not limit the loop "
-                f"(limited by {' and '.join(causes)}: {FAST_FACTOR:.0f}x faster valves add < {GROWTH:.0%} bandwidth)"
-            )
-        need = ", ".join(f"{names[i]} {self.sufficient_bandwidth[i]:.0f} Hz" for i in range(3) if self.limited[i])
-        return (
-            f"the {self.valve_bandwidth[0]:.0f} Hz valves limit the {'/'.join(limited)} loop; "
-            f"valves of {need} would not"
+        fast = self.factors[-1]
+        growth = ", ".join(
+            f"{n} {a:.1f} -> {b:.1f} Hz" for n, a, b in zip(names, self.bandwidth[0], self.bandwidth[-1], strict=True)
         )
+        rated = f"{self.valve_bandwidth[0]:.0f} Hz"
+        achieved = f"at {GAIN_MARGIN_DB:g} dB / {PHASE_MARGIN_DEG:g} deg the achievable bandwidth goes {growth}"
+        limited = [names[i] for i in range(3) if self.limited[i]]
+        unreachable = [names[i] for i in range(3) if not np.isfinite(self.bandwidth[0, i])]
+        if unreachable:
+            return (
+                f"no scaling of the PID gains reaches {GAIN_MARGIN_DB:g} dB / {PHASE_MARGIN_DEG:g} deg on a stable "
+                f"{'/'.join(unreachable)} loop with the {rated} valves: the valves are not what limits it"
+            )
+        causes = " and ".join(sorted(set(self.beyond)))
+        if not limited:
+            return f"the {rated} valves do not limit the loop, the {causes} do: with {fast:g}x faster valves {achieved}"
+        text = f"the {rated} valves limit the {'/'.join(limited)} loop: with {fast:g}x faster valves {achieved}"
+        if len(self.factors) > 2:
+            need = ", ".join(f"{names[i]} {self.sufficient_bandwidth[i]:.0f} Hz" for i in range(3) if self.limited[i])
+            text += f"; valves of {need} would not limit it (within {GROWTH:.0%}), the {causes} would"
+        else:
+            text += f", then limited by the {causes}"
+        return text
 
 
 def _factors(factors: ArrayLike) -> np.ndarray:
@@ -243,16 +264,14 @@ def valve_limit(
     limited = bandwidth[-1] > (1.0 + GROWTH) * bandwidth[0]
     shipped = np.array([getattr(v, "bandwidth", math.nan) for v in base.valves])
     sufficient = np.empty(3)
-    limit = []
+    beyond = []
+    faster = PIDController(None, gains=pid.gains, sample_rate=FAST_FACTOR * pid.sample_rate)
     for axis in range(3):
         ok = [k for k in range(len(mult)) if bandwidth[-1, axis] <= (1.0 + GROWTH) * bandwidth[k, axis]]
         sufficient[axis] = shipped[axis] * mult[ok[0]] if ok else math.nan
-        if limited[axis]:
-            limit.append("valve")
-        elif table[0, axis, 2] > 0.2 * pid.sample_rate / 2.0:
-            limit.append("sampling")
-        else:
-            limit.append("hydraulics")
+        sampled_faster = achievable(model, faster, axis)[1]  # model: the fastest valves'
+        beyond.append("sampling" if sampled_faster > (1.0 + GROWTH) * bandwidth[-1, axis] else "hydraulics")
+    limit = ["valve" if limited[axis] else beyond[axis] for axis in range(3)]
     return ValveLimit(
         valve_bandwidth=shipped,
         factors=mult,
@@ -261,6 +280,7 @@ def valve_limit(
         limited=limited,
         sufficient_bandwidth=sufficient,
         limit=(limit[0], limit[1], limit[2]),
+        beyond=(beyond[0], beyond[1], beyond[2]),
     )
 
 
