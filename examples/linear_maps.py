@@ -16,6 +16,8 @@ import numpy as np
 from _common import QUICK, output_dir
 
 import wristdyn
+from wristdyn.analysis.valves import centred_null
+from wristdyn.hydraulics import default_hydraulics
 from wristdyn.plotting import plot_bode, plot_linear_maps, plot_pole_map
 
 
@@ -47,7 +49,7 @@ def main() -> None:
             what = name if axis is None else f"{name} {axis}"
             shown = f"{finite.min():.4g} .. {finite.max():.4g}" if finite.size else "none finite"
             print(f"over the map, {what} [{var.attrs['units']}]: {shown}")
-    model = wristdyn.linearize(wrist, np.zeros(3), payload=10.0)
+    model = wristdyn.linearize(wrist, np.zeros(3), payload=10.0, hydraulics=centred_null(default_hydraulics()))
     loop = model.closed_loop()
     margins = loop.margins()
     print("at q = 0 with 10 kg, stable: " + str(loop.is_stable()))

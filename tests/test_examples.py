@@ -246,7 +246,10 @@ def check_linear_maps(out: str, folder: Path) -> None:
     open_cost, closed_cost = numbers(line_with(out, "cost per ok point [ms]:"))
     assert 0.0 < open_cost < closed_cost
     assert line_with(out, "at q = 0 with 10 kg, stable:").strip() == "True"
-    loop = wristdyn.linearize(wristdyn.load(), np.zeros(3), payload=10.0).closed_loop()
+    from wristdyn.analysis.valves import centred_null
+
+    centred = centred_null(wristdyn.default_hydraulics())
+    loop = wristdyn.linearize(wristdyn.load(), np.zeros(3), payload=10.0, hydraulics=centred).closed_loop()
     margins = loop.margins()
     bandwidth = numbers(line_with(out, "at q = 0 with 10 kg, bandwidth [Hz]:"))
     np.testing.assert_allclose(bandwidth, loop.bandwidth(), rtol=1e-3, atol=1e-3)

@@ -27,6 +27,7 @@ from wristdyn.analysis.maps import (
     linear_maps,
 )
 from wristdyn.analysis.modal import natural_frequencies
+from wristdyn.analysis.valves import centred_null
 from wristdyn.control.controller import PIDController, PIDGains
 from wristdyn.errors import ArgumentTypeError, InputShapeError, ParameterError, UsageError
 from wristdyn.hydraulics import default_hydraulics
@@ -35,6 +36,8 @@ ALPHA = np.array([0.0, 0.3])
 BETA = np.array([-0.2, 0.25])
 PAYLOAD = np.array([0.0, 12.0])
 GAMMA = 0.4
+CENTRED = centred_null(default_hydraulics())
+"""The circuit linear_maps linearises by default (centre_null=True)."""
 SCALARS = (
     "slowest_real_pole",
     "fastest_real_pole",
@@ -77,7 +80,7 @@ def test_map_values_equal_per_point_linearize(wrist: wristdyn.Wrist, maps: xr.Da
             for k, m in enumerate(PAYLOAD):
                 point = maps.isel(alpha=i, beta=j, payload=k)
                 assert point["status"].item() == OK
-                model = wristdyn.linearize(wrist, np.array([a, b, GAMMA]), payload=float(m))
+                model = wristdyn.linearize(wrist, np.array([a, b, GAMMA]), payload=float(m), hydraulics=CENTRED)
                 for name, value in expected_figures(model).items():
                     assert point[name].item() == pytest.approx(value, rel=1e-9), (name, a, b, m)
                 np.testing.assert_allclose(point["u0"].values, model.u0, rtol=1e-12, atol=0.0)
@@ -157,7 +160,7 @@ def test_a_given_controller_closes_the_loop(wrist: wristdyn.Wrist) -> None:
     """A PID at 500 Hz with other gains: the map's margins are that loop's, not the default one's."""
     pid = PIDController(None, gains=[PIDGains(kp=3.0), PIDGains(kp=4.0), PIDGains(kp=0.1)], sample_rate=500.0)
     maps = linear_maps(wrist, alpha=0.1, beta=-0.1, controller=pid)
-    model = wristdyn.linearize(wrist, np.array([0.1, -0.1, 0.0]))
+    model = wristdyn.linearize(wrist, np.array([0.1, -0.1, 0.0]), hydraulics=CENTRED)
     expected = model.closed_loop(pid).margins().phase_margin_deg
     np.testing.assert_allclose(maps["phase_margin"].values[0, 0, 0], expected, rtol=1e-9)
     default = model.closed_loop().margins().phase_margin_deg
@@ -181,7 +184,7 @@ def test_payload_is_a_dimension_that_changes_the_model(wrist: wristdyn.Wrist, ma
 def test_lossless_least_damped_mode_is_a_sealed_chamber_mode(wrist: wristdyn.Wrist) -> None:
     """Lossless, closed valves at q = 0 with 10 kg: the least-damped pair is undamped at a natural frequency (0.5 %)."""
     lossless = default_hydraulics().lossless()
-    maps = linear_maps(wrist, alpha=0.0, beta=0.0, payload=10.0, hydraulics=lossless, closed_loop=False)
+    maps = linear_maps(wrist, alpha=0.0, beta=0.0, payload=10.0, hydraulics=lossless, closed_loop=False, centre_null=False)
     point = maps.isel(alpha=0, beta=0, payload=0)
     assert abs(point["least_damped_damping"].item()) < 1e-6
     modes = natural_frequencies(wrist, np.zeros(3), lossless, payload=10.0)
@@ -214,3 +217,19 @@ def test_the_wrist_must_be_a_wrist() -> None:
     """Anything but a Wrist raises ArgumentTypeError naming the argument."""
     with pytest.raises(ArgumentTypeError, match="wrist"):
         linear_maps("wrist", alpha=[0.0], beta=[0.0])  # type: ignore[arg-type]
+
+
+def test_centre_null_false_maps_the_circuit_as_given(wrist: wristdyn.Wrist) -> None:
+    """centre_null=False linearises the circuit as given: at q = 0 the zero-lapped roll valve has no flow gain.
+
+    With the nulls centred (the default) the roll loop has a bandwidth of the order of 1 Hz; at the
+    exact zero-lap corner only the null leakage couples the motor, and its bandwidth collapses
+    (below 0.1 Hz), the figure of a per-point linearize of the default circuit.
+    """
+    given = linear_maps(wrist, alpha=0.0, beta=0.0, payload=10.0, centre_null=False)
+    centred = linear_maps(wrist, alpha=0.0, beta=0.0, payload=10.0)
+    model = wristdyn.linearize(wrist, np.zeros(3), payload=10.0)
+    np.testing.assert_allclose(given["bandwidth"].values.ravel(), model.closed_loop().bandwidth(), rtol=1e-9)
+    roll_given = float(given["bandwidth"].sel(axis="roll").item())
+    roll_centred = float(centred["bandwidth"].sel(axis="roll").item())
+    assert roll_given < 0.1 < 0.5 < roll_centred, (roll_given, roll_centred)

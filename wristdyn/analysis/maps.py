@@ -39,10 +39,11 @@ from ..errors import (
     real_array,
     real_number,
 )
-from ..hydraulics.system import HydraulicParameters
+from ..hydraulics.system import HydraulicParameters, default_hydraulics
 from ..model.wrist import Wrist
 from .closed_loop import _check_controller
 from .linearize import LinearModel, linearize
+from .valves import centred_null
 
 if TYPE_CHECKING:
     import xarray as xr
@@ -272,6 +273,7 @@ def linear_maps(
     hydraulics: HydraulicParameters | None = None,
     controller: PIDController | None = None,
     closed_loop: bool = True,
+    centre_null: bool = True,
 ) -> xr.Dataset:
     """The linear model's poles, closed-loop bandwidth and margins over the workspace and payloads.
 
@@ -291,6 +293,11 @@ def linear_maps(
         controller: The three-axis PID that closes the loop (None: the default
             ``PIDController(None)``, default gains at 1 kHz).
         closed_loop: Compute the closed-loop variables (False: the open-loop ones only, ~100× faster).
+        centre_null: Linearise with every zero-lapped servo valve's null centred in its edge
+            rounding (:func:`~wristdyn.analysis.valves.centred_null`), as the demo summary and
+            :func:`~wristdyn.analysis.valves.valve_limit` do: at the exact zero-lap corner a valve
+            has no flow gain and its axis no loop (the roll, which carries no static load, sits
+            there). False: the circuit as given.
 
     Returns:
         A Dataset with coordinates ``alpha``, ``beta`` [rad], ``payload`` [kg], ``axis``; the
@@ -320,6 +327,8 @@ def linear_maps(
     }
     roll = real_number("gamma", gamma, "finite [rad]")
     closed = boolean("closed_loop", closed_loop)
+    if boolean("centre_null", centre_null):
+        hydraulics = centred_null(hydraulics if hydraulics is not None else default_hydraulics())
     pid = _check_controller(controller)
     _require_xarray()
     variables = {**OPEN_LOOP_VARIABLES, **(CLOSED_LOOP_VARIABLES if closed else {})}
