@@ -6,7 +6,9 @@ plant integrated by ``scipy.integrate.solve_ivp(method="LSODA")`` restarted ever
 control period — the naive approach — in the same run, and measures each one's largest
 joint-angle error against a tight-tolerance reference; and a plain Python P controller
 on the compiled driver (wristdyn.sim.driver) against the Python engine and the built-in PID
-compiled. Also reports the peak resident memory and how the result grows with duration.
+compiled. Also reports the peak resident memory and how the result grows with duration, and, per
+shipped maneuver, DOPRI5 (before) against the linearly implicit ROS34PW2 (after) with the floor of one
+rhs evaluation per control period.
 
 Usage: python benchmarks/bench_simulation.py [--quick]
 """
@@ -32,7 +34,7 @@ from wristdyn.control.controller import AngleSensors, PIDController
 from wristdyn.hydraulics import default_hydraulics
 from wristdyn.sim.plant import Plant
 from wristdyn.sim.simulation import equilibrium_state
-from wristdyn.trajectory import ReferenceSample, Sine
+from wristdyn.trajectory import Hold, ReferenceSample, Sine
 
 
 def tracking_maneuver(duration: float) -> Sine:
@@ -122,6 +124,122 @@ def _tolerance_rows(
                 )
             )
     return out
+
+
+def shipped_maneuvers(quick: bool) -> list[tuple[str, object, float, dict[str, object]]]:
+    """The issue's five maneuvers: (label, reference, duration [s], simulate() options).
+
+    The demo, the 10 s three-axis sine, a fast three-axis move that opens the valves wide, a hold
+    off-centre with the valves closed (open loop, zero commands: on the driver) and pitch driven
+    open loop into its end stop (on the driver).
+    """
+    pose = np.radians([5.0, -4.0, 10.0])
+    fast = Sine(pose, np.radians([20.0, 15.0, 90.0]), np.array([2.0, 2.5, 1.5]), np.array([0.0, 0.5, 1.0]))
+    long_duration = 0.4 if quick else 10.0
+    short = 0.3 if quick else 2.0
+    return [
+        ("demo", default_maneuver(), 0.3 if quick else float(default_maneuver().times[-1]), {"payload": DEMO_PAYLOAD}),
+        (
+            f"three-axis sine {long_duration:g} s",
+            tracking_maneuver(long_duration),
+            long_duration,
+            {"payload": DEMO_PAYLOAD},
+        ),
+        ("fast three-axis move", fast, short, {"payload": DEMO_PAYLOAD}),
+        ("closed-valve hold, 15 kg", Hold(pose), short, {"payload": 15.0, "valve_commands": lambda t: np.zeros(3)}),
+        (
+            "end-stop contact",
+            Hold(pose),
+            short,
+            {"payload": 5.0, "valve_commands": lambda t: np.array([0.4, 0.0, 0.0])},
+        ),
+    ]
+
+
+def _rhs_floor_seconds(wrist: wristdyn.Wrist, payload: float, count: int = 20000) -> float:
+    """The cost of one compiled rhs evaluation [s]: a compiled loop of ``count`` calls at an equilibrium state."""
+    import numba
+
+    from wristdyn.sim.compiled_plant import CompiledPlant
+    from wristdyn.sim.mechanics import _make_work
+    from wristdyn.sim.packing import I_N_OUTPUTS
+    from wristdyn.sim.rhs import _rhs
+    from wristdyn.sim.run_data import PlantData
+
+    @numba.njit
+    def loop(kernels, p, ip, x, cmd, count):  # type: ignore[no-untyped-def]
+        pd = PlantData(kernels[0], kernels[1], kernels[2], p, ip)
+        wk = _make_work(ip)
+        dx = np.zeros(x.shape[0])
+        out = np.zeros(ip[I_N_OUTPUTS])
+        total = 0.0
+        for i in range(count):
+            x[3] = 1e-9 * i  # a different state each call
+            _rhs(pd, 0.0, x, cmd, dx, out, False, wk)
+            total += dx[3]
+        return total
+
+    plant = Plant(wrist.with_payload(payload), default_hydraulics())
+    cplant = CompiledPlant(plant)
+    x, u = equilibrium_state(plant, wrist.actuator_from_joint(np.radians([5.0, -4.0, 10.0])))
+    args = (cplant._args()[:3], cplant.params, cplant.ints, x.copy(), u.copy())
+    loop(*args, 10)
+    best = math.inf
+    for _ in range(5):
+        t0 = time.perf_counter()
+        loop(*args, count)
+        best = min(best, (time.perf_counter() - t0) / count)
+    return best
+
+
+def _integrator_rows(wrist: wristdyn.Wrist, quick: bool) -> list[Row]:
+    """Per shipped maneuver: DOPRI5 (before) and ROS34PW2 (after) at tolerance 1e-6, same run, ideal sensors.
+
+    Each row: the real-time factor (best of 3), the largest angle error against a tolerance-1e-9
+    DOPRI5 run, steps, rhs evaluations, and the floor: one compiled rhs evaluation per control period.
+    """
+    rows: list[Row] = []
+    t_rhs = _rhs_floor_seconds(wrist, DEMO_PAYLOAD)
+    floor_rtf = 1.0 / (1000.0 * t_rhs)
+    rows.append(
+        Row(
+            "floor: one compiled rhs evaluation per 1 ms control period",
+            t_rhs * 1000.0,
+            "real time",
+            1.0,
+            f"{t_rhs * 1e6:.2f} us per rhs: {floor_rtf:.0f}x real time at most with one evaluation per period",
+        )
+    )
+    for label, reference, duration, options in shipped_maneuvers(quick):
+        common = {"sensors": AngleSensors.ideal(), "engine": "compiled", **options}
+        ref = wristdyn.simulate(wrist, reference, duration, tolerance=1e-9, integrator="dopri5", **common)
+        walls: dict[str, float] = {}
+        for integrator in ("dopri5", "rosenbrock"):
+            best, result = math.inf, None
+            for _ in range(3):
+                t0 = time.perf_counter()
+                result = wristdyn.simulate(wrist, reference, duration, integrator=integrator, **common)
+                best = min(best, time.perf_counter() - t0)
+            assert result is not None
+            walls[integrator] = best
+            err = float(np.abs(result.q - ref.q).max())
+            info = result.info
+            periods = duration * 1000.0
+            extra = ""
+            if integrator == "rosenbrock":
+                extra = f", {info['jacobians']} Jacobians, {info['factorizations']} LUs"
+            rows.append(
+                Row(
+                    f"{label}: {integrator} (tol 1e-6, ideal sensors, {info['engine']})",
+                    best,
+                    "dopri5, same run" if integrator == "rosenbrock" else "real time",
+                    walls["dopri5"] if integrator == "rosenbrock" else duration,
+                    f"{duration / best:.1f}x real time ({duration / best / floor_rtf:.0%} of the floor); "
+                    f"max |q - q(dopri5, 1e-9)| {err:.1e} rad; {info['steps'] / periods:.2f} steps and "
+                    f"{info['rhs'] / periods:.1f} rhs per period, {info['rejected']} rejected{extra}",
+                )
+            )
+    return rows
 
 
 class ProportionalController:
@@ -250,6 +368,7 @@ def main(argv: list[str] | None = None) -> list[Row]:
                 f"{lsoda_duration / wall:.2f}x real time; max |q - q_tight| {err:.1e} rad",
             )
         )
+    rows.extend(_integrator_rows(wrist, args.quick))
     peak = peak_rss_mb()
     memory["peak resident memory of this process [MB]"] = peak
     per_second = memory.get(f"3-axis tracking, {long_duration:g} s {engines[-1]}: result arrays [MB]", math.nan)

@@ -638,7 +638,9 @@ SIMULATE_BAD: dict[str, st.SearchStrategy[Any]] = {
     "base_motion": st.one_of(bad_vectors(3).filter(lambda v: v is not None), BAD_MOTION),
     "world_gravity": bad_vectors(3),
     "sample_rate": bad_scalar(0.0, open_lower=True),
-    "integrator": st.one_of(ODD_OBJECTS, st.text(max_size=6)).filter(lambda v: v not in ("dopri5", "rk4")),
+    "integrator": st.one_of(ODD_OBJECTS, st.text(max_size=6)).filter(
+        lambda v: v not in ("dopri5", "rk4", "rosenbrock", "auto")
+    ),
     "tolerance": bad_scalar(0.0, 0.1, open_lower=True) | st.just(0.1),  # valid: (0, 0.1)
     "step": bad_scalar(0.0, open_lower=True).filter(lambda v: v is not None),
     "engine": st.one_of(ODD_OBJECTS, st.text(max_size=8), hnp.arrays(np.int64, 2)).filter(

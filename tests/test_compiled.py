@@ -20,7 +20,15 @@ import wristdyn
 from wristdyn import state
 from wristdyn.control.controller import DEFAULT_GAINS, AngleSensors, PIDController, PIDGains, SensorParameters
 from wristdyn.errors import ArgumentTypeError, SimulationError, UsageError
-from wristdyn.hydraulics import circuit, default_hydraulics, equilibrium, laws, layout
+from wristdyn.hydraulics import (
+    circuit,
+    circuit_jacobian,
+    default_hydraulics,
+    equilibrium,
+    law_derivatives,
+    laws,
+    layout,
+)
 from wristdyn.hydraulics.fluid import Fluid
 from wristdyn.hydraulics.supply import Accumulator
 from wristdyn.hydraulics.system import HydraulicParameters
@@ -39,6 +47,7 @@ from wristdyn.sim import (
     mechanics,
     packing,
     rhs,
+    rosenbrock,
     run_data,
 )
 from wristdyn.sim import batch as batch_module
@@ -277,7 +286,7 @@ def test_compiled_supply_limit_is_exact_to_one_newton(supply_limit: Any, side: s
     assert p[1] * a_a - p[2] * a_b - 101325.0 * a_r == pytest.approx(load, abs=1e-3)
 
 
-ENGINE_JIT_MODULES = (mechanics, base_motion, rhs, integrators, loop, entries)
+ENGINE_JIT_MODULES = (mechanics, base_motion, rhs, integrators, rosenbrock, loop, entries)
 """The engine's modules with ``@njit`` code (each links the others' functions into its cache entries)."""
 
 
@@ -333,6 +342,8 @@ def test_cache_key_follows_the_dependency_sources(tmp_path: Path, monkeypatch: p
         laws,
         layout,
         circuit,
+        circuit_jacobian,
+        law_derivatives,
         equilibrium,
         state,
         linear_algebra,

@@ -111,6 +111,7 @@ from .packing import (
     FS_STEP,
     FS_TIME,
     G_CAV_THRESHOLD,
+    INTEGRATOR_CODES,
     N_RUN_FLOATS,
     N_RUN_INTS,
     OK,
@@ -126,6 +127,8 @@ from .packing import (
     RF_TOLERANCE,
     ST_CAVITATION,
     ST_CODE,
+    ST_JACOBIANS,
+    ST_LU,
     ST_RECORDS,
     ST_REJECTED,
     ST_RHS,
@@ -253,7 +256,7 @@ def unsupported_reason(
         return "a disturbance callable (sampled per control period by the driver; the compiled loop takes a constant)"
     if base_motion is not None and not driver:
         return "a moving base (base_motion: sampled per control period by the driver; the compiled loop has none)"
-    if integrator not in ("dopri5", "rk4"):
+    if integrator not in INTEGRATOR_CODES:
         return f"unknown integrator {integrator!r}"
     if not (math.isfinite(payload) and payload >= 0.0):
         return "invalid payload"
@@ -550,6 +553,8 @@ def run_compiled(
     out = _results(cplant, grid, ref, rec_k, rec_x, rec_cmd, rec_aux, stats, fstats)
     out["wall_time"] = wall
     out["stats"] = {"steps": int(stats[ST_STEPS]), "rejected": int(stats[ST_REJECTED]), "rhs": int(stats[ST_RHS])}
+    if integrator == "rosenbrock":
+        out["stats"] |= {"jacobians": int(stats[ST_JACOBIANS]), "factorizations": int(stats[ST_LU])}
     return out
 
 
@@ -581,7 +586,7 @@ def _run_settings(
     """The compiled core's run settings: ints (``R_*``), floats (``RF_*``) and the per-state absolute tolerances."""
     irun = np.zeros(N_RUN_INTS, dtype=np.int64)
     irun[R_N_BASE], irun[R_PER_CONTROL], irun[R_PER_SAMPLE] = grid.n_base, grid.per_control, grid.per_sample
-    irun[R_INTEGRATOR] = 0 if integrator == "dopri5" else 1
+    irun[R_INTEGRATOR] = INTEGRATOR_CODES[integrator]
     irun[R_N_SUB] = grid.n_sub
     irun[R_OPEN_LOOP] = 1 if open_loop else 0
     frun = np.zeros(N_RUN_FLOATS)

@@ -21,14 +21,26 @@ import numpy as np
 from .. import state as _state_module
 from .._cache import cached_njit, numba_cache_directory
 from ..hydraulics import circuit as _circuit_module
+from ..hydraulics import circuit_jacobian as _circuit_jacobian_module
 from ..hydraulics import equilibrium as _equilibrium_module
+from ..hydraulics import law_derivatives as _law_derivatives_module
 from ..hydraulics import laws
 from ..hydraulics import layout as _layout_module
 from ..linkage import compiled_linkage as _kernels_module
 from ..model import compiled_dynamics as fast
 from . import plant
 
-ENGINE_MODULES = ("packing", "mechanics", "base_motion", "run_data", "rhs", "integrators", "loop", "entries")
+ENGINE_MODULES = (
+    "packing",
+    "mechanics",
+    "base_motion",
+    "run_data",
+    "rhs",
+    "integrators",
+    "rosenbrock",
+    "loop",
+    "entries",
+)
 """The modules of wristdyn.sim whose compiled code (or frozen constants) share this cache (read, not imported)."""
 CACHE_DEPENDENCIES: tuple[Path, ...] = (
     Path(_kernels_module.__file__),
@@ -36,6 +48,8 @@ CACHE_DEPENDENCIES: tuple[Path, ...] = (
     Path(laws.__file__),
     Path(_layout_module.__file__),
     Path(_circuit_module.__file__),
+    Path(_circuit_jacobian_module.__file__),
+    Path(_law_derivatives_module.__file__),
     Path(_equilibrium_module.__file__),
     Path(_state_module.__file__),
     Path(__file__).with_name("linear_algebra.py"),

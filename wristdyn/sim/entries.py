@@ -265,7 +265,7 @@ def _driver_types() -> tuple[Any, Any, Any]:
         ip[I_ACTUATOR + k * N_ACTUATOR_INTS + AC_ROD_V] = -1
     model = _empty_model()
     work, data = python_function(_make_work)(ip), python_function(_make_data)(model)
-    state = DriverState(f1, f1, f1, f1, f1, f1, i1, f2, f1, f1, f1, f1, work, data)
+    state = DriverState(f1, f1, f1, f1, f1, f1, i1, f2, f1, f1, f1, f1, work, data, np.zeros((0, 0, 0)), i1, f1)
     run = DriverRun(f1, i1, f1, f1, i1, f1, f1)
     records = DriverRecords(i1, f2, f2, f2, i1, f1, f1)
     with warnings.catch_warnings():

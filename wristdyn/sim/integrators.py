@@ -58,6 +58,12 @@ def _accept(p: np.ndarray, ip: np.ndarray, x: np.ndarray, stats: np.ndarray, err
 
 
 @_flat
+def error_ratio(e: float, x: float, x_new: float, rtol: float, atol: float) -> float:
+    """One entry's local error e over atol + rtol·max(|x|, |x_new|), as both adaptive methods weigh it [-]."""
+    return e / (atol + rtol * max(abs(x), abs(x_new)))
+
+
+@_flat
 def dopri_error(kbuf: np.ndarray, x: np.ndarray, x_new: np.ndarray, h: float, rtol: float, atol: np.ndarray) -> float:
     """The RMS of DOPRI5's local error estimate, each entry over atol + rtol·max(|x|, |x_new|) (inf if not finite).
 
@@ -81,7 +87,7 @@ def dopri_error(kbuf: np.ndarray, x: np.ndarray, x_new: np.ndarray, h: float, rt
             + DOPRI_E[5] * kbuf[5, m]
             + DOPRI_E[6] * kbuf[6, m]
         )
-        ratio = e / (atol[m] + rtol * max(abs(x[m]), abs(x_new[m])))
+        ratio = error_ratio(e, x[m], x_new[m], rtol, atol[m])
         if not math.isfinite(ratio):
             finite = False
         total += ratio * ratio
@@ -89,15 +95,22 @@ def dopri_error(kbuf: np.ndarray, x: np.ndarray, x_new: np.ndarray, h: float, rt
 
 
 @_flat
-def step_factor(err: float) -> float:
-    """The factor DOPRI5 scales its step by after a step of error ``err`` (accepted if err <= 1) [-].
+def controller_factor(err: float, exponent: float) -> float:
+    """The factor an adaptive method scales its step by after a step of error ``err`` (accepted if err <= 1) [-].
 
-    0.9·err^(−1/5), within [0.2, 5] after an accepted step (5 for err = 0) and [0.1, 0.9·…] after a
-    rejected one (0.1 for a non-finite error).
+    0.9·err^(−exponent), exponent = 1/(q + 1) for an error estimate of order q, within [0.2, 5]
+    after an accepted step (5 for err = 0) and [0.1, 0.9·…] after a rejected one (0.1 for a
+    non-finite error).
     """
     if err <= 1.0:
-        return 5.0 if err == 0.0 else min(5.0, max(0.2, 0.9 * err**-0.2))
-    return max(0.1, 0.9 * err**-0.2) if math.isfinite(err) else 0.1
+        return 5.0 if err == 0.0 else min(5.0, max(0.2, 0.9 * err**-exponent))
+    return max(0.1, 0.9 * err**-exponent) if math.isfinite(err) else 0.1
+
+
+@_flat
+def step_factor(err: float) -> float:
+    """The factor DOPRI5 scales its step by after a step of error ``err``: :func:`controller_factor` with 1/5 [-]."""
+    return controller_factor(err, 0.2)
 
 
 # --- integrators --------------------------------------------------------------------------------

@@ -66,3 +66,68 @@ def solve_spd(m: np.ndarray, b: np.ndarray, n: int, low: np.ndarray) -> None:
         for c in range(r + 1, n):
             acc -= low[c, r] * b[c]
         b[r] = acc / low[r, r]
+
+
+@_flat
+def lu_factor(a: np.ndarray, n: int, piv: np.ndarray) -> bool:
+    """LU-factor a[:n, :n] in place by Gaussian elimination with partial pivoting (row swaps into piv).
+
+    After the call a holds U on and above the diagonal and L's multipliers below it (unit diagonal),
+    piv[k] the row swapped with row k at step k. Allocates nothing (the linearly implicit integrator,
+    :mod:`wristdyn.sim.rosenbrock`, factors its iteration matrix with it).
+
+    Args:
+        a: Matrix (at least n × n), overwritten.
+        n: Order of the leading block factored.
+        piv: Pivot rows (at least n,) output.
+
+    Returns:
+        False if a pivot was exactly zero or not finite (the matrix is singular to working precision).
+    """
+    for k in range(n):
+        best = k
+        size = abs(a[k, k])
+        for r in range(k + 1, n):
+            v = abs(a[r, k])
+            if v > size:
+                best, size = r, v
+        piv[k] = best
+        if not (size > 0.0 and math.isfinite(size)):
+            return False
+        if best != k:
+            for c in range(n):
+                a[k, c], a[best, c] = a[best, c], a[k, c]
+        inv = 1.0 / a[k, k]
+        for r in range(k + 1, n):
+            m = a[r, k] * inv
+            a[r, k] = m
+            if m != 0.0:
+                for c in range(k + 1, n):
+                    a[r, c] -= m * a[k, c]
+    return True
+
+
+@_flat
+def lu_solve(a: np.ndarray, n: int, piv: np.ndarray, b: np.ndarray) -> None:
+    """Solve A·x = b[:n] in place with the factors of :func:`lu_factor` (a, piv).
+
+    Args:
+        a: The factored matrix.
+        n: Order of the factored block.
+        piv: Its pivot rows.
+        b: Right-hand side (at least n,), overwritten by the solution.
+    """
+    for k in range(n):
+        r = piv[k]
+        if r != k:
+            b[k], b[r] = b[r], b[k]
+    for r in range(1, n):
+        acc = b[r]
+        for c in range(r):
+            acc -= a[r, c] * b[c]
+        b[r] = acc
+    for r in range(n - 1, -1, -1):
+        acc = b[r]
+        for c in range(r + 1, n):
+            acc -= a[r, c] * b[c]
+        b[r] = acc / a[r, r]

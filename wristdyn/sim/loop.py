@@ -56,6 +56,8 @@ from .packing import (
     I_N_OUTPUTS,
     I_O_FORCE,
     I_TOOL_FRAME,
+    INTEGRATOR_DOPRI5,
+    INTEGRATOR_RK4,
     K_AXIS,
     K_FEEDFORWARD,
     K_FF_PATM,
@@ -97,11 +99,15 @@ from .packing import (
     X_UPPER,
 )
 from .rhs import _joint_state, _rhs
+from .rosenbrock import _rosenbrock_interval
 from .run_data import (
     D_CAVITATING,
     D_NEXT,
     D_SENSORS,
     D_VALID,
+    RS_AGE,
+    RS_FORCE,
+    RS_H_LU,
     DriverRecords,
     DriverRun,
     DriverState,
@@ -425,6 +431,9 @@ def _make_state(
         np.zeros(ip[I_N_OUTPUTS]),
         _make_work(ip),
         _make_data(cm),
+        np.zeros((5, 7 * ip[I_N_ACTUATORS] + 1, 6 * ip[I_N_ACTUATORS] + 1)),
+        np.zeros(6 * ip[I_N_ACTUATORS] + 1, dtype=np.int64),
+        np.zeros(RS_FORCE + ip[I_N_ACTUATORS]),  # run_data.n_rosenbrock_floats
     )
 
 
@@ -445,6 +454,8 @@ def _begin(run: DriverRun, rec: DriverRecords, st: DriverState, q_start: np.ndar
     fstats[FS_STEP] = run.frun[RF_H0]
     st.flags[D_NEXT] = 0
     st.flags[D_VALID] = 0
+    st.rs[RS_H_LU] = 0.0  # the linearly implicit integrator has neither Jacobian nor LU yet
+    st.rs[RS_AGE] = 0.0
     for n in range(D_CAVITATING, st.flags.shape[0]):
         st.flags[n] = 0
     if st.flags[D_SENSORS] != 0:
@@ -491,7 +502,8 @@ def _advance(
     stats, fstats = rec.stats, rec.fstats
     x, kbuf, flags = st.x, st.kbuf, st.flags
     n_base, per_control, per_sample = irun[R_N_BASE], irun[R_PER_CONTROL], irun[R_PER_SAMPLE]
-    dopri = irun[R_INTEGRATOR] == 0
+    method = irun[R_INTEGRATOR]
+    dopri = method != INTEGRATOR_RK4  # DOPRI5 and ROS34PW2 carry f(x) in kbuf[0] from interval to interval
     base = run.frun[RF_BASE]
     h = fstats[FS_STEP]
     valid = flags[D_VALID] != 0
@@ -507,8 +519,11 @@ def _advance(
             _record(pd, cm, rec, st, j, k, tk, target, not valid)
             valid = dopri
             j += 1
-        if dopri:
+        if method == INTEGRATOR_DOPRI5:
             code, t_end, h = _dopri_interval(pd, run, rec, st, tk, tk + base, h, not valid)
+            valid = code == OK
+        elif dopri:
+            code, t_end, h = _rosenbrock_interval(pd, run, rec, st, tk, tk + base, h, not valid)
             valid = code == OK
         else:
             code, t_end = _rk4_interval(pd, run, rec, st, tk, h)

@@ -115,8 +115,9 @@ class SimulationOptions:
         base_motion: t ↦ (world_T_base, twist, acceleration) of Σ0.
         world_gravity: Gravity in the world frame with base_motion [m/s^2].
         sample_rate: Rate of the record [Hz], > 0.
-        integrator: ``"dopri5"`` or ``"rk4"``.
-        tolerance: dopri5 relative tolerance, in (0, 0.1).
+        integrator: ``"dopri5"``, ``"rk4"``, ``"rosenbrock"`` (compiled engine only) or ``"auto"``
+            (:func:`resolved_integrator`).
+        tolerance: Relative tolerance of the adaptive integrators, in (0, 0.1).
         step: RK4 step or dopri5 largest step [s].
         progress: Show a progress bar (default: runs over 2 s on a TTY).
         engine: ``"auto"``, ``"python"`` or ``"compiled"``.
@@ -170,6 +171,30 @@ class SimulationOptions:
 
 
 OPTION_NAMES = tuple(f.name for f in dataclasses.fields(SimulationOptions))
+
+INTEGRATORS = ("dopri5", "rk4", "rosenbrock", "auto")
+"""simulate()'s integrator choices."""
+AUTO_STIFF_TOLERANCE = 1e-8
+"""``integrator="auto"`` runs ROS34PW2 on a compiled engine at tolerances >= this, DOPRI5 below (and on Python)."""
+
+
+def resolved_integrator(integrator: str, tolerance: float, compiled: bool) -> str:
+    """The integrator a run uses: ``integrator`` itself, or for ``"auto"`` the rule of :data:`AUTO_STIFF_TOLERANCE`.
+
+    ROS34PW2 (order 3, :mod:`wristdyn.sim.rosenbrock`) takes steps bound by accuracy, not by the
+    stiffness that bounds DOPRI5's, which pays at the tolerances of engineering use; at tighter
+    tolerances DOPRI5's order 5 needs fewer steps. The Python engine (the reference) runs DOPRI5.
+
+    Args:
+        integrator: One of :data:`INTEGRATORS`.
+        tolerance: The run's relative tolerance [-].
+        compiled: Whether the compiled loop or the driver runs it.
+    """
+    if integrator != "auto":
+        return integrator
+    return "rosenbrock" if compiled and tolerance >= AUTO_STIFF_TOLERANCE else "dopri5"
+
+
 """The option names, in order."""
 
 
@@ -243,8 +268,15 @@ def _checked(values: dict[str, Any]) -> dict[str, Any]:
     )
     if step is not None:
         step = real_number("step", step, "finite and > 0 [s], or None", lower=0.0, lower_open=True)
-    integrator = choice("integrator", integrator, ("dopri5", "rk4"))
+    integrator = choice("integrator", integrator, INTEGRATORS)
     engine = choice("engine", engine, ("auto", "python", "compiled"))
+    if engine == "python" and integrator == "rosenbrock":
+        raise UsageError(
+            "integrator",
+            "rosenbrock",
+            "'dopri5', 'rk4' or 'auto' on engine='python' (the reference engine; 'auto' runs DOPRI5 there), "
+            "or engine='compiled' / 'auto' for the linearly implicit ROS34PW2",
+        )
     if progress is not None:
         progress = boolean("progress", progress)
     cylinder_inertia = boolean("cylinder_inertia", cylinder_inertia)
@@ -360,4 +392,11 @@ def _checked(values: dict[str, Any]) -> dict[str, Any]:
     }
 
 
-__all__ = ["OPTION_NAMES", "SimulationOptions", "SimulationOverrides"]
+__all__ = [
+    "AUTO_STIFF_TOLERANCE",
+    "INTEGRATORS",
+    "OPTION_NAMES",
+    "SimulationOptions",
+    "SimulationOverrides",
+    "resolved_integrator",
+]

@@ -258,10 +258,14 @@ N_CONTROL_PARAMETERS = controller_length(3)
 # Run settings (int64 and float64) and status.
 R_N_BASE, R_PER_CONTROL, R_PER_SAMPLE, R_INTEGRATOR, R_N_SUB, R_OPEN_LOOP = range(6)
 N_RUN_INTS = 6
+INTEGRATOR_DOPRI5, INTEGRATOR_RK4, INTEGRATOR_ROSENBROCK = 0, 1, 2
+"""The values of irun[R_INTEGRATOR]: DOPRI5, fixed-step RK4, ROS34PW2 (:mod:`wristdyn.sim.rosenbrock`)."""
+INTEGRATOR_CODES = {"dopri5": INTEGRATOR_DOPRI5, "rk4": INTEGRATOR_RK4, "rosenbrock": INTEGRATOR_ROSENBROCK}
 RF_BASE, RF_TOLERANCE, RF_H0, RF_H_MAX = range(4)
 N_RUN_FLOATS = 4
-ST_CODE, ST_STEPS, ST_REJECTED, ST_RHS, ST_RECORDS, ST_NOISE, ST_CAVITATION = 0, 1, 2, 3, 4, 5, 6
-"""Status ints; the cavitation events per pressure node (2n + 1) from ST_CAVITATION."""
+ST_CODE, ST_STEPS, ST_REJECTED, ST_RHS, ST_RECORDS, ST_NOISE, ST_JACOBIANS, ST_LU, ST_CAVITATION = range(9)
+"""Status ints (ST_JACOBIANS, ST_LU: the linearly implicit integrator's Jacobians and LU factorisations); the
+cavitation events per pressure node (2n + 1) from ST_CAVITATION."""
 FS_TIME, FS_STEP, FS_INFO, FS_P_MIN = 0, 1, 2, 5
 """Status floats: time and step at the end, three numbers on a failure, the lowest pressure per node (2n + 1)."""
 

@@ -62,6 +62,17 @@ N_DRIVER_FLAGS = n_driver_flags(3)
 """The wrist's."""
 
 
+RS_H_LU, RS_AGE, RS_FORCE = 0, 1, 2
+"""Layout of :class:`DriverState`'s ``rs`` (:mod:`wristdyn.sim.rosenbrock`): the step h_lu of the current LU
+(0: none), 1 + the accepted steps since the Jacobian (0: none), and the n actuator forces at the Jacobian's
+state (scratch)."""
+
+
+def n_rosenbrock_floats(n: int) -> int:
+    """Length of :class:`DriverState`'s ``rs`` for n actuators."""
+    return RS_FORCE + n
+
+
 class DriverRun(NamedTuple):
     """The constant inputs of a run (of _run_core, or of the driver: :mod:`wristdyn.sim.driver`)."""
 
@@ -91,7 +102,10 @@ class DriverState(NamedTuple):
 
     ``cmd`` is the held command (the controller writes it before each period); after a
     period ``q`` and ``qd`` are the joint angles and rates at the next control instant
-    and, with the compiled sensors, ``q_meas`` their measurement there.
+    and, with the compiled sensors, ``q_meas`` their measurement there. ``jw`` (5, 7n + 1,
+    6n + 1), ``piv`` (6n + 1,) and ``rs`` (:func:`n_rosenbrock_floats`) are the linearly implicit
+    integrator's: its Jacobian, LU, the circuit's ∂/∂x and ∂/∂cmd, the mechanics' part and M_s, the pivots
+    and its floats (``RS_*``).
     """
 
     x: np.ndarray
@@ -108,6 +122,9 @@ class DriverState(NamedTuple):
     out: np.ndarray
     wk: _Work
     data: fast.CompiledData
+    jw: np.ndarray
+    piv: np.ndarray
+    rs: np.ndarray
 
 
 class BatchInputs(NamedTuple):

@@ -29,6 +29,7 @@ compiled).
 
 from __future__ import annotations
 
+import dataclasses
 import inspect
 from collections.abc import Callable, Mapping
 from typing import TYPE_CHECKING, Any, NamedTuple
@@ -53,7 +54,7 @@ from ..state import (
 from ..trajectory import as_trajectory
 from .commands import OPEN_LOOP_RATE, OpenLoopCommands, checked_command, command_source
 from .health import run_warnings
-from .options import SimulationOptions, SimulationOverrides, options_signature
+from .options import SimulationOptions, SimulationOverrides, options_signature, resolved_integrator
 from .plant import Plant
 from .python_engine import RunStart, run_python
 from .result import SimResult
@@ -209,8 +210,12 @@ def simulate(
         world_gravity: Gravity in the world frame with ``base_motion`` [m/s^2].
         sample_rate: Rate of the returned record [Hz]; an integer multiple or divisor
             of the controller's rate.
-        integrator: ``"dopri5"`` (adaptive, default) or ``"rk4"`` (fixed step).
-        tolerance: Relative tolerance of ``"dopri5"`` (absolute: × each state's scale).
+        integrator: ``"dopri5"`` (adaptive, default), ``"rk4"`` (fixed step), ``"rosenbrock"``
+            (ROS34PW2, linearly implicit and adaptive, compiled engines only: :mod:`wristdyn.sim.rosenbrock`)
+            or ``"auto"`` (ROS34PW2 on the compiled engines at tolerance >= 1e-8, else DOPRI5:
+            :func:`~wristdyn.sim.options.resolved_integrator`).
+        tolerance: The requested accuracy of the adaptive integrators, whichever runs: their relative
+            tolerance (absolute: × each state's scale).
         step: Fixed step of ``"rk4"`` [s] (default from :func:`~wristdyn.sim.timing.stability_step`, rounded
             to divide the control and sample periods); for ``"dopri5"`` the largest step.
         progress: Show a progress bar on stderr (default: for runs over 2 s on a TTY).
@@ -280,12 +285,19 @@ def _run(wrist: Wrist, reference: Any, duration: float, opts: SimulationOptions)
     loads = _loads(opts)
     if not opts.cylinder_inertia:
         wrist = wrist.without_cylinder_bodies()
-    start = _start(wrist, reference, duration, opts, loads)
+    compiled_opts = dataclasses.replace(
+        opts, integrator=resolved_integrator(opts.integrator, opts.tolerance, opts.engine != "python")
+    )
+    start = _start(wrist, reference, duration, compiled_opts, loads)
     if opts.engine != "python":
-        result = _run_compiled(wrist, start, duration, opts, loads)
+        result = _run_compiled(wrist, start, duration, compiled_opts, loads)
         if result is not None:
             return result
-    return run_python(start, opts.integrator, opts.tolerance, opts.progress)
+    integrator = resolved_integrator(opts.integrator, opts.tolerance, False)
+    if integrator == "rosenbrock":
+        raise UsageError("integrator", "rosenbrock", "a configuration the compiled engine runs, or 'dopri5' / 'auto'")
+    start.info["integrator"] = integrator
+    return run_python(start, integrator, opts.tolerance, opts.progress)
 
 
 class _Loads(NamedTuple):
