@@ -30,10 +30,12 @@ def wrist() -> wristdyn.Wrist:
     return wristdyn.load()
 
 
-def _pair(wrist: wristdyn.Wrist, reference: object, duration: float, **kwargs: object) -> tuple[object, object]:
-    """(ROS34PW2 at the default tolerance, DOPRI5 at 1e-9), ideal sensors, compiled."""
+def _pair(
+    wrist: wristdyn.Wrist, reference: object, duration: float, integrator: str = "rosenbrock", **kwargs: object
+) -> tuple[object, object]:
+    """(integrator at the default tolerance, DOPRI5 at 1e-9), ideal sensors, compiled."""
     common = {"sensors": AngleSensors.ideal(), "engine": "compiled", **kwargs}
-    ros = wristdyn.simulate(wrist, reference, duration, integrator="rosenbrock", **common)
+    ros = wristdyn.simulate(wrist, reference, duration, integrator=integrator, **common)
     ref = wristdyn.simulate(wrist, reference, duration, integrator="dopri5", tolerance=1e-9, **common)
     return ros, ref
 
@@ -185,9 +187,9 @@ def test_driver_path_with_a_python_controller(wrist: wristdyn.Wrist) -> None:
 # --- the option -------------------------------------------------------------------------------------------------
 @pytest.mark.nojit
 def test_auto_rule() -> None:
-    """The "auto" rule: ROS34PW2 on a compiled engine at tolerance >= 1e-8, DOPRI5 below it and on the Python engine."""
-    assert resolved_integrator("auto", 1e-6, True) == "rosenbrock"
-    assert resolved_integrator("auto", AUTO_STIFF_TOLERANCE, True) == "rosenbrock"
+    """The "auto" rule: switching on a compiled engine at tolerance >= 1e-8, else (and on Python) DOPRI5."""
+    assert resolved_integrator("auto", 1e-6, True) == "auto"
+    assert resolved_integrator("auto", AUTO_STIFF_TOLERANCE, True) == "auto"
     assert resolved_integrator("auto", 1e-9, True) == "dopri5"
     assert resolved_integrator("auto", 1e-6, False) == "dopri5"
     for name in ("dopri5", "rk4", "rosenbrock"):
@@ -213,10 +215,25 @@ def test_auto_on_the_python_engine_runs_dopri5(wrist: wristdyn.Wrist) -> None:
 
 
 def test_auto_on_the_compiled_engine(wrist: wristdyn.Wrist) -> None:
-    """integrator="auto" runs ROS34PW2 at the default tolerance and DOPRI5 at 1e-9, bit for bit as named."""
-    auto = wristdyn.simulate(wrist, SINE, 0.05, integrator="auto", engine="compiled")
-    named = wristdyn.simulate(wrist, SINE, 0.05, integrator="rosenbrock", engine="compiled")
-    assert auto.info["integrator"] == "rosenbrock"
-    np.testing.assert_array_equal(auto.q, named.q)
+    """integrator="auto" switches to ROS34PW2 on a hold (DOPRI5 is bound by stiffness there) and back when moving.
+
+    On the hold it takes under half DOPRI5's rhs evaluations; on the demo maneuver (moves and rests) it
+    takes fewer rhs evaluations than DOPRI5 and stays within 1e-4 rad of the reference, balances
+    closing; at 1e-9 it is DOPRI5.
+    """
+    from wristdyn.cli.demo import DEMO_PAYLOAD, default_maneuver
+
+    hold, _ = _pair(wrist, Hold(Q_POSE), 0.2, payload=15.0)
+    common = {"sensors": AngleSensors.ideal(), "engine": "compiled"}
+    auto = wristdyn.simulate(wrist, Hold(Q_POSE), 0.2, payload=15.0, integrator="auto", **common)
+    dopri = wristdyn.simulate(wrist, Hold(Q_POSE), 0.2, payload=15.0, integrator="dopri5", **common)
+    assert auto.info["integrator"] == "auto" and auto.info["jacobians"] >= 1
+    assert auto.info["rhs"] < 0.5 * dopri.info["rhs"]
+    assert np.abs(auto.q - hold.q).max() <= Q_TOL
+    demo, ref = _pair(wrist, default_maneuver(), 1.2, "auto", payload=DEMO_PAYLOAD)
+    demo_dopri = wristdyn.simulate(wrist, default_maneuver(), 1.2, payload=DEMO_PAYLOAD, **common)
+    assert demo.info["factorizations"] > 0 and demo.info["rhs"] < demo_dopri.info["rhs"]
+    assert np.abs(demo.q - ref.q).max() <= Q_TOL
+    _balances_close(demo)
     tight = wristdyn.simulate(wrist, SINE, 0.02, integrator="auto", tolerance=1e-9, engine="compiled")
     assert tight.info["integrator"] == "dopri5"

@@ -553,7 +553,7 @@ def run_compiled(
     out = _results(cplant, grid, ref, rec_k, rec_x, rec_cmd, rec_aux, stats, fstats)
     out["wall_time"] = wall
     out["stats"] = {"steps": int(stats[ST_STEPS]), "rejected": int(stats[ST_REJECTED]), "rhs": int(stats[ST_RHS])}
-    if integrator == "rosenbrock":
+    if integrator in ("rosenbrock", "auto"):
         out["stats"] |= {"jacobians": int(stats[ST_JACOBIANS]), "factorizations": int(stats[ST_LU])}
     return out
 

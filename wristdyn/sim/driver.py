@@ -309,6 +309,8 @@ def run_driver(
         "rejected": int(stats[packing.ST_REJECTED]),
         "rhs": int(stats[packing.ST_RHS]),
     }
+    if integrator in ("rosenbrock", "auto"):
+        out["stats"] |= {"jacobians": int(stats[packing.ST_JACOBIANS]), "factorizations": int(stats[packing.ST_LU])}
     out["clipped_commands"] = n_clipped
     return out
 

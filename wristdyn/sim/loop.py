@@ -58,6 +58,7 @@ from .packing import (
     I_TOOL_FRAME,
     INTEGRATOR_DOPRI5,
     INTEGRATOR_RK4,
+    INTEGRATOR_ROSENBROCK,
     K_AXIS,
     K_FEEDFORWARD,
     K_FF_PATM,
@@ -99,15 +100,13 @@ from .packing import (
     X_UPPER,
 )
 from .rhs import _joint_state, _rhs
-from .rosenbrock import _rosenbrock_interval
+from .rosenbrock import _rosenbrock_interval, _switching_interval
 from .run_data import (
     D_CAVITATING,
     D_NEXT,
     D_SENSORS,
     D_VALID,
-    RS_AGE,
     RS_FORCE,
-    RS_H_LU,
     DriverRecords,
     DriverRun,
     DriverState,
@@ -454,8 +453,8 @@ def _begin(run: DriverRun, rec: DriverRecords, st: DriverState, q_start: np.ndar
     fstats[FS_STEP] = run.frun[RF_H0]
     st.flags[D_NEXT] = 0
     st.flags[D_VALID] = 0
-    st.rs[RS_H_LU] = 0.0  # the linearly implicit integrator has neither Jacobian nor LU yet
-    st.rs[RS_AGE] = 0.0
+    for n in range(RS_FORCE):  # the linearly implicit integrator: no Jacobian, no LU, DOPRI5 first, no window
+        st.rs[n] = 0.0
     for n in range(D_CAVITATING, st.flags.shape[0]):
         st.flags[n] = 0
     if st.flags[D_SENSORS] != 0:
@@ -522,8 +521,11 @@ def _advance(
         if method == INTEGRATOR_DOPRI5:
             code, t_end, h = _dopri_interval(pd, run, rec, st, tk, tk + base, h, not valid)
             valid = code == OK
-        elif dopri:
+        elif method == INTEGRATOR_ROSENBROCK:
             code, t_end, h = _rosenbrock_interval(pd, run, rec, st, tk, tk + base, h, not valid)
+            valid = code == OK
+        elif dopri:
+            code, t_end, h = _switching_interval(pd, run, rec, st, tk, tk + base, h, not valid)
             valid = code == OK
         else:
             code, t_end = _rk4_interval(pd, run, rec, st, tk, h)

@@ -175,15 +175,18 @@ OPTION_NAMES = tuple(f.name for f in dataclasses.fields(SimulationOptions))
 INTEGRATORS = ("dopri5", "rk4", "rosenbrock", "auto")
 """simulate()'s integrator choices."""
 AUTO_STIFF_TOLERANCE = 1e-8
-"""``integrator="auto"`` runs ROS34PW2 on a compiled engine at tolerances >= this, DOPRI5 below (and on Python)."""
+"""``integrator="auto"`` switches between DOPRI5 and ROS34PW2 on a compiled engine at tolerances >= this; below
+it (and on the Python engine) it runs DOPRI5."""
 
 
 def resolved_integrator(integrator: str, tolerance: float, compiled: bool) -> str:
     """The integrator a run uses: ``integrator`` itself, or for ``"auto"`` the rule of :data:`AUTO_STIFF_TOLERANCE`.
 
-    ROS34PW2 (order 3, :mod:`wristdyn.sim.rosenbrock`) takes steps bound by accuracy, not by the
-    stiffness that bounds DOPRI5's, which pays at the tolerances of engineering use; at tighter
-    tolerances DOPRI5's order 5 needs fewer steps. The Python engine (the reference) runs DOPRI5.
+    ``"auto"`` on a compiled engine is the switching integrator
+    (:func:`wristdyn.sim.rosenbrock._switching_interval`): DOPRI5 while its steps are bound by
+    accuracy, ROS34PW2 (order 3, linearly implicit) while DOPRI5's are bound by stiffness (holds,
+    contact). At tighter tolerances DOPRI5's order 5 needs fewer steps: DOPRI5 alone. The Python
+    engine (the reference) runs DOPRI5.
 
     Args:
         integrator: One of :data:`INTEGRATORS`.
@@ -192,7 +195,7 @@ def resolved_integrator(integrator: str, tolerance: float, compiled: bool) -> st
     """
     if integrator != "auto":
         return integrator
-    return "rosenbrock" if compiled and tolerance >= AUTO_STIFF_TOLERANCE else "dopri5"
+    return "auto" if compiled and tolerance >= AUTO_STIFF_TOLERANCE else "dopri5"
 
 
 """The option names, in order."""

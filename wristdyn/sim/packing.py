@@ -258,9 +258,15 @@ N_CONTROL_PARAMETERS = controller_length(3)
 # Run settings (int64 and float64) and status.
 R_N_BASE, R_PER_CONTROL, R_PER_SAMPLE, R_INTEGRATOR, R_N_SUB, R_OPEN_LOOP = range(6)
 N_RUN_INTS = 6
-INTEGRATOR_DOPRI5, INTEGRATOR_RK4, INTEGRATOR_ROSENBROCK = 0, 1, 2
-"""The values of irun[R_INTEGRATOR]: DOPRI5, fixed-step RK4, ROS34PW2 (:mod:`wristdyn.sim.rosenbrock`)."""
-INTEGRATOR_CODES = {"dopri5": INTEGRATOR_DOPRI5, "rk4": INTEGRATOR_RK4, "rosenbrock": INTEGRATOR_ROSENBROCK}
+INTEGRATOR_DOPRI5, INTEGRATOR_RK4, INTEGRATOR_ROSENBROCK, INTEGRATOR_SWITCHING = 0, 1, 2, 3
+"""The values of irun[R_INTEGRATOR]: DOPRI5, fixed-step RK4, ROS34PW2 and the two switched on stiffness
+(:mod:`wristdyn.sim.rosenbrock`)."""
+INTEGRATOR_CODES = {
+    "dopri5": INTEGRATOR_DOPRI5,
+    "rk4": INTEGRATOR_RK4,
+    "rosenbrock": INTEGRATOR_ROSENBROCK,
+    "auto": INTEGRATOR_SWITCHING,
+}
 RF_BASE, RF_TOLERANCE, RF_H0, RF_H_MAX = range(4)
 N_RUN_FLOATS = 4
 ST_CODE, ST_STEPS, ST_REJECTED, ST_RHS, ST_RECORDS, ST_NOISE, ST_JACOBIANS, ST_LU, ST_CAVITATION = range(9)

@@ -227,7 +227,10 @@ class SimResult:
         if self.info.get("integrator") == "rk4":
             return f"RK4 step {self.step * 1e6:.1f} us"
         steps = max(int(self.info.get("steps", 0)), 1)
-        name = "ROS34PW2 (linearly implicit)" if self.info.get("integrator") == "rosenbrock" else "Dormand-Prince 5(4)"
+        name = {
+            "rosenbrock": "ROS34PW2 (linearly implicit)",
+            "auto": "Dormand-Prince 5(4) / ROS34PW2 on stiffness",
+        }.get(str(self.info.get("integrator")), "Dormand-Prince 5(4)")
         return (
             f"{name}, tolerance {self.info.get('tolerance', 0):.0e}, {steps} steps "
             f"(mean {self.duration / steps * 1e6:.0f} us, {self.info.get('rejected', 0)} rejected)"

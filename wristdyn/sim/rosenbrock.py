@@ -44,7 +44,7 @@ import numpy as np
 from ..hydraulics.circuit import spool_rates
 from ..hydraulics.circuit_jacobian import circuit_jacobian
 from .engine_cache import _flat, _jit
-from .integrators import _accept, controller_factor, error_ratio
+from .integrators import _accept, _dopri_interval, controller_factor, error_ratio
 from .linear_algebra import lu_factor, lu_solve, solve3, solve_spd
 from .mechanics import W_CHOLESKY, W_RHS, _copy, _make_work, _Work
 from .packing import (
@@ -62,9 +62,21 @@ from .packing import (
     ST_LU,
     ST_REJECTED,
     ST_RHS,
+    ST_STEPS,
 )
 from .rhs import _check_state, _rhs
-from .run_data import RS_AGE, RS_FORCE, RS_H_LU, DriverRecords, DriverRun, DriverState, PlantData
+from .run_data import (
+    RS_AGE,
+    RS_FORCE,
+    RS_H_LU,
+    RS_METHOD,
+    RS_WINDOW_COUNT,
+    RS_WINDOW_STEPS,
+    DriverRecords,
+    DriverRun,
+    DriverState,
+    PlantData,
+)
 
 ROS_GAMMA = 4.3586652150845900e-01
 """The diagonal γ of ROS34PW2."""
@@ -106,6 +118,14 @@ HYDRAULIC_AGE = 1
 """Accepted steps the circuit's analytic rows serve before they are evaluated afresh (measured)."""
 LU_WINDOW = 0.2
 """The LU of I/(h_lu·γ) − A serves a step h with |h/h_lu − 1| <= this."""
+SWITCH_WINDOW = 20
+"""Base intervals over which the switching integrator (:func:`_switching_interval`) counts DOPRI5's step attempts."""
+TRIAL_WINDOW = 5
+"""Base intervals over which it counts ROS34PW2's (short: a trial where ROS34PW2 does not pay ends soon)."""
+STIFF_ATTEMPTS = 2.9
+"""DOPRI5 attempts per base interval (window mean) from which the switching integrator takes ROS34PW2."""
+SMOOTH_ATTEMPTS = 1.5
+"""ROS34PW2 attempts per base interval (window mean) above which the switching integrator takes DOPRI5."""
 FD_STEP = math.sqrt(np.finfo(float).eps)
 """Relative forward-difference step of the mechanics' columns (× max(|x_j|, scale_j))."""
 
@@ -146,10 +166,13 @@ def hydraulic_jacobian(pd: PlantData, x: np.ndarray, cmd: np.ndarray, jw: np.nda
             jm[r, c] = jx[r, c] if r >= 2 * n else 0.0
     for k in range(n):
         jm[k, n + k] = 1.0
-    for c in range(nc):  # M_s⁻¹·∂F/∂x, column by column
+    for c in range(nc):  # M_s⁻¹·∂F/∂x, column by column (the forces' zero columns skipped)
+        nonzero = False
         for k in range(n):
             v[k] = jx[nc + k, c]
-        _solve_mass(wk, n)
+            nonzero = nonzero or v[k] != 0.0
+        if nonzero:
+            _solve_mass(wk, n)
         for k in range(n):
             jm[n + k, c] = v[k] + mech[k, c]
     if p[G_HAS_HELD] != 0.0:  # a held axis: s̈ = 0 (plant.held_block; the flags follow damping, disturbance, slope)
@@ -257,22 +280,42 @@ def jacobian_of(
 
 @_flat
 def _factor(st: DriverState, nc: int, h: float) -> bool:
-    """The LU of I/(hγ) − A (A = st.jw[0]) into st.jw[1], st.piv; h_lu = h (0 if singular)."""
+    """The LU of W = I/(hγ) − A (A = st.jw[0]) into st.jw[1], st.piv, by blocks; h_lu = h (0 if singular).
+
+    The spools' rows (the last 2n of the core) depend on the spools alone, so W is block upper
+    triangular: W_PP (the 4n + 1 mechanics' and pressure states) and W_SS are factored apart and
+    W_PS is kept as it is (:func:`_stage_solve`).
+    """
     jm, lu = st.jw[0], st.jw[1]
     diag = 1.0 / (h * ROS_GAMMA)
     for r in range(nc):
         for c in range(nc):
             lu[r, c] = -jm[r, c]
         lu[r, r] += diag
-    ok = lu_factor(lu, nc, st.piv)
+    split = _split(nc)
+    ok = lu_factor(lu, split, st.piv) and lu_factor(lu[split:, split:], nc - split, st.piv[split:])
     st.rs[RS_H_LU] = h if ok else 0.0
     return ok
 
 
 @_flat
+def _split(nc: int) -> int:
+    """Where the spool block starts in a core of nc = 6n + 1 states (4n + 1)."""
+    return 4 * ((nc - 1) // 6) + 1
+
+
+@_flat
 def _stage_solve(st: DriverState, u: np.ndarray, nc: int) -> None:
-    """U = (I/(h_lu·γ) − A)⁻¹·u in place: the core by the LU, the quadratures (A's rows 0) by h_lu·γ."""
-    lu_solve(st.jw[1], nc, st.piv, u)
+    """U = W⁻¹·u in place: the spools by W_SS, then the rest by W_PP, the quadratures (A's rows 0) by h_lu·γ."""
+    lu = st.jw[1]
+    split = _split(nc)
+    lu_solve(lu[split:, split:], nc - split, st.piv[split:], u[split:])
+    for r in range(split):
+        acc = u[r]
+        for c in range(split, nc):
+            acc -= lu[r, c] * u[c]
+        u[r] = acc
+    lu_solve(lu, split, st.piv, u)
     hg = st.rs[RS_H_LU] * ROS_GAMMA
     for m in range(nc, u.shape[0]):
         u[m] *= hg
@@ -396,3 +439,38 @@ def _rosenbrock_interval(
             _copy(err_state, x)
             return ERR_STEP_UNDERFLOW, t, h
     return OK, t, h
+
+
+@_flat
+def _switching_interval(
+    pd: PlantData, run: DriverRun, rec: DriverRecords, st: DriverState, t0: float, t1: float, h: float, fresh: bool
+) -> tuple[int, float, float]:
+    """DOPRI5 or ROS34PW2 from t0 to t1, whichever the stiffness of the last window calls for; (code, time, step).
+
+    The run starts on DOPRI5 (order 5: fewer steps where accuracy bounds the step). At the end of
+    each window (:data:`SWITCH_WINDOW` base intervals on DOPRI5, :data:`TRIAL_WINDOW` on ROS34PW2)
+    the mean number of step attempts (accepted and rejected) per interval decides: DOPRI5 at
+    :data:`STIFF_ATTEMPTS` or more is bound by stiffness, so ROS34PW2 takes over (with a fresh
+    Jacobian); ROS34PW2 above :data:`SMOOTH_ATTEMPTS` is bound by accuracy, so DOPRI5 takes over.
+    Both keep f(x) in kbuf[0] and st.out, st.wk describing x, so a switch between intervals costs
+    nothing; the contract is :func:`~wristdyn.sim.integrators._dopri_interval`'s. The thresholds
+    are measured on the benchmark's maneuvers (benchmarks/bench_simulation.py).
+    """
+    rs, stats = st.rs, rec.stats
+    before = stats[ST_STEPS] + stats[ST_REJECTED]
+    if rs[RS_METHOD] == 0.0:
+        code, t, h = _dopri_interval(pd, run, rec, st, t0, t1, h, fresh)
+    else:
+        code, t, h = _rosenbrock_interval(pd, run, rec, st, t0, t1, h, fresh)
+    rs[RS_WINDOW_STEPS] += stats[ST_STEPS] + stats[ST_REJECTED] - before
+    rs[RS_WINDOW_COUNT] += 1.0
+    if rs[RS_WINDOW_COUNT] >= (SWITCH_WINDOW if rs[RS_METHOD] == 0.0 else TRIAL_WINDOW):
+        mean = rs[RS_WINDOW_STEPS] / rs[RS_WINDOW_COUNT]
+        if rs[RS_METHOD] == 0.0 and mean >= STIFF_ATTEMPTS:
+            rs[RS_METHOD] = 1.0
+            rs[RS_AGE] = 0.0  # a Jacobian at the state it starts from
+        elif rs[RS_METHOD] != 0.0 and mean > SMOOTH_ATTEMPTS:
+            rs[RS_METHOD] = 0.0
+        rs[RS_WINDOW_STEPS] = 0.0
+        rs[RS_WINDOW_COUNT] = 0.0
+    return code, t, h

@@ -62,9 +62,10 @@ N_DRIVER_FLAGS = n_driver_flags(3)
 """The wrist's."""
 
 
-RS_H_LU, RS_AGE, RS_FORCE = 0, 1, 2
+RS_H_LU, RS_AGE, RS_METHOD, RS_WINDOW_STEPS, RS_WINDOW_COUNT, RS_FORCE = range(6)
 """Layout of :class:`DriverState`'s ``rs`` (:mod:`wristdyn.sim.rosenbrock`): the step h_lu of the current LU
-(0: none), 1 + the accepted steps since the Jacobian (0: none), and the n actuator forces at the Jacobian's
+(0: none), 1 + the accepted steps since the Jacobian (0: none), the switching integrator's method (0 DOPRI5,
+1 ROS34PW2), its window's step attempts and base intervals, and the n actuator forces at the Jacobian's
 state (scratch)."""
 
 

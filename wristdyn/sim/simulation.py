@@ -212,7 +212,8 @@ def simulate(
             of the controller's rate.
         integrator: ``"dopri5"`` (adaptive, default), ``"rk4"`` (fixed step), ``"rosenbrock"``
             (ROS34PW2, linearly implicit and adaptive, compiled engines only: :mod:`wristdyn.sim.rosenbrock`)
-            or ``"auto"`` (ROS34PW2 on the compiled engines at tolerance >= 1e-8, else DOPRI5:
+            or ``"auto"`` (on the compiled engines at tolerance >= 1e-8: DOPRI5 switching to ROS34PW2
+            while DOPRI5's steps are bound by stiffness, and back; else DOPRI5:
             :func:`~wristdyn.sim.options.resolved_integrator`).
         tolerance: The requested accuracy of the adaptive integrators, whichever runs: their relative
             tolerance (absolute: × each state's scale).
@@ -294,7 +295,7 @@ def _run(wrist: Wrist, reference: Any, duration: float, opts: SimulationOptions)
         if result is not None:
             return result
     integrator = resolved_integrator(opts.integrator, opts.tolerance, False)
-    if integrator == "rosenbrock":
+    if integrator == "rosenbrock":  # "auto" resolves to "dopri5" here
         raise UsageError("integrator", "rosenbrock", "a configuration the compiled engine runs, or 'dopri5' / 'auto'")
     start.info["integrator"] = integrator
     return run_python(start, integrator, opts.tolerance, opts.progress)

@@ -143,7 +143,7 @@ def timing(
         duration: Simulated time [s], > 0.
         sample_rate: Record rate [Hz]: an integer multiple or divisor of control_rate.
         control_rate: Controller rate [Hz].
-        integrator: ``"dopri5"``, ``"rk4"`` or ``"rosenbrock"`` (adaptive, as dopri5).
+        integrator: ``"dopri5"``, ``"rk4"``, ``"rosenbrock"`` or ``"auto"`` (adaptive, as dopri5).
         step: RK4 step or the adaptive integrators' largest step [s] (RK4 default: stability_step(plant)).
         plant: The plant (for the RK4 default step).
 
@@ -156,8 +156,8 @@ def timing(
         raise ParameterError("sample_rate", sample_rate, "finite and > 0 [Hz]")
     if not (math.isfinite(control_rate) and control_rate > 0.0):
         raise ParameterError("controller.sample_rate", control_rate, "finite and > 0 [Hz]")
-    if integrator not in ("dopri5", "rk4", "rosenbrock"):
-        raise UsageError("integrator", integrator, '"dopri5", "rk4" or "rosenbrock"')
+    if integrator not in ("dopri5", "rk4", "rosenbrock", "auto"):
+        raise UsageError("integrator", integrator, '"dopri5", "rk4", "rosenbrock" or "auto"')
     if step is not None and not (math.isfinite(step) and step > 0.0):
         raise ParameterError("step", step, "finite and > 0 [s]")
     t_control, t_sample = 1.0 / control_rate, 1.0 / sample_rate
