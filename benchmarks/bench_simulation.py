@@ -193,7 +193,7 @@ def _rhs_floor_seconds(wrist: wristdyn.Wrist, payload: float, count: int = 20000
 
 
 def _integrator_rows(wrist: wristdyn.Wrist, quick: bool) -> list[Row]:
-    """Per shipped maneuver: DOPRI5 (before) and ROS34PW2 (after) at tolerance 1e-6, same run, ideal sensors.
+    """Per shipped maneuver: DOPRI5 (before), ROS34PW2 and "auto" (after) at tolerance 1e-6, same run, ideal sensors.
 
     Each row: the real-time factor (best of 3), the largest angle error against a tolerance-1e-9
     DOPRI5 run, steps, rhs evaluations, and the floor: one compiled rhs evaluation per control period.
@@ -214,7 +214,7 @@ def _integrator_rows(wrist: wristdyn.Wrist, quick: bool) -> list[Row]:
         common = {"sensors": AngleSensors.ideal(), "engine": "compiled", **options}
         ref = wristdyn.simulate(wrist, reference, duration, tolerance=1e-9, integrator="dopri5", **common)
         walls: dict[str, float] = {}
-        for integrator in ("dopri5", "rosenbrock"):
+        for integrator in ("dopri5", "rosenbrock", "auto"):
             best, result = math.inf, None
             for _ in range(3):
                 t0 = time.perf_counter()
@@ -226,14 +226,14 @@ def _integrator_rows(wrist: wristdyn.Wrist, quick: bool) -> list[Row]:
             info = result.info
             periods = duration * 1000.0
             extra = ""
-            if integrator == "rosenbrock":
+            if integrator != "dopri5":
                 extra = f", {info['jacobians']} Jacobians, {info['factorizations']} LUs"
             rows.append(
                 Row(
                     f"{label}: {integrator} (tol 1e-6, ideal sensors, {info['engine']})",
                     best,
-                    "dopri5, same run" if integrator == "rosenbrock" else "real time",
-                    walls["dopri5"] if integrator == "rosenbrock" else duration,
+                    "real time" if integrator == "dopri5" else "dopri5, same run",
+                    duration if integrator == "dopri5" else walls["dopri5"],
                     f"{duration / best:.1f}x real time ({duration / best / floor_rtf:.0%} of the floor); "
                     f"max |q - q(dopri5, 1e-9)| {err:.1e} rad; {info['steps'] / periods:.2f} steps and "
                     f"{info['rhs'] / periods:.1f} rhs per period, {info['rejected']} rejected{extra}",
