@@ -137,6 +137,32 @@ def test_accuracy_and_balances_on_the_maneuvers(
     assert ros.warnings == ref.warnings
 
 
+def _configuration(name: str) -> dict[str, object]:
+    """simulate() options of a circuit variant (the configurations the Jacobian's tests use) or held axes."""
+    import dataclasses
+
+    from wristdyn.hydraulics import Accumulator, Fluid, SolenoidValve
+
+    h = default_hydraulics()
+    variants = {
+        "solenoid": lambda: dataclasses.replace(h, pitch_valve=SolenoidValve(), roll_valve=SolenoidValve()),
+        "accumulator": lambda: dataclasses.replace(h, supply=dataclasses.replace(h.supply, accumulator=Accumulator())),
+        "lossless": h.lossless,
+        "air": lambda: dataclasses.replace(h, fluid=Fluid(air_fraction=0.01)),
+    }
+    if name == "held roll":
+        return {"held_axes": (2,)}
+    return {"hydraulics": variants[name]()}
+
+
+@pytest.mark.parametrize("name", ["solenoid", "accumulator", "lossless", "air", "held roll"])
+def test_accuracy_on_circuit_variants_and_held_axes(wrist: wristdyn.Wrist, name: str) -> None:
+    """Solenoid valves, an accumulator, lossless hydraulics, entrained air, a held axis: within 1e-4 rad of DOPRI5."""
+    ros, ref = _pair(wrist, SINE, 0.25, payload=5.0, **_configuration(name))
+    assert np.abs(ros.q - ref.q).max() <= Q_TOL, name
+    assert ros.warnings == ref.warnings
+
+
 def test_demo_maneuver(wrist: wristdyn.Wrist) -> None:
     """The demo maneuver (first 0.8 s): within 1e-4 rad of the reference, balances closing."""
     from wristdyn.cli.demo import DEMO_PAYLOAD, default_maneuver
