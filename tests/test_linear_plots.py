@@ -283,8 +283,11 @@ def test_closed_loop_pole_map_is_the_z_plane(loop, tmp_path: Path) -> None:
 
 
 def test_maps_mark_values_that_are_not_finite(wrist: wristdyn.Wrist) -> None:
-    """At q = 0 the roll loop's gain never crosses 1: its crossover is NaN with status ok, marked by a red plus."""
-    maps = linear_maps(wrist, alpha=[0.0, 0.3], beta=[0.0])
+    """At q = 0 the roll loop's gain never crosses 1: its crossover is NaN with status ok, marked by a red plus.
+
+    The circuit as given (centre_null=False): the zero-lapped roll valve at its exact null has no flow gain.
+    """
+    maps = linear_maps(wrist, alpha=[0.0, 0.3], beta=[0.0], centre_null=False)
     ok = maps["status"].values.astype(str) == OK
     crossover = maps["gain_crossover"].values  # (alpha, beta, payload, axis)
     expected = int(np.count_nonzero(ok[..., None] & ~np.isfinite(crossover)))

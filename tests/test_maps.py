@@ -184,7 +184,9 @@ def test_payload_is_a_dimension_that_changes_the_model(wrist: wristdyn.Wrist, ma
 def test_lossless_least_damped_mode_is_a_sealed_chamber_mode(wrist: wristdyn.Wrist) -> None:
     """Lossless, closed valves at q = 0 with 10 kg: the least-damped pair is undamped at a natural frequency (0.5 %)."""
     lossless = default_hydraulics().lossless()
-    maps = linear_maps(wrist, alpha=0.0, beta=0.0, payload=10.0, hydraulics=lossless, closed_loop=False, centre_null=False)
+    maps = linear_maps(
+        wrist, alpha=0.0, beta=0.0, payload=10.0, hydraulics=lossless, closed_loop=False, centre_null=False
+    )
     point = maps.isel(alpha=0, beta=0, payload=0)
     assert abs(point["least_damped_damping"].item()) < 1e-6
     modes = natural_frequencies(wrist, np.zeros(3), lossless, payload=10.0)
