@@ -240,7 +240,7 @@ def test_demo_loop_lines_are_the_closed_loop_and_valve_analysis(wrist):
     h = default_hydraulics()
     lines = loop_lines(wrist, np.zeros(3), DEMO_PAYLOAD, h)
     loop = linearize(wrist, np.zeros(3), payload=DEMO_PAYLOAD, hydraulics=centred_null(h)).closed_loop()
-    assert lines[0] == f"linear {loop.summary()} (at q = (0, 0, 0) deg)"
+    assert lines[0] == f"linear {loop.summary()} (at q = (0, 0, 0) deg, {DEMO_PAYLOAD:g} kg)"
     answer = valve_limit(wrist, np.zeros(3), payload=DEMO_PAYLOAD, hydraulics=h, factors=(1.0, FAST_FACTOR))
     assert lines[1] == f"valves: {answer.sentence()}"
 

@@ -355,3 +355,12 @@ def test_valve_limit_tells_sampling_from_hydraulics(wrist: wristdyn.Wrist) -> No
         assert answer.beyond == (cause,) * 3, (rate, answer.beyond)
         assert answer.limit == tuple("valve" if answer.limited[i] else cause for i in range(3))
         assert answer.sentence().endswith(f"then limited by the {cause}") == bool(np.any(answer.limited))
+
+
+def test_valve_sentence_names_the_limited_loops_in_plain_words() -> None:
+    """The sentence lists the limited loops as words ("pitch loop", "pitch and swing loops", "a, b and c loops")."""
+    from wristdyn.analysis.valves import _loops
+
+    assert _loops(["roll"]) == "roll loop"
+    assert _loops(["pitch", "swing"]) == "pitch and swing loops"
+    assert _loops(["pitch", "swing", "roll"]) == "pitch, swing and roll loops"

@@ -196,19 +196,26 @@ class ValveLimit:
         unreachable = [names[i] for i in range(3) if not np.isfinite(self.bandwidth[0, i])]
         if unreachable:
             return (
-                f"no scaling of the PID gains reaches {GAIN_MARGIN_DB:g} dB / {PHASE_MARGIN_DEG:g} deg on a stable "
-                f"{'/'.join(unreachable)} loop with the {rated} valves: the valves are not what limits it"
+                f"no scaling of the PID gains gives the {_loops(unreachable)} {GAIN_MARGIN_DB:g} dB / "
+                f"{PHASE_MARGIN_DEG:g} deg with the {rated} valves: the valves are not what limits it"
             )
         causes = " and ".join(sorted(set(self.beyond)))
         if not limited:
             return f"the {rated} valves do not limit the loop, the {causes} do: with {fast:g}x faster valves {achieved}"
-        text = f"the {rated} valves limit the {'/'.join(limited)} loop: with {fast:g}x faster valves {achieved}"
+        text = f"the {rated} valves limit the {_loops(limited)}: with {fast:g}x faster valves {achieved}"
         if len(self.factors) > 2:
             need = ", ".join(f"{names[i]} {self.sufficient_bandwidth[i]:.0f} Hz" for i in range(3) if self.limited[i])
             text += f"; valves of {need} would not limit it (within {GROWTH:.0%}), the {causes} would"
         else:
             text += f", then limited by the {causes}"
         return text
+
+
+def _loops(names: list[str]) -> str:
+    """'pitch loop', 'pitch and swing loops', 'pitch, swing and roll loops'."""
+    if len(names) == 1:
+        return f"{names[0]} loop"
+    return f"{', '.join(names[:-1])} and {names[-1]} loops"
 
 
 def _factors(factors: ArrayLike) -> np.ndarray:

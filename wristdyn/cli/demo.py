@@ -133,7 +133,7 @@ def loop_lines(wrist: Wrist, q: np.ndarray, payload: float, hydraulics: Hydrauli
     loop = linearize(wrist, q, payload=payload, hydraulics=centred_null(hydraulics)).closed_loop()
     valves = valve_limit(wrist, q, payload=payload, hydraulics=hydraulics, factors=(1.0, FAST_FACTOR))
     pose = ", ".join(f"{v:g}" for v in np.degrees(q))
-    return [f"linear {loop.summary()} (at q = ({pose}) deg)", f"valves: {valves.sentence()}"]
+    return [f"linear {loop.summary()} (at q = ({pose}) deg, {payload:g} kg)", f"valves: {valves.sentence()}"]
 
 
 def write_outputs(
