@@ -704,6 +704,40 @@ def test_batch_rows_equal_single_runs(wrist: wristdyn.Wrist) -> None:
         np.testing.assert_allclose(batch.max_error[r], np.max(np.abs(out["q_ref"] - out["q"]), axis=0), rtol=0.0)
 
 
+@pytest.mark.parametrize("integrator", ["rosenbrock", "auto"])
+def test_batch_rows_equal_single_runs_with_the_stiff_integrators(wrist: wristdyn.Wrist, integrator: str) -> None:
+    """run_batch with ROS34PW2 (or the switching "auto") gives each row's single compiled run exactly.
+
+    The batch resolves the integrator as simulate does on a compiled engine, so a row is the
+    same run as run_compiled with that integrator: equal records and step counts.
+    """
+    from wristdyn.sim.timing import Integration
+
+    payloads, duration = [0.0, 10.0], 0.2
+    batch = batch_module.run_batch(
+        wrist, MANEUVER, duration, payload=payloads, integrator=integrator, keep_records=True, parallel=False
+    )
+    assert np.all(batch.ok) and batch.q is not None
+    dopri = batch_module.run_batch(wrist, MANEUVER, duration, payload=payloads, keep_records=True, parallel=False)
+    assert dopri.q is not None and not np.array_equal(dopri.q, batch.q)  # the integrator reached the kernel
+    h = default_hydraulics()
+    for r, m in enumerate(payloads):
+        loaded = wrist.with_payload(m) if m > 0.0 else wrist
+        cplant = compiled_plant.CompiledPlant(Plant(loaded, h), unloaded=wrist, payload=m)
+        out = compiled.run_compiled(
+            cplant,
+            None,
+            None,
+            MANEUVER.sample(0.0).q,
+            MANEUVER,
+            duration,
+            controller=PIDController(loaded, h, DEFAULT_GAINS, feedforward=True),
+            integration=Integration(integrator=integrator),
+        )
+        np.testing.assert_array_equal(batch.q[r], out["q"])
+        assert batch.steps[r] == out["stats"]["steps"]
+
+
 @REQUIRES_JIT
 def test_report_real_time_factor_and_batch_throughput(wrist: wristdyn.Wrist) -> None:
     """Report the real-time factor of a 10 s maneuver and a batch's throughput; both runs must track.

@@ -22,7 +22,7 @@ from .batch_options import BatchOptions, BatchOverrides
 from .compiled import _reference_rows, _run_settings
 from .entries import N_SUMMARY, entry
 from .kernels import _kernels
-from .options import options_signature
+from .options import options_signature, resolved_integrator
 from .packing import (
     ERROR_MESSAGES,
     FS_P_MIN,
@@ -207,7 +207,8 @@ def run_batch(
         noise = noise.reshape(count, -1)
     else:
         noise = sensor_noise(base_sensors, n_measure).reshape(1, -1)
-    irun, frun, atol = _run_settings(grid, opts.integrator, opts.tolerance, open_loop=False)
+    integrator = resolved_integrator(opts.integrator, opts.tolerance, compiled=True)
+    irun, frun, atol = _run_settings(grid, integrator, opts.tolerance, open_loop=False)
     n_rec = grid.n_records
     keep_records, threads = opts.keep_records, opts.threads
     kept = count if keep_records else 0

@@ -18,7 +18,7 @@ import numpy as np
 from ..control.controller import DEFAULT_GAINS, AngleSensors, PIDGains
 from ..errors import ArgumentTypeError, InputShapeError, ParameterError, UsageError
 from ..hydraulics.system import HydraulicParameters, default_hydraulics
-from .options import merged_options
+from .options import INTEGRATORS, merged_options
 from .timing import Integration
 
 Gains = tuple[PIDGains, PIDGains, PIDGains]
@@ -109,8 +109,10 @@ class BatchOptions:
         sensors: Sensor channels (default: AngleSensors()) and, unless ``seeds``, their seed.
         f_tool: Constant force (3,) [N] or wrench (6,) at P, Σ0 axes, or None.
         sample_rate: Record rate [Hz] (also the rate of the error statistics), > 0.
-        integrator: ``"dopri5"`` or ``"rk4"``.
-        tolerance: dopri5 relative tolerance, in (0, 0.1).
+        integrator: ``"dopri5"``, ``"rk4"``, ``"rosenbrock"`` (ROS34PW2) or ``"auto"`` (as
+            :func:`wristdyn.simulate` on the compiled engine:
+            :func:`~wristdyn.sim.options.resolved_integrator`).
+        tolerance: The adaptive integrators' relative tolerance, in (0, 0.1).
         step: dopri5 largest step or RK4 step [s] (RK4 default: the first row's stability step).
         keep_records: Keep every row's records (N × n_records × N_STATE floats).
         parallel: Share the rows among threads (False: one after the other in this thread).
@@ -148,8 +150,8 @@ class BatchOptions:
                 raise ParameterError(name, rate, "finite and > 0 [Hz]")
         if not (isinstance(self.tolerance, int | float) and math.isfinite(self.tolerance) and 0 < self.tolerance < 0.1):
             raise ParameterError("tolerance", self.tolerance, "in (0, 0.1)")
-        if self.integrator not in ("dopri5", "rk4"):
-            raise UsageError("integrator", self.integrator, "'dopri5' or 'rk4'")
+        if self.integrator not in INTEGRATORS:
+            raise UsageError("integrator", self.integrator, "'dopri5', 'rk4', 'rosenbrock' or 'auto'")
         if self.threads is not None and not (isinstance(self.threads, int) and self.threads >= 1):
             raise ParameterError("threads", self.threads, "an int >= 1, or None (the CPU count)")
         if self.n is not None and not (isinstance(self.n, int) and self.n >= 1):
