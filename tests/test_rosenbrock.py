@@ -6,8 +6,11 @@ a run is one of many equally valid paths: decision 3).
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 import pytest
+from numba.core.errors import NumbaExperimentalFeatureWarning
 
 import wristdyn
 from wristdyn.control.controller import AngleSensors
@@ -114,7 +117,9 @@ def test_the_compiled_jacobian_against_plant_jacobian(wrist: wristdyn.Wrist, rng
             x[16:19] = rng.normal(0.0, 20.0, 3)
             cmd = rng.uniform(-0.5, 0.5, 3)
             exact, _ = plant_jacobian(plant, 0.0, x, cmd)
-            approx = jacobian_of(cplant._args()[:3], cplant.params, cplant.ints, 0.0, x, cmd, STATE_SCALES.copy())
+            with warnings.catch_warnings():  # the kernels travel as first-class functions, as in every entry
+                warnings.simplefilter("ignore", NumbaExperimentalFeatureWarning)
+                approx = jacobian_of(cplant._args()[:3], cplant.params, cplant.ints, 0.0, x, cmd, STATE_SCALES.copy())
             row_size = np.abs(exact).max(axis=1)
             row_error = np.abs(approx - exact).max(axis=1)
             assert np.all(row_error <= 1e-5 * row_size), row_error / np.maximum(row_size, 1e-300)
