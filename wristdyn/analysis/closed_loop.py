@@ -40,7 +40,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy.linalg import expm, schur
+from scipy.linalg import expm, schur, solve_triangular
 from scipy.optimize import brentq
 
 from ..control.controller import PIDController
@@ -200,8 +200,12 @@ class _Transfer:
         return np.einsum("oj,jmk->omk", self._c, x) + self._d[:, :, None]
 
     def at(self, f: float, dt: float) -> complex:
-        """The (0, 0) element at one frequency f [Hz] for the period dt [s]."""
-        return complex(self(np.array([np.exp(2j * np.pi * f * dt)]))[0, 0, 0])
+        """The (0, 0) element at one frequency f [Hz] for the period dt [s] (one triangular solve)."""
+        z = np.exp(2j * np.pi * f * dt)
+        shifted = -self._t
+        shifted[np.diag_indices_from(shifted)] += z
+        x = solve_triangular(shifted, self._w[:, 0], check_finite=False)
+        return complex(self._c[0] @ x + self._d[0, 0])
 
 
 @dataclass(frozen=True)

@@ -279,7 +279,7 @@ def linear_maps(
 
     Each point (α, β, payload) is :func:`~wristdyn.analysis.linearize.linearize` at q = (α, β, γ)
     (≈2 ms), condensed into the variables of :data:`OPEN_LOOP_VARIABLES`, and its discrete closed
-    loop under the PID (:meth:`~wristdyn.analysis.linearize.LinearModel.closed_loop`, ≈0.35 s: the
+    loop under the PID (:meth:`~wristdyn.analysis.linearize.LinearModel.closed_loop`, ≈25 ms: the
     margin and bandwidth searches) into those of :data:`CLOSED_LOOP_VARIABLES`. See the module
     docstring for the drift poles left out and for the ``status`` of the points that are NaN.
 
@@ -292,7 +292,7 @@ def linear_maps(
         hydraulics: Circuit parameters (default :func:`~wristdyn.hydraulics.default_hydraulics`).
         controller: The three-axis PID that closes the loop (None: the default
             ``PIDController(None)``, default gains at 1 kHz).
-        closed_loop: Compute the closed-loop variables (False: the open-loop ones only, ~100× faster).
+        closed_loop: Compute the closed-loop variables (False: the open-loop ones only, ~8× faster).
         centre_null: Linearise with every zero-lapped servo valve's null centred in its edge
             rounding (:func:`~wristdyn.analysis.valves.centred_null`), as the demo summary and
             :func:`~wristdyn.analysis.valves.valve_limit` do: at the exact zero-lap corner a valve
