@@ -668,6 +668,31 @@ def test_infeasible_equilibrium_and_unsupported_configurations(wrist: wristdyn.W
         compiled_plant.CompiledPlant(Plant(wrist.with_payload(2.0), default_hydraulics()), unloaded=wrist, payload=3.0)
 
 
+def _single_batch_row(
+    wrist: wristdyn.Wrist,
+    payload: float,
+    hydraulics: HydraulicParameters,
+    gains: tuple[PIDGains, ...],
+    duration: float,
+    integration: Any = None,
+) -> dict[str, Any]:
+    """One row of run_batch (payload, circuit, gains) as a single run_compiled of MANEUVER."""
+    from wristdyn.sim.timing import DEFAULT_INTEGRATION
+
+    loaded = wrist.with_payload(payload) if payload > 0.0 else wrist
+    cplant = compiled_plant.CompiledPlant(Plant(loaded, hydraulics), unloaded=wrist, payload=payload)
+    return compiled.run_compiled(
+        cplant,
+        None,
+        None,
+        MANEUVER.sample(0.0).q,
+        MANEUVER,
+        duration,
+        controller=PIDController(loaded, hydraulics, gains, feedforward=True),
+        integration=DEFAULT_INTEGRATION if integration is None else integration,
+    )
+
+
 def test_batch_rows_equal_single_runs(wrist: wristdyn.Wrist) -> None:
     """Each batch row (payload, supply pressure, gains) is the single compiled run; threads change nothing."""
     hyd = default_hydraulics()
@@ -688,17 +713,7 @@ def test_batch_rows_equal_single_runs(wrist: wristdyn.Wrist) -> None:
     assert np.all(batch.ok) and np.array_equal(batch.final_q, serial.final_q)
     assert batch.q is not None
     for r, (m, h, g) in enumerate(zip(payloads, circuits, gains, strict=True)):
-        loaded = wrist.with_payload(m) if m > 0.0 else wrist
-        cplant = compiled_plant.CompiledPlant(Plant(loaded, h), unloaded=wrist, payload=m)
-        out = compiled.run_compiled(
-            cplant,
-            None,
-            None,
-            MANEUVER.sample(0.0).q,
-            MANEUVER,
-            duration,
-            controller=PIDController(loaded, h, g, feedforward=True),
-        )
+        out = _single_batch_row(wrist, m, h, g, duration)
         np.testing.assert_array_equal(batch.q[r], out["q"])
         assert batch.steps[r] == out["stats"]["steps"]
         np.testing.assert_allclose(batch.max_error[r], np.max(np.abs(out["q_ref"] - out["q"]), axis=0), rtol=0.0)
@@ -720,19 +735,9 @@ def test_batch_rows_equal_single_runs_with_the_stiff_integrators(wrist: wristdyn
     assert np.all(batch.ok) and batch.q is not None
     dopri = batch_module.run_batch(wrist, MANEUVER, duration, payload=payloads, keep_records=True, parallel=False)
     assert dopri.q is not None and not np.array_equal(dopri.q, batch.q)  # the integrator reached the kernel
-    h = default_hydraulics()
     for r, m in enumerate(payloads):
-        loaded = wrist.with_payload(m) if m > 0.0 else wrist
-        cplant = compiled_plant.CompiledPlant(Plant(loaded, h), unloaded=wrist, payload=m)
-        out = compiled.run_compiled(
-            cplant,
-            None,
-            None,
-            MANEUVER.sample(0.0).q,
-            MANEUVER,
-            duration,
-            controller=PIDController(loaded, h, DEFAULT_GAINS, feedforward=True),
-            integration=Integration(integrator=integrator),
+        out = _single_batch_row(
+            wrist, m, default_hydraulics(), DEFAULT_GAINS, duration, Integration(integrator=integrator)
         )
         np.testing.assert_array_equal(batch.q[r], out["q"])
         assert batch.steps[r] == out["stats"]["steps"]

@@ -64,6 +64,23 @@ def error_ratio(e: float, x: float, x_new: float, rtol: float, atol: float) -> f
 
 
 @_flat
+def _step_underflow(
+    p: np.ndarray, ip: np.ndarray, x: np.ndarray, x_new: np.ndarray, err_state: np.ndarray, t: float, h: float
+) -> tuple[int, float]:
+    """The end of an interval whose step fell below 1e-12 s: (code, time), the failing state in err_state.
+
+    The rejected candidate x_new's own state error (a stroke past its range, a non-finite entry, …)
+    if it has one, at t + h; else ERR_STEP_UNDERFLOW at x, t.
+    """
+    code = _check_state(p, ip, x_new)
+    if code != OK:
+        _copy(err_state, x_new)
+        return code, t + h
+    _copy(err_state, x)
+    return ERR_STEP_UNDERFLOW, t
+
+
+@_flat
 def dopri_error(kbuf: np.ndarray, x: np.ndarray, x_new: np.ndarray, h: float, rtol: float, atol: np.ndarray) -> float:
     """The RMS of DOPRI5's local error estimate, each entry over atol + rtol·max(|x|, |x_new|) (inf if not finite).
 
@@ -163,12 +180,8 @@ def _dopri_interval(
         factor = step_factor(err)
         h *= factor
         if h < 1e-12:
-            code = _check_state(p, pd.ip, x_new)
-            if code != OK:
-                _copy(err_state, x_new)
-                return code, t + h, h
-            _copy(err_state, x)
-            return ERR_STEP_UNDERFLOW, t, h
+            code, t_end = _step_underflow(p, pd.ip, x, x_new, err_state, t, h)
+            return code, t_end, h
     return OK, t, h
 
 

@@ -44,7 +44,7 @@ import numpy as np
 from ..hydraulics.circuit import spool_rates
 from ..hydraulics.circuit_jacobian import circuit_jacobian
 from .engine_cache import _flat, _jit
-from .integrators import _accept, _dopri_interval, controller_factor, error_ratio
+from .integrators import _accept, _dopri_interval, _step_underflow, controller_factor, error_ratio
 from .linear_algebra import lu_factor, lu_solve, solve3, solve_spd
 from .mechanics import W_CHOLESKY, W_RHS, _copy, _make_work, _Work
 from .packing import (
@@ -64,7 +64,7 @@ from .packing import (
     ST_RHS,
     ST_STEPS,
 )
-from .rhs import _check_state, _rhs
+from .rhs import _rhs
 from .run_data import (
     RS_AGE,
     RS_FORCE,
@@ -432,12 +432,8 @@ def _rosenbrock_interval(
                 rs[RS_AGE] = 0.0  # a rejection with an older Jacobian: evaluate it here
         h *= controller_factor(err, ERROR_EXPONENT)
         if h < 1e-12:
-            code = _check_state(p, pd.ip, x_new)
-            if code != OK:
-                _copy(err_state, x_new)
-                return code, t + h, h
-            _copy(err_state, x)
-            return ERR_STEP_UNDERFLOW, t, h
+            code, t_end = _step_underflow(p, pd.ip, x, x_new, err_state, t, h)
+            return code, t_end, h
     return OK, t, h
 
 
