@@ -268,3 +268,25 @@ def test_auto_on_the_compiled_engine(wrist: wristdyn.Wrist) -> None:
     _balances_close(demo)
     tight = wristdyn.simulate(wrist, SINE, 0.02, integrator="auto", tolerance=1e-9, engine="compiled")
     assert tight.info["integrator"] == "dopri5"
+
+
+@pytest.mark.nojit
+def test_step_underflow_reports_the_candidates_error_else_underflow(wrist: wristdyn.Wrist) -> None:
+    """Both integrators' exit on a step below 1e-12 s: x_new's own state error at t + h if it has one, else
+    ERR_STEP_UNDERFLOW at (x, t); the failing state lands in err_state either way."""
+    from wristdyn.sim.compiled_plant import CompiledPlant
+    from wristdyn.sim.integrators import _step_underflow
+    from wristdyn.sim.packing import ERR_NON_FINITE, ERR_STEP_UNDERFLOW
+    from wristdyn.sim.plant import Plant
+    from wristdyn.sim.simulation import equilibrium_state
+
+    plant = Plant(wrist, default_hydraulics())
+    cplant = CompiledPlant(plant)
+    x, _ = equilibrium_state(plant, wrist.actuator_from_joint(Q_POSE))
+    err_state = np.zeros_like(x)
+    code, t = _step_underflow(cplant.params, cplant.ints, x, x + 1e-9, err_state, 0.25, 1e-13)
+    assert (code, t) == (ERR_STEP_UNDERFLOW, 0.25) and np.array_equal(err_state, x)
+    bad = x.copy()
+    bad[4] = np.nan
+    code, t = _step_underflow(cplant.params, cplant.ints, x, bad, err_state, 0.25, 1e-13)
+    assert (code, t) == (ERR_NON_FINITE, 0.25 + 1e-13) and np.isnan(err_state[4])
