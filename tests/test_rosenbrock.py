@@ -272,8 +272,10 @@ def test_auto_on_the_compiled_engine(wrist: wristdyn.Wrist) -> None:
 
 @pytest.mark.nojit
 def test_step_underflow_reports_the_candidates_error_else_underflow(wrist: wristdyn.Wrist) -> None:
-    """Both integrators' exit on a step below 1e-12 s: x_new's own state error at t + h if it has one, else
-    ERR_STEP_UNDERFLOW at (x, t); the failing state lands in err_state either way.
+    """Both integrators' exit on a step below 1e-12 s: the candidate's own error, else ERR_STEP_UNDERFLOW.
+
+    x_new's own state error at t + h if it has one, else ERR_STEP_UNDERFLOW at (x, t); the failing
+    state lands in err_state either way.
     """
     from wristdyn.sim.compiled_plant import CompiledPlant
     from wristdyn.sim.integrators import _step_underflow
