@@ -8,7 +8,7 @@ joint-angle error against a tight-tolerance reference; and a plain Python P cont
 on the compiled driver (wristdyn.sim.driver) against the Python engine and the built-in PID
 compiled. Also reports the peak resident memory and how the result grows with duration, and, per
 shipped maneuver, DOPRI5 (before) against the linearly implicit ROS34PW2 (after) with the floor of one
-rhs evaluation per control period.
+rhs evaluation per control period, and the fixed cost of one simulate() call (a one-period run).
 
 Usage: python benchmarks/bench_simulation.py [--quick]
 """
@@ -192,6 +192,44 @@ def _rhs_floor_seconds(wrist: wristdyn.Wrist, payload: float, count: int = 20000
     return best
 
 
+def _fixed_cost_rows(wrist: wristdyn.Wrist, quick: bool) -> list[Row]:
+    """The fixed cost of one simulate() call: a one-control-period run (1 ms), best of 20 (5 with --quick).
+
+    For the demo's closed loop (the built-in PID, fully compiled), the closed-valve hold (open-loop
+    commands, fully compiled) and a Python controller on the driver: set-up (checks, plant, packing,
+    equilibrium, controller reset), the compiled call and the result with its health checks.
+    """
+    pose = np.radians([5.0, -4.0, 10.0])
+    cases: list[tuple[str, object, dict[str, object]]] = [
+        ("demo (built-in PID, compiled)", default_maneuver(), {"payload": DEMO_PAYLOAD, "engine": "compiled"}),
+        (
+            "closed-valve hold (open loop, compiled)",
+            Hold(pose),
+            {"payload": 15.0, "valve_commands": lambda t: np.zeros(3)},
+        ),
+        ("hold, Python P controller (driver)", Hold(pose), {"payload": 15.0, "controller": ProportionalController()}),
+    ]
+    rows = []
+    for label, reference, options in cases:
+        common = {"sensors": AngleSensors.ideal(), **options}
+        result = wristdyn.simulate(wrist, reference, 0.001, **common)
+        best = math.inf
+        for _ in range(5 if quick else 20):
+            t0 = time.perf_counter()
+            result = wristdyn.simulate(wrist, reference, 0.001, **common)
+            best = min(best, time.perf_counter() - t0)
+        rows.append(
+            Row(
+                f"fixed cost of simulate(): {label}, one 1 ms period, best of {5 if quick else 20}",
+                best,
+                "one 1 ms control period of real time",
+                0.001,
+                f"{best * 1e3:.2f} ms per call ({result.info['engine']}): {best / 2.0:.2%} of a 2 s maneuver",
+            )
+        )
+    return rows
+
+
 def _integrator_rows(wrist: wristdyn.Wrist, quick: bool) -> list[Row]:
     """Per shipped maneuver: DOPRI5 (before), ROS34PW2 and "auto" (after) at tolerance 1e-6, same run, ideal sensors.
 
@@ -368,6 +406,7 @@ def main(argv: list[str] | None = None) -> list[Row]:
                 f"{lsoda_duration / wall:.2f}x real time; max |q - q_tight| {err:.1e} rad",
             )
         )
+    rows.extend(_fixed_cost_rows(wrist, args.quick))
     rows.extend(_integrator_rows(wrist, args.quick))
     peak = peak_rss_mb()
     memory["peak resident memory of this process [MB]"] = peak

@@ -206,6 +206,25 @@ def controller_sequence(
 
 
 # --- Python side: what the engine supports, equilibrium, one run ----------------------------------------
+_COMPILE_ERRORS: dict[int, tuple[Wrist, str | None]] = {}
+
+
+def _compile_error(wrist: Wrist) -> str | None:
+    """Why the wrist's mechanical model cannot be compiled, or None; remembered per wrist (as its kernels are)."""
+    seen = _COMPILE_ERRORS.get(id(wrist))
+    if seen is not None and seen[0] is wrist:
+        return seen[1]
+    try:
+        fast.compile_model(_mechanical_model(wrist))
+        error = None
+    except WristdynError as exc:
+        error = f"the mechanical model cannot be compiled: {exc}"
+    if len(_COMPILE_ERRORS) >= 64:
+        _COMPILE_ERRORS.pop(next(iter(_COMPILE_ERRORS)))
+    _COMPILE_ERRORS[id(wrist)] = (wrist, error)
+    return error
+
+
 def unsupported_reason(
     wrist: Wrist,
     *,
@@ -246,10 +265,9 @@ def unsupported_reason(
     Returns:
         A one-line reason, or None.
     """
-    try:
-        fast.compile_model(_mechanical_model(wrist))
-    except WristdynError as exc:
-        return f"the mechanical model cannot be compiled: {exc}"
+    compile_error = _compile_error(wrist)
+    if compile_error is not None:
+        return compile_error
     if callable(f_tool) and not driver:
         return "f_tool is a callable (sampled per control period by the driver; the compiled loop takes a constant)"
     if callable(disturbance) and not driver:

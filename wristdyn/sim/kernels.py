@@ -203,10 +203,29 @@ def _remember(source: Wrist | Mechanism, kernels: _Kernels) -> None:
     _BY_WRIST[id(source)] = (source, kernels)
 
 
+_PAYLOADS: dict[tuple[int, int], tuple[Wrist, Wrist, float | None]] = {}
+
+
 def _payload_between(loaded: Wrist, unloaded: Wrist) -> float | None:
-    """The point mass at the tool point that turns ``unloaded`` into ``loaded`` (None if that is not what differs)."""
+    """The point mass at the tool point that turns ``unloaded`` into ``loaded`` (None if that is not what differs).
+
+    Remembered per pair of wrists (as the kernels are per wrist): simulate() asks it of the same pair at every run.
+    """
     if loaded is unloaded:
         return 0.0
+    key = (id(loaded), id(unloaded))
+    seen = _PAYLOADS.get(key)
+    if seen is not None and seen[0] is loaded and seen[1] is unloaded:
+        return seen[2]
+    found = _compare_payload(loaded, unloaded)
+    if len(_PAYLOADS) >= 64:
+        _PAYLOADS.pop(next(iter(_PAYLOADS)))
+    _PAYLOADS[key] = (loaded, unloaded, found)
+    return found
+
+
+def _compare_payload(loaded: Wrist, unloaded: Wrist) -> float | None:
+    """:func:`_payload_between` computed: the models compared field by field, the tool body's extra mass a point."""
     if (loaded.cylinder_bodies is None) != (unloaded.cylinder_bodies is None) or loaded.linkage != unloaded.linkage:
         return None
     lm, um = _mechanical_model(loaded), _mechanical_model(unloaded)

@@ -29,8 +29,9 @@ compiled).
 
 from __future__ import annotations
 
-import dataclasses
+import copy
 import inspect
+import threading
 from collections.abc import Callable, Mapping
 from typing import TYPE_CHECKING, Any, NamedTuple
 
@@ -285,10 +286,9 @@ def _run(wrist: Wrist, reference: Any, duration: float, opts: SimulationOptions)
     """simulate() with checked options: the start, then the compiled engine, the driver or the Python engine."""
     loads = _loads(opts)
     if not opts.cylinder_inertia:
-        wrist = wrist.without_cylinder_bodies()
-    compiled_opts = dataclasses.replace(
-        opts, integrator=resolved_integrator(opts.integrator, opts.tolerance, opts.engine != "python")
-    )
+        wrist = _derived_wrist(wrist, None)
+    resolved = resolved_integrator(opts.integrator, opts.tolerance, opts.engine != "python")
+    compiled_opts = _with_integrator(opts, resolved)
     start = _start(wrist, reference, duration, compiled_opts, loads)
     if opts.engine != "python":
         result = _run_compiled(wrist, start, duration, compiled_opts, loads)
@@ -299,6 +299,43 @@ def _run(wrist: Wrist, reference: Any, duration: float, opts: SimulationOptions)
         raise UsageError("integrator", "rosenbrock", "a configuration the compiled engine runs, or 'dopri5' / 'auto'")
     start.info["integrator"] = integrator
     return run_python(start, integrator, opts.tolerance, opts.progress)
+
+
+def _with_integrator(opts: SimulationOptions, integrator: str) -> SimulationOptions:
+    """The checked options with another (resolved, hence valid) integrator, not checked again.
+
+    ``dataclasses.replace`` would run every check once more, calling valve_commands and base_motion at t = 0 again.
+    """
+    if integrator == opts.integrator:
+        return opts
+    out = copy.copy(opts)
+    object.__setattr__(out, "integrator", integrator)
+    return out
+
+
+_DERIVED: dict[tuple[int, float | None, int], tuple[Wrist, Wrist]] = {}
+
+
+def _derived_wrist(wrist: Wrist, payload: float | None) -> Wrist:
+    """``wrist.with_payload(payload)`` (None: ``wrist.without_cylinder_bodies()``), made once per wrist and thread.
+
+    A new Wrist costs milliseconds (its model, geometry, linkages and cylinder bodies) and, being a new object,
+    misses every per-wrist cache (kernels, payload checks); simulate() runs on the same copy each time. One per
+    thread: a Wrist's Pinocchio data is not thread-safe.
+
+    Args:
+        wrist: The wrist passed to simulate() (or its copy without cylinder bodies).
+        payload: The payload at P [kg], > 0, or None for the copy without cylinder bodies.
+    """
+    key = (id(wrist), payload, threading.get_ident())
+    seen = _DERIVED.get(key)
+    if seen is not None and seen[0] is wrist:
+        return seen[1]
+    derived = wrist.without_cylinder_bodies() if payload is None else wrist.with_payload(payload)
+    if len(_DERIVED) >= 64:
+        _DERIVED.pop(next(iter(_DERIVED)))
+    _DERIVED[key] = (wrist, derived)
+    return derived
 
 
 class _Loads(NamedTuple):
@@ -333,7 +370,7 @@ def _start(wrist: Wrist, reference: Any, duration: float, opts: SimulationOption
     except Exception as exc:  # a user callable that fails when sampled
         raise UsageError("reference", reference, f"a reference that can be sampled; it raised {exc!r}") from exc
     payload, valve_commands = opts.payload, opts.valve_commands
-    plant_wrist = wrist.with_payload(payload) if payload > 0.0 else wrist
+    plant_wrist = _derived_wrist(wrist, payload) if payload > 0.0 else wrist
     plant = Plant(
         plant_wrist,
         hyd,
@@ -385,6 +422,50 @@ def _start(wrist: Wrist, reference: Any, duration: float, opts: SimulationOption
         "command_samples": len(grid.control_times),
     }
     return RunStart(plant, trajectory, grid, x, u_eq, q_start, sensor_set, ctrl, valve_commands, source, info)
+
+
+def _open_loop_rows(valve_commands: Callable[[float], Any], times: np.ndarray, source: str) -> tuple[np.ndarray, int]:
+    """valve_commands sampled at the control instants, as the Python loop samples them: clipped and counted, or refused.
+
+    The samples are checked all at once; if any is not a finite (3,) command, row by row
+    (:func:`~wristdyn.sim.commands.checked_command`), which refuses the first bad one with its message.
+
+    Args:
+        valve_commands: t ↦ spool commands (3,) [-].
+        times: The control instants (m,) [s].
+        source: The commands' name in messages (:func:`~wristdyn.sim.commands.command_source`).
+
+    Returns:
+        (rows (m, 3) clipped to [−1, 1], the number of rows clipped).
+    """
+    instants = times.tolist()
+    raw: list[Any] = []
+    try:
+        for tk in instants:
+            raw.append(valve_commands(tk))
+    except Exception:
+        _checked_rows(raw, instants, source)  # a bad command before the one that raised is refused first
+        raise
+    try:
+        rows = np.array(raw, dtype=float)
+    except (TypeError, ValueError):
+        rows = None
+    if rows is not None and rows.shape == (len(instants), 3) and np.all(np.isfinite(rows)):
+        outside = np.any(np.abs(rows) > 1.0, axis=1)
+        n_clipped = int(np.count_nonzero(outside))
+        if n_clipped:
+            rows[outside] = np.clip(rows[outside], -1.0, 1.0)
+        return rows, n_clipped
+    return _checked_rows(raw, instants, source)
+
+
+def _checked_rows(raw: list[Any], instants: list[float], source: str) -> tuple[np.ndarray, int]:
+    """The sampled commands raw (at the first len(raw) instants [s]) checked row by row: (rows (m, 3), clipped)."""
+    rows, n_clipped = np.zeros((len(raw), 3)), 0
+    for r, (tk, value) in enumerate(zip(instants, raw, strict=False)):
+        rows[r], clipped = checked_command(value, source, tk, {})
+        n_clipped += clipped
+    return rows, n_clipped
 
 
 def _run_compiled(
@@ -461,11 +542,7 @@ def _run_compiled(
     n_clipped = 0
     open_loop_rows = None
     if valve_commands is not None:
-        # Sampled and checked here, as the Python loop does: clipped and counted, or refused.
-        open_loop_rows = np.zeros((len(start.grid.control_times), 3))
-        for r, tk in enumerate(start.grid.control_times.tolist()):
-            open_loop_rows[r], clipped = checked_command(valve_commands(tk), start.source, tk, {})
-            n_clipped += clipped
+        open_loop_rows, n_clipped = _open_loop_rows(valve_commands, start.grid.control_times, start.source)
     cplant = CompiledPlant(plant, f_tool=f_tool, disturbance=disturbance, unloaded=wrist, payload=opts.payload)
     out = _compiled.run_compiled(
         cplant,
