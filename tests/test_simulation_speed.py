@@ -46,6 +46,19 @@ def test_payload_wrist_is_made_once_per_wrist_payload_and_thread(wrist):
     assert massless.cylinder_bodies is None and simulation._derived_wrist(wrist, None) is massless
 
 
+def test_payload_wrist_is_made_again_after_the_wrist_changes():
+    """A wrist whose damping or limit mode changed in place after a run gets a new copy that carries the change."""
+    wrist = wristdyn.load()
+    first = simulation._derived_wrist(wrist, 2.0)
+    wrist.joint_damping[1] = 3.0
+    second = simulation._derived_wrist(wrist, 2.0)
+    assert second is not first and second.joint_damping[1] == 3.0
+    wrist.strict_limits = True
+    third = simulation._derived_wrist(wrist, 2.0)
+    assert third is not second and third.strict_limits
+    assert simulation._derived_wrist(wrist, 2.0) is third
+
+
 def test_repeated_runs_build_no_new_wrist_and_agree_bit_for_bit(wrist, monkeypatch):
     """A second simulate() with a payload builds no Wrist; its record equals the first run's and a cold-cache run's."""
     kwargs = {"payload": 5.0, "sensors": AngleSensors.ideal(), "engine": "compiled"}

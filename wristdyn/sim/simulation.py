@@ -329,13 +329,22 @@ def _derived_wrist(wrist: Wrist, payload: float | None) -> Wrist:
     """
     key = (id(wrist), payload, threading.get_ident())
     seen = _DERIVED.get(key)
-    if seen is not None and seen[0] is wrist:
+    if seen is not None and seen[0] is wrist and _same_attributes(wrist, seen[1]):
         return seen[1]
     derived = wrist.without_cylinder_bodies() if payload is None else wrist.with_payload(payload)
     if len(_DERIVED) >= 64:
         _DERIVED.pop(next(iter(_DERIVED)))
     _DERIVED[key] = (wrist, derived)
     return derived
+
+
+def _same_attributes(wrist: Wrist, derived: Wrist) -> bool:
+    """Whether the copy still has the wrist's public attributes a copy takes over (damping, limits, cylinders)."""
+    return (
+        derived.strict_limits == wrist.strict_limits
+        and np.array_equal(derived.joint_damping, wrist.joint_damping)
+        and (derived.cylinder_bodies is None or derived.cylinders == wrist.cylinders)
+    )
 
 
 class _Loads(NamedTuple):
