@@ -44,7 +44,7 @@ def test_linearize_prints_the_poles_of_the_linear_model(capsys):
     assert any(abs(p - 60.0) < 1e-3 for p in printed)  # the valves' spool modes
     # lossless: nothing damps the oil columns, and the closed loop under the default PID says so
     assert "closed loop, PID at 1000 Hz: UNSTABLE" in out
-    assert "valves: no scaling of the PID gains reaches 6 dB / 45 deg" in out
+    assert "valves: no scaling of the PID gains gives the pitch, swing and roll loops 6 dB / 45 deg" in out
 
 
 def test_linearize_prints_the_closed_loop_bandwidth_and_margins(capsys):
