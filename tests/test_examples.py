@@ -57,7 +57,7 @@ def line_with(output: str, prefix: str) -> str:
 
 
 def test_every_example_is_tested_and_documented() -> None:
-    """examples/ holds the eleven promised scripts, each with a module docstring and under ~80 lines."""
+    """examples/ holds the twelve promised scripts, each with a module docstring and under ~80 lines."""
     scripts = sorted(p.stem for p in EXAMPLES.glob("*.py") if not p.name.startswith("_"))
     assert scripts == sorted(EXPECTED), scripts
     for name in scripts:
@@ -283,6 +283,27 @@ def check_closed_loop(out: str, folder: Path) -> None:
     assert line_with(out, "valves: ").startswith("the 60 Hz valves ")
 
 
+def check_stiff_integrator(out: str, folder: Path) -> None:
+    """On the stiff hold ROS34PW2 needs under half of DOPRI5's rhs evaluations; every run is accurate and balanced.
+
+    Each adaptive step ends inside a control period, so every integrator takes at least one step
+    per period; the runs stay within 1e-4 rad of the tolerance-1e-9 run and their energy and volume
+    balances close to 1e-6 (the issue's targets); "auto" switches to ROS34PW2 (Jacobians > 0) and
+    needs fewer evaluations than DOPRI5.
+    """
+    del folder
+    periods = int(numbers(line_with(out, "hold of"))[-1])
+    runs = {}
+    for name in ("dopri5", "rosenbrock", "auto"):
+        rhs, steps, rejected, jacobians, error, energy, volume, _ = numbers(line_with(out, f"{name}:"))
+        assert steps >= periods and rhs >= 1.0 and rejected >= 0, (name, steps, rhs)
+        assert error <= 1e-4 and abs(energy) <= 1e-6 and abs(volume) <= 1e-6, (name, error, energy, volume)
+        runs[name] = (rhs, jacobians)
+    assert runs["rosenbrock"][0] < 0.5 * runs["dopri5"][0], runs
+    assert runs["dopri5"][1] == 0 and runs["rosenbrock"][1] > 0 and runs["auto"][1] > 0, runs
+    assert runs["auto"][0] < runs["dopri5"][0], runs
+
+
 EXPECTED = {
     "closed_loop": check_closed_loop,
     "quickstart": check_quickstart,
@@ -295,6 +316,7 @@ EXPECTED = {
     "one_cylinder_rig": check_one_cylinder_rig,
     "linearize_wrist": check_linearize_wrist,
     "linear_maps": check_linear_maps,
+    "stiff_integrator": check_stiff_integrator,
 }
 
 
