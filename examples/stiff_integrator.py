@@ -11,6 +11,7 @@ to it while DOPRI5 is bound by stiffness. Each run is compared with a tolerance-
 from __future__ import annotations
 
 import time
+from typing import Any
 
 import numpy as np
 from _common import QUICK
@@ -24,7 +25,7 @@ def main() -> None:
     """Run the hold with each integrator and print its cost, its error and its energy and volume balances."""
     wrist, duration = wristdyn.load(), 0.5 if QUICK else 2.0
     hold = Hold(np.radians([14.0, -9.0, 20.0]))
-    common = {"payload": 15.0, "sensors": AngleSensors.ideal(), "engine": "compiled"}
+    common: dict[str, Any] = {"payload": 15.0, "sensors": AngleSensors.ideal(), "engine": "compiled"}
     reference = wristdyn.simulate(wrist, hold, duration, integrator="dopri5", tolerance=1e-9, **common)
     periods = round(duration * 1000.0)
     print(f"hold of {duration:g} s with 15 kg at q = (14, -9, 20) deg, tolerance 1e-6, {periods} control periods")

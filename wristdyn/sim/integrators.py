@@ -8,7 +8,7 @@ import numpy as np
 
 from ..hydraulics.circuit import spool_rates
 from .engine_cache import _flat
-from .mechanics import _copy
+from .mechanics import _copy, _Work
 from .packing import ERR_STEP_UNDERFLOW, G_CIRCUIT, OK, R_N_SUB, RF_H_MAX, RF_TOLERANCE, ST_REJECTED, ST_RHS, ST_STEPS
 from .rhs import _check_state, _rhs
 from .run_data import DriverRecords, DriverRun, DriverState, PlantData
@@ -61,6 +61,30 @@ def _accept(p: np.ndarray, ip: np.ndarray, x: np.ndarray, stats: np.ndarray, err
 def error_ratio(e: float, x: float, x_new: float, rtol: float, atol: float) -> float:
     """One entry's local error e over atol + rtol·max(|x|, |x_new|), as both adaptive methods weigh it [-]."""
     return e / (atol + rtol * max(abs(x), abs(x_new)))
+
+
+@_flat
+def _first_stage(
+    pd: PlantData,
+    t: float,
+    x: np.ndarray,
+    cmd: np.ndarray,
+    k0: np.ndarray,
+    out: np.ndarray,
+    wk: _Work,
+    stats: np.ndarray,
+    fresh: bool,
+) -> None:
+    """k0 = f(x, cmd) at an interval's start: one rhs call if fresh, else k0's command-dependent spool entries.
+
+    Without ``fresh`` k0 must hold f(x, previous command) (the FSAL stage of the previous interval or a
+    record's evaluation): only the spools depend on the command, so refreshing them gives the same numbers.
+    """
+    if fresh:
+        _rhs(pd, t, x, cmd, k0, out, True, wk)
+        stats[ST_RHS] += 1
+    else:
+        spool_rates(pd.p, G_CIRCUIT, x, cmd, k0)
 
 
 @_flat
@@ -150,11 +174,7 @@ def _dopri_interval(
     stats, err_state = rec.stats, rec.err_state
     n = x.shape[0]
     t = t0
-    if fresh:
-        _rhs(pd, t, x, cmd, kbuf[0], out, True, wk)
-        stats[ST_RHS] += 1
-    else:
-        spool_rates(p, G_CIRCUIT, x, cmd, kbuf[0])
+    _first_stage(pd, t, x, cmd, kbuf[0], out, wk, stats, fresh)
     end = t1 - 1e-15 * max(1.0, abs(t1))
     while t < end:
         h = min(h, h_max, t1 - t)

@@ -41,10 +41,9 @@ from collections.abc import Callable
 
 import numpy as np
 
-from ..hydraulics.circuit import spool_rates
 from ..hydraulics.circuit_jacobian import circuit_jacobian
 from .engine_cache import _flat, _jit
-from .integrators import _accept, _dopri_interval, _step_underflow, controller_factor, error_ratio
+from .integrators import _accept, _dopri_interval, _first_stage, _step_underflow, controller_factor, error_ratio
 from .linear_algebra import lu_factor, lu_solve, solve3, solve_spd
 from .mechanics import W_CHOLESKY, W_RHS, _copy, _make_work, _Work
 from .packing import (
@@ -388,11 +387,7 @@ def _rosenbrock_interval(
     n = x.shape[0]
     nc = 6 * pd.ip[I_N_ACTUATORS] + 1
     t = t0
-    if fresh:
-        _rhs(pd, t, x, cmd, kbuf[0], out, True, wk)
-        stats[ST_RHS] += 1
-    else:
-        spool_rates(p, G_CIRCUIT, x, cmd, kbuf[0])
+    _first_stage(pd, t, x, cmd, kbuf[0], out, wk, stats, fresh)
     end = t1 - 1e-15 * max(1.0, abs(t1))
     while t < end:
         h = min(h, h_max, t1 - t)
