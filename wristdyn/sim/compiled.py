@@ -81,6 +81,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from .._memo import IdentityMemo
 from ..control.controller import DEFAULT_GAINS, AngleSensors, PIDController
 from ..errors import InputShapeError, ParameterError, SimulationError, UsageError, WristdynError
 from ..model import compiled_dynamics as fast
@@ -206,23 +207,21 @@ def controller_sequence(
 
 
 # --- Python side: what the engine supports, equilibrium, one run ----------------------------------------
-_COMPILE_ERRORS: dict[int, tuple[Wrist, str | None]] = {}
+_COMPILE_ERRORS: IdentityMemo[str | None] = IdentityMemo()
 
 
 def _compile_error(wrist: Wrist) -> str | None:
     """Why the wrist's mechanical model cannot be compiled, or None; remembered per wrist (as its kernels are)."""
-    seen = _COMPILE_ERRORS.get(id(wrist))
-    if seen is not None and seen[0] is wrist:
-        return seen[1]
+    return _COMPILE_ERRORS.remembered((wrist,), lambda: _compile_check(wrist))
+
+
+def _compile_check(wrist: Wrist) -> str | None:
+    """:func:`_compile_error` computed: compile the mechanical model once."""
     try:
         fast.compile_model(_mechanical_model(wrist))
-        error = None
     except WristdynError as exc:
-        error = f"the mechanical model cannot be compiled: {exc}"
-    if len(_COMPILE_ERRORS) >= 64:
-        _COMPILE_ERRORS.pop(next(iter(_COMPILE_ERRORS)))
-    _COMPILE_ERRORS[id(wrist)] = (wrist, error)
-    return error
+        return f"the mechanical model cannot be compiled: {exc}"
+    return None
 
 
 def unsupported_reason(

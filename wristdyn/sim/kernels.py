@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 import pinocchio as pin
 
+from .._memo import IdentityMemo
 from ..errors import ModelError
 from ..model import compiled_dynamics as fast
 from ..model.codegen import GENERATED_DYNAMICS_TYPE, GENERATED_FRAME_JACOBIAN_TYPE, generate_actuator_dynamics
@@ -37,8 +38,8 @@ class _Kernels:
 
 
 _KERNELS: dict[bytes, _Kernels] = {}
-_BY_WRIST: dict[int, tuple[Wrist | Mechanism, _Kernels]] = {}
-"""id(wrist or mechanism) → (it, its kernels): one seen before costs no compile_model (the entry keeps it alive)."""
+_BY_WRIST: IdentityMemo[_Kernels] = IdentityMemo()
+"""A wrist's or mechanism's kernels, by identity: one seen before costs no compile_model."""
 
 
 def _model_key(cm: fast.CompiledModel) -> bytes:
@@ -130,9 +131,11 @@ def _kernels(source: Wrist | Mechanism) -> _Kernels:
         source: A mechanism, or a wrist (its :func:`~wristdyn.model.mechanism.wrist_mechanism`: the kernels
             read only its mechanics, not its circuit).
     """
-    seen = _BY_WRIST.get(id(source))
-    if seen is not None and seen[0] is source:
-        return seen[1]
+    return _BY_WRIST.remembered((source,), lambda: _generated_kernels(source))
+
+
+def _generated_kernels(source: Wrist | Mechanism) -> _Kernels:
+    """:func:`_kernels` computed: the kernels of an equal model reused, else generated and compiled."""
     mechanism = _mechanism_of(source)
     model = mechanism.model
     tool_frame = int(model.getFrameId(mechanism.tool_frame))
@@ -142,7 +145,6 @@ def _kernels(source: Wrist | Mechanism) -> _Kernels:
     key = _model_key(cm) + b"|" + ints.tobytes()
     found = _KERNELS.get(key)
     if found is not None:
-        _remember(source, found)
         return found
     pattern, bias = _patterns(blocks, col, mechanism.n)
     gen = generate_actuator_dynamics(model, pattern, bias, frame=tool_frame)
@@ -161,7 +163,6 @@ def _kernels(source: Wrist | Mechanism) -> _Kernels:
         if compile_for is not None:
             compile_for(kernel_type.signature)
     _KERNELS[key] = kernels
-    _remember(source, kernels)
     return kernels
 
 
@@ -197,13 +198,8 @@ def _moving_root_kernels(source: Wrist | Mechanism) -> _Kernels:
     return kernels
 
 
-def _remember(source: Wrist | Mechanism, kernels: _Kernels) -> None:
-    if len(_BY_WRIST) >= 64:
-        _BY_WRIST.pop(next(iter(_BY_WRIST)))
-    _BY_WRIST[id(source)] = (source, kernels)
-
-
-_PAYLOADS: dict[tuple[int, int], tuple[Wrist, Wrist, float | None]] = {}
+_PAYLOADS: IdentityMemo[float | None] = IdentityMemo()
+""":func:`_payload_between` per (loaded, unloaded) pair of wrists."""
 
 
 def _payload_between(loaded: Wrist, unloaded: Wrist) -> float | None:
@@ -213,15 +209,7 @@ def _payload_between(loaded: Wrist, unloaded: Wrist) -> float | None:
     """
     if loaded is unloaded:
         return 0.0
-    key = (id(loaded), id(unloaded))
-    seen = _PAYLOADS.get(key)
-    if seen is not None and seen[0] is loaded and seen[1] is unloaded:
-        return seen[2]
-    found = _compare_payload(loaded, unloaded)
-    if len(_PAYLOADS) >= 64:
-        _PAYLOADS.pop(next(iter(_PAYLOADS)))
-    _PAYLOADS[key] = (loaded, unloaded, found)
-    return found
+    return _PAYLOADS.remembered((loaded, unloaded), lambda: _compare_payload(loaded, unloaded))
 
 
 def _compare_payload(loaded: Wrist, unloaded: Wrist) -> float | None:

@@ -37,6 +37,7 @@ from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 
+from .._memo import IdentityMemo
 from ..control.controller import AngleSensors, PIDController
 from ..errors import ArgumentTypeError, ParameterError, SimulationError, UsageError, WristdynError, real_number
 from ..hydraulics.equilibrium import EQ_FAILED, EQ_INFEASIBLE, EQ_OK, solve_equilibrium
@@ -313,7 +314,7 @@ def _with_integrator(opts: SimulationOptions, integrator: str) -> SimulationOpti
     return out
 
 
-_DERIVED: dict[tuple[int, float | None, int], tuple[Wrist, Wrist]] = {}
+_DERIVED: IdentityMemo[Wrist] = IdentityMemo()
 
 
 def _derived_wrist(wrist: Wrist, payload: float | None) -> Wrist:
@@ -327,15 +328,12 @@ def _derived_wrist(wrist: Wrist, payload: float | None) -> Wrist:
         wrist: The wrist passed to simulate() (or its copy without cylinder bodies).
         payload: The payload at P [kg], > 0, or None for the copy without cylinder bodies.
     """
-    key = (id(wrist), payload, threading.get_ident())
-    seen = _DERIVED.get(key)
-    if seen is not None and seen[0] is wrist and _same_attributes(wrist, seen[1]):
-        return seen[1]
-    derived = wrist.without_cylinder_bodies() if payload is None else wrist.with_payload(payload)
-    if len(_DERIVED) >= 64:
-        _DERIVED.pop(next(iter(_DERIVED)))
-    _DERIVED[key] = (wrist, derived)
-    return derived
+    return _DERIVED.remembered(
+        (wrist,),
+        lambda: wrist.without_cylinder_bodies() if payload is None else wrist.with_payload(payload),
+        extra=(payload, threading.get_ident()),
+        valid=lambda derived: _same_attributes(wrist, derived),
+    )
 
 
 def _same_attributes(wrist: Wrist, derived: Wrist) -> bool:
