@@ -93,3 +93,32 @@ def checked_command(
     if clipped:
         return np.clip(command, -1.0, 1.0), True
     return command, False
+
+
+def checked_commands(raw: Sequence[Any], instants: Sequence[float], source: str) -> tuple[np.ndarray, int]:
+    """:func:`checked_command` over sampled wrist commands: the rows (m, 3) clipped to [−1, 1], and how many were.
+
+    All at once when every sample is a finite (3,) command; otherwise row by row through
+    :func:`checked_command`, which refuses the first bad one with its message and time.
+
+    Args:
+        raw: What the source returned at each of the first len(raw) instants.
+        instants: The control sample times [s].
+        source: The commands' name in messages (:func:`command_source`).
+
+    Raises:
+        SimulationError: If a command is not numeric, not of shape (3,) or not finite.
+    """
+    try:
+        rows = np.array(raw, dtype=float)
+    except (TypeError, ValueError):
+        rows = None
+    if rows is not None and rows.shape == (len(raw), 3) and np.all(np.isfinite(rows)):
+        outside = np.any(np.abs(rows) > 1.0, axis=1)
+        rows[outside] = np.clip(rows[outside], -1.0, 1.0)
+        return rows, int(np.count_nonzero(outside))
+    checked, n_clipped = np.zeros((len(raw), 3)), 0
+    for r, (tk, value) in enumerate(zip(instants, raw, strict=False)):
+        checked[r], clipped = checked_command(value, source, tk, {})
+        n_clipped += clipped
+    return checked, n_clipped

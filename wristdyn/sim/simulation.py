@@ -54,7 +54,7 @@ from ..state import (
     PRESSURE_NAMES,
 )
 from ..trajectory import as_trajectory
-from .commands import OPEN_LOOP_RATE, OpenLoopCommands, checked_command, command_source
+from .commands import OPEN_LOOP_RATE, OpenLoopCommands, checked_commands, command_source
 from .health import run_warnings
 from .options import SimulationOptions, SimulationOverrides, options_signature, resolved_integrator
 from .plant import Plant
@@ -434,8 +434,8 @@ def _start(wrist: Wrist, reference: Any, duration: float, opts: SimulationOption
 def _open_loop_rows(valve_commands: Callable[[float], Any], times: np.ndarray, source: str) -> tuple[np.ndarray, int]:
     """valve_commands sampled at the control instants, as the Python loop samples them: clipped and counted, or refused.
 
-    The samples are checked all at once; if any is not a finite (3,) command, row by row
-    (:func:`~wristdyn.sim.commands.checked_command`), which refuses the first bad one with its message.
+    The samples are checked by :func:`~wristdyn.sim.commands.checked_commands` (all at once; the first
+    bad one refused with :func:`~wristdyn.sim.commands.checked_command`'s message).
 
     Args:
         valve_commands: t ↦ spool commands (3,) [-].
@@ -451,28 +451,9 @@ def _open_loop_rows(valve_commands: Callable[[float], Any], times: np.ndarray, s
         for tk in instants:
             raw.append(valve_commands(tk))
     except Exception:
-        _checked_rows(raw, instants, source)  # a bad command before the one that raised is refused first
+        checked_commands(raw, instants, source)  # a bad command before the one that raised is refused first
         raise
-    try:
-        rows = np.array(raw, dtype=float)
-    except (TypeError, ValueError):
-        rows = None
-    if rows is not None and rows.shape == (len(instants), 3) and np.all(np.isfinite(rows)):
-        outside = np.any(np.abs(rows) > 1.0, axis=1)
-        n_clipped = int(np.count_nonzero(outside))
-        if n_clipped:
-            rows[outside] = np.clip(rows[outside], -1.0, 1.0)
-        return rows, n_clipped
-    return _checked_rows(raw, instants, source)
-
-
-def _checked_rows(raw: list[Any], instants: list[float], source: str) -> tuple[np.ndarray, int]:
-    """The sampled commands raw (at the first len(raw) instants [s]) checked row by row: (rows (m, 3), clipped)."""
-    rows, n_clipped = np.zeros((len(raw), 3)), 0
-    for r, (tk, value) in enumerate(zip(instants, raw, strict=False)):
-        rows[r], clipped = checked_command(value, source, tk, {})
-        n_clipped += clipped
-    return rows, n_clipped
+    return checked_commands(raw, instants, source)
 
 
 def _run_compiled(
