@@ -99,8 +99,15 @@ class StabilityMargins:
         return (self.gain_margin_db >= gain_margin_db) & (self.phase_margin_deg >= phase_margin_deg)
 
 
-def _check_controller(controller: Any) -> PIDController:
-    """The controller of a closed loop: None (the default PIDController) or a three-axis PIDController."""
+def checked_controller(controller: Any) -> PIDController:
+    """The controller of a closed loop, checked once for closed_loop, valve_limit and linear_maps.
+
+    Args:
+        controller: None (the default ``PIDController(None)``) or a three-axis PIDController.
+
+    Raises:
+        UsageError: For anything else.
+    """
     if controller is None:
         return PIDController(None)
     if not isinstance(controller, PIDController) or len(controller.gains) != 3:
@@ -425,7 +432,7 @@ def closed_loop(model: LinearModel, controller: PIDController | None = None) -> 
     Raises:
         UsageError: If controller is anything else.
     """
-    pid = _check_controller(controller)
+    pid = checked_controller(controller)
     lp, dt = _interconnection(model, pid)
     a_mat = lp.a0 + lp.bu @ lp.kz
     b_mat = lp.bw.copy()
@@ -446,4 +453,4 @@ def closed_loop(model: LinearModel, controller: PIDController | None = None) -> 
     )
 
 
-__all__ = ["ClosedLoopModel", "StabilityMargins", "closed_loop"]
+__all__ = ["ClosedLoopModel", "StabilityMargins", "checked_controller", "closed_loop"]

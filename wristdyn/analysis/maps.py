@@ -41,7 +41,7 @@ from ..errors import (
 )
 from ..hydraulics.system import HydraulicParameters, default_hydraulics
 from ..model.wrist import Wrist
-from .closed_loop import _check_controller
+from .closed_loop import checked_controller
 from .linearize import LinearModel, linearize
 from .valves import centred_null
 
@@ -329,7 +329,7 @@ def linear_maps(
     closed = boolean("closed_loop", closed_loop)
     if boolean("centre_null", centre_null):
         hydraulics = centred_null(hydraulics if hydraulics is not None else default_hydraulics())
-    pid = _check_controller(controller)
+    pid = checked_controller(controller)
     _require_xarray()
     variables = {**OPEN_LOOP_VARIABLES, **(CLOSED_LOOP_VARIABLES if closed else {})}
     figures_of: Callable[[LinearModel], dict[str, Any]] = (

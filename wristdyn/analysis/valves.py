@@ -43,7 +43,7 @@ from ..hydraulics import default_hydraulics
 from ..hydraulics.system import HydraulicParameters
 from ..hydraulics.valve import ServoValve
 from ..model.wrist import Wrist
-from .closed_loop import ClosedLoopModel, _check_controller
+from .closed_loop import ClosedLoopModel, checked_controller
 from .linearize import LinearModel, linearize
 
 GAIN_MARGIN_DB = 6.0
@@ -259,7 +259,7 @@ def valve_limit(
     """
     if hydraulics is not None and not isinstance(hydraulics, HydraulicParameters):
         raise ArgumentTypeError("hydraulics", hydraulics, "HydraulicParameters or None")
-    pid = _check_controller(controller)
+    pid = checked_controller(controller)
     mult = _factors(factors)
     base = centred_null(hydraulics if hydraulics is not None else default_hydraulics())
     rows = []
