@@ -181,7 +181,9 @@ def static_loads(wrist: Wrist, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, n
     return f0, -b @ wrist.gravity_vector, b
 
 
-def _valve_speed(load: Callable[[float], float], actuator: laws.FeedforwardActuator, pressures: Any, sign: float) -> float:
+def _valve_speed(
+    load: Callable[[float], float], actuator: laws.FeedforwardActuator, pressures: Any, sign: float
+) -> float:
     """Largest rod speed [m/s] (>= 0) in direction sign at which the open valve still drives ``load(v)``."""
 
     def reachable(speed: float) -> bool:
@@ -259,7 +261,7 @@ def _point(
         outside = (forces < limits[:, 0]) | (forces > limits[:, 1])
         if np.any(outside):
             axis = AXES[int(np.argmax(outside))]
-            return f"{NO_EQUILIBRIUM}: the {axis} actuator cannot hold {name} at the supply pressure", None
+            return f"{NO_EQUILIBRIUM}: the supply cannot hold the static load on {axis} ({name})", None
     try:
         frequencies = natural_frequencies(wrist, q, hydraulics, payload=payload)
     except UnstablePoseError as exc:
