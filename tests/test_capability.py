@@ -33,7 +33,7 @@ RTOL = 1e-5
 
 
 def random_poses(wrist: wristdyn.Wrist, n: int, seed: int = 14) -> np.ndarray:
-    """n seeded poses (α, β) well inside the joint limits [rad]."""
+    """Seeded poses, n of them, (α, β) well inside the joint limits [rad]."""
     rng = np.random.default_rng(seed)
     return np.column_stack([rng.uniform(0.9 * wrist.lower_limits[k], 0.9 * wrist.upper_limits[k], n) for k in range(2)])
 
@@ -155,7 +155,10 @@ def test_a_downward_tool_force_is_the_payload_times_g(wrist: wristdyn.Wrist) -> 
 
 
 def closed_form_speed(hyd: HydraulicParameters, axis: int, rod_sign: float) -> float:
-    """Rod speed [m/s] of a fully open valve with no load: p_S·a_in − p_T·a_out ∓ p_atm·A_rod = v²(a_in³ + a_out³)/K²."""
+    """Rod speed [m/s] of a fully open valve with no load.
+
+    p_S·a_in − p_T·a_out ∓ p_atm·A_rod = v²·(a_in³ + a_out³)/K² (meter-in and meter-out lands at full opening).
+    """
     p_s, p_t, p_atm = hyd.supply.compensator_pressure, hyd.supply.tank_pressure, hyd.fluid.atmospheric_pressure
     valve = hyd.valves[axis]
     k = valve.rated_flow / math.sqrt(valve.rated_pressure_drop)

@@ -152,7 +152,8 @@ def largest_scale(base: np.ndarray, rate: np.ndarray, limits: np.ndarray) -> tup
         limits: (n, 2) lower and upper limits.
 
     Returns:
-        (t (n,): inf where |rate| <= :data:`ZERO_LOAD`; bound (n,): +1 where the upper limit binds, −1 the lower, 0 none).
+        (t (n,), inf where |rate| <= :data:`ZERO_LOAD`; bound (n,): +1 where the upper limit binds,
+        −1 the lower, 0 none).
     """
     up = rate > ZERO_LOAD
     down = rate < -ZERO_LOAD
@@ -203,6 +204,20 @@ def _valve_speed(
     return low
 
 
+def _moving_load(hydraulics: HydraulicParameters, axis: int, static: float) -> Callable[[float], float]:
+    """The force [N] (torque [N.m]) an actuator must make at speed v: the static load plus the seal friction.
+
+    A cylinder's pressure-dependent friction is evaluated with the supply on the meter-in side and the
+    tank on the meter-out side (its largest value at full opening).
+    """
+    p_s, p_t = float(hydraulics.supply.compensator_pressure), float(hydraulics.supply.tank_pressure)
+    if axis == 2:
+        motor = hydraulics.roll_motor
+        return lambda v: static + motor.friction(v)
+    cyl = hydraulics.cylinders[axis]
+    return lambda v: static + (cyl.friction(v, p_s, p_t) if v > 0.0 else cyl.friction(v, p_t, p_s))
+
+
 def joint_speeds(
     wrist: Wrist, q: np.ndarray, hydraulics: HydraulicParameters, load: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -219,22 +234,11 @@ def joint_speeds(
     """
     d, _ = wrist.actuator_ratio(wrist.actuator_from_joint(q))
     pressures = hydraulics.feedforward_pressures()
-    p_s, p_t = pressures.supply, pressures.tank
     speeds = np.zeros((3, 2))
     limited = np.full((3, 2), VALVE, dtype=object)
     for axis in range(3):
         actuator = hydraulics.feedforward_actuator(axis)
-        if axis < 2:
-            cyl = hydraulics.cylinders[axis]
-
-            def force(v: float, cyl: Any = cyl, f: float = float(load[axis])) -> float:
-                return f + cyl.friction(v, p_s if v > 0.0 else p_t, p_t if v > 0.0 else p_s)
-        else:
-            motor = hydraulics.roll_motor
-
-            def force(v: float, motor: Any = motor, f: float = float(load[axis])) -> float:
-                return f + motor.friction(v)
-
+        force = _moving_load(hydraulics, axis, float(load[axis]))
         for column, joint_sign in enumerate((1.0, -1.0)):
             rod_sign = joint_sign * math.copysign(1.0, float(d[axis]))
             inflow_area = actuator.area_a if rod_sign > 0.0 else actuator.area_b
@@ -433,7 +437,7 @@ def _add_bandwidth(
             continue
         if lin_status[i, j] != OK:
             status[i, j] = str(lin_status[i, j])
-            for name, array in values.items():
+            for array in values.values():
                 array[i, j] = "" if array.dtype == object else np.nan
             continue
         values["closed_loop_bandwidth"][i, j] = band[i, j]
