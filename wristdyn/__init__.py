@@ -13,10 +13,12 @@ Example:
 from __future__ import annotations
 
 from . import hydraulics, trajectory
+from .analysis.capability import capability
 from .analysis.closed_loop import ClosedLoopModel, StabilityMargins
 from .analysis.linearize import LinearModel, linearize
 from .analysis.maps import linear_maps
 from .analysis.modal import modal_analysis, natural_frequencies
+from .analysis.sizing import Requirements, Sizing, size
 from .carrier import MountedWrist, mount
 from .control.controller import AngleSensors, Controller, PIDController
 from .design.geometry import WristGeometry
@@ -78,8 +80,10 @@ __all__ = [
     "PIDController",
     "ParameterError",
     "RenderError",
+    "Requirements",
     "SimResult",
     "SimulationError",
+    "Sizing",
     "StabilityMargins",
     "StrokeRangeError",
     "URDFError",
@@ -91,6 +95,7 @@ __all__ = [
     "WristGeometry",
     "WristdynError",
     "__version__",
+    "capability",
     "check_urdf",
     "compare_with_paper",
     "default_hydraulics",
@@ -104,5 +109,6 @@ __all__ = [
     "natural_frequencies",
     "run_warnings",
     "simulate",
+    "size",
     "trajectory",
 ]

@@ -270,6 +270,18 @@ class _Study:
     alpha: np.ndarray
     beta: np.ndarray
     payload: float
+    wrists: dict[tuple[float, float], Wrist] = field(default_factory=dict)
+
+    def wrist_for(self, bore: float, rod: float) -> Wrist:
+        """The wrist of a candidate cylinder: the hook's (built once per (bore, rod)), else the given wrist."""
+        if self.design_for is None:
+            return self.wrist
+        if (bore, rod) not in self.wrists:
+            wrist = self.design_for(bore, rod)
+            if not isinstance(wrist, Wrist):
+                raise ArgumentTypeError("design_for(bore, rod)", wrist, "a Wrist")
+            self.wrists[bore, rod] = wrist
+        return self.wrists[bore, rod]
 
     def maps(self, hydraulics: HydraulicParameters, bandwidth: bool = False, *, loaded: bool = True) -> xr.Dataset:
         """The capability maps of a candidate circuit (the wrist rebuilt for its bore by the hook).
@@ -277,11 +289,8 @@ class _Study:
         ``loaded``: with the payload (False: without it; ``max_payload`` does not depend on it).
         """
         cyl = hydraulics.pitch_cylinder
-        wrist = self.design_for(cyl.bore, cyl.rod) if self.design_for is not None else self.wrist
-        if not isinstance(wrist, Wrist):
-            raise ArgumentTypeError("design_for(bore, rod)", wrist, "a Wrist")
         return capability(
-            wrist,
+            self.wrist_for(cyl.bore, cyl.rod),
             hydraulics,
             alpha=self.alpha,
             beta=self.beta,
@@ -319,8 +328,30 @@ def _size_cylinder(study: _Study, hyd: HydraulicParameters, req: Requirements, s
     )
 
 
-def _size_valves(study: _Study, hyd: HydraulicParameters, req: Requirements) -> HydraulicParameters:
-    """The circuit with each axis's smallest series valve that reaches its speed × margin."""
+@dataclass(frozen=True)
+class _Shortfall:
+    """A requirement a candidate bore misses: the refusal to raise, the worst case reached, which requirement."""
+
+    error: ParameterError
+    reached: float
+    kind: str
+
+
+SEARCH_PATIENCE = 2
+"""Stop trying larger bores once what a requirement reaches has not grown for this many bores in a row."""
+
+
+def _stalled(shortfalls: list[_Shortfall]) -> bool:
+    """True if the last SEARCH_PATIENCE bores missed the same requirement and reached less than an earlier bore."""
+    last = shortfalls[-(SEARCH_PATIENCE + 1) :]
+    if len(last) <= SEARCH_PATIENCE or len({f.kind for f in last}) != 1:
+        return False
+    same = [f.reached for f in shortfalls if f.kind == last[-1].kind]
+    return max(same[-SEARCH_PATIENCE:]) < max(same)
+
+
+def _size_valves(study: _Study, hyd: HydraulicParameters, req: Requirements) -> HydraulicParameters | _Shortfall:
+    """The circuit with each axis's smallest series valve that reaches its speed × margin (or the shortfall)."""
     chosen: list[float | None] = [None if v == 0.0 else math.nan for v in req.joint_speed]
     for flow in VALVE_RATED_FLOWS:
         trial = with_valve_flows(hyd, tuple(flow if q is not None and math.isnan(q) else q for q in chosen))
@@ -337,17 +368,14 @@ def _size_valves(study: _Study, hyd: HydraulicParameters, req: Requirements) -> 
     worst = _worst(ds, "max_joint_speed", axis=AXES[axis])
     limited = ds["speed_limited_by"].sel(axis=AXES[axis]).values
     by = "the pump's flow" if np.any(limited == "pump") else "the valve"
-    raise ParameterError(
+    error = ParameterError(
         "Requirements.joint_speed",
         list(req.joint_speed),
         f"{AXES[axis]} <= {worst / req.speed_margin:.4g} rad/s: with the largest valve of the series "
-        f"({VALVE_RATED_FLOWS[-1] / LITRE_PER_MINUTE:g} L/min) the worst pose reaches {worst:.4g} rad/s, "
-        f"limited by {by} (margin {req.speed_margin:g})",
+        f"({VALVE_RATED_FLOWS[-1] / LITRE_PER_MINUTE:g} L/min) and a {hyd.pitch_cylinder.bore / MILLIMETRE:g} mm "
+        f"bore the worst pose reaches {worst:.4g} rad/s, limited by {by} (margin {req.speed_margin:g})",
     )
-
-
-BANDWIDTH_PATIENCE = 2
-"""Stop trying larger bores once the bandwidth reached has not grown for this many bores in a row."""
+    return _Shortfall(error, worst, f"{AXES[axis]} speed")
 
 
 def _check_bandwidth_reachable(hyd: HydraulicParameters, req: Requirements) -> None:
@@ -389,11 +417,11 @@ def _meet_bandwidth(
 
 
 def _bandwidth_error(req: Requirements, bore: float, reached: float) -> ParameterError:
-    """The refusal of a bandwidth no valve of the series reaches with the bores tried up to ``bore``."""
+    """The refusal of a bandwidth no valve of the series reaches with this bore."""
     return ParameterError(
         "Requirements.bandwidth",
         req.bandwidth,
-        f"<= {reached / req.bandwidth_margin:.4g} Hz: with bores up to {bore / MILLIMETRE:g} mm and valves up to "
+        f"<= {reached / req.bandwidth_margin:.4g} Hz: with a {bore / MILLIMETRE:g} mm bore and valves up to "
         f"{VALVE_RATED_FLOWS[-1] / LITRE_PER_MINUTE:g} L/min the worst pose reaches {reached:.4g} Hz under the "
         f"default PID (an unstable loop counts as 0; margin {req.bandwidth_margin:g})",
     )
@@ -433,7 +461,7 @@ def size(
         >>> import wristdyn
         >>> sizing = wristdyn.size(wristdyn.load(), wristdyn.Requirements(payload=25.0), grid=3)
         >>> round(sizing.bore * 1000), round(sizing.rod * 1000)
-        (10, 5)
+        (12, 6)
     """
     if not isinstance(wrist, Wrist):
         raise ArgumentTypeError("wrist", wrist, "a Wrist (wristdyn.load())")
@@ -459,25 +487,21 @@ def size(
         _check_bandwidth_reachable(hyd, req)
     index, candidates = _size_cylinder(study, hyd, req, 0)
     found: tuple[HydraulicParameters, xr.Dataset] | None = None
-    speed_error: ParameterError | None = None
-    reached: list[float] = []
+    shortfalls: list[_Shortfall] = []
     for bore in ISO_3320_BORES[index:]:
-        try:
-            sized = _size_valves(study, with_cylinders(hyd, bore, rod_for(bore, ratio)), req)
-        except ParameterError as exc:
-            speed_error = speed_error or exc
-            continue
-        found, best = _meet_bandwidth(study, sized, req)
-        if found is not None:
-            break
-        reached.append(best)
-        if len(reached) > BANDWIDTH_PATIENCE and max(reached[-BANDWIDTH_PATIENCE:]) < max(reached):
-            break  # larger bores only got slower
+        outcome = _size_valves(study, with_cylinders(hyd, bore, rod_for(bore, ratio)), req)
+        if isinstance(outcome, _Shortfall):
+            shortfalls.append(outcome)
+        else:
+            found, best = _meet_bandwidth(study, outcome, req)
+            if found is not None:
+                break
+            shortfalls.append(_Shortfall(_bandwidth_error(req, bore, best), best, "bandwidth"))
+        if _stalled(shortfalls):
+            break  # larger bores only do worse
     if found is None:
-        if reached:
-            raise _bandwidth_error(req, bore, max(reached))
-        assert speed_error is not None
-        raise speed_error
+        last = shortfalls[-1].kind
+        raise max((f for f in shortfalls if f.kind == last), key=lambda f: f.reached).error
     sized, maps = found
     bore = sized.pitch_cylinder.bore
     return Sizing(
