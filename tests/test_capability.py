@@ -285,3 +285,25 @@ def test_the_wrist_and_hydraulics_must_have_their_types(wrist: wristdyn.Wrist) -
         capability("wrist", alpha=0.0, beta=0.0)  # type: ignore[arg-type]
     with pytest.raises(ArgumentTypeError):
         capability(wrist, "hyd", alpha=0.0, beta=0.0)  # type: ignore[arg-type]
+
+
+def test_capability_figure_draws_each_panel_with_its_values(wrist: wristdyn.Wrist, tmp_path) -> None:
+    """plot_capability: one mesh per (variable, axis) holding the map's values (the weaker of ±), saved as PNG."""
+    pytest.importorskip("matplotlib")
+    from wristdyn.plotting import plot_capability
+
+    ds = capability(wrist, alpha=[-0.3, 0.0, 0.4], beta=[-0.2, 0.3, 1.0], bandwidth=False)
+    out = tmp_path / "capability.png"
+    fig = plot_capability(ds, variables=["max_payload", "max_joint_speed", "max_tool_force"], path=out)
+    assert out.stat().st_size > 0
+    meshes = {c.get_gid(): c for ax in fig.axes for c in ax.collections if c.get_gid()}
+    assert "capability_max_payload_" in meshes
+    assert {f"capability_max_joint_speed_{a}" for a in ("pitch", "swing", "roll")} <= set(meshes)
+    assert {f"capability_max_tool_force_{d}" for d in "xyz"} <= set(meshes)
+    speed = np.ma.masked_invalid(ds["max_joint_speed"].sel(axis="swing").min("sign", skipna=False).values)
+    drawn = meshes["capability_max_joint_speed_swing"].get_array()
+    np.testing.assert_array_equal(np.ma.getdata(drawn).ravel()[~np.ma.getmaskarray(speed).ravel()], speed.compressed())
+    with pytest.raises(ArgumentTypeError):
+        plot_capability("maps")
+    with pytest.raises(wristdyn.UnknownNameError):
+        plot_capability(ds, variables=["payload_limited_by"])

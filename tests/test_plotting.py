@@ -2,7 +2,7 @@
 
 ``import wristdyn.plotting`` loads no matplotlib; each name it exports is the very function of
 its wristdyn.viz module, loaded on first access; ``__all__`` lists every public ``plot_*``
-function of the three figure modules (and ``save_report_plots``); an unknown name is an
+function of the four figure modules (and ``save_report_plots``); an unknown name is an
 AttributeError.
 """
 
@@ -17,7 +17,7 @@ import wristdyn.plotting as plotting
 
 pytest.importorskip("matplotlib")
 
-FIGURE_MODULES = ("plots", "design_plots", "linear_plots")
+FIGURE_MODULES = ("plots", "design_plots", "linear_plots", "capability_plots")
 
 
 def test_import_loads_no_matplotlib_until_a_figure_is_asked_for() -> None:
@@ -36,7 +36,7 @@ def test_import_loads_no_matplotlib_until_a_figure_is_asked_for() -> None:
 
 
 def test_all_lists_every_figure_function_and_each_is_its_modules() -> None:
-    """__all__ = the public plot_* functions of the three modules and save_report_plots, the same objects."""
+    """__all__ = the public plot_* functions of the four modules and save_report_plots, the same objects."""
     import importlib
 
     expected = {"save_report_plots"}

@@ -1,9 +1,10 @@
 """Every figure of wristdyn in one place: ``from wristdyn.plotting import plot_bode``.
 
 A façade over :mod:`wristdyn.viz`'s figure modules — :mod:`~wristdyn.viz.plots` (a run),
-:mod:`~wristdyn.viz.design_plots` (the design) and :mod:`~wristdyn.viz.linear_plots` (the
-linear model) — that imports nothing of matplotlib until a figure function is first asked
-for. Each name is the very function of its module.
+:mod:`~wristdyn.viz.design_plots` (the design), :mod:`~wristdyn.viz.linear_plots` (the
+linear model) and :mod:`~wristdyn.viz.capability_plots` (the capability maps) — that imports
+nothing of matplotlib until a figure function is first asked for. Each name is the very
+function of its module.
 
 Example:
     >>> import numpy as np, wristdyn
@@ -17,6 +18,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
+    from .viz.capability_plots import plot_capability
     from .viz.design_plots import plot_linkage_curves, plot_workspace
     from .viz.linear_plots import plot_bode, plot_linear_maps, plot_pole_map
     from .viz.plots import (
@@ -31,6 +33,7 @@ if TYPE_CHECKING:
 __all__ = [
     "plot_actuators",
     "plot_bode",
+    "plot_capability",
     "plot_flows",
     "plot_linear_maps",
     "plot_linkage_curves",

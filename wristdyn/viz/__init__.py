@@ -40,6 +40,7 @@ from .scene import MotionRecord
 from .viewer import WristViewer, workspace_sweep
 
 if TYPE_CHECKING:
+    from .capability_plots import plot_capability
     from .design_plots import linkage_curves, plot_linkage_curves, plot_workspace, workspace_grid
     from .linear_plots import plot_bode, plot_linear_maps, plot_pole_map
     from .plots import (
@@ -69,6 +70,7 @@ _LAZY = {
     ),
     **dict.fromkeys(("linkage_curves", "plot_linkage_curves", "plot_workspace", "workspace_grid"), "design_plots"),
     **dict.fromkeys(("plot_bode", "plot_linear_maps", "plot_pole_map"), "linear_plots"),
+    "plot_capability": "capability_plots",
 }
 """Names imported from a matplotlib module on first access: name → module of wristdyn.viz."""
 
@@ -95,6 +97,7 @@ __all__ = [
     "linkage_curves",
     "plot_actuators",
     "plot_bode",
+    "plot_capability",
     "plot_flows",
     "plot_linear_maps",
     "plot_linkage_curves",
