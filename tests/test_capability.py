@@ -307,3 +307,25 @@ def test_capability_figure_draws_each_panel_with_its_values(wrist: wristdyn.Wris
         plot_capability("maps")
     with pytest.raises(wristdyn.UnknownNameError):
         plot_capability(ds, variables=["payload_limited_by"])
+
+
+def test_cli_capability_prints_the_table_and_writes_netcdf(tmp_path, capsys) -> None:
+    """`wristdyn capability --grid 2 --no-bandwidth -o maps.nc`: exit 0, min/max lines, a readable Dataset."""
+    from wristdyn.cli import commands
+
+    out = tmp_path / "maps.nc"
+    assert commands.main(["capability", "--grid", "2", "--no-bandwidth", "--payload", "5", "-o", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "max_payload" in text and "max_joint_speed         pitch +" in text and "points: 4 ok" in text
+    ds = xr.load_dataset(out)
+    assert ds["max_payload"].shape == (2, 2) and ds.attrs["payload"] == 5.0
+    assert "closed_loop_bandwidth" not in ds
+
+
+@pytest.mark.parametrize("argv", [["--grid", "1"], ["-o", "maps.txt"], ["--payload", "-3"]])
+def test_cli_capability_refuses_bad_input_with_exit_2(argv: list[str], capsys) -> None:
+    """A grid below 2, an unknown output suffix, a negative payload: exit 2 and an error naming the field."""
+    from wristdyn.cli import commands
+
+    assert commands.main(["capability", "--no-bandwidth", *argv]) == 2
+    assert "wristdyn: error:" in capsys.readouterr().err

@@ -207,3 +207,24 @@ def test_bad_arguments_of_size(wrist: wristdyn.Wrist) -> None:
         size(wrist, dataclasses.replace(req, supply_pressure=2e5), grid=2)
     with pytest.raises(ArgumentTypeError):
         size(wrist, req, grid=2, design_for=lambda bore, rod: "not a wrist")  # type: ignore[arg-type,return-value]
+
+
+def test_cli_size_prints_the_report(capsys) -> None:
+    """`wristdyn size --payload 25 --speed 1.5 1.5 3 --grid 3`: exit 0 and the report of size() for the same input."""
+    from wristdyn.cli import commands
+
+    assert commands.main(["size", "--payload", "25", "--speed", "1.5", "1.5", "3", "--grid", "3"]) == 0
+    expected = size(wristdyn.load(), Requirements(payload=25.0, joint_speed=(1.5, 1.5, 3.0)), grid=3).report()
+    assert capsys.readouterr().out.strip() == expected
+
+
+def test_cli_size_refuses_an_impossible_payload_and_lists_the_commands(capsys) -> None:
+    """An impossible payload exits 2 naming Requirements.payload; --help lists capability and size."""
+    from wristdyn.cli import commands
+
+    assert commands.main(["size", "--payload", "1e6", "--grid", "2"]) == 2
+    assert "Requirements.payload" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        commands.main(["--help"])
+    out = capsys.readouterr().out
+    assert "capability" in out and "size" in out

@@ -443,6 +443,38 @@ def _add_bandwidth(
         values["closed_loop_bandwidth"][i, j] = band[i, j]
 
 
+def capability_table(ds: xr.Dataset) -> str:
+    """The capability maps in numbers: min and max over the workspace's ok points of each figure.
+
+    Args:
+        ds: A Dataset of :func:`capability`.
+
+    Returns:
+        One line per variable (and axis, direction, sign): its minimum, maximum and units, then the
+        count of points by status and by what limits the speeds.
+    """
+    ok = ds["status"].values == OK
+    lines = [f"{'variable':<24}{'':<12}{'min':>11}{'max':>11}  units"]
+    for name in (*VARIABLES, *BANDWIDTH_VARIABLE):
+        if name not in ds or name in TEXT_VARIABLES:
+            continue
+        var = ds[name].transpose("alpha", "beta", ...)
+        extra = var.dims[2:]
+        for index in np.ndindex(*(ds.sizes[d] for d in extra)):
+            values = var.values[(slice(None), slice(None)) + index][ok]
+            label = " ".join(str(ds[d].values[k]) for d, k in zip(extra, index, strict=True))
+            low, high = (float(np.min(values)), float(np.max(values))) if values.size else (math.nan, math.nan)
+            lines.append(f"{name:<24}{label:<12}{low:>11.4g}{high:>11.4g}  {var.attrs['units']}")
+    statuses, counts = np.unique(ds["status"].values, return_counts=True)
+    lines.append("points: " + ", ".join(f"{n} {s}" for s, n in zip(statuses, counts, strict=True)))
+    limited = ds["speed_limited_by"].values[ok]
+    lines.append(
+        "speeds limited by: " + ", ".join(f"{by} {int(np.sum(limited == by))}" for by in (VALVE, PUMP)) + " (of "
+        f"{limited.size} axis-directions)"
+    )
+    return "\n".join(lines)
+
+
 __all__ = [
     "BANDWIDTH_VARIABLE",
     "DIRECTIONS",
@@ -450,6 +482,7 @@ __all__ = [
     "UNSTABLE",
     "VARIABLES",
     "capability",
+    "capability_table",
     "holding_limits",
     "joint_speeds",
     "largest_scale",

@@ -62,8 +62,8 @@ def plot_capability(
     """Maps over (α, β) [deg] of the variables of :func:`wristdyn.capability`, one row per variable.
 
     A per-axis variable (or the tool force, per Σ0 direction) has one panel per axis; a variable
-    with a ``sign`` (the speeds, the tool force) shows the weaker of its two directions. Each row
-    has its own colour scale and its units on the colour bar. As in ``plot_linear_maps``, a grey
+    with a ``sign`` (the speeds, the tool force) shows the weaker of its two directions. Each panel
+    has its own colour scale, its units on the colour bar. As in ``plot_linear_maps``, a grey
     dot marks a pose outside the workspace, a black cross a load the supply cannot hold, a red plus
     an ok point whose value is ±inf (a load that puts nothing on that actuator).
 
@@ -99,14 +99,12 @@ def plot_capability(
             var = var.min("sign", skipna=False)
         split = next((d for d in var.dims if d in _SPLIT), None)
         panels = [(str(v), var.sel({split: v})) for v in var[split].values] if split else [("", var)]
-        data = [p.transpose("alpha", "beta").values for _, p in panels]
-        finite = np.concatenate([d[np.isfinite(d)] for d in data])
-        vmin, vmax = (float(finite.min()), float(finite.max())) if finite.size else (0.0, 1.0)
         units = dataset[name].attrs.get("units", "")
-        label = f"{name} [{units or '-'}]"
-        mesh = None
-        for c, ((value, _), values) in enumerate(zip(panels, data, strict=True)):
+        for c, (value, panel) in enumerate(panels):
             ax = axes[r, c]
+            values = panel.transpose("alpha", "beta").values
+            finite = values[np.isfinite(values)]
+            vmin, vmax = (float(finite.min()), float(finite.max())) if finite.size else (0.0, 1.0)
             mesh = ax.pcolormesh(
                 _edges(beta),
                 _edges(alpha),
@@ -116,6 +114,7 @@ def plot_capability(
                 cmap="viridis",
                 gid=f"capability_{name}_{value}",
             )
+            fig.colorbar(mesh, ax=ax, label=f"[{units or '-'}]", shrink=0.9)
             _mark_status(ax, status, values, (alpha, beta), marks)
             title = name + (f" ({value})" if value else "") + (", weaker of ±" if weaker else "")
             ax.set_title(title, fontsize=9)
@@ -123,8 +122,6 @@ def plot_capability(
             ax.set_ylabel("α [deg]")
         for c in range(len(panels), columns):
             axes[r, c].set_visible(False)
-        if mesh is not None:
-            fig.colorbar(mesh, ax=list(axes[r, : len(panels)]), label=label, shrink=0.9)
     if marks:
         fig.legend(list(marks.values()), list(marks), loc="outside lower center", ncols=len(marks), fontsize=9)
     gamma = float(dataset.attrs.get("gamma", 0.0))
