@@ -57,7 +57,7 @@ def line_with(output: str, prefix: str) -> str:
 
 
 def test_every_example_is_tested_and_documented() -> None:
-    """examples/ holds the twelve promised scripts, each with a module docstring and under ~80 lines."""
+    """examples/ holds the fourteen promised scripts, each with a module docstring and under ~80 lines."""
     scripts = sorted(p.stem for p in EXAMPLES.glob("*.py") if not p.name.startswith("_"))
     assert scripts == sorted(EXPECTED), scripts
     for name in scripts:
@@ -304,6 +304,57 @@ def check_stiff_integrator(out: str, folder: Path) -> None:
     assert runs["auto"][0] < runs["dopri5"][0], runs
 
 
+P_SUPPLY, P_TANK, P_ATM = 16e6 + 101325.0, 3e5 + 101325.0, 101325.0  # the default circuit [Pa, absolute]
+
+
+def check_capability_map(out: str, folder: Path) -> None:
+    """Holding limits are pressure × area by hand (40/22 mm, 10 cm³/rev); a 10 kg payload takes 10·g off the +z force.
+
+    Gravity is along +z0, so a mass m at P is a +z force m·g at P: the +z envelope with 10 kg is the
+    empty wrist's less 98.1 N (to the printed 0.1 N). Every payload and speed is positive, and the
+    files are written.
+    """
+    a_a, a_r = math.pi * 0.040**2 / 4.0, math.pi * 0.022**2 / 4.0
+    a_b = a_a - a_r
+    low, high = numbers(line_with(out, "pitch cylinder holding force [N]:"))
+    assert math.isclose(high, P_SUPPLY * a_a - P_TANK * a_b - P_ATM * a_r, abs_tol=0.006)
+    assert math.isclose(low, P_TANK * a_a - P_SUPPLY * a_b - P_ATM * a_r, abs_tol=0.006)
+    torque = 10e-6 / (2.0 * math.pi) * (P_SUPPLY - P_TANK)
+    assert numbers(line_with(out, "roll motor holding torque [N.m]:")) == pytest.approx([-torque, torque], abs=6e-4)
+    static, full = numbers(line_with(out, "cost per grid point [ms]:"))
+    assert 0.0 < static < full
+    assert numbers(line_with(out, "max_payload  "))[0] > 25.0
+    assert min(numbers(line_with(out, "max_joint_speed         pitch -"))) > 0.0
+    loaded = numbers(line_with(out, "at alpha = "))[-1]
+    empty = numbers(line_with(out, "the same pose without payload:"))[-1]
+    assert math.isclose(empty - loaded, 10.0 * G, abs_tol=0.11), (empty, loaded)
+    written = folder / "capability_map"
+    assert (written / "capability.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert (written / "capability.nc").stat().st_size > 0
+
+
+def check_sizing(out: str, folder: Path) -> None:
+    """The chosen bore is the first of the tried ISO bores whose payload reaches 25 × 1.25 kg; areas by hand.
+
+    The worst-case payload grows with the bore (tried in series order), the one before the chosen
+    fails, every margin line is at least its factor (1.25 payload, 1.1 speeds).
+    """
+    del folder
+    tried = [numbers(line) for line in out.splitlines() if line.startswith("tried bore")]
+    bores, worst = [t[0] for t in tried], [t[1] for t in tried]
+    assert bores == sorted(bores) and worst == sorted(worst)
+    assert worst[-1] >= 25.0 * 1.25 > worst[-2]
+    bore, rod = numbers(line_with(out, "cylinders (pitch and swing): bore"))[:2]
+    assert bore == bores[-1]
+    assert numbers(line_with(out, "next smaller series bore:"))[0] == bores[-2]
+    a_a, a_b = numbers(line_with(out, "chosen areas [mm^2]:"))
+    assert math.isclose(a_a, math.pi * bore**2 / 4.0, abs_tol=0.006)
+    assert math.isclose(a_b, math.pi * (bore**2 - rod**2) / 4.0, abs_tol=0.006)
+    assert numbers(line_with(out, "payload  "))[-1] >= 1.25
+    for axis in ("pitch", "swing", "roll"):
+        assert numbers(line_with(out, f"{axis} speed  "))[-1] >= 1.1, axis
+
+
 EXPECTED = {
     "closed_loop": check_closed_loop,
     "quickstart": check_quickstart,
@@ -317,6 +368,8 @@ EXPECTED = {
     "linearize_wrist": check_linearize_wrist,
     "linear_maps": check_linear_maps,
     "stiff_integrator": check_stiff_integrator,
+    "capability_map": check_capability_map,
+    "sizing": check_sizing,
 }
 
 

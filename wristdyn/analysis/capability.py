@@ -251,23 +251,26 @@ def joint_speeds(
 
 
 def _point(
-    wrist: Wrist, q: np.ndarray, hydraulics: HydraulicParameters, payload: float
+    wrist: Wrist, loaded: Wrist, q: np.ndarray, hydraulics: HydraulicParameters, payload: float
 ) -> tuple[str, dict[str, Any] | None]:
-    """(status, figures) of one pose; figures is None unless the status is ok."""
+    """(status, figures) of one pose; figures is None unless the status is ok.
+
+    ``loaded`` is ``wrist.with_payload(payload)``, built once per map (it costs more than a point).
+    """
     try:
         q = wrist.check_configuration(q, strict=True)
     except OutOfRangeError as exc:
         return _reason(OUTSIDE_WORKSPACE, exc), None
     limits = holding_limits(hydraulics)
     f0, per_kg, b = static_loads(wrist, q)
-    loaded = f0 + payload * per_kg
-    for name, forces in (("the wrist", f0), (f"the wrist with {payload:g} kg at P", loaded)):
+    with_payload = f0 + payload * per_kg
+    for name, forces in (("the wrist", f0), (f"the wrist with {payload:g} kg at P", with_payload)):
         outside = (forces < limits[:, 0]) | (forces > limits[:, 1])
         if np.any(outside):
             axis = AXES[int(np.argmax(outside))]
             return f"{NO_EQUILIBRIUM}: the supply cannot hold the static load on {axis} ({name})", None
     try:
-        frequencies = natural_frequencies(wrist, q, hydraulics, payload=payload)
+        frequencies = natural_frequencies(loaded, q, hydraulics)
     except UnstablePoseError as exc:
         return _reason(UNSTABLE, exc), None
     per_axis, bound = largest_scale(f0, per_kg, limits)
@@ -275,8 +278,8 @@ def _point(
     forces = np.empty((3, 2))
     for k in range(3):
         for column, sign in enumerate((1.0, -1.0)):
-            forces[k, column] = float(np.min(largest_scale(loaded, -sign * b[:, k], limits)[0]))
-    speeds, limited = joint_speeds(wrist, q, hydraulics, loaded)
+            forces[k, column] = float(np.min(largest_scale(with_payload, -sign * b[:, k], limits)[0]))
+    speeds, limited = joint_speeds(wrist, q, hydraulics, with_payload)
     return OK, {
         "max_payload": float(per_axis[binding]),
         "max_payload_axis": per_axis,
@@ -392,9 +395,10 @@ def capability(
         for name, (dims, _, _) in variables.items()
     }
     status = np.full((sizes["alpha"], sizes["beta"]), OK, dtype=object)
+    loaded = wrist.with_payload(mass) if mass > 0.0 else wrist
     for i, j in np.ndindex(*status.shape):
         q = np.array([coords["alpha"][i], coords["beta"][j], roll])
-        status[i, j], figures = _point(wrist, q, hyd, mass)
+        status[i, j], figures = _point(wrist, loaded, q, hyd, mass)
         for name, value in (figures or {}).items():
             values[name][i, j] = value
     if closed:
