@@ -465,7 +465,7 @@ def capability_table(ds: xr.Dataset) -> str:
         var = ds[name].transpose("alpha", "beta", ...)
         extra = var.dims[2:]
         for index in np.ndindex(*(ds.sizes[d] for d in extra)):
-            values = var.values[(slice(None), slice(None)) + index][ok]
+            values = var.isel(dict(zip(extra, index, strict=True))).values[ok]
             label = " ".join(str(ds[d].values[k]) for d, k in zip(extra, index, strict=True))
             low, high = (float(np.min(values)), float(np.max(values))) if values.size else (math.nan, math.nan)
             lines.append(f"{name:<24}{label:<12}{low:>11.4g}{high:>11.4g}  {var.attrs['units']}")
