@@ -342,8 +342,8 @@ def capability(
 ) -> xr.Dataset:
     """Payload, tool force, joint speed, natural frequency and bandwidth maps over the workspace.
 
-    See the module docstring for the laws. Cost per grid point ≈ 6 ms static and speeds,
-    ≈ 30 ms more with the bandwidth (the closed-loop searches of :func:`linear_maps`).
+    See the module docstring for the laws. Cost per grid point ≈ 10 ms (statics, speeds, frequencies),
+    ≈ 70–120 ms with the bandwidth (the closed-loop searches of :func:`linear_maps`).
 
     Args:
         wrist: The wrist (``wristdyn.load()``).
@@ -353,7 +353,7 @@ def capability(
         gamma: The roll angle γ of every point [rad].
         payload: Mass at P [kg] carried for the tool force, speed, frequency and bandwidth maps
             (``max_payload`` is the wrist's own and does not depend on it).
-        bandwidth: Compute ``closed_loop_bandwidth`` (False: leave it out, ~6× faster).
+        bandwidth: Compute ``closed_loop_bandwidth`` (False: leave it out, ~7–10× faster).
 
     Returns:
         A Dataset with coordinates ``alpha``, ``beta`` [rad], ``axis`` (pitch, swing, roll),

@@ -438,7 +438,7 @@ def size(
     """Choose the cylinder bore/rod and the valves that meet the requirements over the workspace.
 
     See the module docstring for the rule. Each candidate costs one capability map on the
-    grid (≈ 5 ms a point; ≈ 70 ms a point with a bandwidth requirement).
+    grid (≈ 10 ms a point; ≈ 70–120 ms a point with a bandwidth requirement).
 
     Args:
         wrist: The wrist (``wristdyn.load()``).
