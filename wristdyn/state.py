@@ -16,8 +16,16 @@ index  meaning
 7–12   z = ln(p − p_v) of p_A, p_B of the pitch cylinder, swing cylinder, roll motor
 13–15  spool positions u (normalised)
 16–18  spool velocities u̇ [1/s] (zero for solenoid valves)
-19–    quadratures: energies [J] and volumes [m^3], see QUADRATURES
+19–32  quadratures: energies [J] and volumes [m^3], see QUADRATURES
+33     with a load-sensing supply only: the pump's displacement fraction ε [-]
 ====== ==========================================================
+
+The load-sensing pump's state (:class:`wristdyn.hydraulics.LoadSensingSupply`) comes after
+the quadratures, so that a constant-pressure circuit's layout is unchanged by it; it is
+not part of the core state (``StateOffsets.quadrature``): the analytic circuit Jacobian
+gives its row and column apart (:func:`wristdyn.hydraulics.circuit_jacobian.pump_jacobian`),
+and the Rosenbrock W-method integrates it through its stages explicitly, as it does the
+quadratures (order kept: a W-method admits any approximation of the Jacobian).
 
 The algebraic outputs of one rhs evaluation (``Plant.rhs``'s record, the compiled
 rhs's ``out`` vector) are named by :data:`OUTPUT_NAMES`; the recorded channels per
@@ -72,6 +80,9 @@ QUADRATURES = (
 """Names of the integrated quantities after the core state, in order (energies [J], then volumes [m^3])."""
 ENERGY_SCALE = 1.0  # [J]
 VOLUME_SCALE = 1e-6  # [m^3]
+PUMP_STATE_NAME = "pump_displacement"
+"""Name of the load-sensing pump's displacement fraction ε [-] (the state after the quadratures, when present)."""
+PUMP_STATE_SCALE = 1e-2  # 1 % of full displacement
 
 
 # --- state indices of a circuit of n actuators ----------------------------------------------------------------------
@@ -90,6 +101,7 @@ class StateOffsets(NamedTuple):
         spool_rate: First spool velocity u̇.
         quadrature: First quadrature (= the length of the core state).
         length: Length of the whole state.
+        pump: The load-sensing pump's displacement state (after the quadratures), or -1 without one.
     """
 
     n: int
@@ -100,18 +112,23 @@ class StateOffsets(NamedTuple):
     spool_rate: int
     quadrature: int
     length: int
+    pump: int = -1
 
 
-def state_offsets(n: int) -> StateOffsets:
+def state_offsets(n: int, load_sensing: bool = False) -> StateOffsets:
     """The state layout of a circuit of n actuators (n = 3 gives the wrist's ``IX_*`` constants).
 
     Args:
         n: Number of actuators, >= 1.
+        load_sensing: With a load-sensing pump: one more state, its displacement, after the quadratures.
     """
     if n < 1:
         raise OutOfRangeError("number of actuators", n, 1, math.inf)
     core = 6 * n + 1
-    return StateOffsets(n, n, 2 * n, 2 * n + 1, 4 * n + 1, 5 * n + 1, core, core + len(QUADRATURES))
+    end = core + len(QUADRATURES)
+    if load_sensing:
+        return StateOffsets(n, n, 2 * n, 2 * n + 1, 4 * n + 1, 5 * n + 1, core, end + 1, end)
+    return StateOffsets(n, n, 2 * n, 2 * n + 1, 4 * n + 1, 5 * n + 1, core, end)
 
 
 _WRIST = state_offsets(len(STROKE_NAMES))
@@ -156,7 +173,7 @@ if not (len(STATE_SCALES) == len(STATE_UNITS) == N_STATE == _WRIST.length):  # p
     raise AssertionError(f"state schema: {len(STATE_SCALES)} scales, {len(STATE_UNITS)} units, {N_STATE} names")
 
 
-def state_scales(motor: Sequence[bool]) -> np.ndarray:
+def state_scales(motor: Sequence[bool], load_sensing: bool = False) -> np.ndarray:
     """The absolute-tolerance scale of each state of a circuit whose actuator i is a motor where ``motor[i]``.
 
     A cylinder's stroke and rate take the wrist's cylinder scales (x1's), a motor's the roll motor's (θm's);
@@ -164,6 +181,7 @@ def state_scales(motor: Sequence[bool]) -> np.ndarray:
 
     Args:
         motor: Per actuator, in circuit order: True for a motor, False for a cylinder.
+        load_sensing: Append the load-sensing pump's displacement (:data:`PUMP_STATE_SCALE`).
     """
     kinds = [bool(m) for m in motor]
     n = len(kinds)
@@ -177,6 +195,7 @@ def state_scales(motor: Sequence[bool]) -> np.ndarray:
             *(SPOOL_SCALE,) * n,
             *(SPOOL_RATE_SCALE,) * n,
             *(VOLUME_SCALE if name.endswith("volume") else ENERGY_SCALE for name in QUADRATURES),
+            *((PUMP_STATE_SCALE,) if load_sensing else ()),
         ]
     )
 

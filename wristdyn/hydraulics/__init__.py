@@ -11,7 +11,7 @@ from .cylinder import Cylinder
 from .fluid import ATMOSPHERIC_PRESSURE, Fluid
 from .motor import RotaryMotor
 from .orifice import orifice_flow, orifice_flow_derivative, smooth_ramp
-from .supply import Accumulator, PumpSource
+from .supply import Accumulator, LoadSensingSupply, PumpSource
 from .system import AXES, HydraulicParameters, default_hydraulics
 from .valve import LITRE_PER_MINUTE, ServoValve, SolenoidValve, Valve, ValveFlows
 
@@ -23,6 +23,7 @@ __all__ = [
     "Cylinder",
     "Fluid",
     "HydraulicParameters",
+    "LoadSensingSupply",
     "PumpSource",
     "RotaryMotor",
     "ServoValve",

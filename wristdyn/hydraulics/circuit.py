@@ -73,6 +73,11 @@ from .layout import (
     L_LINE_BETA,
     L_LINE_V,
     L_LINE_WALL,
+    L_LOAD_SENSING,
+    L_LS_MARGIN,
+    L_LS_SMOOTHING,
+    L_LS_TAU,
+    L_LS_WIDTH,
     L_MAX_FLOW,
     L_N,
     L_O_FORCE,
@@ -81,6 +86,7 @@ from .layout import (
     L_P_ROUND,
     L_P_TANK,
     L_P_V,
+    L_PUMP_STATE,
     L_RELIEF_K,
     L_RELIEF_P,
     N_ACTUATOR_FIELDS,
@@ -171,6 +177,86 @@ def spool_rates(p: np.ndarray, c: int, x: np.ndarray, cmd: np.ndarray, dx: np.nd
 
 
 @_inlined
+def load_pressure(p: np.ndarray, c: int, x: np.ndarray) -> float:
+    """The load-sensing signal p_LS [Pa]: the smooth maximum of tank pressure and every valve's LS port.
+
+    Each valve's LS port passes on the working port its spool feeds
+    (:func:`.laws.load_sensing_port_pressure`); the shuttle network takes the highest
+    (:func:`.laws.smooth_max`, pairwise from p_T). Meaningful for a row with a load-sensing pump.
+
+    Args:
+        p: Packed row.
+        c: Offset of the circuit in it.
+        x: State.
+    """
+    n = int(p[c + L_N])
+    p_v, p_t = p[c + L_P_V], p[c + L_P_TANK]
+    width, smoothing = p[c + L_LS_WIDTH], p[c + L_LS_SMOOTHING]
+    ip, iu = 2 * n + 1, 4 * n + 1
+    p_load = p_t
+    for i in range(n):
+        pa = p_v + math.exp(min(x[ip + 2 * i], MAX_LOG_PRESSURE))
+        pb = p_v + math.exp(min(x[ip + 2 * i + 1], MAX_LOG_PRESSURE))
+        port = laws.load_sensing_port_pressure(x[iu + i], pa, pb, p_t, width)
+        p_load = laws.smooth_max(p_load, port, smoothing)
+    return p_load
+
+
+@_inlined
+def pump_displacement_target(p: np.ndarray, c: int, x: np.ndarray, ps: float) -> float:
+    """A load-sensing pump's displacement target [-] at supply pressure ps and the state's load pressure.
+
+    :func:`.laws.load_sensing_displacement_target` at :func:`load_pressure`: the displacement at rest.
+
+    Args:
+        p: Packed row (with a load-sensing pump).
+        c: Offset of the circuit in it.
+        x: State.
+        ps: Supply pressure [Pa].
+    """
+    return laws.load_sensing_displacement_target(
+        ps,
+        load_pressure(p, c, x),
+        p[c + L_LS_MARGIN],
+        p[c + L_COMP_P],
+        p[c + L_COMP_BAND],
+        p[c + L_P_ROUND],
+    )
+
+
+@_inlined
+def pump_delivery(p: np.ndarray, c: int, x: np.ndarray, ps: float, dx: np.ndarray) -> float:
+    """The pump's flow [m^3/s] at supply pressure ps; with a load-sensing pump also dε/dt into dx.
+
+    A constant-pressure pump: :func:`.laws.pump_flow` (static). A load-sensing pump:
+    Q_max·ε with ε its displacement state, which follows
+    :func:`.laws.load_sensing_displacement_rate` at the load pressure :func:`load_pressure`.
+
+    Args:
+        p: Packed row.
+        c: Offset of the circuit in it.
+        x: State.
+        ps: Supply pressure [Pa].
+        dx: dx/dt, whose displacement entry is written (load sensing only).
+    """
+    if p[c + L_LOAD_SENSING] == 0.0:
+        return laws.pump_flow(ps, p[c + L_MAX_FLOW], p[c + L_COMP_P], p[c + L_COMP_BAND], p[c + L_P_ROUND])
+    ie = int(p[c + L_PUMP_STATE])
+    eps = x[ie]
+    dx[ie] = laws.load_sensing_displacement_rate(
+        eps,
+        ps,
+        load_pressure(p, c, x),
+        p[c + L_LS_MARGIN],
+        p[c + L_COMP_P],
+        p[c + L_COMP_BAND],
+        p[c + L_P_ROUND],
+        p[c + L_LS_TAU],
+    )
+    return p[c + L_MAX_FLOW] * eps
+
+
+@_inlined
 def circuit(
     p: np.ndarray, c: int, x: np.ndarray, cmd: np.ndarray, dx: np.ndarray, out: np.ndarray, record: bool
 ) -> None:
@@ -183,7 +269,8 @@ def circuit(
     (hydraulic force − friction + end stop) [N], [N.m] into out at the row's
     ``L_O_FORCE`` always, and with ``record`` every other output of the circuit
     (:func:`wristdyn.state.output_offsets`; for the wrist :data:`wristdyn.state.OUTPUT_NAMES`
-    up to the forces). The accelerations are the mechanics'.
+    up to the forces). With a load-sensing pump it writes the displacement's rate too
+    (:func:`pump_delivery`). The accelerations are the mechanics'.
 
     Args:
         p: Packed row.
@@ -280,7 +367,7 @@ def circuit(
                 out[o + 5] = f_pb - f_bt
         compression += (pa - p_atm) * net_a + (pb - p_atm) * net_b
         compression_vol += net_a + net_b
-    q_pump = laws.pump_flow(ps, p[c + L_MAX_FLOW], p[c + L_COMP_P], p[c + L_COMP_BAND], p[c + L_P_ROUND])
+    q_pump = pump_delivery(p, c, x, ps, dx)
     q_relief = laws.relief_flow(ps, p[c + L_RELIEF_P], p[c + L_RELIEF_K], p[c + L_P_ROUND])
     factor = rate_factor(p, c, ps, p[c + L_LINE_BETA], p[c + L_LINE_WALL])
     acc = 0.0

@@ -42,12 +42,15 @@ from .law_derivatives import (
     cylinder_friction_partials,
     end_stop_partials,
     land_flows_partials,
+    load_sensing_displacement_rate_partials,
+    load_sensing_port_pressure_partials,
     motor_friction_partials,
     pressure_state_partials,
     pump_flow_partials,
     rate_factor_partials,
     relief_flow_partials,
     servo_spool_acceleration_partials,
+    smooth_max_partials,
     solenoid_spool_rate_partials,
 )
 from .layout import (
@@ -95,12 +98,18 @@ from .layout import (
     L_LINE_BETA,
     L_LINE_V,
     L_LINE_WALL,
+    L_LOAD_SENSING,
+    L_LS_MARGIN,
+    L_LS_SMOOTHING,
+    L_LS_TAU,
+    L_LS_WIDTH,
     L_MAX_FLOW,
     L_N,
     L_P_ATM,
     L_P_ROUND,
     L_P_TANK,
     L_P_V,
+    L_PUMP_STATE,
     L_RELIEF_K,
     L_RELIEF_P,
     N_ACTUATOR_FIELDS,
@@ -286,7 +295,12 @@ def circuit_jacobian(p: np.ndarray, c: int, x: np.ndarray, cmd: np.ndarray, jx: 
         jx[ib, ia] = kb * k_int * ea
         jx[ib, ib] = (rb_p * net_b / vb - kb * (g_pb + g_bt + leak_b)) * eb
         jx[ib, iu + i] = kb * (u_pb - u_bt)
-    q_pump, pump_p = pump_flow_partials(ps, p[c + L_MAX_FLOW], p[c + L_COMP_P], p[c + L_COMP_BAND], p[c + L_P_ROUND])
+    if p[c + L_LOAD_SENSING] == 0.0:
+        q_pump, pump_p = pump_flow_partials(
+            ps, p[c + L_MAX_FLOW], p[c + L_COMP_P], p[c + L_COMP_BAND], p[c + L_P_ROUND]
+        )
+    else:  # Q_max·ε: the displacement is a state of its own (pump_jacobian)
+        q_pump, pump_p = p[c + L_MAX_FLOW] * x[int(p[c + L_PUMP_STATE])], 0.0
     q_relief, relief_p = relief_flow_partials(ps, p[c + L_RELIEF_P], p[c + L_RELIEF_K], p[c + L_P_ROUND])
     factor, factor_p = rate_factor_and_slope(p, c, ps, p[c + L_LINE_BETA], p[c + L_LINE_WALL])
     acc = acc_p = 0.0
@@ -301,6 +315,78 @@ def circuit_jacobian(p: np.ndarray, c: int, x: np.ndarray, cmd: np.ndarray, jx: 
         jx[ips, ip + 2 * i + 1] /= den
         jx[ips, iu + i] /= den
     jx[ips, ips] = ((pump_p - relief_p - q_supply_ps) / den - net_s * den_p / (den * den)) * es
+
+
+@_flat
+def _supply_denominator(p: np.ndarray, c: int, ps: float) -> float:
+    """D = V_S/R_S + (p_S − p_v)·C_acc of the supply's dz_S/dt = net_S/D [m^3] (as the circuit forms it)."""
+    factor, _ = rate_factor_and_slope(p, c, ps, p[c + L_LINE_BETA], p[c + L_LINE_WALL])
+    acc = 0.0
+    if p[c + L_HAS_ACC] != 0.0:
+        acc, _ = accumulator_compliance_partials(ps, p[c + L_ACC_V0], p[c + L_ACC_P0], p[c + L_ACC_N])
+    return p[c + L_LINE_V] / factor + (ps - p[c + L_P_V]) * acc
+
+
+@_flat
+def pump_jacobian(p: np.ndarray, c: int, x: np.ndarray, row: np.ndarray, column: np.ndarray) -> None:
+    """The load-sensing pump's row and column of the Jacobian (the displacement ε is outside the core).
+
+    row[:N] = ∂(dε/dt)/∂x[:N] (through p_S and, via the load pressure, the chambers and
+    spools), row[N] = ∂(dε/dt)/∂ε = −1/τ; column[:N] = ∂(dx/dt)[:N]/∂ε, whose one nonzero is the
+    supply's Q_max/D; N = 6n + 1. The forces do not depend on ε. The load pressure's slopes
+    follow the pairwise smooth maximum forward (:func:`~wristdyn.hydraulics.circuit.load_pressure`).
+    Zeros without a load-sensing pump.
+
+    Args:
+        p: Packed row.
+        c: Offset of the circuit in it.
+        x: State (the full state, with ε).
+        row: (at least 6n + 2,) output.
+        column: (at least 6n + 1,) output.
+    """
+    n = int(p[c + L_N])
+    core = 6 * n + 1
+    for k in range(core + 1):
+        row[k] = 0.0
+    for k in range(core):
+        column[k] = 0.0
+    if p[c + L_LOAD_SENSING] == 0.0:
+        return
+    ips, ip, iu = 2 * n, 2 * n + 1, 4 * n + 1
+    p_v, p_t = p[c + L_P_V], p[c + L_P_TANK]
+    width, smoothing = p[c + L_LS_WIDTH], p[c + L_LS_SMOOTHING]
+    p_load = p_t
+    for i in range(n):  # row holds ∂p_LS/∂x of the maximum so far
+        ia, ib = ip + 2 * i, ip + 2 * i + 1
+        pa, ea = pressure_state_partials(x[ia], p_v, MAX_LOG_PRESSURE)
+        pb, eb = pressure_state_partials(x[ib], p_v, MAX_LOG_PRESSURE)
+        port, d_u, d_a, d_b = load_sensing_port_pressure_partials(x[iu + i], pa, pb, p_t, width)
+        p_load, w_old, w_new = smooth_max_partials(p_load, port, smoothing)
+        for j in range(i):
+            row[ip + 2 * j] *= w_old
+            row[ip + 2 * j + 1] *= w_old
+            row[iu + j] *= w_old
+        row[ia] = w_new * d_a * ea
+        row[ib] = w_new * d_b * eb
+        row[iu + i] = w_new * d_u
+    ps, es = pressure_state_partials(x[ips], p_v, MAX_LOG_PRESSURE)
+    _, d_eps, d_ps, d_load = load_sensing_displacement_rate_partials(
+        x[int(p[c + L_PUMP_STATE])],
+        ps,
+        p_load,
+        p[c + L_LS_MARGIN],
+        p[c + L_COMP_P],
+        p[c + L_COMP_BAND],
+        p[c + L_P_ROUND],
+        p[c + L_LS_TAU],
+    )
+    for i in range(n):
+        row[ip + 2 * i] *= d_load
+        row[ip + 2 * i + 1] *= d_load
+        row[iu + i] *= d_load
+    row[ips] = d_ps * es
+    row[core] = d_eps
+    column[ips] = p[c + L_MAX_FLOW] / _supply_denominator(p, c, ps)
 
 
 def hydraulic_jacobian(

@@ -16,7 +16,9 @@ supply and tank pressure. A solenoid valve cannot meter: its equilibrium is its 
 position u = 0 with the same symmetric pressures, which is at rest when its lands are
 closed at the centre (overlapped, the default) and nothing leaks; with leakage (or an
 underlapped solenoid spool) no state at rest exists at u = 0 and this is the state the
-load starts to drift from. Damped Newton: one central-difference Jacobian, then Broyden's rank-one
+load starts to drift from. With a load-sensing pump (:class:`~wristdyn.hydraulics.LoadSensingSupply`)
+its displacement is set to its target at the state's supply and load pressures, so that it
+is at rest too and the supply's net flow closes with that pump flow. Damped Newton: one central-difference Jacobian, then Broyden's rank-one
 updates, a halving line search, a fresh Jacobian when the search fails.
 
 :func:`wristdyn.sim.simulation.equilibrium_state` (required forces from Pinocchio) and
@@ -33,7 +35,7 @@ import numpy as np
 from .._cache import cached_njit, sources_key
 from . import circuit as _circuit_module
 from .circuit import CACHE_DEPENDENCIES as _CIRCUIT_DEPENDENCIES
-from .circuit import circuit
+from .circuit import circuit, pump_displacement_target
 from .layout import (
     A_AREA_A,
     A_AREA_B,
@@ -47,12 +49,15 @@ from .layout import (
     L_ACTUATOR,
     L_COMP_BAND,
     L_COMP_P,
+    L_LOAD_SENSING,
+    L_LS_MARGIN,
     L_N,
     L_O_FORCE,
     L_O_SUPPLY,
     L_P_ATM,
     L_P_TANK,
     L_P_V,
+    L_PUMP_STATE,
     N_ACTUATOR_FIELDS,
     SERVO,
 )
@@ -124,6 +129,8 @@ def _fill(p: np.ndarray, c: int, s0: np.ndarray, z: np.ndarray, required: np.nda
         x[2 * n + 1 + 2 * i] = math.log(max(p_a, floor) - p_v)
         x[2 * n + 2 + 2 * i] = math.log(max(p_b, floor) - p_v)
         x[4 * n + 1 + i] = u
+    if p[c + L_LOAD_SENSING] != 0.0:  # a load-sensing pump at rest: its displacement at its target
+        x[int(p[c + L_PUMP_STATE])] = pump_displacement_target(p, c, x, max(p_s, floor))
 
 
 @_flat
@@ -229,6 +236,8 @@ def solve_equilibrium(
         if is_active(p, a):
             n += 3
     p_s_guess = p_comp - 0.5 * p[c + L_COMP_BAND]
+    if p[c + L_LOAD_SENSING] != 0.0:  # a load-sensing pump idles near tank + margin with the valves centred
+        p_s_guess = min(p_t + p[c + L_LS_MARGIN], p_comp) - 0.5 * p[c + L_COMP_BAND]
     z = np.zeros(n)
     z[0] = p_s_guess / SCALE_PRESSURE
     j = 0

@@ -439,6 +439,89 @@ def relief_flow_partials(
 
 
 @_law
+def smooth_max_partials(a: float, b: float, width: float) -> tuple[float, float, float]:
+    """:func:`~.laws.smooth_max` and its partials (value, ∂/∂a, ∂/∂b): the logistic weights of a and b (C^∞).
+
+    Args:
+        a: First value [any unit].
+        b: Second value [same unit].
+        width: Smoothing width [same unit], > 0.
+    """
+    value = laws.smooth_max(a, b, width)
+    e = math.exp(-abs(a - b) / width)
+    high, low = 1.0 / (1.0 + e), e / (1.0 + e)
+    if a > b:
+        return value, high, low
+    return value, low, high
+
+
+@_law
+def load_sensing_port_pressure_partials(
+    u: float, p_a: float, p_b: float, p_tank: float, sensing_width: float
+) -> tuple[float, float, float, float]:
+    """:func:`~.laws.load_sensing_port_pressure` and its partials (value, ∂/∂u, ∂/∂p_A, ∂/∂p_B) (C¹).
+
+    Args:
+        u: Spool position [-].
+        p_a: Pressure at A [Pa].
+        p_b: Pressure at B [Pa].
+        p_tank: Pressure at T [Pa].
+        sensing_width: Switching travel [-], > 0.
+    """
+    value = laws.load_sensing_port_pressure(u, p_a, p_b, p_tank, sensing_width)
+    za, zb = u / sensing_width, -u / sensing_width
+    w_a = laws.smooth_unit_saturation(za, 0.5)
+    w_b = laws.smooth_unit_saturation(zb, 0.5)
+    s_a = laws.smooth_ramp_derivative(za, 0.5) - laws.smooth_ramp_derivative(za - 1.0, 0.5)
+    s_b = laws.smooth_ramp_derivative(zb, 0.5) - laws.smooth_ramp_derivative(zb - 1.0, 0.5)
+    d_u = (s_a * (p_a - p_tank) - s_b * (p_b - p_tank)) / sensing_width
+    return value, d_u, w_a, w_b
+
+
+@_law
+def load_sensing_displacement_rate_partials(
+    displacement: float,
+    p_supply: float,
+    p_load: float,
+    margin: float,
+    compensator_pressure: float,
+    compensator_band: float,
+    pressure_rounding: float,
+    time_constant: float,
+) -> tuple[float, float, float, float]:
+    """:func:`~.laws.load_sensing_displacement_rate` and (value, ∂/∂ε, ∂/∂p_S, ∂/∂p_LS) [1/s], [1/s], [1/(s.Pa)] (C¹).
+
+    The target (:func:`~.laws.load_sensing_displacement_target`) is :func:`~.laws.pump_flow` of unit
+    flow about the setting: its slope in p_S is :func:`pump_flow_partials`', in the setting the opposite; the setting's slope in p_LS is 1 − r'(d − p_c + w/2).
+
+    Args:
+        displacement: ε [-].
+        p_supply: Pump pressure [Pa].
+        p_load: Highest load pressure [Pa].
+        margin: Δp_LS [Pa].
+        compensator_pressure: p_c [Pa].
+        compensator_band: Band [Pa], > 0.
+        pressure_rounding: Rounding [Pa], > 0.
+        time_constant: τ [s], > 0.
+    """
+    value = laws.load_sensing_displacement_rate(
+        displacement,
+        p_supply,
+        p_load,
+        margin,
+        compensator_pressure,
+        compensator_band,
+        pressure_rounding,
+        time_constant,
+    )
+    setting = laws.load_sensing_setting(p_load, margin, compensator_pressure, pressure_rounding)
+    _, target_p = pump_flow_partials(p_supply, 1.0, setting, compensator_band, pressure_rounding)
+    corner = p_load + margin - compensator_pressure + 0.5 * pressure_rounding
+    setting_load = 1.0 - laws.smooth_ramp_derivative(corner, pressure_rounding)
+    return value, -1.0 / time_constant, target_p / time_constant, -target_p * setting_load / time_constant
+
+
+@_law
 def accumulator_compliance_partials(
     p: float, gas_volume: float, precharge_pressure: float, polytropic_index: float
 ) -> tuple[float, float]:

@@ -627,6 +627,123 @@ def relief_flow(p_supply: float, relief_pressure: float, relief_conductance: flo
     return relief_conductance * smooth_ramp(p_supply - relief_pressure, pressure_rounding)
 
 
+# --- load-sensing pump -----------------------------------------------------------------------------
+@_law
+def smooth_max(a: float, b: float, width: float) -> float:
+    """C^∞ maximum of two values: the log-sum-exp width·ln(e^(a/width) + e^(b/width)) [unit of a].
+
+    It exceeds max(a, b) by width·ln(1 + e^(−|a − b|/width)), at most width·ln 2 (at a = b),
+    and is associative: ``smooth_max(smooth_max(a, b), c)`` is the log-sum-exp of the three,
+    so a maximum over many values is taken pairwise without an array.
+
+    Args:
+        a: First value [any unit].
+        b: Second value [same unit].
+        width: Smoothing width [same unit], > 0.
+    """
+    m = a if a > b else b
+    return m + width * math.log1p(math.exp(-abs(a - b) / width))
+
+
+@_law
+def load_sensing_port_pressure(u: float, p_a: float, p_b: float, p_tank: float, sensing_width: float) -> float:
+    """The pressure a 4/3 valve's load-sensing (LS) port passes on: that of the working port its spool feeds [Pa].
+
+    p_T + w(u)·(p_A − p_T) + w(−u)·(p_B − p_T), with w(u) = sat(u/width) a C¹ unit
+    saturation (:func:`smooth_unit_saturation`, corner rounding ½): in its centre band the
+    valve's LS port is vented to tank (an LS directional valve's LS gallery), at u ≥ width
+    it reads port A (P→A open), at u ≤ −width port B.
+
+    Args:
+        u: Spool position [-].
+        p_a: Pressure at A [Pa].
+        p_b: Pressure at B [Pa].
+        p_tank: Pressure at T [Pa].
+        sensing_width: Spool travel over which the LS port switches from tank to the fed port [-], > 0.
+    """
+    w_a = smooth_unit_saturation(u / sensing_width, 0.5)
+    w_b = smooth_unit_saturation(-u / sensing_width, 0.5)
+    return p_tank + w_a * (p_a - p_tank) + w_b * (p_b - p_tank)
+
+
+@_law
+def load_sensing_setting(p_load: float, margin: float, compensator_pressure: float, pressure_rounding: float) -> float:
+    """The pressure a load-sensing pump regulates to: p_LS + Δp_LS, limited by the pressure compensator [Pa].
+
+    min(p_LS + Δp, p_c) with a C¹ corner of the rounding's width below p_c:
+    d − r(d − p_c + w/2) with d = p_LS + Δp and r the :func:`smooth_ramp` of width w, so that it
+    is exactly d up to p_c − w/2 and exactly p_c from p_c + w/2 on.
+
+    Args:
+        p_load: The highest load pressure p_LS [Pa].
+        margin: The LS margin Δp_LS [Pa].
+        compensator_pressure: The pressure cut-off p_c [Pa].
+        pressure_rounding: Rounding of the corner [Pa], > 0.
+    """
+    demand = p_load + margin
+    return demand - smooth_ramp(demand - compensator_pressure + 0.5 * pressure_rounding, pressure_rounding)
+
+
+@_law
+def load_sensing_displacement_target(
+    p_supply: float,
+    p_load: float,
+    margin: float,
+    compensator_pressure: float,
+    compensator_band: float,
+    pressure_rounding: float,
+) -> float:
+    """The displacement fraction a load-sensing pump's compensator asks for at rest [-] in [0, 1].
+
+    The compensator's static characteristic (:func:`pump_flow` with unit flow) about the LS
+    setting (:func:`load_sensing_setting`): full displacement below setting − band, none at
+    the setting, C¹-rounded corners.
+
+    Args:
+        p_supply: Pump (supply) pressure [Pa].
+        p_load: The highest load pressure p_LS [Pa].
+        margin: The LS margin Δp_LS [Pa].
+        compensator_pressure: The pressure cut-off p_c [Pa].
+        compensator_band: Pressure band of the destroking [Pa], > 0.
+        pressure_rounding: Rounding of the corners [Pa], > 0.
+    """
+    setting = load_sensing_setting(p_load, margin, compensator_pressure, pressure_rounding)
+    return pump_flow(p_supply, 1.0, setting, compensator_band, pressure_rounding)
+
+
+@_law
+def load_sensing_displacement_rate(
+    displacement: float,
+    p_supply: float,
+    p_load: float,
+    margin: float,
+    compensator_pressure: float,
+    compensator_band: float,
+    pressure_rounding: float,
+    time_constant: float,
+) -> float:
+    """dε/dt of a load-sensing pump's displacement fraction ε: a first-order lag to its target [1/s].
+
+    The swash plate follows :func:`load_sensing_displacement_target` with the time constant τ
+    of its control piston and LS compensator spool: dε/dt = (target − ε)/τ. The pump then
+    delivers Q_max·ε.
+
+    Args:
+        displacement: ε [-] in [0, 1].
+        p_supply: Pump (supply) pressure [Pa].
+        p_load: The highest load pressure p_LS [Pa].
+        margin: The LS margin Δp_LS [Pa].
+        compensator_pressure: The pressure cut-off p_c [Pa].
+        compensator_band: Pressure band of the destroking [Pa], > 0.
+        pressure_rounding: Rounding of the corners [Pa], > 0.
+        time_constant: τ [s], > 0.
+    """
+    target = load_sensing_displacement_target(
+        p_supply, p_load, margin, compensator_pressure, compensator_band, pressure_rounding
+    )
+    return (target - displacement) / time_constant
+
+
 @_law
 def accumulator_oil_volume(p: float, gas_volume: float, precharge_pressure: float, polytropic_index: float) -> float:
     """Oil held by a gas-charged accumulator at pressure p [m^3].

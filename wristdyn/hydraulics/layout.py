@@ -39,6 +39,12 @@ L_ACC_P0           accumulator precharge pressure                         [Pa]
 L_ACC_N            accumulator gas polytropic index                       [-]
 L_O_SUPPLY         index of the first supply output (``net_flow_supply``) [-]
 L_O_FORCE          index of the first actuator force output               [-]
+L_LOAD_SENSING     1 with a load-sensing pump, else 0                     [-]
+L_LS_MARGIN        LS margin Δp_LS                                        [Pa]
+L_LS_TAU           displacement time constant τ                           [s]
+L_LS_WIDTH         spool travel over which an LS port switches            [-]
+L_LS_SMOOTHING     width of the smooth maximum of the LS ports            [Pa]
+L_PUMP_STATE       state index of the displacement ε (-1 without LS)      [-]
 =================  =====================================================  ==========
 
 Then n actuator blocks of :data:`N_ACTUATOR_FIELDS`, actuator i's at
@@ -90,12 +96,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ParameterError, UsageError
-from ..state import output_offsets
+from ..state import output_offsets, state_offsets
 from . import laws
 from .cylinder import Cylinder
 from .fluid import Fluid
 from .motor import RotaryMotor
-from .supply import PumpSource
+from .supply import LoadSensingSupply, PumpSource
 from .system import HydraulicParameters
 from .valve import ServoValve, SolenoidValve
 
@@ -123,8 +129,14 @@ from .valve import ServoValve, SolenoidValve
     L_ACC_N,
     L_O_SUPPLY,
     L_O_FORCE,
-) = range(23)
-L_ACTUATOR = 23
+    L_LOAD_SENSING,
+    L_LS_MARGIN,
+    L_LS_TAU,
+    L_LS_WIDTH,
+    L_LS_SMOOTHING,
+    L_PUMP_STATE,
+) = range(29)
+L_ACTUATOR = 29
 """Offset of the first actuator block."""
 (
     A_KIND,
@@ -270,6 +282,30 @@ def _element_fields(fluid: Fluid, element: Cylinder | RotaryMotor, stroke: float
     )
 
 
+def _load_sensing_fields(supply: PumpSource, n: int) -> tuple[float, ...]:
+    """(L_LOAD_SENSING … L_PUMP_STATE) of a supply feeding n actuators (zeros and -1 without load sensing)."""
+    if not isinstance(supply, LoadSensingSupply):
+        return (0.0, 0.0, 0.0, 0.0, 0.0, -1.0)
+    return (
+        1.0,
+        float(supply.margin),
+        float(supply.time_constant),
+        float(supply.sensing_width),
+        float(supply.load_pressure_smoothing),
+        float(state_offsets(n, load_sensing=True).pump),
+    )
+
+
+def has_load_sensing(row: np.ndarray, offset: int = 0) -> bool:
+    """Whether a packed circuit row has a load-sensing pump (and so the displacement state).
+
+    Args:
+        row: Packed row (:func:`pack_circuit`).
+        offset: Offset of the circuit in it.
+    """
+    return bool(row[offset + L_LOAD_SENSING] != 0.0)
+
+
 def pack_circuit(fluid: Fluid, supply: PumpSource, actuators: Sequence[Actuator]) -> np.ndarray:
     """A circuit's constants as one row (the layout of this module's docstring).
 
@@ -316,6 +352,7 @@ def pack_circuit(fluid: Fluid, supply: PumpSource, actuators: Sequence[Actuator]
         0.0 if acc is None else acc.polytropic_index,
         outputs.supply,
         outputs.force,
+        *_load_sensing_fields(supply, n),
     )
     for i, actuator in enumerate(actuators):
         if not kinds[i] and not (np.isfinite(actuator.stroke) and actuator.stroke > 0.0):

@@ -148,3 +148,83 @@ class PumpSource:
         return laws.relief_flow(
             float(p_supply), float(self.relief_pressure), float(self.relief_conductance), float(self.pressure_rounding)
         )
+
+
+@dataclass(frozen=True)
+class LoadSensingSupply(PumpSource):
+    """A load-sensing (LS) pump: its pressure follows the highest load pressure plus a margin.
+
+    The pump of :class:`PumpSource` (flow, pressure cut-off, relief, line, accumulator,
+    tank) with an LS compensator in front of the cut-off: the valves' LS ports
+    (:func:`.laws.load_sensing_port_pressure`, each the working port its spool feeds, tank
+    when centred) meet in a shuttle network whose output, the highest of them
+    (:func:`.laws.smooth_max`, C^∞), is the load pressure p_LS. The pump regulates to
+    min(p_LS + margin, compensator_pressure) (:func:`.laws.load_sensing_setting`) with the
+    compensator's static characteristic over ``compensator_band``, through a first-order
+    lag of its displacement fraction ε (:func:`.laws.load_sensing_displacement_rate`,
+    τ·dε/dt = target − ε), the state it adds; it delivers max_flow·ε. In steady state the
+    pump pressure sits in [p_LS + margin − band, p_LS + margin] (below the cut-off).
+
+    Defaults and sources: a margin of 2 MPa (LS differentials of mobile LS pumps lie in
+    about 1.4–2.5 MPa, set on the LS compensator; e.g. the DRS / DFR controllers of the
+    Bosch Rexroth A10VO data sheet RE 92701); a 30 ms displacement time constant (the
+    swash-plate control of an LS axial piston pump strokes in tens of milliseconds, the
+    brief's 20–50 ms; a first-order lag of the displacement is the usual system-level
+    model of the control piston and compensator spool, e.g. N. D. Manring and R. C.
+    Fales, Hydraulic Control Systems, 2nd ed., Wiley 2019, on pump control); an LS port
+    that switches from tank to the fed port over 2 % of spool travel; a 50 kPa smoothing
+    of the maximum (with all n valves centred it reads at most 50 kPa·ln(n + 1) above tank).
+    These are representative values, not a particular pump's: set them from its data sheet.
+
+    Attributes:
+        margin: LS margin Δp_LS [Pa], > 0.
+        time_constant: Displacement time constant τ [s], > 0.
+        sensing_width: Spool travel over which an LS port switches from tank to the fed port [-], in (0, 1).
+        load_pressure_smoothing: Width of the smooth maximum over the LS ports [Pa], > 0.
+    """
+
+    margin: float = 2.0e6
+    time_constant: float = 0.03
+    sensing_width: float = 0.02
+    load_pressure_smoothing: float = 5e4
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        positive(self, "margin", "time_constant", "sensing_width", "load_pressure_smoothing")
+        if not self.sensing_width < 1.0:
+            raise ParameterError("LoadSensingSupply.sensing_width", self.sensing_width, "< 1 (a fraction of travel)")
+        if not self.tank_pressure + self.margin < self.compensator_pressure:
+            raise ParameterError(
+                "LoadSensingSupply.margin",
+                self.margin,
+                f"< compensator_pressure − tank_pressure = {self.compensator_pressure - self.tank_pressure} Pa",
+            )
+
+    def setting(self, p_load: float) -> float:
+        """The pressure the pump regulates to at load pressure p_LS [Pa] (:func:`.laws.load_sensing_setting`).
+
+        Args:
+            p_load: The highest load pressure p_LS [Pa].
+        """
+        return laws.load_sensing_setting(
+            float(p_load), float(self.margin), float(self.compensator_pressure), float(self.pressure_rounding)
+        )
+
+    def displacement_rate(self, displacement: float, p_supply: float, p_load: float) -> float:
+        """dε/dt [1/s] at displacement ε, pump pressure and load pressure (:func:`.laws.load_sensing_displacement_rate`).
+
+        Args:
+            displacement: ε [-].
+            p_supply: Pump pressure [Pa].
+            p_load: The highest load pressure p_LS [Pa].
+        """
+        return laws.load_sensing_displacement_rate(
+            float(displacement),
+            float(p_supply),
+            float(p_load),
+            float(self.margin),
+            float(self.compensator_pressure),
+            float(self.compensator_band),
+            float(self.pressure_rounding),
+            float(self.time_constant),
+        )

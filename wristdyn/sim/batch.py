@@ -12,6 +12,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..control.controller import AngleSensors
+from ..errors import UsageError
+from ..hydraulics.supply import LoadSensingSupply
 from ..model import compiled_dynamics as fast
 from ..state import (
     A_Q,
@@ -189,6 +191,8 @@ def run_batch(
     plant_rows: dict[tuple[int, float], np.ndarray] = {}
     for r in range(count):
         h, m = rows.hydraulics[r], float(rows.payload[r])
+        if isinstance(h.supply, LoadSensingSupply):  # its state is one longer: simulate() runs it
+            raise UsageError(f"rows[{r}].hydraulics.supply", "LoadSensingSupply", "a constant-pressure PumpSource")
         if (id(h), m) not in plant_rows:
             plant_rows[(id(h), m)] = pack_plant(wrist, h, opts.f_tool, m)
         prows[r] = plant_rows[(id(h), m)]

@@ -9,6 +9,7 @@ import numpy as np
 
 from ..control.controller import AngleSensors, PIDController, PIDGains
 from ..errors import InputShapeError, ModelError, UsageError
+from ..hydraulics.layout import has_load_sensing
 from ..model.mechanism import Mechanism, wrist_mechanism
 from ..state import (
     CYLINDER_OUTPUT_FIELDS,
@@ -23,7 +24,7 @@ from ..state import (
 from .base_motion import SampledBase
 from .entries import entry
 from .kernels import _kernels, _moving_root_kernels, _payload_between
-from .packing import PlantOffsets, _load_vector, pack_controller, pack_mechanism, plant_offsets
+from .packing import G_CIRCUIT, PlantOffsets, _load_vector, pack_controller, pack_mechanism, plant_offsets
 from .plant import stroke_limits
 
 if TYPE_CHECKING:
@@ -194,9 +195,10 @@ class CompiledPlant:
         self.held_axes = held
         self.params = pack_mechanism(mechanism, load, payload, torques, held)
         self.offsets: PlantOffsets = plant_offsets(mechanism.n, len(mechanism.linkages))
-        self.state: StateOffsets = state_offsets(mechanism.n)
+        load_sensing = has_load_sensing(self.params, G_CIRCUIT)
+        self.state: StateOffsets = state_offsets(mechanism.n, load_sensing)
         self.output_names = output_names(mechanism)
-        self.scales = state_scales(mechanism.motors)
+        self.scales = state_scales(mechanism.motors, load_sensing)
         """The absolute-tolerance scale of each state."""
         self.stroke_ranges = tuple(
             stroke_limits(a.linkage, a.drive.element)  # type: ignore[arg-type]  # a cylinder (Mechanism checks it)

@@ -310,9 +310,9 @@ class Plant:
         Returns:
             dx/dt (N_STATE,).
         """
-        dx = np.zeros(N_STATE)
-        out = np.zeros(N_OUTPUTS)
         xc = np.ascontiguousarray(x, dtype=float)
+        dx = np.zeros(max(N_STATE, xc.shape[0]))  # a load-sensing pump's displacement after the quadratures
+        out = np.zeros(N_OUTPUTS)
         circuit(self.circuit, 0, xc, np.ascontiguousarray(command, dtype=float), dx, out, record is not None)
         # Mechanics.
         s, sd = xc[0:3], xc[3:6]

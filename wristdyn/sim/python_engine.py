@@ -27,7 +27,7 @@ from ..state import (
     PRESSURE_NAMES,
     QUADRATURES,
     STATE_NAMES,
-    STATE_SCALES,
+    state_scales,
 )
 from .commands import checked_command
 from .health import run_warnings
@@ -191,7 +191,7 @@ class _Recorder:
         n = start.grid.n_records
         self.plant, self.trajectory = start.plant, start.trajectory
         self.t = np.zeros(n)
-        self.x = np.zeros((n, N_STATE))
+        self.x = np.zeros((n, len(start.x)))  # N_STATE, + 1 with a load-sensing pump
         self.q = np.zeros((n, 3))
         self.qd = np.zeros((n, 3))
         self.ref = np.zeros((n, 3))
@@ -305,7 +305,8 @@ def run_python(start: RunStart, integrator: str, tolerance: float, progress: boo
     plant, grid, trajectory = start.plant, start.grid, start.trajectory
     valve_commands, controller, sensors = start.valve_commands, start.controller, start.sensors
     n_base, per_sample, per_control, base = grid.n_base, grid.per_sample, grid.per_control, grid.base
-    tolerances = (tolerance, tolerance * STATE_SCALES, grid.h_max)
+    scales = state_scales((False, False, True), len(start.x) > N_STATE)  # STATE_SCALES, + ε's with load sensing
+    tolerances = (tolerance, tolerance * scales, grid.h_max)
     stats = {"steps": 0, "rejected": 0, "rhs": 0}
     recorder = _Recorder(start)
     x, h = start.x, grid.h0

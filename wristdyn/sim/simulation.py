@@ -41,6 +41,7 @@ from .._memo import IdentityMemo
 from ..control.controller import AngleSensors, PIDController
 from ..errors import ArgumentTypeError, ParameterError, SimulationError, UsageError, WristdynError, real_number
 from ..hydraulics.equilibrium import EQ_FAILED, EQ_INFEASIBLE, EQ_OK, solve_equilibrium
+from ..hydraulics.layout import has_load_sensing
 from ..hydraulics.system import default_hydraulics
 from ..hydraulics.valve import ServoValve
 from ..model.wrist import ArrayLike, Wrist
@@ -50,8 +51,8 @@ from ..state import (
     IX_U,
     IX_UD,
     N_CORE,
-    N_STATE,
     PRESSURE_NAMES,
+    state_offsets,
 )
 from ..trajectory import as_trajectory
 from .commands import OPEN_LOOP_RATE, OpenLoopCommands, checked_commands, command_source
@@ -89,13 +90,13 @@ def equilibrium_state(plant: Plant, s0: np.ndarray) -> tuple[np.ndarray, np.ndar
         s0: Actuator coordinates at rest [m, m, rad].
 
     Returns:
-        (x0 (N_STATE,), equilibrium spool commands (3,)).
+        (x0 (N_STATE,), with a load-sensing pump (N_STATE + 1,), equilibrium spool commands (3,)).
 
     Raises:
         SimulationError: If the supply cannot hold the static load, or no equilibrium is found.
     """
     required = np.ascontiguousarray(_required_forces(plant, s0), dtype=float)
-    x = np.zeros(N_STATE)
+    x = np.zeros(state_offsets(3, has_load_sensing(plant.circuit)).length)
     info = np.zeros(3)
     code = solve_equilibrium(plant.circuit, 0, np.ascontiguousarray(s0, dtype=float), required, x, info)
     if code >= EQ_INFEASIBLE:
