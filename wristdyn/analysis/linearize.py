@@ -31,7 +31,7 @@ from ..model.wrist import Wrist
 from ..sim.jacobian import plant_jacobian, tool_input_jacobian, tree_coordinates
 from ..sim.plant import Plant
 from ..sim.simulation import equilibrium_state
-from ..state import ALL_STATE_NAMES, IX_PS, IX_U, N_CORE, PRESSURE_NAMES, SPOOL_NAMES, STATE_UNITS
+from ..state import ALL_STATE_NAMES, IX_PS, IX_U, N_CORE, N_STATE, PRESSURE_NAMES, PUMP_STATE_NAME, SPOOL_NAMES, STATE_UNITS
 from .closed_loop import ClosedLoopModel, closed_loop
 
 CONTROL_HINT = "pip install 'wristdyn[control]' (or pip install control)"
@@ -81,7 +81,9 @@ class LinearModel:
         x0: The equilibrium core state (19,) (:data:`state_names`' units).
         u0: The equilibrium valve commands (3,) [-] (the first three inputs' operating point).
         q: The pose [rad] of the equilibrium.
-        state_names: Names of the 19 states; ``state_units`` their units.
+        state_names: Names of the 19 states; ``state_units`` their units. With a load-sensing
+            pump (:class:`~wristdyn.hydraulics.LoadSensingSupply`) a 20th state, its displacement
+            ``pump_displacement`` [-], follows them (A, B, C, x0 one larger).
         input_names: ``u_pitch``, ``u_swing``, ``u_roll``, ``f_tool_x``, ``f_tool_y``, ``f_tool_z``;
             ``input_units`` their units.
         output_names: ``alpha``, ``beta``, ``gamma``, ``x1``, ``x2``, ``theta_m``, the seven
@@ -210,7 +212,7 @@ def _check_arguments(
 def _outputs(plant: Plant, x: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(C, D) of the outputs in the core state and the six inputs at (x, u)."""
     n_out = len(OUTPUT_NAMES)
-    c_mat = np.zeros((n_out, N_CORE))
+    c_mat = np.zeros((n_out, N_CORE + (len(x) - N_STATE)))  # + ε with a load-sensing pump
     d_mat = np.zeros((n_out, len(INPUT_NAMES)))
     _, big_s, _, _ = tree_coordinates(plant, x[0:3])
     c_mat[0:3, 0:3] = big_s[0:3, 0:3]  # dq/ds: the linkages' ratios, 1 for the roll
@@ -218,7 +220,7 @@ def _outputs(plant: Plant, x: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np
     n_p = IX_U - IX_PS
     c_mat[6 : 6 + n_p, IX_PS:IX_U] = np.diag(plant.pressures(x) - plant.vapour_pressure)
     jx, ju = hydraulic_jacobian(plant.circuit, np.ascontiguousarray(x, dtype=float), u)
-    c_mat[6 + n_p :] = jx[N_CORE : N_CORE + 3]
+    c_mat[6 + n_p :, :N_CORE] = jx[N_CORE : N_CORE + 3]
     d_mat[6 + n_p :, 0:3] = ju[N_CORE : N_CORE + 3]
     return c_mat, d_mat
 
@@ -263,7 +265,8 @@ def linearize(
     plant = Plant(plant_wrist, hyd, None if load is None else (lambda t: load))
     x_full, u0 = equilibrium_state(plant, wrist.actuator_from_joint(pose))
     a_mat, b_valves = plant_jacobian(plant, 0.0, x_full, u0)
-    b_mat = np.zeros((N_CORE, len(INPUT_NAMES)))
+    extra = len(x_full) - N_STATE  # 1 with a load-sensing pump: its displacement after the core
+    b_mat = np.zeros((N_CORE + extra, len(INPUT_NAMES)))
     b_mat[:, 0:3] = b_valves
     b_mat[3:6, 3:6] = tool_input_jacobian(plant, x_full[0:3])
     c_mat, d_mat = _outputs(plant, x_full, u0)
@@ -272,11 +275,11 @@ def linearize(
         B=b_mat,
         C=c_mat,
         D=d_mat,
-        x0=x_full[:N_CORE].copy(),
+        x0=np.concatenate([x_full[:N_CORE], x_full[N_STATE:]]),
         u0=np.asarray(u0, dtype=float).copy(),
         q=pose.copy(),
-        state_names=tuple(ALL_STATE_NAMES[:N_CORE]),
-        state_units=tuple(STATE_UNITS[:N_CORE]),
+        state_names=tuple(ALL_STATE_NAMES[:N_CORE]) + (PUMP_STATE_NAME,) * extra,
+        state_units=tuple(STATE_UNITS[:N_CORE]) + ("1",) * extra,
     )
 
 

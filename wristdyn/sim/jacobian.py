@@ -17,6 +17,10 @@ z, u, u̇); the quadratures (energies, volumes) are left out, as a linear model 
   from Pinocchio's frame-Jacobian time variation along each tangent direction).
 * The forces' partials chain into s̈: ∂s̈/∂x += M_s⁻¹·∂F/∂x, ∂s̈/∂u = M_s⁻¹·∂F/∂u.
 
+With a load-sensing pump (:class:`wristdyn.hydraulics.LoadSensingSupply`) the linear state is the
+core state and the pump's displacement ε after it (N_CORE + 1 entries): its row and column are
+:func:`wristdyn.hydraulics.circuit_jacobian.pump_jacobian`'s.
+
 A plant on a moving base, with held axes or with a disturbance d(t) is refused: the first two
 change the mechanics' form, and d(t) is an input, not a function of the state (leave it out).
 """
@@ -26,9 +30,10 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-from ..errors import UsageError
+from ..errors import InputShapeError, UsageError
 from ..hydraulics.circuit import circuit
-from ..hydraulics.circuit_jacobian import hydraulic_jacobian
+from ..hydraulics.circuit_jacobian import hydraulic_jacobian, pump_jacobian
+from ..hydraulics.layout import has_load_sensing
 from ..state import N_CORE, N_OUTPUTS, N_STATE, O_FORCE
 from .plant import Plant
 
@@ -158,16 +163,45 @@ def tool_input_jacobian(plant: Plant, s: np.ndarray) -> np.ndarray:
     return np.linalg.solve(m_s, big_s.T @ jac[:3].T)
 
 
+def full_state(plant: Plant, x: np.ndarray) -> np.ndarray:
+    """The full state (zero quadratures) of a linear state: the core, and with a load-sensing pump ε after it.
+
+    Args:
+        plant: The plant.
+        x: The core state (N_CORE,), with a load-sensing pump the core and ε (N_CORE + 1,), or the
+            full state (N_STATE,), with a load-sensing pump (N_STATE + 1,).
+
+    Raises:
+        InputShapeError: If x has none of these shapes.
+    """
+    xc = np.asarray(x, dtype=float)
+    if not has_load_sensing(plant.circuit):
+        if xc.ndim != 1 or xc.shape[0] not in (N_CORE, N_STATE):
+            raise InputShapeError("x", xc.shape, f"({N_CORE},) or ({N_STATE},)")
+        full = np.zeros(N_STATE)
+        full[: xc.shape[0]] = xc
+        return full
+    if xc.ndim != 1 or xc.shape[0] not in (N_CORE + 1, N_STATE + 1):
+        raise InputShapeError("x", xc.shape, f"({N_CORE + 1},) or ({N_STATE + 1},) with a load-sensing pump")
+    if xc.shape[0] == N_STATE + 1:
+        return xc.copy()
+    full = np.zeros(N_STATE + 1)
+    full[:N_CORE] = xc[:N_CORE]
+    full[N_STATE] = xc[N_CORE]
+    return full
+
+
 def plant_jacobian(plant: Plant, t: float, x: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """∂f/∂x (N_CORE, N_CORE) and ∂f/∂u (N_CORE, 3) of :meth:`Plant.rhs` on the core state.
 
     Rows and columns in :data:`wristdyn.state.ALL_STATE_NAMES`' order (its first N_CORE = 19
     entries: s, ṡ, z_S and the chambers' z = ln(p − p_v), u, u̇); u the three valve commands.
+    With a load-sensing pump the pump's displacement ε is row and column N_CORE: (N_CORE + 1)².
 
     Args:
         plant: The plant (fixed base, no held axes, no disturbance; f_tool is held at its value at t).
         t: Time [s].
-        x: State (N_CORE,) or the full state (N_STATE,).
+        x: State: the linear state or the full state (:func:`full_state`).
         u: Valve commands (3,) [-].
 
     Returns:
@@ -178,25 +212,31 @@ def plant_jacobian(plant: Plant, t: float, x: np.ndarray, u: np.ndarray) -> tupl
         InputShapeError: If x or u has the wrong shape.
     """
     _check_plant(plant)
-    jx, ju = hydraulic_jacobian(plant.circuit, np.ascontiguousarray(x, dtype=float), u)
-    force = _forces(plant, x, u)
-    _, d_s, d_sd, m_inv = mechanics_jacobian(plant, t, x, force)
-    a_mat = jx[:N_CORE].copy()
-    b_mat = ju[:N_CORE].copy()
+    full = full_state(plant, x)
+    jx, ju = hydraulic_jacobian(plant.circuit, full, u)
+    force = _forces(plant, full, u)
+    _, d_s, d_sd, m_inv = mechanics_jacobian(plant, t, full, force)
+    size = N_CORE + 1 if has_load_sensing(plant.circuit) else N_CORE
+    a_mat = np.zeros((size, size))
+    b_mat = np.zeros((size, 3))
+    a_mat[:N_CORE, :N_CORE] = jx[:N_CORE]
+    b_mat[:N_CORE] = ju[:N_CORE]
     a_mat[0:3, 3:6] = np.eye(3)
-    a_mat[3:6] = m_inv @ jx[N_CORE : N_CORE + 3]
+    a_mat[3:6, :N_CORE] = m_inv @ jx[N_CORE : N_CORE + 3]
     a_mat[3:6, 0:3] += d_s
     a_mat[3:6, 3:6] += d_sd
     b_mat[3:6] = m_inv @ ju[N_CORE : N_CORE + 3]
+    if size > N_CORE:  # ε's row and its column (only the supply depends on it; the forces do not)
+        row, column = np.zeros(N_CORE + 1), np.zeros(N_CORE)
+        pump_jacobian(plant.circuit, 0, full, row, column)
+        a_mat[N_CORE] = row
+        a_mat[:N_CORE, N_CORE] = column
     return a_mat, b_mat
 
 
-def _forces(plant: Plant, x: np.ndarray, u: np.ndarray) -> np.ndarray:
-    """The circuit's actuator forces (3,) [N, N, N.m] at x under commands u."""
-    full = np.zeros(N_STATE)
-    xc = np.asarray(x, dtype=float)
-    full[: min(len(xc), N_STATE)] = xc[:N_STATE]
-    dx = np.zeros(N_STATE)
+def _forces(plant: Plant, full: np.ndarray, u: np.ndarray) -> np.ndarray:
+    """The circuit's actuator forces (3,) [N, N, N.m] at the full state under commands u."""
+    dx = np.zeros(full.shape[0])
     out = np.zeros(N_OUTPUTS)
     circuit(plant.circuit, 0, full, np.ascontiguousarray(u, dtype=float), dx, out, False)
     return out[O_FORCE : O_FORCE + 3].copy()

@@ -27,6 +27,7 @@ from ..state import (
     PRESSURE_NAMES,
     QUADRATURES,
     STATE_NAMES,
+    STATE_SCALES,
     state_scales,
 )
 from .commands import checked_command
@@ -305,7 +306,7 @@ def run_python(start: RunStart, integrator: str, tolerance: float, progress: boo
     plant, grid, trajectory = start.plant, start.grid, start.trajectory
     valve_commands, controller, sensors = start.valve_commands, start.controller, start.sensors
     n_base, per_sample, per_control, base = grid.n_base, grid.per_sample, grid.per_control, grid.base
-    scales = state_scales((False, False, True), len(start.x) > N_STATE)  # STATE_SCALES, + ε's with load sensing
+    scales = STATE_SCALES if len(start.x) == N_STATE else state_scales((False, False, True), load_sensing=True)
     tolerances = (tolerance, tolerance * scales, grid.h_max)
     stats = {"steps": 0, "rejected": 0, "rhs": 0}
     recorder = _Recorder(start)
