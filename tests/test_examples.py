@@ -57,7 +57,7 @@ def line_with(output: str, prefix: str) -> str:
 
 
 def test_every_example_is_tested_and_documented() -> None:
-    """examples/ holds the twelve promised scripts, each with a module docstring and under ~80 lines."""
+    """examples/ holds the thirteen promised scripts, each with a module docstring and under ~80 lines."""
     scripts = sorted(p.stem for p in EXAMPLES.glob("*.py") if not p.name.startswith("_"))
     assert scripts == sorted(EXPECTED), scripts
     for name in scripts:
@@ -304,7 +304,36 @@ def check_stiff_integrator(out: str, folder: Path) -> None:
     assert runs["auto"][0] < runs["dopri5"][0], runs
 
 
+def check_load_sensing(out: str, folder: Path) -> None:
+    """The load-sensing supply needs less pump energy and is more efficient; both runs track and balance.
+
+    Physical ordering: a constant-pressure pump holds about its 16 MPa setting, a load-sensing one
+    follows the load (lower mean pressure), so it delivers less energy for the same maneuver, with
+    about the same useful work; each run's energy balance closes to 1e-6. Its tracking error is larger
+    (the PID gains were tuned for a 16 MPa supply; the LS pump rises from standby with its lag).
+    """
+    del folder
+    pressures = {}
+    for name in ("constant-pressure", "load-sensing"):
+        pump, _, useful, valves, _, _, _, efficiency = numbers(line_with(out, f"{name} supply: pump"))
+        assert 0.0 < useful < pump and 0.0 <= valves < pump and 0.0 < efficiency < 100.0, (name, pump, useful)
+        assert math.isclose(efficiency, 100.0 * useful / pump, rel_tol=0.02, abs_tol=0.01), (name, efficiency)
+        details = [line for line in out.splitlines() if line.startswith("  mean supply pressure")]
+        assert len(details) == 2, out
+        mean_p, error, residual = numbers(details[0 if name == "constant-pressure" else 1])
+        # The LS pump starts a move from its standby pressure through a 30 ms lag: the loop lags more.
+        assert error < (1.0 if name == "constant-pressure" else 5.0) and abs(residual) < 1e-6, (name, error, residual)
+        pressures[name] = mean_p
+    assert 15.5 < pressures["constant-pressure"] < 16.2, pressures
+    assert pressures["load-sensing"] < 0.8 * pressures["constant-pressure"], pressures
+    cp, ls, saving = numbers(line_with(out, "pump energy per cycle:"))
+    assert ls < cp and math.isclose(saving, 100.0 * (1.0 - ls / cp), abs_tol=0.1), (cp, ls, saving)
+    cp_eff, ls_eff = numbers(line_with(out, "efficiency:"))
+    assert ls_eff > cp_eff, (cp_eff, ls_eff)
+
+
 EXPECTED = {
+    "load_sensing": check_load_sensing,
     "closed_loop": check_closed_loop,
     "quickstart": check_quickstart,
     "simulate_and_plot": check_simulate_and_plot,

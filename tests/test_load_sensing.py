@@ -10,6 +10,7 @@ per duty cycle of both supplies on the demo maneuver.
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Callable
 
 import numpy as np
 import pytest
@@ -39,16 +40,19 @@ def _ls_hydraulics(**changes: float) -> HydraulicParameters:
     return dataclasses.replace(default_hydraulics(), supply=LoadSensingSupply(**changes))
 
 
-def _central(f, x: float, h: float) -> float:  # type: ignore[no-untyped-def]
-    return (f(x + h) - f(x - h)) / (2.0 * h)
+def _partial(f: Callable[..., float], args: tuple[float, ...], k: int, h: float) -> float:
+    """The central difference of f(*args) in its argument k with step h."""
+    up, down = list(args), list(args)
+    up[k] += h
+    down[k] -= h
+    return (f(*up) - f(*down)) / (2.0 * h)
 
 
 # --- laws ------------------------------------------------------------------------------------------
 @pytest.mark.nojit
-def test_load_sensing_laws_partials_match_differences() -> None:
-    """smooth_max, the LS port pressure and the displacement rate: each partial equals a central difference."""
+def test_smooth_max_partials_match_differences() -> None:
+    """smooth_max is above max(a, b) by at most width·ln 2; its partials equal central differences."""
     rng = np.random.default_rng(SEED)
-    p_t, margin, p_c, band, rounding, tau = 4e5, 2e6, 16.1e6, 5e5, 2e4, 0.03
     for _ in range(200):
         a, b, w = rng.uniform(0.0, 2e7), rng.uniform(0.0, 2e7), 10.0 ** rng.uniform(3.0, 6.0)
         if rng.uniform() < 0.3:
@@ -56,36 +60,44 @@ def test_load_sensing_laws_partials_match_differences() -> None:
         value, d_a, d_b = law_derivatives.smooth_max_partials(a, b, w)
         assert value == laws.smooth_max(a, b, w) >= max(a, b)
         assert value - max(a, b) <= w * np.log(2.0) * (1.0 + 1e-12)
-        h = 1e-4 * w
-        assert d_a == pytest.approx(_central(lambda v: laws.smooth_max(v, b, w), a, h), rel=1e-5, abs=1e-9)
-        assert d_b == pytest.approx(_central(lambda v: laws.smooth_max(a, v, w), b, h), rel=1e-5, abs=1e-9)
+        args = (a, b, w)
+        assert d_a == pytest.approx(_partial(laws.smooth_max, args, 0, 1e-4 * w), rel=1e-5, abs=1e-9)
+        assert d_b == pytest.approx(_partial(laws.smooth_max, args, 1, 1e-4 * w), rel=1e-5, abs=1e-9)
 
+
+@pytest.mark.nojit
+def test_port_pressure_partials_match_differences() -> None:
+    """The LS port pressure's partials in u, p_A and p_B equal central differences (inside and outside its band)."""
+    rng = np.random.default_rng(SEED + 1)
+    port = laws.load_sensing_port_pressure
+    for _ in range(200):
         u, width = rng.uniform(-1.0, 1.0), rng.uniform(0.005, 0.05)
         if rng.uniform() < 0.5:
             u = rng.uniform(-1.6, 1.6) * width
-        pa, pb = rng.uniform(1e5, 2e7, 2)
-        value, d_u, d_pa, d_pb = law_derivatives.load_sensing_port_pressure_partials(u, pa, pb, p_t, width)
-        port = laws.load_sensing_port_pressure
-        assert value == port(u, pa, pb, p_t, width)
-        hu = 1e-7 * width
-        assert d_u == pytest.approx(_central(lambda v: port(v, pa, pb, p_t, width), u, hu), rel=RTOL, abs=1e-3)
-        assert d_pa == pytest.approx(_central(lambda v: port(u, v, pb, p_t, width), pa, 1.0), rel=RTOL, abs=1e-9)
-        assert d_pb == pytest.approx(_central(lambda v: port(u, pa, v, p_t, width), pb, 1.0), rel=RTOL, abs=1e-9)
+        args = (u, *rng.uniform(1e5, 2e7, 2), 4e5, width)
+        value, d_u, d_pa, d_pb = law_derivatives.load_sensing_port_pressure_partials(*args)
+        assert value == port(*args)
+        assert d_u == pytest.approx(_partial(port, args, 0, 1e-7 * width), rel=RTOL, abs=1e-3)
+        assert d_pa == pytest.approx(_partial(port, args, 1, 1.0), rel=RTOL, abs=1e-9)
+        assert d_pb == pytest.approx(_partial(port, args, 2, 1.0), rel=RTOL, abs=1e-9)
 
-        eps, ps, pl = rng.uniform(0.0, 1.0), rng.uniform(1e6, 1.8e7), rng.uniform(p_t, 1.7e7)
+
+@pytest.mark.nojit
+def test_displacement_rate_partials_match_differences() -> None:
+    """dε/dt's partials in ε, p_S and p_LS equal central differences, in and out of the compensator band."""
+    rng = np.random.default_rng(SEED + 2)
+    margin, p_c, band, rounding, tau = 2e6, 16.1e6, 5e5, 2e4, 0.03
+    rate = laws.load_sensing_displacement_rate
+    for _ in range(200):
+        eps, ps, pl = rng.uniform(0.0, 1.0), rng.uniform(1e6, 1.8e7), rng.uniform(4e5, 1.7e7)
         if rng.uniform() < 0.5:  # inside the band, where the target moves
             ps = laws.load_sensing_setting(pl, margin, p_c, rounding) - rng.uniform(0.0, band)
-
-        def rate(e: float, s: float, load: float) -> float:
-            return laws.load_sensing_displacement_rate(e, s, load, margin, p_c, band, rounding, tau)
-
-        value, d_e, d_s, d_l = law_derivatives.load_sensing_displacement_rate_partials(
-            eps, ps, pl, margin, p_c, band, rounding, tau
-        )
-        assert value == rate(eps, ps, pl)
-        assert d_e == pytest.approx(_central(lambda v: rate(v, ps, pl), eps, 1e-6), rel=RTOL)
-        assert d_s == pytest.approx(_central(lambda v: rate(eps, v, pl), ps, 1.0), rel=1e-5, abs=1e-9)
-        assert d_l == pytest.approx(_central(lambda v: rate(eps, ps, v), pl, 1.0), rel=1e-5, abs=1e-9)
+        args = (eps, ps, pl, margin, p_c, band, rounding, tau)
+        value, d_e, d_s, d_l = law_derivatives.load_sensing_displacement_rate_partials(*args)
+        assert value == rate(*args)
+        assert d_e == pytest.approx(_partial(rate, args, 0, 1e-6), rel=RTOL)
+        assert d_s == pytest.approx(_partial(rate, args, 1, 1.0), rel=1e-5, abs=1e-9)
+        assert d_l == pytest.approx(_partial(rate, args, 2, 1.0), rel=1e-5, abs=1e-9)
 
 
 @pytest.mark.nojit
@@ -111,7 +123,7 @@ def test_load_sensing_setting_and_port_limits() -> None:
 def test_load_sensing_supply_validation_and_packing() -> None:
     """Bad LS parameters are refused by name; the row carries the LS fields and ε's index; a PumpSource's does not."""
     for bad in ({"margin": -1.0}, {"time_constant": 0.0}, {"sensing_width": 1.5}, {"margin": 17e6}):
-        with pytest.raises(ParameterError, match="LoadSensingSupply|margin|time_constant|sensing_width"):
+        with pytest.raises(ParameterError, match=r"LoadSensingSupply|margin|time_constant|sensing_width"):
             LoadSensingSupply(**bad)  # type: ignore[arg-type]
     supply = LoadSensingSupply(margin=1.5e6, time_constant=0.04)
     assert isinstance(supply, PumpSource)
@@ -163,7 +175,9 @@ def test_load_sensing_plant_jacobian_matches_differences(wrist: wristdyn.Wrist, 
     """A and B on (core, ε) equal central differences of Plant.rhs, column by column (row blocks apart)."""
     hyd = _ls_hydraulics()
     if accumulator:
-        hyd = dataclasses.replace(hyd, supply=dataclasses.replace(hyd.supply, accumulator=wristdyn.hydraulics.Accumulator()))
+        hyd = dataclasses.replace(
+            hyd, supply=dataclasses.replace(hyd.supply, accumulator=wristdyn.hydraulics.Accumulator())
+        )
     plant = Plant(wrist.with_payload(5.0), hyd)
     rng = np.random.default_rng(SEED + int(accumulator))
     columns = [*range(N_CORE), N_STATE]  # the linear state's entries in the full state
@@ -202,7 +216,7 @@ def test_load_sensing_plant_jacobian_matches_differences(wrist: wristdyn.Wrist, 
 
 
 def test_linearize_with_load_sensing(wrist: wristdyn.Wrist) -> None:
-    """linearize gives a 20-state model with ε last; its A is plant_jacobian's at the equilibrium; x0 holds ε."""
+    """The linear model has 20 states with ε last; its A is plant_jacobian's at the equilibrium; x0 holds ε."""
     hyd = _ls_hydraulics()
     model = wristdyn.linearize(wrist, np.zeros(3), payload=10.0, hydraulics=hyd)
     assert model.A.shape == (N_CORE + 1, N_CORE + 1) and model.B.shape == (N_CORE + 1, 6)

@@ -31,7 +31,17 @@ from ..model.wrist import Wrist
 from ..sim.jacobian import plant_jacobian, tool_input_jacobian, tree_coordinates
 from ..sim.plant import Plant
 from ..sim.simulation import equilibrium_state
-from ..state import ALL_STATE_NAMES, IX_PS, IX_U, N_CORE, N_STATE, PRESSURE_NAMES, PUMP_STATE_NAME, SPOOL_NAMES, STATE_UNITS
+from ..state import (
+    ALL_STATE_NAMES,
+    IX_PS,
+    IX_U,
+    N_CORE,
+    N_STATE,
+    PRESSURE_NAMES,
+    PUMP_STATE_NAME,
+    SPOOL_NAMES,
+    STATE_UNITS,
+)
 from .closed_loop import ClosedLoopModel, closed_loop
 
 CONTROL_HINT = "pip install 'wristdyn[control]' (or pip install control)"

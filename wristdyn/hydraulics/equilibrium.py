@@ -18,8 +18,9 @@ closed at the centre (overlapped, the default) and nothing leaks; with leakage (
 underlapped solenoid spool) no state at rest exists at u = 0 and this is the state the
 load starts to drift from. With a load-sensing pump (:class:`~wristdyn.hydraulics.LoadSensingSupply`)
 its displacement is set to its target at the state's supply and load pressures, so that it
-is at rest too and the supply's net flow closes with that pump flow. Damped Newton: one central-difference Jacobian, then Broyden's rank-one
-updates, a halving line search, a fresh Jacobian when the search fails.
+is at rest too and the supply's net flow closes with that pump flow (its Newton starts from
+tank + margin, the pump's stand-by). Damped Newton: one central-difference Jacobian, then
+Broyden's rank-one updates, a halving line search, a fresh Jacobian when the search fails.
 
 :func:`wristdyn.sim.simulation.equilibrium_state` (required forces from Pinocchio) and
 :func:`wristdyn.sim.compiled.compiled_equilibrium` (from the generated kernels) both call it.

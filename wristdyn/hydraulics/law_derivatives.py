@@ -489,10 +489,11 @@ def load_sensing_displacement_rate_partials(
     pressure_rounding: float,
     time_constant: float,
 ) -> tuple[float, float, float, float]:
-    """:func:`~.laws.load_sensing_displacement_rate` and (value, ∂/∂ε, ∂/∂p_S, ∂/∂p_LS) [1/s], [1/s], [1/(s.Pa)] (C¹).
+    """:func:`~.laws.load_sensing_displacement_rate` and (value, ∂/∂ε, ∂/∂p_S, ∂/∂p_LS) [1/s], [1/(s.Pa)] (C¹).
 
-    The target (:func:`~.laws.load_sensing_displacement_target`) is :func:`~.laws.pump_flow` of unit
-    flow about the setting: its slope in p_S is :func:`pump_flow_partials`', in the setting the opposite; the setting's slope in p_LS is 1 − r'(d − p_c + w/2).
+    The target (:func:`~.laws.load_sensing_displacement_target`) is :func:`~.laws.pump_flow` of
+    unit flow about the setting: its slope in p_S is :func:`pump_flow_partials`', in the setting
+    the opposite; the setting's slope in p_LS is 1 − r'(d − p_c + w/2).
 
     Args:
         displacement: ε [-].

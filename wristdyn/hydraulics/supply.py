@@ -211,7 +211,7 @@ class LoadSensingSupply(PumpSource):
         )
 
     def displacement_rate(self, displacement: float, p_supply: float, p_load: float) -> float:
-        """dε/dt [1/s] at displacement ε, pump pressure and load pressure (:func:`.laws.load_sensing_displacement_rate`).
+        """dε/dt [1/s] at displacement ε, pump and load pressure (:func:`.laws.load_sensing_displacement_rate`).
 
         Args:
             displacement: ε [-].
