@@ -567,8 +567,9 @@ def _random_arguments(law: Any, rng: np.random.Generator) -> tuple[Any, ...]:
 
 def test_the_laws_are_listed() -> None:
     """Every element law of the module is found by the listing the compile test uses."""
-    assert len(LAWS) == 26
+    assert len(LAWS) == 31
     assert {"land_flows", "rate_factor", "feedforward_command", "accumulator_gas_energy"} <= set(LAWS)
+    assert {"smooth_max", "load_sensing_port_pressure", "load_sensing_displacement_rate"} <= set(LAWS)
     assert "SealFriction" not in LAWS
 
 
