@@ -344,3 +344,63 @@ def test_duty_cycle_energy_of_both_supplies(wrist: wristdyn.Wrist) -> None:
     assert ls.useful_work == pytest.approx(cp.useful_work, rel=0.2)  # the same maneuver
     with pytest.raises(UsageError):
         duty_cycle_energy(result, start=5.0)
+
+
+@pytest.mark.nojit
+@pytest.mark.parametrize("n", [1, 3, 4])
+def test_circuit_pump_jacobian_matches_differences(n: int) -> None:
+    """Circuits of n actuators with an LS pump: ∂(dx/dt)/∂(core, ε) of the circuit equals central differences.
+
+    The core block is hydraulic_jacobian's (ε held), ε's row and column pump_jacobian's; random states
+    with spools in and beyond the LS switching band, pressures 0.1–20 MPa, ε in (0, 1).
+    """
+    from wristdyn.hydraulics import Cylinder, RotaryMotor, ServoValve
+    from wristdyn.hydraulics.circuit import circuit
+    from wristdyn.hydraulics.circuit_jacobian import hydraulic_jacobian, pump_jacobian
+
+    supply = LoadSensingSupply()
+    elements = [(Cylinder(), 0.1), (Cylinder(bore=0.05), 0.12), (RotaryMotor(), 0.0), (Cylinder(), 0.08)][:n]
+    fluid = default_hydraulics().fluid
+    row = lay.pack_circuit(fluid, supply, [lay.Actuator(ServoValve(), e, s) for e, s in elements])
+    o = state.state_offsets(n, load_sensing=True)
+    core, ie = o.quadrature, o.pump
+    columns = [*range(core), ie]
+    rng = np.random.default_rng(SEED + n)
+    p_v = fluid.vapour_pressure
+
+    def f(x: np.ndarray) -> np.ndarray:
+        dx, out = np.zeros(o.length), np.zeros(64)
+        circuit(row, 0, x, np.zeros(n), dx, out, False)
+        return dx[columns]
+
+    for _ in range(8):
+        x = np.zeros(o.length)
+        for i, (_, stroke) in enumerate(elements):
+            x[i] = rng.uniform(0.1, 0.9) * (stroke if stroke > 0.0 else 1.0)
+            x[o.rate + i] = rng.uniform(-0.05, 0.05)
+            for k in range(2):
+                x[o.chamber + 2 * i + k] = np.log(10.0 ** rng.uniform(5.0, np.log10(2e7)))
+            w = supply.sensing_width
+            x[o.spool + i] = rng.uniform(-1.5 * w, 1.5 * w) if rng.uniform() < 0.6 else rng.uniform(-0.9, 0.9)
+        x[o.supply] = np.log(rng.uniform(1e6, 1.7e7) - p_v)
+        x[ie] = rng.uniform(0.02, 0.98)
+        jx, _ = hydraulic_jacobian(row, x, np.zeros(n))
+        prow, pcol = np.zeros(core + 1), np.zeros(core)
+        pump_jacobian(row, 0, x, prow, pcol)
+        analytic = np.zeros((core + 1, core + 1))
+        analytic[:core, :core] = jx[:core]
+        analytic[:core, core] = pcol
+        analytic[core] = prow
+        analytic[: 2 * n] = 0.0  # the mechanics' rows: the circuit leaves ṡ, s̈ to the caller
+        value = f(x)
+        for j, col in enumerate(columns):
+            h = 1e-6 * max(abs(x[col]), 0.1)
+            up, down = x.copy(), x.copy()
+            up[col] += h
+            down[col] -= h
+            numeric = (f(up) - f(down)) / (2.0 * h)
+            numeric[: 2 * n] = 0.0
+            for block in (slice(o.supply, o.chamber), slice(o.chamber, o.spool), slice(core, core + 1)):
+                rounding = 100.0 * np.finfo(float).eps * float(np.max(np.abs(value[block]))) / h
+                error = float(np.max(np.abs(analytic[block, j] - numeric[block])))
+                assert error <= 1e-5 * float(np.linalg.norm(numeric[block])) + rounding, (n, j, block)

@@ -303,12 +303,12 @@ class Plant:
 
         Args:
             t: Time [s].
-            x: State (N_STATE,).
+            x: State (N_STATE,), with a load-sensing pump (N_STATE + 1,) (its displacement last).
             command: Spool commands (3,) [-].
             record: If given, filled with the algebraic outputs (forces, flows, powers).
 
         Returns:
-            dx/dt (N_STATE,).
+            dx/dt, x's length.
         """
         xc = np.ascontiguousarray(x, dtype=float)
         dx = np.zeros(max(N_STATE, xc.shape[0]))  # a load-sensing pump's displacement after the quadratures
