@@ -45,6 +45,7 @@ from .errors import (
     WristdynError,
 )
 from .hydraulics import HydraulicParameters, default_hydraulics
+from .identify.read import read_log
 from .model.paper import compare_with_paper
 from .model.wrist import Wrist, load
 from .sim.health import HealthThresholds, run_warnings
@@ -102,6 +103,7 @@ __all__ = [
     "modal_analysis",
     "mount",
     "natural_frequencies",
+    "read_log",
     "run_warnings",
     "simulate",
     "trajectory",

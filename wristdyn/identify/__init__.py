@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from .inertial import Estimate, InertialFit, fit_inertial, measured_forces
 from .log import Log
+from .read import derivatives, read_log, resample
 
-__all__ = ["Log"]
+__all__ = ["Estimate", "InertialFit", "Log", "derivatives", "fit_inertial", "measured_forces", "read_log", "resample"]

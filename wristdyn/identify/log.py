@@ -54,6 +54,8 @@ class Log:
             motor_a, motor_b (a log may hold a subset).
         command: Valve commands (N, 3) [-] in [−1, 1] (pitch, swing, roll).
         qd: Joint rates (N, 3) [rad/s], if logged (else None: derived by filtering).
+        qdd: Joint accelerations (N, 3) [rad/s^2], if derived
+            (:func:`wristdyn.identify.read.derivatives`; else None).
         s: Actuator coordinates (N, 3) [m, m, rad] (x1, x2, θm), if logged.
         spool: Spool positions (N, 3) [-], if logged.
         flows: Name → (N,) [m^3/s], if logged (the names SimResult uses).
@@ -66,6 +68,7 @@ class Log:
     pressures: dict[str, np.ndarray]
     command: np.ndarray
     qd: np.ndarray | None = None
+    qdd: np.ndarray | None = None
     s: np.ndarray | None = None
     spool: np.ndarray | None = None
     flows: dict[str, np.ndarray] = field(default_factory=dict)
@@ -83,7 +86,7 @@ class Log:
             raise UsageError("t", float(t[k + 1]), f"strictly increasing sample times (row {k + 1} after {t[k]})")
         n = t.size
         object.__setattr__(self, "t", t)
-        for name, width in (("q", 3), ("command", 3), ("qd", 3), ("s", 3), ("spool", 3)):
+        for name, width in (("q", 3), ("command", 3), ("qd", 3), ("qdd", 3), ("s", 3), ("spool", 3)):
             object.__setattr__(self, name, _rows(name, getattr(self, name), n, width))
         for key in self.pressures:
             if key not in PRESSURE_NAMES:
