@@ -57,7 +57,7 @@ def line_with(output: str, prefix: str) -> str:
 
 
 def test_every_example_is_tested_and_documented() -> None:
-    """examples/ holds the twelve promised scripts, each with a module docstring and under ~80 lines."""
+    """examples/ holds the thirteen promised scripts, each with a module docstring and under ~80 lines."""
     scripts = sorted(p.stem for p in EXAMPLES.glob("*.py") if not p.name.startswith("_"))
     assert scripts == sorted(EXPECTED), scripts
     for name in scripts:
@@ -304,6 +304,24 @@ def check_stiff_integrator(out: str, folder: Path) -> None:
     assert runs["auto"][0] < runs["dopri5"][0], runs
 
 
+def check_identify_payload(out: str, folder: Path) -> None:
+    """The design conditions better than the multi-sine; the mass within 5 %, friction 6 %, of the true values.
+
+    The tolerances are those of tests/test_identify_inertial.py for a noisy, quantised log; the CSV log exists and
+    the applied wrist carries the identified mass.
+    """
+    designed, baseline = numbers(line_with(out, "condition number:"))
+    assert designed <= baseline
+    for name in ("payload.mass", "pitch.coulomb_friction", "pitch.viscous_friction", "motor.coulomb_friction"):
+        line = next(x for x in out.splitlines() if x.startswith(name))
+        true, identified = numbers(line.split("]:")[1])[:2]
+        assert math.isclose(identified, true, rel_tol=0.05 if name == "payload.mass" else 0.06), line
+    mass, nominal = numbers(line_with(out, "identified wrist moving mass [kg]:"))
+    identified = numbers(next(x for x in out.splitlines() if x.startswith("payload.mass")).split("]:")[1])[1]
+    assert math.isclose(mass - nominal, identified, abs_tol=2e-3)
+    assert (folder / "identify_payload" / "log.csv").is_file()
+
+
 EXPECTED = {
     "closed_loop": check_closed_loop,
     "quickstart": check_quickstart,
@@ -317,6 +335,7 @@ EXPECTED = {
     "linearize_wrist": check_linearize_wrist,
     "linear_maps": check_linear_maps,
     "stiff_integrator": check_stiff_integrator,
+    "identify_payload": check_identify_payload,
 }
 
 

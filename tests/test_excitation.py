@@ -15,6 +15,7 @@ from wristdyn.errors import ParameterError
 from wristdyn.hydraulics import default_hydraulics
 from wristdyn.identify.excitation import (
     FourierTrajectory,
+    SearchSettings,
     _at_rest,
     _margins,
     condition_number,
@@ -98,7 +99,8 @@ def test_design_beats_the_multisine_within_the_limits(
     Measured (period 5 s, 40 samples, 20 iterations): payload mass and friction 2.58 against 3.13 with 3 harmonics;
     base parameters 1.3e5 against 9.1e6 with 2 harmonics.
     """
-    plan = design_excitation(wrist, period=5.0, harmonics=harmonics, what=what, samples=40, maxiter=20)
+    search = SearchSettings(samples=40, maxiter=20)
+    plan = design_excitation(wrist, period=5.0, harmonics=harmonics, what=what, search=search)
     assert plan.condition_number * gain < plan.baseline_condition_number
     t = np.linspace(0.0, 5.0, 2001)
     q, qd, _ = plan.trajectory.sample_many(t)
@@ -109,7 +111,8 @@ def test_design_beats_the_multisine_within_the_limits(
 
 def test_design_at_rest_starts_at_rest(wrist: wristdyn.Wrist) -> None:
     """at_rest=True gives a trajectory with q̇(0) = q̈(0) = 0, within the limits, and a finite condition number."""
-    plan = design_excitation(wrist, period=5.0, harmonics=3, samples=30, maxiter=3, starts=2, at_rest=True)
+    search = SearchSettings(samples=30, maxiter=3, starts=2)
+    plan = design_excitation(wrist, period=5.0, harmonics=3, at_rest=True, search=search)
     sample = plan.trajectory.sample(0.0)
     np.testing.assert_allclose(sample.qd, 0.0, atol=1e-12)
     np.testing.assert_allclose(sample.qdd, 0.0, atol=1e-12)

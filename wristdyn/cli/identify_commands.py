@@ -31,14 +31,13 @@ def _bounded(description: str, convert: Callable[[str], Any], valid: Callable[[A
 
 
 def _cmd_identify_plan(args: argparse.Namespace) -> int:
-    from ..identify.excitation import design_excitation
+    from ..identify.excitation import SearchSettings, design_excitation
     from ..model.wrist import load
 
     wrist = load()
     what = tuple(w.strip() for w in args.what.split(",") if w.strip())
-    plan = design_excitation(
-        wrist, period=args.duration, harmonics=args.harmonics, what=what, seed=args.seed, maxiter=args.maxiter
-    )
+    search = SearchSettings(seed=args.seed, maxiter=args.maxiter)
+    plan = design_excitation(wrist, period=args.duration, harmonics=args.harmonics, what=what, search=search)
     path = plan.to_json(Path(args.output))
     print(
         f"excitation for {', '.join(plan.what)}: a {plan.trajectory.harmonics}-harmonic Fourier series, "

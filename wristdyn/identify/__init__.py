@@ -2,8 +2,21 @@
 
 from __future__ import annotations
 
+from .excitation import ExcitationPlan, FourierTrajectory, design_excitation
 from .inertial import Estimate, InertialFit, fit_inertial, measured_forces
 from .log import Log
 from .read import derivatives, read_log, resample
 
-__all__ = ["Estimate", "InertialFit", "Log", "derivatives", "fit_inertial", "measured_forces", "read_log", "resample"]
+__all__ = [
+    "Estimate",
+    "ExcitationPlan",
+    "FourierTrajectory",
+    "InertialFit",
+    "Log",
+    "derivatives",
+    "design_excitation",
+    "fit_inertial",
+    "measured_forces",
+    "read_log",
+    "resample",
+]

@@ -382,6 +382,25 @@ def multisine(
     return _fitted(wrist, limits, a, np.zeros_like(a), frequency, t)
 
 
+@dataclass(frozen=True)
+class SearchSettings:
+    """How :func:`design_excitation` searches.
+
+    Attributes:
+        seed: Seed of the random starts.
+        samples: Grid points per period for the objective and the constraints.
+        maxiter: SLSQP iterations.
+        starts: Random starts drawn; the optimiser starts from the best of them (and of the
+            baseline, when it is a candidate: not ``at_rest``), so the design is never worse
+            than the multi-sine.
+    """
+
+    seed: int = 0
+    samples: int = 80
+    maxiter: int = 40
+    starts: int = 4
+
+
 def design_excitation(
     wrist: Wrist,
     *,
@@ -390,11 +409,8 @@ def design_excitation(
     harmonics: int = 5,
     what: Sequence[str] = ("payload", "friction"),
     limits: ExcitationLimits | None = None,
-    seed: int = 0,
-    samples: int = 80,
-    maxiter: int = 40,
-    starts: int = 4,
     at_rest: bool = False,
+    search: SearchSettings | None = None,
 ) -> ExcitationPlan:
     """A Fourier-series excitation minimising the identification's condition number within the limits.
 
@@ -412,21 +428,18 @@ def design_excitation(
         harmonics: N, >= 2.
         what: What the fit will identify (fit_inertial's ``what``).
         limits: The limits (default :func:`excitation_limits` of the wrist and circuit).
-        seed: Seed of the random starts.
-        starts: Random starts drawn; the optimiser starts from the best of them (and of the
-            baseline, when it is a candidate: not ``at_rest``), so the design is never worse
-            than the multi-sine.
         at_rest: Start (and repeat) at rest, q̇(0) = q̈(0) = 0, through the first harmonic's
             coefficients (fewer free coefficients; the baseline then is no candidate).
-        samples: Grid points per period for the objective and constraints.
-        maxiter: SLSQP iterations.
+        search: The optimiser's settings (default :class:`SearchSettings`).
 
     Returns:
         The plan: the designed trajectory, its condition number, the multi-sine baseline and its.
 
     Raises:
-        ParameterError: On a bad period, harmonics, samples or maxiter.
+        ParameterError: On a bad period, harmonics, samples, maxiter or starts.
     """
+    settings = SearchSettings() if search is None else search
+    seed, samples, maxiter, starts = settings.seed, settings.samples, settings.maxiter, settings.starts
     h = default_hydraulics() if hydraulics is None else hydraulics
     chosen = inertial._checked_what(what, "coulomb_viscous")
     period = float(period)
@@ -497,6 +510,7 @@ __all__ = [
     "ExcitationLimits",
     "ExcitationPlan",
     "FourierTrajectory",
+    "SearchSettings",
     "condition_number",
     "design_excitation",
     "excitation_limits",
