@@ -219,3 +219,19 @@ def test_fit_inertial_refuses_bad_requests(wrist: wristdyn.Wrist, truth: SimResu
     no_motor = dataclasses.replace(log, pressures={k: v for k, v in log.pressures.items() if "motor" not in k})
     with pytest.raises(UsageError, match="motor_a"):
         fit_inertial(wrist, no_motor)
+
+
+def test_stribeck_fit_finds_the_breakaway_friction(wrist: wristdyn.Wrist, truth: SimResult) -> None:
+    """friction="stribeck" also fits F_s: within 20 % (the hump sits below v_s = 10 mm/s, where rows are few).
+
+    Measured on the noise-free log: pitch F_s 269.2 N (true 270), swing 156.9 N (true 190); the payload and the
+    Coulomb and viscous values stay within 2 %.
+    """
+    fit = fit_inertial(wrist, Log.from_result(truth), hydraulics=default_hydraulics(), friction="stribeck")
+    _check_friction(fit, 0.02)
+    assert fit.estimates["payload.mass"].value == pytest.approx(PAYLOAD, rel=0.02)
+    assert fit.estimates["pitch.static_friction"].value == pytest.approx(270.0, rel=0.2)
+    assert fit.estimates["swing.static_friction"].value == pytest.approx(190.0, rel=0.2)
+    assert fit.estimates["pitch.static_friction"].unit == "N"
+    _, h = fit.apply(wrist, default_hydraulics())
+    assert h.swing_cylinder.static_friction == pytest.approx(fit.estimates["swing.static_friction"].value)
