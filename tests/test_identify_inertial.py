@@ -159,12 +159,15 @@ def test_payload_and_friction_from_a_noisy_quantised_log(wrist: wristdyn.Wrist, 
     """Encoder quantisation and noise, pressure noise and quantisation: the mass at P within 5 %, friction 6 %.
 
     Measured over six seeds: the mass at P −0.6 % to +4.0 %, every friction value within 4.6 % (the motor's viscous
-    coefficient the worst); with the centre of mass fitted too, the mass (correlated with c along the roll axis,
+    coefficient the worst), the mass's standard error 0.054 kg against a scatter of 0.036 kg; with the centre of
+    mass fitted too, the mass (correlated with c along the roll axis,
     which only the inertial terms separate from it) +4 % to +8.4 %, tested within 10 %.
     """
     log = sensed(truth, seed)
     fit = fit_inertial(wrist, log, hydraulics=default_hydraulics(), what=("payload_mass", "friction"))
-    assert fit.estimates["payload.mass"].value == pytest.approx(PAYLOAD, rel=0.05)
+    mass = fit.estimates["payload.mass"]
+    assert mass.value == pytest.approx(PAYLOAD, rel=0.05)
+    assert abs(mass.value - PAYLOAD) < 3.0 * mass.std_error  # the standard error covers the noise (decorrelated)
     _check_friction(fit, 0.06)
     full = fit_inertial(wrist, log, hydraulics=default_hydraulics())
     assert full.estimates["payload.mass"].value == pytest.approx(PAYLOAD, rel=0.10)

@@ -30,9 +30,12 @@ column pivoting; the dependent ones are named in ``unidentifiable``, their coeff
 F_s; ``"coulomb_viscous"`` keeps the nominal F_s − F_c). Rows are weighted by the force noise
 the pressure sensors give (σ_F = σ_p·√(A_A² + A_B²) per cylinder, σ_p·D_m·√2 for the motor,
 σ_p = ``pressure_noise``); standard errors are from the residual covariance,
-σ̂²·(JᵀJ)⁻¹ with σ̂² = the weighted residual sum of squares / (rows − parameters): filtered
-residuals are correlated over the filter's time scale, so these errors are optimistic by
-about √(sample rate / (2·cutoff)).
+σ̂²·(JᵀJ)⁻¹ with σ̂² = the weighted residual sum of squares / (rows − parameters), times
+sample rate / (2·cutoff) when the fit filtered the log: filtered residuals are correlated
+over the filter's time scale, one independent sample in that many. On the tests' noisy,
+quantised logs they match the scatter of the estimates over noise seeds (payload: scatter
+0.036 kg, standard error 0.054 kg); a bias from the angle noise in the regressor (errors in
+the variables, +1.3 % on the payload there) is not in them.
 
 Signals: a raw log is low-passed (zero phase, ``cutoff_hz``) for q, q̇, q̈ and the pressures,
 and every regressor column is passed through the same filter ("parallel filtering"), the
@@ -113,6 +116,7 @@ class _Terms(NamedTuple):
             hydraulics' friction (N, 3). names: (name, unit) per friction column.
         sd: Actuator rates (N, 3) [m/s, m/s, rad/s] (from the filtered angles).
         notes: How the samples were derived.
+        correlation: Samples per independent one [-]: rate / (2·cutoff) after the low-pass, else 1.
     """
 
     measured: np.ndarray
@@ -124,6 +128,7 @@ class _Terms(NamedTuple):
     names: list[tuple[str, str]]
     sd: np.ndarray
     notes: tuple[str, ...]
+    correlation: float = 1.0
 
 
 def _terms(
@@ -179,6 +184,7 @@ def _terms(
         [(nm, u) for nm, u, _ in names],
         smp.sd[keep],
         (*full.notes, note),
+        max(1.0, rate / (2.0 * float(cutoff_hz))),
     )
 
 
@@ -606,7 +612,7 @@ def fit_inertial(
         values = np.linalg.lstsq(jac, wt, rcond=None)[0]
         res = jac @ values - wt
         labels, rigid = names, pi_nominal
-    cov = _covariance(jac, res)
+    cov = _covariance(jac, res) * terms.correlation
     estimates = {
         name: Estimate(float(v), unit, float(math.sqrt(max(var, 0.0))))
         for (name, unit), v, var in zip(labels, values, np.diag(cov), strict=True)
