@@ -50,6 +50,7 @@ from .model.wrist import Wrist, load
 from .sim.health import HealthThresholds, run_warnings
 from .sim.result import SimResult
 from .sim.simulation import simulate
+from .study import sweep
 from .viz import MountedViewer, export_mounted_html
 
 __version__ = "0.1.0"
@@ -104,5 +105,6 @@ __all__ = [
     "natural_frequencies",
     "run_warnings",
     "simulate",
+    "sweep",
     "trajectory",
 ]

@@ -25,6 +25,7 @@ from typing import TYPE_CHECKING
 from ..design.urdf_check import check_urdf
 from ..errors import MissingDependencyError, UsageError, WristdynError
 from ..model.wrist import load
+from . import sweep_command
 from .report import model_report
 
 if TYPE_CHECKING:
@@ -357,6 +358,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     urdf.add_argument("--out", default=None, help="write (or check) the URDF at this path instead")
     urdf.set_defaults(func=_cmd_urdf)
+    sweep_command.add_parser(sub, EXIT_CODES_HELP)
     return parser
 
 

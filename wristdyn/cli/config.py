@@ -438,7 +438,10 @@ def _read(path: Path) -> dict[str, Any]:
 
 
 def _parse(path: Path) -> SimulationSetup:
-    data = _read(path)
+    return _parse_tables(_read(path), path)
+
+
+def _parse_tables(data: dict[str, Any], path: Path) -> SimulationSetup:
     _unknown("", data, TABLES)
     sim = _table("simulation", data.get("simulation", {}))
     _unknown("simulation", sim, SIMULATION_KEYS)
@@ -497,6 +500,32 @@ def load_setup(path: str | Path) -> SimulationSetup:
     path = Path(path)
     try:
         return _parse(path)
+    except (ParameterError, UsageError) as exc:
+        raise _in_file(path, exc) from exc
+
+
+def read_tables(path: str | Path) -> dict[str, Any]:
+    """The tables of a TOML or YAML set-up file, unchecked (for commands that add tables: ``wristdyn sweep``).
+
+    Raises:
+        ConfigError: If the file cannot be read or parsed.
+    """
+    path = Path(path)
+    try:
+        return _read(path)
+    except (ParameterError, UsageError) as exc:
+        raise _in_file(path, exc) from exc
+
+
+def setup_from_tables(data: dict[str, Any], path: str | Path) -> SimulationSetup:
+    """The set-up of already read tables (:func:`read_tables`, a command's own tables removed), as :func:`load_setup`.
+
+    Raises:
+        ConfigError: As :func:`load_setup`.
+    """
+    path = Path(path)
+    try:
+        return _parse_tables(data, path)
     except (ParameterError, UsageError) as exc:
         raise _in_file(path, exc) from exc
 
