@@ -112,7 +112,7 @@ class SweepStore:
             try:
                 old = zarr.open_group(str(path), mode="r")
                 tag = old.attrs.get("format")
-            except Exception:  # noqa: BLE001 - anything unreadable is "not a sweep store"
+            except Exception:  # anything unreadable is "not a sweep store"
                 tag = None
             if tag != FORMAT:
                 raise UsageError("store", str(path), "a new folder or a wristdyn sweep store (it holds other data)")

@@ -72,8 +72,15 @@ def local_workers() -> int:
 
 
 @contextlib.contextmanager
-def _client(scheduler: Any) -> Iterator[Any]:
-    """A distributed Client for the scheduler (a LocalCluster started and closed here for the named ones)."""
+def client_for(scheduler: Any) -> Iterator[Any]:
+    """A distributed Client for a scheduler (a LocalCluster started here, closed on exit, for the named ones).
+
+    Args:
+        scheduler: ``"processes"``, ``"threads"``, an address, a Client (used as is) or a cluster.
+
+    Raises:
+        ArgumentTypeError: For anything else.
+    """
     import logging
 
     from distributed import Client, LocalCluster
@@ -89,7 +96,7 @@ def _client(scheduler: Any) -> Iterator[Any]:
             threads_per_worker=1 if processes else n,
             processes=processes,
             dashboard_address=None,
-            silence_logs=logging.ERROR,
+            silence_logs=logging.CRITICAL,
             **({"env": _worker_env()} if processes else {}),
         )
         with cluster, Client(cluster) as client:
@@ -116,7 +123,7 @@ def _checked_options(options: Any) -> tuple[dict[str, Any], float, Any]:
     out = dict(options)
     for name, route in OPTION_ROUTES.items():
         if name in out:
-            raise UsageError(f"options[{name!r}]", out[name], f"not in options: use {route}")
+            raise UsageError(f"options[{name!r}]", out[name], f"absent from options (a sweep takes it as {route})")
     out.pop("progress", None)
     try:
         checked = SimulationOptions.merged(None, out)
@@ -134,7 +141,7 @@ def _fingerprint(base: SweepBase, keys: Sequence[str], values: Sequence[Sequence
 
     try:
         token = tokenize(base, list(keys), [list(v) for v in values], ensure_deterministic=True)
-    except Exception:  # noqa: BLE001 - an object dask cannot hash deterministically: its repr then
+    except (RuntimeError, TypeError):  # an object dask cannot hash deterministically: its repr then
         token = repr((base, list(keys), [list(v) for v in values]))
     return hashlib.sha256(str(token).encode()).hexdigest()
 
@@ -300,7 +307,7 @@ def sweep(
         elif chosen == "sequential":
             _run_sequential(base, keys, todo, sink)
         else:
-            with _client(chosen) as client:
+            with client_for(chosen) as client:
                 _run_distributed(client, base, keys, todo, sink)
     finally:
         if sink_store is not None:
