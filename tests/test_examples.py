@@ -57,7 +57,7 @@ def line_with(output: str, prefix: str) -> str:
 
 
 def test_every_example_is_tested_and_documented() -> None:
-    """examples/ holds the twelve promised scripts, each with a module docstring and under ~80 lines."""
+    """examples/ holds the promised scripts, each with a module docstring and under ~80 lines."""
     scripts = sorted(p.stem for p in EXAMPLES.glob("*.py") if not p.name.startswith("_"))
     assert scripts == sorted(EXPECTED), scripts
     for name in scripts:
@@ -304,6 +304,23 @@ def check_stiff_integrator(out: str, folder: Path) -> None:
     assert runs["auto"][0] < runs["dopri5"][0], runs
 
 
+def check_sweep(out: str, folder: Path) -> None:
+    """Feasible points run; the 5000 kg points fail with the supply's message; more pressure, more pump energy; resume.
+
+    The pump delivers its flow at the compensator pressure, so the same move costs more pump energy at
+    19 MPa than at 15 MPa; 5000 kg at P needs far more force than either pressure gives.
+    """
+    assert (folder / "sweep" / "sweep.zarr").is_dir()
+    rows = [line.split() for line in out.splitlines() if re.match(r"\s+\d+\.\d\s+\d+\.\d\s", line)]
+    assert [float(r[0]) for r in rows] == [0.0, 0.0, 10.0, 10.0, 5000.0, 5000.0], out
+    for low, high in zip(rows[0:4:2], rows[1:4:2], strict=True):
+        assert low[4] == high[4] == "ok", (low, high)
+        assert 0.0 < float(low[2]) < 5.0 and float(high[3]) > float(low[3]) > 0.0, (low, high)
+    assert all("cannot hold the static load" in " ".join(r) for r in rows[4:]), rows
+    assert "6 points on" in out and "2 failed" in out
+    assert line_with(out, "resumed:").strip() == "0 points run, 6 read back, same: True"
+
+
 EXPECTED = {
     "closed_loop": check_closed_loop,
     "quickstart": check_quickstart,
@@ -317,6 +334,7 @@ EXPECTED = {
     "linearize_wrist": check_linearize_wrist,
     "linear_maps": check_linear_maps,
     "stiff_integrator": check_stiff_integrator,
+    "sweep": check_sweep,
 }
 
 

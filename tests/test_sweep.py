@@ -54,7 +54,7 @@ def client():
 
     with (
         LocalCluster(
-            n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None, env=_worker_env()
+            n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0", env=_worker_env()
         ) as cluster,
         Client(cluster) as c,
     ):
@@ -106,7 +106,9 @@ def test_cluster_sweep_equals_sequential_simulate_calls(client, wrist):
                 np.testing.assert_array_equal(point.final_q.values, result.q[-1])
                 assert float(point.pump_energy) == float(result.energy["pump_energy"][-1])
     # the gain changes the run (the key is not ignored)
-    assert float(ds.max_error.isel({"controller.kp[0]": 0}).sum()) != float(ds.max_error.isel({"controller.kp[0]": 1}).sum())
+    assert float(ds.max_error.isel({"controller.kp[0]": 0}).sum()) != float(
+        ds.max_error.isel({"controller.kp[0]": 1}).sum()
+    )
 
 
 def test_a_failed_point_records_its_message_and_keeps_the_others(tmp_path, wrist):
@@ -181,7 +183,12 @@ def test_an_interrupted_sweep_resumes_with_only_the_missing_points(tmp_path, wri
     assert 0 < done < n, f"the sweep was not interrupted mid-way ({done} of {n} points finished)"
     payloads = list(np.linspace(0.0, 10.0, n))
     ds = wristdyn.sweep(
-        {"payload": payloads}, reference=REFERENCE, duration=DURATION, scheduler="sequential", store=store, progress=False
+        {"payload": payloads},
+        reference=REFERENCE,
+        duration=DURATION,
+        scheduler="sequential",
+        store=store,
+        progress=False,
     )
     assert ds.attrs["points_resumed"] == done and ds.attrs["points_run"] == n - done
     assert list(ds.status.values) == ["ok"] * n
@@ -245,11 +252,12 @@ hydraulics.supply.compensator_pressure = [15e6, 18e6]
 
 
 def test_the_toml_route(tmp_path, capsys, wrist):
-    """wristdyn sweep FILE.toml runs the [sweep] grid into its store, prints each point, and resumes on a rerun."""
+    """`wristdyn sweep FILE.toml` runs the [sweep] grid into its store, prints each point, and resumes on a rerun."""
     from wristdyn.cli.commands import main
 
     path = tmp_path / "sweep.toml"
-    path.write_text(SWEEP_TOML)
+    text = SWEEP_TOML.replace("out.zarr", str(tmp_path / "out.zarr"))
+    path.write_text(text)
     assert main(["sweep", str(path), "--quiet"]) == 0
     out = capsys.readouterr().out
     assert "4 points (4 run, 0 resumed from the store, 0 failed)" in out
@@ -260,7 +268,7 @@ def test_the_toml_route(tmp_path, capsys, wrist):
     assert float(flat.max_error.values[3]) == float(np.max(np.abs(result.q_ref - result.q)))
     assert main(["sweep", str(path), "--quiet"]) == 0
     assert "4 points (0 run, 4 resumed from the store, 0 failed)" in capsys.readouterr().out
-    path.write_text(SWEEP_TOML.replace("payload =", "paylod ="))
+    path.write_text(text.replace("payload =", "paylod ="))
     assert main(["sweep", str(path), "--quiet"]) == 2
     err = capsys.readouterr().err
     assert "sweep.grid.paylod" in err and "did you mean 'payload'" in err

@@ -4,7 +4,7 @@ The file is a ``wristdyn simulate`` set-up (:mod:`wristdyn.cli.config`) with one
 
     [sweep]
     duration = 0.5                  # [s] per point (default: simulation.duration)
-    store = "sweep.zarr"            # Zarr store, relative to the file (default: wristdyn-out/sweep.zarr)
+    store = "sweep.zarr"            # Zarr store (relative: to the working folder; default: wristdyn-out/sweep.zarr)
     scheduler = "processes"         # processes | threads | sequential | a scheduler address (default: processes)
     resume = true                   # skip the points the store already holds (default: true)
 
@@ -100,7 +100,7 @@ def run(args: argparse.Namespace) -> int:
     setup = setup_from_tables(data, path)
     wrist = load(setup.urdf, gravity=setup.gravity)
     check_limits(setup, wrist)
-    store = Path(args.store) if args.store else (path.parent / table["store"] if "store" in table else DEFAULT_STORE)
+    store = Path(args.store) if args.store else Path(table.get("store", DEFAULT_STORE))
     duration = table.get("duration", setup.duration)
     options = {
         "payload": setup.payload,

@@ -240,3 +240,10 @@ def run_point(base: SweepBase, keys: Sequence[Any], index: int, point: Sequence[
     record["index"] = index
     record["wall_time"] = time.perf_counter() - start
     return record
+
+
+def run_points(
+    base: SweepBase, keys: Sequence[Any], batch: Sequence[tuple[int, Sequence[Any]]]
+) -> list[dict[str, Any]]:
+    """Run a batch of points (one task of a distributed sweep): :func:`run_point` on each (index, point)."""
+    return [run_point(base, keys, index, point) for index, point in batch]

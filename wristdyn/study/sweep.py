@@ -32,6 +32,7 @@ import math
 import os
 import sys
 import time
+import uuid
 from collections.abc import Iterator, Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -40,7 +41,7 @@ import numpy as np
 
 from ..errors import ArgumentTypeError, UsageError, real_number
 from . import grid as grid_keys
-from .points import ENERGY_FIGURES, SweepBase, WristSpec, failed_figures, run_point
+from .points import ENERGY_FIGURES, SweepBase, WristSpec, failed_figures, run_point, run_points
 from .store import AXES, DESCRIPTIONS, UNITS, SweepStore
 
 SCHEDULERS = ("sequential", "processes", "threads")
@@ -51,6 +52,12 @@ DEFAULT_SCHEDULER = "processes"
 
 RESUBMISSIONS = 3
 """How many times the sweep resubmits a point whose workers kept dying (beyond the scheduler's own retries)."""
+
+MAX_BATCH = 8
+"""Most points one task runs (a batch amortises the scheduler's per-task cost over short runs)."""
+
+BATCHES_PER_WORKER = 4
+"""Batches are sized for about this many tasks per worker thread (so that the load balances)."""
 
 OPTION_ROUTES = {"hydraulics": "the hydraulics argument", "controller": "controller.<gain> grid keys"}
 """simulate() options a sweep takes elsewhere than in ``options``."""
@@ -95,7 +102,7 @@ def client_for(scheduler: Any) -> Iterator[Any]:
             n_workers=n if processes else 1,
             threads_per_worker=1 if processes else n,
             processes=processes,
-            dashboard_address=None,
+            dashboard_address=":0",
             silence_logs=logging.CRITICAL,
             **({"env": _worker_env()} if processes else {}),
         )
@@ -183,34 +190,50 @@ def _run_sequential(
         sink(run_point(base, keys, index, point))
 
 
+def batch_size(points: int, workers: int) -> int:
+    """Points per task: about :data:`BATCHES_PER_WORKER` tasks per worker, at most :data:`MAX_BATCH` points each.
+
+    Args:
+        points: Points to run.
+        workers: Worker threads of the cluster.
+    """
+    return max(1, min(MAX_BATCH, points // (BATCHES_PER_WORKER * max(workers, 1))))
+
+
 def _run_distributed(
     client: Any, base: SweepBase, keys: Sequence[Any], todo: Sequence[tuple[int, tuple[Any, ...]]], sink: Any
 ) -> None:
-    """Submit every point, record each as it completes, resubmit a point whose workers died."""
+    """Submit the points in batches, record each batch as it completes, resubmit a batch whose workers died."""
     from distributed import as_completed
     from distributed.scheduler import KilledWorker
 
-    def submit(index: int, point: tuple[Any, ...], attempt: int) -> Any:
-        future = client.submit(run_point, base, keys, index, point, pure=False, key=f"wristdyn-point-{index}-{attempt}")
-        pending[future.key] = (index, point, attempt)
+    prefix = f"wristdyn-sweep-{uuid.uuid4().hex[:12]}"
+    pending: dict[str, tuple[list[tuple[int, tuple[Any, ...]]], int]] = {}
+
+    def submit(batch: list[tuple[int, tuple[Any, ...]]], attempt: int) -> Any:
+        future = client.submit(run_points, base, keys, batch, pure=False, key=f"{prefix}-{batch[0][0]}-{attempt}")
+        pending[future.key] = (batch, attempt)
         return future
 
-    pending: dict[str, tuple[int, tuple[Any, ...], int]] = {}
-    futures = [submit(index, point, 0) for index, point in todo]
-    queue = as_completed(futures)
+    size = batch_size(len(todo), sum(client.nthreads().values()))
+    queue = as_completed([submit(list(todo[i : i + size]), 0) for i in range(0, len(todo), size)])
     try:
         for future in queue:
-            index, point, attempt = pending.pop(future.key)
+            batch, attempt = pending.pop(future.key)
             try:
-                record = future.result()
+                records = future.result()
             except KilledWorker:
-                if attempt >= RESUBMISSIONS:
-                    record = failed_figures(f"the workers running this point died {attempt + 1} times")
-                    record.update(index=index, wall_time=math.nan)
-                else:
-                    queue.add(submit(index, point, attempt + 1))
+                if attempt < RESUBMISSIONS:
+                    queue.add(submit(batch, attempt + 1))
                     continue
-            sink(record)
+                records = [
+                    {**failed_figures(f"the workers running this point died {attempt + 1} times"), "index": i}
+                    for i, _ in batch
+                ]
+                for record in records:
+                    record["wall_time"] = math.nan
+            for record in records:
+                sink(record)
     finally:
         client.cancel(list(queue.futures))
 
