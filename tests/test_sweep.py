@@ -79,6 +79,10 @@ def test_unknown_keys_are_refused_with_the_closest_name():
         wristdyn.sweep({"hydraulics.supply": [1.0]}, reference=REFERENCE, duration=DURATION, scheduler="sequential")
     with pytest.raises(UsageError, match=r"reference.q1\[i\]"):
         wristdyn.sweep({"reference.q1": [0.1]}, reference=REFERENCE, duration=DURATION, scheduler="sequential")
+    with pytest.raises(UsageError, match="vary the payload"):  # workers rebuild the wrist from its URDF
+        wristdyn.sweep(
+            {"payload": [0.0]}, reference=REFERENCE, duration=DURATION, wrist=wristdyn.load().with_payload(5.0)
+        )
     with pytest.raises(UsageError, match="takes it as the hydraulics argument"):
         wristdyn.sweep(
             {"payload": [0.0]}, reference=REFERENCE, duration=DURATION, options={"hydraulics": None}, progress=False
@@ -130,6 +134,46 @@ def test_a_failed_point_records_its_message_and_keeps_the_others(tmp_path, wrist
     flat = xr.open_zarr(tmp_path / "s.zarr", consolidated=False)  # the store is a flat xarray Dataset too
     assert list(flat.status.values) == list(status.ravel())
     assert list(flat["payload"].values) == [0.0, 0.0, 5000.0, 5000.0]
+
+
+def test_design_keys_build_the_wrist_from_the_design(tmp_path):
+    """A design.l0 point equals simulate() on the wrist loaded from that design's URDF, bit for bit."""
+    from wristdyn.design.description import default_design, urdf_text
+
+    ds = wristdyn.sweep(
+        {"design.l0": [0.3, 0.33], "payload": [5.0]},
+        reference=REFERENCE,
+        duration=DURATION,
+        scheduler="sequential",
+        progress=False,
+    )
+    for l0 in (0.3, 0.33):
+        path = tmp_path / f"l0-{l0}.urdf"
+        path.write_text(urdf_text(dataclasses.replace(default_design(), l0=l0)))
+        result = wristdyn.simulate(wristdyn.load(path), REFERENCE, DURATION, payload=5.0)
+        point = ds.sel({"design.l0": l0, "payload": 5.0})
+        assert float(point.max_error) == float(np.max(np.abs(result.q_ref - result.q)))
+    assert float(ds.max_error.values[0, 0]) != float(ds.max_error.values[1, 0])  # a longer tool, another run
+    with pytest.raises(UsageError, match="built from the design"):
+        wristdyn.sweep({"design.l0": [0.3]}, reference=REFERENCE, duration=DURATION, wrist=wristdyn.load())
+
+
+def test_reference_and_option_keys_change_those_fields(wrist):
+    """reference.q1[1] sets one entry of the move's end angles and options.tolerance simulate()'s tolerance."""
+    beta = [0.1, 0.2]
+    ds = wristdyn.sweep(
+        {"reference.q1[1]": beta, "options.tolerance": [1e-5]},
+        reference=REFERENCE,
+        duration=DURATION,
+        scheduler="sequential",
+        progress=False,
+    )
+    for b in beta:
+        q1 = REFERENCE.q1.copy()
+        q1[1] = b
+        move = dataclasses.replace(REFERENCE, q1=q1)
+        result = wristdyn.simulate(wrist, move, DURATION, tolerance=1e-5)
+        np.testing.assert_array_equal(ds.final_q.sel({"reference.q1[1]": b}).values[0], result.q[-1])
 
 
 def test_a_store_of_another_sweep_is_not_resumed(tmp_path):

@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import GeometryError, OutOfRangeError, ParameterError, SimulationError, URDFError
+from ..errors import GeometryError, OutOfRangeError, ParameterError, SimulationError, URDFError, UsageError
 
 POINT_FAILURES = (SimulationError, ParameterError, OutOfRangeError, GeometryError, URDFError)
 """What a point records as its status instead of failing the sweep: a run that fails, a value refused."""
@@ -51,6 +51,10 @@ class WristSpec:
         Args:
             wrist: The wrist.
         """
+        if wrist.urdf_path is None:
+            raise UsageError(
+                "wrist", wrist, "a wrist loaded from a URDF file (wristdyn.load(path)): workers rebuild it"
+            )
         g = np.asarray(wrist.model.gravity.linear, dtype=float)
         arm = np.asarray(wrist.model.armature, dtype=float)
         damping = np.asarray(wrist.joint_damping, dtype=float)
@@ -60,6 +64,32 @@ class WristSpec:
             joint_damping=(float(damping[0]), float(damping[1]), float(damping[2])),
             armature=(float(arm[0]), float(arm[1]), float(arm[2])),
             strict_limits=bool(wrist.strict_limits),
+        )
+
+
+def check_rebuilt(wrist: Any, spec: WristSpec) -> None:
+    """Check that ``spec`` rebuilds ``wrist``: the same bodies (masses, centres of mass, inertias) and cylinders.
+
+    Raises:
+        UsageError: If the wrist was changed after loading (``with_payload``, an edited model): workers,
+            which rebuild it from its URDF, would not run it.
+    """
+    rebuilt = _load(spec)
+
+    def bodies(w: Any) -> np.ndarray:
+        return np.array([[i.mass, *i.lever, *np.ravel(i.inertia)] for i in w.model.inertias], dtype=float)
+
+    same = (
+        bodies(wrist).shape == bodies(rebuilt).shape
+        and np.array_equal(bodies(wrist), bodies(rebuilt))
+        and wrist.cylinders == rebuilt.cylinders
+    )
+    if not same:
+        raise UsageError(
+            "wrist",
+            wrist,
+            "a wrist as wristdyn.load() returns it (workers rebuild it from its URDF); vary the payload "
+            "with the 'payload' grid key or options={'payload': m}",
         )
 
 

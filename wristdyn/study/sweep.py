@@ -41,7 +41,7 @@ import numpy as np
 
 from ..errors import ArgumentTypeError, UsageError, real_number
 from . import grid as grid_keys
-from .points import ENERGY_FIGURES, SweepBase, WristSpec, failed_figures, run_point, run_points
+from .points import ENERGY_FIGURES, SweepBase, WristSpec, check_rebuilt, failed_figures, run_point, run_points
 from .store import AXES, DESCRIPTIONS, UNITS, SweepStore
 
 SCHEDULERS = ("sequential", "processes", "threads")
@@ -292,8 +292,11 @@ def sweep(
         raise ArgumentTypeError("wrist", wrist, "a Wrist (wristdyn.load()) or None")
     if wrist is not None and has_design:
         raise UsageError("wrist", wrist, "None with design.* grid keys (the wrist is built from the design)")
+    spec = WristSpec() if wrist is None else WristSpec.of(wrist)
+    if wrist is not None:
+        check_rebuilt(wrist, spec)
     base = SweepBase(
-        wrist=WristSpec() if wrist is None else WristSpec.of(wrist),
+        wrist=spec,
         design=default_design() if has_design else None,
         hydraulics=default_hydraulics() if hydraulics is None else hydraulics,
         reference=reference,
