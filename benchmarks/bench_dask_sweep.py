@@ -11,7 +11,9 @@ written to a Zarr store. Timed in the same run, every sweep from a cold start of
   (cluster start-up and the workers' first imports included, then the cluster's steady rate alone);
 * ``threads``: a LocalCluster of one worker process with one thread per core.
 
-The ratio is sequential time over cluster time (> 1: the cluster is faster).
+The table's ratio is each time over its baseline's (< 1: faster than the baseline); the last lines print
+sequential time over cluster time (> 1: the cluster is faster) and the machine's load average, since other
+processes on the machine take cores from the workers.
 
 Usage: python benchmarks/bench_dask_sweep.py [--points N] [--quick]
 """
@@ -20,6 +22,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import os
 import shutil
 import sys
 import tempfile
@@ -101,6 +104,7 @@ def main(argv: list[str] | None = None) -> list[Row]:
     args = parser.parse_args(argv)
     points = 40 if args.quick else args.points
     wristdyn.simulate(wristdyn.load(), maneuver(), DURATION)  # compile / load the engine once
+    load_before = os.getloadavg()[0]
     folder = Path(tempfile.mkdtemp(prefix="bench-dask-sweep-"))
     try:
         loop = _simulate_loop(points)
@@ -127,8 +131,15 @@ def main(argv: list[str] | None = None) -> list[Row]:
         "dask_sweep",
         f"wristdyn.sweep of {points} points on a LocalCluster vs sequential (same run, {n} cores)",
         rows,
-        {"points": points, "duration": DURATION, "cores": n, "per_point_sequential": sequential / points},
+        {
+            "points": points,
+            "duration": DURATION,
+            "cores": n,
+            "per_point_sequential": sequential / points,
+            "load_average": [load_before, os.getloadavg()[0]],
+        },
     )
+    print(f"load average (1 min) before / after: {load_before:.1f} / {os.getloadavg()[0]:.1f} on {n} cores")
     print(f"sequential / cluster time: processes {sequential / processes:.2f} (warm {sequential / p_warm:.2f}), ")
     print(f"threads {sequential / threads:.2f} (warm {sequential / t_warm:.2f})")
     return rows

@@ -79,6 +79,8 @@ def test_unknown_keys_are_refused_with_the_closest_name():
         wristdyn.sweep({"hydraulics.supply": [1.0]}, reference=REFERENCE, duration=DURATION, scheduler="sequential")
     with pytest.raises(UsageError, match=r"reference.q1\[i\]"):
         wristdyn.sweep({"reference.q1": [0.1]}, reference=REFERENCE, duration=DURATION, scheduler="sequential")
+    with pytest.raises(UsageError, match="did you mean 'sequential'"):
+        wristdyn.sweep({"payload": [0.0]}, reference=REFERENCE, duration=DURATION, scheduler="sequental")
     with pytest.raises(UsageError, match="vary the payload"):  # workers rebuild the wrist from its URDF
         wristdyn.sweep(
             {"payload": [0.0]}, reference=REFERENCE, duration=DURATION, wrist=wristdyn.load().with_payload(5.0)

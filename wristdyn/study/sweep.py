@@ -27,6 +27,7 @@ resubmits a point the scheduler gave up on, up to :data:`RESUBMISSIONS` times).
 from __future__ import annotations
 
 import contextlib
+import difflib
 import hashlib
 import math
 import os
@@ -327,6 +328,10 @@ def sweep(
         bar.update(record["status"] == "ok")
 
     chosen = DEFAULT_SCHEDULER if scheduler is None else scheduler
+    if isinstance(chosen, str) and chosen not in SCHEDULERS and ":" not in chosen:
+        close = difflib.get_close_matches(chosen, SCHEDULERS, n=1)
+        hint = f"; did you mean {close[0]!r}?" if close else ""
+        raise UsageError("scheduler", chosen, f"one of {', '.join(SCHEDULERS)} or an address 'tcp://host:port'{hint}")
     try:
         if not todo:
             pass
