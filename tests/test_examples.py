@@ -401,6 +401,23 @@ def check_identify_payload(out: str, folder: Path) -> None:
     assert (folder / "identify_payload" / "log.csv").is_file()
 
 
+def check_sweep(out: str, folder: Path) -> None:
+    """Feasible points run; the 5000 kg points fail with the supply's message; more pressure, more pump energy; resume.
+
+    The pump delivers its flow at the compensator pressure, so the same move costs more pump energy at
+    19 MPa than at 15 MPa; 5000 kg at P needs far more force than either pressure gives.
+    """
+    assert (folder / "sweep" / "sweep.zarr").is_dir()
+    rows = [line.split() for line in out.splitlines() if re.match(r"\s+\d+\.\d\s+\d+\.\d\s", line)]
+    assert [float(r[0]) for r in rows] == [0.0, 0.0, 10.0, 10.0, 5000.0, 5000.0], out
+    for low, high in zip(rows[0:4:2], rows[1:4:2], strict=True):
+        assert low[4] == high[4] == "ok", (low, high)
+        assert 0.0 < float(low[2]) < 5.0 and float(high[3]) > float(low[3]) > 0.0, (low, high)
+    assert all("cannot hold the static load" in " ".join(r) for r in rows[4:]), rows
+    assert "6 points on" in out and "2 failed" in out
+    assert line_with(out, "resumed:").strip() == "0 points run, 6 read back, same: True"
+
+
 EXPECTED = {
     "load_sensing": check_load_sensing,
     "closed_loop": check_closed_loop,
@@ -418,6 +435,7 @@ EXPECTED = {
     "capability_map": check_capability_map,
     "sizing": check_sizing,
     "identify_payload": check_identify_payload,
+    "sweep": check_sweep,
 }
 
 

@@ -53,6 +53,7 @@ from .model.wrist import Wrist, load
 from .sim.health import HealthThresholds, run_warnings
 from .sim.result import SimResult
 from .sim.simulation import simulate
+from .study import sweep
 from .viz import MountedViewer, export_mounted_html
 
 __version__ = "0.1.0"
@@ -112,5 +113,6 @@ __all__ = [
     "run_warnings",
     "simulate",
     "size",
+    "sweep",
     "trajectory",
 ]

@@ -25,6 +25,7 @@ from typing import TYPE_CHECKING
 from ..design.urdf_check import check_urdf
 from ..errors import MissingDependencyError, UsageError, WristdynError
 from ..model.wrist import load
+from . import sweep_command
 from .design_commands import add_design_commands
 from .identify_commands import add_identify_commands
 from .report import model_report
@@ -361,6 +362,7 @@ def build_parser() -> argparse.ArgumentParser:
     urdf.set_defaults(func=_cmd_urdf)
     add_design_commands(sub, EXIT_CODES_HELP)
     add_identify_commands(sub)
+    sweep_command.add_parser(sub, EXIT_CODES_HELP)
     return parser
 
 
