@@ -14,7 +14,7 @@
     <inertial>
       <origin xyz="0.003639149294921419 0.020476280032757855 -0.1777948727833607" rpy="0 0 0"/>
       <mass value="15.531102304287423"/>
-      <inertia ixx="0.157361316298013" ixy="-0.007885880652548525" ixz="-0.001570966209715549" iyy="0.1388934846548577" iyz="-0.002510570406666149" izz="0.18762218504994846"/>
+      <inertia ixx="0.157361316298013" ixy="-0.007885880652548525" ixz="-0.0015709662097155507" iyy="0.14074507985485765" iyz="-0.002510570406666149" izz="0.18947378024994843"/>
     </inertial>
     <visual name="floor_plate">
       <origin xyz="0 0.02 -0.188" rpy="0 0 0"/>
@@ -22,12 +22,12 @@
       <material name="steel"/>
     </visual>
     <visual name="pitch_support_left">
-      <origin xyz="0.096 0 -0.09" rpy="0 0 0"/>
+      <origin xyz="0.09899999999999999 0 -0.09" rpy="0 0 0"/>
       <geometry><box size="0.016 0.07 0.18"/></geometry>
       <material name="steel"/>
     </visual>
     <visual name="pitch_support_right">
-      <origin xyz="-0.096 0 -0.09" rpy="0 0 0"/>
+      <origin xyz="-0.09899999999999999 0 -0.09" rpy="0 0 0"/>
       <geometry><box size="0.016 0.07 0.18"/></geometry>
       <material name="steel"/>
     </visual>
@@ -65,7 +65,7 @@
     <inertial>
       <origin xyz="-0.005381003790999643 -0.006416285194751469 0.013205695518447254" rpy="0 0 0"/>
       <mass value="5.968996508718391"/>
-      <inertia ixx="0.034601750031541804" ixy="-0.00525359241522276" ixz="0.0026997245378065147" iyy="0.03417434732463248" iyz="0.0025575100452219636" izz="0.05657074267581708"/>
+      <inertia ixx="0.034601750031541804" ixy="-0.00525359241522276" ixz="0.002699724537806515" iyy="0.03449802954272266" iyz="0.0025575100452219636" izz="0.05689442489390727"/>
     </inertial>
     <visual name="yoke_side_left">
       <origin xyz="0 0.085 0.02" rpy="0 0 0"/>
@@ -78,22 +78,22 @@
       <material name="steel"/>
     </visual>
     <visual name="yoke_end_left">
-      <origin xyz="0.072 0 -0.01" rpy="0 0 0"/>
+      <origin xyz="0.07200000000000001 0 -0.01" rpy="0 0 0"/>
       <geometry><box size="0.014 0.156 0.05"/></geometry>
       <material name="steel"/>
     </visual>
     <visual name="yoke_end_right">
-      <origin xyz="-0.072 0 -0.01" rpy="0 0 0"/>
+      <origin xyz="-0.07200000000000001 0 -0.01" rpy="0 0 0"/>
       <geometry><box size="0.014 0.156 0.05"/></geometry>
       <material name="steel"/>
     </visual>
     <visual name="pitch_hub_left">
-      <origin xyz="0.086 0 0" rpy="0 1.5707963267948966 0"/>
+      <origin xyz="0.089 0 0" rpy="0 1.5707963267948966 0"/>
       <geometry><cylinder radius="0.025" length="0.02"/></geometry>
       <material name="steel"/>
     </visual>
     <visual name="pitch_hub_right">
-      <origin xyz="-0.086 0 0" rpy="0 1.5707963267948966 0"/>
+      <origin xyz="-0.089 0 0" rpy="0 1.5707963267948966 0"/>
       <geometry><cylinder radius="0.025" length="0.02"/></geometry>
       <material name="steel"/>
     </visual>
@@ -123,9 +123,9 @@
   </joint>
   <link name="swing_link">
     <inertial>
-      <origin xyz="0.002417404047411085 -0.003453303647162483 0.08666323881804965" rpy="0 0 0"/>
+      <origin xyz="0.002417404047411085 -0.003453303647162483 0.08687012582067294" rpy="0 0 0"/>
       <mass value="4.553210148803789"/>
-      <inertia ixx="0.020855536790681833" ixy="0.00142478923065962" ixz="-5.6324396960594324e-05" iyy="0.01466326940566795" iyz="0.0006349145841648168" izz="0.013304953777804478"/>
+      <inertia ixx="0.020833368361192154" ixy="0.00142478923065962" ixz="-2.237202347933103e-06" iyy="0.01464110097617827" iyz="0.0006034015721291897" izz="0.013304953777804478"/>
     </inertial>
     <visual name="end_cover_housing">
       <origin xyz="0 0 0.11" rpy="0 0 0"/>
@@ -158,7 +158,7 @@
       <material name="steel"/>
     </visual>
     <visual name="limit_block">
-      <origin xyz="-0.055 0.03 0.07" rpy="0 0 0"/>
+      <origin xyz="-0.055 0.03 0.08" rpy="0 0 0"/>
       <geometry><box size="0.02 0.03 0.02"/></geometry>
       <material name="steel"/>
     </visual>
@@ -178,13 +178,13 @@
   </joint>
   <link name="roll_link">
     <inertial>
-      <origin xyz="0.00044551514160060744 9.900336480013499e-05 0.24143609263486007" rpy="0 0 0"/>
-      <mass value="3.5680605473675615"/>
-      <inertia ixx="0.013558203298426441" ixy="-1.5738871776229585e-05" ixz="-5.971252624531057e-05" iyy="0.01362670819435809" iyz="-1.3269450276735686e-05" izz="0.0039652825158634115"/>
+      <origin xyz="0.0004455151416006075 9.9003364800135e-05 0.2414360926348601" rpy="0 0 0"/>
+      <mass value="3.568060547367561"/>
+      <inertia ixx="0.013558203298426441" ixy="-1.5738871776229585e-05" ixz="-5.9712526245310505e-05" iyy="0.013626708194358092" iyz="-1.326945027673567e-05" izz="0.0039652825158634115"/>
     </inertial>
     <visual name="output_shaft">
-      <origin xyz="0 0 0.2025" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.022" length="0.165"/></geometry>
+      <origin xyz="0 0 0.20249999999999999" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.022" length="0.16499999999999998"/></geometry>
       <material name="steel"/>
     </visual>
     <visual name="encoder_ring">
@@ -198,7 +198,7 @@
       <material name="steel"/>
     </visual>
     <visual name="locating_key">
-      <origin xyz="0.045 0.01 0.279" rpy="0 0 0"/>
+      <origin xyz="0.045 0.01 0.27899999999999997" rpy="0 0 0"/>
       <geometry><box size="0.025 0.015 0.012"/></geometry>
       <material name="steel"/>
     </visual>
@@ -249,12 +249,12 @@
   <wristdyn>
     <armature joint="roll" value="0.00025"/>
     <cylinder name="pitch" base_pivot="O1" rod_pivot="O3" barrel_radius="0.03" rod_radius="0.011">
-      <barrel mass="2.2" com="0.07" inertia="0.0045" axial_inertia="0.00143"/>
-      <rod mass="0.9" com="0.06" inertia="0.0014" axial_inertia="5.4e-05"/>
+      <barrel mass="2.121235063947258" com="0.07010891447890723" inertia="0.004896796823070183" axial_inertia="0.0012230219384496165"/>
+      <rod mass="0.5846893491789802" com="0.09018894144229206" inertia="0.001315688629274646" axial_inertia="6.289594222636704e-05"/>
     </cylinder>
     <cylinder name="swing" base_pivot="O5" rod_pivot="O6" barrel_radius="0.03" rod_radius="0.011">
-      <barrel mass="2.2" com="0.07" inertia="0.0045" axial_inertia="0.00143"/>
-      <rod mass="0.9" com="0.06" inertia="0.0014" axial_inertia="5.4e-05"/>
+      <barrel mass="2.2974661779741727" com="0.07724763651865002" inertia="0.006270592818126232" axial_inertia="0.0013375721625671108"/>
+      <rod mass="0.59478154520031" com="0.09201198683250658" inertia="0.0013997555132972623" axial_inertia="6.35065200856575e-05"/>
     </cylinder>
   </wristdyn>
 </robot>

@@ -19,6 +19,7 @@ from .analysis.maps import linear_maps
 from .analysis.modal import modal_analysis, natural_frequencies
 from .carrier import MountedWrist, mount
 from .control.controller import AngleSensors, Controller, PIDController
+from .design.description import WristDesign, default_design
 from .design.geometry import WristGeometry
 from .design.urdf_check import Finding, check_urdf
 from .errors import (
@@ -88,11 +89,13 @@ __all__ = [
     "UsageError",
     "ViewerError",
     "Wrist",
+    "WristDesign",
     "WristGeometry",
     "WristdynError",
     "__version__",
     "check_urdf",
     "compare_with_paper",
+    "default_design",
     "default_hydraulics",
     "export_mounted_html",
     "hydraulics",

@@ -94,7 +94,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     from .demo import write_outputs
 
     setup = load_setup(args.config)
-    wrist = load(setup.urdf, gravity=setup.gravity)
+    wrist = load(setup.urdf, design=setup.design, gravity=setup.gravity)
     check_limits(setup, wrist)
     plant_wrist = wrist.with_payload(setup.payload) if setup.payload > 0 else wrist
     result = simulate(

@@ -34,6 +34,11 @@ ends in ``_deg`` (degrees) or ``_MPa`` (megapascal, absolute)::
     urdf = "path/to/wrist.urdf"
     gravity = [0, 0, 9.80665]
 
+    [design]                # a wristdyn.WristDesign: any of its fields (not with [wrist] urdf)
+    l0 = 0.40               # [m]; angles as alpha_max_deg = 40 or alpha_max = 0.7 [rad]
+    [design.pitch_cylinder] # CylinderDesign fields (also [design.swing_cylinder], [design.parts])
+    bore = 0.05             # [m]: the hydraulics' pitch cylinder gets the same bore and rod
+
 Unknown tables or keys are refused with an error that names them, lists the
 allowed ones and suggests the closest; values are validated by the parameter
 dataclasses themselves. Every error is a :class:`~wristdyn.errors.ConfigError`
@@ -58,6 +63,7 @@ from ..hydraulics.system import HydraulicParameters, default_hydraulics
 
 if TYPE_CHECKING:
     from ..control.controller import PIDController, PIDGains
+    from ..design.description import WristDesign
     from ..model.wrist import Wrist
 
 if sys.version_info >= (3, 11):
@@ -65,7 +71,7 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover - exercised on Python 3.10 only
     import tomli as tomllib
 
-TABLES = ("simulation", "reference", "controller", "hydraulics", "wrist")
+TABLES = ("simulation", "reference", "controller", "hydraulics", "wrist", "design")
 SIMULATION_KEYS = (
     "duration",
     "sample_rate",
@@ -113,6 +119,7 @@ class SimulationSetup:
         hydraulics: Circuit parameters.
         controller: Keyword arguments for :class:`~wristdyn.control.controller.PIDController`.
         urdf: Wrist URDF path or None. gravity: Gravity in Σ0 [m/s^2].
+        design: The ``[design]`` table's :class:`~wristdyn.WristDesign`, or None.
         source: The file read (named in errors found later, e.g. by :func:`check_limits`).
         positions: The reference's joint-position entries as written.
     """
@@ -133,6 +140,7 @@ class SimulationSetup:
     cylinder_inertia: bool = True
     held_axes: tuple[str, ...] = ()
     initial_pressures: dict[str, float] | None = None
+    design: WristDesign | None = None
 
 
 def _did_you_mean(name: str, allowed: tuple[str, ...] | list[str], fmt: str = "{}") -> str:
@@ -394,6 +402,82 @@ def _hydraulics(data: dict[str, Any]) -> HydraulicParameters:
     return hyd
 
 
+_DESIGN_TABLES = ("parts", "pitch_cylinder", "swing_cylinder")
+_DESIGN_ANGLES = ("phi1_at_zero", "alpha_min", "alpha_max", "beta_min", "beta_max")
+
+
+def _design_values(
+    section: str, data: dict[str, Any], names: tuple[str, ...], angles: tuple[str, ...]
+) -> dict[str, Any]:
+    """The numbers of one design (sub-)table by field name, ``*_deg`` keys of angle fields in radians."""
+    allowed = tuple(sorted(names + tuple(f"{a}_deg" for a in angles)))
+    values: dict[str, Any] = {}
+    for key, value in data.items():
+        name, scale = (key[:-4], math.pi / 180.0) if key.endswith("_deg") and key[:-4] in angles else (key, 1.0)
+        if name not in names or key in _DESIGN_TABLES:
+            raise ConfigError(
+                None,
+                f"{section}.{key}",
+                value,
+                f"one of {', '.join(allowed)}{_did_you_mean(str(key), allowed)}",
+                problem=f"unknown key {section}.{key}",
+            )
+        if name in values:
+            raise ConfigError(None, f"{section}.{key}", value, f"given once: as {name} [rad] or as {name}_deg [deg]")
+        values[name] = _number(section, key, value) * scale
+    return values
+
+
+def _design(data: dict[str, Any]) -> WristDesign:
+    """The ``[design]`` table (and its sub-tables) over :func:`~wristdyn.default_design`."""
+    from ..design.description import default_design
+
+    base = default_design()
+    names = tuple(f.name for f in dataclasses.fields(base) if f.name not in _DESIGN_TABLES)
+    flat = {k: v for k, v in data.items() if k not in _DESIGN_TABLES}
+    changes: dict[str, Any] = _design_values("design", flat, names, _DESIGN_ANGLES)
+    for sub in _DESIGN_TABLES:
+        if sub not in data:
+            continue
+        table = _table(f"design.{sub}", data[sub])
+        current = getattr(base, sub)
+        fields = tuple(f.name for f in dataclasses.fields(current))
+        values = _design_values(f"design.{sub}", table, fields, ())
+        try:
+            changes[sub] = dataclasses.replace(current, **values)
+        except (ParameterError, UsageError) as exc:
+            attr = exc.field.rsplit(".", 1)[-1]
+            key = attr if attr in table else next(iter(table))
+            raise ConfigError(None, f"design.{sub}.{key}", table[key], exc.valid) from exc
+    from ..design.checks import check_design
+
+    try:
+        design = dataclasses.replace(base, **changes)
+        check_design(design)
+    except (ParameterError, UsageError) as exc:
+        key = exc.field if exc.field in flat else f"{exc.field}_deg" if f"{exc.field}_deg" in flat else exc.field
+        raise ConfigError(None, f"design.{key}", flat.get(key, exc.value), exc.valid) from exc
+    return design
+
+
+def _with_design(hyd: HydraulicParameters, data: dict[str, Any], design: WristDesign) -> HydraulicParameters:
+    """The circuit with the design's cylinder bore and rod; refuses a bore or rod set in both tables."""
+    from ..hydraulics.system import matching_hydraulics
+
+    for name in ("pitch_cylinder", "swing_cylinder"):
+        given = data.get(name, {})
+        for key in ("bore", "rod"):
+            if isinstance(given, dict) and key in given:
+                raise ConfigError(
+                    None,
+                    f"hydraulics.{name}.{key}",
+                    given[key],
+                    f"set in [design.{name}] when the file has a [design] table (one source of truth for the "
+                    "cylinders' sizes: their bodies and areas follow it)",
+                )
+    return matching_hydraulics(design, hyd)
+
+
 def _controller(data: dict[str, Any]) -> dict[str, Any]:
     _unknown("controller", data, CONTROLLER_KEYS)
     if "feedforward" in data and not isinstance(data["feedforward"], bool):
@@ -456,6 +540,14 @@ def _parse(path: Path) -> SimulationSetup:
         raise ConfigError(None, "wrist.gravity", wrist.get("gravity"), "three finite numbers [m/s^2]")
     positions: list[AngleEntry] = []
     reference = _reference(_table("reference", data.get("reference", {})), positions)
+    hyd_table = _table("hydraulics", data.get("hydraulics", {}))
+    hydraulics = _hydraulics(hyd_table)
+    design = None
+    if "design" in data:
+        if "urdf" in wrist:
+            raise ConfigError(None, "wrist.urdf", wrist["urdf"], "left out when the file has a [design] table")
+        design = _design(_table("design", data["design"]))
+        hydraulics = _with_design(hydraulics, hyd_table, design)
     return SimulationSetup(
         duration=_number("simulation", "duration", sim.get("duration", 2.0), positive=True),
         sample_rate=_number("simulation", "sample_rate", sim.get("sample_rate", 1000.0), positive=True),
@@ -464,12 +556,13 @@ def _parse(path: Path) -> SimulationSetup:
         step=_number("simulation", "step", sim["step"], positive=True) if "step" in sim else None,
         out=Path(sim["out"]) if "out" in sim else None,
         reference=reference,
-        hydraulics=_hydraulics(_table("hydraulics", data.get("hydraulics", {}))),
+        hydraulics=hydraulics,
         controller=ctrl,
         urdf=(path.parent / wrist["urdf"]) if "urdf" in wrist else None,
         gravity=(float(gravity[0]), float(gravity[1]), float(gravity[2])),
         source=path,
         positions=tuple(positions),
+        design=design,
         **_start_options(sim),
     )
 

@@ -25,17 +25,33 @@ from __future__ import annotations
 import argparse
 import math
 import sys
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Literal
 
 import numpy as np
 
-from ..errors import ParameterError
-from .geometry import CYLINDER_PIVOTS
+from ..errors import ArgumentTypeError, ParameterError
+from . import parts
+from .cylinders import CylinderBodies, CylinderDesign, cylinder_bodies
+from .geometry import CYLINDER_PIVOTS, WristGeometry
+from .parts import PartSizes
+from .solids import STEEL_DENSITY, Inertial, Solid, Vector3, bar, composite_inertial, rpy_to_matrix
 
-STEEL_DENSITY = 7850.0
-"""Density of structural steel [kg/m^3] (EN 10025 S355: 7850 kg/m^3)."""
+__all__ = [
+    "STEEL_DENSITY",
+    "CylinderBodies",
+    "CylinderDesign",
+    "Inertial",
+    "PartSizes",
+    "Solid",
+    "WristDesign",
+    "bar",
+    "composite_inertial",
+    "default_design",
+    "rpy_to_matrix",
+    "urdf_text",
+]
+
 
 SOURCE_ROOT = Path(__file__).resolve().parents[2]
 """The folder holding the ``wristdyn`` package: the repository in a source checkout, site-packages when installed."""
@@ -49,179 +65,22 @@ URDF_README_PATH = DEFAULT_URDF_PATH.parent / "README.md"
 _BEGIN = "<!-- BEGIN GENERATED: wristdyn urdf -->"
 _END = "<!-- END GENERATED -->"
 
-Vector3 = tuple[float, float, float]
 
-
-@dataclass(frozen=True)
-class Solid:
-    """A homogeneous primitive solid, used both as inertia and as visual.
-
-    Attributes:
-        name: Name of the part (becomes the visual's name).
-        shape: ``"box"`` or ``"cylinder"``.
-        size: Box edge lengths (lx, ly, lz) [m], or cylinder (radius, length) [m].
-        xyz: Centre of the solid in the link frame [m].
-        rpy: Orientation of the solid in the link frame (roll, pitch, yaw) [rad];
-            a cylinder's axis is the solid's own z axis.
-        fill: Fraction of the envelope filled with steel (pockets, bores) [-].
-        material: Visual material name.
-    """
-
-    name: str
-    shape: Literal["box", "cylinder"]
-    size: tuple[float, ...]
-    xyz: Vector3
-    rpy: Vector3 = (0.0, 0.0, 0.0)
-    fill: float = 1.0
-    material: str = "steel"
-
-    @property
-    def volume(self) -> float:
-        """Envelope volume [m^3]."""
-        if self.shape == "box":
-            lx, ly, lz = self.size
-            return lx * ly * lz
-        radius, length = self.size
-        return math.pi * radius**2 * length
-
-    @property
-    def mass(self) -> float:
-        """Mass = steel density × envelope volume × fill [kg]."""
-        return STEEL_DENSITY * self.volume * self.fill
-
-    def inertia_about_centre(self) -> np.ndarray:
-        """Inertia tensor about the solid's centre, in link axes [kg.m^2]."""
-        m = self.mass
-        if self.shape == "box":
-            lx, ly, lz = self.size
-            local = np.diag([ly**2 + lz**2, lx**2 + lz**2, lx**2 + ly**2]) * m / 12.0
-        else:
-            r, h = self.size
-            side = m * (3.0 * r**2 + h**2) / 12.0
-            local = np.diag([side, side, 0.5 * m * r**2])
-        rot = rpy_to_matrix(self.rpy)
-        return rot @ local @ rot.T
-
-
-@dataclass(frozen=True)
-class Inertial:
-    """Rigid-body inertial parameters of one link.
-
-    Attributes:
-        mass: Mass [kg].
-        com: Centre of mass in the link frame [m].
-        inertia: Inertia tensor about the centre of mass, link axes [kg.m^2].
-    """
-
-    mass: float
-    com: np.ndarray
-    inertia: np.ndarray
-
-
-def composite_inertial(solids: tuple[Solid, ...]) -> Inertial:
-    """Combine solids into one rigid body (parallel-axis theorem).
-
-    Args:
-        solids: The link's solids.
-
-    Returns:
-        The link's mass [kg], centre of mass [m] and inertia about it [kg.m^2].
-    """
-    masses = np.array([s.mass for s in solids])
-    centres = np.array([s.xyz for s in solids], dtype=float)
-    mass = float(masses.sum())
-    com = (masses[:, None] * centres).sum(axis=0) / mass
-    inertia = np.zeros((3, 3))
-    for s, m_i, c_i in zip(solids, masses, centres, strict=True):
-        d = c_i - com
-        inertia += s.inertia_about_centre() + m_i * (d @ d * np.eye(3) - np.outer(d, d))
-    return Inertial(mass, com, 0.5 * (inertia + inertia.T))
-
-
-def rpy_to_matrix(rpy: Vector3) -> np.ndarray:
-    """Rotation matrix of URDF roll-pitch-yaw angles, R = Rz(y)·Ry(p)·Rx(r).
-
-    Args:
-        rpy: (roll, pitch, yaw) [rad].
-
-    Returns:
-        The (3, 3) rotation matrix.
-    """
-    r, p, y = rpy
-    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
-    return np.array(
-        [
-            [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-            [-sp, cp * sr, cp * cr],
-        ]
-    )
-
-
-def bar(name: str, start: Vector3, end: Vector3, width: float, height: float, fill: float = 1.0) -> Solid:
-    """A box-shaped bar from ``start`` to ``end`` (its long edge is its own x axis).
-
-    Args:
-        name: Part name.
-        start: One end of the bar's centre line [m].
-        end: Other end [m].
-        width: Edge along the solid's y axis [m].
-        height: Edge along the solid's z axis [m].
-        fill: Steel fraction [-].
-
-    Returns:
-        The solid.
-    """
-    a, b = np.asarray(start, float), np.asarray(end, float)
-    d = b - a
-    length = float(np.linalg.norm(d))
-    u = d / length
-    yaw = math.atan2(u[1], u[0])
-    pitch = -math.asin(max(-1.0, min(1.0, u[2])))
-    mid = 0.5 * (a + b)
-    return Solid(
-        name, "box", (length, width, height), (float(mid[0]), float(mid[1]), float(mid[2])), (0.0, pitch, yaw), fill
-    )
-
-
-@dataclass(frozen=True)
-class CylinderBodies:
-    """The own bodies of one hydraulic cylinder (barrel and rod), for the linkage.
-
-    Attributes:
-        barrel_mass: Barrel mass incl. end cap, piston seals and oil [kg].
-        barrel_com: Barrel centre of mass from the base pivot along the axis [m].
-        barrel_inertia: Barrel moment of inertia about its centre of mass,
-            transverse to the axis [kg.m^2].
-        barrel_axial_inertia: Barrel moment of inertia about its own axis [kg.m^2].
-        rod_mass: Rod and piston mass [kg].
-        rod_com: Rod centre of mass from the rod-end pivot along the axis, towards
-            the base pivot [m].
-        rod_inertia: Rod moment of inertia about its centre of mass, transverse to
-            the axis [kg.m^2].
-        rod_axial_inertia: Rod moment of inertia about its own axis [kg.m^2].
-        barrel_radius: Outer barrel radius, for visuals [m].
-        rod_radius: Rod radius, for visuals [m].
-    """
-
-    barrel_mass: float
-    barrel_com: float
-    barrel_inertia: float
-    barrel_axial_inertia: float
-    rod_mass: float
-    rod_com: float
-    rod_inertia: float
-    rod_axial_inertia: float
-    barrel_radius: float
-    rod_radius: float
+_DEG = math.pi / 180.0
 
 
 @dataclass(frozen=True)
 class WristDesign:
-    """Design parameters of a hydraulic wrist, with the paper's symbols.
+    """Design parameters of a hydraulic wrist, with the paper's symbols (defaults: the shipped wrist).
+
+    Every solid, inertia, visual and cylinder body follows from these numbers
+    (:mod:`wristdyn.design.parts`, :mod:`wristdyn.design.cylinders`), so
+    ``dataclasses.replace(design, l0=0.45)`` is a new wrist whose shaft and flange
+    follow the tool point, and ``replace(design, pitch_cylinder=replace(design.pitch_cylinder,
+    bore=0.05))`` one whose pitch cylinder's bodies follow the bore.
 
     Attributes:
-        l0: Distance from Σ0's origin to the tool point P [m].
+        l0: Distance from Σ0's origin to the tool point P (the flange face) [m].
         a1: Horizontal (y0) distance between pivots O1 and O2 [m].
         b1: Distance of O2 (on the pitch axis) from the floor plate [m].
         e1: Distance of O1 from the floor plate [m].
@@ -242,49 +101,59 @@ class WristDesign:
         pitch_velocity_limit: [rad/s]. swing_velocity_limit: [rad/s].
         roll_velocity_limit: [rad/s].
         pitch_effort_limit: [N.m]. swing_effort_limit: [N.m]. roll_effort_limit: [N.m].
-        base_solids: Floor plate, supports, brackets, motor housing.
-        pitch_solids: Pitch component (yoke, crank, swing-cylinder bracket).
-        swing_solids: Side-swing end cover.
-        roll_solids: Roll output shaft and end flange.
-        pitch_cylinder: Own bodies of the pitch cylinder.
-        swing_cylinder: Own bodies of the side-swing cylinder.
+        parts: Sizes of the links' parts (plate, supports, yoke, shaft, flange …).
+        pitch_cylinder: Sizes of the pitch cylinder (bore, rod, wall …).
+        swing_cylinder: Sizes of the side-swing cylinder.
     """
 
-    l0: float
-    a1: float
-    b1: float
-    e1: float
-    c1: float
-    pitch_plane_x: float
-    phi1_at_zero: float
-    a2: float
-    e2: float
-    b2: float
-    c2: float
-    swing_plane_y: float
-    alpha_min: float
-    alpha_max: float
-    beta_min: float
-    beta_max: float
-    roll_armature: float
-    pitch_velocity_limit: float
-    swing_velocity_limit: float
-    roll_velocity_limit: float
-    pitch_effort_limit: float
-    swing_effort_limit: float
-    roll_effort_limit: float
-    base_solids: tuple[Solid, ...] = field(default_factory=tuple)
-    pitch_solids: tuple[Solid, ...] = field(default_factory=tuple)
-    swing_solids: tuple[Solid, ...] = field(default_factory=tuple)
-    roll_solids: tuple[Solid, ...] = field(default_factory=tuple)
-    pitch_cylinder: CylinderBodies | None = None
-    swing_cylinder: CylinderBodies | None = None
+    l0: float = 0.30
+    a1: float = 0.16
+    b1: float = 0.18
+    e1: float = 0.06
+    c1: float = 0.07
+    pitch_plane_x: float = 0.125
+    phi1_at_zero: float = 90.0 * _DEG
+    a2: float = 0.16
+    e2: float = 0.12
+    b2: float = 0.08
+    c2: float = 0.06
+    swing_plane_y: float = -0.10
+    alpha_min: float = -35.0 * _DEG
+    alpha_max: float = 35.0 * _DEG
+    beta_min: float = -30.0 * _DEG
+    beta_max: float = 30.0 * _DEG
+    roll_armature: float = 2.5e-4
+    pitch_velocity_limit: float = 1.5
+    swing_velocity_limit: float = 1.5
+    roll_velocity_limit: float = 6.0
+    pitch_effort_limit: float = 1500.0
+    swing_effort_limit: float = 1500.0
+    roll_effort_limit: float = 60.0
+    parts: PartSizes = field(default_factory=PartSizes)
+    pitch_cylinder: CylinderDesign = field(default_factory=CylinderDesign)
+    swing_cylinder: CylinderDesign = field(default_factory=CylinderDesign)
 
     def __post_init__(self) -> None:
         for name in ("l0", "a1", "b1", "e1", "c1", "a2", "e2", "b2", "c2"):
             value = getattr(self, name)
-            if not (math.isfinite(value) and value > 0.0):
+            if (
+                isinstance(value, bool)
+                or not isinstance(value, int | float)
+                or not (math.isfinite(value) and value > 0)
+            ):
                 raise ParameterError(name, value, "finite and > 0 [m]")
+        for name in (
+            "pitch_plane_x",
+            "phi1_at_zero",
+            "swing_plane_y",
+            "alpha_min",
+            "alpha_max",
+            "beta_min",
+            "beta_max",
+        ):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+                raise ParameterError(name, value, "a finite number")
         if not self.b1 > self.e1:
             raise ParameterError("e1", self.e1, f"< b1 = {self.b1} m (O1 lies between O2 and the floor plate)")
         if not self.alpha_min < 0.0 < self.alpha_max:
@@ -293,6 +162,33 @@ class WristDesign:
             raise ParameterError("beta_min, beta_max", (self.beta_min, self.beta_max), "beta_min < 0 < beta_max")
         if not (math.isfinite(self.roll_armature) and self.roll_armature >= 0.0):
             raise ParameterError("roll_armature", self.roll_armature, "finite and >= 0 [kg.m^2]")
+        for name, kind in (
+            ("parts", PartSizes),
+            ("pitch_cylinder", CylinderDesign),
+            ("swing_cylinder", CylinderDesign),
+        ):
+            if not isinstance(getattr(self, name), kind):
+                raise ArgumentTypeError(f"WristDesign.{name}", getattr(self, name), f"a {kind.__name__}")
+
+    @property
+    def base_solids(self) -> tuple[Solid, ...]:
+        """Floor plate, supports, brackets, motor housing (:func:`.parts.base_solids`)."""
+        return parts.base_solids(self)
+
+    @property
+    def pitch_solids(self) -> tuple[Solid, ...]:
+        """Pitch component: yoke, crank, swing-cylinder bracket (:func:`.parts.pitch_solids`)."""
+        return parts.pitch_solids(self)
+
+    @property
+    def swing_solids(self) -> tuple[Solid, ...]:
+        """Side-swing end cover, lugs, rod lug (:func:`.parts.swing_solids`)."""
+        return parts.swing_solids(self)
+
+    @property
+    def roll_solids(self) -> tuple[Solid, ...]:
+        """Roll output shaft and end flange (:func:`.parts.roll_solids`)."""
+        return parts.roll_solids(self)
 
     def links(self) -> tuple[tuple[str, tuple[Solid, ...]], ...]:
         """(link name, solids) of the four links, base to roll."""
@@ -324,125 +220,84 @@ class WristDesign:
             "O6": ("swing_link", (self.c2, ys, self.b2)),
         }
 
+    def geometry(self) -> WristGeometry:
+        """The paper's symbols of this design, with l1 and l2 from the pivots at the lower limits (ERRATA E4).
+
+        The same numbers :func:`wristdyn.design.geometry.geometry_from_model` measures on
+        the loaded model (a test holds them together); computed here without building
+        one, as the cylinder bodies need the strokes before the URDF exists.
+        """
+        piv = self.pivots()
+        o1, o3 = np.array(piv["O1"][1]), np.array(piv["O3"][1])
+        o5, o6 = np.array(piv["O5"][1]), np.array(piv["O6"][1])
+        ca, sa = math.cos(self.alpha_min), math.sin(self.alpha_min)
+        cb, sb = math.cos(self.beta_min), math.sin(self.beta_min)
+        o3_low = np.array([o3[0], ca * o3[1] - sa * o3[2], sa * o3[1] + ca * o3[2]])  # Rx(α_min)·O3
+        o6_low = np.array([cb * o6[0] + sb * o6[2], o6[1], -sb * o6[0] + cb * o6[2]])  # Ry(β_min)·O6
+        return WristGeometry(
+            l0=self.l0,
+            a1=self.a1,
+            b1=self.b1,
+            c1=self.c1,
+            e1=self.e1,
+            l1=float(np.linalg.norm(o3_low - o1)),
+            a2=self.a2,
+            b2=self.b2,
+            c2=self.c2,
+            e2=self.e2,
+            l2=float(np.linalg.norm(o6_low - o5)),
+            alpha_min=self.alpha_min,
+            alpha_max=self.alpha_max,
+            beta_min=self.beta_min,
+            beta_max=self.beta_max,
+        )
+
+    def cylinder_bodies(self) -> dict[str, CylinderBodies]:
+        """The pitch and swing cylinders' bodies from their sizes, strokes and retracted lengths.
+
+        Raises:
+            ParameterError: If a stroke is longer than its cylinder allows.
+            GeometryError: If a linkage triangle cannot close or nears a dead point.
+        """
+        from ..linkage.triangle import Linkages
+
+        links = Linkages.from_geometry(self.geometry())
+        return {
+            "pitch": cylinder_bodies(self.pitch_cylinder, links.pitch.l, links.pitch.stroke_max),
+            "swing": cylinder_bodies(self.swing_cylinder, links.swing.l, links.swing.stroke_max),
+        }
+
+    def urdf(self) -> str:
+        """The design's URDF text (:func:`urdf_text`), unchecked: see :meth:`write_urdf`."""
+        return urdf_text(self)
+
+    def write_urdf(self, path: str | Path) -> Path:
+        """Check the design (:func:`wristdyn.design.checks.check_design`) and write its URDF.
+
+        Args:
+            path: Output file.
+
+        Returns:
+            The path written.
+        """
+        from .checks import check_design
+
+        text = check_design(self)
+        out = Path(path)
+        out.parent.mkdir(parents=True, exist_ok=True)
+        out.write_text(text)
+        return out
+
 
 def default_design() -> WristDesign:
     """The shipped wrist: a compact 3-DOF mining wrist of about 33 kg.
 
     Sizes are those of a 100 mm-class hydraulic wrist for a coal-mine manipulator
     (floor plate 0.26 m × 0.34 m, l0 = 0.30 m); masses follow from steel density and
-    a fill fraction per part. ``urdf/README.md`` documents each choice.
+    a fill fraction per part. ``urdf/README.md`` documents each choice. It equals
+    ``WristDesign()``.
     """
-    deg = math.pi / 180.0
-    xp, ys = 0.125, -0.10
-    a1, b1, e1, c1 = 0.16, 0.18, 0.06, 0.07
-    a2, e2, b2, c2 = 0.16, 0.12, 0.08, 0.06
-    design = WristDesign(
-        l0=0.30,
-        a1=a1,
-        b1=b1,
-        e1=e1,
-        c1=c1,
-        pitch_plane_x=xp,
-        phi1_at_zero=90.0 * deg,
-        a2=a2,
-        e2=e2,
-        b2=b2,
-        c2=c2,
-        swing_plane_y=ys,
-        alpha_min=-35.0 * deg,
-        alpha_max=35.0 * deg,
-        beta_min=-30.0 * deg,
-        beta_max=30.0 * deg,
-        roll_armature=2.5e-4,
-        pitch_velocity_limit=1.5,
-        swing_velocity_limit=1.5,
-        roll_velocity_limit=6.0,
-        pitch_effort_limit=1500.0,
-        swing_effort_limit=1500.0,
-        roll_effort_limit=60.0,
-    )
-    piv = design.pivots()
-    o3, o5, o6 = piv["O3"][1], piv["O5"][1], piv["O6"][1]
-    base = (
-        Solid("floor_plate", "box", (0.26, 0.34, 0.016), (0.0, 0.02, -b1 - 0.008), fill=0.75),
-        Solid("pitch_support_left", "box", (0.016, 0.07, b1), (0.096, 0.0, -b1 / 2)),
-        Solid("pitch_support_right", "box", (0.016, 0.07, b1), (-0.096, 0.0, -b1 / 2)),
-        Solid("pitch_cylinder_bracket", "box", (0.03, 0.04, e1), (xp, a1, -b1 + e1 / 2), fill=0.8),
-        Solid(
-            "roll_motor_housing",
-            "cylinder",
-            (0.045, 0.11),
-            (0.0, 0.0, -b1 - 0.016 - 0.055),
-            fill=0.55,
-            material="motor",
-        ),
-        Solid("auxiliary_rib", "box", (0.012, 0.10, 0.06), (0.0, 0.14, -b1 + 0.03)),
-    )
-    pitch = (
-        Solid("yoke_side_left", "box", (0.13, 0.014, 0.10), (0.0, 0.085, 0.02)),
-        Solid("yoke_side_right", "box", (0.13, 0.014, 0.10), (0.0, -0.085, 0.02)),
-        Solid("yoke_end_left", "box", (0.014, 0.156, 0.05), (0.072, 0.0, -0.01)),
-        Solid("yoke_end_right", "box", (0.014, 0.156, 0.05), (-0.072, 0.0, -0.01)),
-        Solid("pitch_hub_left", "cylinder", (0.025, 0.02), (0.086, 0.0, 0.0), (0.0, math.pi / 2, 0.0)),
-        Solid("pitch_hub_right", "cylinder", (0.025, 0.02), (-0.086, 0.0, 0.0), (0.0, math.pi / 2, 0.0)),
-        bar("pitch_crank", (xp, 0.0, 0.0), o3, 0.014, 0.03),
-        bar("swing_cylinder_bracket", (-0.065, ys, 0.03), o5, 0.014, 0.03),
-        Solid(
-            "pitch_angle_sensor",
-            "cylinder",
-            (0.02, 0.03),
-            (-0.105, 0.0, 0.0),
-            (0.0, math.pi / 2, 0.0),
-            fill=0.4,
-            material="sensor",
-        ),
-    )
-    swing = (
-        Solid("end_cover_housing", "cylinder", (0.055, 0.12), (0.0, 0.0, 0.11), fill=0.35),
-        Solid("swing_lug_left", "box", (0.03, 0.014, 0.08), (0.0, 0.07, 0.03)),
-        Solid("swing_lug_right", "box", (0.03, 0.014, 0.08), (0.0, -0.07, 0.03)),
-        Solid("swing_hub_left", "cylinder", (0.02, 0.02), (0.0, 0.07, 0.0), (math.pi / 2, 0.0, 0.0)),
-        Solid("swing_hub_right", "cylinder", (0.02, 0.02), (0.0, -0.07, 0.0), (math.pi / 2, 0.0, 0.0)),
-        bar("swing_rod_lug", (0.04, -0.06, 0.09), o6, 0.03, 0.03),
-        Solid("limit_block", "box", (0.02, 0.03, 0.02), (-0.055, 0.03, 0.07)),
-        Solid(
-            "swing_angle_sensor",
-            "cylinder",
-            (0.018, 0.025),
-            (0.0, 0.092, 0.0),
-            (math.pi / 2, 0.0, 0.0),
-            fill=0.4,
-            material="sensor",
-        ),
-    )
-    roll = (
-        Solid("output_shaft", "cylinder", (0.022, 0.165), (0.0, 0.0, 0.2025), fill=0.9),
-        Solid("encoder_ring", "cylinder", (0.04, 0.01), (0.0, 0.0, 0.18), fill=0.5, material="sensor"),
-        Solid("end_flange", "cylinder", (0.065, 0.015), (0.0, 0.0, 0.2925)),
-        Solid("locating_key", "box", (0.025, 0.015, 0.012), (0.045, 0.01, 0.279)),
-    )
-    # Pitch and swing use the same 40/22 mm cylinder (urdf/README.md).
-    cylinder = CylinderBodies(
-        barrel_mass=2.2,
-        barrel_com=0.07,
-        barrel_inertia=4.5e-3,
-        barrel_axial_inertia=1.43e-3,
-        rod_mass=0.9,
-        rod_com=0.06,
-        rod_inertia=1.4e-3,
-        rod_axial_inertia=5.4e-5,
-        barrel_radius=0.03,
-        rod_radius=0.011,
-    )
-    return replace(
-        design,
-        base_solids=base,
-        pitch_solids=pitch,
-        swing_solids=swing,
-        roll_solids=roll,
-        pitch_cylinder=cylinder,
-        swing_cylinder=cylinder,
-    )
+    return WristDesign()
 
 
 # --- URDF text ---------------------------------------------------------------------
@@ -616,10 +471,8 @@ def urdf_text(design: WristDesign) -> str:
         "  <wristdyn>",
         f'    <armature joint="roll" value="{_f(design.roll_armature)}"/>',
     ]
-    if design.pitch_cylinder is not None:
-        lines += _cylinder_xml("pitch", *CYLINDER_PIVOTS["pitch"], design.pitch_cylinder)
-    if design.swing_cylinder is not None:
-        lines += _cylinder_xml("swing", *CYLINDER_PIVOTS["swing"], design.swing_cylinder)
+    for name, bodies in design.cylinder_bodies().items():
+        lines += _cylinder_xml(name, *CYLINDER_PIVOTS[name], bodies)
     lines += ["  </wristdyn>", "</robot>", ""]
     return "\n".join(lines)
 

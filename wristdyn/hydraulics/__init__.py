@@ -12,7 +12,7 @@ from .fluid import ATMOSPHERIC_PRESSURE, Fluid
 from .motor import RotaryMotor
 from .orifice import orifice_flow, orifice_flow_derivative, smooth_ramp
 from .supply import Accumulator, PumpSource
-from .system import AXES, HydraulicParameters, default_hydraulics
+from .system import AXES, DesignMismatchWarning, HydraulicParameters, default_hydraulics, matching_hydraulics
 from .valve import LITRE_PER_MINUTE, ServoValve, SolenoidValve, Valve, ValveFlows
 
 __all__ = [
@@ -21,6 +21,7 @@ __all__ = [
     "LITRE_PER_MINUTE",
     "Accumulator",
     "Cylinder",
+    "DesignMismatchWarning",
     "Fluid",
     "HydraulicParameters",
     "PumpSource",
@@ -30,6 +31,7 @@ __all__ = [
     "Valve",
     "ValveFlows",
     "default_hydraulics",
+    "matching_hydraulics",
     "orifice_flow",
     "orifice_flow_derivative",
     "smooth_ramp",

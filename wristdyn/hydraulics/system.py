@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass, field, replace
+from typing import TYPE_CHECKING
 
 from ..errors import ArgumentTypeError, ParameterError, UsageError
 from . import laws
@@ -11,6 +13,9 @@ from .fluid import Fluid
 from .motor import RotaryMotor
 from .supply import PumpSource
 from .valve import LITRE_PER_MINUTE, ServoValve, SolenoidValve, Valve
+
+if TYPE_CHECKING:
+    from ..design.description import WristDesign
 
 AXES = ("pitch", "swing", "roll")
 """Axis names in the order of the actuator coordinates s = (x1, x2, θm)."""
@@ -180,3 +185,80 @@ def default_hydraulics() -> HydraulicParameters:
     See each element's docstring for its defaults and their sources.
     """
     return HydraulicParameters()
+
+
+class DesignMismatchWarning(UserWarning):
+    """A simulation's hydraulic cylinders are not the wrist design's (bore or rod differ)."""
+
+
+def matching_hydraulics(design: WristDesign, hydraulics: HydraulicParameters | None = None) -> HydraulicParameters:
+    """Hydraulics whose pitch and swing cylinders have the design's bore and rod.
+
+    The design is the one source of truth for the cylinders' sizes: their bodies in
+    the URDF and their areas in the circuit follow from the same
+    :class:`~wristdyn.design.cylinders.CylinderDesign`. Every other parameter (valves,
+    supply, friction, volumes) is ``hydraulics``'s.
+
+    Args:
+        design: The wrist design (``wrist.design``).
+        hydraulics: The circuit to adapt; default :func:`default_hydraulics`.
+
+    Returns:
+        The circuit with ``pitch_cylinder``/``swing_cylinder`` bore and rod from the design.
+    """
+    from ..design.description import WristDesign
+
+    if not isinstance(design, WristDesign):
+        raise ArgumentTypeError("design", design, "a wristdyn.WristDesign (e.g. wrist.design)")
+    hyd = default_hydraulics() if hydraulics is None else hydraulics
+    if not isinstance(hyd, HydraulicParameters):
+        raise ArgumentTypeError("hydraulics", hydraulics, "HydraulicParameters or None")
+    return replace(
+        hyd,
+        pitch_cylinder=replace(hyd.pitch_cylinder, bore=design.pitch_cylinder.bore, rod=design.pitch_cylinder.rod),
+        swing_cylinder=replace(hyd.swing_cylinder, bore=design.swing_cylinder.bore, rod=design.swing_cylinder.rod),
+    )
+
+
+def design_mismatch(design: WristDesign | None, hydraulics: HydraulicParameters | None) -> str | None:
+    """What differs between a design's cylinders and the circuit's (bore, rod), or None if nothing does.
+
+    Args:
+        design: The wrist's design, or None (a user URDF: nothing to compare).
+        hydraulics: The circuit, or None for :func:`default_hydraulics`.
+    """
+    if design is None:
+        return None
+    hyd = default_hydraulics() if hydraulics is None else hydraulics
+    diffs = [
+        f"{name}_cylinder.{attr}: design {getattr(cyl, attr) * 1e3:g} mm, "
+        f"hydraulics {getattr(hyd_cyl, attr) * 1e3:g} mm"
+        for name, cyl, hyd_cyl in (
+            ("pitch", design.pitch_cylinder, hyd.pitch_cylinder),
+            ("swing", design.swing_cylinder, hyd.swing_cylinder),
+        )
+        for attr in ("bore", "rod")
+        if getattr(cyl, attr) != getattr(hyd_cyl, attr)
+    ]
+    return "; ".join(diffs) if diffs else None
+
+
+def warn_if_mismatched(design: WristDesign | None, hydraulics: HydraulicParameters | None) -> None:
+    """Warn (:class:`DesignMismatchWarning`) when the circuit's cylinders are not the design's.
+
+    A warning, not a refusal: studying a bore in the circuit alone on an unchanged
+    wrist is a legitimate what-if (the bodies' inertia barely moves), and is what
+    set-up files with ``[hydraulics.pitch_cylinder] bore = ...`` do.
+
+    Args:
+        design: The wrist's design (None: nothing to compare).
+        hydraulics: The circuit, or None for the default.
+    """
+    diff = design_mismatch(design, hydraulics)
+    if diff is not None:
+        warnings.warn(
+            f"the hydraulics' cylinders are not the wrist design's ({diff}): the cylinder bodies follow the design, "
+            "the areas the hydraulics; use wristdyn.hydraulics.matching_hydraulics(wrist.design, hydraulics)",
+            DesignMismatchWarning,
+            stacklevel=3,
+        )

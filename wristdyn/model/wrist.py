@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from ..design.description import default_urdf_path
+from ..design.description import WristDesign, default_design, default_urdf_path
 from ..design.geometry import CYLINDER_PIVOTS, JOINT_NAMES, WristGeometry, geometry_from_model
 from ..design.urdf_check import Finding, validate_urdf_text
 from ..errors import (
@@ -36,6 +36,7 @@ from ..errors import (
     ParameterError,
     UnknownNameError,
     URDFError,
+    UsageError,
     boolean,
     real_array,
     real_number,
@@ -146,6 +147,8 @@ class Wrist:
         joint_damping: Viscous joint damping per joint [N.m.s/rad].
         strict_limits: If True, every call refuses angles outside the joint limits.
         warnings: Checker warnings for the URDF (suspicious but accepted values).
+        design: The :class:`~wristdyn.WristDesign` the wrist was built from
+            (``load(design=...)`` or the default wrist), None for a user URDF.
     """
 
     def __init__(
@@ -157,6 +160,7 @@ class Wrist:
         joint_damping: float | ArrayLike = 0.0,
         strict_limits: bool = False,
         warnings: Sequence[Finding] = (),
+        design: WristDesign | None = None,
     ) -> None:
         """Wrap a Pinocchio model of a wrist (no URDF check: see :func:`load`).
 
@@ -168,8 +172,10 @@ class Wrist:
             joint_damping: Viscous damping per joint [N.m.s/rad] (scalar or (3,)).
             strict_limits: Refuse angles outside the joint limits in every call.
             warnings: Checker warnings to keep with the wrist.
+            design: The design the URDF was generated from (None for a user URDF).
         """
         self.model = model
+        self.design = design
         self.data = model.createData()
         self.urdf_path = urdf_path
         self.geometry: WristGeometry = geometry_from_model(model)
@@ -703,6 +709,7 @@ class Wrist:
             joint_damping=self.joint_damping,
             strict_limits=self.strict_limits,
             warnings=self.warnings,
+            design=self.design,
         )
 
     def without_cylinder_bodies(self) -> Wrist:
@@ -718,6 +725,7 @@ class Wrist:
             joint_damping=self.joint_damping,
             strict_limits=self.strict_limits,
             warnings=self.warnings,
+            design=self.design,
         )
 
     @property
@@ -742,18 +750,27 @@ class Wrist:
 def load(
     urdf_path: str | Path | None = None,
     *,
+    design: WristDesign | None = None,
     gravity: ArrayLike = (0.0, 0.0, STANDARD_GRAVITY),
     joint_damping: float | ArrayLike = 0.0,
     armature: ArrayLike | None = None,
     strict_limits: bool = False,
 ) -> Wrist:
-    """Load a wrist from its URDF (default: the shipped wrist).
+    """Load a wrist from its URDF or its design (default: the shipped wrist).
 
-    The URDF is checked first (:func:`wristdyn.design.urdf_check.check_urdf`); any error
-    raises :class:`~wristdyn.errors.URDFError` naming the element and the value.
+    With ``design``, the design is checked (:func:`wristdyn.design.checks.check_design`:
+    linkage triangles, dead points, transmission angles, strokes, collisions) and its
+    URDF written once into the wristdyn cache, keyed by content
+    (:func:`wristdyn.design.checks.design_urdf_path`); ``wrist.design`` gives it back
+    (``wrist.urdf_path`` is the cached file, to export it see
+    :meth:`WristDesign.write_urdf`). The URDF is checked first
+    (:func:`wristdyn.design.urdf_check.check_urdf`); any error raises
+    :class:`~wristdyn.errors.URDFError` naming the element and the value.
 
     Args:
-        urdf_path: URDF file; None for ``urdf/hydraulic_wrist.urdf``.
+        urdf_path: URDF file; None for ``urdf/hydraulic_wrist.urdf`` (or ``design``'s).
+        design: A :class:`~wristdyn.WristDesign` to build the wrist from; not
+            together with ``urdf_path``.
         gravity: Gravity acceleration in Σ0 [m/s^2]; the default follows the paper
             (ERRATA E10: along +z0, the wrist hanging down). Rotate it to mount the
             wrist differently.
@@ -771,7 +788,9 @@ def load(
         GeometryError: If the kinematic structure is not the paper's.
         ArgumentTypeError: If an argument has the wrong type (e.g. a string gravity).
         InputShapeError: If gravity, armature or joint_damping have the wrong shape.
-        ParameterError: If gravity, damping or armature are not physical.
+        ParameterError: If gravity, damping or armature are not physical, or the
+            design cannot work (naming the design parameter and its valid range).
+        UsageError: If both ``urdf_path`` and ``design`` are given.
     """
     # The arguments first: a bad one fails before the URDF is read.
     g = real_array("gravity", gravity, "shape (3,) [m/s^2]")
@@ -789,7 +808,18 @@ def load(
     strict_limits = boolean("strict_limits", strict_limits)
     if urdf_path is not None and not isinstance(urdf_path, str | os.PathLike):
         raise ArgumentTypeError("urdf_path", urdf_path, "a path (str or os.PathLike) or None")
-    path = Path(urdf_path) if urdf_path is not None else default_urdf_path()
+    if design is not None:
+        if urdf_path is not None:
+            raise UsageError("urdf_path", urdf_path, "None when design is given (one source for the wrist, not both)")
+        if not isinstance(design, WristDesign):
+            raise ArgumentTypeError("design", design, "a wristdyn.WristDesign or None")
+        from ..design.checks import design_urdf_path
+
+        path = design_urdf_path(design)
+    elif urdf_path is None:
+        path, design = default_urdf_path(), default_design()
+    else:
+        path = Path(urdf_path)
     if path.is_dir():
         raise URDFError(str(path), ["urdf_path is a directory, not a URDF file"])
     try:
@@ -814,4 +844,5 @@ def load(
         joint_damping=joint_damping,
         strict_limits=strict_limits,
         warnings=warnings,
+        design=design,
     )

@@ -41,7 +41,7 @@ from .._memo import IdentityMemo
 from ..control.controller import AngleSensors, PIDController
 from ..errors import ArgumentTypeError, ParameterError, SimulationError, UsageError, WristdynError, real_number
 from ..hydraulics.equilibrium import EQ_FAILED, EQ_INFEASIBLE, EQ_OK, solve_equilibrium
-from ..hydraulics.system import default_hydraulics
+from ..hydraulics.system import default_hydraulics, warn_if_mismatched
 from ..hydraulics.valve import ServoValve
 from ..model.wrist import ArrayLike, Wrist
 from ..state import (
@@ -272,6 +272,7 @@ def simulate(
         raise ArgumentTypeError("wrist", wrist, "a Wrist (wristdyn.load())")
     duration = real_number("duration", duration, "finite and > 0 [s]", lower=0.0, lower_open=True)
     opts = SimulationOptions.merged(options, overrides)
+    warn_if_mismatched(wrist.design, opts.hydraulics)
     if duration * opts.sample_rate > 1e9:  # the record (~60 float64 channels per sample) would not fit in memory
         raise ParameterError(
             "duration", duration, f"<= {1e9 / opts.sample_rate:.6g} s at sample_rate {opts.sample_rate:g} Hz"
