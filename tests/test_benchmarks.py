@@ -19,7 +19,9 @@ def _bench_path(monkeypatch, tmp_path):
     monkeypatch.setattr(_timing, "RESULTS_DIR", tmp_path)
 
 
-@pytest.mark.parametrize("script", ["bench_dynamics", "bench_peers", "bench_batch", "bench_simulation", "bench_sweep"])
+@pytest.mark.parametrize(
+    "script", ["bench_dynamics", "bench_peers", "bench_batch", "bench_simulation", "bench_sweep", "bench_design"]
+)
 def test_benchmark_runs_quick_and_writes_its_table(script, tmp_path, capsys):
     """Each benchmark runs with --quick, prints a Markdown table with ratios, and writes JSON + Markdown."""
     module = __import__(script)

@@ -328,3 +328,16 @@ def test_design_table_errors_name_the_key(tmp_path):
         _setup(tmp_path, "[design]\nl0 = 0.4\n[hydraulics.pitch_cylinder]\nbore = 0.05\n")
     with pytest.raises(ConfigError, match=r"design\.swing_cylinder\.rod"):
         _setup(tmp_path, "[design.swing_cylinder]\nrod = 0.05\n")
+
+
+def test_urdf_command_exports_a_design_file(base, tmp_path):
+    """`wristdyn urdf --design FILE -o OUT` writes the file's design; a refused design exits 2 and writes nothing."""
+    from wristdyn.cli.commands import main
+
+    good, bad = tmp_path / "good.toml", tmp_path / "bad.toml"
+    good.write_text("[design]\nl0 = 0.4\n")
+    bad.write_text("[design]\nphi1_at_zero_deg = 150\n")
+    assert main(["urdf", "--design", str(good), "-o", str(tmp_path / "w.urdf")]) == 0
+    assert (tmp_path / "w.urdf").read_text() == replace(base, l0=0.4).urdf()
+    assert main(["urdf", "--design", str(bad), "-o", str(tmp_path / "bad.urdf")]) == 2
+    assert not (tmp_path / "bad.urdf").exists()

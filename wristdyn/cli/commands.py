@@ -253,6 +253,14 @@ def _cmd_linearize(args: argparse.Namespace) -> int:
 def _cmd_urdf(args: argparse.Namespace) -> int:
     from ..design import description
 
+    if args.design is not None:
+        if args.out is None or args.check:
+            print("wristdyn urdf --design FILE needs --out PATH (and no --check)", file=sys.stderr)
+            return EXIT_INVALID
+        from .config import load_design
+
+        print(f"wrote {load_design(args.design).write_urdf(args.out)}")
+        return EXIT_OK
     return description.main([*(["--check"] if args.check else []), *(["--out", args.out] if args.out else [])])
 
 
@@ -355,7 +363,8 @@ def build_parser() -> argparse.ArgumentParser:
         action="store_true",
         help="exit 1 if the URDF is stale: the committed one and its README (checkout), the generated one (installed)",
     )
-    urdf.add_argument("--out", default=None, help="write (or check) the URDF at this path instead")
+    urdf.add_argument("-o", "--out", default=None, help="write (or check) the URDF at this path instead")
+    urdf.add_argument("--design", default=None, help="a set-up file whose [design] table gives the design (with --out)")
     urdf.set_defaults(func=_cmd_urdf)
     return parser
 

@@ -34,10 +34,11 @@ ends in ``_deg`` (degrees) or ``_MPa`` (megapascal, absolute)::
     urdf = "path/to/wrist.urdf"
     gravity = [0, 0, 9.80665]
 
-    [design]                # a wristdyn.WristDesign: any of its fields (not with [wrist] urdf)
-    l0 = 0.40               # [m]; angles as alpha_max_deg = 40 or alpha_max = 0.7 [rad]
-    [design.pitch_cylinder] # CylinderDesign fields (also [design.swing_cylinder], [design.parts])
-    bore = 0.05             # [m]: the hydraulics' pitch cylinder gets the same bore and rod
+    # [design]                # instead of [wrist] urdf: a wristdyn.WristDesign's fields
+    # l0 = 0.40               # [m]; angles as alpha_max_deg = 34 or alpha_max = 0.59 [rad]
+    # [design.pitch_cylinder] # CylinderDesign fields (also [design.swing_cylinder], [design.parts])
+    # bore = 0.05             # [m]: the circuit's pitch cylinder gets the same bore and rod (then
+    #                         # [hydraulics.pitch_cylinder] may not set bore or rod)
 
 Unknown tables or keys are refused with an error that names them, lists the
 allowed ones and suggests the closest; values are validated by the parameter
@@ -590,6 +591,28 @@ def load_setup(path: str | Path) -> SimulationSetup:
     path = Path(path)
     try:
         return _parse(path)
+    except (ParameterError, UsageError) as exc:
+        raise _in_file(path, exc) from exc
+
+
+def load_design(path: str | Path) -> WristDesign:
+    """The ``[design]`` table of a set-up file (TOML or YAML) as a checked :class:`~wristdyn.WristDesign`.
+
+    Args:
+        path: The file; its other tables are not read.
+
+    Raises:
+        ConfigError: If the file has no ``[design]`` table, or naming the key of an
+            unknown or invalid value (the design checks included).
+    """
+    path = Path(path)
+    try:
+        data = _read(path)
+        if "design" not in data:
+            raise ConfigError(
+                None, "design", None, "a [design] table (keys: WristDesign fields)", problem="no [design]"
+            )
+        return _design(_table("design", data["design"]))
     except (ParameterError, UsageError) as exc:
         raise _in_file(path, exc) from exc
 
