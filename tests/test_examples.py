@@ -57,7 +57,7 @@ def line_with(output: str, prefix: str) -> str:
 
 
 def test_every_example_is_tested_and_documented() -> None:
-    """examples/ holds the twelve promised scripts, each with a module docstring and under ~80 lines."""
+    """examples/ holds the promised scripts (EXPECTED), each with a module docstring and under ~80 lines."""
     scripts = sorted(p.stem for p in EXAMPLES.glob("*.py") if not p.name.startswith("_"))
     assert scripts == sorted(EXPECTED), scripts
     for name in scripts:
@@ -304,8 +304,25 @@ def check_stiff_integrator(out: str, folder: Path) -> None:
     assert runs["auto"][0] < runs["dopri5"][0], runs
 
 
+def check_design_change(out: str, folder: Path) -> None:
+    """l0 = 0.45 m adds ρ·π·r²·0.15·fill of shaft and moves P; a 50 mm bore grows the barrel; a dead point refused."""
+    rows = {line[:17].strip(): numbers(line[17:]) for line in out.splitlines() if line[:1] in "slp" and "  " in line}
+    shipped, long_tool, big_bore = rows["shipped"], rows["l0 = 0.45 m"], rows["pitch bore 50 mm"]
+    shaft = 7850.0 * math.pi * 0.022**2 * 0.15 * 0.9  # [kg]: Ø44 mm shaft, 90 % steel, 0.15 m longer
+    assert math.isclose(long_tool[0] - shipped[0], shaft, abs_tol=2e-4), (long_tool, shipped)
+    assert math.isclose(long_tool[1] - shipped[1], shaft, abs_tol=2e-4)
+    assert (shipped[2], long_tool[2], big_bore[2]) == (0.3, 0.45, 0.3)
+    assert long_tool[3] > shipped[3] == big_bore[3]  # a longer tool, more gravity torque on pitch
+    # The barrel's tube and gland grow with the bore: π·ρ·((R+5 mm)² − R²)·L for the outer radius alone > 0.3 kg.
+    assert big_bore[4] - shipped[4] > 0.3 and big_bore[:4] == shipped[:4]
+    assert numbers(line_with(out, "matching hydraulics:")) == [50.0, 28.0]
+    assert (folder / "design_change" / "long_tool.urdf").is_file()
+    assert line_with(out, "refused:").startswith(" phi1_at_zero")
+
+
 EXPECTED = {
     "closed_loop": check_closed_loop,
+    "design_change": check_design_change,
     "quickstart": check_quickstart,
     "simulate_and_plot": check_simulate_and_plot,
     "custom_controller": check_custom_controller,
