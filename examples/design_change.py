@@ -40,7 +40,7 @@ def main() -> None:
     gain = wrists["l0 = 0.45 m"].model.inertias[3].mass - wrists["shipped"].model.inertias[3].mass
     print(f"longer shaft adds {gain:.4f} kg to the roll link")
 
-    hyd = matching_hydraulics(wrists["pitch bore 50 mm"].design)
+    hyd = matching_hydraulics(big_bore)  # or wrist.design, the same
     pitch = hyd.pitch_cylinder
     print(f"matching hydraulics: pitch bore {pitch.bore * 1e3:.0f} mm, rod {pitch.rod * 1e3:.0f} mm")
 

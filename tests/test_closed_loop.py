@@ -105,7 +105,9 @@ def test_frequency_response_is_the_unit_circle_transfer(loop: ClosedLoopModel) -
     assert h.shape == (16, 6, 4)
     z = np.exp(2j * np.pi * f[2] * loop.dt)
     direct = loop.C @ np.linalg.solve(z * np.eye(loop.A.shape[0]) - loop.A, loop.B) + loop.D
-    np.testing.assert_allclose(h[:, :, 2], direct, rtol=1e-10, atol=1e-12 * np.max(np.abs(direct)))
+    # Round-off: cond(z·I − A) ≈ 2.3e9 at 40 Hz bounds either backward-stable solve at cond·eps ≈ 5e-7 of
+    # max |H|; they agree to 1.6e-12 of it on the shipped wrist (1.0e-12 before its derived cylinder bodies).
+    np.testing.assert_allclose(h[:, :, 2], direct, rtol=1e-10, atol=1e-11 * np.max(np.abs(direct)))
     np.testing.assert_allclose(np.diagonal(h[0:3, 0:3, 0]), np.ones(3), atol=0.02)
     with pytest.raises(ParameterError):
         loop.frequency_response([0.0])

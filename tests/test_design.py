@@ -67,7 +67,7 @@ def _tube(m_per_area: float, ro: float, ri: float, h: float) -> tuple[float, flo
 
 
 def _cylinder_by_hand(bore: float, rod: float, l: float, stroke: float) -> dict[str, float]:
-    """Barrel (cap 20 mm, tube over piston 20 mm + S, gland 25 mm, wall 10 mm) and rod (rod + piston) by hand."""
+    """Barrel (cap 20 mm, tube over piston 20 mm + S, gland 25 mm, wall 10 mm) and rod (eye, rod, piston) by hand."""
     ro, rb, rr = bore / 2 + 0.010, bore / 2, rod / 2
     cap, tube, gland = _tube(RHO, ro, 0.0, 0.020), _tube(RHO, ro, rb, 0.020 + stroke), _tube(RHO, ro, rr, 0.025)
     centres = (0.010, 0.020 + (0.020 + stroke) / 2, 0.020 + 0.020 + stroke + 0.0125)
@@ -75,10 +75,17 @@ def _cylinder_by_hand(bore: float, rod: float, l: float, stroke: float) -> dict[
     cb = (cap[0] * centres[0] + tube[0] * centres[1] + gland[0] * centres[2]) / mb
     ib = sum(p[1] + p[0] * (c - cb) ** 2 for p, c in zip((cap, tube, gland), centres, strict=True))
     rod_len = l - 0.040
-    bar, piston = _tube(RHO, rr, 0.0, rod_len), _tube(RHO, rb, 0.0, 0.020)
-    mr = bar[0] + piston[0]
-    cr = (bar[0] * rod_len / 2 + piston[0] * (rod_len + 0.010)) / mr
-    ir = bar[1] + bar[0] * (rod_len / 2 - cr) ** 2 + piston[1] + piston[0] * (rod_len + 0.010 - cr) ** 2
+    eye, bar, piston = _tube(RHO, ro, 0.0, 0.010), _tube(RHO, rr, 0.0, rod_len), _tube(RHO, rb, 0.0, 0.020)
+    mr = eye[0] + bar[0] + piston[0]
+    cr = (eye[0] * 0.005 + bar[0] * rod_len / 2 + piston[0] * (rod_len + 0.010)) / mr
+    ir = (
+        eye[1]
+        + eye[0] * (0.005 - cr) ** 2
+        + bar[1]
+        + bar[0] * (rod_len / 2 - cr) ** 2
+        + piston[1]
+        + piston[0] * (rod_len + 0.010 - cr) ** 2
+    )
     return {
         "barrel_mass": mb,
         "barrel_com": cb,
@@ -87,7 +94,7 @@ def _cylinder_by_hand(bore: float, rod: float, l: float, stroke: float) -> dict[
         "rod_mass": mr,
         "rod_com": cr,
         "rod_inertia": ir,
-        "rod_axial_inertia": bar[2] + piston[2],
+        "rod_axial_inertia": eye[2] + bar[2] + piston[2],
     }
 
 

@@ -250,11 +250,11 @@
     <armature joint="roll" value="0.00025"/>
     <cylinder name="pitch" base_pivot="O1" rod_pivot="O3" barrel_radius="0.03" rod_radius="0.011">
       <barrel mass="2.121235063947258" com="0.07010891447890723" inertia="0.004896796823070183" axial_inertia="0.0012230219384496165"/>
-      <rod mass="0.5846893491789802" com="0.09018894144229206" inertia="0.001315688629274646" axial_inertia="6.289594222636704e-05"/>
+      <rod mass="0.8066428701550991" com="0.06674859850873392" inertia="0.002535019389500597" axial_inertia="0.00016277502666562057"/>
     </cylinder>
     <cylinder name="swing" base_pivot="O5" rod_pivot="O6" barrel_radius="0.03" rod_radius="0.011">
       <barrel mass="2.2974661779741727" com="0.07724763651865002" inertia="0.006270592818126232" axial_inertia="0.0013375721625671108"/>
-      <rod mass="0.59478154520031" com="0.09201198683250658" inertia="0.0013997555132972623" axial_inertia="6.35065200856575e-05"/>
+      <rod mass="0.8167350661764289" com="0.06836586504295841" inertia="0.0026753053407931387" axial_inertia="0.000163385604524911"/>
     </cylinder>
   </wristdyn>
 </robot>

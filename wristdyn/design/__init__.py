@@ -1,1 +1,1 @@
-"""The wrist's design: the paper's geometry, the URDF it generates, and the URDF checker."""
+"""The wrist's design: parameters, part sizes and cylinders; its checks; the URDF, its checker; the paper's geometry."""

@@ -10,9 +10,10 @@ and inertias of the barrel and the rod (:class:`CylinderBodies`), by hand formul
   wall, length ``cap_length``), the tube (R, bore/2) over the piston length plus the
   stroke, and the gland (R, rod/2) of length ``gland_length``. Its length is
   L_b = cap + piston + S + gland.
-* rod, from the rod-end pivot towards the base pivot: a solid rod (rod/2) of length
-  l − cap − piston (at full retraction the piston touches the cap) and the piston
-  (bore/2, ``piston_length``) beyond it.
+* rod, from the rod-end pivot towards the base pivot: the rod eye (a solid boss of the
+  barrel's outer radius R and ``rod_eye_length`` long, centred on the pivot's side of
+  the rod), a solid rod (rod/2) of length l − cap − piston (at full retraction the
+  piston touches the cap) and the piston (bore/2, ``piston_length``) beyond it.
 * each part a homogeneous steel tube: m = ρ·π·(R² − r²)·h, I_axial = m·(R² + r²)/2,
   I_transverse = m·(3·(R² + r²) + h²)/12 about its own centre, moved to the body's
   centre of mass along the axis by the parallel-axis theorem (+ m·d²). The oil is
@@ -78,8 +79,8 @@ class CylinderDesign:
         cap_length: End cap (base side, holding the base pivot) length [m].
         piston_length: Piston length [m].
         gland_length: Gland (rod guide and seals) length [m].
-        rod_eye_length: Least rod length between the gland and the rod-end pivot at
-            full retraction (rod eye and clearance) [m].
+        rod_eye_length: Length of the rod eye, the least rod length between the gland
+            and the rod-end pivot at full retraction [m].
         density: Steel density [kg/m^3].
     """
 
@@ -93,12 +94,10 @@ class CylinderDesign:
     density: float = STEEL_DENSITY
 
     def __post_init__(self) -> None:
-        for name in ("bore", "rod", "wall", "cap_length", "piston_length", "gland_length", "density"):
+        for name in ("bore", "rod", "wall", "cap_length", "piston_length", "gland_length", "rod_eye_length", "density"):
             value = getattr(self, name)
             if not (isinstance(value, int | float) and math.isfinite(value) and value > 0.0):
                 raise ParameterError(f"CylinderDesign.{name}", value, "finite and > 0")
-        if not (math.isfinite(self.rod_eye_length) and self.rod_eye_length >= 0.0):
-            raise ParameterError("CylinderDesign.rod_eye_length", self.rod_eye_length, "finite and >= 0 [m]")
         if not self.rod < self.bore:
             raise ParameterError("CylinderDesign.rod", self.rod, f"< bore = {self.bore} m")
 
@@ -174,6 +173,7 @@ def cylinder_bodies(cylinder: CylinderDesign, retracted_length: float, stroke: f
     rod_length = retracted_length - c.cap_length - c.piston_length
     rod = _body(
         [
+            _tube(rho, r_out, 0.0, c.rod_eye_length, 0.5 * c.rod_eye_length),
             _tube(rho, r_rod, 0.0, rod_length, 0.5 * rod_length),
             _tube(rho, r_bore, 0.0, c.piston_length, rod_length + 0.5 * c.piston_length),
         ]
