@@ -516,10 +516,12 @@ def test_open_loop_run_with_cavitation_matches_python_engine(wrist: wristdyn.Wri
     """Full-opening command reversals at 10 Hz cavitate several chambers: same events as the Python engine.
 
     In the cavitating transients a step's accept/reject decision can flip on round-off
-    (the two engines' M_s differ in the last bits); at tolerance 1e-8 that moves q by
-    less than RUN_Q_ATOL (at 1e-6 by up to 6e-5 rad, the integration error there).
+    (the two engines' M_s differ in the last bits); at tolerance 1e-9 that moves q by
+    less than RUN_Q_ATOL (at 1e-6 by up to 6e-5 rad, the integration error there; at 1e-8
+    by up to 1.6e-6 rad on some wrists: 0.1 mm changes of a cylinder's wall or rod eye
+    flip it).
     """
-    payload, duration, tolerance = 10.0, 0.3, 1e-8
+    payload, duration, tolerance = 10.0, 0.3, 1e-9
 
     def commands(t: float) -> np.ndarray:
         return np.array([1.0, -1.0, 1.0]) * (1.0 if (10.0 * t) % 1.0 < 0.5 else -1.0)
