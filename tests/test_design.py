@@ -348,3 +348,19 @@ def test_urdf_command_exports_a_design_file(base, tmp_path):
     assert (tmp_path / "w.urdf").read_text() == replace(base, l0=0.4).urdf()
     assert main(["urdf", "--design", str(bad), "-o", str(tmp_path / "bad.urdf")]) == 2
     assert not (tmp_path / "bad.urdf").exists()
+
+
+def test_simulate_command_runs_the_design_table(base, tmp_path, capsys):
+    """`wristdyn simulate FILE` with a [design] table (here the shipped numbers, so no new compile) runs healthy."""
+    from wristdyn.cli.commands import main
+
+    path = tmp_path / "run.toml"
+    path.write_text(
+        '[simulation]\nduration = 0.2\n[reference]\ntype = "step"\nq1_deg = [2, 0, 0]\nt_step = 0.02\n'
+        "[design]\nl0 = 0.3\nalpha_max_deg = 35\n"
+    )
+    status = main(["simulate", str(path), "--out", str(tmp_path / "out"), "--no-plots", "--no-html", "--quiet"])
+    printed = capsys.readouterr()
+    assert status == 0, printed.out + printed.err
+    rows = (tmp_path / "out" / "simulation.csv").read_text().splitlines()
+    assert len(rows) == 1 + 201 and "WARNING" not in printed.out
