@@ -1,10 +1,12 @@
-"""The default wrist's design parameters and the URDF generated from them.
+"""A wrist's design parameters (:class:`WristDesign`) and the URDF generated from them.
 
-This module is the single source of truth for every number of the shipped wrist:
-the paper's linkage symbols (a1, b1, c1, e1, a2, b2, c2, e2, l0), the joint limits,
-the solids that make up each link (from which masses, centres of mass, inertia
-tensors *and* visuals are derived), the roll armature and the cylinders' own
-bodies. ``urdf/hydraulic_wrist.urdf`` is generated from :func:`default_design` by
+A design is the single source of truth for every number of a wrist: the paper's
+linkage symbols (a1, b1, c1, e1, a2, b2, c2, e2, l0), the joint limits, the part
+sizes (:class:`~wristdyn.design.parts.PartSizes`) from which each link's solids are
+computed (and from them masses, centres of mass, inertia tensors *and* visuals), the
+roll armature and the cylinders' sizes
+(:class:`~wristdyn.design.cylinders.CylinderDesign`), from which their own bodies
+follow. :func:`default_design` is the shipped wrist; ``urdf/hydraulic_wrist.urdf`` is generated from :func:`default_design` by
 ``wristdyn urdf`` and a test checks that the committed file is up
 to date. Everything downstream (:class:`wristdyn.WristGeometry`, linkages,
 visuals) is read back from the URDF, so a user's own URDF works the same way.
