@@ -6,7 +6,8 @@ sizes (:class:`~wristdyn.design.parts.PartSizes`) from which each link's solids 
 computed (and from them masses, centres of mass, inertia tensors *and* visuals), the
 roll armature and the cylinders' sizes
 (:class:`~wristdyn.design.cylinders.CylinderDesign`), from which their own bodies
-follow. :func:`default_design` is the shipped wrist; ``urdf/hydraulic_wrist.urdf`` is generated from :func:`default_design` by
+follow. :func:`default_design` is the shipped wrist; ``urdf/hydraulic_wrist.urdf``
+is generated from it by
 ``wristdyn urdf`` and a test checks that the committed file is up
 to date. Everything downstream (:class:`wristdyn.WristGeometry`, linkages,
 visuals) is read back from the URDF, so a user's own URDF works the same way.
