@@ -21,6 +21,7 @@ from .analysis.modal import modal_analysis, natural_frequencies
 from .analysis.sizing import Requirements, Sizing, size
 from .carrier import MountedWrist, mount
 from .control.controller import AngleSensors, Controller, PIDController
+from .design.description import WristDesign, default_design
 from .design.geometry import WristGeometry
 from .design.urdf_check import Finding, check_urdf
 from .errors import (
@@ -94,12 +95,14 @@ __all__ = [
     "UsageError",
     "ViewerError",
     "Wrist",
+    "WristDesign",
     "WristGeometry",
     "WristdynError",
     "__version__",
     "capability",
     "check_urdf",
     "compare_with_paper",
+    "default_design",
     "default_hydraulics",
     "export_mounted_html",
     "hydraulics",
