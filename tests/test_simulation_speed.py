@@ -92,6 +92,23 @@ def test_payload_check_and_compile_check_are_remembered(wrist, monkeypatch):
     assert kernels._payload_between(wrist, wrist) == 0.0
 
 
+def test_payload_copy_carries_its_payload_exactly(wrist):
+    """A with_payload copy is run as its wrist with that payload exactly; another wrist's copy is compared by model.
+
+    (m_tool + m) - m_tool rounds for most m: the sweep's and a user's construction of the same point
+    agreed only to 1e-15 before the copy carried its payload as data.
+    """
+    rng = np.random.default_rng(11)
+    for mass in rng.uniform(0.1, 30.0, size=5):
+        loaded = wrist.with_payload(float(mass))
+        assert loaded.payload_origin == (wrist, float(mass))
+        assert kernels._payload_between(loaded, wrist) == float(mass)
+        other = wristdyn.load().with_payload(float(mass))  # same model, another base object: compared numerically
+        assert other.payload_origin is not None and other.payload_origin[0] is not wrist
+        assert kernels._payload_between(other, wrist) == pytest.approx(float(mass), rel=1e-12)
+    assert wrist.with_payload(2.0, inertia=np.eye(3) * 1e-3).payload_origin is None  # not a point mass
+
+
 def test_options_are_checked_once(wrist):
     """valve_commands is probed once by the option checks, then sampled once per control instant (no second probe)."""
     times: list[float] = []

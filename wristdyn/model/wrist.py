@@ -149,6 +149,9 @@ class Wrist:
         warnings: Checker warnings for the URDF (suspicious but accepted values).
         design: The :class:`~wristdyn.WristDesign` the wrist was built from
             (``load(design=...)`` or the default wrist), None for a user URDF.
+        payload_origin: ``(wrist, mass [kg])`` for a copy made by ``wrist.with_payload(mass)``
+            (a point mass), else None: the payload as data, so a run of the copy is the run of
+            ``wrist`` with that payload exactly.
     """
 
     def __init__(
@@ -197,6 +200,7 @@ class Wrist:
         self._damped = bool(np.any(damping > 0.0))
         self.strict_limits = boolean("strict_limits", strict_limits)
         self.warnings = tuple(warnings)
+        self.payload_origin: tuple[Wrist, float] | None = None  # (wrist, point mass [kg]) of with_payload's copies
         self.tool_frame_id = model.getFrameId("tool")
         self._frame_ids = {f.name: i for i, f in enumerate(model.frames)}
         self.lower_limits = np.array([self.geometry.alpha_min, self.geometry.beta_min, -math.inf])
@@ -702,7 +706,7 @@ class Wrist:
         if mass > 0.0:
             body = pin.Inertia(mass, np.zeros(3), rot)
             model.appendBodyToJoint(tool.parentJoint, body, tool.placement)
-        return Wrist(
+        loaded = Wrist(
             model,
             urdf_path=self.urdf_path,
             cylinders=self.cylinders,
@@ -711,6 +715,12 @@ class Wrist:
             warnings=self.warnings,
             design=self.design,
         )
+        # The payload as data (DESIGN.md): the copy knows which wrist and which point mass it was made from,
+        # so the compiled engine runs it as that wrist with that payload exactly, not with a mass recovered by
+        # subtracting the two models' body masses (which rounds: (m_tool + m) - m_tool != m in general).
+        if inertia is None:
+            loaded.payload_origin = (self, mass)
+        return loaded
 
     def without_cylinder_bodies(self) -> Wrist:
         """A copy of the wrist whose cylinders are massless links (their barrels' and rods' bodies left out).

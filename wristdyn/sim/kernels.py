@@ -209,6 +209,9 @@ def _payload_between(loaded: Wrist, unloaded: Wrist) -> float | None:
     """
     if loaded is unloaded:
         return 0.0
+    origin = loaded.payload_origin
+    if origin is not None and origin[0] is unloaded:  # made by unloaded.with_payload(m): m itself
+        return origin[1]
     return _PAYLOADS.remembered((loaded, unloaded), lambda: _compare_payload(loaded, unloaded))
 
 

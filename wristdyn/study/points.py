@@ -8,7 +8,6 @@ process and thread (:func:`_wrist`), so every later point on it hits the per-wri
 from __future__ import annotations
 
 import dataclasses
-import hashlib
 import threading
 import time
 from collections.abc import Sequence
@@ -131,28 +130,25 @@ _WRISTS_LOCK = threading.Lock()
 _MAX_WRISTS = 16
 
 
-def _design_urdf(design: Any) -> Path:
-    """The design's URDF, written once into the generated-files cache (named by a hash of its text)."""
-    from .._cache import generated_directory, write_if_changed
-    from ..design.description import urdf_text
-
-    text = urdf_text(design)
-    digest = hashlib.sha256(text.encode()).hexdigest()[:20]
-    folder = generated_directory() / "designs"
-    folder.mkdir(parents=True, exist_ok=True)
-    return write_if_changed(folder / f"wrist-{digest}.urdf", text)
-
-
 def _wrist_for_design(design: Any, spec: WristSpec) -> Any:
-    """The wrist of a design: its URDF (:func:`~wristdyn.design.description.urdf_text`) loaded with spec's arguments.
+    """The wrist of a design: ``wristdyn.load(design=design)`` with spec's other load() arguments.
 
-    The one place a sweep builds a wrist from a design (to become ``wristdyn.load(design=...)``).
+    The design is checked there (a refused design is the point's ParameterError) and its URDF is
+    written once into the generated-files cache, named by a hash of its text.
 
     Args:
-        design: A :class:`~wristdyn.design.description.WristDesign`.
+        design: A :class:`~wristdyn.WristDesign`.
         spec: The load() arguments (its urdf is not used).
     """
-    return _load(dataclasses.replace(spec, urdf=str(_design_urdf(design))))
+    from ..model.wrist import load
+
+    return load(
+        design=design,
+        gravity=spec.gravity,
+        joint_damping=spec.joint_damping,
+        armature=spec.armature,
+        strict_limits=spec.strict_limits,
+    )
 
 
 def _load(spec: WristSpec) -> Any:
@@ -169,8 +165,7 @@ def _load(spec: WristSpec) -> Any:
 
 def _wrist(spec: WristSpec, design: Any) -> Any:
     """The wrist of spec (or of design), built once per process and thread (a Wrist's data is not thread-safe)."""
-    design_key = None if design is None else _design_urdf(design)
-    key = (spec, design_key, threading.get_ident())
+    key = (spec, design, threading.get_ident())
     with _WRISTS_LOCK:
         wrist = _WRISTS.get(key)
     if wrist is None:
@@ -250,6 +245,10 @@ def run_point(base: SweepBase, keys: Sequence[Any], index: int, point: Sequence[
     start = time.perf_counter()
     try:
         setup = apply(keys, point, base.as_mapping())
+        if setup["design"] is not None:  # the circuit's cylinders are the design's (one source of truth)
+            from ..hydraulics.system import matching_hydraulics
+
+            setup["hydraulics"] = matching_hydraulics(setup["design"], setup["hydraulics"])
         wrist = _wrist(base.wrist, setup["design"])
         options = dict(setup["options"])
         controller = _controller(wrist, setup)

@@ -291,14 +291,16 @@ def sweep(
     has_design = any(str(k).startswith("design.") for k in (grid if isinstance(grid, Mapping) else ()))
     if wrist is not None and not isinstance(wrist, Wrist):
         raise ArgumentTypeError("wrist", wrist, "a Wrist (wristdyn.load()) or None")
-    if wrist is not None and has_design:
-        raise UsageError("wrist", wrist, "None with design.* grid keys (the wrist is built from the design)")
+    if wrist is not None and has_design and wrist.design is None:
+        raise UsageError(
+            "wrist", wrist, "None or a wrist of a design (wristdyn.load(design=...)) with design.* grid keys"
+        )
     spec = WristSpec() if wrist is None else WristSpec.of(wrist)
     if wrist is not None:
         check_rebuilt(wrist, spec)
     base = SweepBase(
         wrist=spec,
-        design=default_design() if has_design else None,
+        design=(default_design() if wrist is None or wrist.design is None else wrist.design) if has_design else None,
         hydraulics=default_hydraulics() if hydraulics is None else hydraulics,
         reference=reference,
         duration=duration,
