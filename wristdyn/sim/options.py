@@ -42,6 +42,7 @@ class SimulationOverrides(TypedDict, total=False):
     f_tool: Any
     disturbance: Any
     q0: Any
+    qd0: Any
     valve_commands: Callable[[float], Any] | None
     base_motion: Callable[[float], Any] | None
     world_gravity: Any
@@ -111,6 +112,7 @@ class SimulationOptions:
         f_tool: Force (3,) [N] or wrench (6,) at P in Σ0 axes, constant or t ↦ value.
         disturbance: Joint torques d (3,) [N.m], constant or t ↦ value.
         q0: Initial joint angles [rad] (default: the reference at t = 0).
+        qd0: Initial joint rates (3,) [rad/s] (default: at rest).
         valve_commands: t ↦ spool commands (3,), replacing the controller.
         base_motion: t ↦ (world_T_base, twist, acceleration) of Σ0.
         world_gravity: Gravity in the world frame with base_motion [m/s^2].
@@ -135,6 +137,7 @@ class SimulationOptions:
     f_tool: Any = None
     disturbance: Any = None
     q0: Any = None
+    qd0: Any = None
     valve_commands: Callable[[float], Any] | None = None
     base_motion: Callable[[float], Any] | None = None
     world_gravity: Any = (0.0, 0.0, -9.80665)
@@ -220,6 +223,19 @@ def _held_axes(value: Any) -> tuple[int, ...]:
     return tuple(sorted(axes))
 
 
+def _initial_rates(value: Any, held_axes: tuple[int, ...]) -> np.ndarray | None:
+    """simulate()'s qd0 checked: None, or three finite joint rates [rad/s], zero on every held axis."""
+    if value is None:
+        return None
+    rates = real_array("qd0", value, "(3,) joint rates [rad/s]")
+    if rates.shape != (3,) or not np.all(np.isfinite(rates)):
+        raise ParameterError("qd0", rates.tolist(), "(3,) finite joint rates [rad/s], or None")
+    moving = [axis for axis in held_axes if rates[axis] != 0.0]
+    if moving:
+        raise UsageError("qd0", rates.tolist(), f"zero rates on the held axes (axis {moving[0]} is held)")
+    return rates
+
+
 def _initial_pressures(value: Any, vapour_pressure: float) -> dict[str, float] | None:
     """simulate()'s initial_pressures checked: names of PRESSURE_NAMES, finite in (p_v, 1 GPa] [Pa]."""
     if value is None:
@@ -250,6 +266,7 @@ def _checked(values: dict[str, Any]) -> dict[str, Any]:
     f_tool = values["f_tool"]
     disturbance = values["disturbance"]
     q0 = values["q0"]
+    qd0 = values["qd0"]
     valve_commands = values["valve_commands"]
     base_motion = values["base_motion"]
     world_gravity = values["world_gravity"]
@@ -284,6 +301,7 @@ def _checked(values: dict[str, Any]) -> dict[str, Any]:
         progress = boolean("progress", progress)
     cylinder_inertia = boolean("cylinder_inertia", cylinder_inertia)
     held_axes = _held_axes(held_axes)
+    qd0 = _initial_rates(qd0, held_axes)
     world_gravity = real_array("world_gravity", world_gravity, "shape (3,) [m/s^2]")
     if world_gravity.shape != (3,) or not np.all(np.isfinite(world_gravity)):
         raise ParameterError("world_gravity", world_gravity.tolist(), "three finite numbers [m/s^2]")
@@ -378,6 +396,7 @@ def _checked(values: dict[str, Any]) -> dict[str, Any]:
         "f_tool": f_tool,
         "disturbance": disturbance,
         "q0": q0,
+        "qd0": qd0,
         "valve_commands": valve_commands,
         "base_motion": base_motion,
         "world_gravity": world_gravity,

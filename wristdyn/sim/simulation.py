@@ -52,6 +52,8 @@ from ..state import (
     N_CORE,
     N_STATE,
     PRESSURE_NAMES,
+    RATE_NAMES,
+    STROKE_NAMES,
 )
 from ..trajectory import as_trajectory
 from .commands import OPEN_LOOP_RATE, OpenLoopCommands, checked_commands, command_source
@@ -193,6 +195,9 @@ def simulate(
             moving base too: in world axes with ``f_tool_frame="world"``).
         disturbance: t ↦ joint torques d(t) (3,) [N.m] (eq. 19).
         q0: Initial joint angles [rad] (default: the reference at t = 0).
+        qd0: Initial joint rates (3,) [rad/s] (default: at rest; zero on held axes). With q0,
+            initial_pressures and initial_spool a run starts from a logged state rather than from the
+            equilibrium (:meth:`wristdyn.identify.Log.start_state`); the spool velocities start at 0.
         valve_commands: t ↦ spool commands (3,) in [−1, 1], sampled at the controller
             rate; replaces the controller (the reference is then only recorded).
         base_motion: t ↦ (world_T_base (4, 4), spatial velocity (6,), spatial
@@ -402,6 +407,10 @@ def _start(wrist: Wrist, reference: Any, duration: float, opts: SimulationOption
     x, u_eq = equilibrium_state(plant, s0)
     if opts.initial_pressures is not None or opts.initial_spool is not None:
         x, u_eq = _initial_state(plant, x, opts.initial_pressures, opts.initial_spool)
+    if opts.qd0 is not None:
+        x[len(STROKE_NAMES) : len(STROKE_NAMES) + len(RATE_NAMES)] = wrist.actuator_velocity_from_joint(
+            q_start, opts.qd0
+        )
     sensor_set = opts.sensors if opts.sensors is not None else AngleSensors()
     sensor_set.reset()
     q_meas0 = sensor_set.measure(0.0, q_start)
