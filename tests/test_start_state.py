@@ -10,7 +10,7 @@ import pytest
 import wristdyn
 from wristdyn.errors import OutOfRangeError, ParameterError, UsageError
 from wristdyn.identify.log import Log
-from wristdyn.identify.start import logged_commands, start_state
+from wristdyn.identify.start import logged_commands, spool_history, start_state
 from wristdyn.sim.simulation import simulate
 from wristdyn.state import PRESSURE_NAMES
 
@@ -83,7 +83,9 @@ def test_qd0_starts_the_joints_moving(wrist: wristdyn.Wrist) -> None:
 
 
 def test_qd0_is_checked(wrist: wristdyn.Wrist) -> None:
-    """qd0 must be three finite rates, zero on every held axis."""
+    """qd0 must be three finite rates, zero on every held axis; initial_spool_rate three finite rates."""
+    with pytest.raises(ParameterError, match="initial_spool_rate"):
+        simulate(wrist, _zero, 0.01, initial_spool_rate=[0.1, 0.2])
     with pytest.raises(ParameterError, match="qd0"):
         simulate(wrist, _zero, 0.01, qd0=[0.1, 0.2])
     with pytest.raises(ParameterError, match="qd0"):
@@ -106,8 +108,7 @@ def _sine_log(noise: float, seed: int) -> tuple[Log, np.ndarray]:
 def test_fitted_rates_and_pressures() -> None:
     """Rates not logged come from a local quadratic: bias ~|q⃛|·span²/10 noise-free, ~3e-3 rad/s at 1e-4 rad noise.
 
-    The spool not logged is the command of the previous sample; the pressures are the logged values
-    (pressure_span 0) or the fit's value (within 10 Pa of the smooth signal).
+    The pressures are the logged values (pressure_span 0) or the fit's value (within 10 Pa of the smooth signal).
     """
     log, qd = _sine_log(0.0, 1)
     for k in (0, 137, 499):
@@ -118,12 +119,31 @@ def test_fitted_rates_and_pressures() -> None:
     state = start_state(noisy, 0.25, span=0.02, pressure_span=0.01)
     np.testing.assert_allclose(state.qd, qd[250], atol=3e-3)
     assert state.pressures["pitch_a"] == pytest.approx(5e6 + 1e5 * np.sin(5.0), abs=10.0)
-    np.testing.assert_array_equal(state.spool, noisy.command[249])
     assert start_state(noisy, 0.25).pressures["supply"] == noisy.pressures["supply"][250]
     with pytest.raises(OutOfRangeError):
         start_state(noisy, 0.6)
     with pytest.raises(ParameterError):
         start_state(noisy, 0.1, span=0.0)
+
+
+def test_spool_history_follows_the_simulated_spools(wrist: wristdyn.Wrist) -> None:
+    """The spool model on a closed-loop run's logged commands gives its spools and their rates (after 60 ms).
+
+    The servo spools' exact zero-order-hold solution agrees with the engine's integration within 1e-6 in
+    position, and within 5 % of the peak rate with differences of the record, once the guess at the start
+    (at rest at the first command) has died out; a start state without logged spools takes them from it.
+    """
+    reference = wristdyn.trajectory.Sine(center=Q0, amplitude=[0.08, 0.05, 0.3], frequency=[1.5, 2.0, 1.0])
+    run = simulate(wrist, reference, 0.3)
+    log = Log.from_result(run)
+    u, ud = spool_history(log)
+    settled = run.t >= 0.06
+    np.testing.assert_allclose(u[settled], run.spool[settled], atol=1e-6, rtol=0.0)
+    rates = np.gradient(run.spool, run.t, axis=0)  # second-order differences of the recorded spools
+    np.testing.assert_allclose(ud[settled][1:-1], rates[settled][1:-1], atol=0.05 * np.abs(rates).max())
+    state = start_state(log, 0.2)
+    np.testing.assert_array_equal(state.spool, u[200])
+    np.testing.assert_array_equal(state.spool_rate, ud[200])
 
 
 def test_logged_commands_hold_each_sample() -> None:

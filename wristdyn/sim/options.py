@@ -55,6 +55,7 @@ class SimulationOverrides(TypedDict, total=False):
     cylinder_inertia: bool
     initial_pressures: Mapping[str, float] | None
     initial_spool: Any
+    initial_spool_rate: Any
     held_axes: Any
     f_tool_frame: str
 
@@ -126,6 +127,7 @@ class SimulationOptions:
         cylinder_inertia: Include the cylinders' barrel and rod bodies.
         initial_pressures: Start pressures [Pa] by PRESSURE_NAMES name.
         initial_spool: Start spool positions (3,) [-] in [−1, 1].
+        initial_spool_rate: Start spool velocities (3,) [1/s] (default 0).
         held_axes: Axes held fixed (indices 0..2 or names).
         f_tool_frame: Axes of f_tool: ``"base"`` (Σ0's, the default) or ``"world"`` (on a moving base).
     """
@@ -150,6 +152,7 @@ class SimulationOptions:
     cylinder_inertia: bool = True
     initial_pressures: Mapping[str, float] | None = None
     initial_spool: Any = None
+    initial_spool_rate: Any = None
     held_axes: Any = ()
     f_tool_frame: str = "base"
 
@@ -279,6 +282,7 @@ def _checked(values: dict[str, Any]) -> dict[str, Any]:
     cylinder_inertia = values["cylinder_inertia"]
     initial_pressures = values["initial_pressures"]
     initial_spool = values["initial_spool"]
+    initial_spool_rate = values["initial_spool_rate"]
     held_axes = values["held_axes"]
     f_tool_frame = choice("f_tool_frame", values["f_tool_frame"], ("base", "world"))
     payload = real_number("payload", payload, "finite and >= 0 [kg]", lower=0.0)
@@ -388,6 +392,12 @@ def _checked(values: dict[str, Any]) -> dict[str, Any]:
         initial_spool = real_array("initial_spool", initial_spool, "(3,) spool positions in [-1, 1]")
         if initial_spool.shape != (3,) or not np.all(np.abs(initial_spool) <= 1.0):
             raise ParameterError("initial_spool", initial_spool.tolist(), "(3,) finite spool positions in [-1, 1]")
+    if initial_spool_rate is not None:
+        initial_spool_rate = real_array("initial_spool_rate", initial_spool_rate, "(3,) spool velocities [1/s]")
+        if initial_spool_rate.shape != (3,) or not np.all(np.isfinite(initial_spool_rate)):
+            raise ParameterError(
+                "initial_spool_rate", initial_spool_rate.tolist(), "(3,) finite spool velocities [1/s], or None"
+            )
     return {
         "hydraulics": hydraulics,
         "controller": controller,
@@ -409,6 +419,7 @@ def _checked(values: dict[str, Any]) -> dict[str, Any]:
         "cylinder_inertia": cylinder_inertia,
         "initial_pressures": initial_pressures,
         "initial_spool": initial_spool,
+        "initial_spool_rate": initial_spool_rate,
         "held_axes": held_axes,
         "f_tool_frame": f_tool_frame,
     }

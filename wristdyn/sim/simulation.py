@@ -197,7 +197,7 @@ def simulate(
         q0: Initial joint angles [rad] (default: the reference at t = 0).
         qd0: Initial joint rates (3,) [rad/s] (default: at rest; zero on held axes). With q0,
             initial_pressures and initial_spool a run starts from a logged state rather than from the
-            equilibrium (:meth:`wristdyn.identify.Log.start_state`); the spool velocities start at 0.
+            equilibrium (:meth:`wristdyn.identify.Log.start_state`).
         valve_commands: t ↦ spool commands (3,) in [−1, 1], sampled at the controller
             rate; replaces the controller (the reference is then only recorded).
         base_motion: t ↦ (world_T_base (4, 4), spatial velocity (6,), spatial
@@ -252,6 +252,8 @@ def simulate(
             start at 0 unless ``initial_spool`` is given.
         initial_spool: Starting spool positions (3,) [-] in [−1, 1] instead of the
             equilibrium openings (at rest); also the command held before the first update.
+        initial_spool_rate: Starting spool velocities (3,) [1/s] (default 0: at rest), with
+            initial_spool for a spool caught moving (a logged state: :meth:`wristdyn.identify.Log.start_state`).
         held_axes: Axes held fixed at q0, by index (0 pitch, 1 swing, 2 roll) or name:
             ṡ = s̈ = 0 for each, the others move with the free block of M_s (the held
             coordinates' inertia coupling removed); the held axis's hydraulics still run,
@@ -407,6 +409,8 @@ def _start(wrist: Wrist, reference: Any, duration: float, opts: SimulationOption
     x, u_eq = equilibrium_state(plant, s0)
     if opts.initial_pressures is not None or opts.initial_spool is not None:
         x, u_eq = _initial_state(plant, x, opts.initial_pressures, opts.initial_spool)
+    if opts.initial_spool_rate is not None:
+        x[IX_UD:N_CORE] = opts.initial_spool_rate
     if opts.qd0 is not None:
         x[len(STROKE_NAMES) : len(STROKE_NAMES) + len(RATE_NAMES)] = wrist.actuator_velocity_from_joint(
             q_start, opts.qd0
