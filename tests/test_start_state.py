@@ -55,7 +55,7 @@ def test_a_run_from_the_state_at_t1_reproduces_the_remainder(
     rows = _segments(3, round(duration / SEGMENT))
     first = simulate(wrist, _zero, duration, valve_commands=_piecewise(rows), **options)
     log = Log.from_result(first, rates=True, strokes=True)
-    state = start_state(log, t1)
+    state = log.start_state(t1)
     assert state.t0 == pytest.approx(t1, abs=1e-12) and state.rates == "logged"
     assert np.max(np.abs(state.qd)) > 0.05  # moving at t1: the rates matter
     restart_options = {**options, **state.options()}

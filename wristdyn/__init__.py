@@ -12,7 +12,7 @@ Example:
 
 from __future__ import annotations
 
-from . import hydraulics, trajectory
+from . import hydraulics, identify, trajectory
 from .analysis.closed_loop import ClosedLoopModel, StabilityMargins
 from .analysis.linearize import LinearModel, linearize
 from .analysis.maps import linear_maps
@@ -97,6 +97,7 @@ __all__ = [
     "default_hydraulics",
     "export_mounted_html",
     "hydraulics",
+    "identify",
     "linear_maps",
     "linearize",
     "load",

@@ -25,6 +25,7 @@ from typing import TYPE_CHECKING
 from ..design.urdf_check import check_urdf
 from ..errors import MissingDependencyError, UsageError, WristdynError
 from ..model.wrist import load
+from .identify_commands import register as register_identify
 from .report import model_report
 
 if TYPE_CHECKING:
@@ -357,6 +358,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     urdf.add_argument("--out", default=None, help="write (or check) the URDF at this path instead")
     urdf.set_defaults(func=_cmd_urdf)
+    register_identify(sub)
     return parser
 
 

@@ -32,6 +32,7 @@ from ..errors import ParameterError, SimulationError, UnknownNameError, UsageErr
 from ..hydraulics.system import HydraulicParameters, default_hydraulics
 from ..model.wrist import Wrist
 from ..sim.simulation import simulate
+from .inertial import Estimate
 from .log import Log
 from .start import StartState, logged_commands, start_states
 
@@ -64,21 +65,6 @@ LEAD = 0.05
 at the first command) forgotten, the rate fit two-sided."""
 _FAILED_RESIDUAL = 1e3
 """Scaled residual given to every sample of a window whose replay failed (a diverged trial)."""
-
-
-@dataclass(frozen=True)
-class Estimate:
-    """An identified value.
-
-    Attributes:
-        value: The estimate, in ``unit``.
-        unit: Its unit.
-        std_error: Its standard error (same unit), from the Jacobian at the solution.
-    """
-
-    value: float
-    unit: str
-    std_error: float
 
 
 def field_value(hydraulics: HydraulicParameters, name: str) -> float:
@@ -282,7 +268,8 @@ class HydraulicFit:
     """The result of :func:`fit_hydraulic`.
 
     Attributes:
-        estimates: ``part.field`` name → :class:`Estimate`.
+        estimates: ``part.field`` name → :class:`~wristdyn.identify.inertial.Estimate` (value, unit, standard
+            error from the Jacobian at the solution).
         nominal: ``part.field`` name → the value the fit started from.
         hydraulics: The circuit parameters with the estimates in them.
         condition_number: Of the scaled Jacobian at the solution (columns: d residual / d ln value).

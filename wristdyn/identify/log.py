@@ -9,12 +9,16 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..errors import InputShapeError, NonFiniteError, UnknownNameError, UsageError
 from ..sim.result import SimResult
 from ..state import PRESSURE_NAMES
+
+if TYPE_CHECKING:
+    from .start import StartState
 
 
 def _rows(name: str, value: np.ndarray | None, n: int, width: int) -> np.ndarray | None:
@@ -102,6 +106,20 @@ class Log:
     def duration(self) -> float:
         """Logged time span [s]."""
         return float(self.t[-1] - self.t[0])
+
+    def start_state(self, t0: float | None = None, **fit: Any) -> StartState:
+        """The logged state at the sample nearest t0 (default: the first), for simulate() to start from.
+
+        :func:`wristdyn.identify.start.start_state` (rates fitted when not logged, spools from the valves'
+        model); ``simulate(..., **state.options())`` starts there.
+
+        Args:
+            t0: Log time [s].
+            **fit: ``hydraulics``, ``span`` [s], ``pressure_span`` [s] of that function.
+        """
+        from .start import start_state
+
+        return start_state(self, t0, **fit)
 
     @classmethod
     def from_result(cls, result: SimResult, *, rates: bool = False, strokes: bool = False) -> Log:
