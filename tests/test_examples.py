@@ -57,7 +57,7 @@ def line_with(output: str, prefix: str) -> str:
 
 
 def test_every_example_is_tested_and_documented() -> None:
-    """examples/ holds the twelve promised scripts, each with a module docstring and under ~80 lines."""
+    """examples/ holds the promised scripts (EXPECTED), each with a module docstring and under ~80 lines."""
     scripts = sorted(p.stem for p in EXAMPLES.glob("*.py") if not p.name.startswith("_"))
     assert scripts == sorted(EXPECTED), scripts
     for name in scripts:
@@ -304,6 +304,24 @@ def check_stiff_integrator(out: str, folder: Path) -> None:
     assert runs["auto"][0] < runs["dopri5"][0], runs
 
 
+def check_identify_wrist(out: str, folder: Path) -> None:
+    """The identified values are near the true wrist's and the identified model predicts a fresh run ≥ 5× better.
+
+    Truth (set in the script): payload 1.5 kg, bulk modulus 1.2 GPa, pitch valve 17 L/min, the other valves
+    at their datasheet 20 and 10 L/min, seal friction 150 N; the report and both figures are written.
+    """
+    assert abs(numbers(line_with(out, "payload.mass:"))[0] - 1.5) < 0.1
+    assert abs(numbers(line_with(out, "fluid.bulk_modulus:"))[0] - 1.2) < 0.03
+    for axis, flow in (("pitch", 17.0), ("swing", 20.0), ("roll", 10.0)):
+        assert abs(numbers(line_with(out, f"{axis}_valve.rated_flow:"))[0] - flow) < 0.02 * flow
+    assert abs(numbers(line_with(out, "pitch.coulomb_friction:"))[0] - 150.0) < 10.0
+    nominal = numbers(line_with(out, "fresh run, nominal model:"))
+    identified = numbers(line_with(out, "fresh run, identified model:"))
+    assert nominal[0] > 5.0 * identified[0] and nominal[1] > 5.0 * identified[1], (nominal, identified)
+    written = {p.name for p in (folder / "identify_wrist").iterdir()}
+    assert written == {"identification.txt", "forces.png", "pressures.png"}
+
+
 EXPECTED = {
     "closed_loop": check_closed_loop,
     "quickstart": check_quickstart,
@@ -317,6 +335,7 @@ EXPECTED = {
     "linearize_wrist": check_linearize_wrist,
     "linear_maps": check_linear_maps,
     "stiff_integrator": check_stiff_integrator,
+    "identify_wrist": check_identify_wrist,
 }
 
 
