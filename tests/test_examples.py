@@ -322,6 +322,24 @@ def check_identify_wrist(out: str, folder: Path) -> None:
     assert written == {"identification.txt", "forces.png", "pressures.png"}
 
 
+def check_identify_payload(out: str, folder: Path) -> None:
+    """The design conditions better than the multi-sine; the mass within 5 %, friction 6 %, of the true values.
+
+    The tolerances are those of tests/test_identify_inertial.py for a noisy, quantised log; the CSV log exists and
+    the applied wrist carries the identified mass.
+    """
+    designed, baseline = numbers(line_with(out, "condition number:"))
+    assert designed <= baseline
+    for name in ("payload.mass", "pitch.coulomb_friction", "pitch.viscous_friction", "motor.coulomb_friction"):
+        line = next(x for x in out.splitlines() if x.startswith(name))
+        true, identified = numbers(line.split("]:")[1])[:2]
+        assert math.isclose(identified, true, rel_tol=0.05 if name == "payload.mass" else 0.06), line
+    mass, nominal = numbers(line_with(out, "identified wrist moving mass [kg]:"))
+    identified = numbers(next(x for x in out.splitlines() if x.startswith("payload.mass")).split("]:")[1])[1]
+    assert math.isclose(mass - nominal, identified, abs_tol=2e-3)
+    assert (folder / "identify_payload" / "log.csv").is_file()
+
+
 EXPECTED = {
     "closed_loop": check_closed_loop,
     "quickstart": check_quickstart,
@@ -336,6 +354,7 @@ EXPECTED = {
     "linear_maps": check_linear_maps,
     "stiff_integrator": check_stiff_integrator,
     "identify_wrist": check_identify_wrist,
+    "identify_payload": check_identify_payload,
 }
 
 

@@ -11,6 +11,7 @@ import types
 from typing import Any
 
 from .api import Identification, identify
+from .excitation import ExcitationPlan, FourierTrajectory, design_excitation
 from .hydraulic import HydraulicFit, Replay, fit_hydraulic, replay
 from .inertial import Estimate, InertialFit, fit_inertial, measured_forces
 from .log import Log
@@ -20,6 +21,8 @@ from .transducer import PressureTransducer, measured_log
 
 __all__ = [
     "Estimate",
+    "ExcitationPlan",
+    "FourierTrajectory",
     "HydraulicFit",
     "Identification",
     "InertialFit",
@@ -28,6 +31,7 @@ __all__ = [
     "Replay",
     "StartState",
     "derivatives",
+    "design_excitation",
     "fit_hydraulic",
     "fit_inertial",
     "identify",
