@@ -9,7 +9,11 @@ it, while a window of 0.25 s stays on the logged motion. The first ``settle`` se
 :func:`scipy.optimize.least_squares` (trust-region reflective, finite-difference Jacobian) on the
 pressure residuals of every scored sample divided by the transducer noise, each parameter as
 ln(value / nominal) within a factor 10 of its nominal value. Standard errors come from the Jacobian at
-the solution: cov = s²·(JᵀJ)⁻¹, s² the residuals' mean square per degree of freedom.
+the solution: cov = s²·(JᵀJ)⁻¹, s² the residuals' mean square per degree of freedom. They treat the
+residuals as white; the start states' errors make them correlated within a window, so they are optimistic:
+on the validation log (tests/test_identify.py) the bulk modulus and valve gains come back within 0.3–1 %
+of the truth with standard errors of 0.1–0.6 %. Cost: a fit of 4 parameters on 8 windows of 0.25 s runs
+about 40 replays of the windows (some 15 s); with the six leakages, some 200 (under 2 minutes).
 
 Parameters (``what``): ``"bulk_modulus"`` (``fluid.bulk_modulus``, the effective one: hoses and walls
 keep their own compliance), ``"rated_flow"`` (each valve's ``rated_flow``: one flow gain per valve, the
