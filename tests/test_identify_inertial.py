@@ -159,12 +159,15 @@ def test_payload_and_friction_from_a_noisy_quantised_log(wrist: wristdyn.Wrist, 
     """Encoder quantisation and noise, pressure noise and quantisation: the mass at P within 5 %, friction 6 %.
 
     Measured over six seeds: the mass at P −0.6 % to +4.0 %, every friction value within 4.6 % (the motor's viscous
-    coefficient the worst); with the centre of mass fitted too, the mass (correlated with c along the roll axis,
+    coefficient the worst), the mass's standard error 0.054 kg against a scatter of 0.036 kg; with the centre of
+    mass fitted too, the mass (correlated with c along the roll axis,
     which only the inertial terms separate from it) +4 % to +8.4 %, tested within 10 %.
     """
     log = sensed(truth, seed)
     fit = fit_inertial(wrist, log, hydraulics=default_hydraulics(), what=("payload_mass", "friction"))
-    assert fit.estimates["payload.mass"].value == pytest.approx(PAYLOAD, rel=0.05)
+    mass = fit.estimates["payload.mass"]
+    assert mass.value == pytest.approx(PAYLOAD, rel=0.05)
+    assert abs(mass.value - PAYLOAD) < 3.0 * mass.std_error  # the standard error covers the noise (decorrelated)
     _check_friction(fit, 0.06)
     full = fit_inertial(wrist, log, hydraulics=default_hydraulics())
     assert full.estimates["payload.mass"].value == pytest.approx(PAYLOAD, rel=0.10)
@@ -219,3 +222,19 @@ def test_fit_inertial_refuses_bad_requests(wrist: wristdyn.Wrist, truth: SimResu
     no_motor = dataclasses.replace(log, pressures={k: v for k, v in log.pressures.items() if "motor" not in k})
     with pytest.raises(UsageError, match="motor_a"):
         fit_inertial(wrist, no_motor)
+
+
+def test_stribeck_fit_finds_the_breakaway_friction(wrist: wristdyn.Wrist, truth: SimResult) -> None:
+    """friction="stribeck" also fits F_s: within 20 % (the hump sits below v_s = 10 mm/s, where rows are few).
+
+    Measured on the noise-free log: pitch F_s 269.2 N (true 270), swing 156.9 N (true 190); the payload and the
+    Coulomb and viscous values stay within 2 %.
+    """
+    fit = fit_inertial(wrist, Log.from_result(truth), hydraulics=default_hydraulics(), friction="stribeck")
+    _check_friction(fit, 0.02)
+    assert fit.estimates["payload.mass"].value == pytest.approx(PAYLOAD, rel=0.02)
+    assert fit.estimates["pitch.static_friction"].value == pytest.approx(270.0, rel=0.2)
+    assert fit.estimates["swing.static_friction"].value == pytest.approx(190.0, rel=0.2)
+    assert fit.estimates["pitch.static_friction"].unit == "N"
+    _, h = fit.apply(wrist, default_hydraulics())
+    assert h.swing_cylinder.static_friction == pytest.approx(fit.estimates["swing.static_friction"].value)
