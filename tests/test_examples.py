@@ -322,6 +322,85 @@ def check_identify_wrist(out: str, folder: Path) -> None:
     assert written == {"identification.txt", "forces.png", "pressures.png"}
 
 
+P_SUPPLY, P_TANK, P_ATM = 16e6 + 101325.0, 3e5 + 101325.0, 101325.0  # the default circuit [Pa, absolute]
+
+
+def check_capability_map(out: str, folder: Path) -> None:
+    """Holding limits are pressure × area by hand (40/22 mm, 10 cm³/rev); a 10 kg payload takes 10·g off the +z force.
+
+    Gravity is along +z0, so a mass m at P is a +z force m·g at P: the +z envelope with 10 kg is the
+    empty wrist's less 98.1 N (to the printed 0.1 N). Every payload and speed is positive, and the
+    files are written.
+    """
+    a_a, a_r = math.pi * 0.040**2 / 4.0, math.pi * 0.022**2 / 4.0
+    a_b = a_a - a_r
+    low, high = numbers(line_with(out, "pitch cylinder holding force [N]:"))
+    assert math.isclose(high, P_SUPPLY * a_a - P_TANK * a_b - P_ATM * a_r, abs_tol=0.006)
+    assert math.isclose(low, P_TANK * a_a - P_SUPPLY * a_b - P_ATM * a_r, abs_tol=0.006)
+    torque = 10e-6 / (2.0 * math.pi) * (P_SUPPLY - P_TANK)
+    assert numbers(line_with(out, "roll motor holding torque [N.m]:")) == pytest.approx([-torque, torque], abs=6e-4)
+    static, full = numbers(line_with(out, "cost per grid point [ms]:"))
+    assert 0.0 < static < full
+    assert numbers(line_with(out, "max_payload  "))[0] > 25.0
+    assert min(numbers(line_with(out, "max_joint_speed         pitch -"))) > 0.0
+    loaded = numbers(line_with(out, "at alpha = "))[-1]
+    empty = numbers(line_with(out, "the same pose without payload:"))[-1]
+    assert math.isclose(empty - loaded, 10.0 * G, abs_tol=0.11), (empty, loaded)
+    written = folder / "capability_map"
+    assert (written / "capability.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert (written / "capability.nc").stat().st_size > 0
+
+
+def check_sizing(out: str, folder: Path) -> None:
+    """The chosen bore is the first of the tried ISO bores whose payload reaches 25 × 1.25 kg; areas by hand.
+
+    The worst-case payload grows with the bore (tried in series order), the one before the chosen
+    fails, every margin line is at least its factor (1.25 payload, 1.1 speeds).
+    """
+    del folder
+    tried = [numbers(line) for line in out.splitlines() if line.startswith("tried bore")]
+    bores, worst = [t[0] for t in tried], [t[1] for t in tried]
+    assert bores == sorted(bores) and worst == sorted(worst)
+    assert worst[-1] >= 25.0 * 1.25 > worst[-2]
+    bore, rod = numbers(line_with(out, "cylinders (pitch and swing): bore"))[:2]
+    assert bore == bores[-1]
+    assert numbers(line_with(out, "next smaller series bore:"))[0] == bores[-2]
+    a_a, a_b = numbers(line_with(out, "chosen areas [mm^2]:"))
+    assert math.isclose(a_a, math.pi * bore**2 / 4.0, abs_tol=0.006)
+    assert math.isclose(a_b, math.pi * (bore**2 - rod**2) / 4.0, abs_tol=0.006)
+    assert numbers(line_with(out, "payload  "))[-1] >= 1.25
+    for axis in ("pitch", "swing", "roll"):
+        assert numbers(line_with(out, f"{axis} speed  "))[-1] >= 1.1, axis
+
+
+def check_load_sensing(out: str, folder: Path) -> None:
+    """The load-sensing supply needs less pump energy and is more efficient; both runs track and balance.
+
+    Physical ordering: a constant-pressure pump holds about its 16 MPa setting, a load-sensing one
+    follows the load (lower mean pressure), so it delivers less energy for the same maneuver, with
+    about the same useful work; each run's energy balance closes to 1e-6. Its tracking error is larger
+    (the PID gains were tuned for a 16 MPa supply; the LS pump rises from standby with its lag).
+    """
+    del folder
+    pressures = {}
+    for name in ("constant-pressure", "load-sensing"):
+        pump, _, useful, valves, _, _, _, efficiency = numbers(line_with(out, f"{name} supply: pump"))
+        assert 0.0 < useful < pump and 0.0 <= valves < pump and 0.0 < efficiency < 100.0, (name, pump, useful)
+        assert math.isclose(efficiency, 100.0 * useful / pump, rel_tol=0.02, abs_tol=0.01), (name, efficiency)
+        details = [line for line in out.splitlines() if line.startswith("  mean supply pressure")]
+        assert len(details) == 2, out
+        mean_p, error, residual = numbers(details[0 if name == "constant-pressure" else 1])
+        # The LS pump starts a move from its standby pressure through a 30 ms lag: the loop lags more.
+        assert error < (1.0 if name == "constant-pressure" else 5.0) and abs(residual) < 1e-6, (name, error, residual)
+        pressures[name] = mean_p
+    assert 15.5 < pressures["constant-pressure"] < 16.2, pressures
+    assert pressures["load-sensing"] < 0.8 * pressures["constant-pressure"], pressures
+    cp, ls, saving = numbers(line_with(out, "pump energy per cycle:"))
+    assert ls < cp and math.isclose(saving, 100.0 * (1.0 - ls / cp), abs_tol=0.1), (cp, ls, saving)
+    cp_eff, ls_eff = numbers(line_with(out, "efficiency:"))
+    assert ls_eff > cp_eff, (cp_eff, ls_eff)
+
+
 def check_identify_payload(out: str, folder: Path) -> None:
     """The design conditions better than the multi-sine; the mass within 5 %, friction 6 %, of the true values.
 
@@ -341,6 +420,7 @@ def check_identify_payload(out: str, folder: Path) -> None:
 
 
 EXPECTED = {
+    "load_sensing": check_load_sensing,
     "closed_loop": check_closed_loop,
     "quickstart": check_quickstart,
     "simulate_and_plot": check_simulate_and_plot,
@@ -354,6 +434,8 @@ EXPECTED = {
     "linear_maps": check_linear_maps,
     "stiff_integrator": check_stiff_integrator,
     "identify_wrist": check_identify_wrist,
+    "capability_map": check_capability_map,
+    "sizing": check_sizing,
     "identify_payload": check_identify_payload,
 }
 
