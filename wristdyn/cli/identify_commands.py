@@ -1,4 +1,6 @@
-"""The identification commands of the ``wristdyn`` command line: ``identify-plan`` (an excitation design).
+"""The identification commands of the ``wristdyn`` command line: ``identify-plan`` and ``identify``.
+
+``identify-plan`` designs an excitation; ``identify`` turns a log into the identified model's report and figures.
 
 :func:`add_identify_commands` registers them on :func:`wristdyn.cli.commands.build_parser`'s sub-parsers.
 """
@@ -11,8 +13,12 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from ..errors import MissingDependencyError
+
 DEFAULT_PLAN = "identify_plan.json"
 """Where ``wristdyn identify-plan`` writes the plan by default."""
+DEFAULT_IDENTIFY_OUT = "wristdyn-identify"
+"""Output folder of ``wristdyn identify`` unless told otherwise."""
 
 
 def _bounded(description: str, convert: Callable[[str], Any], valid: Callable[[Any], bool]) -> Callable[[str], Any]:
@@ -48,8 +54,57 @@ def _cmd_identify_plan(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_identify(args: argparse.Namespace) -> int:
+    """Read the log, identify, print the report and write it with the figures into the output folder."""
+    from ..identify.api import identify
+    from ..identify.read import read_log
+    from ..model.wrist import load
+
+    log = read_log(args.log)
+    wrist = load(args.urdf)
+    found = identify(wrist, log, what=tuple(args.what)) if args.what else identify(wrist, log)
+    text = found.report()
+    print(text)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    files = [out / "identification.txt"]
+    files[0].write_text(text + "\n", encoding="utf-8")
+    if not args.no_plots:
+        try:
+            files += found.plots(out)
+        except MissingDependencyError as exc:
+            print(f"wristdyn: no figures: {exc}")
+    print(f"\nwrote {len(files)} files to {out.resolve()}:")
+    for path in files:
+        print(f"  {path}")
+    return 0
+
+
+def _add_identify(sub: Any) -> None:
+    """Add ``identify`` to the ``wristdyn`` sub-parsers."""
+    command = sub.add_parser(
+        "identify",
+        help="identify a wrist from a logged run (CSV or Parquet): payload, friction, bulk modulus, valve gains",
+    )
+    command.add_argument("log", help="the log (SimResult.to_csv output or a DAQ export with the schema's columns)")
+    command.add_argument(
+        "-o", "--out", default=DEFAULT_IDENTIFY_OUT, help="folder for the report and plots (default: %(default)s)"
+    )
+    command.add_argument("--urdf", default=None, help="the nominal wrist's URDF (default: the shipped wrist)")
+    command.add_argument(
+        "--what",
+        nargs="+",
+        default=None,
+        metavar="ITEM",
+        help="what to fit: payload, payload_mass, base, friction, bulk_modulus, rated_flow, leakage or a "
+        "part.field name (default: payload friction bulk_modulus rated_flow leakage)",
+    )
+    command.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
+    command.set_defaults(func=_cmd_identify)
+
+
 def add_identify_commands(sub: Any) -> None:
-    """Add ``identify-plan`` to the ``wristdyn`` sub-parsers.
+    """Add ``identify-plan`` and ``identify`` to the ``wristdyn`` sub-parsers.
 
     Args:
         sub: The ``argparse`` sub-parsers action of the ``wristdyn`` parser.
@@ -84,6 +139,7 @@ def add_identify_commands(sub: Any) -> None:
         help="optimiser iterations (default: %(default)s)",
     )
     plan.set_defaults(func=_cmd_identify_plan)
+    _add_identify(sub)
 
 
-__all__ = ["DEFAULT_PLAN", "add_identify_commands"]
+__all__ = ["DEFAULT_IDENTIFY_OUT", "DEFAULT_PLAN", "add_identify_commands"]

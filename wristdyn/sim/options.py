@@ -42,6 +42,7 @@ class SimulationOverrides(TypedDict, total=False):
     f_tool: Any
     disturbance: Any
     q0: Any
+    qd0: Any
     valve_commands: Callable[[float], Any] | None
     base_motion: Callable[[float], Any] | None
     world_gravity: Any
@@ -54,6 +55,7 @@ class SimulationOverrides(TypedDict, total=False):
     cylinder_inertia: bool
     initial_pressures: Mapping[str, float] | None
     initial_spool: Any
+    initial_spool_rate: Any
     held_axes: Any
     f_tool_frame: str
 
@@ -111,6 +113,7 @@ class SimulationOptions:
         f_tool: Force (3,) [N] or wrench (6,) at P in Σ0 axes, constant or t ↦ value.
         disturbance: Joint torques d (3,) [N.m], constant or t ↦ value.
         q0: Initial joint angles [rad] (default: the reference at t = 0).
+        qd0: Initial joint rates (3,) [rad/s] (default: at rest).
         valve_commands: t ↦ spool commands (3,), replacing the controller.
         base_motion: t ↦ (world_T_base, twist, acceleration) of Σ0.
         world_gravity: Gravity in the world frame with base_motion [m/s^2].
@@ -124,6 +127,7 @@ class SimulationOptions:
         cylinder_inertia: Include the cylinders' barrel and rod bodies.
         initial_pressures: Start pressures [Pa] by PRESSURE_NAMES name.
         initial_spool: Start spool positions (3,) [-] in [−1, 1].
+        initial_spool_rate: Start spool velocities (3,) [1/s] (default 0).
         held_axes: Axes held fixed (indices 0..2 or names).
         f_tool_frame: Axes of f_tool: ``"base"`` (Σ0's, the default) or ``"world"`` (on a moving base).
     """
@@ -135,6 +139,7 @@ class SimulationOptions:
     f_tool: Any = None
     disturbance: Any = None
     q0: Any = None
+    qd0: Any = None
     valve_commands: Callable[[float], Any] | None = None
     base_motion: Callable[[float], Any] | None = None
     world_gravity: Any = (0.0, 0.0, -9.80665)
@@ -147,6 +152,7 @@ class SimulationOptions:
     cylinder_inertia: bool = True
     initial_pressures: Mapping[str, float] | None = None
     initial_spool: Any = None
+    initial_spool_rate: Any = None
     held_axes: Any = ()
     f_tool_frame: str = "base"
 
@@ -220,6 +226,19 @@ def _held_axes(value: Any) -> tuple[int, ...]:
     return tuple(sorted(axes))
 
 
+def _initial_rates(value: Any, held_axes: tuple[int, ...]) -> np.ndarray | None:
+    """simulate()'s qd0 checked: None, or three finite joint rates [rad/s], zero on every held axis."""
+    if value is None:
+        return None
+    rates = real_array("qd0", value, "(3,) joint rates [rad/s]")
+    if rates.shape != (3,) or not np.all(np.isfinite(rates)):
+        raise ParameterError("qd0", rates.tolist(), "(3,) finite joint rates [rad/s], or None")
+    moving = [axis for axis in held_axes if rates[axis] != 0.0]
+    if moving:
+        raise UsageError("qd0", rates.tolist(), f"zero rates on the held axes (axis {moving[0]} is held)")
+    return rates
+
+
 def _initial_pressures(value: Any, vapour_pressure: float) -> dict[str, float] | None:
     """simulate()'s initial_pressures checked: names of PRESSURE_NAMES, finite in (p_v, 1 GPa] [Pa]."""
     if value is None:
@@ -250,6 +269,7 @@ def _checked(values: dict[str, Any]) -> dict[str, Any]:
     f_tool = values["f_tool"]
     disturbance = values["disturbance"]
     q0 = values["q0"]
+    qd0 = values["qd0"]
     valve_commands = values["valve_commands"]
     base_motion = values["base_motion"]
     world_gravity = values["world_gravity"]
@@ -262,6 +282,7 @@ def _checked(values: dict[str, Any]) -> dict[str, Any]:
     cylinder_inertia = values["cylinder_inertia"]
     initial_pressures = values["initial_pressures"]
     initial_spool = values["initial_spool"]
+    initial_spool_rate = values["initial_spool_rate"]
     held_axes = values["held_axes"]
     f_tool_frame = choice("f_tool_frame", values["f_tool_frame"], ("base", "world"))
     payload = real_number("payload", payload, "finite and >= 0 [kg]", lower=0.0)
@@ -284,6 +305,7 @@ def _checked(values: dict[str, Any]) -> dict[str, Any]:
         progress = boolean("progress", progress)
     cylinder_inertia = boolean("cylinder_inertia", cylinder_inertia)
     held_axes = _held_axes(held_axes)
+    qd0 = _initial_rates(qd0, held_axes)
     world_gravity = real_array("world_gravity", world_gravity, "shape (3,) [m/s^2]")
     if world_gravity.shape != (3,) or not np.all(np.isfinite(world_gravity)):
         raise ParameterError("world_gravity", world_gravity.tolist(), "three finite numbers [m/s^2]")
@@ -370,6 +392,12 @@ def _checked(values: dict[str, Any]) -> dict[str, Any]:
         initial_spool = real_array("initial_spool", initial_spool, "(3,) spool positions in [-1, 1]")
         if initial_spool.shape != (3,) or not np.all(np.abs(initial_spool) <= 1.0):
             raise ParameterError("initial_spool", initial_spool.tolist(), "(3,) finite spool positions in [-1, 1]")
+    if initial_spool_rate is not None:
+        initial_spool_rate = real_array("initial_spool_rate", initial_spool_rate, "(3,) spool velocities [1/s]")
+        if initial_spool_rate.shape != (3,) or not np.all(np.isfinite(initial_spool_rate)):
+            raise ParameterError(
+                "initial_spool_rate", initial_spool_rate.tolist(), "(3,) finite spool velocities [1/s], or None"
+            )
     return {
         "hydraulics": hydraulics,
         "controller": controller,
@@ -378,6 +406,7 @@ def _checked(values: dict[str, Any]) -> dict[str, Any]:
         "f_tool": f_tool,
         "disturbance": disturbance,
         "q0": q0,
+        "qd0": qd0,
         "valve_commands": valve_commands,
         "base_motion": base_motion,
         "world_gravity": world_gravity,
@@ -390,6 +419,7 @@ def _checked(values: dict[str, Any]) -> dict[str, Any]:
         "cylinder_inertia": cylinder_inertia,
         "initial_pressures": initial_pressures,
         "initial_spool": initial_spool,
+        "initial_spool_rate": initial_spool_rate,
         "held_axes": held_axes,
         "f_tool_frame": f_tool_frame,
     }
