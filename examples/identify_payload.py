@@ -16,8 +16,8 @@ import numpy as np
 from _common import QUICK, output_dir
 
 import wristdyn
-from wristdyn.identify import fit_inertial
-from wristdyn.identify.excitation import SearchSettings, design_excitation
+from wristdyn.identification import fit_inertial
+from wristdyn.identification.excitation import SearchSettings, design_excitation
 
 PAYLOAD = 2.5
 FRICTION = {"coulomb_friction": 200.0, "static_friction": 270.0, "viscous_friction": 2200.0}

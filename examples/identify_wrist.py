@@ -3,7 +3,7 @@
 Run ``python examples/identify_wrist.py``. The simulator plays the "real" wrist: a 1.5 kg payload, a
 bulk modulus of 1.2 GPa (1.6 nominal) and a pitch valve 15 % slower than its datasheet. Its closed-loop
 multisine run is logged through the default encoders and 25 MPa, 12-bit pressure transducers
-(``measured_log``). ``wristdyn.identify`` (the package is callable; mypy prefers ``identify.identify``) fits
+(``measured_log``). ``wristdyn.identify`` fits
 the payload and the friction on the forces the pressures
 push with, then the bulk modulus and the valve gains on the pressures, replaying the logged valve commands
 in 0.25 s windows from the logged states. The identified ``(wrist, hydraulics)`` then replays a fresh run.
@@ -17,7 +17,7 @@ import numpy as np
 from _common import QUICK, output_dir
 
 import wristdyn
-from wristdyn.identify import identify, measured_log, replay
+from wristdyn.identification import measured_log, replay
 
 
 def multisine(seed: int) -> wristdyn.trajectory.FunctionTrajectory:
@@ -40,7 +40,7 @@ def main() -> None:
     )
     true_wrist = wrist.with_payload(1.5)
     log = measured_log(wristdyn.simulate(true_wrist, multisine(1), 4.0, hydraulics=truth), seed=1)
-    found = identify(wrist, log, what=("payload_mass", "friction", "bulk_modulus", "rated_flow"))
+    found = wristdyn.identify(wrist, log, what=("payload_mass", "friction", "bulk_modulus", "rated_flow"))
     out = output_dir("identify_wrist")
     (out / "identification.txt").write_text(found.report() + "\n", encoding="utf-8")
     e = found.estimates

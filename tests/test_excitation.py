@@ -1,4 +1,4 @@
-"""Tests of wristdyn.identify.excitation: the Fourier-series trajectory, the limits, the design, identify-plan."""
+"""Tests of wristdyn.identification.excitation: the Fourier-series trajectory, the limits, the design, identify-plan."""
 
 from __future__ import annotations
 
@@ -13,7 +13,7 @@ import wristdyn
 from wristdyn.cli import commands as cli
 from wristdyn.errors import ParameterError
 from wristdyn.hydraulics import default_hydraulics
-from wristdyn.identify.excitation import (
+from wristdyn.identification.excitation import (
     FourierTrajectory,
     SearchSettings,
     _at_rest,

@@ -1,4 +1,4 @@
-"""Identification from logged data: the hydraulic fit (wristdyn.identify.hydraulic) and the identify() façade.
+"""Identification from logged data: the hydraulic fit (wristdyn.identification.hydraulic) and the identify() façade.
 
 The logs are made by the simulator from a "true" wrist that differs from the nominal one, read through the
 default encoders and the documented pressure transducers (0–25 MPa, 0.25 % FS as 2σ, 12 bit).
@@ -16,7 +16,7 @@ import pytest
 import wristdyn
 from wristdyn.errors import ArgumentTypeError, UnknownNameError, UsageError
 from wristdyn.hydraulics import HydraulicParameters, default_hydraulics
-from wristdyn.identify.hydraulic import (
+from wristdyn.identification.hydraulic import (
     GROUPS,
     field_value,
     fit_hydraulic,
@@ -24,8 +24,8 @@ from wristdyn.identify.hydraulic import (
     replay,
     with_values,
 )
-from wristdyn.identify.log import Log
-from wristdyn.identify.transducer import PressureTransducer, measured_log
+from wristdyn.identification.log import Log
+from wristdyn.identification.transducer import PressureTransducer, measured_log
 from wristdyn.sim.simulation import simulate
 
 

@@ -1,4 +1,4 @@
-"""Tests of wristdyn.identify.inertial: the regressor in actuator space, friction columns, payload and friction fits.
+"""Tests of wristdyn.identification.inertial: the actuator-space regressor, friction columns, payload and friction fits.
 
 The validation logs come from a "true" wrist the simulator runs: 2 kg at P and seal and motor friction changed from
 the nominal circuit the fits start from (pitch F_c 150 → 200 N, b 1500 → 2200 N.s/m; swing F_c 150 → 120 N,
@@ -16,7 +16,7 @@ from conftest import SEED
 import wristdyn
 from wristdyn.errors import UnknownNameError, UsageError
 from wristdyn.hydraulics import HydraulicParameters, default_hydraulics
-from wristdyn.identify import Log, fit_inertial, inertial, measured_forces
+from wristdyn.identification import Log, fit_inertial, inertial, measured_forces
 from wristdyn.sim.result import SimResult
 from wristdyn.sim.simulation import simulate
 from wristdyn.trajectory import Sine

@@ -1,4 +1,4 @@
-"""Tests of wristdyn.identify.log and .read: the Log container, reading logs, resampling, derivatives."""
+"""Tests of wristdyn.identification.log and .read: the Log container, reading logs, resampling, derivatives."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ import pytest
 
 import wristdyn
 from wristdyn.errors import InputShapeError, NonFiniteError, ParameterError, UnknownNameError, UsageError
-from wristdyn.identify import Log, derivatives, read_log, resample
+from wristdyn.identification import Log, derivatives, read_log, resample
 from wristdyn.sim.result import SimResult
 from wristdyn.sim.simulation import simulate
 from wristdyn.state import PRESSURE_NAMES
@@ -52,7 +52,7 @@ def test_log_keeps_values() -> None:
     assert log.qd is None
 
 
-# --- reading, resampling, derivatives (wristdyn.identify.read) ---------------------------------
+# --- reading, resampling, derivatives (wristdyn.identification.read) ---------------------------------
 
 
 @pytest.fixture(scope="module")

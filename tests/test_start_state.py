@@ -9,8 +9,8 @@ import pytest
 
 import wristdyn
 from wristdyn.errors import OutOfRangeError, ParameterError, UsageError
-from wristdyn.identify.log import Log
-from wristdyn.identify.start import logged_commands, spool_history, start_state
+from wristdyn.identification.log import Log
+from wristdyn.identification.start import logged_commands, spool_history, start_state
 from wristdyn.sim.simulation import simulate
 from wristdyn.state import PRESSURE_NAMES
 

@@ -12,7 +12,7 @@ Example:
 
 from __future__ import annotations
 
-from . import hydraulics, identify, trajectory
+from . import hydraulics, identification, trajectory
 from .analysis.capability import capability
 from .analysis.closed_loop import ClosedLoopModel, StabilityMargins
 from .analysis.linearize import LinearModel, linearize
@@ -48,7 +48,8 @@ from .errors import (
     WristdynError,
 )
 from .hydraulics import HydraulicParameters, default_hydraulics
-from .identify.read import read_log
+from .identification.api import Identification, identify
+from .identification.read import read_log
 from .model.paper import compare_with_paper
 from .model.wrist import Wrist, load
 from .sim.health import HealthThresholds, run_warnings
@@ -71,6 +72,7 @@ __all__ = [
     "GeometryError",
     "HealthThresholds",
     "HydraulicParameters",
+    "Identification",
     "InputShapeError",
     "JointLimitError",
     "LinearModel",
@@ -106,6 +108,7 @@ __all__ = [
     "default_hydraulics",
     "export_mounted_html",
     "hydraulics",
+    "identification",
     "identify",
     "linear_maps",
     "linearize",

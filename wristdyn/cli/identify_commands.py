@@ -37,7 +37,7 @@ def _bounded(description: str, convert: Callable[[str], Any], valid: Callable[[A
 
 
 def _cmd_identify_plan(args: argparse.Namespace) -> int:
-    from ..identify.excitation import SearchSettings, design_excitation
+    from ..identification.excitation import SearchSettings, design_excitation
     from ..model.wrist import load
 
     wrist = load()
@@ -56,8 +56,8 @@ def _cmd_identify_plan(args: argparse.Namespace) -> int:
 
 def _cmd_identify(args: argparse.Namespace) -> int:
     """Read the log, identify, print the report and write it with the figures into the output folder."""
-    from ..identify.api import identify
-    from ..identify.read import read_log
+    from ..identification.api import identify
+    from ..identification.read import read_log
     from ..model.wrist import load
 
     log = read_log(args.log)

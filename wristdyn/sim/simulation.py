@@ -198,7 +198,7 @@ def simulate(
         q0: Initial joint angles [rad] (default: the reference at t = 0).
         qd0: Initial joint rates (3,) [rad/s] (default: at rest; zero on held axes). With q0,
             initial_pressures and initial_spool a run starts from a logged state rather than from the
-            equilibrium (:meth:`wristdyn.identify.Log.start_state`).
+            equilibrium (:meth:`wristdyn.identification.Log.start_state`).
         valve_commands: t ↦ spool commands (3,) in [−1, 1], sampled at the controller
             rate; replaces the controller (the reference is then only recorded).
         base_motion: t ↦ (world_T_base (4, 4), spatial velocity (6,), spatial
@@ -254,7 +254,7 @@ def simulate(
         initial_spool: Starting spool positions (3,) [-] in [−1, 1] instead of the
             equilibrium openings (at rest); also the command held before the first update.
         initial_spool_rate: Starting spool velocities (3,) [1/s] (default 0: at rest), with
-            initial_spool for a spool caught moving (a logged state: :meth:`wristdyn.identify.Log.start_state`).
+            initial_spool for a spool caught moving (a logged state: :meth:`wristdyn.identification.Log.start_state`).
         held_axes: Axes held fixed at q0, by index (0 pitch, 1 swing, 2 roll) or name:
             ṡ = s̈ = 0 for each, the others move with the free block of M_s (the held
             coordinates' inertia coupling removed); the held axis's hydraulics still run,

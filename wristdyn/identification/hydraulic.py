@@ -1,7 +1,7 @@
 """Hydraulic identification: bulk modulus, valve flow gains and leakages from the logged pressures.
 
 The logged valve commands are replayed through the compiled engine, open loop, in short windows each
-started from the logged state at its first sample (:func:`~wristdyn.identify.start.start_state`: angles,
+started from the logged state at its first sample (:func:`~wristdyn.identification.start.start_state`: angles,
 rates fitted from the angles, pressures averaged over ±5 ms, spools = the previous command): an open-loop
 hydraulic actuator integrates its flow, so one long replay would drift in position and the pressures with
 it, while a window of 0.25 s stays on the logged motion. The first ``settle`` seconds of each window
@@ -139,7 +139,8 @@ def replay_windows(
 
     Args:
         log: The log.
-        hydraulics: The circuit whose spool model gives the spools (:func:`~wristdyn.identify.start.start_states`).
+        hydraulics: The circuit whose spool model gives the spools
+            (:func:`~wristdyn.identification.start.start_states`).
         window: Length of each window [s].
         settle: Unscored start of each window [s], < window.
         max_windows: Most windows kept (None: all).
@@ -272,7 +273,7 @@ class HydraulicFit:
     """The result of :func:`fit_hydraulic`.
 
     Attributes:
-        estimates: ``part.field`` name → :class:`~wristdyn.identify.inertial.Estimate` (value, unit, standard
+        estimates: ``part.field`` name → :class:`~wristdyn.identification.inertial.Estimate` (value, unit, standard
             error from the Jacobian at the solution).
         nominal: ``part.field`` name → the value the fit started from.
         hydraulics: The circuit parameters with the estimates in them.

@@ -532,7 +532,7 @@ def fit_inertial(
     Args:
         wrist: The nominal wrist.
         log: A uniformly sampled log with angles and the six chamber pressures (raw: it
-            is filtered and differentiated here, :func:`~wristdyn.identify.read.derivatives`
+            is filtered and differentiated here, :func:`~wristdyn.identification.read.derivatives`
             at ``cutoff_hz``, the regressor filtered alike); a log that already has ``qdd``
             is used as it is.
         hydraulics: The nominal circuit (areas, displacement, friction's smoothing and

@@ -1,14 +1,10 @@
 """Identification of a real wrist from its logged sensors: logs, inertial and friction fits, hydraulic fits.
 
-The package is callable: ``wristdyn.identify(wrist, log, …)`` is :func:`~wristdyn.identify.api.identify`
-(the façade), and ``wristdyn.identify.Log``, ``wristdyn.identify.fit_hydraulic``, … its parts.
+``wristdyn.identify(wrist, log, …)`` is the façade (:func:`~wristdyn.identification.api.identify`);
+``wristdyn.read_log`` reads a log; the parts (``Log``, ``fit_inertial``, ``fit_hydraulic``, …) are here.
 """
 
 from __future__ import annotations
-
-import sys
-import types
-from typing import Any
 
 from .api import Identification, identify
 from .excitation import ExcitationPlan, FourierTrajectory, design_excitation
@@ -43,14 +39,3 @@ __all__ = [
     "resample",
     "start_state",
 ]
-
-
-class _CallablePackage(types.ModuleType):
-    """This package, callable as :func:`~wristdyn.identify.api.identify` (``wristdyn.identify(wrist, log)``)."""
-
-    def __call__(self, *args: Any, **kwargs: Any) -> Identification:
-        """:func:`~wristdyn.identify.api.identify` (its arguments and result)."""
-        return identify(*args, **kwargs)
-
-
-sys.modules[__name__].__class__ = _CallablePackage

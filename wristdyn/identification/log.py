@@ -59,7 +59,7 @@ class Log:
         command: Valve commands (N, 3) [-] in [−1, 1] (pitch, swing, roll).
         qd: Joint rates (N, 3) [rad/s], if logged (else None: derived by filtering).
         qdd: Joint accelerations (N, 3) [rad/s^2], if derived
-            (:func:`wristdyn.identify.read.derivatives`; else None).
+            (:func:`wristdyn.identification.read.derivatives`; else None).
         s: Actuator coordinates (N, 3) [m, m, rad] (x1, x2, θm), if logged.
         spool: Spool positions (N, 3) [-], if logged.
         flows: Name → (N,) [m^3/s], if logged (the names SimResult uses).
@@ -110,7 +110,7 @@ class Log:
     def start_state(self, t0: float | None = None, **fit: Any) -> StartState:
         """The logged state at the sample nearest t0 (default: the first), for simulate() to start from.
 
-        :func:`wristdyn.identify.start.start_state` (rates fitted when not logged, spools from the valves'
+        :func:`wristdyn.identification.start.start_state` (rates fitted when not logged, spools from the valves'
         model); ``simulate(..., **state.options())`` starts there.
 
         Args:

@@ -8,7 +8,7 @@ so q̇_i = Σ a_il·cos(ω·l·t) + b_il·sin(ω·l·t). The first harmonic's co
 so that q̇(0) = q̈(0) = 0 with ``at_rest`` (Σ_l a_il = 0, Σ_l l·b_il = 0): the trajectory
 then starts, and repeats, at rest. :func:`design_excitation` chooses the coefficients (``scipy.optimize``'s
 SLSQP from a seeded start) to minimise the condition number of the regressor
-:func:`~wristdyn.identify.inertial.fit_inertial` would stack on the trajectory (its columns
+:func:`~wristdyn.identification.inertial.fit_inertial` would stack on the trajectory (its columns
 scaled to unit norm, the rows weighted as in the fit), subject to the joint limits (with a
 margin), a roll range, and rod and motor speeds within a fraction of what the valves'
 rated flow can feed. The baseline is a plain multi-sine: every harmonic with the same
@@ -187,7 +187,7 @@ def condition_number(
 ) -> float:
     """The condition number of the regressor fit_inertial would stack along one period of a trajectory [-].
 
-    The columns are those :func:`~wristdyn.identify.inertial.fit_inertial` fits for ``what``
+    The columns are those :func:`~wristdyn.identification.inertial.fit_inertial` fits for ``what``
     (the payload's linearised at a point mass at P: its mass and first moments), scaled to
     unit norm; rows weighted by the pressure sensors' force noise. Exact rates and
     accelerations of the trajectory at ``samples`` evenly spaced times.

@@ -3,9 +3,9 @@
 Practice in hydraulic manipulators, in two stages:
 
 1. the rigid body and the friction from the forces the chamber pressures push with
-   (:func:`~wristdyn.identify.inertial.fit_inertial`: linear least squares on the regressor, or a small
+   (:func:`~wristdyn.identification.inertial.fit_inertial`: linear least squares on the regressor, or a small
    nonlinear fit for a payload at P);
-2. the hydraulic parameters from the pressure dynamics (:func:`~wristdyn.identify.hydraulic.fit_hydraulic`:
+2. the hydraulic parameters from the pressure dynamics (:func:`~wristdyn.identification.hydraulic.fit_hydraulic`:
    the logged valve commands replayed through the compiled engine from the logged states, nonlinear least
    squares), on the wrist and circuit stage 1 identified.
 
@@ -79,7 +79,7 @@ class Identification:
     """The identified model of a wrist (:func:`identify`).
 
     Attributes:
-        estimates: Name → :class:`~wristdyn.identify.inertial.Estimate` (value, unit, standard error) of
+        estimates: Name → :class:`~wristdyn.identification.inertial.Estimate` (value, unit, standard error) of
             both fits: ``payload.mass``, ``pitch.coulomb_friction``, …, ``fluid.bulk_modulus``,
             ``pitch_valve.rated_flow``, ….
         wrist: The nominal wrist the identification started from.
@@ -158,7 +158,7 @@ class Identification:
         return "\n".join(lines)
 
     def predicted(self, log: Log | None = None, *, identified: bool = True) -> Replay:
-        """A model's replay of a log (:func:`~wristdyn.identify.hydraulic.replay`, 0.25 s windows).
+        """A model's replay of a log (:func:`~wristdyn.identification.hydraulic.replay`, 0.25 s windows).
 
         Args:
             log: The log (default: the one fitted on; another one validates the model).
@@ -238,7 +238,7 @@ def identify(
         hydraulics: The nominal circuit (default :func:`~wristdyn.default_hydraulics`).
         what: The inertial fit's items (``"payload"``, ``"payload_mass"``, ``"base"``, ``"friction"``)
             and the hydraulic fit's (``"bulk_modulus"``, ``"rated_flow"``, ``"leakage"``, or single
-            ``part.field`` names of :data:`~wristdyn.identify.hydraulic.GROUPS`).
+            ``part.field`` names of :data:`~wristdyn.identification.hydraulic.GROUPS`).
         friction: The inertial fit's friction model (``"coulomb_viscous"`` or ``"stribeck"``).
         max_windows: Most replay windows of the hydraulic fit (None: the whole log).
         options: More keyword arguments for the fits: ``{"inertial": {...}, "hydraulic": {...}}``.
