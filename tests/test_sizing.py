@@ -25,6 +25,7 @@ from wristdyn.analysis.sizing import (
     VALVE_RATED_PRESSURE_DROP,
     Requirements,
     Sizing,
+    design_hook,
     rod_for,
     size,
     with_cylinders,
@@ -46,8 +47,14 @@ def workspace(wrist: wristdyn.Wrist, n: int = GRID) -> dict[str, np.ndarray]:
 
 
 def worst_payload(wrist: wristdyn.Wrist, bore: float, rod: float) -> float:
-    """The smallest max_payload over the grid of the default circuit with this cylinder [kg]."""
-    ds = capability(wrist, with_cylinders(default_hydraulics(), bore, rod), bandwidth=False, **workspace(wrist))
+    """The smallest max_payload over the grid of the default circuit with this cylinder [kg].
+
+    The wrist is its design rebuilt with this bore and rod (the barrels and rods follow them), as size() does.
+    """
+    hook = design_hook(wrist)
+    assert hook is not None
+    rebuilt = hook(bore, rod)
+    ds = capability(rebuilt, with_cylinders(default_hydraulics(), bore, rod), bandwidth=False, **workspace(wrist))
     assert np.all(ds["status"].values == "ok")
     return float(ds["max_payload"].min())
 
@@ -149,6 +156,25 @@ def test_design_for_hook_rebuilds_the_wrist_per_bore(wrist: wristdyn.Wrist, size
     assert bores[: len(sized.candidates)] == list(ISO_3320_BORES[: len(sized.candidates)])
     assert sized.bore >= sized_25.bore
     assert all(r == rod_for(b, 0.040**2 / (0.040**2 - 0.022**2)) for b, r in calls)
+
+
+def test_a_wrist_of_a_design_is_rebuilt_with_each_candidate_bore(wrist: wristdyn.Wrist) -> None:
+    """Without a hook, a wrist of a design is sized with its cylinder bodies following the bore.
+
+    The 12/6 mm barrel of the rebuilt design is lighter than the shipped 40/22 mm one, by the steel the
+    design's own formulas give, and the rebuilt wrist holds more than the same circuit on the 40 mm bodies.
+    """
+    hook = design_hook(wrist)
+    assert hook is not None and design_hook(wristdyn.load(wrist.urdf_path)) is None  # a user URDF: no design
+    small = hook(0.012, 0.006)
+    expected = dataclasses.replace(wrist.design.pitch_cylinder, bore=0.012, rod=0.006)
+    assert small.design is not None and small.design.pitch_cylinder == expected
+    assert small.cylinders["pitch"].barrel_mass < wrist.cylinders["pitch"].barrel_mass
+    assert small.cylinders["swing"].rod_mass < wrist.cylinders["swing"].rod_mass
+    circuit = with_cylinders(default_hydraulics(), 0.012, 0.006)
+    on_rebuilt = capability(small, circuit, bandwidth=False, **workspace(wrist))["max_payload"].min()
+    on_shipped = capability(wrist, circuit, bandwidth=False, **workspace(wrist))["max_payload"].min()
+    assert float(on_rebuilt) > float(on_shipped)
 
 
 def test_a_bandwidth_requirement_is_met_at_the_worst_pose(wrist: wristdyn.Wrist) -> None:

@@ -156,8 +156,18 @@ def test_design_keys_build_the_wrist_from_the_design(tmp_path):
         point = ds.sel({"design.l0": l0, "payload": 5.0})
         assert float(point.max_error) == float(np.max(np.abs(result.q_ref - result.q)))
     assert float(ds.max_error.values[0, 0]) != float(ds.max_error.values[1, 0])  # a longer tool, another run
-    with pytest.raises(UsageError, match="built from the design"):
-        wristdyn.sweep({"design.l0": [0.3]}, reference=REFERENCE, duration=DURATION, wrist=wristdyn.load())
+    # A wrist of a design starts the design keys from its design; a user URDF's wrist (no design) is refused.
+    same = wristdyn.sweep(
+        {"design.l0": [0.33], "payload": [5.0]},
+        reference=REFERENCE,
+        duration=DURATION,
+        wrist=wristdyn.load(),
+        scheduler="sequential",
+        progress=False,
+    )
+    assert float(same.max_error.values[0, 0]) == float(ds.max_error.values[1, 0])
+    with pytest.raises(UsageError, match="a wrist of a design"):
+        wristdyn.sweep({"design.l0": [0.3]}, reference=REFERENCE, duration=DURATION, wrist=wristdyn.load(path))
 
 
 def test_reference_and_option_keys_change_those_fields(wrist):

@@ -20,9 +20,10 @@ The pump and the roll motor are not sized: a speed only a larger pump could give
 payload or bandwidth the largest candidates cannot reach, are refused with a
 :class:`~wristdyn.errors.ParameterError` naming the requirement.
 
-The cylinder bodies (barrel and rod masses) of a wrist loaded from a URDF do not follow the
-bore; pass ``design_for(bore, rod) -> Wrist`` to rebuild the wrist for each candidate
-(the parametric design of issue 14 gives one: ``lambda bore, rod: load(design=replace(d, ...))``).
+The cylinder bodies (barrel and rod masses, centres of mass, inertias) follow each candidate
+bore: a wrist built from a design (``wristdyn.load()``, ``load(design=...)``) is rebuilt with the
+candidate's bore and rod (:func:`design_hook`); a wrist loaded from a user URDF keeps its bodies
+unless ``design_for(bore, rod) -> Wrist`` rebuilds it.
 """
 
 from __future__ import annotations
@@ -261,6 +262,40 @@ def _with_supply(hydraulics: HydraulicParameters, pressure: float | None) -> Hyd
     return replace(hydraulics, supply=replace(supply, compensator_pressure=pressure, relief_pressure=relief))
 
 
+def design_hook(wrist: Wrist) -> DesignFor | None:
+    """The ``design_for`` of a wrist built from a design: its design with each candidate's bore and rod.
+
+    The pitch and swing cylinders of ``wrist.design`` take the candidate bore and rod, so the barrels and
+    rods (masses, centres of mass, inertias) follow them; gravity, joint damping, armature and strict
+    limits are the wrist's. None for a wrist without a design (a user URDF).
+
+    Args:
+        wrist: The wrist sized.
+    """
+    design = wrist.design
+    if design is None:
+        return None
+    from ..model.wrist import load
+
+    gravity = np.array(wrist.model.gravity.linear, dtype=float)
+    armature = np.array(wrist.model.armature, dtype=float)
+
+    def rebuilt(bore: float, rod: float) -> Wrist:
+        cylinders = {
+            name: replace(getattr(design, name), bore=float(bore), rod=float(rod))
+            for name in ("pitch_cylinder", "swing_cylinder")
+        }
+        return load(
+            design=replace(design, **cylinders),
+            gravity=gravity,
+            joint_damping=wrist.joint_damping,
+            armature=armature,
+            strict_limits=wrist.strict_limits,
+        )
+
+    return rebuilt
+
+
 @dataclass
 class _Study:
     """The fixed inputs of one sizing: the grid, the wrist (or its hook) and the payload."""
@@ -447,7 +482,8 @@ def size(
             everything but the bores, rods, valve flows and supply pressure is kept.
         grid: Points per joint over the workspace (α and β between their limits, γ = 0), >= 2.
         design_for: ``(bore [m], rod [m]) -> Wrist`` rebuilding the wrist (its cylinder bodies)
-            for each candidate; None keeps ``wrist`` for every bore.
+            for each candidate; None: :func:`design_hook` for a wrist built from a design
+            (``wristdyn.load()``, ``load(design=...)``), else ``wrist`` for every bore.
 
     Returns:
         The sizing: :attr:`Sizing.hydraulics` is the new circuit, :meth:`Sizing.report` its margins.
@@ -471,6 +507,8 @@ def size(
         raise ArgumentTypeError("hydraulics", hydraulics, "HydraulicParameters or None")
     if design_for is not None:
         function("design_for", design_for, "a callable (bore [m], rod [m]) -> Wrist")
+    else:
+        design_for = design_hook(wrist)
     if isinstance(grid, bool) or not isinstance(grid, int | np.integer) or grid < 2:
         raise ParameterError("grid", grid, "an integer >= 2 (points per joint)")
     req = requirements
