@@ -50,7 +50,18 @@ from ..errors import (
 from ..hydraulics import laws
 from ..hydraulics.system import HydraulicParameters, default_hydraulics
 from ..model.wrist import Wrist
-from .maps import AXES, NO_EQUILIBRIUM, OK, OUTSIDE_WORKSPACE, _grid, _reason, _require_xarray, linear_maps
+from .maps import (
+    AXES,
+    COORDINATE_ATTRS,
+    NO_EQUILIBRIUM,
+    OK,
+    OUTSIDE_WORKSPACE,
+    _grid,
+    _reason,
+    _require_xarray,
+    linear_maps,
+    map_dataset,
+)
 from .modal import natural_frequencies
 
 if TYPE_CHECKING:
@@ -301,33 +312,17 @@ def _dataset(
     attrs: dict[str, Any],
 ) -> xr.Dataset:
     """The capability maps as an xarray.Dataset (units and descriptions in the attributes)."""
-    xr_mod = _require_xarray()
     coord_attrs = {
-        "alpha": {"units": "rad", "description": "pitch angle α"},
-        "beta": {"units": "rad", "description": "side-swing angle β"},
-        "axis": {"units": "", "description": "actuated axis: pitch (x1 → α), swing (x2 → β), roll (θm → γ)"},
+        **COORDINATE_ATTRS,
         "direction": {"units": "", "description": "Σ0 axis of a tool force at P"},
         "sign": {"units": "", "description": "'+' or '-' along the direction (force) or the joint (speed)"},
     }
-    data_vars = {
-        name: (dims, values[name], {"units": units, "description": text})
-        for name, (dims, units, text) in variables.items()
-    }
-    data_vars["status"] = (
-        POINT,
-        status,
-        {
-            "units": "",
-            "description": f"'{OK}', or why the point's values are NaN: '{OUTSIDE_WORKSPACE}: …' (joint limits), "
-            f"'{NO_EQUILIBRIUM}: …' (the supply cannot hold the static load) or '{UNSTABLE}: …'",
-        },
+    description = (
+        f"'{OK}', or why the point's values are NaN: '{OUTSIDE_WORKSPACE}: …' (joint limits), "
+        f"'{NO_EQUILIBRIUM}: …' (the supply cannot hold the static load) or '{UNSTABLE}: …'"
     )
     grids = {**coords, "axis": np.array(AXES), "direction": np.array(DIRECTIONS), "sign": np.array(SIGNS)}
-    return xr_mod.Dataset(
-        data_vars=data_vars,
-        coords={name: (name, grid, coord_attrs[name]) for name, grid in grids.items()},
-        attrs=attrs,
-    )
+    return map_dataset(variables, values, (POINT, status, description), grids, coord_attrs, attrs)
 
 
 def capability(

@@ -235,27 +235,48 @@ def build_dataset(
     Returns:
         The dataset.
     """
+    description = (
+        f"'{OK}', or why the point's values are NaN: '{OUTSIDE_WORKSPACE}: …' (joint limits) or "
+        f"'{NO_EQUILIBRIUM}: …' (the supply cannot hold the static load, or no equilibrium is found)"
+    )
+    grids = {**coords, "axis": np.array(AXES)}
+    return map_dataset(variables, values, (POINT_DIMS, status, description), grids, COORDINATE_ATTRS, attrs)
+
+
+COORDINATE_ATTRS: dict[str, dict[str, str]] = {
+    "alpha": {"units": "rad", "description": "pitch angle α"},
+    "beta": {"units": "rad", "description": "side-swing angle β"},
+    "payload": {"units": "kg", "description": "mass at the tool point P"},
+    "axis": {"units": "", "description": "actuated axis: pitch (x1 → α), swing (x2 → β), roll (θm → γ)"},
+}
+"""Units and descriptions of the coordinates the workspace maps share (``linear_maps``, ``capability``)."""
+
+
+def map_dataset(
+    variables: dict[str, tuple[tuple[str, ...], str, str]],
+    values: dict[str, np.ndarray],
+    status: tuple[tuple[str, ...], np.ndarray, str],
+    grids: dict[str, np.ndarray],
+    coord_attrs: dict[str, dict[str, str]],
+    attrs: dict[str, Any],
+) -> Any:
+    """A workspace map as an ``xarray.Dataset``: each variable with its units and description, a status per point.
+
+    Args:
+        variables: Name → (dims, units, description).
+        values: Name → array of each variable (shaped as its dims).
+        status: (dims, per-point strings, description of the status values).
+        grids: Coordinate name → its values.
+        coord_attrs: Coordinate name → its ``units`` and ``description``.
+        attrs: The dataset's attributes.
+    """
     xr_mod = _require_xarray()
-    coord_attrs = {
-        "alpha": {"units": "rad", "description": "pitch angle α"},
-        "beta": {"units": "rad", "description": "side-swing angle β"},
-        "payload": {"units": "kg", "description": "mass at the tool point P"},
-        "axis": {"units": "", "description": "actuated axis: pitch (x1 → α), swing (x2 → β), roll (θm → γ)"},
-    }
-    data_vars = {
+    data_vars: dict[str, Any] = {
         name: (dims, values[name], {"units": units, "description": text})
         for name, (dims, units, text) in variables.items()
     }
-    data_vars["status"] = (
-        POINT_DIMS,
-        status,
-        {
-            "units": "",
-            "description": f"'{OK}', or why the point's values are NaN: '{OUTSIDE_WORKSPACE}: …' (joint limits) or "
-            f"'{NO_EQUILIBRIUM}: …' (the supply cannot hold the static load, or no equilibrium is found)",
-        },
-    )
-    grids = {**coords, "axis": np.array(AXES)}
+    dims, per_point, description = status
+    data_vars["status"] = (dims, per_point, {"units": "", "description": description})
     return xr_mod.Dataset(
         data_vars=data_vars,
         coords={name: (name, grid, coord_attrs[name]) for name, grid in grids.items()},
