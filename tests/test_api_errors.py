@@ -383,6 +383,40 @@ def test_with_payload_of_valid_input_adds_the_mass(mass: float, diag: Any, q: An
     _finite_of_shape(loaded.mass_matrix(q), (3, 3))
 
 
+@budget(20)
+@given(com=bad_vectors(3))
+def test_with_payload_refuses_bad_centres_of_mass(com: Any) -> None:
+    """with_payload refuses a centre of mass that is not a finite (3,) vector, naming center_of_mass."""
+    raises_naming("center_of_mass", lambda: WRIST.with_payload(1.0, center_of_mass=com))
+
+
+def test_with_payload_center_of_mass_is_a_point_mass_there() -> None:
+    """A payload with its centre of mass off P adds m·g·J_c to G(q), J_c the Jacobian of the point P + R·c.
+
+    The point's Jacobian is taken by central differences of its position (the tool frame's position plus the
+    tool axes times c), independently of the code; seeded poses and offset. A payload at P keeps its origin
+    record; one off P does not (the engine's payload is a point mass at P).
+    """
+    rng = np.random.default_rng(23)
+    com = rng.uniform(-0.05, 0.05, 3)
+    mass = 3.7
+    loaded = WRIST.with_payload(mass, center_of_mass=com)
+    assert loaded.total_mass == pytest.approx(WRIST.total_mass + mass, rel=1e-12)
+    assert loaded.payload_origin is None and WRIST.with_payload(mass).payload_origin == (WRIST, mass)
+    g = np.asarray(WRIST.gravity_vector, dtype=float)
+    for _ in range(3):
+        q = rng.uniform([-0.5, -0.4, -3.0], [0.5, 0.4, 3.0])
+
+        def point(q: np.ndarray) -> np.ndarray:
+            pose = WRIST.base_T_tool(q)
+            return pose[:3, 3] + pose[:3, :3] @ com
+
+        h = 1e-6
+        jac = np.column_stack([(point(q + h * e) - point(q - h * e)) / (2 * h) for e in np.eye(3)])
+        expected = WRIST.gravity(q) - mass * jac.T @ g
+        np.testing.assert_allclose(loaded.gravity(q), expected, rtol=1e-7, atol=1e-7)
+
+
 # --- linkage methods -----------------------------------------------------------------------------------------------
 STROKE_METHODS = [
     "angle",

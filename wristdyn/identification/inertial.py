@@ -437,7 +437,7 @@ class InertialFit:
             com = np.array([e["payload.com_x"].value, e["payload.com_y"].value, e["payload.com_z"].value])
             out_wrist = _with_point_payload(wrist, e["payload.mass"].value, com)
         elif "payload_mass" in self.what:
-            out_wrist = _with_point_payload(wrist, e["payload.mass"].value, np.zeros(3))
+            out_wrist = _with_point_payload(wrist, e["payload.mass"].value, None)
         h = hydraulics
         if "friction" in self.what:
             new: list[Cylinder] = []
@@ -466,22 +466,11 @@ class InertialFit:
         return out_wrist, h
 
 
-def _with_point_payload(wrist: Wrist, mass: float, com: np.ndarray) -> Wrist:
-    """A copy of the wrist with a point mass at P + com (tool axes) on the tool's link."""
+def _with_point_payload(wrist: Wrist, mass: float, com: np.ndarray | None) -> Wrist:
+    """``wrist.with_payload``: a point mass at P + com (tool axes; None: at P), its error naming ``payload.mass``."""
     if not (math.isfinite(mass) and mass >= 0.0):
         raise ParameterError("payload.mass", mass, "finite and >= 0 [kg]")
-    model = pin.Model(wrist.model)
-    tool = model.frames[wrist.tool_frame_id]
-    if mass > 0.0:
-        model.appendBodyToJoint(tool.parentJoint, pin.Inertia(mass, com, np.zeros((3, 3))), tool.placement)
-    return Wrist(
-        model,
-        urdf_path=wrist.urdf_path,
-        cylinders=wrist.cylinders,
-        joint_damping=wrist.joint_damping,
-        strict_limits=wrist.strict_limits,
-        warnings=wrist.warnings,
-    )
+    return wrist.with_payload(mass, center_of_mass=com)
 
 
 def _payload_block(wrist: Wrist) -> tuple[int, np.ndarray, np.ndarray]:

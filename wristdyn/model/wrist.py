@@ -676,13 +676,17 @@ class Wrist:
             rhs += d * self.external_torque(self.joint_from_actuator(s), f_tool)
         return np.linalg.solve(m_s, rhs)
 
-    def with_payload(self, mass: float, inertia: ArrayLike | None = None) -> Wrist:
+    def with_payload(
+        self, mass: float, inertia: ArrayLike | None = None, *, center_of_mass: ArrayLike | None = None
+    ) -> Wrist:
         """A copy of the wrist carrying a payload at the tool point P.
 
         Args:
             mass: Payload mass [kg], >= 0 (0 returns an unchanged copy).
-            inertia: Payload inertia about P, tool axes (3, 3) [kg.m^2]; default a
-                point mass.
+            inertia: Payload inertia about its centre of mass (P unless ``center_of_mass``),
+                tool axes (3, 3) [kg.m^2]; default a point mass.
+            center_of_mass: The payload's centre of mass from P in the tool axes (3,) [m];
+                default P.
 
         Returns:
             A new Wrist whose roll link carries the payload.
@@ -691,8 +695,11 @@ class Wrist:
             ArgumentTypeError: If mass is not a real number or inertia not real numbers.
             ParameterError: If mass is negative or not finite, or inertia is not a
                 finite, symmetric, positive semi-definite (3, 3) matrix.
+            InputShapeError: If center_of_mass is not a (3,) vector.
+            NonFiniteError: If center_of_mass is not finite.
         """
         mass = real_number("payload", mass, "finite and >= 0 [kg]", lower=0.0)
+        com = np.zeros(3) if center_of_mass is None else _vector3("center_of_mass", center_of_mass)
         rot = np.zeros((3, 3)) if inertia is None else real_array("inertia", inertia, "a (3, 3) matrix [kg.m^2]")
         if rot.shape != (3, 3) or not np.all(np.isfinite(rot)):
             raise ParameterError("inertia", rot.tolist(), "a finite (3, 3) matrix [kg.m^2]")
@@ -704,7 +711,7 @@ class Wrist:
         model = pin.Model(self.model)
         tool = model.frames[self.tool_frame_id]
         if mass > 0.0:
-            body = pin.Inertia(mass, np.zeros(3), rot)
+            body = pin.Inertia(mass, com, rot)
             model.appendBodyToJoint(tool.parentJoint, body, tool.placement)
         loaded = Wrist(
             model,
@@ -718,7 +725,7 @@ class Wrist:
         # The payload as data (DESIGN.md): the copy knows which wrist and which point mass it was made from,
         # so the compiled engine runs it as that wrist with that payload exactly, not with a mass recovered by
         # subtracting the two models' body masses (which rounds: (m_tool + m) - m_tool != m in general).
-        if inertia is None:
+        if inertia is None and not np.any(com):
             loaded.payload_origin = (self, mass)
         return loaded
 
