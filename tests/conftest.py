@@ -211,3 +211,26 @@ def supply_limit(wrist: wristdyn.Wrist) -> Callable[[str, float], SupplyLimitCas
         return Plant(wrist, replace(h, supply=supply)), s0, bound, load
 
     return make
+
+
+def random_plant_state(rng: np.random.Generator, plant: Plant) -> tuple[np.ndarray, np.ndarray]:
+    """A core state off the equilibrium of a random pose (tests/test_jacobian.py, test_load_sensing.py).
+
+    The pose is inside the middle half of the pitch and swing ranges; the rates are 1e-3…3e-2 m/s (or rad/s) of
+    either sign, the pressures and spools perturbed, the spool rates up to ±20 1/s. Returns the state and
+    commands near the equilibrium ones.
+    """
+    from wristdyn.sim.simulation import equilibrium_state
+    from wristdyn.state import IX_PS, IX_U, IX_UD, N_CORE
+
+    w = plant.wrist
+    lo, hi = w.lower_limits[:2], w.upper_limits[:2]
+    q = np.array([*rng.uniform(lo + 0.25 * (hi - lo), hi - 0.25 * (hi - lo)), rng.uniform(-3.0, 3.0)])
+    x, u0 = equilibrium_state(plant, w.actuator_from_joint(q))
+    x = x.copy()
+    x[3:6] = rng.choice([-1.0, 1.0], 3) * 10.0 ** rng.uniform(-3.0, -1.5, 3)
+    x[IX_PS] += rng.uniform(-0.02, 0.02)
+    x[IX_PS + 1 : IX_U] += rng.uniform(-0.1, 0.1, IX_U - IX_PS - 1)
+    x[IX_U:IX_UD] = u0 + rng.uniform(-0.1, 0.1, 3)
+    x[IX_UD:N_CORE] = rng.uniform(-20.0, 20.0, 3)
+    return x, u0 + rng.uniform(-0.1, 0.1, 3)

@@ -15,6 +15,7 @@ import dataclasses
 
 import numpy as np
 import pytest
+from conftest import random_plant_state
 
 import wristdyn
 from wristdyn.errors import UsageError
@@ -23,7 +24,7 @@ from wristdyn.hydraulics.system import HydraulicParameters
 from wristdyn.sim.jacobian import mechanics_jacobian, plant_jacobian, tool_input_jacobian
 from wristdyn.sim.plant import Plant
 from wristdyn.sim.simulation import equilibrium_state
-from wristdyn.state import IX_PS, IX_U, IX_UD, N_CORE
+from wristdyn.state import N_CORE
 
 SEED = 20261223
 RTOL = 1e-5
@@ -40,21 +41,6 @@ BLOCKS = (slice(0, 3), slice(3, 6), slice(6, N_CORE))
 """Row blocks: strokes (ṡ), rates (s̈), the circuit's rows."""
 TOOL_FORCE = np.array([25.0, -15.0, 40.0])
 """A constant tool force at P in Σ0's axes [N]."""
-
-
-def _random_state(rng: np.random.Generator, plant: Plant) -> tuple[np.ndarray, np.ndarray]:
-    """A state off the equilibrium of a random pose and commands near its equilibrium ones."""
-    w = plant.wrist
-    lo, hi = w.lower_limits[:2], w.upper_limits[:2]
-    q = np.array([*rng.uniform(lo + 0.25 * (hi - lo), hi - 0.25 * (hi - lo)), rng.uniform(-3.0, 3.0)])
-    x, u0 = equilibrium_state(plant, w.actuator_from_joint(q))
-    x = x.copy()
-    x[3:6] = rng.choice([-1.0, 1.0], 3) * 10.0 ** rng.uniform(-3.0, -1.5, 3)
-    x[IX_PS] += rng.uniform(-0.02, 0.02)
-    x[IX_PS + 1 : IX_U] += rng.uniform(-0.1, 0.1, IX_U - IX_PS - 1)
-    x[IX_U:IX_UD] = u0 + rng.uniform(-0.1, 0.1, 3)
-    x[IX_UD:N_CORE] = rng.uniform(-20.0, 20.0, 3)
-    return x, u0 + rng.uniform(-0.1, 0.1, 3)
 
 
 def _steps(x: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -101,7 +87,7 @@ def _check(plant: Plant, seed: int) -> None:
     """plant_jacobian against differences at STATES random states."""
     rng = np.random.default_rng(seed)
     for k in range(STATES):
-        x, u = _random_state(rng, plant)
+        x, u = random_plant_state(rng, plant)
         a_mat, b_mat = plant_jacobian(plant, 0.0, x, u)
         a_fd, b_fd = _differences(plant, x, u)
         value = plant.rhs(0.0, x, u)[:N_CORE]
@@ -166,7 +152,7 @@ def test_mechanics_jacobian_inverse_mass_and_tool_input(wrist: wristdyn.Wrist) -
     """∂s̈/∂F is M_s⁻¹ (differences of s̈ in F) and ∂s̈/∂w equals differences of s̈ in a tool force w."""
     rng = np.random.default_rng(SEED + 8)
     plant = Plant(wrist.with_payload(4.0), default_hydraulics())
-    x, _ = _random_state(rng, plant)
+    x, _ = random_plant_state(rng, plant)
     force = rng.uniform(-2e3, 2e3, 3)
     force[2] = 30.0
     _, _, _, m_inv = mechanics_jacobian(plant, 0.0, x, force)

@@ -14,6 +14,7 @@ from collections.abc import Callable
 
 import numpy as np
 import pytest
+from conftest import random_plant_state
 
 import wristdyn
 from wristdyn import state
@@ -156,18 +157,9 @@ def test_load_sensing_equilibrium_is_at_rest(wrist: wristdyn.Wrist) -> None:
 
 def _random_state(rng: np.random.Generator, plant: Plant) -> tuple[np.ndarray, np.ndarray]:
     """A full state off the LS equilibrium of a random pose, the displacement anywhere in (0.05, 0.95)."""
-    w = plant.wrist
-    lo, hi = w.lower_limits[:2], w.upper_limits[:2]
-    q = np.array([*rng.uniform(lo + 0.25 * (hi - lo), hi - 0.25 * (hi - lo)), rng.uniform(-3.0, 3.0)])
-    x, u0 = equilibrium_state(plant, w.actuator_from_joint(q))
-    x = x.copy()
-    x[3:6] = rng.choice([-1.0, 1.0], 3) * 10.0 ** rng.uniform(-3.0, -1.5, 3)
-    x[IX_PS] += rng.uniform(-0.02, 0.02)
-    x[IX_PS + 1 : IX_U] += rng.uniform(-0.1, 0.1, IX_U - IX_PS - 1)
-    x[IX_U:IX_UD] = u0 + rng.uniform(-0.1, 0.1, 3)
-    x[IX_UD:N_CORE] = rng.uniform(-20.0, 20.0, 3)
+    x, u = random_plant_state(rng, plant)
     x[N_STATE] = rng.uniform(0.05, 0.95)
-    return x, u0 + rng.uniform(-0.1, 0.1, 3)
+    return x, u
 
 
 @pytest.mark.parametrize("accumulator", [False, True])
