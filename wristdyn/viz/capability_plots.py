@@ -15,7 +15,7 @@ import numpy as np
 
 from ..errors import ArgumentTypeError, UnknownNameError, UsageError
 from .figure import DEFAULT_DPI, Figure, _finish, _new_figure
-from .linear_plots import _edges, _mark_status
+from .linear_plots import _check_dataset_type, _edges, _mark_status
 
 CAPABILITY_VARIABLES = ("max_payload", "max_joint_speed", "natural_frequency", "closed_loop_bandwidth")
 """The variables drawn by default (those of them the dataset has)."""
@@ -26,12 +26,7 @@ _SPLIT = ("axis", "direction")
 
 def _check_capability(dataset: Any) -> None:
     """Refuse anything but a Dataset with the coordinates and status of :func:`wristdyn.capability`."""
-    try:
-        import xarray
-    except ImportError as exc:  # pragma: no cover - xarray is a dependency
-        raise ArgumentTypeError("dataset", dataset, "an xarray.Dataset (xarray is not installed)") from exc
-    if not isinstance(dataset, xarray.Dataset):
-        raise ArgumentTypeError("dataset", dataset, "an xarray.Dataset from wristdyn.capability")
+    _check_dataset_type(dataset, "wristdyn.capability")
     if any(c not in dataset.coords for c in ("alpha", "beta")) or "payload" in dataset.dims:
         raise UsageError("dataset", f"coordinates {list(dataset.coords)}", "a dataset of wristdyn.capability")
     if "status" not in dataset.data_vars or "max_payload" not in dataset.data_vars:

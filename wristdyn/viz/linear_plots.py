@@ -331,14 +331,19 @@ def _panels(dataset: Any, variables: Sequence[str] | None) -> list[tuple[str, st
     return rows
 
 
-def _check_dataset(dataset: Any) -> None:
-    """Refuse anything but a Dataset with the coordinates and status of :func:`linear_maps`."""
+def _check_dataset_type(dataset: Any, source: str) -> None:
+    """Refuse anything but an xarray.Dataset (``source``: the function that makes the expected one)."""
     try:
         import xarray
     except ImportError as exc:  # pragma: no cover - xarray is a dependency
         raise ArgumentTypeError("dataset", dataset, "an xarray.Dataset (xarray is not installed)") from exc
     if not isinstance(dataset, xarray.Dataset):
-        raise ArgumentTypeError("dataset", dataset, "an xarray.Dataset from wristdyn.linear_maps")
+        raise ArgumentTypeError("dataset", dataset, f"an xarray.Dataset from {source}")
+
+
+def _check_dataset(dataset: Any) -> None:
+    """Refuse anything but a Dataset with the coordinates and status of :func:`linear_maps`."""
+    _check_dataset_type(dataset, "wristdyn.linear_maps")
     missing = [c for c in ("alpha", "beta", "payload") if c not in dataset.coords]
     if missing or "status" not in dataset.data_vars:
         raise UsageError(
