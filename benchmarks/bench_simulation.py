@@ -169,7 +169,7 @@ def _rhs_floor_seconds(wrist: wristdyn.Wrist, payload: float, count: int = 20000
     @numba.njit
     def loop(kernels, p, ip, x, cmd, count):  # type: ignore[no-untyped-def]
         pd = PlantData(kernels[0], kernels[1], kernels[2], p, ip)
-        wk = _make_work(ip)
+        wk = _make_work(p, ip)
         dx = np.zeros(x.shape[0])
         out = np.zeros(ip[I_N_OUTPUTS])
         total = 0.0

@@ -28,6 +28,7 @@ from wristdyn.hydraulics import (
     law_derivatives,
     laws,
     layout,
+    matching_hydraulics,
 )
 from wristdyn.hydraulics.fluid import Fluid
 from wristdyn.hydraulics.supply import Accumulator
@@ -35,6 +36,7 @@ from wristdyn.hydraulics.system import HydraulicParameters
 from wristdyn.hydraulics.valve import SolenoidValve
 from wristdyn.linkage import compiled_linkage as _kernels
 from wristdyn.model import compiled_dynamics as fast
+from wristdyn.model import trace
 from wristdyn.sim import (
     base_motion,
     compiled,
@@ -397,7 +399,12 @@ def test_packing_follows_the_plant(wrist: wristdyn.Wrist) -> None:
         assert (cplant.params[o + packing.C_LOW], cplant.params[o + packing.C_HIGH]) == (lo, hi)
         assert cplant.params[o + packing.C_STROKE] == plant.strokes[i]
     assert cplant.payload == 10.0
-    assert cplant.params.shape == (packing.N_PLANT_PARAMETERS,)
+    # The plant's own blocks, then the kernels' model numbers: the tree's, then the unit payload's.
+    tree = trace.model_constants(cplant.kernels.model, int(cplant.ints[packing.I_TOOL_FRAME]))
+    start, count = int(cplant.ints[packing.I_KERNEL_CONSTANTS]), int(cplant.ints[packing.I_N_KERNEL_CONSTANTS])
+    assert start == packing.N_PLANT_PARAMETERS and count == 2 * tree.size
+    assert cplant.params.shape == (packing.N_PLANT_PARAMETERS + count,)
+    np.testing.assert_array_equal(cplant.params[start : start + tree.size], tree)
 
 
 REST_LN_PRESSURE_RATE = 1e-8
@@ -806,6 +813,35 @@ def test_kernels_are_compiled_for_their_function_types() -> None:
         (kernels.frame_jacobian, entries._JAC),
     ):
         assert tuple(kernel_type.signature.args) in [tuple(s) for s in kernel.signatures], kernel
+
+
+def test_designs_of_one_structure_share_the_kernels_and_run_as_the_python_engine(wrist: wristdyn.Wrist) -> None:
+    """A design with another tool length and bore reuses the default wrist's compiled kernels, reading its own numbers.
+
+    The kernels are the same functions (no compile for a new geometry), the appended model numbers differ, and
+    a PID run on the new design (0.2 s, 3 kg) is the Python engine's on that design (RUN_Q_ATOL, same steps).
+    """
+    base = wristdyn.default_design()
+    design = dataclasses.replace(
+        base, l0=0.3517, pitch_cylinder=dataclasses.replace(base.pitch_cylinder, bore=0.045, rod=0.025)
+    )
+    other = wristdyn.load(design=design)
+    hydraulics = matching_hydraulics(design)
+    mine, default = kernels_module._kernels(other), kernels_module._kernels(wrist)
+    for name in ("dynamics", "payload_dynamics", "frame_jacobian"):
+        assert getattr(mine, name) is getattr(default, name), name
+    assert mine.constants.shape == default.constants.shape and not np.array_equal(mine.constants, default.constants)
+    payload, duration = 3.0, 0.2
+    result = _python_engine(wrist=other, reference=MANEUVER, duration=duration, payload=payload, hydraulics=hydraulics)
+    plant = Plant(other.with_payload(payload), hydraulics)
+    cplant = compiled_plant.CompiledPlant(plant, unloaded=other, payload=payload)
+    q_start = MANEUVER.sample(0.0).q
+    x0, u_eq = equilibrium_state(plant, other.actuator_from_joint(q_start))
+    controller = PIDController(plant.wrist, hydraulics, feedforward=True)
+    out = compiled.run_compiled(
+        cplant, x0, u_eq, q_start, MANEUVER, duration, controller=controller, sensors=AngleSensors()
+    )
+    _assert_same_run(result, out)
 
 
 def test_a_wrist_without_cylinder_bodies_runs_compiled_as_the_python_engine(wrist: wristdyn.Wrist) -> None:

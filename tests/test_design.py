@@ -258,6 +258,69 @@ def test_colliding_parts_are_refused(base):
     check_design(replace(base, parts=replace(base.parts, cover_radius=0.07)), collisions=False)
 
 
+def _brute_force_contact(design: WristDesign) -> str | None:
+    """The collision check done the plain way: every pair of parts on different joints at every grid point.
+
+    Returns the first contact as check_design words it ("(first, second) contact at alpha = ..."), or None.
+    """
+    import itertools
+
+    import pinocchio as pin
+
+    from wristdyn.design import checks
+
+    text = design.urdf()
+    model = pin.buildModelFromXML(text)
+    geom = pin.buildGeomFromUrdfString(model, text, pin.GeometryType.VISUAL)
+    pairs = []
+    for i, j in itertools.combinations(range(geom.ngeoms), 2):
+        a, b = geom.geometryObjects[i].parentJoint, geom.geometryObjects[j].parentJoint
+        if a != b:
+            pairs.append((i, j, abs(a - b) == 1))
+            geom.addCollisionPair(pin.CollisionPair(i, j))
+    data, gdata = model.createData(), pin.GeometryData(geom)
+    pin.computeCollisions(model, data, geom, gdata, pin.neutral(model), False)
+    mounted = {k for k, (_, _, adj) in enumerate(pairs) if adj and gdata.collisionResults[k].isCollision()}
+    names = checks._part_names(design)
+    for alpha, beta, gamma in checks._configurations(design):
+        pin.computeCollisions(model, data, geom, gdata, checks._configuration((alpha, beta, gamma)), False)
+        for k, (i, j, _) in enumerate(pairs):
+            if k not in mounted and gdata.collisionResults[k].isCollision():
+                first, second = (names.get(geom.geometryObjects[n].name, geom.geometryObjects[n].name) for n in (i, j))
+                at = f"alpha = {math.degrees(alpha):.4g} deg, beta = {math.degrees(beta):.4g} deg"
+                return f"({first}, {second}) contact at {at}, gamma = {math.degrees(gamma):.4g} deg"
+    return None
+
+
+def test_pruned_collision_check_agrees_with_the_brute_force_one(base):
+    """The broad phase and the once-per-relative-pose narrow phase find the brute-force check's first contact.
+
+    On 10 seeded designs, from free to colliding: the default, end covers of 50-75 mm and every part size scaled
+    by a random factor in [0.85, 1.2] (with one of the covers), the refusal names the same parts at the same angles.
+    """
+    rng = np.random.default_rng(20261222)
+    designs = [base] + [replace(base, parts=replace(base.parts, cover_radius=r)) for r in (0.05, 0.06, 0.065, 0.07)]
+    for _ in range(5):
+        sizes = {
+            name: value * float(rng.uniform(0.85, 1.2))
+            for name, value in vars(base.parts).items()
+            if isinstance(value, float) and not name.endswith("fill")
+        }
+        sizes["cover_radius"] = float(rng.choice([0.05, 0.075]))
+        designs.append(replace(base, parts=replace(base.parts, **sizes)))
+    verdicts = []
+    for design in designs:
+        expected = _brute_force_contact(design)
+        try:
+            check_design(design)
+            found = None
+        except ParameterError as error:
+            found = f"{error.field.removeprefix('parts ')} {error.value}"
+        assert found == expected
+        verdicts.append(expected is None)
+    assert any(verdicts) and not all(verdicts)  # both kinds of design were tried
+
+
 def test_bad_cylinder_sizes_are_refused():
     """CylinderDesign refuses a rod not below the bore and non-positive sizes, naming the field."""
     with pytest.raises(ParameterError, match=r"CylinderDesign\.rod"):

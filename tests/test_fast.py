@@ -8,7 +8,9 @@ continuous joints), random placements, inertias, armature and an oblique gravity
 
 from __future__ import annotations
 
+import itertools
 import math
+import re
 from collections.abc import Callable
 
 import numba
@@ -20,7 +22,7 @@ from numba import njit, types
 import wristdyn
 from wristdyn.errors import InputShapeError, ModelError, UnknownNameError, UsageError
 from wristdyn.linkage.cylinder_bodies import CylinderBodiesModel
-from wristdyn.model import codegen
+from wristdyn.model import codegen, trace
 from wristdyn.model import compiled_dynamics as fast
 from wristdyn.model.fast_dynamics import FastDynamics
 
@@ -467,21 +469,36 @@ def _structural_pattern(cb: CylinderBodiesModel) -> np.ndarray:
     return pattern
 
 
+MODES = ("folded", "runtime")
+"""The model's numbers folded into the generated code, or read at run time from y (``constants_at``)."""
+
+
+def _constants_at(model: pin.Model) -> int:
+    """Where the run-time-constant kernels here read the model's numbers: a little past the configuration."""
+    return model.nq + 5
+
+
 @pytest.fixture(scope="module")
-def generated(models: dict[str, pin.Model]) -> dict[str, codegen.GeneratedDynamics]:
-    """Generated kernels (dense S, tool frame) per model; written to the user cache, compiled on first use."""
-    return {name: codegen.generate_actuator_dynamics(m, frame="tool") for name, m in models.items()}
+def generated(models: dict[str, pin.Model]) -> dict[tuple[str, str], codegen.GeneratedDynamics]:
+    """Generated kernels (dense S, tool frame) per (model, mode); written to the user cache, compiled on first use."""
+    out = {}
+    for name, m in models.items():
+        out[name, "folded"] = codegen.generate_actuator_dynamics(m, frame="tool")
+        out[name, "runtime"] = codegen.generate_actuator_dynamics(m, frame="tool", constants_at=_constants_at(m))
+    return out
 
 
+@pytest.mark.parametrize("mode", MODES)
 @pytest.mark.parametrize("name", MODEL_NAMES)
 def test_generated_dynamics_matches_pinocchio_projection(
     states: dict[str, list[State]],
     models: dict[str, pin.Model],
-    generated: dict[str, codegen.GeneratedDynamics],
+    generated: dict[tuple[str, str], codegen.GeneratedDynamics],
     name: str,
+    mode: str,
 ) -> None:
     """The generated kernel gives Sᵀ·M_pin·S (1e-12) and Sᵀ·pin.rnea(y, S·ṡ, Ṡ·ṡ) (1e-10) for dense random S."""
-    model, gen = models[name], generated[name]
+    model, gen = models[name], generated[name, mode]
     rng = np.random.default_rng(SEED + 4)
     for y, _, a_bias in states[name]:
         big_s = rng.uniform(0.1, 2.0, (model.nv, 3)) * rng.choice((-1.0, 1.0), (model.nv, 3))
@@ -493,15 +510,17 @@ def test_generated_dynamics_matches_pinocchio_projection(
         np.testing.assert_array_equal(m_s, m_s.T)
 
 
+@pytest.mark.parametrize("mode", MODES)
 @pytest.mark.parametrize("name", MODEL_NAMES)
 def test_generated_frame_jacobian_matches_pinocchio(
     states: dict[str, list[State]],
     models: dict[str, pin.Model],
-    generated: dict[str, codegen.GeneratedDynamics],
+    generated: dict[tuple[str, str], codegen.GeneratedDynamics],
     name: str,
+    mode: str,
 ) -> None:
     """The generated J·S equals pin.computeFrameJacobian(tool, LOCAL_WORLD_ALIGNED)·S to 1e-12."""
-    model, gen = models[name], generated[name]
+    model, gen = models[name], generated[name, mode]
     data = model.createData()
     tool = model.getFrameId("tool")
     assert gen.frame == tool
@@ -538,17 +557,19 @@ def test_generated_dynamics_on_closed_chain_states(
 
 @REQUIRES_JIT
 def test_generated_kernels_are_callable_from_one_cached_compiled_caller(
-    states: dict[str, list[State]], models: dict[str, pin.Model], generated: dict[str, codegen.GeneratedDynamics]
+    states: dict[str, list[State]],
+    models: dict[str, pin.Model],
+    generated: dict[tuple[str, str], codegen.GeneratedDynamics],
 ) -> None:
     """One @njit caller with an explicit signature runs every model's generated kernels, with the same results."""
-    for name in MODEL_NAMES:
-        model, gen = models[name], generated[name]
+    for name, mode in itertools.product(MODEL_NAMES, MODES):
+        model, gen = models[name], generated[name, mode]
         y, _, a_bias = states[name][0]
         big_s = np.random.default_rng(SEED + 6).uniform(0.1, 1.0, (model.nv, 3))
         sd = np.array([0.4, -0.7, 1.1])
         m_s, b_s, j_s = np.zeros((3, 3)), np.zeros(3), np.zeros((6, 3))
         assert gen.frame_jacobian is not None
-        _compiled_caller(gen.dynamics, gen.frame_jacobian, y, big_s, a_bias, sd, m_s, b_s, j_s)
+        _compiled_caller(gen.dynamics, gen.frame_jacobian, gen.kernel_y(y), big_s, a_bias, sd, m_s, b_s, j_s)
         m_ref, b_ref = gen.actuator_space_dynamics(y, big_s, a_bias, sd)
         np.testing.assert_array_equal(m_s, m_ref)
         np.testing.assert_array_equal(b_s, b_ref)
@@ -567,6 +588,96 @@ def test_generated_kernels_are_reused_and_specific(models: dict[str, pin.Model])
     assert other.source_path != first.source_path
     sparse = codegen.generate_actuator_dynamics(models["augmented"], np.eye(models["augmented"].nv, 3, dtype=bool))
     assert sparse.operations < first.operations and sparse.frame_jacobian is None
+
+
+def _renumbered(model: pin.Model, rng: np.random.Generator) -> pin.Model:
+    """The same tree with every placement's translation, every inertia, the armature and gravity scaled randomly.
+
+    Factors in [0.7, 1.4] (never 1): no number becomes 0 or ±1, so the structure is kept.
+    """
+    out = pin.Model(model)
+    for i in range(1, out.njoints):
+        placement = out.jointPlacements[i]
+        out.jointPlacements[i] = pin.SE3(placement.rotation, placement.translation * rng.uniform(0.7, 1.4, 3))
+        inertia = out.inertias[i]
+        out.inertias[i] = pin.Inertia(
+            inertia.mass * rng.uniform(0.7, 1.4), inertia.lever * rng.uniform(0.7, 1.4, 3), inertia.inertia * 1.3
+        )
+    out.armature = out.armature * rng.uniform(0.7, 1.4, out.nv)
+    out.gravity = pin.Motion(out.gravity.linear * 1.2, np.zeros(3))
+    return out
+
+
+def test_runtime_constants_share_one_kernel_across_the_numbers_of_a_structure(
+    states: dict[str, list[State]],
+    models: dict[str, pin.Model],
+    generated: dict[tuple[str, str], codegen.GeneratedDynamics],
+) -> None:
+    """A model with other numbers (same structure) reuses the run-time-constant kernel, which computes its dynamics.
+
+    The folded kernel of that model is another module (its numbers are in the code); the shared one
+    matches Pinocchio on the renumbered model (1e-12 / 1e-10) from that model's constants alone.
+    """
+    rng = np.random.default_rng(SEED + 8)
+    model = models["sample"]
+    other = _renumbered(model, rng)
+    first = generated["sample", "runtime"]
+    gen = codegen.generate_actuator_dynamics(other, frame="tool", constants_at=_constants_at(other))
+    assert gen.source_path == first.source_path and gen.dynamics is first.dynamics
+    remembered = codegen._BY_STRUCTURE.copy()
+    codegen._BY_STRUCTURE.clear()  # traced afresh, the renumbered model gives the very source the memo stood for
+    try:
+        traced = codegen.generate_actuator_dynamics(other, frame="tool", constants_at=_constants_at(other))
+    finally:
+        codegen._BY_STRUCTURE.update(remembered)
+    assert traced.source_path == gen.source_path and traced.operations == gen.operations
+    assert gen.constants is not None and first.constants is not None
+    assert not np.array_equal(gen.constants, first.constants)
+    folded = codegen.generate_actuator_dynamics(other, frame="tool")
+    assert folded.source_path not in (generated["sample", "folded"].source_path, first.source_path)
+    data = other.createData()
+    tool = other.getFrameId("tool")
+    for y, _, a_bias in states["sample"][:5]:
+        big_s = rng.uniform(0.1, 2.0, (other.nv, 3)) * rng.choice((-1.0, 1.0), (other.nv, 3))
+        sd = _signed(rng, 0.2, 1.5, 3)
+        m_ref, b_ref = _pin_projection(other, y, big_s, a_bias, sd)
+        m_s, b_s = gen.actuator_space_dynamics(y, big_s, a_bias, sd)
+        assert _rel(m_s - m_ref, m_ref) <= CRBA_RTOL
+        assert _rel(b_s - b_ref, b_ref) <= RNEA_RTOL
+        j_ref = pin.computeFrameJacobian(other, data, y, tool, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED) @ big_s
+        assert _rel(gen.actuator_frame_jacobian(y, big_s) - j_ref, j_ref, floor=1.0) <= JACOBIAN_RTOL
+
+
+def test_runtime_constants_keep_exact_zeros_and_ones_as_structure(models: dict[str, pin.Model]) -> None:
+    """A number becoming exactly 0 changes the structure (another module, fewer operations); 0s and ±1s are not read."""
+    model = models["sample"]
+    gen = codegen.generate_actuator_dynamics(model, frame="tool", constants_at=_constants_at(model))
+    assert gen.constants is not None
+    read = {int(k) - _constants_at(model) for k in re.findall(r"y\[(\d+)\]", gen.source_path.read_text())}
+    read &= set(range(gen.constants.size))
+    folded = {k for k, v in enumerate(gen.constants) if v in trace.FOLDED}
+    unused = _unused_entries(model)
+    assert read and not read & folded and not read & unused
+    assert read | folded | unused == set(range(gen.constants.size))  # every other number is read
+    zeroed = pin.Model(model)
+    placement = zeroed.jointPlacements[3]
+    zeroed.jointPlacements[3] = pin.SE3(placement.rotation, placement.translation * np.array([0.0, 1.0, 1.0]))
+    other = codegen.generate_actuator_dynamics(zeroed, frame="tool", constants_at=_constants_at(zeroed))
+    assert other.source_path != gen.source_path and other.operations < gen.operations
+
+
+def _unused_entries(model: pin.Model) -> set[int]:
+    """Layout entries no kernel reads: the universe's placement and, on a fixed root, the universe's body."""
+    return set(range(trace.PLACEMENT_SIZE)) | {trace.PLACEMENT_SIZE * model.njoints + k for k in range(trace.BODY_SIZE)}
+
+
+def test_runtime_constants_refuse_a_place_inside_the_configuration(models: dict[str, pin.Model]) -> None:
+    """constants_at must lie past the configuration (and past the moving-root block for that variant)."""
+    model = models["wrist"]
+    with pytest.raises(UsageError, match="constants_at"):
+        codegen.generate_actuator_dynamics(model, constants_at=model.nq - 1)
+    with pytest.raises(UsageError, match="constants_at"):
+        codegen.generate_actuator_dynamics(model, moving_root=True, constants_at=model.nq + 1)
 
 
 def test_generated_kernels_refuse_inputs_outside_their_patterns(models: dict[str, pin.Model]) -> None:

@@ -32,6 +32,7 @@ It returns the design's URDF text, which :func:`wristdyn.load` and
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import itertools
 import math
@@ -155,36 +156,138 @@ def _part_names(design: WristDesign) -> dict[str, str]:
     return {f"{link}_{i}": s.name for link, solids in design.links() for i, s in enumerate(solids)}
 
 
-def _check_collisions(design: WristDesign, text: str) -> None:
-    model = pin.buildModelFromXML(text)
-    geom = pin.buildGeomFromUrdfString(model, text, pin.GeometryType.VISUAL)
-    data, q = model.createData(), pin.neutral(model)
-    pairs: list[tuple[int, int, bool]] = []  # (i, j, adjacent)
-    for i, j in itertools.combinations(range(geom.ngeoms), 2):
-        a, b = geom.geometryObjects[i].parentJoint, geom.geometryObjects[j].parentJoint
-        if a != b:
-            pairs.append((i, j, abs(a - b) == 1))
-            geom.addCollisionPair(pin.CollisionPair(i, j))
-    gdata = pin.GeometryData(geom)
-    pin.computeCollisions(model, data, geom, gdata, q, False)
-    mounted = {k for k, (_, _, adjacent) in enumerate(pairs) if adjacent and gdata.collisionResults[k].isCollision()}
-    names = _part_names(design)
+def _configurations(design: WristDesign) -> list[tuple[float, float, float]]:
+    """The (α, β, γ) grid of the collision check [rad], in the order it is checked."""
     alphas = np.linspace(design.alpha_min, design.alpha_max, COLLISION_SAMPLES)
     betas = np.linspace(design.beta_min, design.beta_max, COLLISION_SAMPLES)
-    for alpha, beta, gamma in itertools.product(alphas, betas, _ROLL_SAMPLES):
-        q[:] = (alpha, beta, math.cos(gamma), math.sin(gamma))
-        pin.computeCollisions(model, data, geom, gdata, q, False)
-        for k, (i, j, _) in enumerate(pairs):
-            if k not in mounted and gdata.collisionResults[k].isCollision():
-                first, second = (names.get(geom.geometryObjects[n].name, geom.geometryObjects[n].name) for n in (i, j))
-                raise ParameterError(
-                    f"parts ({first}, {second})",
-                    f"contact at alpha = {math.degrees(alpha):.4g} deg, beta = {math.degrees(beta):.4g} deg, "
-                    f"gamma = {math.degrees(gamma):.4g} deg",
-                    f"part sizes and pivots with which {first} and {second} stay apart over alpha in "
-                    f"[{math.degrees(design.alpha_min):.4g}, {math.degrees(design.alpha_max):.4g}] deg and beta in "
-                    f"[{math.degrees(design.beta_min):.4g}, {math.degrees(design.beta_max):.4g}] deg",
-                )
+    return [(float(a), float(b), g) for a, b, g in itertools.product(alphas, betas, _ROLL_SAMPLES)]
+
+
+def _configuration(angles: tuple[float, float, float]) -> np.ndarray:
+    alpha, beta, gamma = angles
+    return np.array([alpha, beta, math.cos(gamma), math.sin(gamma)])
+
+
+_REVOLUTE_AXES = {"RX": 0, "RY": 1, "RZ": 2, "RUBX": 0, "RUBY": 1, "RUBZ": 2}
+"""Pinocchio's axis-aligned revolute joints (bounded and unbounded) by short name, and their axis."""
+
+
+def joint_placements(model: pin.Model, configurations: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The joints' world placements at many configurations at once: rotations (C, njoints, 3, 3), translations [m].
+
+    Pinocchio's forward kinematics vectorised over the configurations for trees of axis-aligned revolute joints
+    (the wrist's RX, RY and RUBZ); any other joint falls back to ``pin.forwardKinematics`` per configuration.
+
+    Args:
+        model: The model.
+        configurations: (C, nq) configurations.
+    """
+    count = len(configurations)
+    rotations = np.empty((count, model.njoints, 3, 3))
+    translations = np.empty((count, model.njoints, 3))
+    rotations[:, 0], translations[:, 0] = np.eye(3), 0.0
+    kinds = [model.joints[j].shortname().removeprefix("JointModel") for j in range(1, model.njoints)]
+    if not all(kind in _REVOLUTE_AXES for kind in kinds):
+        data = model.createData()
+        for c, q in enumerate(configurations):
+            pin.forwardKinematics(model, data, q)
+            for j in range(model.njoints):
+                rotations[c, j], translations[c, j] = data.oMi[j].rotation, data.oMi[j].translation
+        return rotations, translations
+    for j, kind in enumerate(kinds, start=1):
+        iq, axis = model.joints[j].idx_q, _REVOLUTE_AXES[kind]
+        if kind.startswith("RUB"):
+            cos, sin = configurations[:, iq], configurations[:, iq + 1]
+        else:
+            cos, sin = np.cos(configurations[:, iq]), np.sin(configurations[:, iq])
+        joint = np.zeros((count, 3, 3))
+        b, c = (axis + 1) % 3, (axis + 2) % 3
+        joint[:, axis, axis] = 1.0
+        joint[:, b, b], joint[:, b, c], joint[:, c, b], joint[:, c, c] = cos, -sin, sin, cos
+        placement, parent = model.jointPlacements[j], model.parents[j]
+        rotations[:, j] = rotations[:, parent] @ placement.rotation @ joint
+        translations[:, j] = translations[:, parent] + rotations[:, parent] @ placement.translation
+    return rotations, translations
+
+
+def _sphere_gaps(
+    model: pin.Model, geom: pin.GeometryModel, configurations: np.ndarray, pairs: np.ndarray
+) -> np.ndarray:
+    """Distance between the bounding spheres of each pair of parts [m], per configuration: (C, P).
+
+    A part's sphere is coal's local AABB's centre and radius, which hold the part: two parts whose gap is
+    positive cannot touch.
+
+    Args:
+        model: The model.
+        geom: Its geometry.
+        configurations: (C, nq) configurations.
+        pairs: (P, 2) geometry indices.
+    """
+    shapes = [g.geometry for g in geom.geometryObjects]
+    for shape in shapes:
+        shape.computeLocalAABB()
+    radii = np.array([float(s.aabb_radius) for s in shapes])
+    parents = np.array([g.parentJoint for g in geom.geometryObjects])
+    local = np.array([g.placement.act(np.asarray(shapes[k].aabb_center)) for k, g in enumerate(geom.geometryObjects)])
+    rotations, translations = joint_placements(model, configurations)
+    centres = np.einsum("cgab,gb->cga", rotations[:, parents], local) + translations[:, parents]
+    first, second = pairs[:, 0], pairs[:, 1]
+    return np.linalg.norm(centres[:, first] - centres[:, second], axis=2) - (radii[first] + radii[second])
+
+
+def _check_collisions(design: WristDesign, text: str) -> None:
+    """The fifth check: coal's narrow phase where the bounding spheres meet, once per relative pose of each pair.
+
+    The chain is serial (base, pitch, swing, roll), so the pose of a part on joint b relative to one on joint
+    a < b depends on the angles of joints a + 1 … b only: a pair is tested once per distinct value of those.
+    The grid is walked in order and the first contact raises, so the refusal is the one of a full check.
+    """
+    model = pin.buildModelFromXML(text)
+    geom = pin.buildGeomFromUrdfString(model, text, pin.GeometryType.VISUAL)
+    grid = _configurations(design)
+    configurations = np.array([pin.neutral(model), *(_configuration(angles) for angles in grid)])
+    joints = [g.parentJoint for g in geom.geometryObjects]
+    candidates = np.array([(i, j) for i, j in itertools.combinations(range(geom.ngeoms), 2) if joints[i] != joints[j]])
+    meet = _sphere_gaps(model, geom, configurations, candidates) <= 1e-9
+    pairs: list[tuple[int, int, int, int]] = []  # (i, j, the lower and the higher of their joints)
+    columns: list[int] = []  # each pair's column of ``meet``
+    for column in np.flatnonzero(np.any(meet, axis=0)):
+        i, j = (int(n) for n in candidates[column])
+        pairs.append((i, j, min(joints[i], joints[j]), max(joints[i], joints[j])))
+        columns.append(int(column))
+        geom.addCollisionPair(pin.CollisionPair(i, j))
+    data, gdata = model.createData(), pin.GeometryData(geom)
+    pin.updateGeometryPlacements(model, data, geom, gdata, configurations[0])
+    serial = all(model.parents[joint] == joint - 1 for joint in range(1, model.njoints))
+    # Each grid point's angle indices (column m: joint m + 1), so that a relative pose is one integer.
+    index = np.column_stack([np.unique(column, return_inverse=True)[1] for column in np.array(grid).T])
+    tests: list[tuple[int, int]] = []  # (configuration, pair), the first configuration of each relative pose
+    for k, (_, _, a, b) in enumerate(pairs):
+        if b - a == 1 and pin.computeCollision(geom, gdata, k):
+            continue  # touching at q = 0: mounted together
+        rows = np.flatnonzero(meet[1:, columns[k]])
+        used = index[rows][:, a:b] if serial else index[rows]
+        codes = used @ (len(grid) ** np.arange(used.shape[1]))
+        tests += [(int(c), k) for c in rows[np.unique(codes, return_index=True)[1]]]
+    names = _part_names(design)
+    placed = -1
+    for c, k in sorted(tests):
+        i, j, _, _ = pairs[k]
+        alpha, beta, gamma = grid[c]
+        if c != placed:
+            pin.updateGeometryPlacements(model, data, geom, gdata, configurations[c + 1])
+            placed = c
+        if pin.computeCollision(geom, gdata, k):
+            first, second = (names.get(geom.geometryObjects[n].name, geom.geometryObjects[n].name) for n in (i, j))
+            raise ParameterError(
+                f"parts ({first}, {second})",
+                f"contact at alpha = {math.degrees(alpha):.4g} deg, beta = {math.degrees(beta):.4g} deg, "
+                f"gamma = {math.degrees(gamma):.4g} deg",
+                f"part sizes and pivots with which {first} and {second} stay apart over alpha in "
+                f"[{math.degrees(design.alpha_min):.4g}, {math.degrees(design.alpha_max):.4g}] deg and beta in "
+                f"[{math.degrees(design.beta_min):.4g}, {math.degrees(design.beta_max):.4g}] deg",
+            )
 
 
 def check_design(design: WristDesign, *, collisions: bool = True) -> str:
@@ -192,7 +295,7 @@ def check_design(design: WristDesign, *, collisions: bool = True) -> str:
 
     Args:
         design: The design.
-        collisions: Run the collision check (about 30 ms); False skips it.
+        collisions: Run the collision check (about 10 ms); False skips it.
 
     Returns:
         The design's URDF text (:meth:`WristDesign.urdf`).
@@ -208,6 +311,15 @@ def check_design(design: WristDesign, *, collisions: bool = True) -> str:
     if collisions:
         _check_collisions(design, text)
     return text
+
+
+@functools.lru_cache(maxsize=256)
+def _checked_urdf(design: WristDesign) -> str:
+    """:func:`check_design`, remembered per design (a frozen dataclass) in this process.
+
+    A sweep loads a design at every point that uses it; a refusal is not remembered (it raises again).
+    """
+    return check_design(design)
 
 
 def design_urdf_path(design: WristDesign) -> Path:
@@ -228,7 +340,7 @@ def design_urdf_path(design: WristDesign) -> Path:
     """
     from .._cache import generated_directory, write_if_changed
 
-    text = check_design(design)
+    text = _checked_urdf(design)
     folder = generated_directory() / "designs"
     folder.mkdir(parents=True, exist_ok=True)
     key = hashlib.sha256(text.encode()).hexdigest()[:16]

@@ -15,7 +15,7 @@ import importlib.util
 import math
 import sys
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from types import ModuleType
@@ -47,189 +47,71 @@ from .compiled_dynamics import (
     root_tail_length,
 )
 from .fast_dynamics import FastDynamics, checked_vector
+from .trace import (
+    FOLDED,
+    ConstantReader,
+    Mat,
+    Tracer,
+    Value,
+    Vec,
+    dot,
+    mm,
+    model_constants,
+    mtv,
+    mv,
+    text,
+    vadd,
+    vcross,
+    vscale,
+    vsub,
+)
 
 # --- generated specialisation ----------------------------------------------------------
-# The same algorithms, traced once at generation time on one model: every constant of
-# the model (placements, axes, inertias, armature, gravity) is folded in, products with
-# exact zeros and ones vanish, and what is left is written out as straight-line numba
-# code. Joint placements and motion subspaces are kept in the joint frames (Pinocchio's
-# local convention), where they are sparsest.
+# The same algorithms, traced once at generation time on one model: the model's structure
+# (joints, axes, the patterns of S and Ṡ·ṡ) is folded in, and its numbers (placements,
+# inertias, armature, gravity) either folded in too or read at run time from y (all but
+# the exact 0s and ±1s: trace.ConstantReader); products with exact zeros and ones vanish,
+# and what is left is written out as straight-line numba code. Joint placements and
+# motion subspaces are kept in the joint frames (Pinocchio's local convention), where
+# they are sparsest.
 
 
-class _Sym:
-    """A traced scalar: a local variable of the generated function."""
-
-    __slots__ = ("name", "tracer")
-
-    def __init__(self, tracer: _Tracer, name: str) -> None:
-        self.tracer = tracer
-        self.name = name
-
-    def __add__(self, other: _Value) -> _Value:
-        return self.tracer.add(self, other)
-
-    def __radd__(self, other: _Value) -> _Value:
-        return self.tracer.add(other, self)
-
-    def __sub__(self, other: _Value) -> _Value:
-        return self.tracer.sub(self, other)
-
-    def __rsub__(self, other: _Value) -> _Value:
-        return self.tracer.sub(other, self)
-
-    def __mul__(self, other: _Value) -> _Value:
-        return self.tracer.mul(self, other)
-
-    def __rmul__(self, other: _Value) -> _Value:
-        return self.tracer.mul(other, self)
-
-    def __neg__(self) -> _Value:
-        return self.tracer.emit(f"-{self.name}")
-
-
-_Value = float | _Sym
-_Vec = list[_Value]
-_Mat = list[list[_Value]]
-
-
-def _text(x: _Value) -> str:
-    return repr(float(x)) if isinstance(x, float) else x.name
-
-
-class _Tracer:
-    """Records the operations on traced scalars as lines of Python, folding constants."""
-
-    def __init__(self) -> None:
-        self.lines: list[str] = []
-        self.operations = 0
-
-    def emit(self, expr: str, operations: int = 1) -> _Sym:
-        sym = _Sym(self, f"t{len(self.lines)}")
-        self.lines.append(f"    {sym.name} = {expr}")
-        self.operations += operations
-        return sym
-
-    def add(self, a: _Value, b: _Value) -> _Value:
-        if isinstance(a, float) and isinstance(b, float):
-            return a + b
-        if isinstance(a, float) and a == 0.0:
-            return b
-        if isinstance(b, float) and b == 0.0:
-            return a
-        return self.emit(f"{_text(a)} + {_text(b)}")
-
-    def sub(self, a: _Value, b: _Value) -> _Value:
-        if isinstance(a, float) and isinstance(b, float):
-            return a - b
-        if isinstance(b, float) and b == 0.0:
-            return a
-        if isinstance(a, float) and a == 0.0:
-            return self.emit(f"-{_text(b)}")
-        return self.emit(f"{_text(a)} - {_text(b)}")
-
-    def mul(self, a: _Value, b: _Value) -> _Value:
-        if isinstance(a, float) and isinstance(b, float):
-            return a * b
-        sym, other = (a, b) if isinstance(a, _Sym) else (b, a)
-        assert isinstance(sym, _Sym)
-        if isinstance(other, float):
-            if other == 0.0:
-                return 0.0
-            if other == 1.0:
-                return sym
-            if other == -1.0:
-                return self.emit(f"-{sym.name}")
-        return self.emit(f"{_text(a)} * {_text(b)}")
-
-
-def _dot(a: Sequence[_Value], b: Sequence[_Value]) -> _Value:
-    total: _Value = 0.0
-    for x, y in zip(a, b, strict=True):
-        total = total + x * y
-    return total
-
-
-def _vcross(a: _Vec, b: _Vec) -> _Vec:
-    return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
-
-
-def _vadd(*vs: _Vec) -> _Vec:
-    out = list(vs[0])
-    for v in vs[1:]:
-        out = [x + y for x, y in zip(out, v, strict=True)]
-    return out
-
-
-def _vsub(a: _Vec, b: _Vec) -> _Vec:
-    return [x - y for x, y in zip(a, b, strict=True)]
-
-
-def _vscale(a: _Vec, s: _Value) -> _Vec:
-    return [x * s for x in a]
-
-
-def _mv(m: _Mat, x: _Vec) -> _Vec:
-    return [_dot(row, x) for row in m]
-
-
-def _mtv(m: _Mat, x: _Vec) -> _Vec:
-    return [_dot([m[0][c], m[1][c], m[2][c]], x) for c in range(3)]
-
-
-def _mm(a: _Mat, b: _Mat) -> _Mat:
-    return [[_dot(a[r], [b[0][c], b[1][c], b[2][c]]) for c in range(3)] for r in range(3)]
-
-
-def _consts(row: np.ndarray) -> _Vec:
-    return [float(x) for x in row]
-
-
-def _body_inertia(cm: CompiledModel, i: int) -> tuple[float, _Vec, _Mat]:
-    """(m, h = m·c, rotational inertia about the joint origin) of body i, as constants."""
-    m = float(cm.inertia[i, 0])
-    c = [float(x) for x in cm.inertia[i, 1:4]]
-    xx, xy, yy, xz, yz, zz = (float(x) for x in cm.inertia[i, 4:])
-    cc = c[0] * c[0] + c[1] * c[1] + c[2] * c[2]
-    inertia: _Mat = [
-        [xx + m * (cc - c[0] * c[0]), xy - m * c[0] * c[1], xz - m * c[0] * c[2]],
-        [xy - m * c[0] * c[1], yy + m * (cc - c[1] * c[1]), yz - m * c[1] * c[2]],
-        [xz - m * c[0] * c[2], yz - m * c[1] * c[2], zz + m * (cc - c[2] * c[2])],
-    ]
-    return m, [m * x for x in c], inertia
-
-
-def _inertia_times(m: _Value, h: _Vec, inertia: _Mat, lin: _Vec, ang: _Vec) -> tuple[_Vec, _Vec]:
+def _inertia_times(m: Value, h: Vec, inertia: Mat, lin: Vec, ang: Vec) -> tuple[Vec, Vec]:
     """Spatial inertia (about the frame origin) times a motion: (m·v − h×ω, I·ω + h×v)."""
-    return _vsub(_vscale(lin, m), _vcross(h, ang)), _vadd(_mv(inertia, ang), _vcross(h, lin))
+    return vsub(vscale(lin, m), vcross(h, ang)), vadd(mv(inertia, ang), vcross(h, lin))
 
 
-def _motion_subspace(cm: CompiledModel, i: int) -> tuple[_Vec, _Vec]:
-    axis = _consts(cm.axis[i])
+def _axis(cm: CompiledModel, i: int) -> Vec:
+    """Joint i's axis (structure: always folded in)."""
+    return [float(x) for x in cm.axis[i]]
+
+
+def _motion_subspace(cm: CompiledModel, i: int) -> tuple[Vec, Vec]:
+    axis = _axis(cm, i)
     return (axis, [0.0, 0.0, 0.0]) if cm.kind[i] == JOINT_PRISMATIC else ([0.0, 0.0, 0.0], axis)
 
 
-def _trace_kinematics(tr: _Tracer, cm: CompiledModel) -> tuple[list[_Mat], list[_Vec]]:
+def _trace_kinematics(tr: Tracer, cm: CompiledModel, k: ConstantReader) -> tuple[list[Mat], list[Vec]]:
     """Placements of the joints in their parents, jointPlacement · M_J(q), reading q from ``y``."""
-    rotations: list[_Mat] = [[[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]]
-    translations: list[_Vec] = [[0.0, 0.0, 0.0]]
+    rotations: list[Mat] = [[[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]]
+    translations: list[Vec] = [[0.0, 0.0, 0.0]]
     for i in range(1, cm.njoints):
         iq = int(cm.idx_q[i])
-        ax, ay, az = _consts(cm.axis[i])
-        pr: _Mat = [_consts(cm.placement[i, 3 * r : 3 * r + 3]) for r in range(3)]
-        pt = _consts(cm.placement[i, 9:12])
+        ax, ay, az = _axis(cm, i)
+        pr, pt = k.placement(i)
         if cm.kind[i] == JOINT_PRISMATIC:
             x = tr.emit(f"y[{iq}]", 0)
             rotations.append(pr)
-            translations.append(_vadd(pt, _vscale(_mv(pr, [ax, ay, az]), x)))
+            translations.append(vadd(pt, vscale(mv(pr, [ax, ay, az]), x)))
             continue
         if cm.kind[i] == JOINT_REVOLUTE:
             angle = tr.emit(f"y[{iq}]", 0)
-            c: _Value = tr.emit(f"math.cos({angle.name})")
-            s: _Value = tr.emit(f"math.sin({angle.name})")
+            c: Value = tr.emit(f"math.cos({angle.name})")
+            s: Value = tr.emit(f"math.sin({angle.name})")
         else:
             c, s = tr.emit(f"y[{iq}]", 0), tr.emit(f"y[{iq + 1}]", 0)
         if (ax, ay, az) == (1.0, 0.0, 0.0):
-            rj: _Mat = [[1.0, 0.0, 0.0], [0.0, c, -1.0 * s], [0.0, s, c]]
+            rj: Mat = [[1.0, 0.0, 0.0], [0.0, c, -1.0 * s], [0.0, s, c]]
         elif (ax, ay, az) == (0.0, 1.0, 0.0):
             rj = [[c, 0.0, s], [0.0, 1.0, 0.0], [-1.0 * s, 0.0, c]]
         elif (ax, ay, az) == (0.0, 0.0, 1.0):
@@ -241,7 +123,7 @@ def _trace_kinematics(tr: _Tracer, cm: CompiledModel) -> tuple[list[_Mat], list[
                 [t * (ax * ay) + s * az, t * (ay * ay) + c, t * (ay * az) - s * ax],
                 [t * (ax * az) - s * ay, t * (ay * az) + s * ax, t * (az * az) + c],
             ]
-        rotations.append(_mm(pr, rj))
+        rotations.append(mm(pr, rj))
         translations.append(pt)
     return rotations, translations
 
@@ -249,17 +131,23 @@ def _trace_kinematics(tr: _Tracer, cm: CompiledModel) -> tuple[list[_Mat], list[
 class _Root:
     """A moving root's traced motion (inputs) and what the tree does to it (outputs of the trace)."""
 
-    def __init__(self, velocity: _Vec, acceleration: _Vec) -> None:
+    def __init__(self, velocity: Vec, acceleration: Vec) -> None:
         self.velocity = velocity
         self.acceleration = acceleration
-        self.force: _Vec = [0.0] * 6
-        self.kinetic: _Value = 0.0
-        self.columns: list[_Vec] = []
+        self.force: Vec = [0.0] * 6
+        self.kinetic: Value = 0.0
+        self.columns: list[Vec] = []
 
 
 def _trace_rnea(
-    cm: CompiledModel, rot: list[_Mat], trans: list[_Vec], qd: _Vec, qdd: _Vec, root: _Root | None = None
-) -> _Vec:
+    cm: CompiledModel,
+    k: ConstantReader,
+    rot: list[Mat],
+    trans: list[Vec],
+    qd: Vec,
+    qdd: Vec,
+    root: _Root | None = None,
+) -> Vec:
     """τ = rnea(q, qd, qdd) (gravity and armature included), as :func:`rnea_from_kinematics`.
 
     With ``root``, the root moves: its velocity and acceleration (gravity folded in) are the
@@ -267,70 +155,72 @@ def _trace_rnea(
     ``root.force`` receives the spatial force the root exerts on the tree, ``root.kinetic``
     the kinetic energy of every body (armature included).
     """
-    zero: _Vec = [0.0, 0.0, 0.0]
-    gravity: _Vec = [-float(x) for x in cm.gravity]
-    vel: list[tuple[_Vec, _Vec]] = [(zero, zero)]
-    acc: list[tuple[_Vec, _Vec]] = [(gravity[:3], gravity[3:])]
-    frc: list[tuple[_Vec, _Vec]] = [(zero, zero)]
-    kinetic: _Value = 0.0
+    zero: Vec = [0.0, 0.0, 0.0]
+    gravity = k.minus_gravity()
+    vel: list[tuple[Vec, Vec]] = [(zero, zero)]
+    acc: list[tuple[Vec, Vec]] = [(gravity[:3], gravity[3:])]
+    frc: list[tuple[Vec, Vec]] = [(zero, zero)]
+    kinetic: Value = 0.0
     if root is not None:
         v0, a0 = root.velocity, root.acceleration
         vel, acc = [(v0[:3], v0[3:])], [(a0[:3], a0[3:])]
-        m, h, inertia = _body_inertia(cm, 0)
+        m, h, inertia = k.body(0)
         l_lin, l_ang = _inertia_times(m, h, inertia, v0[:3], v0[3:])
         f_lin, f_ang = _inertia_times(m, h, inertia, a0[:3], a0[3:])
         w, v = v0[3:], v0[:3]
-        frc = [(_vadd(f_lin, _vcross(w, l_lin)), _vadd(f_ang, _vcross(w, l_ang), _vcross(v, l_lin)))]
-        kinetic = _dot(v, l_lin) + _dot(w, l_ang)
+        frc = [(vadd(f_lin, vcross(w, l_lin)), vadd(f_ang, vcross(w, l_ang), vcross(v, l_lin)))]
+        kinetic = dot(v, l_lin) + dot(w, l_ang)
     for i in range(1, cm.njoints):
         par, vi = int(cm.parent[i]), int(cm.idx_v[i])
         r, t = rot[i], trans[i]
         pv, pw = vel[par]
         pa, pb = acc[par]
-        v = _mtv(r, _vsub(pv, _vcross(t, pw)))
-        w = _mtv(r, pw)
-        a = _mtv(r, _vsub(pa, _vcross(t, pb)))
-        b = _mtv(r, pb)
+        v = mtv(r, vsub(pv, vcross(t, pw)))
+        w = mtv(r, pw)
+        a = mtv(r, vsub(pa, vcross(t, pb)))
+        b = mtv(r, pb)
         s_lin, s_ang = _motion_subspace(cm, i)
-        j_lin, j_ang = _vscale(s_lin, qd[vi]), _vscale(s_ang, qd[vi])
-        v, w = _vadd(v, j_lin), _vadd(w, j_ang)
-        a = _vadd(a, _vscale(s_lin, qdd[vi]), _vcross(w, j_lin), _vcross(v, j_ang))
-        b = _vadd(b, _vscale(s_ang, qdd[vi]), _vcross(w, j_ang))
+        j_lin, j_ang = vscale(s_lin, qd[vi]), vscale(s_ang, qd[vi])
+        v, w = vadd(v, j_lin), vadd(w, j_ang)
+        a = vadd(a, vscale(s_lin, qdd[vi]), vcross(w, j_lin), vcross(v, j_ang))
+        b = vadd(b, vscale(s_ang, qdd[vi]), vcross(w, j_ang))
         vel.append((v, w))
         acc.append((a, b))
-        m, h, inertia = _body_inertia(cm, i)
+        m, h, inertia = k.body(i)
         l_lin, l_ang = _inertia_times(m, h, inertia, v, w)
         f_lin, f_ang = _inertia_times(m, h, inertia, a, b)
-        frc.append((_vadd(f_lin, _vcross(w, l_lin)), _vadd(f_ang, _vcross(w, l_ang), _vcross(v, l_lin))))
+        frc.append((vadd(f_lin, vcross(w, l_lin)), vadd(f_ang, vcross(w, l_ang), vcross(v, l_lin))))
         if root is not None:
-            armature = float(cm.armature[vi])
-            kinetic = kinetic + _dot(v, l_lin) + _dot(w, l_ang) + (qd[vi] * qd[vi]) * armature
-    tau: _Vec = [0.0] * cm.nv
+            armature = k.armature(vi)
+            kinetic = kinetic + dot(v, l_lin) + dot(w, l_ang) + (qd[vi] * qd[vi]) * armature
+    tau: Vec = [0.0] * cm.nv
     for i in range(cm.njoints - 1, 0, -1):
         vi = int(cm.idx_v[i])
         f_lin, f_ang = frc[i]
         s_lin, s_ang = _motion_subspace(cm, i)
-        tau[vi] = _dot(s_lin, f_lin) + _dot(s_ang, f_ang) + float(cm.armature[vi]) * qdd[vi]
+        tau[vi] = dot(s_lin, f_lin) + dot(s_ang, f_ang) + k.armature(vi) * qdd[vi]
         par = int(cm.parent[i])
         if par > 0 or root is not None:
-            g = _mv(rot[i], f_lin)
-            frc[par] = (_vadd(frc[par][0], g), _vadd(frc[par][1], _mv(rot[i], f_ang), _vcross(trans[i], g)))
+            g = mv(rot[i], f_lin)
+            frc[par] = (vadd(frc[par][0], g), vadd(frc[par][1], mv(rot[i], f_ang), vcross(trans[i], g)))
     if root is not None:
         root.force = [*frc[0][0], *frc[0][1]]
         root.kinetic = kinetic * 0.5
     return tau
 
 
-def _trace_crba(cm: CompiledModel, rot: list[_Mat], trans: list[_Vec], root: _Root | None = None) -> _Mat:
+def _trace_crba(
+    cm: CompiledModel, k: ConstantReader, rot: list[Mat], trans: list[Vec], root: _Root | None = None
+) -> Mat:
     """M(q) by composite rigid bodies in the joint frames (Pinocchio's local convention).
 
     With ``root``, ``root.columns[v]`` receives column v of the root's rows of the floating
     base's mass matrix, M_bw (6 per velocity, in the root's axes about its origin).
     """
-    composite: list[tuple[_Value, _Vec, _Mat]] = [(0.0, [0.0] * 3, [[0.0] * 3 for _ in range(3)])]
-    composite += [_body_inertia(cm, i) for i in range(1, cm.njoints)]
-    out: _Mat = [[0.0] * cm.nv for _ in range(cm.nv)]
-    columns: list[_Vec] = [[0.0] * 6 for _ in range(cm.nv)]
+    composite: list[tuple[Value, Vec, Mat]] = [(0.0, [0.0] * 3, [[0.0] * 3 for _ in range(3)])]
+    composite += [k.body(i) for i in range(1, cm.njoints)]
+    out: Mat = [[0.0] * cm.nv for _ in range(cm.nv)]
+    columns: list[Vec] = [[0.0] * 6 for _ in range(cm.nv)]
     for i in range(cm.njoints - 1, 0, -1):
         m, h, inertia = composite[i]
         f_lin, f_ang = _inertia_times(m, h, inertia, *_motion_subspace(cm, i))
@@ -338,13 +228,13 @@ def _trace_crba(cm: CompiledModel, rot: list[_Mat], trans: list[_Vec], root: _Ro
         j = i
         while True:
             s_lin, s_ang = _motion_subspace(cm, j)
-            value = _dot(s_lin, f_lin) + _dot(s_ang, f_ang)
+            value = dot(s_lin, f_lin) + dot(s_ang, f_ang)
             out[vi][int(cm.idx_v[j])] = value
             out[int(cm.idx_v[j])][vi] = value
             if cm.parent[j] == 0 and root is None:
                 break
-            g = _mv(rot[j], f_lin)
-            f_lin, f_ang = g, _vadd(_mv(rot[j], f_ang), _vcross(trans[j], g))
+            g = mv(rot[j], f_lin)
+            f_lin, f_ang = g, vadd(mv(rot[j], f_ang), vcross(trans[j], g))
             if cm.parent[j] == 0:
                 columns[vi] = [*f_lin, *f_ang]
                 break
@@ -354,11 +244,11 @@ def _trace_crba(cm: CompiledModel, rot: list[_Mat], trans: list[_Vec], root: _Ro
             # Y_parent += liMi·Y_i: h' = R·h, I' = R·I·Rᵀ, then shift by t to the parent's origin:
             # + m·(|t|²·1 − t·tᵀ) + 2·(t·h')·1 − t·h'ᵀ − h'·tᵀ, and the first moment gains m·t.
             r, t = rot[i], trans[i]
-            hp = _mv(r, h)
-            rotated = _mm(_mm(r, inertia), [[r[c][k] for c in range(3)] for k in range(3)])
-            tt, th = _dot(t, t), _dot(t, hp)
+            hp = mv(r, h)
+            rotated = mm(mm(r, inertia), [[r[c][d] for c in range(3)] for d in range(3)])
+            tt, th = dot(t, t), dot(t, hp)
             pm, ph, pi = composite[par]
-            shifted: _Mat = [
+            shifted: Mat = [
                 [
                     pi[a][b]
                     + rotated[a][b]
@@ -370,15 +260,15 @@ def _trace_crba(cm: CompiledModel, rot: list[_Mat], trans: list[_Vec], root: _Ro
                 ]
                 for a in range(3)
             ]
-            composite[par] = (pm + m, _vadd(ph, hp, _vscale(t, m)), shifted)
-    for k in range(cm.nv):
-        out[k][k] = out[k][k] + float(cm.armature[k])
+            composite[par] = (pm + m, vadd(ph, hp, vscale(t, m)), shifted)
+    for v in range(cm.nv):
+        out[v][v] = out[v][v] + k.armature(v)
     if root is not None:
         root.columns = columns
     return out
 
 
-def _trace_frame_jacobian(cm: CompiledModel, rot: list[_Mat], trans: list[_Vec], frame: int) -> _Mat:
+def _trace_frame_jacobian(cm: CompiledModel, k: ConstantReader, rot: list[Mat], trans: list[Vec], frame: int) -> Mat:
     """LOCAL_WORLD_ALIGNED Jacobian (6, nv) of a frame."""
     path = []
     j = int(cm.frame_parent[frame])
@@ -386,48 +276,48 @@ def _trace_frame_jacobian(cm: CompiledModel, rot: list[_Mat], trans: list[_Vec],
         path.append(j)
         j = int(cm.parent[j])
     path.reverse()
-    world_r: dict[int, _Mat] = {0: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]}
-    world_p: dict[int, _Vec] = {0: [0.0, 0.0, 0.0]}
+    world_r: dict[int, Mat] = {0: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]}
+    world_p: dict[int, Vec] = {0: [0.0, 0.0, 0.0]}
     for j in path:
         par = int(cm.parent[j])
-        world_r[j] = _mm(world_r[par], rot[j])
-        world_p[j] = _vadd(world_p[par], _mv(world_r[par], trans[j]))
+        world_r[j] = mm(world_r[par], rot[j])
+        world_p[j] = vadd(world_p[par], mv(world_r[par], trans[j]))
     jp = int(cm.frame_parent[frame])
-    origin = _vadd(world_p[jp], _mv(world_r[jp], _consts(cm.frame_placement[frame, 9:12])))
-    out: _Mat = [[0.0] * cm.nv for _ in range(6)]
+    origin = vadd(world_p[jp], mv(world_r[jp], k.frame_translation()))
+    out: Mat = [[0.0] * cm.nv for _ in range(6)]
     for j in path:
-        u = _mv(world_r[j], _consts(cm.axis[j]))
+        u = mv(world_r[j], _axis(cm, j))
         # Prismatic: (u, 0); revolute: the velocity of the frame's origin u × (origin − joint), then u.
         prismatic = cm.kind[j] == JOINT_PRISMATIC
-        column = [*u, 0.0, 0.0, 0.0] if prismatic else [*_vcross(u, _vsub(origin, world_p[j])), *u]
+        column = [*u, 0.0, 0.0, 0.0] if prismatic else [*vcross(u, vsub(origin, world_p[j])), *u]
         for r in range(6):
             out[r][int(cm.idx_v[j])] = column[r]
     return out
 
 
-def _project(big_s: _Mat, mat: _Mat, vec: _Vec, nu: int) -> tuple[_Mat, _Vec]:
+def _project(big_s: Mat, mat: Mat, vec: Vec, nu: int) -> tuple[Mat, Vec]:
     """Sᵀ·mat·S (symmetric) and Sᵀ·vec."""
     nv = len(big_s)
-    m_s: _Mat = [[0.0] * nu for _ in range(nu)]
-    b_s: _Vec = [0.0] * nu
+    m_s: Mat = [[0.0] * nu for _ in range(nu)]
+    b_s: Vec = [0.0] * nu
     for p in range(nu):
         column = [big_s[i][p] for i in range(nv)]
-        b_s[p] = _dot(column, vec)
-        row = [_dot(column, [mat[i][k] for i in range(nv)]) for k in range(nv)]
+        b_s[p] = dot(column, vec)
+        row = [dot(column, [mat[i][k] for i in range(nv)]) for k in range(nv)]
         for c in range(p, nu):
-            m_s[p][c] = m_s[c][p] = _dot(row, [big_s[k][c] for k in range(nv)])
+            m_s[p][c] = m_s[c][p] = dot(row, [big_s[k][c] for k in range(nv)])
     return m_s, b_s
 
 
-def _root_outputs(root: _Root, big_s: _Mat, offset: int, nu: int) -> list[str]:
+def _root_outputs(root: _Root, big_s: Mat, offset: int, nu: int) -> list[str]:
     """Lines storing a moving root's outputs (force, M_bw·S, kinetic energy) into y from ``offset``."""
     nv = len(big_s)
-    out = [f"    y[{offset + RO_FORCE + r}] = {_text(root.force[r])}" for r in range(6)]
+    out = [f"    y[{offset + RO_FORCE + r}] = {text(root.force[r])}" for r in range(6)]
     for r in range(6):
         for c in range(nu):
-            value = _dot([root.columns[i][r] for i in range(nv)], [big_s[i][c] for i in range(nv)])
-            out.append(f"    y[{offset + RO_COUPLING + r * nu + c}] = {_text(value)}")
-    out.append(f"    y[{offset + RO_COUPLING + 6 * nu}] = {_text(root.kinetic)}")
+            value = dot([root.columns[i][r] for i in range(nv)], [big_s[i][c] for i in range(nv)])
+            out.append(f"    y[{offset + RO_COUPLING + r * nu + c}] = {text(value)}")
+    out.append(f"    y[{offset + RO_COUPLING + 6 * nu}] = {text(root.kinetic)}")
     return out
 
 
@@ -437,10 +327,12 @@ def _generated_source(
     bias_pattern: np.ndarray,
     frame: int | None,
     root_slot: int | None = None,
+    constants_at: int | None = None,
 ) -> tuple[str, int]:
     """Source of the generated module and its operation count (one function, two with a frame).
 
-    With ``root_slot`` (0 or 1) the dynamics kernel is the moving-root variant writing that output slot.
+    With ``root_slot`` (0 or 1) the dynamics kernel is the moving-root variant writing that output slot. With
+    ``constants_at`` the model's numbers are read from ``y[constants_at:]`` (``trace.model_constants``).
     """
     nv, nu = velocity_pattern.shape
     functions = []
@@ -448,25 +340,26 @@ def _generated_source(
     for which in ("dynamics", "frame_jacobian"):
         if which == "frame_jacobian" and frame is None:
             continue
-        tr = _Tracer()
-        big_s: _Mat = [
+        tr = Tracer()
+        big_s: Mat = [
             [tr.emit(f"big_s[{i}, {c}]", 0) if velocity_pattern[i, c] else 0.0 for c in range(nu)] for i in range(nv)
         ]
-        rot, trans = _trace_kinematics(tr, cm)
+        k = ConstantReader(tr, cm, frame, constants_at)
+        rot, trans = _trace_kinematics(tr, cm, k)
         out: list[str] = []
         if which == "dynamics":
             sd = [tr.emit(f"sd[{c}]", 0) for c in range(nu)]
-            a_bias: _Vec = [tr.emit(f"a_bias[{i}]", 0) if bias_pattern[i] else 0.0 for i in range(nv)]
-            qd = [_dot(big_s[i], sd) for i in range(nv)]
+            a_bias: Vec = [tr.emit(f"a_bias[{i}]", 0) if bias_pattern[i] else 0.0 for i in range(nv)]
+            qd = [dot(big_s[i], sd) for i in range(nv)]
             root = None
             if root_slot is not None:
-                v0: _Vec = [tr.emit(f"y[{cm.nq + ROOT_VELOCITY + r}]", 0) for r in range(6)]
-                a0: _Vec = [tr.emit(f"y[{cm.nq + ROOT_ACCELERATION + r}]", 0) for r in range(6)]
+                v0: Vec = [tr.emit(f"y[{cm.nq + ROOT_VELOCITY + r}]", 0) for r in range(6)]
+                a0: Vec = [tr.emit(f"y[{cm.nq + ROOT_ACCELERATION + r}]", 0) for r in range(6)]
                 root = _Root(v0, a0)
-            tau = _trace_rnea(cm, rot, trans, qd, a_bias, root)
-            m_s, b_s = _project(big_s, _trace_crba(cm, rot, trans, root), tau, nu)
-            out += [f"    m_s[{p}, {c}] = {_text(m_s[p][c])}" for p in range(nu) for c in range(nu)]
-            out += [f"    b_s[{p}] = {_text(b_s[p])}" for p in range(nu)]
+            tau = _trace_rnea(cm, k, rot, trans, qd, a_bias, root)
+            m_s, b_s = _project(big_s, _trace_crba(cm, k, rot, trans, root), tau, nu)
+            out += [f"    m_s[{p}, {c}] = {text(m_s[p][c])}" for p in range(nu) for c in range(nu)]
+            out += [f"    b_s[{p}] = {text(b_s[p])}" for p in range(nu)]
             signature = "dynamics(y, big_s, a_bias, sd, m_s, b_s)"
             doc = "M_s = Sᵀ·M(y)·S and b_s = Sᵀ·rnea(y, S·ṡ, Ṡ·ṡ) into m_s (nu, nu) and b_s (nu,)."
             if root is not None:
@@ -479,11 +372,11 @@ def _generated_source(
                 )
         else:
             assert frame is not None
-            jac = _trace_frame_jacobian(cm, rot, trans, frame)
+            jac = _trace_frame_jacobian(cm, k, rot, trans, frame)
             for r in range(6):
                 for c in range(nu):
-                    value = _dot(jac[r], [big_s[i][c] for i in range(nv)])
-                    out.append(f"    j_s[{r}, {c}] = {_text(value)}")
+                    value = dot(jac[r], [big_s[i][c] for i in range(nv)])
+                    out.append(f"    j_s[{r}, {c}] = {text(value)}")
             signature = "frame_jacobian(y, big_s, j_s)"
             doc = f"J·S (6, nu) into j_s: frame {frame}'s LOCAL_WORLD_ALIGNED Jacobian times S."
         operations += tr.operations
@@ -493,6 +386,11 @@ def _generated_source(
         '"""Generated by wristdyn.model.codegen.generate_actuator_dynamics from a Pinocchio model: do not edit.\n\n'
         f"nq = {cm.nq}, nv = {nv}, nu = {nu}, frame = {frame}, {operations} arithmetic operations.\n"
         + ("" if root_slot is None else f"Moving root, output slot {root_slot}.\n")
+        + (
+            ""
+            if constants_at is None
+            else f"The model's numbers (but 0 and +-1) read from y[{constants_at}:] (trace.model_constants).\n"
+        )
         + '"""\n\nimport math\n\nfrom numba import njit\n'
     )
     return header + "\n\n" + "\n\n".join(functions), operations
@@ -542,6 +440,10 @@ class GeneratedDynamics:
         nq: Configuration size.
         root_slot: None for a fixed root; for the moving-root variant, the output slot its
             ``dynamics`` writes (see :meth:`moving_root_dynamics` and ``compiled_dynamics.ROOT_*``).
+        constants_at: None if the model's numbers are folded in; else where the kernels read
+            them in their ``y`` argument (``y[constants_at:]`` must hold :attr:`constants`).
+        constants: The model's numbers (:func:`wristdyn.model.trace.model_constants`) when read at
+            run time, else None. The methods below put them into y themselves.
     """
 
     dynamics: Callable[..., None]
@@ -553,6 +455,27 @@ class GeneratedDynamics:
     source_path: Path
     nq: int
     root_slot: int | None = None
+    constants_at: int | None = None
+    constants: np.ndarray | None = None
+
+    def kernel_y(self, configuration: np.ndarray, length: int | None = None) -> np.ndarray:
+        """The ``y`` the kernels read: the configuration, zeros up to ``length``, then the run-time constants (if any).
+
+        Args:
+            configuration: The model's configuration (nq,).
+            length: The least length of y (default nq; the moving-root variant reads its root block past nq).
+        """
+        q = checked_vector("y", configuration, self.nq)
+        length = self.nq if length is None else int(length)
+        if self.constants is None or self.constants_at is None:
+            if length == self.nq:
+                return q
+            full = np.zeros(length)
+        else:
+            full = np.zeros(max(length, self.constants_at + self.constants.size))
+            full[self.constants_at :] = self.constants
+        full[: self.nq] = q
+        return full
 
     def _check_s(self, big_s: np.ndarray) -> np.ndarray:
         s_map = np.ascontiguousarray(big_s, dtype=np.float64)
@@ -586,7 +509,7 @@ class GeneratedDynamics:
         if np.any(bias[~self.bias_pattern] != 0.0):
             raise UsageError("a_bias", bias.tolist(), "zero outside the bias pattern the kernel was generated for")
         m_s, b_s = np.zeros((nu, nu)), np.zeros(nu)
-        self.dynamics(checked_vector("y", y, self.nq), s_map, bias, checked_vector("sd", sd, nu), m_s, b_s)
+        self.dynamics(self.kernel_y(y, self.nq), s_map, bias, checked_vector("sd", sd, nu), m_s, b_s)
         return m_s, b_s
 
     def moving_root_dynamics(
@@ -620,8 +543,7 @@ class GeneratedDynamics:
         if np.any(bias[~self.bias_pattern] != 0.0):
             raise UsageError("a_bias", bias.tolist(), "zero outside the bias pattern the kernel was generated for")
         tail = python_function(root_tail_length)(nu)
-        full = np.zeros(self.nq + tail)
-        full[: self.nq] = checked_vector("y", y, self.nq)
+        full = self.kernel_y(y, self.nq + tail)
         full[self.nq + ROOT_VELOCITY : self.nq + ROOT_VELOCITY + 6] = checked_vector("v0", root[0], 6)
         full[self.nq + ROOT_ACCELERATION : self.nq + ROOT_ACCELERATION + 6] = checked_vector("a0", root[1], 6)
         m_s, b_s = np.zeros((nu, nu)), np.zeros(nu)
@@ -652,7 +574,7 @@ class GeneratedDynamics:
             raise UsageError("frame", None, "given to generate_actuator_dynamics for a frame Jacobian")
         s_map = self._check_s(big_s)
         j_s = np.zeros((6, s_map.shape[1]))
-        self.frame_jacobian(checked_vector("y", y, self.nq), s_map, j_s)
+        self.frame_jacobian(self.kernel_y(y, self.nq), s_map, j_s)
         return j_s
 
 
@@ -666,15 +588,23 @@ def generate_actuator_dynamics(
     directory: str | Path | None = None,
     moving_root: bool = False,
     root_slot: int = 0,
+    constants_at: int | None = None,
 ) -> GeneratedDynamics:
     """Generate, write and import constant-folded kernels for one model (about 6× faster than the generic ones).
 
     The generic kernels' algorithms (local-frame kinematics, RNEA, CRBA, then the
-    projection) are traced once with the model's numbers folded in; the result is
-    a module of straight-line ``@njit(cache=True)`` code, named after the hash of
+    projection) are traced once with the model's structure and numbers folded in; the
+    result is a module of straight-line ``@njit(cache=True)`` code, named after the hash of
     its source, so a later process reuses both the file and numba's cache. Pinocchio
     remains the reference: ``tests/test_fast.py`` checks the generated kernels
     against it like the generic ones.
+
+    With ``constants_at`` the numbers are not folded in but read at run time from
+    ``y[constants_at:]`` (the layout of :func:`wristdyn.model.trace.model_constants`),
+    all but the exact 0s and ±1s, which carry the sparsity. Models that differ only in
+    their numbers (a design changed in its lengths, masses or bores) then share one
+    source, so one compilation: a new geometry costs a trace (milliseconds), not a
+    compile (seconds), for the same speed.
 
     Args:
         model: The Pinocchio model (joints from :data:`SUPPORTED_JOINTS`).
@@ -694,6 +624,9 @@ def generate_actuator_dynamics(
             ``nq + root_tail_length(nu)`` entries). The function type is the fixed-root one's.
         root_slot: The output slot (0 … ROOT_SLOTS − 1) the moving-root variant writes, so that
             two kernels (the tree and a unit payload) can share one y.
+        constants_at: None to fold the model's numbers in; else where they start in y, at or
+            past ``nq`` (past ``nq + root_tail_length(nu)`` for the moving-root variant), their
+            values being the returned :attr:`GeneratedDynamics.constants`.
 
     Returns:
         The kernels; they compile on first call (seconds) or load from numba's cache.
@@ -702,7 +635,7 @@ def generate_actuator_dynamics(
         ModelError: If a joint type is unsupported.
         UnknownNameError: If the frame is unknown.
         InputShapeError: If a pattern has the wrong shape.
-        UsageError: If root_slot is not a slot.
+        UsageError: If root_slot is not a slot, or constants_at overlaps the configuration or root block.
     """
     if moving_root and not 0 <= int(root_slot) < ROOT_SLOTS:
         raise UsageError("root_slot", root_slot, f"an output slot in 0..{ROOT_SLOTS - 1}")
@@ -710,6 +643,10 @@ def generate_actuator_dynamics(
     pattern = np.ones((cm.nv, nu), dtype=bool) if velocity_pattern is None else np.asarray(velocity_pattern, bool)
     if pattern.ndim != 2 or pattern.shape[0] != cm.nv:
         raise InputShapeError("velocity_pattern", pattern.shape, f"({cm.nv}, nu)")
+    if constants_at is not None:
+        first = cm.nq + (python_function(root_tail_length)(pattern.shape[1]) if moving_root else 0)
+        if int(constants_at) < first:
+            raise UsageError("constants_at", constants_at, f"an index of y at or past {first}")
     bias = np.ones(cm.nv, dtype=bool) if bias_pattern is None else np.asarray(bias_pattern, dtype=bool)
     if bias.shape != (cm.nv,):
         raise InputShapeError("bias_pattern", bias.shape, f"({cm.nv},)")
@@ -724,8 +661,15 @@ def generate_actuator_dynamics(
         else:
             raise UnknownNameError("frame", frame, f"frame ids are 0..{cm.nframes - 1}")
     slot = int(root_slot) if moving_root else None
-    source, operations = _generated_source(cm, pattern, bias, fid, slot)
-    module, path = _load_generated(source, directory)
+    at = None if constants_at is None else int(constants_at)
+    constants = model_constants(cm, fid)
+    key = _structure_key(cm, (pattern, bias), (fid, slot, at), constants, directory)
+    found = _BY_STRUCTURE.get(key)
+    if found is None:
+        source, operations = _generated_source(cm, pattern, bias, fid, slot, at)
+        module, path = _load_generated(source, directory)
+        found = _BY_STRUCTURE[key] = (module, path, operations)
+    module, path, operations = found
     return GeneratedDynamics(
         dynamics=module.dynamics,
         frame_jacobian=getattr(module, "frame_jacobian", None),
@@ -736,7 +680,37 @@ def generate_actuator_dynamics(
         source_path=path,
         nq=cm.nq,
         root_slot=slot,
+        constants_at=at,
+        constants=None if at is None else constants,
     )
+
+
+_BY_STRUCTURE: dict[bytes, tuple[ModuleType, Path, int]] = {}
+"""Generated modules by :func:`_structure_key`: a model of a structure seen before costs no trace."""
+
+
+def _structure_key(
+    cm: CompiledModel,
+    patterns: tuple[np.ndarray, np.ndarray],
+    where: tuple[int | None, int | None, int | None],
+    constants: np.ndarray,
+    directory: str | Path | None,
+) -> bytes:
+    """What the generated source is a function of: the tree, patterns, frame, root slot, ``constants_at``, numbers.
+
+    Of the numbers, with run-time constants only which entries are 0 or ±1 (and which of them) count; folded,
+    all of them.
+    """
+    frame, slot, at = where
+    structural = np.where(np.isin(constants, FOLDED), constants, np.nan) if at is not None else constants
+    parts = [
+        repr((cm.njoints, cm.nq, cm.nv, frame, slot, at, None if directory is None else str(directory))).encode(),
+        *(np.ascontiguousarray(a).tobytes() for a in (cm.parent, cm.kind, cm.idx_q, cm.idx_v, cm.axis)),
+        *(np.ascontiguousarray(a).tobytes() + repr(a.shape).encode() for a in patterns),
+        b"" if frame is None else np.ascontiguousarray(cm.frame_parent[frame]).tobytes(),
+        structural.tobytes(),
+    ]
+    return b"|".join(parts)
 
 
 _ARRAY_1D = numba.types.Array(numba.types.float64, 1, "C")

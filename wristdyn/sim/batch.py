@@ -186,7 +186,7 @@ def run_batch(
             starts[key] = wrist.actuator_from_joint(wrist.check_configuration(q_start[r], strict=True))
         s0_rows[r] = starts[key]
     base_sensors = opts.sensors if opts.sensors is not None else AngleSensors()
-    prows = np.empty((count, N_PLANT_PARAMETERS))
+    prows = np.empty((count, N_PLANT_PARAMETERS + kernels.constants.size))
     krows = np.empty((count, N_CONTROL_PARAMETERS))
     plant_rows: dict[tuple[int, float], np.ndarray] = {}
     for r in range(count):
@@ -194,7 +194,7 @@ def run_batch(
         if isinstance(h.supply, LoadSensingSupply):  # its state is one longer: simulate() runs it
             raise UsageError(f"rows[{r}].hydraulics.supply", "LoadSensingSupply", "a constant-pressure PumpSource")
         if (id(h), m) not in plant_rows:
-            plant_rows[(id(h), m)] = pack_plant(wrist, h, opts.f_tool, m)
+            plant_rows[(id(h), m)] = kernels.plant_row(pack_plant(wrist, h, opts.f_tool, m))
         prows[r] = plant_rows[(id(h), m)]
         krows[r] = pack_controller(
             rows.gains[r],

@@ -69,7 +69,8 @@ class CompiledPlant:
         f_tool: The constant load at P (3,) or (6,) (its value at t = 0), or None.
         disturbance: The constant joint torques (n,) [N.m] (the value at t = 0), or None.
         held_axes: The actuators held fixed.
-        params: The packed plant row (:func:`~wristdyn.sim.packing.pack_mechanism`).
+        params: The packed plant row (:func:`~wristdyn.sim.packing.pack_mechanism`), then the generated kernels'
+            model numbers (``kernels.plant_row``: ``I_KERNEL_CONSTANTS`` in the int row).
         ints: The model's indices and the rows' offsets (``I_*``).
         offsets: The packed plant row's layout (:func:`~wristdyn.sim.packing.plant_offsets`).
         state: The state layout (:func:`~wristdyn.state.state_offsets` (n)).
@@ -130,11 +131,11 @@ class CompiledPlant:
             found = float(payload)
         self.plant: Plant | None = plant
         self.unloaded: Wrist | None = base
-        self._setup(wrist_mechanism(base, plant.hydraulics), load, found, torques, tuple(plant.held_axes))
         self.base_motion = getattr(plant, "base_motion", None)
         """The plant's base motion (None: a fixed base); with one, the moving-root kernels (base_motion.py)."""
         self.kernels = _kernels(base) if self.base_motion is None else _moving_root_kernels(base)
         self.ints = self.kernels.ints
+        self._setup(wrist_mechanism(base, plant.hydraulics), load, found, torques, tuple(plant.held_axes))
         if self.base_motion is not None:  # the base at t = 0 (the driver packs each period's)
             SampledBase(self.params, self.base_motion, plant.world_gravity)
 
@@ -163,6 +164,9 @@ class CompiledPlant:
         out = cls.__new__(cls)
         out.plant = None
         out.unloaded = None
+        out.base_motion = None
+        out.kernels = _kernels(mechanism)
+        out.ints = out.kernels.ints
         out._setup(
             mechanism,
             _load_vector(f_tool),
@@ -170,9 +174,6 @@ class CompiledPlant:
             _load_vector(disturbance, "disturbance", (mechanism.n,)),
             tuple(held_axes),
         )
-        out.base_motion = None
-        out.kernels = _kernels(mechanism)
-        out.ints = out.kernels.ints
         return out
 
     def _fixed_base_only(self, what: str) -> None:
@@ -187,13 +188,13 @@ class CompiledPlant:
         torques: np.ndarray | None,
         held: tuple[int, ...],
     ) -> None:
-        """The packed row and the layouts of a mechanism with its loads."""
+        """The packed row (the kernels' numbers appended: set ``self.kernels`` first) and the layouts of a mechanism."""
         self.mechanism = mechanism
         self.payload = payload
         self.f_tool = load
         self.disturbance = torques
         self.held_axes = held
-        self.params = pack_mechanism(mechanism, load, payload, torques, held)
+        self.params = self.kernels.plant_row(pack_mechanism(mechanism, load, payload, torques, held))
         self.offsets: PlantOffsets = plant_offsets(mechanism.n, len(mechanism.linkages))
         load_sensing = has_load_sensing(self.params, G_CIRCUIT)
         self.state: StateOffsets = state_offsets(mechanism.n, load_sensing)

@@ -94,7 +94,7 @@ def _driver_context(
     x = np.zeros(n)
     for m in range(n):
         x[m] = x0[m]
-    st = _make_state(x, shared, run.ip, cm)
+    st = _make_state(x, shared, run.p, run.ip, cm)
     context = TypedList()
     context.append(DriverContext(dyn, dynp, jac, cm, run, rec, st))
     return context
@@ -161,7 +161,7 @@ def _rhs_entry(
     out: np.ndarray,
 ) -> None:
     """One rhs evaluation from Python (tests, diagnostics): dx and the outputs."""
-    wk = _make_work(ip)
+    wk = _make_work(p, ip)
     _rhs(PlantData(dyn, dynp, jac, p, ip), t, x, cmd, dx, out, True, wk)
 
 
@@ -176,7 +176,7 @@ def _feedforward_entry(
     u_ff: np.ndarray,
 ) -> None:
     """Feedforward commands of reference rows (m, 3n) into u_ff (n·m,) (tests)."""
-    wk = _make_work(ip)
+    wk = _make_work(p, ip)
     n = ip[I_N_ACTUATORS]
     out = np.zeros(n)
     for r in range(refs.shape[0]):
@@ -203,7 +203,7 @@ def _controller_entry(
     """
     t_reset, q_reset, u0 = reset
     times, q_meas, refs = samples
-    wk = _make_work(ip)
+    wk = _make_work(p, ip)
     cs = np.zeros(1 + 4 * q_meas.shape[1])  # _pid_reset's layout
     pd = PlantData(dyn, dynp, jac, p, ip)
     _pid_reset(kp, cs, t_reset, q_reset, u0)
@@ -237,7 +237,7 @@ def _equilibrium_entry(
     info: np.ndarray,
 ) -> int:
     """Compiled equilibrium_state (see :func:`compiled_equilibrium`)."""
-    wk = _make_work(ip)
+    wk = _make_work(p, ip)
     return _equilibrium(dyn, dynp, jac, p, ip, s0, x_out, u_out, info, wk)
 
 
@@ -252,7 +252,7 @@ def _required_forces_entry(
     out: np.ndarray,
 ) -> None:
     """The forces the actuators must give at rest at s0, b_s − F_ext, into out (n,) (tests)."""
-    wk = _make_work(ip)
+    wk = _make_work(p, ip)
     _required_forces(dyn, dynp, jac, p, ip, s0, wk, out)
 
 
@@ -264,7 +264,7 @@ def _driver_types() -> tuple[Any, Any, Any]:
     for k in range(3):
         ip[I_ACTUATOR + k * N_ACTUATOR_INTS + AC_ROD_V] = -1
     model = _empty_model()
-    work, data = python_function(_make_work)(ip), python_function(_make_data)(model)
+    work, data = python_function(_make_work)(f1, ip), python_function(_make_data)(model)
     state = DriverState(f1, f1, f1, f1, f1, f1, i1, f2, f1, f1, f1, f1, work, data, np.zeros((0, 0, 0)), i1, f1)
     run = DriverRun(f1, i1, f1, f1, i1, f1, f1)
     records = DriverRecords(i1, f2, f2, f2, i1, f1, f1)

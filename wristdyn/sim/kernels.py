@@ -2,6 +2,13 @@
 
 A :class:`~wristdyn.model.mechanism.Mechanism` (the wrist's: :func:`~wristdyn.model.mechanism.wrist_mechanism`)
 gives the tree, the tool frame and the actuators; its int row (:func:`wristdyn.sim.packing.pack_ints`) is made here.
+
+The kernels read the model's numbers at run time (``generate_actuator_dynamics(..., constants_at=...)``): the tree's
+and the unit payload's :func:`~wristdyn.model.trace.model_constants` follow each other in the kernels' ``y``, past
+the configuration and the moving-root block, copied there once per run from the end of the float row
+(:meth:`_Kernels.plant_row`). So two designs that differ in their lengths, masses or bores share one compiled
+kernel (a new geometry costs a trace of milliseconds, not a compile of seconds); only a new structure (other
+joints, or a number that becomes exactly 0 or ±1) compiles.
 """
 
 from __future__ import annotations
@@ -14,11 +21,13 @@ from typing import TYPE_CHECKING
 import numpy as np
 import pinocchio as pin
 
+from .._cache import python_function
 from .._memo import IdentityMemo
 from ..errors import ModelError
 from ..model import compiled_dynamics as fast
 from ..model.codegen import GENERATED_DYNAMICS_TYPE, GENERATED_FRAME_JACOBIAN_TYPE, generate_actuator_dynamics
 from ..model.mechanism import Mechanism, wrist_mechanism
+from ..model.trace import constants_length
 from .packing import KIND_CONTINUOUS, KIND_LINKAGE, pack_ints
 
 if TYPE_CHECKING:
@@ -35,6 +44,12 @@ class _Kernels:
     frame_jacobian: Callable[..., None]
     model: fast.CompiledModel
     ints: np.ndarray
+    constants: np.ndarray
+    """The model numbers the kernels read (the tree's, then the unit payload's), the float row's tail."""
+
+    def plant_row(self, row: np.ndarray) -> np.ndarray:
+        """A packed plant row (:func:`~wristdyn.sim.packing.pack_mechanism`) with the kernels' numbers appended."""
+        return np.concatenate([row, self.constants])
 
 
 _KERNELS: dict[bytes, _Kernels] = {}
@@ -115,6 +130,11 @@ def _patterns(blocks: list[tuple[int, ...]], col: np.ndarray, n: int) -> tuple[n
     return pattern, bias
 
 
+def _constants_at(model: pin.Model, n: int) -> int:
+    """Where the kernels' model numbers start in their y: past the configuration and the moving-root block."""
+    return int(model.nq) + python_function(fast.root_tail_length)(n)
+
+
 def _mechanism_of(source: Wrist | Mechanism) -> Mechanism:
     """A mechanism itself, or a wrist's (:func:`~wristdyn.model.mechanism.wrist_mechanism`: only its mechanics read)."""
     if isinstance(source, Mechanism):
@@ -140,18 +160,22 @@ def _generated_kernels(source: Wrist | Mechanism) -> _Kernels:
     model = mechanism.model
     tool_frame = int(model.getFrameId(mechanism.tool_frame))
     blocks, col = _actuator_ints(mechanism, model)
-    ints = pack_ints((model.nq, model.nv, tool_frame), blocks, mechanism.motors, col)
     cm = fast.compile_model(model)
+    length = constants_length(cm.njoints, cm.nv)
+    ints = pack_ints((model.nq, model.nv, tool_frame), blocks, mechanism.motors, col, 2 * length)
     key = _model_key(cm) + b"|" + ints.tobytes()
     found = _KERNELS.get(key)
     if found is not None:
         return found
     pattern, bias = _patterns(blocks, col, mechanism.n)
-    gen = generate_actuator_dynamics(model, pattern, bias, frame=tool_frame)
-    unit = generate_actuator_dynamics(_unit_payload_model(model, tool_frame), pattern, bias)
-    if gen.frame_jacobian is None:  # pragma: no cover - asked for above
+    at = _constants_at(model, mechanism.n)
+    gen = generate_actuator_dynamics(model, pattern, bias, frame=tool_frame, constants_at=at)
+    unit_model = _unit_payload_model(model, tool_frame)
+    unit = generate_actuator_dynamics(unit_model, pattern, bias, constants_at=at + length)
+    if gen.frame_jacobian is None or gen.constants is None or unit.constants is None:  # pragma: no cover - asked for
         raise ModelError("tool frame", tool_frame, "a frame the Jacobian kernel is generated for")
-    kernels = _Kernels(gen.dynamics, unit.dynamics, gen.frame_jacobian, cm, ints)
+    constants = np.concatenate([gen.constants, unit.constants])
+    kernels = _Kernels(gen.dynamics, unit.dynamics, gen.frame_jacobian, cm, ints, constants)
     # Compile (or load from the cache) each kernel for the function type the entry points take it as,
     # here rather than inside the first run's call, where numba would do it while converting it.
     for kernel, kernel_type in (
@@ -185,10 +209,11 @@ def _moving_root_kernels(source: Wrist | Mechanism) -> _Kernels:
     blocks, col = _actuator_ints(mechanism, model)
     pattern, bias = _patterns(blocks, col, mechanism.n)
     tool_frame = int(model.getFrameId(mechanism.tool_frame))
-    gen = generate_actuator_dynamics(model, pattern, bias, moving_root=True, root_slot=0)
-    unit = generate_actuator_dynamics(
-        _unit_payload_model(model, tool_frame), pattern, bias, moving_root=True, root_slot=1
-    )
+    at = _constants_at(model, mechanism.n)
+    gen = generate_actuator_dynamics(model, pattern, bias, moving_root=True, root_slot=0, constants_at=at)
+    unit_model = _unit_payload_model(model, tool_frame)
+    at_unit = at + constants_length(fixed.model.njoints, fixed.model.nv)
+    unit = generate_actuator_dynamics(unit_model, pattern, bias, moving_root=True, root_slot=1, constants_at=at_unit)
     kernels = dataclasses.replace(fixed, dynamics=gen.dynamics, payload_dynamics=unit.dynamics)
     for kernel in (kernels.dynamics, kernels.payload_dynamics):
         compile_for = getattr(kernel, "compile", None)  # None under NUMBA_DISABLE_JIT=1

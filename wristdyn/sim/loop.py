@@ -409,6 +409,7 @@ def _cavitation(p: np.ndarray, x: np.ndarray, stats: np.ndarray, fstats: np.ndar
 def _make_state(
     x: np.ndarray,
     shared: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray],
+    p: np.ndarray,
     ip: np.ndarray,
     cm: fast.CompiledModel,
 ) -> DriverState:
@@ -428,7 +429,7 @@ def _make_state(
         np.zeros(n),
         np.zeros(n),
         np.zeros(ip[I_N_OUTPUTS]),
-        _make_work(ip),
+        _make_work(p, ip),
         _make_data(cm),
         np.zeros((5, 7 * ip[I_N_ACTUATORS] + 1, 6 * ip[I_N_ACTUATORS] + 1)),
         np.zeros(6 * ip[I_N_ACTUATORS] + 1, dtype=np.int64),
@@ -572,14 +573,14 @@ def _run_core(
     n = ip[I_N_ACTUATORS]
     cmd = np.zeros(n)
     flags = np.zeros(D_CAVITATING + 2 * n + 1, dtype=np.int64)  # one cavitation flag per pressure node
-    st = _make_state(x, (cmd, np.zeros(n), np.zeros(n), np.zeros(n), flags), ip, cm)
+    st = _make_state(x, (cmd, np.zeros(n), np.zeros(n), np.zeros(n), flags), p, ip, cm)
     pd = PlantData(dyn, dynp, jac, p, ip)
     n_base, per_control = irun[R_N_BASE], irun[R_PER_CONTROL]
     open_loop = irun[R_OPEN_LOOP] != 0
     base = frun[RF_BASE]
     cs = np.zeros(1 + 4 * n)
     u_ff = np.zeros(n)
-    wk_ff = _make_work(ip)  # the feedforward's own buffers: st.wk keeps describing x between intervals
+    wk_ff = _make_work(p, ip)  # the feedforward's own buffers: st.wk keeps describing x between intervals
     st.flags[D_SENSORS] = 0 if open_loop else 1
     if _begin(run, rec, st, q_start) != OK:
         return

@@ -42,7 +42,9 @@ from .packing import (
     G_PAYLOAD,
     I_ACTUATOR,
     I_AXES,
+    I_KERNEL_CONSTANTS,
     I_N_ACTUATORS,
+    I_N_KERNEL_CONSTANTS,
     I_NQ,
     I_NV,
     KIND_CONTINUOUS,
@@ -104,8 +106,13 @@ class _Work(NamedTuple):
 
 
 @_jit
-def _make_work(ip: np.ndarray) -> _Work:
+def _make_work(p: np.ndarray, ip: np.ndarray) -> _Work:
+    """The work buffers of a run; y holds the kernels' model numbers (the float row's tail) past the root block."""
     nq, nv, n = ip[I_NQ], ip[I_NV], ip[I_N_ACTUATORS]
+    at = nq + fast.root_tail_length(n)  # past nq: a moving root's inputs and outputs (base_motion.py)
+    y = np.zeros(at + ip[I_N_KERNEL_CONSTANTS])
+    for k in range(ip[I_N_KERNEL_CONSTANTS]):
+        y[at + k] = p[ip[I_KERNEL_CONSTANTS] + k]
     big_s = np.zeros((nv, n))
     for k in range(n):
         b = I_ACTUATOR + k * N_ACTUATOR_INTS
@@ -114,7 +121,7 @@ def _make_work(ip: np.ndarray) -> _Work:
         if ip[b + AC_ROD_V] >= 0:
             big_s[ip[b + AC_ROD_V], k] = 1.0
     return _Work(
-        np.zeros(nq + fast.root_tail_length(n)),  # past nq: a moving root's inputs and outputs (base_motion.py)
+        y,
         big_s,
         np.zeros(nv),
         np.zeros(nv),

@@ -158,12 +158,16 @@ N_PLANT_PARAMETERS = _WRIST.length
     I_AUX_FLOW,
     I_AUX_ENERGY,
     I_N_AUX,
-) = range(12)
+    I_KERNEL_CONSTANTS,
+    I_N_KERNEL_CONSTANTS,
+) = range(14)
 """Header: nq, nv, the tool frame, n, the plant row's :attr:`PlantOffsets.damping`, the number of outputs and the
 first force and acceleration output (:func:`wristdyn.state.output_offsets`), the first quadrature state
 (:func:`wristdyn.state.state_offsets`), the recorded flow and energy channels and their number
-(:func:`wristdyn.state.aux_offsets`)."""
-I_ACTUATOR = 12
+(:func:`wristdyn.state.aux_offsets`), where the generated kernels' model numbers start in the float row (right after
+the plant's own blocks, :attr:`PlantOffsets.length`) and how many there are (:mod:`wristdyn.sim.kernels`: they are
+copied once per run into the kernels' ``y`` past the moving-root block)."""
+I_ACTUATOR = 14
 AC_KIND, AC_Q, AC_V, AC_LINKAGE, AC_BARREL_Q, AC_BARREL_V, AC_ROD_V, AC_O_FLOW = range(8)
 """Actuator block: its kind, the q and v index of its joint, the offset of its linkage block in the float row (−1
 for none), its cylinder body's barrel q, barrel v and rod v indices (−1: no cylinder body), and the output index of
@@ -174,7 +178,11 @@ KIND_CONTINUOUS = 1  # a motor on a continuous joint: s is the angle, y = (cos s
 
 
 def pack_ints(
-    sizes: tuple[int, int, int], blocks: Sequence[Sequence[int]], motors: Sequence[bool], columns: np.ndarray
+    sizes: tuple[int, int, int],
+    blocks: Sequence[Sequence[int]],
+    motors: Sequence[bool],
+    columns: np.ndarray,
+    n_constants: int,
 ) -> np.ndarray:
     """The plant's int row (the ``I_*`` header, the actuator blocks, the columns of S).
 
@@ -183,6 +191,7 @@ def pack_ints(
         blocks: Per actuator, (kind, q index, v index, barrel q, barrel v, rod v) (−1: no cylinder body).
         motors: Per actuator, True for a motor (its output block is a motor's).
         columns: The actuator column of S of each velocity (nv,).
+        n_constants: Number of the generated kernels' model numbers, appended to the float row.
 
     Raises:
         ModelError: If an actuator's kind and its hydraulic element disagree (a motor must be
@@ -195,7 +204,7 @@ def pack_ints(
     aux = aux_offsets(n)
     header = [
         *sizes, n, offsets.damping, outputs.length, outputs.force, outputs.acceleration, state_offsets(n).quadrature,
-        aux.flow, aux.energy, aux.length,
+        aux.flow, aux.energy, aux.length, offsets.length, n_constants,
     ]  # fmt: skip
     ints: list[int] = []
     linkage = offsets.linkages

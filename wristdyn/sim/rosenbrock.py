@@ -272,7 +272,7 @@ def jacobian_of(
     pd = PlantData(kernels[0], kernels[1], kernels[2], p, ip)
     jw = np.zeros((5, 7 * n + 1, 6 * n + 1))
     compiled_jacobian(
-        pd, t, x, cmd, jw, np.zeros((3, x.shape[0])), np.zeros(ip[I_N_OUTPUTS]), _make_work(ip), np.zeros(n), scale
+        pd, t, x, cmd, jw, np.zeros((3, x.shape[0])), np.zeros(ip[I_N_OUTPUTS]), _make_work(p, ip), np.zeros(n), scale
     )
     return jw[0, : 6 * n + 1].copy()
 
