@@ -6,10 +6,12 @@ cached URDF, generated kernel source or numba machine code matches it):
 
 * ``check + URDF``: :func:`wristdyn.design.checks.design_urdf_path` (linkage, stroke
   and collision checks, URDF text, write into the cache);
-* ``load``: ``wristdyn.load(design=...)``: the check again (the URDF is found in the
-  cache), Pinocchio model, geometry, linkages, cylinder bodies;
-* ``first simulate``: kernel code generation and numba compile for that model, then
-  the run (a 0.2 s step on pitch, compiled engine);
+* ``load``: ``wristdyn.load(design=...)``: the check (remembered per design in the
+  process), the URDF found in the cache, Pinocchio model, geometry, linkages, cylinder bodies;
+* ``first simulate``: the kernels for that model, then the run (a 0.2 s step on pitch,
+  compiled engine). The kernels read the model's numbers at run time, so a design of the
+  default's structure reuses the default wrist's compiled kernels: no numba compile, only
+  the model's numbers (and a trace, remembered per structure);
 * ``second simulate``: the same run again (warm);
 * then a second process with the same design, where the generated source and the numba
   cache on disk are found (the cost a sweep pays when a point is re-run or resumed).
@@ -92,8 +94,10 @@ def main(argv: list[str] | None = None) -> list[Row]:
     base, label = new["warm_default"], f"default wrist, warm simulate {duration:g} s"
     rows = [
         Row("new design: check + URDF", new["check_urdf"], label, base),
-        Row("new design: load(design=) (check again, model, linkages)", new["load"], label, base),
-        Row("new design: first simulate (kernels + run)", new["first_simulate"], label, base),
+        Row("new design: load(design=) (model, linkages; check remembered)", new["load"], label, base),
+        Row(
+            "new design: first simulate (its numbers into the shared kernels + run)", new["first_simulate"], label, base
+        ),
         Row("new design: second simulate (warm)", new["second_simulate"], label, base),
         Row(
             "same design, 2nd process: first simulate",

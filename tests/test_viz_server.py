@@ -21,10 +21,23 @@ EXE = Path(sys.executable).parent / "wristdyn"
 URL_LINE = re.compile(r"meshcat viewer at (http://([\d.]+):(\d+)/static/)")
 
 
+def _default_sigint() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def _start(*args: str) -> tuple[subprocess.Popen[bytes], re.Match[str]]:
-    """Start `wristdyn view` and wait (≤ 120 s) for the line with its URL."""
+    """Start `wristdyn view` as a terminal would, and wait (≤ 120 s) for the line with its URL.
+
+    SIGINT starts at its default, as for a command typed in a terminal: a test session run in the
+    background of a non-interactive shell inherits SIGINT ignored, and Python then never raises
+    KeyboardInterrupt in the child.
+    """
     proc = subprocess.Popen(
-        [str(EXE), "view", *args], stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.PIPE
+        [str(EXE), "view", *args],
+        stdin=subprocess.DEVNULL,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        preexec_fn=_default_sigint,
     )
     assert proc.stdout is not None
     seen = []

@@ -95,8 +95,8 @@ class CompiledPlant:
             unloaded: The wrist without payload, if ``plant.wrist`` is
                 ``unloaded.with_payload(m)``: the payload m is then found and added as data
                 through a unit-payload kernel, so every payload shares the kernels of
-                ``unloaded`` (compiled once). None: kernels of ``plant.wrist`` itself (a
-                payload already in it is compiled in: a new payload compiles new kernels).
+                ``unloaded``. None: kernels of ``plant.wrist`` itself (a payload already in
+                its model is in the kernels' numbers; the compiled kernels are shared all the same).
             payload: The payload [kg] that ``plant.wrist`` carries beyond ``unloaded``
                 (simulate()'s ``payload``). It is checked against the models and used as
                 given (the models' mass difference carries round-off); None: inferred.

@@ -131,9 +131,10 @@ class DriverState(NamedTuple):
 class BatchInputs(NamedTuple):
     """The inputs of a batch's rows (:func:`wristdyn.sim.entries._batch_rows`); row r of each 2-D array is run r's.
 
-    The packed plant rows (N, N_PLANT_PARAMETERS + the kernels' numbers), the shared int row, the controller rows, the start strokes
-    s0 (N, 3), the angles q_start (N, 3) the sensors first read, and the shared reference rows, open-loop
-    commands, sensor noise (one row, or one per run), run settings and absolute tolerances.
+    The packed plant rows (N, N_PLANT_PARAMETERS + the kernels' numbers), the shared int row, the controller
+    rows, the start strokes s0 (N, 3), the angles q_start (N, 3) the sensors first read, and the shared
+    reference rows, open-loop commands, sensor noise (one row, or one per run), run settings and absolute
+    tolerances.
     """
 
     prows: np.ndarray
