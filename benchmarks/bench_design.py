@@ -14,7 +14,9 @@ cached URDF, generated kernel source or numba machine code matches it):
   the model's numbers (and a trace, remembered per structure);
 * ``second simulate``: the same run again (warm);
 * then a second process with the same design, where the generated source and the numba
-  cache on disk are found (the cost a sweep pays when a point is re-run or resumed).
+  cache on disk are found (the cost a sweep pays when a point is re-run or resumed);
+* a geometry sweep's cost per point: :data:`GEOMETRY_POINTS` more never-seen designs
+  (tool length and end cover) loaded and simulated one after the other.
 
 Baseline for every row: the default wrist's warm simulate of the same maneuver in the same
 process.
@@ -37,6 +39,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _timing import Row, write_results
 
 DURATION = 0.2  # [s]
+GEOMETRY_POINTS = 10
+"""Never-seen designs loaded and simulated one after the other (the per-point cost of a geometry sweep)."""
 
 
 def _child(l0: float, duration: float) -> dict[str, float]:
@@ -63,12 +67,21 @@ def _child(l0: float, duration: float) -> dict[str, float]:
     t3 = time.perf_counter()
     wristdyn.simulate(wrist, step, duration)
     t4 = time.perf_counter()
+    # What a geometry sweep pays per point: load and simulate designs never seen, one after the other.
+    rng = np.random.default_rng()
+    lengths = l0 + rng.uniform(0.001, 0.05, GEOMETRY_POINTS)
+    parts = replace(design.parts, cover_radius=0.99 * design.parts.cover_radius)
+    t5 = time.perf_counter()
+    for length in lengths:
+        wristdyn.simulate(wristdyn.load(design=replace(design, l0=float(length), parts=parts)), step, duration)
+    t6 = time.perf_counter()
     return {
         "warm_default": warm_default,
         "check_urdf": t1 - t0,
         "load": t2 - t1,
         "first_simulate": t3 - t2,
         "second_simulate": t4 - t3,
+        "per_design": (t6 - t5) / GEOMETRY_POINTS,
     }
 
 
@@ -107,6 +120,15 @@ def main(argv: list[str] | None = None) -> list[Row]:
             "generated source and numba cache found on disk",
         ),
     ]
+    rows.append(
+        Row(
+            f"geometry sweep: load + simulate per new design ({GEOMETRY_POINTS} in a row)",
+            new["per_design"],
+            label,
+            base,
+            "tool length and end cover changed",
+        )
+    )
     total = new["check_urdf"] + new["load"] + new["first_simulate"]
     rows.append(Row("new design: total to first result", total, label, base, f"l0 = {l0:.4f} m"))
     write_results("design", f"Cost of a new wrist design (URDF + model + kernels + first {duration:g} s run)", rows)

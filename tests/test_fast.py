@@ -413,6 +413,27 @@ def _pin_projection(
     return big_s.T @ m_y @ big_s, big_s.T @ pin.rnea(model, data, y, big_s @ sd, a_bias)
 
 
+def _assert_projection(
+    model: pin.Model,
+    dynamics: Callable[..., tuple[np.ndarray, np.ndarray]],
+    y: np.ndarray,
+    a_bias: np.ndarray,
+    rng: np.random.Generator,
+) -> np.ndarray:
+    """For a dense random S (nv×3) and ṡ, dynamics(y, S, Ṡ·ṡ, ṡ) is Sᵀ·M_pin·S (1e-12) and Sᵀ·pin.rnea (1e-10).
+
+    Also checks M_s is exactly symmetric; returns the S it drew.
+    """
+    big_s = rng.uniform(0.1, 2.0, (model.nv, 3)) * rng.choice((-1.0, 1.0), (model.nv, 3))
+    sd = _signed(rng, 0.2, 1.5, 3)
+    m_ref, b_ref = _pin_projection(model, y, big_s, a_bias, sd)
+    m_s, b_s = dynamics(y, big_s, a_bias, sd)
+    assert _rel(m_s - m_ref, m_ref) <= CRBA_RTOL
+    assert _rel(b_s - b_ref, b_ref) <= RNEA_RTOL
+    np.testing.assert_array_equal(m_s, m_s.T)
+    return big_s
+
+
 @pytest.mark.parametrize("name", MODEL_NAMES)
 def test_actuator_space_dynamics_matches_pinocchio_projection(
     states: dict[str, list[State]],
@@ -424,13 +445,7 @@ def test_actuator_space_dynamics_matches_pinocchio_projection(
     model, fd = models[name], compiled[name]
     rng = np.random.default_rng(SEED + 2)
     for y, _, a_bias in states[name]:
-        big_s = rng.uniform(0.1, 2.0, (model.nv, 3)) * rng.choice((-1.0, 1.0), (model.nv, 3))
-        sd = _signed(rng, 0.2, 1.5, 3)
-        m_ref, b_ref = _pin_projection(model, y, big_s, a_bias, sd)
-        m_s, b_s = fd.actuator_space_dynamics(y, big_s, a_bias, sd)
-        assert _rel(m_s - m_ref, m_ref) <= CRBA_RTOL
-        assert _rel(b_s - b_ref, b_ref) <= RNEA_RTOL
-        np.testing.assert_array_equal(m_s, m_s.T)
+        _assert_projection(model, fd.actuator_space_dynamics, y, a_bias, rng)
 
 
 @pytest.mark.parametrize("payload", [0.0, 7.0])
@@ -501,13 +516,7 @@ def test_generated_dynamics_matches_pinocchio_projection(
     model, gen = models[name], generated[name, mode]
     rng = np.random.default_rng(SEED + 4)
     for y, _, a_bias in states[name]:
-        big_s = rng.uniform(0.1, 2.0, (model.nv, 3)) * rng.choice((-1.0, 1.0), (model.nv, 3))
-        sd = _signed(rng, 0.2, 1.5, 3)
-        m_ref, b_ref = _pin_projection(model, y, big_s, a_bias, sd)
-        m_s, b_s = gen.actuator_space_dynamics(y, big_s, a_bias, sd)
-        assert _rel(m_s - m_ref, m_ref) <= CRBA_RTOL
-        assert _rel(b_s - b_ref, b_ref) <= RNEA_RTOL
-        np.testing.assert_array_equal(m_s, m_s.T)
+        _assert_projection(model, gen.actuator_space_dynamics, y, a_bias, rng)
 
 
 @pytest.mark.parametrize("mode", MODES)
@@ -638,12 +647,7 @@ def test_runtime_constants_share_one_kernel_across_the_numbers_of_a_structure(
     data = other.createData()
     tool = other.getFrameId("tool")
     for y, _, a_bias in states["sample"][:5]:
-        big_s = rng.uniform(0.1, 2.0, (other.nv, 3)) * rng.choice((-1.0, 1.0), (other.nv, 3))
-        sd = _signed(rng, 0.2, 1.5, 3)
-        m_ref, b_ref = _pin_projection(other, y, big_s, a_bias, sd)
-        m_s, b_s = gen.actuator_space_dynamics(y, big_s, a_bias, sd)
-        assert _rel(m_s - m_ref, m_ref) <= CRBA_RTOL
-        assert _rel(b_s - b_ref, b_ref) <= RNEA_RTOL
+        big_s = _assert_projection(other, gen.actuator_space_dynamics, y, a_bias, rng)
         j_ref = pin.computeFrameJacobian(other, data, y, tool, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED) @ big_s
         assert _rel(gen.actuator_frame_jacobian(y, big_s) - j_ref, j_ref, floor=1.0) <= JACOBIAN_RTOL
 
