@@ -844,6 +844,18 @@ def test_designs_of_one_structure_share_the_kernels_and_run_as_the_python_engine
     _assert_same_run(result, out)
 
 
+def test_kernels_kept_per_model_are_bounded(monkeypatch: pytest.MonkeyPatch) -> None:
+    """A sweep over many geometries keeps at most KERNELS_KEPT models' kernels, the newest (no unbounded growth)."""
+    monkeypatch.setattr(kernels_module, "KERNELS_KEPT", 2)
+    monkeypatch.setattr(kernels_module, "_KERNELS", {})
+    base = wristdyn.default_design()
+    wrists = [wristdyn.load(design=dataclasses.replace(base, l0=length)) for length in (0.3113, 0.3227, 0.3341)]
+    made = [kernels_module._generated_kernels(w) for w in wrists]
+    assert len(kernels_module._KERNELS) == 2
+    assert list(kernels_module._KERNELS.values()) == made[1:]
+    assert all(k.dynamics is made[0].dynamics for k in made)  # one compiled kernel for the three
+
+
 def test_a_wrist_without_cylinder_bodies_runs_compiled_as_the_python_engine(wrist: wristdyn.Wrist) -> None:
     """Massless cylinders (no barrel/rod bodies): the compiled run on the wrist's own tree is the Python engine's.
 

@@ -53,6 +53,19 @@ class _Kernels:
 
 
 _KERNELS: dict[bytes, _Kernels] = {}
+"""Kernels by model value (:func:`_model_key`): an equal model built again reuses them (at most KERNELS_KEPT)."""
+KERNELS_KEPT = 256
+"""Models whose kernels each of the two stores keeps (a long geometry sweep drops the oldest: they cost no compile)."""
+
+
+def _keep(store: dict[bytes, _Kernels], key: bytes, kernels: _Kernels) -> None:
+    """store[key] = kernels, dropping the oldest entry beyond :data:`KERNELS_KEPT`."""
+    store.pop(key, None)
+    if len(store) >= KERNELS_KEPT:
+        store.pop(next(iter(store)))
+    store[key] = kernels
+
+
 _BY_WRIST: IdentityMemo[_Kernels] = IdentityMemo()
 """A wrist's or mechanism's kernels, by identity: one seen before costs no compile_model."""
 
@@ -186,7 +199,7 @@ def _generated_kernels(source: Wrist | Mechanism) -> _Kernels:
         compile_for = getattr(kernel, "compile", None)  # None under NUMBA_DISABLE_JIT=1 (plain functions)
         if compile_for is not None:
             compile_for(kernel_type.signature)
-    _KERNELS[key] = kernels
+    _keep(_KERNELS, key, kernels)
     return kernels
 
 
@@ -219,7 +232,7 @@ def _moving_root_kernels(source: Wrist | Mechanism) -> _Kernels:
         compile_for = getattr(kernel, "compile", None)  # None under NUMBA_DISABLE_JIT=1
         if compile_for is not None:
             compile_for(GENERATED_DYNAMICS_TYPE.signature)
-    _MOVING_ROOT[key] = kernels
+    _keep(_MOVING_ROOT, key, kernels)
     return kernels
 
 
