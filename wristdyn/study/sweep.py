@@ -14,7 +14,10 @@ Where the points run (``scheduler``):
 
 Worker processes of the LocalCluster get this process's numba and generated-files cache folders
 (:func:`wristdyn._cache.numba_cache_directory`, :func:`wristdyn._cache.generated_directory`), so they load the
-compiled engine instead of compiling it.
+compiled engine instead of compiling it. A design key (``"design.l0"``, a bore, a part size) costs no compile
+either: every design of the default's structure runs on the same generated kernels, which read the model's
+numbers at run time (:mod:`wristdyn.sim.kernels`); a point pays its design check, model and the run
+(``benchmarks/bench_design.py``: about 30 ms per new design with a 0.2 s maneuver).
 
 Records go to a Zarr store (:mod:`wristdyn.study.store`) as each point finishes. An interrupted sweep called
 again with the same arguments and store resumes: the finished points are read back, only the others run. A
