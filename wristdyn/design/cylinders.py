@@ -30,6 +30,7 @@ import math
 from dataclasses import dataclass
 
 from ..errors import ParameterError
+from ..hydraulics._validate import positive
 from .solids import STEEL_DENSITY
 
 
@@ -94,10 +95,9 @@ class CylinderDesign:
     density: float = STEEL_DENSITY
 
     def __post_init__(self) -> None:
-        for name in ("bore", "rod", "wall", "cap_length", "piston_length", "gland_length", "rod_eye_length", "density"):
-            value = getattr(self, name)
-            if not (isinstance(value, int | float) and math.isfinite(value) and value > 0.0):
-                raise ParameterError(f"CylinderDesign.{name}", value, "finite and > 0")
+        positive(
+            self, "bore", "rod", "wall", "cap_length", "piston_length", "gland_length", "rod_eye_length", "density"
+        )
         if not self.rod < self.bore:
             raise ParameterError("CylinderDesign.rod", self.rod, f"< bore = {self.bore} m")
 
