@@ -15,7 +15,7 @@ import numpy as np
 
 from ..errors import ArgumentTypeError, UnknownNameError, UsageError
 from .figure import DEFAULT_DPI, Figure, _finish, _new_figure
-from .linear_plots import _check_dataset_type, _edges, _mark_status
+from .linear_plots import _check_dataset_type, _finite_range, _map_panel
 
 CAPABILITY_VARIABLES = ("max_payload", "max_joint_speed", "natural_frequency", "closed_loop_bandwidth")
 """The variables drawn by default (those of them the dataset has)."""
@@ -98,23 +98,11 @@ def plot_capability(
         for c, (value, panel) in enumerate(panels):
             ax = axes[r, c]
             values = panel.transpose("alpha", "beta").values
-            finite = values[np.isfinite(values)]
-            vmin, vmax = (float(finite.min()), float(finite.max())) if finite.size else (0.0, 1.0)
-            mesh = ax.pcolormesh(
-                _edges(beta),
-                _edges(alpha),
-                np.ma.masked_invalid(values),
-                vmin=vmin,
-                vmax=vmax,
-                cmap="viridis",
-                gid=f"capability_{name}_{value}",
-            )
+            gid = f"capability_{name}_{value}"
+            mesh = _map_panel(ax, (alpha, beta), values, _finite_range([values]), gid, status, marks)
             fig.colorbar(mesh, ax=ax, label=f"[{units or '-'}]", shrink=0.9)
-            _mark_status(ax, status, values, (alpha, beta), marks)
             title = name + (f" ({value})" if value else "") + (", weaker of ±" if weaker else "")
             ax.set_title(title, fontsize=9)
-            ax.set_xlabel("β [deg]")
-            ax.set_ylabel("α [deg]")
         for c in range(len(panels), columns):
             axes[r, c].set_visible(False)
     if marks:

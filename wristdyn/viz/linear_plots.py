@@ -357,6 +357,36 @@ NOT_FINITE = "ok, but ±inf or NaN (see the variable's description)"
 """Legend of the points whose status is ok and whose value is not finite (e.g. no gain crossover)."""
 
 
+def _finite_range(arrays: Sequence[np.ndarray]) -> tuple[float, float]:
+    """(min, max) of the finite values of some arrays, (0, 1) if there are none: one colour scale for them."""
+    finite = np.concatenate([np.ravel(a)[np.isfinite(np.ravel(a))] for a in arrays])
+    return (float(finite.min()), float(finite.max())) if finite.size else (0.0, 1.0)
+
+
+def _map_panel(
+    ax: Axes,
+    grid: tuple[np.ndarray, np.ndarray],
+    values: np.ndarray,
+    value_range: tuple[float, float],
+    gid: str,
+    status: np.ndarray,
+    marks: dict[str, Any],
+) -> Any:
+    """One α × β map [deg]: the values (α rows, β columns) as cells coloured over ``value_range``, NaN left blank.
+
+    The points left uncoloured are marked (:func:`_mark_status`); returns the mesh, for a colour bar.
+    """
+    alpha, beta = grid
+    vmin, vmax = value_range
+    mesh = ax.pcolormesh(
+        _edges(beta), _edges(alpha), np.ma.masked_invalid(values), vmin=vmin, vmax=vmax, cmap="viridis", gid=gid
+    )
+    _mark_status(ax, status, values, grid, marks)
+    ax.set_xlabel("β [deg]")
+    ax.set_ylabel("α [deg]")
+    return mesh
+
+
 def _mark_status(
     ax: Axes, status: np.ndarray, values: np.ndarray, grid: tuple[np.ndarray, np.ndarray], marks: dict[str, Any]
 ) -> None:
@@ -432,25 +462,13 @@ def plot_linear_maps(
         units = var.attrs.get("units", "")
         label = f"{name}{'' if axis is None else f' ({axis})'} [{units or '-'}]"
         data = [var.sel(payload=m).transpose("alpha", "beta").values for m in masses]
-        finite = np.concatenate([d[np.isfinite(d)] for d in data])
-        vmin, vmax = (float(finite.min()), float(finite.max())) if finite.size else (0.0, 1.0)
+        value_range = _finite_range(data)
         mesh = None
         for c, (m, values) in enumerate(zip(masses, data, strict=True)):
             ax = axes[r, c]
-            mesh = ax.pcolormesh(
-                _edges(beta),
-                _edges(alpha),
-                np.ma.masked_invalid(values),
-                vmin=vmin,
-                vmax=vmax,
-                cmap="viridis",
-                gid=f"map_{name}_{axis or ''}_{m:g}",
-            )
-            status = dataset["status"].sel(payload=m).transpose("alpha", "beta").values
-            _mark_status(ax, status.astype(str), values, (alpha, beta), marks)
+            status = dataset["status"].sel(payload=m).transpose("alpha", "beta").values.astype(str)
+            mesh = _map_panel(ax, (alpha, beta), values, value_range, f"map_{name}_{axis or ''}_{m:g}", status, marks)
             ax.set_title(f"{label}, payload {m:g} kg", fontsize=9)
-            ax.set_xlabel("β [deg]")
-            ax.set_ylabel("α [deg]")
         if mesh is not None:
             fig.colorbar(mesh, ax=list(axes[r]), label=label, shrink=0.9)
     if marks:
