@@ -48,13 +48,13 @@ from .compiled_dynamics import (
 )
 from .fast_dynamics import FastDynamics, checked_vector
 from .trace import (
-    FOLDED,
     ConstantReader,
     Mat,
     Tracer,
     Value,
     Vec,
     dot,
+    folded,
     mm,
     model_constants,
     mtv,
@@ -328,12 +328,15 @@ def _generated_source(
     frame: int | None,
     root_slot: int | None = None,
     constants_at: int | None = None,
+    constants: np.ndarray | None = None,
 ) -> tuple[str, int]:
     """Source of the generated module and its operation count (one function, two with a frame).
 
     With ``root_slot`` (0 or 1) the dynamics kernel is the moving-root variant writing that output slot. With
-    ``constants_at`` the model's numbers are read from ``y[constants_at:]`` (``trace.model_constants``).
+    ``constants_at`` the model's numbers are read from ``y[constants_at:]``. ``constants``: the model's
+    ``trace.model_constants`` for ``frame``, if the caller has them (else computed here).
     """
+    values = model_constants(cm, frame) if constants is None else constants
     nv, nu = velocity_pattern.shape
     functions = []
     operations = 0
@@ -344,7 +347,7 @@ def _generated_source(
         big_s: Mat = [
             [tr.emit(f"big_s[{i}, {c}]", 0) if velocity_pattern[i, c] else 0.0 for c in range(nu)] for i in range(nv)
         ]
-        k = ConstantReader(tr, cm, frame, constants_at)
+        k = ConstantReader(tr, cm, values, constants_at)
         rot, trans = _trace_kinematics(tr, cm, k)
         out: list[str] = []
         if which == "dynamics":
@@ -666,7 +669,7 @@ def generate_actuator_dynamics(
     key = _structure_key(cm, (pattern, bias), (fid, slot, at), constants, directory)
     found = _BY_STRUCTURE.get(key)
     if found is None:
-        source, operations = _generated_source(cm, pattern, bias, fid, slot, at)
+        source, operations = _generated_source(cm, pattern, bias, fid, slot, at, constants)
         module, path = _load_generated(source, directory)
         found = _BY_STRUCTURE[key] = (module, path, operations)
     module, path, operations = found
@@ -702,7 +705,7 @@ def _structure_key(
     all of them.
     """
     frame, slot, at = where
-    structural = np.where(np.isin(constants, FOLDED), constants, np.nan) if at is not None else constants
+    structural = np.where(folded(constants), constants, np.nan) if at is not None else constants
     parts = [
         repr((cm.njoints, cm.nq, cm.nv, frame, slot, at, None if directory is None else str(directory))).encode(),
         *(np.ascontiguousarray(a).tobytes() for a in (cm.parent, cm.kind, cm.idx_q, cm.idx_v, cm.axis)),

@@ -219,28 +219,34 @@ FOLDED = (0.0, 1.0, -1.0)
 """The numbers a run-time-constant kernel still folds in (they make the sparsity, and its structure)."""
 
 
+def folded(values: np.ndarray) -> np.ndarray:
+    """Which entries of a :func:`model_constants` layout a run-time-constant kernel folds in (bool, same shape)."""
+    return np.isin(values, FOLDED)
+
+
 class ConstantReader:
     """The numbers of one model as one traced function reads them: folded in, or loaded from ``y[at + k]``.
 
     Args:
         tracer: The function's tracer (a loaded number is a local variable of it, loaded once).
         cm: The compiled model.
-        frame: The Jacobian's frame, or None (its translation's place in the layout).
-        at: None to fold every number in; else where :func:`model_constants` starts in ``y``.
+        values: Its :func:`model_constants`.
+        at: None to fold every number in; else where the layout starts in ``y``.
     """
 
-    def __init__(self, tracer: Tracer, cm: CompiledModel, frame: int | None, at: int | None) -> None:
+    def __init__(self, tracer: Tracer, cm: CompiledModel, values: np.ndarray, at: int | None) -> None:
         self.tracer = tracer
-        self.values = model_constants(cm, frame)
+        self.values = values
         self.at = at
         self.njoints = cm.njoints
         self.nv = cm.nv
+        self._folded = folded(values)
         self._loaded: dict[int, Sym] = {}
 
     def value(self, k: int) -> Value:
         """Entry k of the layout: a number if folded (always, or 0 and ±1 at run time), else its load."""
         number = float(self.values[k])
-        if self.at is None or number in FOLDED:
+        if self.at is None or self._folded[k]:
             return number
         sym = self._loaded.get(k)
         if sym is None:
@@ -287,6 +293,7 @@ __all__ = [
     "body_constants",
     "constants_length",
     "dot",
+    "folded",
     "mm",
     "model_constants",
     "mtv",
