@@ -59,6 +59,7 @@ import numpy as np
 from scipy import signal
 
 from ..errors import MissingDependencyError, ParameterError, UnknownNameError, UsageError
+from ..hydraulics.valve import LITRE_PER_MINUTE
 from ..state import FLOW_NAMES, PRESSURE_NAMES
 from .log import Log
 
@@ -82,8 +83,8 @@ UNITS: dict[str, tuple[str, float]] = {
     "m": ("length", 1.0),
     "mm": ("length", 1e-3),
     "m3_s": ("flow", 1.0),
-    "l_min": ("flow", 1e-3 / 60.0),
-    "L_min": ("flow", 1e-3 / 60.0),
+    "l_min": ("flow", LITRE_PER_MINUTE),
+    "L_min": ("flow", LITRE_PER_MINUTE),
     "pct": ("fraction", 0.01),
 }
 """Unit name → (kind, factor to SI): what a column name may end with (``_ms``, ``_bar``, …)."""
